@@ -1,0 +1,1 @@
+"""The stringsplice command line (installed as ``stringsplice.cli``)."""

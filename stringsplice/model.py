@@ -1,0 +1,99 @@
+"""What every model (the pseudosolution, Appendix B's straight splice) offers its callers."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import DomainError, ParameterError
+from .fields import Fields, check_names, grid_axis
+from .params import StringParams
+
+FloatArray = NDArray[np.float64]
+Piece = Literal["bulk", "end", "end-exact"]
+PIECES = ("bulk", "end", "end-exact")
+
+#: Fields computed when a caller names none.
+DEFAULT_NAMES = ("x", "y", "phi", "sigma", "kappa")
+
+
+class Model(ABC):
+    """A spliced motion of the string: a bulk piece s_m(t) <= s <= L and an end piece
+    0 <= s < s_m(t), defined for -T <= t <= T (``half_window``)."""
+
+    params: StringParams
+
+    @property
+    @abstractmethod
+    def half_window(self) -> float:
+        """T: the model is defined for |t| <= T."""
+
+    @abstractmethod
+    def splice_point(self, t: ArrayLike) -> FloatArray:
+        """s_m(t)."""
+
+    @abstractmethod
+    def splice_speed(self, t: ArrayLike) -> FloatArray:
+        """d s_m / dt."""
+
+    @abstractmethod
+    def _evaluate(
+        self, s: FloatArray, t: FloatArray, names: tuple[str, ...], piece: Piece | None
+    ) -> dict[str, FloatArray]:
+        """Fields at points (s, t) of one shape; ``piece`` forces one piece's formulas."""
+
+    def check_times(self, t: FloatArray) -> None:
+        T = self.half_window
+        if np.any(np.abs(t) > T):
+            raise DomainError(
+                f"t must lie in the window [-T, T] = [{-T!r}, {T!r}] (T: s_m reaches s = L)"
+            )
+
+    def check_arclength(self, s: FloatArray) -> None:
+        L = self.params.length
+        if np.any((s < 0) | (s > L)):
+            raise DomainError(f"s must lie in [0, L] = [0, {L!r}]")
+
+    def evaluate(
+        self,
+        s: ArrayLike,
+        t: ArrayLike,
+        names: Any = DEFAULT_NAMES,
+        *,
+        piece: Piece | None = None,
+    ) -> dict[str, FloatArray]:
+        """Fields at points (s, t), broadcast against each other (any shapes).
+
+        ``piece=None`` uses the end formulas for s < s_m(t) and the bulk ones for s >= s_m;
+        "bulk" or "end" forces one piece everywhere (the bulk only exists where
+        s^(3/2) >= t^2/mu_tilde); "end-exact" is the end solution X^e before the
+        position error is subtracted (pseudosolution only).
+        """
+        names = check_names(names)
+        if piece is not None and piece not in PIECES:
+            raise ParameterError(f"piece must be one of {PIECES} or None, got {piece!r}")
+        S, T = np.broadcast_arrays(
+            np.asarray(s, dtype=np.float64), np.asarray(t, dtype=np.float64)
+        )
+        if not (np.all(np.isfinite(S)) and np.all(np.isfinite(T))):
+            raise ParameterError("s and t must be finite")
+        self.check_times(T)
+        if piece is None:
+            self.check_arclength(S)
+        return self._evaluate(np.ascontiguousarray(S), np.ascontiguousarray(T), names, piece)
+
+    def fields(self, s: ArrayLike, t: ArrayLike, names: Any = DEFAULT_NAMES) -> Fields:
+        """Fields on the grid t x s (arrays of shape (len(t), len(s)))."""
+        s1, t1 = grid_axis("s", s), grid_axis("t", t)
+        values = self.evaluate(s1[None, :], t1[:, None], names)
+        return Fields(t=t1, s=s1, s_m=self.splice_point(t1), values=values)
+
+    def snapshot_times(self, frames: int) -> FloatArray:
+        """``frames`` instants evenly spaced over [-T, T] (the paper's Figures 2 and 3)."""
+        if frames < 1:
+            raise ParameterError(f"frames must be at least 1, got {frames}")
+        T = self.half_window
+        return np.linspace(-T, T, frames) if frames > 1 else np.zeros(1)

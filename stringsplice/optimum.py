@@ -1,0 +1,103 @@
+"""The kink of least error E (the paper: "a shallow minimum ... of about 1/3 radian").
+
+With sa = sin(alpha) = 1/sqrt(1 + c^2) and R = sqrt(4 + 5 sa^2), eq. properr squares to
+
+    E^2 = (100 + 93 sa^2 - 40 sa^4 - 5 sa R (19 - 10 sa^2)) / (8 sa^2 R^4),
+
+and dE^2/d(sa) = -20 R^6 g(sa) / (8 sa^2 R^4)^2 with
+
+    g(sa) = 290 sa^8 - 813 sa^6 + 22 sa^4 + 299 sa^2 + 40
+            + sa R (128 sa^6 - 401 sa^4 + 148 sa^2 + 71),
+
+(docs/paper-audit.md derives both). g > 0 at sa -> 0 and g(1) = -324: its one root in (0, 1)
+is the minimum. We find it with Brent's method on g, to a relative tolerance named in
+units of machine epsilon, and map it back to the kink by tan(kink) = 2c/3 = (2/3) cot(alpha).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from .errors import ParameterError
+from .params import StringParams
+from .splice import Precision, Splice, solve
+
+EPS = float(np.finfo(np.float64).eps)
+#: The tightest relative tolerance scipy's brentq accepts, and our default.
+DEFAULT_RTOL = 4 * EPS
+
+
+def _g(sa: Any, sqrt: Any) -> Any:
+    s2 = sa * sa
+    r = sqrt(4 + 5 * s2)
+    return (((290 * s2 - 813) * s2 + 22) * s2 + 299) * s2 + 40 + sa * r * (
+        ((128 * s2 - 401) * s2 + 148) * s2 + 71
+    )
+
+
+def _kink_from_sin_alpha(sa: Any, atan: Any, sqrt: Any) -> Any:
+    # c = cot(alpha); (1 - sa)(1 + sa) keeps 1 - sa^2 accurate near sa = 1.
+    return atan(2 * sqrt((1 - sa) * (1 + sa)) / (3 * sa))
+
+
+@dataclass(frozen=True)
+class ErrorMinimum:
+    """Where E(kink) is least. ``splice`` holds c, d^2, phi_e, E there.
+
+    kink : the minimizing kink (rad). rtol : the relative tolerance it was found to.
+    iterations, function_calls, converged : as reported by the root finder.
+    """
+
+    kink: Any
+    E: Any
+    splice: Splice
+    rtol: float
+    iterations: int
+    function_calls: int
+    converged: bool
+
+
+def error_minimum(
+    params: StringParams | None = None,
+    *,
+    rtol: float = DEFAULT_RTOL,
+    precision: Precision = "double",
+    digits: int = 40,
+) -> ErrorMinimum:
+    """Locate the minimum of E over kink in (0, pi/2) by root-finding dE/d(kink) = 0.
+
+    ``rtol`` (double precision) is the relative tolerance on sin(alpha) handed to
+    ``scipy.optimize.brentq``; at the default 4 eps the kink is exact to a few ulps.
+    ``precision="high"`` finds the root with mpmath at ``digits`` significant digits.
+    """
+    if precision == "double":
+        from scipy.optimize import brentq
+
+        if not (math.isfinite(rtol) and rtol >= DEFAULT_RTOL):
+            raise ParameterError(
+                f"rtol must be a finite number >= 4*eps = {DEFAULT_RTOL!r}, got {rtol!r}"
+            )
+        sa, info = brentq(
+            _g, 0.5, 1.0, args=(np.sqrt,), xtol=1e-300, rtol=rtol, full_output=True
+        )
+        kink = float(_kink_from_sin_alpha(sa, np.arctan, np.sqrt))
+        sol = solve(kink, params)
+        return ErrorMinimum(kink, sol.E, sol, rtol, info.iterations,
+                            info.function_calls, bool(info.converged))
+    if precision == "high":
+        import mpmath
+
+        with mpmath.workdps(digits + 10):
+            sa = mpmath.findroot(lambda x: _g(x, mpmath.sqrt), (0.5, 1.0), solver="anderson")
+            kink = _kink_from_sin_alpha(sa, mpmath.atan, mpmath.sqrt)
+            # solve() takes float64 kinks; E at the exact minimum comes from the closed forms.
+            from .splice import _closed_forms
+
+            f = _closed_forms(kink, mpmath.mp)
+            sol = solve(float(kink), params, precision="high", digits=digits)
+            return ErrorMinimum(+kink, +f["E"], sol, 10.0 ** (-digits), 0, 0, True)
+    raise ParameterError(f"precision must be 'double' or 'high', got {precision!r}")
