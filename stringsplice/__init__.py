@@ -19,6 +19,7 @@ from .optimum import DEFAULT_RTOL, ErrorMinimum, error_minimum
 from .params import MU_TILDE_PAPER, StringParams
 from .pseudosolution import SCENES, Pseudosolution, Scene, make_scene
 from .splice import KINK_MAX, Conditions, Splice, check_kink, conditions, solve
+from .straight import StraightSplice
 
 try:
     __version__ = version("stringsplice")
@@ -29,6 +30,7 @@ __all__ = [
     "DEFAULT_RTOL", "FIELD_NAMES", "KINK_MAX", "MU_TILDE_PAPER", "SCENES",
     "Conditions", "DomainError", "ErrorMinimum", "Fields", "KinkOutOfRange",
     "ParameterError", "Pseudosolution", "Scene", "Splice", "StringParams",
-    "StringspliceError", "check_kink", "conditions", "error_minimum", "make_scene", "solve",
+    "StraightSplice", "StringspliceError", "check_kink", "conditions", "error_minimum",
+    "make_scene", "solve",
     "__version__",
 ]

@@ -40,6 +40,10 @@ class Model(ABC):
         """d s_m / dt."""
 
     @abstractmethod
+    def splice_time(self, s: ArrayLike) -> FloatArray:
+        """|t| at which s_m(t) = s: the inverse of the splice point."""
+
+    @abstractmethod
     def _evaluate(
         self, s: FloatArray, t: FloatArray, names: tuple[str, ...], piece: Piece | None
     ) -> dict[str, FloatArray]:

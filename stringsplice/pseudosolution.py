@@ -107,6 +107,10 @@ class Pseudosolution(Model):
         """ds_m/dt = (4/3) ((c^2+1)/mu_tilde)^(2/3) sgn(t) |t|^(1/3)."""
         return (4.0 / 3.0) * self._q23 * np.cbrt(np.asarray(t, dtype=np.float64))
 
+    def splice_time(self, s: ArrayLike) -> FloatArray:
+        """|t| at which s_m = s: (mu_tilde s^(3/2) / (c^2+1))^(1/2)."""
+        return np.sqrt(np.asarray(s, dtype=np.float64) ** 1.5 / self._q)
+
     def splice_acceleration(self, t: ArrayLike) -> FloatArray:
         """d^2 s_m/dt^2 = (4/9) ((c^2+1)/mu_tilde)^(2/3) |t|^(-2/3); infinite at t = 0."""
         ct = np.cbrt(np.abs(np.asarray(t, dtype=np.float64))) ** 2

@@ -1,0 +1,89 @@
+"""Appendix B ("Another Splice Job"): two straight segments, an exact splice.
+
+For t != 0 the splice point moves as s_m = (c^2/mu) |t|^(1/2) (eq. sm2) and both pieces carry
+sigma = A(t) s with A = (c^2/4) |t|^(-3/2) (eq. slope2; sigma^b_0 = 0), so the stress is
+continuous. Both pieces slide along their own tangents, X = (s - s_m(t)) e(phi): the splice
+point stays at the origin and material moves toward the free end. The bulk angle phi_b is
+fixed; the end angle is phi_b - kink for t > 0 and phi_b + kink for t < 0 (the mirror of
+the pseudosolution's convention; the appendix leaves phi^e_0(sgn t) free). Any kink
+angle is allowed. The velocity blows up as |t|^(-1/2) and the stress as |t|^(-3/2) at t = 0.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .errors import DomainError, ParameterError
+from .model import Model, Piece
+from .params import StringParams
+
+FloatArray = NDArray[np.float64]
+
+
+class StraightSplice(Model):
+    """Appendix B's exact two-segment splice, with the same interface as Pseudosolution.
+
+    Parameters: ``c2`` (the appendix's c^2 > 0), ``phi_b`` (bulk angle, rad), ``kink``
+    (rad, any finite value), ``params`` (mu and L are used; mu_tilde plays no role).
+    The window is 0 < |t| <= T with s_m(T) = L, i.e. T = (mu L / c^2)^2.
+    """
+
+    def __init__(
+        self,
+        c2: float = 1.0,
+        phi_b: float = 0.0,
+        kink: float = 0.0,
+        params: StringParams | None = None,
+    ) -> None:
+        self.params = StringParams() if params is None else params
+        for name, v in (("c2", c2), ("phi_b", phi_b), ("kink", kink)):
+            if not math.isfinite(v):
+                raise ParameterError(f"{name} must be finite, got {v!r}")
+        if c2 <= 0:
+            raise ParameterError(f"c2 must be positive, got {c2!r}")
+        self.c2, self.phi_b, self.kink = float(c2), float(phi_b), float(kink)
+        self._k = self.c2 / self.params.mu  # s_m = k |t|^(1/2)
+
+    @property
+    def half_window(self) -> float:
+        return (self.params.length / self._k) ** 2
+
+    def splice_point(self, t: ArrayLike) -> FloatArray:
+        return self._k * np.sqrt(np.abs(np.asarray(t, dtype=np.float64)))
+
+    def splice_speed(self, t: ArrayLike) -> FloatArray:
+        """ds_m/dt = (k/2) sgn(t) |t|^(-1/2)."""
+        t = np.asarray(t, dtype=np.float64)
+        return 0.5 * self._k * np.sign(t) / np.sqrt(np.abs(t))
+
+    def splice_time(self, s: ArrayLike) -> FloatArray:
+        return (np.asarray(s, dtype=np.float64) / self._k) ** 2
+
+    def check_times(self, t: FloatArray) -> None:
+        super().check_times(t)
+        if np.any(t == 0):
+            raise DomainError("the straight splice is singular at t = 0 (velocity ~ |t|^(-1/2))")
+
+    def _evaluate(
+        self, s: FloatArray, t: FloatArray, names: tuple[str, ...], piece: Piece | None
+    ) -> dict[str, FloatArray]:
+        if piece == "end-exact":
+            raise ParameterError("piece 'end-exact' exists only for the pseudosolution")
+        sm = self.splice_point(t)
+        on_end = (s < sm) if piece is None else np.full(s.shape, piece == "end")
+        sg = np.sign(t)
+        phi = np.where(on_end, self.phi_b - sg * self.kink, self.phi_b)
+        ex, ey = np.cos(phi), np.sin(phi)
+        at = np.abs(t)
+        A = 0.25 * self.c2 / at**1.5  # A^e = A^b = mu d^2 D / dt^2 with D = -s_m
+        vel = -self.splice_speed(t)  # dD/dt
+        acc = A / self.params.mu
+        vals = {
+            "x": (s - sm) * ex, "y": (s - sm) * ey, "phi": phi,
+            "sigma": A * s, "kappa": np.zeros(s.shape),
+            "vx": vel * ex, "vy": vel * ey, "ax": acc * ex, "ay": acc * ey,
+        }
+        return {n: np.asarray(vals[n], dtype=np.float64) for n in names}
