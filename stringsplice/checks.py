@@ -80,17 +80,19 @@ def _steps(
 ) -> tuple[FloatArray, FloatArray]:
     """Finite-difference steps that keep every stencil inside its piece: ``step`` times the
     distance, in s, to the splice point (and to s = 0), and, in t, to the instant the
-    splice point passes s."""
+    splice point passes s and to the window's edge."""
     sm = model.splice_point(t)
     if piece == "bulk":
         hs = step * (s - sm)
     else:
         hs = step * np.minimum(s, sm - s)
-    ht = step * np.abs(model.splice_time(s) - np.abs(t))
+    ht = step * np.minimum(
+        np.abs(model.splice_time(s) - np.abs(t)), model.half_window - np.abs(t)
+    )
     if np.any(hs <= 0) or np.any(ht <= 0):
         raise ParameterError(
-            f"points must lie strictly inside the {piece} piece (s != s_m, and s > 0 "
-            "on the end piece) for a finite-difference check"
+            f"points must lie strictly inside the {piece} piece (s != s_m, s > 0 on the "
+            "end piece) and the window (|t| < T) for a finite-difference check"
         )
     return hs, ht
 

@@ -87,7 +87,7 @@ class Model(ABC):
         self.check_times(T)
         if piece is None:
             self.check_arclength(S)
-        return self._evaluate(np.ascontiguousarray(S), np.ascontiguousarray(T), names, piece)
+        return self._evaluate(S.copy(), T.copy(), names, piece)
 
     def fields(self, s: ArrayLike, t: ArrayLike, names: Any = DEFAULT_NAMES) -> Fields:
         """Fields on the grid t x s (arrays of shape (len(t), len(s)))."""

@@ -1,0 +1,260 @@
+"""Bulk and pseudosolution fields: the reference table, symmetries, extremes, field checks."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given
+from hypothesis import strategies as st
+
+import stringsplice as ss
+from stringsplice import bulk, checks
+from stringsplice.params import StringParams
+
+FIELD_TOL = 1e-13  # relative (absolute near zero), float64 fields vs the 40-digit table
+
+
+def _params(block) -> StringParams:
+    mt = block["mu_tilde"]
+    if "/" in mt:
+        n, d = mt.split("/")
+        mt_val = float(n) / float(d)
+    else:
+        mt_val = float(mt)
+    return StringParams(mu=float(block["mu"]), mu_tilde=mt_val)
+
+
+def test_bulk_fields_against_reference(reference):
+    for block in reference["bulk"]:
+        p = _params(block)
+        for pt in block["points"]:
+            s, t = float(pt["s"]), float(pt["t"])
+            w = bulk.root(s, t, p.mu_tilde)
+            phi = bulk.angle(t, w)
+            x, y = bulk.position(s, phi)
+            vx, vy = bulk.velocity(s, phi, p)
+            got = {
+                "phi": phi, "X": x, "Y": y, "sigma": bulk.stress(s, p),
+                "kappa": bulk.curvature(s, t, w), "vx": vx, "vy": vy,
+            }
+            for key, g in got.items():
+                want = float(pt[key])
+                scale = max(abs(want), 1e-300)
+                # absolute tolerance for values that vanish at t = 0 or are tiny at t = 1e-12
+                tol = FIELD_TOL * max(scale, abs(float(pt["X"])) if key in "XY" else scale)
+                assert abs(float(g) - want) <= tol, (key, s, t, float(g), want)
+
+
+def test_bulk_solves_the_string_equation_in_the_reference(reference):
+    """The table's mpmath residual of eq. vectorwave is ~0: the paper's bulk solution and
+    the relation sigma^b = (16 mu/(9 mu_tilde)) s^(1/2) are consistent."""
+    for block in reference["bulk"]:
+        for pt in block["points"]:
+            assert abs(float(pt["string_residual_x"])) < 1e-30
+            assert abs(float(pt["string_residual_y"])) < 1e-30
+
+
+def test_paper_claim_about_the_t0_velocity_is_off_by_a_factor_s(reference):
+    """The paper: dY^b/dt ≈ -8/(3 sqrt(mu~ s^(3/2))) as t -> 0. The derivative is that times s
+    (they agree only at s = 1): see docs/paper-audit.md."""
+    block = reference["bulk"][0]
+    p = _params(block)
+    for pt in block["points"]:
+        if pt["t_label"] != "0":
+            continue
+        s = float(pt["s"])
+        claim = -8 / (3 * math.sqrt(p.mu_tilde * s**1.5))
+        assert float(pt["vy"]) == pytest.approx(claim * s, rel=1e-14)
+        _, vy = bulk.velocity(s, 0.0, p)
+        assert float(vy) == pytest.approx(claim * s, rel=1e-14)
+
+
+def test_bulk_outside_its_domain_raises():
+    with pytest.raises(ss.DomainError):
+        bulk.root(0.1, 1.0, 16 / 9)
+
+
+KINKS = [0.0, 1e-12, 4 / 9, math.pi / 2 - 1, 1.5, math.pi / 2 - 1e-6]
+
+
+@pytest.mark.parametrize("kink", KINKS)
+@pytest.mark.parametrize("scene", ["sym", "pull", "none"])
+def test_fields_finite_at_the_extremes(kink, scene):
+    ps = ss.Pseudosolution.from_kink(kink, scene=scene)
+    T = ps.half_window
+    t = np.array([-T, -T / 5, -1e-12 * T, 0.0, 1e-12 * T, T / 5, T])
+    sm = ps.splice_point(t)
+    sc = bulk.critical_s(t, ps.params.mu_tilde)
+    s = np.unique(np.concatenate([np.linspace(0, 1, 101), sm[sm <= 1], sc[sc <= 1]]))
+    f = ps.fields(s, t, ss.FIELD_NAMES)
+    for name in ("x", "y", "phi", "sigma", "vx", "vy"):
+        assert np.all(np.isfinite(f.values[name])), name
+    # infinities only where the mathematics has them
+    kinf = ~np.isfinite(f.kappa)
+    if kink == 0.0:  # continuous tangents: kappa diverges at the splice for t != 0
+        S, Tt = np.meshgrid(s, t)
+        assert np.all(np.isclose(S[kinf], ps.splice_point(Tt[kinf]), rtol=0, atol=0))
+    else:
+        assert not kinf.any()
+    ainf = ~np.isfinite(f.ax) | ~np.isfinite(f.ay)
+    S, Tt = np.meshgrid(s, t)
+    ok = ((S == 0) & (Tt == 0)) | ((kink == 0.0) & (S == ps.splice_point(Tt)))
+    assert np.all(ok[ainf])
+    assert not np.isnan(f.ax).any() and not np.isnan(f.ay).any()
+
+
+@pytest.mark.parametrize("kink", [0.0, 4 / 9, 1.2])
+def test_mirror_symmetry(kink):
+    """t -> -t reflects the pseudosolution (scene none) in the x axis."""
+    ps = ss.Pseudosolution.from_kink(kink, scene="none")
+    T = ps.half_window
+    s = np.linspace(0, 1, 57)
+    t = np.linspace(0.01, 1, 9) * T
+    a = ps.fields(s, t, ("x", "y", "phi", "sigma", "kappa", "vx", "vy"))
+    b = ps.fields(s, -t, ("x", "y", "phi", "sigma", "kappa", "vx", "vy"))
+    np.testing.assert_array_equal(a.x, b.x)
+    np.testing.assert_array_equal(a.y, -b.y)
+    np.testing.assert_array_equal(a.phi, -b.phi)
+    np.testing.assert_array_equal(a.sigma, b.sigma)
+    np.testing.assert_array_equal(a.kappa, -b.kappa)
+    np.testing.assert_array_equal(a.vx, -b.vx)
+    np.testing.assert_array_equal(a.vy, b.vy)
+
+
+@given(kink=st.floats(0, 1.55), frac=st.floats(-0.99, 0.99).filter(lambda f: abs(f) > 1e-9))
+def test_splice_checks(kink, frac):
+    ps = ss.Pseudosolution.from_kink(kink)
+    t = frac * ps.half_window
+    sm = float(ps.splice_point(t))
+    # position is continuous at the splice, to rounding
+    assert checks.continuity(ps, t) <= 1e-14
+    # the unsubtracted end solution satisfies eq. jump to rounding (jumpx, jumpy hold)
+    assert checks.jump_residual(ps, t, end="end-exact").relative <= 1e-12
+    # the end piece's string residual is E: that is what E measures (eq. properr)
+    er = checks.string_residual(ps, sm / 2, t, "end")
+    assert float(er.relative) == pytest.approx(float(ps.splice.E), rel=1e-5)
+    assert abs(checks.stretch_residual(ps, sm / 2, t, "end")) < 1e-9
+
+
+def test_pseudosolution_violates_the_jump_condition():
+    """With X^err subtracted the jump condition no longer holds. For kink 0, [v] = 0 and the
+    residual is (sigma^b - sigma^e)(s_m) relative to sigma^b: 1 - (9/16)(4/9) d^2 = 1 - d^2/4
+    = 2/5 at d^2 = 12/5 (docs/paper-audit.md)."""
+    ps = ss.Pseudosolution.from_kink(0.0)
+    t = np.array([-0.9, -0.1, 0.3, 0.8]) * ps.half_window
+    np.testing.assert_allclose(checks.jump_residual(ps, t).relative, 0.4, rtol=1e-13)
+
+
+@pytest.mark.parametrize("kink", [0.0, 4 / 9, 1.2])
+def test_bulk_string_equation_and_stretch(kink):
+    ps = ss.Pseudosolution.from_kink(kink)
+    T = ps.half_window
+    t = np.array([-0.8, -0.3, -1e-6, 0.0, 0.2, 0.7]) * T
+    sm = ps.splice_point(t)
+    for s in (sm + 0.3 * (1 - sm), sm + 0.9 * (1 - sm)):
+        r = checks.string_residual(ps, s, t, "bulk")
+        assert np.all(r.relative < 1e-6)  # 4th-order differences: truncation, not rounding
+        assert np.all(np.abs(checks.stretch_residual(ps, s, t, "bulk")) < 1e-10)
+
+
+@pytest.mark.parametrize("kink", [0.0, 4 / 9])
+def test_velocity_and_acceleration_fields_match_differences_of_position(kink):
+    ps = ss.Pseudosolution.from_kink(kink, scene="pull")
+    T = ps.half_window
+    s = np.array([0.05, 0.3, 0.7, 1.0])
+    t = np.array([-0.6, -0.25, 0.15, 0.5]) * T
+    h = 1e-4 * T
+    names = ("x", "y", "vx", "vy", "ax", "ay")
+    at = {d: ps.evaluate(s, t + d * h, names) for d in (-2, -1, 0, 1, 2)}
+    for p, v, a in (("x", "vx", "ax"), ("y", "vy", "ay")):
+        dv = (at[-2][p] - 8 * at[-1][p] + 8 * at[1][p] - at[2][p]) / (12 * h)
+        da = (-at[-2][p] + 16 * at[-1][p] - 30 * at[0][p] + 16 * at[1][p] - at[2][p]) / (
+            12 * h * h)
+        np.testing.assert_allclose(at[0][v], dv, rtol=1e-8, atol=1e-9)
+        np.testing.assert_allclose(at[0][a], da, rtol=1e-5, atol=1e-5)
+
+
+def test_scenes():
+    for kink in (0.0, 4 / 9):
+        sym = ss.Pseudosolution.from_kink(kink, scene="sym")
+        # sym: the towed end s = L is at rest at t = 0
+        f = sym.evaluate(1.0, 0.0, ("vx", "vy"))
+        assert abs(f["vx"]) < 1e-15 and abs(f["vy"]) < 1e-15
+        pull = ss.Pseudosolution.from_kink(kink, scene="pull")
+        # pull: as t -> 0- the end segment moves along itself; the transverse part of its
+        # velocity is ds_m/dt (b - e) ~ |t|^(1/3)
+        off = []
+        for t in (-1e-6 * pull.half_window, -1e-9 * pull.half_window):
+            sm = float(pull.splice_point(t))
+            e = pull.evaluate(sm / 2, t, ("phi", "vx", "vy"))
+            cross = math.cos(e["phi"]) * e["vy"] - math.sin(e["phi"]) * e["vx"]
+            off.append(abs(cross) / math.hypot(e["vx"], e["vy"]))
+        if kink == 0.0:  # b = 3 e: the end piece always moves along itself
+            assert max(off) < 1e-15
+        else:
+            assert off[1] < 1e-3 and off[0] / off[1] == pytest.approx(10.0, rel=2e-2)
+    custom = ss.Pseudosolution.from_kink(0.2, scene=(0.5, -1.0))
+    assert (custom.scene.vx, custom.scene.vy) == (0.5, -1.0)
+    with pytest.raises(ss.ParameterError, match="unknown scene"):
+        ss.Pseudosolution.from_kink(0.2, scene="spin")
+
+
+def test_only_requested_fields_are_computed():
+    ps = ss.Pseudosolution.from_kink(0.3)
+    f = ps.fields([0.0, 0.5, 1.0], ps.snapshot_times(3), ["y", "x"])
+    assert f.names == ("x", "y")
+    assert f.x.shape == (3, 3)
+    with pytest.raises(AttributeError, match="not computed"):
+        _ = f.sigma
+    with pytest.raises(ss.ParameterError, match="unknown field"):
+        ps.fields([0.5], [0.0], ["tension"])
+
+
+def test_domain_errors():
+    ps = ss.Pseudosolution.from_kink(0.3)
+    T = ps.half_window
+    with pytest.raises(ss.DomainError, match="window"):
+        ps.fields([0.5], [1.01 * T])
+    with pytest.raises(ss.DomainError, match=r"\[0, L\]"):
+        ps.fields([1.5], [0.0])
+    with pytest.raises(ss.ParameterError):
+        ps.fields([math.nan], [0.0])
+
+
+def test_window_and_figure_times():
+    """Figure 2: eleven frames on t = ±sqrt(mu~/(c^2+1)) (L = 1); s_m reaches L at T."""
+    for kink in (0.0, 4 / 9):
+        ps = ss.Pseudosolution.from_kink(kink)
+        sol = ps.splice
+        assert ps.half_window == pytest.approx(math.sqrt((16 / 9) / (1 + sol.c**2)), rel=1e-15)
+        assert float(ps.splice_point(ps.half_window)) == pytest.approx(1.0, rel=1e-15)
+        t = ps.snapshot_times(11)
+        assert t[0] == -ps.half_window and t[-1] == ps.half_window and len(t) == 11
+
+
+def test_acceleration_prefactor():
+    """|mu d^2X^e/dt^2| = A(t) = (4/9) mu d^2 (c^2+1)^(2/3) (mu~ t)^(-2/3)."""
+    p = StringParams(mu=2.0, mu_tilde=3.0, length=1.5)
+    sol = ss.solve(0.4, p)
+    ps = ss.Pseudosolution(sol, scene="none")
+    t = 0.37 * ps.half_window
+    sm = float(ps.splice_point(t))
+    f = ps.evaluate(sm / 2, t, ("ax", "ay", "sigma"), piece="end-exact")
+    A = p.mu * math.hypot(f["ax"], f["ay"])
+    paper = (4 / 9) * p.mu * sol.d2 * (sol.c**2 + 1) ** (2 / 3) * (p.mu_tilde * t) ** (-2 / 3)
+    assert A == pytest.approx(paper, rel=1e-14)
+    assert A == pytest.approx(sol.accel_prefactor * t ** (-2 / 3), rel=1e-14)
+    assert f["sigma"] == pytest.approx(A * sm / 2, rel=1e-14)  # sigma^e = A s
+
+
+def test_params_validation_and_B():
+    with pytest.raises(ss.ParameterError):
+        StringParams(mu=0)
+    with pytest.raises(ss.ParameterError):
+        StringParams(length=math.inf)
+    p = StringParams(mu=2.0, mu_tilde=5.0)
+    # mu~ = 4 mu (2/(3B))^(3/2) and sigma^2 = (2 B^3/3) s
+    assert 4 * p.mu * (2 / (3 * p.B)) ** 1.5 == pytest.approx(p.mu_tilde, rel=1e-15)
+    assert math.sqrt(2 * p.B**3 / 3) == pytest.approx(p.stress_coefficient, rel=1e-15)

@@ -1,0 +1,190 @@
+"""The splice constants against the paper's numbers and an independent 40-digit reference.
+
+Reference: tests/reference/splice_reference.json, computed by tests/reference/make_reference.py
+by mpmath root-finding on the paper's own jump conditions (not on our closed forms).
+"""
+
+from __future__ import annotations
+
+import math
+
+import mpmath
+import numpy as np
+import pytest
+from hypothesis import example, given
+from hypothesis import strategies as st
+
+import stringsplice as ss
+from stringsplice.splice import conditions
+
+RTOL = 1e-12  # issue 2: c, d^2, phi_e and E within 1e-12 relative of the reference
+KEYS = ("c", "d2", "phi_e", "phi_b", "E", "phase_shift")
+kinks_in_domain = st.floats(min_value=0.0, max_value=math.pi / 2, exclude_max=True)
+
+
+def rel_err(got: float, want: float) -> float:
+    return abs(got - want) / abs(want) if want != 0 else abs(got)
+
+
+def test_continuous_tangents_paper_values():
+    sol = ss.solve(0.0)
+    assert sol.c == 0.0
+    assert abs(sol.d2 - 12 / 5) <= 1e-14 * 2.4
+    assert abs(sol.E - 1 / 6) <= 1e-14 / 6
+    assert sol.phi_e == sol.phi_b  # continuous tangents: no kink
+    assert abs(sol.phase_shift + 2 * math.pi / 3) <= 1e-14  # "≈ -2π/3"
+
+
+def test_kinked_figure_values():
+    """Figure captions: a kink of 4/9 rad gives c = 0.714, d^2 = 1.76, E ≈ 1/6."""
+    sol = ss.solve(4 / 9)
+    assert round(float(sol.c), 3) == 0.714
+    assert round(float(sol.d2), 2) == 1.76
+    assert abs(sol.E - 1 / 6) < 1e-4
+    assert abs(sol.phase_shift + 2 * math.pi / 3) < 0.07  # "≈ -2π/3" in both figures
+
+
+@pytest.mark.parametrize("precision", ["double", "high"])
+def test_against_reference_table(reference, precision):
+    rows = reference["kinks"]
+    kinks = np.array([float(r["kink"]) for r in rows])
+    sol = ss.solve(kinks, precision=precision, digits=40)
+    mpmath.mp.dps = 50  # compare mpf values at 50 digits (restored below)
+    tol = RTOL if precision == "double" else mpmath.mpf("1e-35")
+    try:
+        _compare(rows, sol, precision, tol)
+    finally:
+        mpmath.mp.dps = 15
+
+
+def _compare(rows, sol, precision, tol):
+    for key in KEYS:
+        got = np.asarray(getattr(sol, key))
+        for i, r in enumerate(rows):
+            want = mpmath.mpf(r[key])
+            g = got[i] if precision == "high" else float(got[i])
+            err = abs(g - want) / abs(want) if want != 0 else abs(g)
+            assert err <= tol, (key, r["label"], g, r[key])
+
+
+def test_reference_covers_the_extremes(reference):
+    labels = {r["label"] for r in reference["kinks"]}
+    for need in ("0", "1e-12", "pi/2-1e-6", "pi/2-1e-9"):
+        assert any(need in lab for lab in labels), need
+
+
+def test_vectorized_shapes_and_scalars():
+    k = np.linspace(0, 1.5, 12).reshape(3, 4)
+    sol = ss.solve(k)
+    for key in KEYS:
+        assert np.shape(getattr(sol, key)) == (3, 4)
+    one = ss.solve(0.3)
+    assert np.ndim(one.c) == 0
+    assert float(sol[1, 2].c) == float(ss.solve(k[1, 2]).c)
+
+
+def test_input_not_modified():
+    k = np.array([0.1, 0.2])
+    ss.solve(k)
+    assert k.tolist() == [0.1, 0.2]
+
+
+@pytest.mark.parametrize("bad", [-1e-300, -0.1, math.pi / 2, 2.0, math.nan, math.inf, -math.inf])
+def test_out_of_range_kinks(bad):
+    with pytest.raises(ss.KinkOutOfRange) as info:
+        ss.solve(bad)
+    assert isinstance(info.value, ValueError)
+    msg = str(info.value)
+    assert "0 <= kink < pi/2" in msg and "\n" not in msg
+    with pytest.raises(ss.KinkOutOfRange):
+        ss.solve([0.1, bad, 0.2])
+
+
+def test_rewritten_conditions_equal_the_papers_literal_forms():
+    """Our cancellation-free rewrite of the (c^2+1)/c [...] terms equals the printed ones
+    where the printed ones are well conditioned."""
+    c, d2, pe = 1.3, 0.9, -1.2
+    a = math.atan(1 / c)
+    g = (c * c + 1) / c
+    jx = 1.25 * d2 * (c * c + 1) * math.cos(pe) - math.cos(2 * a / 3) + g * (
+        math.sin(2 * a / 3) - math.sin(4 * a / 3))
+    jy = 1.25 * d2 * (c * c + 1) * math.sin(pe) + (
+        math.sin(2 * a / 3) + g * (math.cos(2 * a / 3) + math.cos(4 * a / 3)))
+    got = conditions(c, d2, pe)
+    assert got.jump_x == pytest.approx(jx, rel=1e-14)
+    assert got.jump_y == pytest.approx(jy, rel=1e-14)
+
+
+@given(kinks_in_domain)
+@example(0.0)
+@example(1e-12)
+@example(5e-324)
+@example(math.pi / 2 - 1e-6)
+@example(np.nextafter(math.pi / 2, 0))
+def test_solution_satisfies_the_jump_conditions(kink):
+    sol = ss.solve(kink)
+    for v in (sol.c, sol.d2, sol.phi_e, sol.E, sol.accel_prefactor, sol.half_window):
+        assert np.isfinite(v)
+    assert sol.c >= 0 and sol.d2 > 0
+    assert sol.phi_e == pytest.approx(sol.phi_b - kink, abs=1e-15)
+    cond = conditions(sol.c, sol.d2, sol.phi_e)
+    scale = 1.25 * sol.d2 * (1 + sol.c**2) + 3  # the largest term of either condition
+    assert abs(cond.jump_x) <= 1e-14 * scale
+    assert abs(cond.jump_y) <= 1e-14 * scale
+    # eq. properr from the brackets equals the cancellation-free E
+    assert math.hypot(cond.x_err, cond.y_err) / sol.d2 == pytest.approx(sol.E, rel=1e-12,
+                                                                        abs=1e-14)
+
+
+@given(st.floats(min_value=1e-6, max_value=math.pi / 2 - 1e-6))
+def test_live_mpmath_agrees(kink):
+    """A few kinks at random, solved live by the independent mpmath reference."""
+    import mp_paper
+
+    ref = mp_paper.solve_conditions(kink, dps=30)
+    sol = ss.solve(kink)
+    for key in ("c", "d2", "phi_e", "E"):
+        assert rel_err(float(getattr(sol, key)), float(ref[key])) <= RTOL
+
+
+
+
+def test_error_minimum(reference):
+    ref = reference["error_minimum"]
+    m = ss.error_minimum()
+    assert m.converged
+    assert abs(m.kink - float(ref["kink"])) <= 1e-10  # issue 2: locate it to 1e-10
+    assert rel_err(float(m.E), float(ref["E"])) <= RTOL
+    assert abs(m.kink - 1 / 3) < 0.01  # "a tangent discontinuity of about 1/3 radian"
+    # it is a minimum: neighbours on both sides are higher
+    assert ss.solve(m.kink - 1e-4).E > m.E < ss.solve(m.kink + 1e-4).E
+    h = ss.error_minimum(precision="high", digits=40)
+    with mpmath.workdps(50):
+        assert abs(h.kink - mpmath.mpf(ref["kink"])) < mpmath.mpf("1e-35")
+        assert abs(h.E - mpmath.mpf(ref["E"])) < mpmath.mpf("1e-35")
+
+
+def test_error_minimum_tolerance_is_checked():
+    with pytest.raises(ss.ParameterError):
+        ss.error_minimum(rtol=1e-17)
+    loose = ss.error_minimum(rtol=1e-6)
+    assert abs(loose.kink - ss.error_minimum().kink) < 1e-5
+    assert loose.iterations <= ss.error_minimum().iterations
+
+
+def test_paper_claims_about_E():
+    """'E hovers at a bit more than fifteen percent for kinks less than about pi/2 - 1 ...
+    growing large outside it': true up to ~0.45 rad; at pi/2 - 1 itself E is already 0.23."""
+    k = np.linspace(0, 0.45, 451)
+    E = ss.solve(k).E
+    assert E.min() > 0.15 and E.max() < 0.17
+    assert 0.23 < ss.solve(math.pi / 2 - 1).E < 0.24
+    far = ss.solve(np.array([1.0, 1.2, 1.5])).E
+    assert np.all(np.diff(far) > 0) and far[-1] > 10
+
+
+def test_high_precision_digits_validated():
+    with pytest.raises(ss.ParameterError):
+        ss.solve(0.1, precision="high", digits=3)
+    with pytest.raises(ss.ParameterError):
+        ss.solve(0.1, precision="quad")  # type: ignore[arg-type]

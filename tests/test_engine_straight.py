@@ -1,0 +1,46 @@
+"""Appendix B: the two-straight-segment splice is exact."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+import stringsplice as ss
+from stringsplice import checks
+
+
+@pytest.mark.parametrize("kink", [0.0, 0.7, 2.5, -1.0])
+def test_exact(kink):
+    m = ss.StraightSplice(c2=0.6, phi_b=0.2, kink=kink)
+    T = m.half_window
+    t = np.array([-0.9, -0.2, 0.05, 0.6]) * T
+    sm = m.splice_point(t)
+    assert np.all(checks.jump_residual(m, t).relative < 1e-14)
+    assert np.all(checks.continuity(m, t) == 0)
+    assert np.all(checks.string_residual(m, sm / 2, t, "end").relative < 1e-7)
+    assert np.all(checks.string_residual(m, (sm + 1) / 2, t, "bulk").relative < 1e-7)
+    # sigma_0^b = 0: the stress is continuous at the splice
+    b = m.evaluate(sm, t, ("sigma",), piece="bulk")["sigma"]
+    e = m.evaluate(sm, t, ("sigma",), piece="end")["sigma"]
+    np.testing.assert_array_equal(b, e)
+
+
+def test_scalings():
+    """s_m = (c^2/mu) t^(1/2), A^e = (c^2/4) t^(-3/2) (eqs. sm2, slope2)."""
+    m = ss.StraightSplice(c2=0.8, params=ss.StringParams(mu=2.0))
+    t = 0.3 * m.half_window
+    assert float(m.splice_point(t)) == pytest.approx(0.4 * math.sqrt(t), rel=1e-15)
+    f = m.evaluate(0.01, t, ("sigma",))
+    assert float(f["sigma"]) == pytest.approx(0.2 * t**-1.5 * 0.01, rel=1e-15)
+
+
+def test_refuses_t0_and_bad_parameters():
+    m = ss.StraightSplice()
+    with pytest.raises(ss.DomainError, match="t = 0"):
+        m.fields([0.5], [0.0])
+    with pytest.raises(ss.ParameterError):
+        ss.StraightSplice(c2=0.0)
+    with pytest.raises(ss.ParameterError):
+        ss.StraightSplice(kink=math.nan)
