@@ -17,9 +17,11 @@ class KinkOutOfRange(ValueError, StringspliceError):
     kink : the offending value (the first one found, for array input).
     """
 
-    def __init__(self, kink: float) -> None:
+    def __init__(self, kink: float | str) -> None:
         self.kink = kink
-        if math.isnan(kink) or math.isinf(kink):
+        if isinstance(kink, str):
+            why = "it is not a number"
+        elif math.isnan(kink) or math.isinf(kink):
             why = "it is not a finite number"
         elif kink < 0:
             why = (

@@ -141,14 +141,18 @@ def solve(
     kink : scalar or array, rad, in [0, pi/2). Scalar in gives 0-d fields out.
     params : the string; defaults to mu = 1, mu_tilde = 16/9, L = 1 (the paper's).
     precision : "double" evaluates the closed forms in float64 (vectorized, a few ulps);
-        "high" evaluates them in mpmath with ``digits`` significant digits, the kink taken
-        exactly as the float64 it is (fields are then object arrays of ``mpmath.mpf``).
+        "high" evaluates them in mpmath with ``digits`` significant digits (fields are then
+        object arrays of ``mpmath.mpf``). A float kink is taken exactly as the float64 it
+        is; in "high" a kink may also be a decimal string or an mpf, to give it more digits
+        than float64 holds (near pi/2, c = 1.5 tan(kink) amplifies the kink's own error).
 
     Raises
     ------
     KinkOutOfRange : any kink negative, >= pi/2 or not finite.
     """
     params = StringParams() if params is None else params
+    if precision == "high":
+        return _solve_high(kink, params, digits)
     k = check_kink(kink)
     if precision == "double":
         f = _closed_forms(k, np)
@@ -167,12 +171,29 @@ def solve(
             params=params,
             precision="double",
         )
-    if precision == "high":
-        return _solve_high(k, params, digits)
     raise ParameterError(f"precision must be 'double' or 'high', got {precision!r}")
 
 
-def _solve_high(k: FloatArray, params: StringParams, digits: int) -> Splice:
+def _high_kinks(kink: Any) -> NDArray[Any]:
+    """Kinks as an object array of mpf at the current precision: floats exactly, strings
+    (decimal) and mpf as given, so a kink near pi/2 can carry more digits than float64."""
+    import mpmath
+
+    arr = np.array(kink, dtype=object)
+    out = np.empty(arr.shape, dtype=object)
+    for i, v in np.ndenumerate(arr):
+        try:
+            m = mpmath.mpf(v.strip() if isinstance(v, str) else float(v)
+                           if not isinstance(v, mpmath.mpf) else v)
+        except (TypeError, ValueError):
+            raise KinkOutOfRange(str(v)) from None
+        if not (mpmath.isfinite(m) and 0 <= m < mpmath.pi / 2):
+            raise KinkOutOfRange(float(m))
+        out[i] = m
+    return out
+
+
+def _solve_high(kink: Any, params: StringParams, digits: int) -> Splice:
     import mpmath
 
     if not (isinstance(digits, int) and 15 <= digits <= 10000):
@@ -184,8 +205,8 @@ def _solve_high(k: FloatArray, params: StringParams, digits: int) -> Splice:
         mu = mpmath.mpf(params.mu)
         mt = mpmath.mpf(params.mu_tilde)
         length = mpmath.mpf(params.length)
-        for kv in k.flat:
-            km = mpmath.mpf(float(kv))
+        k = _high_kinks(kink)
+        for km in k.flat:
             f = _closed_forms(km, mpmath.mp)
             c2p1 = 1 + f["c"] ** 2
             row = {

@@ -73,7 +73,8 @@ def main() -> None:
     for s in (0.01, 0.3, 1.0, 2.0):
         claim = -8 / (3 * math.sqrt(p.mu_tilde * s**1.5))
         true = -p.speed_coefficient * s**0.25
-        line(f"s = {s}: paper, true, ratio true/paper", f"{claim:.6f}, {true:.6f}, {true / claim:.4f}")
+        line(f"s = {s}: paper, true, ratio true/paper",
+             f"{claim:.6f}, {true:.6f}, {true / claim:.4f}")
 
     print("\n## Jump condition (eq. jump) from the fields, relative to its largest term")
     for k in (0.0, 4 / 9, 1.2):

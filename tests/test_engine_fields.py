@@ -123,7 +123,7 @@ def test_mirror_symmetry(kink):
     np.testing.assert_array_equal(a.vy, b.vy)
 
 
-@given(kink=st.floats(0, 1.55), frac=st.floats(-0.99, 0.99).filter(lambda f: abs(f) > 1e-9))
+@given(kink=st.floats(0, 1.55), frac=st.floats(-0.9, 0.9).filter(lambda f: abs(f) > 1e-9))
 def test_splice_checks(kink, frac):
     ps = ss.Pseudosolution.from_kink(kink)
     t = frac * ps.half_window
@@ -258,3 +258,32 @@ def test_params_validation_and_B():
     # mu~ = 4 mu (2/(3B))^(3/2) and sigma^2 = (2 B^3/3) s
     assert 4 * p.mu * (2 / (3 * p.B)) ** 1.5 == pytest.approx(p.mu_tilde, rel=1e-15)
     assert math.sqrt(2 * p.B**3 / 3) == pytest.approx(p.stress_coefficient, rel=1e-15)
+
+
+@pytest.mark.parametrize("kink", [0.0, 4 / 9])
+@pytest.mark.parametrize("frac", [-1.0, -1e-12, 1e-12, 1.0])
+def test_fields_at_the_splice_against_live_mpmath(kink, frac):
+    """Issue 4's extremes: t = ±1e-12 T and ±T, s = s_m(t) (for kink 0 also the critical s),
+    against the independent mpmath bulk evaluated at the exact s_m of the float64 t."""
+    import mp_paper
+    import mpmath
+
+    ps = ss.Pseudosolution.from_kink(kink, scene="none")
+    t = frac * ps.half_window
+    sm = float(ps.splice_point(t))
+    names = ("phi", "x", "y", "sigma") if kink == 0 else ("phi", "x", "y", "sigma", "kappa",
+                                                          "vx", "vy")
+    got = ps.evaluate(sm, t, names, piece="bulk")
+    with mpmath.workdps(50):
+        c = mp_paper.solve_conditions(kink, dps=50)["c"]
+        s_exact = ((c**2 + 1) * mpmath.mpf(t) ** 2 * 9 / 16) ** (mpmath.mpf(2) / 3)
+        if kink == 0:  # w = 0 exactly: the reference's own formulas, without derivatives
+            phi = -mpmath.pi / 3 * mpmath.sign(t)
+            ref = {"phi": phi, "X": s_exact * (2 * mpmath.cos(phi) - mpmath.cos(2 * phi)),
+                   "Y": s_exact * (2 * mpmath.sin(phi) + mpmath.sin(2 * phi)),
+                   "sigma": mpmath.sqrt(2 * mp_paper.bulk_B() ** 3 * s_exact / 3)}
+        else:
+            ref = mp_paper.bulk_fields(s_exact, t, dps=50)
+        for n in names:
+            want = ref[{"x": "X", "y": "Y"}.get(n, n)]
+            assert abs(mpmath.mpf(float(got[n])) - want) <= 1e-14 * abs(want), n

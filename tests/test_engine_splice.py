@@ -188,3 +188,21 @@ def test_high_precision_digits_validated():
         ss.solve(0.1, precision="high", digits=3)
     with pytest.raises(ss.ParameterError):
         ss.solve(0.1, precision="quad")  # type: ignore[arg-type]
+
+
+def test_high_precision_takes_decimal_kinks():
+    """Near pi/2, c = 1.5 tan(kink) amplifies the kink's float64 rounding; a decimal kink in
+    high precision keeps the digits: pi/2 - 1e-9 gives c = 1.5e9 (1 - O(1e-18))."""
+    with mpmath.workdps(60):
+        k = mpmath.pi / 2 - mpmath.mpf("1e-9")
+        sol = ss.solve(mpmath.nstr(k, 50), precision="high", digits=40)
+        import mp_paper
+
+        want = mp_paper.solve_conditions(k, dps=60)["c"]  # independent findroot, 60 digits
+        assert abs(sol.c / want - 1) < mpmath.mpf("1e-38")
+        f64 = ss.solve(float(k), precision="high", digits=40)  # the float64 kink, exactly
+        assert abs(f64.c / want - 1) > mpmath.mpf("1e-8")  # its rounding, not the solver's
+    with pytest.raises(ss.KinkOutOfRange, match="not a number"):
+        ss.solve("abc", precision="high")
+    with pytest.raises(ss.KinkOutOfRange):
+        ss.solve("1.6", precision="high")
