@@ -11,8 +11,7 @@ string". The core is pure numerics: no files, no terminal.
 
 from __future__ import annotations
 
-from importlib.metadata import PackageNotFoundError, version
-
+from ._version import __version__
 from .errors import DomainError, KinkOutOfRange, ParameterError, StringspliceError
 from .fields import FIELD_NAMES, Fields
 from .optimum import DEFAULT_RTOL, ErrorMinimum, error_minimum
@@ -20,11 +19,6 @@ from .params import MU_TILDE_PAPER, StringParams
 from .pseudosolution import SCENES, Pseudosolution, Scene, make_scene
 from .splice import KINK_MAX, Conditions, Splice, check_kink, conditions, solve
 from .straight import StraightSplice
-
-try:
-    __version__ = version("stringsplice")
-except PackageNotFoundError:  # running from a source tree that is not installed
-    __version__ = "0+unknown"
 
 __all__ = [
     "DEFAULT_RTOL", "FIELD_NAMES", "KINK_MAX", "MU_TILDE_PAPER", "SCENES",
