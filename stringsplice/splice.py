@@ -68,6 +68,11 @@ def _closed_forms(k: Any, xp: ModuleType) -> dict[str, Any]:
     }
 
 
+#: The per-kink values a Splice holds, in order.
+SPLICE_VALUES = ("kink", "c", "d2", "phi_e", "phi_b", "E", "phase_shift",
+                 "accel_prefactor", "half_window")
+
+
 @dataclass(frozen=True)
 class Splice:
     """Solved constants of the pseudosolution, one entry per kink (shape of ``kink``).
@@ -106,18 +111,14 @@ class Splice:
 
     def __getitem__(self, index: Any) -> Splice:
         """The constants of some kinks, e.g. ``sol[3]`` for a scalar result."""
-        names = ("kink", "c", "d2", "phi_e", "phi_b", "E", "phase_shift",
-                 "accel_prefactor", "half_window")
-        vals = {n: np.asarray(getattr(self, n))[index] for n in names}
+        vals = {n: np.asarray(getattr(self, n))[index] for n in SPLICE_VALUES}
         return Splice(**vals, params=self.params, precision=self.precision)
 
     def as_float(self) -> Splice:
         """The same constants rounded to float64 (a no-op for double precision)."""
         if self.precision == "double":
             return self
-        names = ("kink", "c", "d2", "phi_e", "phi_b", "E", "phase_shift",
-                 "accel_prefactor", "half_window")
-        vals = {n: _to_float(getattr(self, n)) for n in names}
+        vals = {n: _to_float(getattr(self, n)) for n in SPLICE_VALUES}
         return Splice(**vals, params=self.params, precision="double")
 
 
@@ -198,9 +199,7 @@ def _solve_high(kink: Any, params: StringParams, digits: int) -> Splice:
 
     if not (isinstance(digits, int) and 15 <= digits <= 10000):
         raise ParameterError(f"digits must be an integer from 15 to 10000, got {digits!r}")
-    names = ("kink", "c", "d2", "phi_e", "phi_b", "E", "phase_shift",
-             "accel_prefactor", "half_window")
-    cols: dict[str, list[Any]] = {n: [] for n in names}
+    cols: dict[str, list[Any]] = {n: [] for n in SPLICE_VALUES}
     with mpmath.workdps(digits + 10):
         mu = mpmath.mpf(params.mu)
         mt = mpmath.mpf(params.mu_tilde)
@@ -214,10 +213,10 @@ def _solve_high(kink: Any, params: StringParams, digits: int) -> Splice:
                 "accel_prefactor": 4 * mu * f["d2"] * mpmath.cbrt(c2p1 / mt) ** 2 / 9,
                 "half_window": mpmath.sqrt(mt * length ** mpmath.mpf(1.5) / c2p1),
             }
-            for n in names:
+            for n in SPLICE_VALUES:
                 cols[n].append(+row[n])
     out: dict[str, Any] = {}
-    for n in names:
+    for n in SPLICE_VALUES:
         flat = np.empty(len(cols[n]), dtype=object)
         flat[:] = cols[n]
         shaped = flat.reshape(k.shape)
