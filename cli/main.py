@@ -1,4 +1,74 @@
-"""Entry point placeholder; the commands are being built."""
+"""The ``stringsplice`` command: one click group, commands loaded only when used.
+
+Each command lives in its own module of this package and imports what it needs (numpy,
+h5py, matplotlib, scipy) inside its body, so ``stringsplice --help``, ``--version`` and
+usage errors cost about as much as importing click.
+
+To add a command, add one line to COMMANDS: ``"name": "module:function"``.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+import click
+
+#: name -> "module of stringsplice.cli:click command". One line per command.
+COMMANDS: dict[str, str] = {
+    "solve": "solve:solve",
+    "sweep": "sweep:sweep",
+    "plot": "plot:plot",
+    # "simulate": "simulate:simulate",
+}
+
+
+class LazyGroup(click.Group):
+    """A group whose subcommands are imported on first use (click's documented pattern)."""
+
+    def __init__(self, *args: Any, lazy: dict[str, str], **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self.lazy = dict(lazy)
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted(set(super().list_commands(ctx)) | set(self.lazy))
+
+    def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
+        if name in self.lazy:
+            module_name, attr = self.lazy[name].split(":")
+            module = importlib.import_module(f".{module_name}", __package__)
+            command: click.Command = getattr(module, attr)
+            return command
+        return super().get_command(ctx, name)
+
+
+def _version(ctx: click.Context, param: click.Parameter, value: bool) -> None:
+    if not value or ctx.resilient_parsing:
+        return
+    from stringsplice._version import __version__
+
+    click.echo(f"stringsplice {__version__}")
+    ctx.exit()
+
+
+@click.group(cls=LazyGroup, lazy=COMMANDS, context_settings={"help_option_names": ["-h",
+                                                                                   "--help"]})
+@click.option("--version", is_flag=True, expose_value=False, is_eager=True,
+              callback=_version, help="Show the version and exit.")
+def cli() -> None:
+    """Free-end pseudosolutions of a moving inextensible string (Hanna & Santangelo,
+    "At the end of a moving string"): solve the splice, sweep the kink, plot the paper's
+    figures.
+
+    \b
+    Examples:
+      stringsplice solve --kink 0.44
+      stringsplice solve --kink 4/9 -o kinked.h5 && stringsplice plot kinked.h5 -o figures
+      stringsplice sweep --from 0 --to 1.5 --num 1000000 -o sweep.h5
+      stringsplice solve --help
+    """
+
 
 def main() -> None:
-    raise SystemExit("stringsplice: command line not built yet")
+    """Entry point of the ``stringsplice`` executable."""
+    cli(prog_name="stringsplice")

@@ -1,0 +1,157 @@
+"""``stringsplice solve``: the splice constants of one kink, and optionally the scene's file."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import click
+
+from .options import (
+    DEFAULT_FIELDS,
+    NUMBER,
+    FieldList,
+    apply_config,
+    check_output,
+    command_line,
+    config_opt,
+    digits_opt,
+    dumps,
+    force_opt,
+    format_value,
+    handle_errors,
+    json_opt,
+    length_opt,
+    mu_opt,
+    mu_tilde_opt,
+    output_opt,
+    precision_opt,
+    where,
+)
+
+#: What a --config file may set for solve.
+CONFIG_KEYS = ("kink", "scene", "mu", "mu_tilde", "length", "frames", "points", "fields",
+               "precision", "digits")
+#: Options that only shape the output file.
+FILE_ONLY = ("scene", "frames", "points", "fields")
+CONSTANTS = ("kink", "c", "d2", "phi_e", "phi_b", "E", "phase_shift", "accel_prefactor",
+             "half_window")
+
+
+@click.command(short_help="Solve the splice for one kink; optionally write the scene.")
+@click.option("--kink", type=NUMBER, default=None,
+              help="Jump in tangent angle at the splice, rad, 0 <= kink < pi/2 "
+                   "(fractions allowed: 4/9). 0 is continuous tangents.")
+@click.option("--scene", type=click.Choice(["sym", "pull", "none"]), default="sym",
+              show_default=True,
+              help="Uniform velocity added (with -o): sym = eq. fisheq (Figure 2), "
+                   "pull = eq. pulleq (Figure 3), none = the bare pseudosolution.")
+@mu_opt
+@mu_tilde_opt
+@length_opt
+@click.option("--frames", type=click.IntRange(min=1), default=11, show_default=True,
+              help="Snapshots evenly spaced over [-T, T] (with -o).")
+@click.option("--points", type=click.IntRange(min=2), default=401, show_default=True,
+              help="Points along s in [0, L] (with -o).")
+@click.option("--fields", type=FieldList(), default=DEFAULT_FIELDS, show_default=True,
+              help="What to compute and write (with -o), comma-separated: snapshots (x,y), "
+                   "splice (trajectory), stress (sigma), curvature (kappa), angle (phi), "
+                   "velocity (vx,vy), acceleration (ax,ay), or all.")
+@precision_opt
+@digits_opt
+@json_opt
+@output_opt
+@force_opt
+@config_opt
+@click.pass_context
+@handle_errors
+def solve(ctx: click.Context, **kwargs: Any) -> None:
+    """Solve the jump conditions for one KINK: print c, d^2, phi_e, phi_b, E, the phase
+    shift, the acceleration prefactor P and the half window T.
+
+    With -o, also write the motion (the paper's pseudosolution plus the scene's velocity) to
+    an HDF5 file: snapshots at --frames instants over [-T, T] on --points points in s, and
+    the splice point's trajectory. Plot it with `stringsplice plot`.
+
+    \b
+    Examples:
+      stringsplice solve --kink 0.44
+      stringsplice solve --kink 4/9 --json
+      stringsplice solve --kink 0 --scene pull -o pull.h5
+      stringsplice solve --config configs/fig2-kinked.toml -o kinked.h5
+      stringsplice solve --kink 1.5 --precision high --digits 50 --json
+    """
+    config = kwargs.pop("config")
+    o, typed, configured = apply_config(ctx, kwargs, CONFIG_KEYS, config)
+    if o["kink"] is None:
+        raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config).")
+    if o["output"] is None:
+        for name in FILE_ONLY:
+            if name in typed:
+                raise click.UsageError(f"'--{name}' shapes the output file: give -o too.")
+    high = o["precision"] == "high"
+    if "digits" in typed | configured and not high:
+        raise click.UsageError(f"{where(ctx, 'digits', typed)} needs --precision high.")
+    check_output(o["output"], o["force"])
+
+    from stringsplice.errors import KinkOutOfRange
+    from stringsplice.params import StringParams
+    from stringsplice.splice import solve as solve_splice
+
+    params = StringParams(o["mu"], o["mu_tilde"], o["length"])
+    try:
+        sp = solve_splice(o["kink"], params, precision=o["precision"], digits=o["digits"])
+    except KinkOutOfRange as e:
+        raise click.BadParameter(str(e), param_hint=where(ctx, "kink", typed)) from None
+
+    digits = o["digits"] if high else None
+    values: dict[str, Any] = {n: getattr(sp, n) for n in CONSTANTS}
+    values["kink"] = float(o["kink"])  # exactly the float64 it was given as
+    values.update(mu=params.mu, mu_tilde=params.mu_tilde, length=params.length,
+                  precision=o["precision"])
+    if high:
+        values["digits"] = o["digits"]
+
+    if o["output"] is not None:
+        _write(o, sp, digits)
+        values.update(output=o["output"], scene=o["scene"], frames=o["frames"],
+                      points=o["points"])
+    if o["as_json"]:
+        click.echo(dumps(values, digits))
+    else:
+        click.echo(table(values, digits))
+    if o["output"] is not None:
+        click.echo(f"wrote {o['output']}", err=True)
+
+
+def _write(o: dict[str, Any], sp: Any, digits: int | None) -> None:
+    import numpy as np
+
+    from stringsplice.io import write_solve
+    from stringsplice.pseudosolution import Pseudosolution
+
+    ps = Pseudosolution(sp, o["scene"])
+    names = tuple(f for f in o["fields"] if f != "splice")
+    write_solve(
+        o["output"], ps,
+        t=ps.snapshot_times(o["frames"]),
+        s=np.linspace(0.0, sp.params.length, o["points"]),
+        names=names, splice_trajectory="splice" in o["fields"], splice=sp, digits=digits,
+        attrs={"command_line": command_line()}, force=o["force"],
+    )
+
+
+def table(values: dict[str, Any], digits: int | None) -> str:
+    """The readable table: name, value, units, meaning."""
+    from stringsplice.quantities import CONSTANT_INFO, PARAMETER_INFO
+
+    info = {**CONSTANT_INFO, **PARAMETER_INFO}
+    rows = [(n, format_value(values[n], digits), *info[n][::-1]) for n in (*CONSTANTS,
+            "mu", "mu_tilde", "length")]
+    w0 = max(len(r[0]) for r in rows)
+    w1 = max(len(r[1]) for r in rows)
+    w2 = max(len(r[2]) for r in rows)
+    head = f"precision: {values['precision']}"
+    if digits is not None:
+        head += f" ({digits} significant digits)"
+    lines = [f"{n:<{w0}}  {v:<{w1}}  {u:<{w2}}  {m}" for n, v, u, m in rows]
+    return "\n".join([head, *lines])

@@ -1,0 +1,397 @@
+"""Self-describing HDF5 files for solves and sweeps, written atomically (docs/hdf5-format.md).
+
+Nothing here does mathematics: the engine's results come in and go out unchanged.
+
+Every file has root attributes ``format = "stringsplice"``, ``format_version`` and ``kind``
+(``"solve"`` or ``"sweep"``), the parameters and solved constants, the software version, the
+command line and the creation time. Each group's axes are HDF5 dimension scales, and every
+dataset carries ``units`` and ``long_name``, so that
+``xarray.open_dataset(path, engine="h5netcdf", group="snapshots")`` gives dims ``t`` and ``s``.
+
+Writing goes to a temporary file in the target directory, which is fsynced and then moved
+into place with ``os.replace``: a failure or Ctrl-C leaves no partial file, and readers of an
+old file keep their data. An existing file is replaced only with ``force=True``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import datetime as _dt
+import os
+import tempfile
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+from numpy.typing import NDArray
+
+from . import __version__
+from .errors import StringspliceError
+from .pseudosolution import Pseudosolution
+from .quantities import INFO
+from .splice import Splice
+
+FloatArray = NDArray[np.float64]
+
+FORMAT = "stringsplice"
+FORMAT_VERSION = 1
+KINDS = ("solve", "sweep")
+PAPER = (
+    'J. A. Hanna and C. D. Santangelo, "At the end of a moving string" '
+    "(the pseudosolution, eqs. fisheq and pulleq)"
+)
+#: The solved constants stored as root attributes of every solve file, in this order.
+SPLICE_NAMES = ("kink", "c", "d2", "phi_e", "phi_b", "E", "phase_shift",
+                "accel_prefactor", "half_window")
+#: The columns of a sweep, besides ``kink``.
+SWEEP_COLUMNS = ("c", "d2", "phi_e", "E")
+#: Points of the dense splice-point trajectory (about; the frame times are always included).
+TRAJECTORY_POINTS = 1001
+#: (t, s) values computed and written per block, so that memory stays bounded.
+BLOCK_VALUES = 1 << 20
+
+
+
+class OutputPathError(StringspliceError, ValueError):
+    """An output path that cannot be used: its directory is missing or not writable, or
+    the file exists and ``force`` was not given."""
+
+
+class NotAStringspliceFile(StringspliceError, ValueError):
+    """An input that is not HDF5, or an HDF5 file that stringsplice did not write."""
+
+
+# ---------------------------------------------------------------------------- output paths
+
+
+def check_output_path(path: str | os.PathLike[str], force: bool = False) -> Path:
+    """Raise :class:`OutputPathError` unless ``path`` can be written (or replaced, with
+    ``force``). Returns it as a Path."""
+    p = Path(path)
+    parent = p.parent if str(p.parent) else Path(".")
+    if p.is_dir():
+        raise OutputPathError(f"{str(p)!r} is a directory, not a file name")
+    if not parent.is_dir():
+        raise OutputPathError(f"directory {str(parent)!r} does not exist")
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise OutputPathError(f"directory {str(parent)!r} cannot be written")
+    if p.exists() and not force:
+        raise OutputPathError(f"{str(p)!r} exists; pass --force to replace it")
+    return p
+
+
+def check_output_dir(path: str | os.PathLike[str]) -> Path:
+    """Raise :class:`OutputPathError` unless ``path`` is an existing, writable directory."""
+    p = Path(path)
+    if not p.is_dir():
+        what = "is not a directory" if p.exists() else "does not exist"
+        raise OutputPathError(f"output directory {str(p)!r} {what}")
+    if not os.access(p, os.W_OK | os.X_OK):
+        raise OutputPathError(f"output directory {str(p)!r} cannot be written")
+    return p
+
+
+@contextlib.contextmanager
+def atomic_path(path: str | os.PathLike[str], force: bool = False,
+                suffix: str = ".tmp") -> Iterator[Path]:
+    """Yield a temporary path next to ``path``; move it into place if the block succeeds.
+
+    ``suffix`` ends the temporary name (some writers pick the format from it: ".tmp.gif").
+
+    The temporary file is fsynced before ``os.replace`` and the directory after it. On any
+    exception, KeyboardInterrupt included, the temporary file is removed and nothing at
+    ``path`` changes.
+    """
+    target = check_output_path(path, force)
+    fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=suffix)
+    os.close(fd)
+    tmp = Path(tmp_name)
+    try:
+        yield tmp
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        if target.exists() and not force:  # appeared while we were writing
+            raise OutputPathError(f"{str(target)!r} exists; pass --force to replace it")
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(FileNotFoundError):
+            tmp.unlink()
+        raise
+    _fsync_dir(target.parent)
+
+
+def _fsync_dir(directory: Path) -> None:
+    with contextlib.suppress(OSError):  # not every file system lets a directory be fsynced
+        fd = os.open(directory, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+@contextlib.contextmanager
+def _new_file(path: str | os.PathLike[str], force: bool, kind: str,
+              attrs: Mapping[str, Any]) -> Iterator[h5py.File]:
+    with atomic_path(path, force) as tmp:
+        # track_order: dense attribute storage, so long attributes (command lines) fit.
+        with h5py.File(tmp, "w", track_order=True) as f:
+            _set_attrs(f, _provenance(kind, attrs.get("command_line", "")))
+            _set_attrs(f, {k: v for k, v in attrs.items() if k != "command_line"})
+            yield f
+
+
+def _provenance(kind: str, command_line: str) -> dict[str, Any]:
+    created = _dt.datetime.now(_dt.timezone.utc).isoformat(timespec="seconds")
+    return {
+        "format": FORMAT,
+        "format_version": FORMAT_VERSION,
+        "kind": kind,
+        "title": f"stringsplice {kind}",
+        "source": f"stringsplice {__version__}",
+        "stringsplice_version": __version__,
+        "references": PAPER,
+        "command_line": command_line,
+        "created": created,
+        "history": f"{created}: {command_line}" if command_line else created,
+    }
+
+
+def _attr_value(name: str, value: Any) -> Any:
+    """An attribute value h5py stores natively and xarray reads back: no bool, no None."""
+    if isinstance(value, (bool, np.bool_)):
+        return np.int8(value)  # a bool attribute breaks a later to_netcdf()
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (int, np.integer)):
+        return np.int64(value)
+    if isinstance(value, (float, np.floating)):
+        return np.float64(value)
+    raise TypeError(f"attribute {name!r}: cannot store {type(value).__name__}")
+
+
+def _set_attrs(obj: h5py.HLObject, attrs: Mapping[str, Any]) -> None:
+    for k, v in attrs.items():
+        obj.attrs[k] = _attr_value(k, v)
+
+
+def _describe(ds: h5py.Dataset, name: str) -> None:
+    long_name, units = INFO[name]
+    ds.attrs["long_name"] = long_name
+    ds.attrs["units"] = units
+
+
+def _scale(group: h5py.Group, name: str, values: FloatArray) -> h5py.Dataset:
+    ds = group.create_dataset(name, data=values)
+    _describe(ds, name)
+    ds.make_scale(name)
+    return ds
+
+
+def _variable(group: h5py.Group, name: str, scales: Sequence[h5py.Dataset],
+              data: FloatArray | None = None, **kwargs: Any) -> h5py.Dataset:
+    shape = tuple(len(s) for s in scales)
+    if data is None:
+        ds = group.create_dataset(name, shape=shape, dtype=np.float64, **kwargs)
+    else:
+        ds = group.create_dataset(name, data=data, **kwargs)
+    _describe(ds, name)
+    # a scale on every axis (a variable with only some labelled axes makes xarray refuse)
+    for i, sc in enumerate(scales):
+        ds.dims[i].attach_scale(sc)
+    return ds
+
+
+# ---------------------------------------------------------------------------- solve files
+
+
+def splice_attrs(splice: Splice, digits: int | None = None) -> dict[str, Any]:
+    """Root attributes for one kink's constants: float64 values, and, for a high-precision
+    splice, each value also as a decimal string ``<name>_decimal`` of ``digits`` digits."""
+    flt = splice.as_float()
+    out: dict[str, Any] = {n: float(getattr(flt, n)) for n in SPLICE_NAMES}
+    p = splice.params
+    out.update(mu=p.mu, mu_tilde=p.mu_tilde, length=p.length, precision=splice.precision)
+    if splice.precision == "high":
+        import mpmath
+
+        n = 40 if digits is None else digits
+        out["digits"] = n
+        for name in SPLICE_NAMES:
+            out[f"{name}_decimal"] = mpmath.nstr(getattr(splice, name), n, strip_zeros=False)
+    return out
+
+
+def trajectory_times(frame_times: FloatArray, half_window: float,
+                     points: int = TRAJECTORY_POINTS) -> FloatArray:
+    """About ``points`` instants over [-T, T] that contain every frame time exactly, so a
+    plot can mark the splice point of each snapshot on the trajectory."""
+    knots = np.unique(np.concatenate([[-half_window, half_window], frame_times]))
+    if knots.size < 2:
+        return knots
+    per = max(1, int(np.ceil((points - 1) / (knots.size - 1))))
+    pieces = [np.linspace(a, b, per + 1)[:-1] for a, b in zip(knots[:-1], knots[1:], strict=True)]
+    return np.concatenate([*pieces, knots[-1:]])
+
+
+def write_solve(
+    path: str | os.PathLike[str],
+    ps: Pseudosolution,
+    *,
+    t: FloatArray,
+    s: FloatArray,
+    names: Sequence[str],
+    splice_trajectory: bool = True,
+    splice: Splice | None = None,
+    digits: int | None = None,
+    attrs: Mapping[str, Any] | None = None,
+    force: bool = False,
+) -> Path:
+    """Compute ``ps``'s fields ``names`` on the grid t x s and write them, with the splice
+    trajectory, to ``path`` (layout in docs/hdf5-format.md). Returns the path.
+
+    The fields are computed a block of frames at a time (at most about ``BLOCK_VALUES``
+    values), so memory does not grow with ``frames``. ``splice`` (default ``ps.splice``) may
+    be the high-precision solve whose decimal strings are stored too.
+    """
+    t = np.asarray(t, dtype=np.float64)
+    s = np.asarray(s, dtype=np.float64)
+    sp = ps.splice if splice is None else splice
+    root: dict[str, Any] = {
+        **splice_attrs(sp, digits),
+        "scene": ps.scene.name, "scene_vx": ps.scene.vx, "scene_vy": ps.scene.vy,
+        "frames": int(t.size), "points": int(s.size),
+        "fields": ",".join([*names, *(["splice"] if splice_trajectory else [])]),
+        **(attrs or {}),
+    }
+    with _new_file(path, force, "solve", root) as f:
+        f.attrs["title"] = (f"stringsplice pseudosolution, kink {float(sp.kink)!r}, "
+                            f"scene {ps.scene.name}")
+        if names:
+            g = f.create_group("snapshots")
+            g.attrs["description"] = "the string at evenly spaced instants over [-T, T]"
+            ts, ss = _scale(g, "t", t), _scale(g, "s", s)
+            _variable(g, "s_m", [ts], ps.splice_point(t))
+            # chunk by frame (a plot reads one frame cheaply); gzip+shuffle saves ~20%
+            opts: dict[str, Any] = {"chunks": (1, s.size), "compression": "gzip",
+                                    "compression_opts": 4, "shuffle": True}
+            dsets = {n: _variable(g, n, [ts, ss], **opts) for n in names}
+            step = max(1, BLOCK_VALUES // max(1, s.size))
+            for i in range(0, t.size, step):
+                block = ps.fields(s, t[i:i + step], names)
+                for n in names:
+                    dsets[n][i:i + step] = block.values[n]
+        if splice_trajectory:
+            g = f.create_group("splice")
+            g.attrs["description"] = "the splice point's trajectory, densely sampled over [-T, T]"
+            tt = trajectory_times(t, ps.half_window)
+            sm, x, y = ps.splice_trajectory(tt)
+            ts = _scale(g, "t", tt)
+            for n, v in (("s_m", sm), ("x", x), ("y", y)):
+                _variable(g, n, [ts], v)
+    return Path(path)
+
+
+# ---------------------------------------------------------------------------- sweep files
+
+
+class SweepWriter:
+    """Write a sweep a chunk at a time: ``with SweepWriter(path, kinks, attrs) as w:
+    w.write(start, splice_chunk)``. Group ``sweep``: ``kink`` (scale) and one dataset per
+    column of SWEEP_COLUMNS."""
+
+    def __init__(self, path: str | os.PathLike[str], kinks: FloatArray,
+                 attrs: Mapping[str, Any], force: bool = False) -> None:
+        self._cm = _new_file(path, force, "sweep", attrs)
+        self._kinks = np.asarray(kinks, dtype=np.float64)
+        self.path = Path(path)
+        self._cols: dict[str, h5py.Dataset] = {}
+
+    def __enter__(self) -> SweepWriter:
+        f = self._cm.__enter__()
+        try:
+            g = f.create_group("sweep")
+            g.attrs["description"] = "the solved constants against kink"
+            ks = _scale(g, "kink", self._kinks)
+            self._cols = {n: _variable(g, n, [ks]) for n in SWEEP_COLUMNS}
+        except BaseException as e:
+            self._cm.__exit__(type(e), e, e.__traceback__)
+            raise
+        return self
+
+    def write(self, start: int, splice: Splice) -> None:
+        flt = splice.as_float()
+        stop = start + int(np.size(flt.kink))
+        for n in SWEEP_COLUMNS:
+            self._cols[n][start:stop] = getattr(flt, n)
+
+    def __exit__(self, *exc: Any) -> bool | None:
+        return self._cm.__exit__(*exc)
+
+
+# ---------------------------------------------------------------------------- reading
+
+
+@dataclass
+class Contents:
+    """What a stringsplice file holds, read whole: root ``attrs``, and per group its
+    datasets (``groups[g][name]``, numpy arrays) and their attributes (``info[g][name]``)."""
+
+    path: Path
+    kind: str
+    attrs: dict[str, Any]
+    groups: dict[str, dict[str, np.ndarray]] = field(default_factory=dict)
+    info: dict[str, dict[str, dict[str, Any]]] = field(default_factory=dict)
+
+    def __contains__(self, group: str) -> bool:
+        return group in self.groups
+
+
+def _plain(v: Any) -> Any:
+    if isinstance(v, bytes):
+        return v.decode()
+    if isinstance(v, np.generic):
+        return v.item()
+    return v
+
+
+def read(path: str | os.PathLike[str]) -> Contents:
+    """Read a file stringsplice wrote. Raises FileNotFoundError if it is missing, and
+    :class:`NotAStringspliceFile` if it is not HDF5 or stringsplice did not write it."""
+    p = Path(path)
+    if not p.exists():
+        raise FileNotFoundError(f"{str(p)!r} does not exist")
+    if p.is_dir() or not h5py.is_hdf5(p):
+        raise NotAStringspliceFile(f"{str(p)!r} is not an HDF5 file")
+    with h5py.File(p, "r") as f:
+        attrs = {k: _plain(v) for k, v in f.attrs.items()}
+        if attrs.get("format") != FORMAT:
+            raise NotAStringspliceFile(
+                f"{str(p)!r} is an HDF5 file that stringsplice did not write "
+                "(no format = 'stringsplice' attribute)"
+            )
+        kind = attrs.get("kind")
+        version = attrs.get("format_version")
+        if not isinstance(kind, str) or not kind:  # other kinds may come from newer commands
+            raise NotAStringspliceFile(f"{str(p)!r} has no valid 'kind' attribute")
+        if not isinstance(version, int) or version > FORMAT_VERSION:
+            raise NotAStringspliceFile(
+                f"{str(p)!r} has format_version {version!r}; this stringsplice reads "
+                f"up to {FORMAT_VERSION}"
+            )
+        out = Contents(path=p, kind=str(kind), attrs=attrs)
+        for gname, g in f.items():
+            if not isinstance(g, h5py.Group):
+                continue
+            out.groups[gname] = {}
+            out.info[gname] = {}
+            for dname, ds in g.items():
+                if isinstance(ds, h5py.Dataset):
+                    out.groups[gname][dname] = ds[()]
+                    out.info[gname][dname] = {
+                        k: _plain(v) for k, v in ds.attrs.items()
+                        if k in ("units", "long_name", "description")
+                    }
+    return out
