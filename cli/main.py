@@ -69,6 +69,14 @@ def cli() -> None:
     """
 
 
+def _terminated(signum: int, frame: Any) -> None:
+    # unwinds like Ctrl-C does, so temporary output files are removed on the way out
+    raise SystemExit(128 + signum)
+
+
 def main() -> None:
     """Entry point of the ``stringsplice`` executable."""
+    import signal
+
+    signal.signal(signal.SIGTERM, _terminated)
     cli(prog_name="stringsplice")

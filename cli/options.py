@@ -43,6 +43,31 @@ def parse_number(text: str) -> float:
     return value
 
 
+class Numeral(float):
+    """A float that remembers the text it was written as (``"4/9"``, ``"1.5707963"``), so
+    that --precision high can take the kink with more digits than float64 holds."""
+
+    text: str
+
+    def __new__(cls, value: float, text: str) -> Numeral:
+        self = super().__new__(cls, value)
+        self.text = text
+        return self
+
+    def decimal(self, digits: int) -> str:
+        """The number as a decimal string good to about ``digits`` + 10 digits: a written
+        decimal as it is, a fraction p/q evaluated at that precision."""
+        if "/" not in self.text:
+            return self.text.strip()
+        from fractions import Fraction
+
+        import mpmath
+
+        f = Fraction(self.text.strip())
+        with mpmath.workdps(digits + 20):
+            return str(mpmath.mpf(f.numerator) / f.denominator)
+
+
 class Number(click.ParamType):
     """A finite float (click.FloatRange lets nan and inf through); fractions allowed.
 
@@ -71,7 +96,7 @@ class Number(click.ParamType):
             self.fail(f"{value!r} is not a number", param, ctx)
         if self.positive and not number > 0:
             self.fail(f"{value!r} is not positive", param, ctx)
-        return number
+        return Numeral(number, value if isinstance(value, str) else repr(number))
 
 
 NUMBER = Number()

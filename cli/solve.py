@@ -10,6 +10,7 @@ from .options import (
     DEFAULT_FIELDS,
     NUMBER,
     FieldList,
+    Numeral,
     apply_config,
     check_output,
     command_line,
@@ -98,14 +99,18 @@ def solve(ctx: click.Context, **kwargs: Any) -> None:
     from stringsplice.splice import solve as solve_splice
 
     params = StringParams(o["mu"], o["mu_tilde"], o["length"])
+    kink = o["kink"]
+    if high and isinstance(kink, Numeral):
+        kink = kink.decimal(o["digits"])  # all the digits the user wrote, not float64's
     try:
-        sp = solve_splice(o["kink"], params, precision=o["precision"], digits=o["digits"])
+        sp = solve_splice(kink, params, precision=o["precision"], digits=o["digits"])
     except KinkOutOfRange as e:
         raise click.BadParameter(str(e), param_hint=where(ctx, "kink", typed)) from None
 
     digits = o["digits"] if high else None
     values: dict[str, Any] = {n: getattr(sp, n) for n in CONSTANTS}
-    values["kink"] = float(o["kink"])  # exactly the float64 it was given as
+    if not high:
+        values["kink"] = float(o["kink"])  # exactly the float64 it was given as
     values.update(mu=params.mu, mu_tilde=params.mu_tilde, length=params.length,
                   precision=o["precision"])
     if high:

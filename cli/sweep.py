@@ -87,8 +87,6 @@ def sweep(ctx: click.Context, **kwargs: Any) -> None:
         )
     check_output(o["output"], o["force"])
 
-    import numpy as np
-
     from stringsplice.errors import KinkOutOfRange
     from stringsplice.optimum import DEFAULT_RTOL, error_minimum
     from stringsplice.splice import check_kink, solve
@@ -108,7 +106,6 @@ def sweep(ctx: click.Context, **kwargs: Any) -> None:
     except ValueError as e:  # the engine names the bad rtol and its bound
         raise click.BadParameter(str(e), param_hint=where(ctx, "rtol", typed)) from None
 
-    kinks = np.linspace(a, b, n)
     minimum = {
         "kink": best.kink, "E": best.E, "c": best.splice.c, "d2": best.splice.d2,
         "phi_e": best.splice.phi_e, "rtol": best.rtol, "converged": best.converged,
@@ -125,15 +122,16 @@ def sweep(ctx: click.Context, **kwargs: Any) -> None:
     def chunks() -> Iterator[tuple[int, Any]]:
         step = CHUNK[o["precision"]]
         for i in range(0, n, step):
-            yield i, solve(kinks[i:i + step], precision=o["precision"], digits=o["digits"])
+            j = min(i + step, n)
+            yield i, solve(grid(a, b, n, i, j), precision=o["precision"], digits=o["digits"])
 
     stream: Iterator[tuple[int, Any]] = chunks()
-    show_bar = (sys.stderr.isatty() and not (o["as_json"] or o["as_csv"])
+    show_bar = (_stderr_is_tty() and not (o["as_json"] or o["as_csv"])
                 and n > CHUNK[o["precision"]])
     with _maybe_bar(show_bar, n) as bar:
         stream = _advancing(stream, bar)
         if o["output"] is not None:
-            stream = _writing(stream, o, kinks, minimum, digits)
+            stream = _writing(stream, o, minimum, digits)
         if o["as_json"]:
             _emit_json(header, stream, digits)
         elif o["as_csv"]:
@@ -148,6 +146,27 @@ def sweep(ctx: click.Context, **kwargs: Any) -> None:
             click.echo(f"{n} kinks from {a!r} to {b!r}; {_minimum_line(minimum, digits)}")
     if o["output"] is not None:
         click.echo(f"wrote {o['output']}", err=True)
+
+
+def grid(a: float, b: float, n: int, i: int, j: int) -> Any:
+    """Elements i..j-1 of ``numpy.linspace(a, b, n)``, bit for bit, without making the
+    rest: the same arithmetic (start + k * step, the last point set to b) as numpy's."""
+    import numpy as np
+
+    if n == 1:
+        return np.full(j - i, float(a))
+    step = (b - a) / (n - 1)
+    if step == 0:
+        out = np.arange(i, j, dtype=np.float64) / (n - 1) * (b - a) + a
+    else:
+        out = np.arange(i, j, dtype=np.float64) * step + a
+    if j == n:
+        out[-1] = b
+    return out
+
+
+def _stderr_is_tty() -> bool:
+    return sys.stderr.isatty()
 
 
 def _minimum_line(m: dict[str, Any], digits: int | None) -> str:
@@ -181,7 +200,7 @@ def _advancing(stream: Iterator[tuple[int, Any]], bar: Any) -> Iterator[tuple[in
         bar.update(len(sp.shape and sp.kink))
 
 
-def _writing(stream: Iterator[tuple[int, Any]], o: dict[str, Any], kinks: Any,
+def _writing(stream: Iterator[tuple[int, Any]], o: dict[str, Any],
              minimum: dict[str, Any], digits: int | None) -> Iterator[tuple[int, Any]]:
     """Pass the chunks through, writing each to the HDF5 file; the file appears only when
     the last chunk is written."""
@@ -194,7 +213,7 @@ def _writing(stream: Iterator[tuple[int, Any]], o: dict[str, Any], kinks: Any,
     if digits is not None:
         attrs["digits"] = digits
     attrs.update(_minimum_attrs(minimum, digits))
-    with SweepWriter(o["output"], kinks, attrs, force=o["force"]) as w:
+    with SweepWriter(o["output"], o["num"], attrs, force=o["force"]) as w:
         for i, sp in stream:
             w.write(i, sp)
             yield i, sp
@@ -219,10 +238,10 @@ def _rows(sp: Any, digits: int | None) -> Iterator[list[str]]:
     import numpy as np
 
     if digits is None:
-        cols = [np.asarray(getattr(sp, n), dtype=np.float64).reshape(-1).tolist()
+        # repr of a Python float is the shortest string that round-trips
+        cols = [list(map(repr, np.asarray(getattr(sp, n), dtype=np.float64).ravel().tolist()))
                 for n in COLUMNS]
-        for row in zip(*cols, strict=True):
-            yield [repr(v) for v in row]
+        yield from map(list, zip(*cols, strict=True))
     else:
         import mpmath
 
@@ -240,14 +259,14 @@ def _emit_json(header: dict[str, Any], stream: Iterator[tuple[int, Any]],
     out = sys.stdout
     out.write(head[:-1] + ', "rows": [')
     order = sorted(range(len(COLUMNS)), key=lambda j: COLUMNS[j])  # sort_keys within a row
-    keys = [json.dumps(COLUMNS[j]) for j in order]
+    quote = [digits is not None and j != 0 for j in order]  # high precision: strings
+    template = "{" + ", ".join(
+        f"{json.dumps(COLUMNS[j])}: " + ('"%s"' if q else "%s") for j, q in zip(order, quote,
+                                                                               strict=True)
+    ) + "}"
     first = True
     for _, sp in stream:
-        lines = []
-        for row in _rows(sp, digits):
-            vals = [row[j] if digits is None or j == 0 else json.dumps(row[j]) for j in order]
-            pairs = (f"{k}: {v}" for k, v in zip(keys, vals, strict=True))
-            lines.append("{" + ", ".join(pairs) + "}")
+        lines = [template % tuple(row[j] for j in order) for row in _rows(sp, digits)]
         if lines:
             out.write(("" if first else ", ") + ", ".join(lines))
             first = False

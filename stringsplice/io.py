@@ -113,6 +113,8 @@ def atomic_path(path: str | os.PathLike[str], force: bool = False,
         yield tmp
         with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
+        # mkstemp makes the file 0600; give it the mode a plain open() would have
+        os.chmod(tmp, 0o666 & ~_umask())
         if target.exists() and not force:  # appeared while we were writing
             raise OutputPathError(f"{str(target)!r} exists; pass --force to replace it")
         os.replace(tmp, target)
@@ -121,6 +123,12 @@ def atomic_path(path: str | os.PathLike[str], force: bool = False,
             tmp.unlink()
         raise
     _fsync_dir(target.parent)
+
+
+def _umask() -> int:
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
 
 
 def _fsync_dir(directory: Path) -> None:
@@ -298,14 +306,19 @@ def write_solve(
 
 
 class SweepWriter:
-    """Write a sweep a chunk at a time: ``with SweepWriter(path, kinks, attrs) as w:
-    w.write(start, splice_chunk)``. Group ``sweep``: ``kink`` (scale) and one dataset per
-    column of SWEEP_COLUMNS."""
+    """Write a sweep of ``num`` kinks a chunk at a time::
 
-    def __init__(self, path: str | os.PathLike[str], kinks: FloatArray,
+        with SweepWriter(path, num, attrs) as w:
+            w.write(start, splice_chunk)   # kinks start, start+1, ...
+
+    Group ``sweep``: ``kink`` (the dimension scale) and one dataset per column of
+    SWEEP_COLUMNS. The file appears at ``path`` only when the block ends without error.
+    """
+
+    def __init__(self, path: str | os.PathLike[str], num: int,
                  attrs: Mapping[str, Any], force: bool = False) -> None:
         self._cm = _new_file(path, force, "sweep", attrs)
-        self._kinks = np.asarray(kinks, dtype=np.float64)
+        self._num = int(num)
         self.path = Path(path)
         self._cols: dict[str, h5py.Dataset] = {}
 
@@ -314,8 +327,10 @@ class SweepWriter:
         try:
             g = f.create_group("sweep")
             g.attrs["description"] = "the solved constants against kink"
-            ks = _scale(g, "kink", self._kinks)
-            self._cols = {n: _variable(g, n, [ks]) for n in SWEEP_COLUMNS}
+            ks = g.create_dataset("kink", shape=(self._num,), dtype=np.float64)
+            _describe(ks, "kink")
+            ks.make_scale("kink")
+            self._cols = {"kink": ks, **{n: _variable(g, n, [ks]) for n in SWEEP_COLUMNS}}
         except BaseException as e:
             self._cm.__exit__(type(e), e, e.__traceback__)
             raise
@@ -324,7 +339,7 @@ class SweepWriter:
     def write(self, start: int, splice: Splice) -> None:
         flt = splice.as_float()
         stop = start + int(np.size(flt.kink))
-        for n in SWEEP_COLUMNS:
+        for n in ("kink", *SWEEP_COLUMNS):
             self._cols[n][start:stop] = getattr(flt, n)
 
     def __exit__(self, *exc: Any) -> bool | None:
