@@ -1,0 +1,463 @@
+"""A chain of N rigid links: the inextensible string discretized in reduced coordinates.
+
+Nodes j = 0..N sit at arc length s_j = j h, h = L/N; node 0 is the free end, node N the towed
+end, whose motion is prescribed. Link k = 0..N-1 joins nodes k and k+1 and has the angle
+theta_k, unit vectors e_k = (cos theta_k, sin theta_k), n_k = (-sin theta_k, cos theta_k) and
+tension T_k (T > 0 pulls). The state is (theta, omega = dtheta/dt): positions are rebuilt from
+the towed end backwards, x_k = x_N - h sum_{i >= k} e_i, so every link has length h to
+rounding and inextensibility (eq. vectorconstraint) holds by construction.
+
+Node masses m_j: mu h at interior nodes and, by default ("half"), mu h / 2 at the two end
+nodes. That is the trapezoidal rule for the mass and kinetic energy integrals: the lumped
+chain then approximates eq. vectorwave to O(h^2), where full masses mu h at the ends (total
+mass mu L (N+1)/N) are only O(h). (The towed node's mass only enters the energy accounting.)
+
+Equations of motion (node j < N, T_{-1} = 0 beyond the free end):
+
+    m_j a_j = T_j e_j - T_{j-1} e_{j-1},
+
+the discrete eq. vectorwave. Differentiating each link's constraint |x_{k+1} - x_k| = h twice,
+e_k . (a_{k+1} - a_k) = -h omega_k^2, gives for the tensions the tridiagonal system
+
+    (1/m_k + 1/m_{k+1}) T_k - cos(theta_{k+1} - theta_k) T_{k+1} / m_{k+1}
+                            - cos(theta_k - theta_{k-1}) T_{k-1} / m_k = h omega_k^2,
+
+with, in the last row (k = N-1, the link at the towed end), only 1/m_{N-1} on the diagonal and
+e_{N-1} . a_N added to the right-hand side: the towed end's prescribed acceleration. The matrix
+is symmetric with positive diagonal, diagonally dominant and strictly so in the first row
+(the half-mass free end), hence positive definite: LAPACK's dptsv (L D L^T, no pivoting)
+solves it stably in O(N). The normal projection n_k . (a_{k+1} - a_k) = h alpha_k then gives
+
+    h alpha_k = T_{k+1} sin(theta_{k+1} - theta_k) / m_{k+1}
+                - T_{k-1} sin(theta_k - theta_{k-1}) / m_k
+
+(for k = N-1 the first term is n_{N-1} . a_N). One right-hand side is a handful of
+length-N array operations and one tridiagonal solve: O(N).
+
+Energy: the tow does work on the chain at the rate P = (T_{N-1} e_{N-1} + m_N a_N) . v_N; the
+integrator carries W = int P dt as one more state, so KE(t) - KE(t0) - W(t) = 0 up to the
+integrator's error (the rigid links do no net work).
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+from scipy.integrate import DOP853
+from scipy.linalg.lapack import dptsv
+
+from .errors import DomainError, ParameterError, StringspliceError
+
+FloatArray = NDArray[np.float64]
+EndMass = Literal["half", "full"]
+END_MASSES = ("half", "full")
+
+#: A prescribed motion of the towed end: t -> array (3, 2) of its position, velocity and
+#: acceleration (rows), each (x, y).
+TowMotion = Callable[[float], ArrayLike]
+
+
+class SimulationFailed(RuntimeError, StringspliceError):
+    """The integrator could not continue (step size underflow, a non-finite state, ...).
+
+    Attributes
+    ----------
+    t : the simulated time it had reached.
+    """
+
+    def __init__(self, message: str, t: float) -> None:
+        self.t = t
+        super().__init__(message)
+
+
+def _positive(name: str, value: float) -> float:
+    value = float(value)
+    if not (math.isfinite(value) and value > 0):
+        raise ParameterError(f"{name} must be a positive finite number, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class Chain:
+    """N rigid links of length h = L/N with point masses at the N+1 nodes.
+
+    ``end_mass="half"`` (default) puts mu h / 2 at nodes 0 and N and mu h elsewhere;
+    ``"full"`` puts mu h at every node (first order; kept to measure the difference).
+    """
+
+    n: int
+    mu: float = 1.0
+    length: float = 1.0
+    end_mass: EndMass = "half"
+
+    def __post_init__(self) -> None:
+        if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)) or self.n < 2:
+            raise ParameterError(f"the chain needs at least 2 links, got n = {self.n!r}")
+        object.__setattr__(self, "n", int(self.n))
+        object.__setattr__(self, "mu", _positive("mu", self.mu))
+        object.__setattr__(self, "length", _positive("length", self.length))
+        if self.end_mass not in END_MASSES:
+            raise ParameterError(
+                f"end_mass must be one of {END_MASSES}, got {self.end_mass!r}"
+            )
+
+    @property
+    def h(self) -> float:
+        """Link length L/N."""
+        return self.length / self.n
+
+    @property
+    def s(self) -> FloatArray:
+        """Arc length of the nodes, s_j = j L / N, shape (N+1,)."""
+        return np.linspace(0.0, self.length, self.n + 1)
+
+    @property
+    def s_link(self) -> FloatArray:
+        """Arc length of the link midpoints, (k + 1/2) h, shape (N,): where T_k lives."""
+        return (np.arange(self.n, dtype=np.float64) + 0.5) * self.h
+
+    @property
+    def node_mass(self) -> FloatArray:
+        """m_j, shape (N+1,), summing to mu L ("half") or mu L (N+1)/N ("full")."""
+        m = np.full(self.n + 1, self.mu * self.h)
+        if self.end_mass == "half":
+            m[0] *= 0.5
+            m[-1] *= 0.5
+        return m
+
+    # --- kinematics -------------------------------------------------------------------
+
+    def positions(self, theta: ArrayLike, x_tow: ArrayLike) -> tuple[FloatArray, FloatArray]:
+        """Node positions (x, y), each (..., N+1), from link angles (..., N) and the towed
+        end's position (..., 2): x_k = x_N - h sum_{i >= k} e_i."""
+        th = np.asarray(theta, dtype=np.float64)
+        xt = np.asarray(x_tow, dtype=np.float64)
+        return (self._from_tow(np.cos(th), xt[..., 0]), self._from_tow(np.sin(th), xt[..., 1]))
+
+    def velocities(
+        self, theta: ArrayLike, omega: ArrayLike, v_tow: ArrayLike
+    ) -> tuple[FloatArray, FloatArray]:
+        """Node velocities, each (..., N+1): v_k = v_N - h sum_{i >= k} omega_i n_i."""
+        th = np.asarray(theta, dtype=np.float64)
+        om = np.asarray(omega, dtype=np.float64)
+        vt = np.asarray(v_tow, dtype=np.float64)
+        return (
+            self._from_tow(-om * np.sin(th), vt[..., 0]),
+            self._from_tow(om * np.cos(th), vt[..., 1]),
+        )
+
+    def _from_tow(self, comp: FloatArray, end: FloatArray) -> FloatArray:
+        tail = np.cumsum(comp[..., ::-1], axis=-1)[..., ::-1]  # sum over i >= k
+        out = np.empty(comp.shape[:-1] + (self.n + 1,))
+        out[..., -1] = end
+        out[..., :-1] = end[..., None] - self.h * tail
+        return out
+
+    def project(
+        self, x: ArrayLike, y: ArrayLike, vx: ArrayLike, vy: ArrayLike
+    ) -> tuple[FloatArray, FloatArray, float]:
+        """The chain state (theta, omega), each (N,), for node positions and velocities
+        (N+1,) of a continuum motion, and the kinetic energy the projection removes.
+
+        theta_k is the angle of the chord x_{k+1} - x_k (unwrapped along the chain). The
+        velocities u_j are projected onto the chain's constraints e_k . (v_{k+1} - v_k) = 0
+        in the mass metric, keeping the towed end's: v minimizes sum_j m_j |v_j - u_j|^2, i.e.
+
+            v_j = u_j + (J_j e_j - J_{j-1} e_{j-1}) / m_j,   A J = (e_k . (u_{k+1} - u_k))_k,
+
+        with A the tension matrix: the velocity the nodes keep if the links turned rigid at
+        once, through impulsive tensions J. Then omega_k = n_k . (v_{k+1} - v_k) / h. The
+        third value is sum_j m_j |u_j - v_j|^2 / 2, the energy such an inelastic impulse
+        dissipates (Carnot); zero for a motion that keeps every chord's length. (The chain's
+        kinetic energy changes by that plus the impulsive work of the towed end, which keeps
+        its velocity.) Reconstructing from the towed end alone would instead shift every node
+        beyond a stretching chord by the whole stretching rate.
+        """
+        arrs = [np.asarray(a, dtype=np.float64) for a in (x, y, vx, vy)]
+        if any(a.shape != (self.n + 1,) for a in arrs):
+            raise ParameterError(f"node arrays must have shape ({self.n + 1},)")
+        if not all(np.all(np.isfinite(a)) for a in arrs):
+            raise ParameterError("node positions and velocities must be finite")
+        x, y, ux, uy = arrs
+        dx, dy = np.diff(x), np.diff(y)
+        if np.any(np.hypot(dx, dy) <= 0):
+            raise ParameterError("two neighbouring nodes coincide: the link angle is undefined")
+        theta = np.unwrap(np.arctan2(dy, dx))
+        c, s = np.cos(theta), np.sin(theta)
+        im = self._inv_mass
+        diag = im.copy()
+        diag[:-1] += im[1:]
+        off = -np.cos(np.diff(theta)) * im[1:]
+        stretch = c * np.diff(ux) + s * np.diff(uy)
+        _, _, J, info = dptsv(diag, off, stretch)
+        if info != 0:  # pragma: no cover - positive definite for finite input
+            raise ParameterError(f"velocity projection failed (LAPACK dptsv info = {info})")
+        fx, fy = J * c, J * s  # impulse of link k on node k is +J_k e_k, on node k+1 -J_k e_k
+        vx_, vy_ = ux.copy(), uy.copy()
+        vx_[:-1] += fx * im
+        vy_[:-1] += fy * im
+        vx_[1:-1] -= fx[:-1] * im[1:]
+        vy_[1:-1] -= fy[:-1] * im[1:]
+        omega = (-s * np.diff(vx_) + c * np.diff(vy_)) / self.h
+        removed = 0.5 * float(np.sum(self.node_mass * ((ux - vx_) ** 2 + (uy - vy_) ** 2)))
+        return theta, omega, removed
+
+    def kinetic_energy(self, vx: ArrayLike, vy: ArrayLike) -> FloatArray:
+        """sum_j m_j |v_j|^2 / 2 over all N+1 nodes, for velocities (..., N+1)."""
+        vx, vy = np.asarray(vx, dtype=np.float64), np.asarray(vy, dtype=np.float64)
+        return np.asarray(0.5 * np.sum(self.node_mass * (vx * vx + vy * vy), axis=-1),
+                          dtype=np.float64)
+
+    # --- dynamics ---------------------------------------------------------------------
+
+    def tensions(self, theta: ArrayLike, omega: ArrayLike, a_tow: ArrayLike) -> FloatArray:
+        """Link tensions T (N,) for a state, given the towed end's acceleration (2,)."""
+        th = np.asarray(theta, dtype=np.float64)
+        return self._tensions(th, np.asarray(omega, dtype=np.float64),
+                              np.asarray(a_tow, dtype=np.float64),
+                              np.cos(th), np.sin(th), np.diff(th))
+
+    def _tensions(self, th: FloatArray, om: FloatArray, a: FloatArray, c: FloatArray,
+                  s: FloatArray, dth: FloatArray) -> FloatArray:
+        im = self._inv_mass
+        diag = im.copy()
+        diag[:-1] += im[1:]
+        off = -np.cos(dth) * im[1:]
+        rhs = self.h * om * om
+        rhs[-1] += c[-1] * a[0] + s[-1] * a[1]
+        _, _, tension, info = dptsv(diag, off, rhs)
+        if info != 0:
+            # cannot happen for a finite state: the matrix is positive definite
+            raise SimulationFailed(f"tension solve failed (LAPACK dptsv info = {info})", math.nan)
+        return tension
+
+    def angular_accelerations(
+        self, theta: ArrayLike, omega: ArrayLike, a_tow: ArrayLike
+    ) -> tuple[FloatArray, FloatArray]:
+        """(T, alpha): tensions and d omega/dt, each (N,), for a state and a_tow (2,)."""
+        th = np.asarray(theta, dtype=np.float64)
+        a = np.asarray(a_tow, dtype=np.float64)
+        c, s, dth = np.cos(th), np.sin(th), np.diff(th)
+        tension = self._tensions(th, np.asarray(omega, dtype=np.float64), a, c, s, dth)
+        return tension, self._alpha(tension, a, c, s, dth)
+
+    def _alpha(self, tension: FloatArray, a: FloatArray, c: FloatArray, s: FloatArray,
+               dth: FloatArray) -> FloatArray:
+        w = np.sin(dth) * self._inv_mass[1:]
+        ha = np.zeros(self.n)
+        ha[:-1] = tension[1:] * w
+        ha[1:] -= tension[:-1] * w
+        ha[-1] += c[-1] * a[1] - s[-1] * a[0]
+        return ha / self.h
+
+    @property
+    def _inv_mass(self) -> FloatArray:
+        """1/m_j for the free nodes j = 0..N-1."""
+        return 1.0 / self.node_mass[:-1]
+
+
+@dataclass(frozen=True)
+class ChainRun:
+    """The chain's motion at the frame times.
+
+    Attributes
+    ----------
+    chain : the discretization.
+    t : frame times (nt,).
+    theta, omega : link angles and rates (nt, N).
+    x, y, vx, vy : node positions and velocities (nt, N+1), node 0 the free end.
+    tension : link tensions (nt, N), at arc lengths ``chain.s_link``.
+    kinetic : kinetic energy (nt,); work : work done by the tow since t[0] (nt,).
+    min_tension, min_tension_time, min_tension_s : the least tension over every accepted
+        step and frame, and where it occurred (compression if negative).
+    nfev, nsteps : right-hand-side evaluations and accepted steps of the integrator.
+    rtol, atol : the integrator's tolerances. wall_time : seconds spent integrating.
+    """
+
+    chain: Chain
+    t: FloatArray
+    theta: FloatArray
+    omega: FloatArray
+    x: FloatArray
+    y: FloatArray
+    vx: FloatArray
+    vy: FloatArray
+    tension: FloatArray
+    kinetic: FloatArray
+    work: FloatArray
+    min_tension: float
+    min_tension_time: float
+    min_tension_s: float
+    nfev: int
+    nsteps: int
+    rtol: float
+    atol: float
+    wall_time: float
+
+    @property
+    def energy_residual(self) -> FloatArray:
+        """KE(t) - KE(t0) - W(t) (nt,): zero for an exact integration."""
+        return self.kinetic - self.kinetic[0] - self.work
+
+    @property
+    def link_lengths(self) -> FloatArray:
+        """|x_{k+1} - x_k| at every frame (nt, N): h to rounding."""
+        return np.hypot(np.diff(self.x, axis=-1), np.diff(self.y, axis=-1))
+
+
+def _tow_array(tow: TowMotion, t: float) -> FloatArray:
+    arr = np.asarray(tow(t), dtype=np.float64)
+    if arr.shape != (3, 2):
+        raise ParameterError(
+            f"the towed-end motion must return an array of shape (3, 2) "
+            f"(position, velocity, acceleration), got shape {arr.shape}"
+        )
+    if not np.all(np.isfinite(arr)):
+        raise SimulationFailed(f"the towed end's motion is not finite at t = {t!r}", t)
+    return arr
+
+
+def check_tolerances(rtol: float, atol: float) -> tuple[float, float]:
+    """Both tolerances positive and finite, rtol at least scipy's floor (100 eps)."""
+    rtol, atol = _positive("rtol", rtol), _positive("atol", atol)
+    floor = 100 * np.finfo(np.float64).eps  # scipy's RK solvers raise rtol to this anyway
+    if rtol < floor:
+        raise ParameterError(f"rtol must be at least 100*eps = {floor!r}, got {rtol!r}")
+    return rtol, atol
+
+
+def chain_rhs(chain: Chain, tow: TowMotion) -> Callable[[float, FloatArray], FloatArray]:
+    """The first-order system y' = f(t, y) for y = (theta (N), omega (N), W), W the tow's work.
+
+    f = (omega, alpha, P): one tridiagonal solve and O(N) array operations per call.
+    """
+    n = chain.n
+    m_tow = float(chain.node_mass[-1])
+
+    def rhs(t: float, y: FloatArray) -> FloatArray:
+        th, om = y[:n], y[n:2 * n]
+        tw = _tow_array(tow, t)
+        c, s, dth = np.cos(th), np.sin(th), np.diff(th)
+        tension = chain._tensions(th, om, tw[2], c, s, dth)
+        out = np.empty(2 * n + 1)
+        out[:n] = om
+        out[n:2 * n] = chain._alpha(tension, tw[2], c, s, dth)
+        out[2 * n] = (tension[-1] * (c[-1] * tw[1, 0] + s[-1] * tw[1, 1])
+                      + m_tow * (tw[2] @ tw[1]))
+        return out
+
+    return rhs
+
+
+def run_chain(
+    chain: Chain,
+    tow: TowMotion,
+    theta0: ArrayLike,
+    omega0: ArrayLike,
+    t0: float,
+    t1: float,
+    *,
+    t_eval: ArrayLike | None = None,
+    rtol: float = 1e-8,
+    atol: float = 1e-8,
+    max_step: float = math.inf,
+    progress: Callable[[float], None] | None = None,
+) -> ChainRun:
+    """Integrate the chain from the state (theta0, omega0) at t0 to t1 with DOP853.
+
+    Parameters
+    ----------
+    tow : the towed end's motion, t -> (3, 2) array (position, velocity, acceleration).
+    theta0, omega0 : initial link angles and rates, (N,) each (see ``Chain.project``).
+    t_eval : frame times in [t0, t1], increasing; default 101 evenly spaced.
+    rtol, atol : DOP853's tolerances, for every state (angles, rates and the tow's work).
+    progress : called with the simulated time after every accepted step.
+
+    This is the loop ``scipy.integrate.solve_ivp(method="DOP853", t_eval=...)`` runs,
+    written out so that it can report progress, count steps, track the least tension at
+    every step and stop at the first non-finite state.
+    """
+    t0, t1 = float(t0), float(t1)
+    if not (math.isfinite(t0) and math.isfinite(t1)) or t1 <= t0:
+        raise DomainError(f"need finite t0 < t1, got t0 = {t0!r}, t1 = {t1!r}")
+    rtol, atol = check_tolerances(rtol, atol)
+    n = chain.n
+    th0 = np.array(theta0, dtype=np.float64).reshape(-1)  # copies: never alias the caller's
+    om0 = np.array(omega0, dtype=np.float64).reshape(-1)
+    if th0.shape != (n,) or om0.shape != (n,):
+        raise ParameterError(f"theta0 and omega0 must have shape ({n},)")
+    if not (np.all(np.isfinite(th0)) and np.all(np.isfinite(om0))):
+        raise ParameterError("theta0 and omega0 must be finite")
+    frames = np.linspace(t0, t1, 101) if t_eval is None else np.array(t_eval, dtype=np.float64)
+    if frames.ndim != 1 or frames.size == 0 or np.any(np.diff(frames) <= 0) or not (
+        t0 <= frames[0] and frames[-1] <= t1
+    ):
+        raise ParameterError("t_eval must be increasing times inside [t0, t1]")
+
+    rhs = chain_rhs(chain, tow)
+    y0 = np.concatenate([th0, om0, [0.0]])
+    solver = DOP853(rhs, t0, y0, t1, rtol=rtol, atol=atol, max_step=max_step)
+    states = np.empty((frames.size, 2 * n + 1))
+    k = 0
+    while k < frames.size and frames[k] == t0:
+        states[k] = y0
+        k += 1
+    tmin, tmin_t, tmin_s = math.inf, t0, 0.0
+
+    def track(t: float, y: FloatArray) -> None:
+        nonlocal tmin, tmin_t, tmin_s
+        tension = chain.tensions(y[:n], y[n:2 * n], _tow_array(tow, t)[2])
+        i = int(np.argmin(tension))
+        if tension[i] < tmin:
+            tmin, tmin_t, tmin_s = float(tension[i]), t, float(chain.s_link[i])
+
+    track(t0, y0)
+    start = time.perf_counter()
+    nsteps = 0
+    while solver.status == "running":
+        t_old = solver.t
+        message = solver.step()
+        if solver.status == "failed":
+            raise SimulationFailed(
+                f"the integrator stopped at t = {solver.t!r}: {message}", solver.t
+            )
+        if not np.all(np.isfinite(solver.y)):
+            raise SimulationFailed(f"the chain's state became non-finite at t = {solver.t!r}",
+                                   solver.t)
+        nsteps += 1
+        track(solver.t, solver.y)
+        j = k
+        while j < frames.size and frames[j] <= solver.t:
+            j += 1
+        if j > k:
+            dense = solver.dense_output()
+            for i in range(k, j):
+                states[i] = dense(frames[i])
+            k = j
+        if progress is not None:
+            progress(solver.t)
+        if solver.t == t_old:  # pragma: no cover - DOP853 reports this as "failed"
+            raise SimulationFailed(f"no progress at t = {solver.t!r}", solver.t)
+    wall = time.perf_counter() - start
+
+    theta, omega, work = states[:, :n], states[:, n:2 * n], states[:, 2 * n]
+    tows = np.array([_tow_array(tow, float(t)) for t in frames])
+    x, y = chain.positions(theta, tows[:, 0])
+    vx, vy = chain.velocities(theta, omega, tows[:, 1])
+    tension = np.array([chain.tensions(theta[i], omega[i], tows[i, 2])
+                        for i in range(frames.size)])
+    fi, li = (int(v) for v in np.unravel_index(int(np.argmin(tension)), tension.shape))
+    if tension[fi, li] < tmin:
+        tmin, tmin_t, tmin_s = float(tension[fi, li]), float(frames[fi]), float(chain.s_link[li])
+    return ChainRun(
+        chain=chain, t=frames, theta=theta.copy(), omega=omega.copy(), x=x, y=y, vx=vx, vy=vy,
+        tension=tension, kinetic=chain.kinetic_energy(vx, vy), work=work.copy(),
+        min_tension=tmin, min_tension_time=tmin_t, min_tension_s=tmin_s,
+        nfev=int(solver.nfev), nsteps=nsteps, rtol=rtol, atol=atol, wall_time=wall,
+    )

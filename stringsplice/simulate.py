@@ -1,0 +1,289 @@
+"""The real string, simulated: a chain towed by the pseudosolution's own towed end.
+
+The towed end s = L follows the pseudosolution's motion of that point, which for |t| < T lies
+on the exact bulk solution (module ``bulk``: position, velocity and acceleration in closed
+form, plus the scene's uniform velocity). The chain (module ``chain``) starts at t0 from the
+pseudosolution's shape and velocity there, projected onto its constraints, and its motion is
+compared with the pseudosolution on the same frames: the nodes s_j = j L/N for positions, the
+link midpoints for tensions.
+
+The window. The pseudosolution exists for |t| <= T, T = sqrt(mu_tilde L^(3/2) / (c^2+1)); at
+|t| = T the splice point reaches s = L and the whole string is the straight end piece. For
+continuous tangents (c = 0) T is also the instant at which s = L is the bulk's critical point
+s_c, where w = (mu_tilde L^(3/2) - t^2)^(1/2) = 0 and the towed end's angular velocity and
+acceleration (both ~ 1/w) diverge. A simulation therefore needs -T < t0 < t1 < T. The default
+is the same fraction of the window for every kink, (t0, t1) = (-f T, f T) with
+f = 0.8^(3/4) = 0.846: the instants at which the splice point is at s_m = 0.8 L. There the
+towed end's acceleration is at most 1/sqrt(1 - f^2) = 1.9 times its t = 0 value (c = 0; less
+for c > 0, where w >= c |t| > 0), the run covers the splice point's trip to the free end and
+back, and s_m(t0) is a node of every chain whose N is a multiple of 5, so that a kinked start
+is projected onto the chain the same way for every such N (see ``Chain.project``: the link
+that straddles a kink stretches at a rate set by where the kink falls inside it).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from .chain import Chain, ChainRun, EndMass, SimulationFailed, check_tolerances, run_chain
+from .errors import DomainError, ParameterError
+from .params import StringParams
+from .pseudosolution import Pseudosolution, Scene
+
+FloatArray = NDArray[np.float64]
+
+#: The default window starts and ends when the splice point is at s_m = 0.8 L ...
+DEFAULT_START_SPLICE = 0.8
+#: ... that is, (t0, t1) = (-f T, f T), f = 0.8^(3/4) (s_m = L |t/T|^(4/3), eq. sm).
+DEFAULT_WINDOW_FRACTION = DEFAULT_START_SPLICE**0.75
+DEFAULT_N = 400
+DEFAULT_RTOL = 1e-8
+DEFAULT_ATOL = 1e-8
+DEFAULT_FRAMES = 101
+
+__all__ = [
+    "DEFAULT_ATOL", "DEFAULT_FRAMES", "DEFAULT_N", "DEFAULT_RTOL", "DEFAULT_START_SPLICE",
+    "DEFAULT_WINDOW_FRACTION",
+    "PseudosolutionTow", "Simulation", "SimulationFailed", "check_window", "default_window",
+    "pseudo_energy", "simulate", "simulate_model",
+]
+
+
+def default_window(model: Pseudosolution) -> tuple[float, float]:
+    """(t0, t1) = (-f T, f T), f = 0.8^(3/4): s_m = 0.8 L at both ends (module docstring)."""
+    T = model.half_window
+    return -DEFAULT_WINDOW_FRACTION * T, DEFAULT_WINDOW_FRACTION * T
+
+
+def check_window(model: Pseudosolution, t0: float, t1: float) -> tuple[float, float]:
+    """Return (t0, t1) as floats, or raise DomainError unless -T < t0 < t1 < T."""
+    T = model.half_window
+    for name, value in (("t0", t0), ("t1", t1)):
+        v = float(value)
+        if not math.isfinite(v):
+            raise DomainError(f"{name} must be a finite number, got {v!r}")
+        if abs(v) >= T:
+            raise DomainError(
+                f"{name} = {v!r} is outside the open window (-T, T) = ({-T:.6g}, {T:.6g}): "
+                "at |t| >= T the splice point has reached the towed end s = L, where the "
+                "towed end's motion is singular (kink 0) or no longer the bulk's"
+            )
+    t0, t1 = float(t0), float(t1)
+    if t1 <= t0:
+        raise DomainError(f"t1 must be later than t0, got t0 = {t0!r}, t1 = {t1!r}")
+    return t0, t1
+
+
+@dataclass(frozen=True)
+class PseudosolutionTow:
+    """The towed end's motion in a pseudosolution: the bulk at s = L plus the scene velocity,
+
+        X = X^b(L, t) + V t,  dX/dt = dX^b/dt(L, t) + V,  d^2X/dt^2 = d^2X^b/dt^2(L, t),
+
+    in closed form (module ``bulk``). Calling it returns a (3, 2) array (position, velocity,
+    acceleration). Only defined for |t| < T, where s = L is on the bulk.
+    """
+
+    model: Pseudosolution
+
+    def __post_init__(self) -> None:
+        p = self.model.params
+        L = p.length
+        object.__setattr__(self, "_r", math.sqrt(p.mu_tilde) * L**0.75)
+        object.__setattr__(self, "_v", p.speed_coefficient * L**0.25)
+
+    def __call__(self, t: float) -> FloatArray:
+        # bulk.root/angle/position/velocity/acceleration at s = L, written with scalar math:
+        # this runs once per right-hand side, where numpy's per-call overhead would cost 4x.
+        m = self.model
+        t = float(t)
+        L, r, v = m.params.length, self._r, self._v  # type: ignore[attr-defined]
+        at = abs(t)
+        if at >= m.half_window:
+            raise DomainError(f"the towed end is on the bulk only for |t| < T, got t = {t!r}")
+        w = math.sqrt((r - at) * (r + at))
+        phi = -(2.0 / 3.0) * math.atan2(t, w)
+        ch, sh = math.cos(0.5 * phi), math.sin(0.5 * phi)
+        vx, vy = m.scene.vx, m.scene.vy
+        return np.array([
+            [L * (2 * math.cos(phi) - math.cos(2 * phi)) + vx * t,
+             L * (2 * math.sin(phi) + math.sin(2 * phi)) + vy * t],
+            [-v * sh + vx, -v * ch + vy],
+            [v / 3.0 * ch / w, -v / 3.0 * sh / w],
+        ])
+
+
+def pseudo_energy(model: Pseudosolution, t: FloatArray, order: int = 48) -> tuple[
+    FloatArray, FloatArray
+]:
+    """Kinetic energy of the continuum pseudosolution and the tow's power into it at times t.
+
+    KE = mu s_m |v_end|^2 / 2 (the end piece translates rigidly) + int_{s_m}^{L} mu |v|^2/2 ds
+    (Gauss-Legendre of ``order`` points in u, s = s_m + (L - s_m) u^4, which smooths both the
+    bulk's (s - s_m)^(1/2) angle at c = 0 and its s^(1/4) speed at t = 0, when s_m = 0).
+    Power = sigma^b(L) t^b(L) . v(L).
+    """
+    t = np.asarray(t, dtype=np.float64)
+    L, mu = model.params.length, model.params.mu
+    u, wq = np.polynomial.legendre.leggauss(order)
+    u, wq = 0.5 * (u + 1.0), 0.5 * wq
+    sm = model.splice_point(t)
+    s = sm[:, None] + (L - sm[:, None]) * u[None, :] ** 4
+    f = model.evaluate(s, t[:, None], ("vx", "vy"))
+    jac = 4.0 * (L - sm[:, None]) * u[None, :] ** 3
+    ke_bulk = 0.5 * mu * np.sum(wq * jac * (f["vx"] ** 2 + f["vy"] ** 2), axis=-1)
+    e = model.evaluate(np.zeros_like(t), t, ("vx", "vy"))  # the end piece, where s_m > 0
+    ke_end = np.where(sm > 0, 0.5 * mu * sm * (e["vx"] ** 2 + e["vy"] ** 2), 0.0)
+    end = model.evaluate(np.full_like(t, L), t, ("sigma", "phi", "vx", "vy"))
+    power = end["sigma"] * (np.cos(end["phi"]) * end["vx"] + np.sin(end["phi"]) * end["vy"])
+    return ke_bulk + ke_end, power
+
+
+def _cumulative_work(model: Pseudosolution, t: FloatArray, order: int = 8) -> FloatArray:
+    """int_{t[0]}^{t} P dt at each frame, Gauss-Legendre on every frame interval."""
+    u, wq = np.polynomial.legendre.leggauss(order)
+    a, b = t[:-1], t[1:]
+    tq = 0.5 * (a[:, None] + b[:, None]) + 0.5 * (b - a)[:, None] * u[None, :]
+    _, p = pseudo_energy(model, tq.reshape(-1))
+    inc = 0.5 * (b - a) * np.sum(wq * p.reshape(tq.shape), axis=-1)
+    return np.concatenate([[0.0], np.cumsum(inc)])
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """A chain simulation of one pseudosolution scene, with the pseudosolution beside it.
+
+    Attributes
+    ----------
+    kink, E : the splice's kink (rad) and its relative error E (eq. properr).
+    params, scene : the string and the scene's uniform velocity.
+    t0, t1 : the simulated window; run : the chain's motion (``ChainRun``) at the frames.
+    pseudo_x, pseudo_y, pseudo_vx, pseudo_vy : the pseudosolution's positions and velocities
+        at the nodes (nt, N+1).
+    pseudo_sigma : its stress at the link midpoints (nt, N), beside ``run.tension``.
+    splice_point : s_m at each frame (nt,).
+    pseudo_kinetic, pseudo_work : the continuum pseudosolution's kinetic energy and the work
+        its towed end's tension does on it since t0 (nt,); equal changes mean it balances.
+    projection_energy : kinetic energy the projection of the initial velocity onto the
+        chain's constraints removed (``Chain.project``).
+    """
+
+    kink: float
+    E: float
+    params: StringParams
+    scene: Scene
+    t0: float
+    t1: float
+    run: ChainRun
+    pseudo_x: FloatArray
+    pseudo_y: FloatArray
+    pseudo_vx: FloatArray
+    pseudo_vy: FloatArray
+    pseudo_sigma: FloatArray
+    splice_point: FloatArray
+    pseudo_kinetic: FloatArray
+    pseudo_work: FloatArray
+    projection_energy: float
+
+    @property
+    def t(self) -> FloatArray:
+        return self.run.t
+
+    @property
+    def n(self) -> int:
+        return self.run.chain.n
+
+    @property
+    def deviation(self) -> FloatArray:
+        """max over the nodes of |X_sim - X_pseudo| / L at each frame (nt,)."""
+        d = np.hypot(self.run.x - self.pseudo_x, self.run.y - self.pseudo_y)
+        return np.max(d, axis=-1) / self.params.length
+
+    @property
+    def free_end_distance(self) -> FloatArray:
+        """|X_sim(0, t) - X_pseudo(0, t)| at each frame (nt,)."""
+        return np.hypot(self.run.x[:, 0] - self.pseudo_x[:, 0],
+                        self.run.y[:, 0] - self.pseudo_y[:, 0])
+
+    @property
+    def min_tension(self) -> float:
+        return self.run.min_tension
+
+    @property
+    def compression(self) -> bool:
+        """True if some link was ever compressed: the string model breaks down there."""
+        return self.run.min_tension < 0
+
+    @property
+    def energy_residual(self) -> FloatArray:
+        """The chain's KE(t) - KE(t0) - W(t) (nt,)."""
+        return self.run.energy_residual
+
+    @property
+    def pseudo_energy_residual(self) -> FloatArray:
+        """The pseudosolution's KE(t) - KE(t0) - W(t) (nt,): zero for a true motion."""
+        return self.pseudo_kinetic - self.pseudo_kinetic[0] - self.pseudo_work
+
+
+def simulate_model(
+    model: Pseudosolution,
+    *,
+    n: int = DEFAULT_N,
+    t0: float | None = None,
+    t1: float | None = None,
+    frames: int = DEFAULT_FRAMES,
+    rtol: float = DEFAULT_RTOL,
+    atol: float = DEFAULT_ATOL,
+    end_mass: EndMass = "half",
+    progress: Callable[[float], None] | None = None,
+) -> Simulation:
+    """Simulate an N-link chain towed by ``model``'s towed end from t0 to t1.
+
+    ``t0``/``t1`` default to ``default_window(model)``; ``frames`` evenly spaced instants in
+    [t0, t1] (both included) are recorded. Raises ParameterError (n < 2, frames < 2, tolerances not
+    positive) or DomainError (t0, t1 not inside (-T, T), t1 <= t0) before any work, and
+    SimulationFailed if the integrator cannot go on.
+    """
+    p = model.params
+    chain = Chain(n, p.mu, p.length, end_mass)
+    d0, d1 = default_window(model)
+    t0, t1 = check_window(model, d0 if t0 is None else t0, d1 if t1 is None else t1)
+    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 2:
+        raise ParameterError(f"frames must be an integer of at least 2, got {frames!r}")
+    rtol, atol = check_tolerances(rtol, atol)
+    tow = PseudosolutionTow(model)
+    times = np.linspace(t0, t1, int(frames))
+
+    start = model.evaluate(chain.s, t0, ("x", "y", "vx", "vy"))
+    theta0, omega0, removed = chain.project(start["x"], start["y"], start["vx"], start["vy"])
+    run = run_chain(chain, tow, theta0, omega0, t0, t1, t_eval=times, rtol=rtol, atol=atol,
+                    progress=progress)
+
+    ps = model.evaluate(chain.s[None, :], times[:, None], ("x", "y", "vx", "vy"))
+    sig = model.evaluate(chain.s_link[None, :], times[:, None], ("sigma",))["sigma"]
+    ke, _ = pseudo_energy(model, times)
+    return Simulation(
+        kink=float(model.splice.kink), E=float(model.splice.E), params=p, scene=model.scene,
+        t0=t0, t1=t1, run=run, pseudo_x=ps["x"], pseudo_y=ps["y"],
+        pseudo_vx=ps["vx"], pseudo_vy=ps["vy"], pseudo_sigma=sig,
+        splice_point=model.splice_point(times), pseudo_kinetic=ke,
+        pseudo_work=_cumulative_work(model, times), projection_energy=removed,
+    )
+
+
+def simulate(
+    kink: float = 0.0,
+    params: StringParams | None = None,
+    scene: str | tuple[float, float] = "sym",
+    **options: object,
+) -> Simulation:
+    """``simulate_model(Pseudosolution.from_kink(kink, params, scene), **options)``.
+
+    >>> sim = simulate(0.0, n=40, frames=5, rtol=1e-6, atol=1e-6)  # doctest: +SKIP
+    """
+    return simulate_model(Pseudosolution.from_kink(kink, params, scene), **options)  # type: ignore[arg-type]

@@ -1,0 +1,361 @@
+"""The chain simulator on problems with exact answers, its invariants, and its errors."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+from scipy.linalg import solve_banded
+
+import stringsplice as ss
+from stringsplice.chain import Chain, SimulationFailed, chain_rhs, run_chain
+from stringsplice.simulate import (
+    DEFAULT_START_SPLICE,
+    PseudosolutionTow,
+    check_window,
+    default_window,
+    pseudo_energy,
+    simulate,
+    simulate_model,
+)
+
+EPS = float(np.finfo(np.float64).eps)
+
+
+def straight_pull(a: float, angle: float, x0: float = 1.0):
+    """The towed end of a straight string pulled along itself at constant acceleration a."""
+    e = np.array([math.cos(angle), math.sin(angle)])
+
+    def tow(t: float) -> np.ndarray:
+        return np.array([(x0 + 0.5 * a * t * t) * e, a * t * e, a * e])
+
+    return tow
+
+
+def fixed(t: float) -> np.ndarray:
+    return np.zeros((3, 2))
+
+
+def circle(radius: float, rate: float):
+    def tow(t: float) -> np.ndarray:
+        c, s = math.cos(rate * t), math.sin(rate * t)
+        return np.array([[radius * c, radius * s], [-radius * rate * s, radius * rate * c],
+                         [-radius * rate**2 * c, -radius * rate**2 * s]])
+
+    return tow
+
+
+# --- exact problems ---------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("end_mass", ["half", "full"])
+def test_straight_pull_tension_is_mu_a_s(end_mass: str) -> None:
+    a, angle, mu = 0.7, 0.3, 1.3
+    chain = Chain(16, mu=mu, length=2.0, end_mass=end_mass)
+    run = run_chain(chain, straight_pull(a, angle), np.full(16, angle), np.zeros(16), 0.0, 1.0,
+                    t_eval=np.linspace(0, 1, 6), rtol=1e-10, atol=1e-12)
+    # half end masses: sigma = mu a s at every link midpoint, exactly; full: mu a (s + h/2)
+    expected = mu * a * (chain.s_link + (0.0 if end_mass == "half" else chain.h / 2))
+    np.testing.assert_allclose(run.tension, np.broadcast_to(expected, run.tension.shape),
+                               rtol=1e-12, atol=0)
+    np.testing.assert_allclose(run.theta, angle, rtol=0, atol=1e-13)
+    # the nodes move with the towed end: x_j = x_N - (L - s_j) e
+    xn = 1.0 + 0.5 * a * run.t**2
+    np.testing.assert_allclose(run.x, (xn[:, None] - (2.0 - chain.s)) * math.cos(angle),
+                               atol=1e-12)
+    assert run.min_tension > 0
+
+
+def test_rigid_rotation_about_the_towed_end() -> None:
+    """A straight chain spinning about its fixed towed end at omega: steady tension.
+
+    With rho = L - s the distance from the pivot, the discrete chain's tension at link
+    midpoints is exactly mu omega^2 ((L^2 - rho^2)/2 + h^2/8): the continuum's closed form
+    mu omega^2 (L^2 - rho^2)/2 plus the half-mass chain's O(h^2) offset.
+    """
+    n, w, mu, L = 24, 2.5, 0.8, 1.5
+    chain = Chain(n, mu=mu, length=L)
+    run = run_chain(chain, fixed, np.full(n, 0.4), np.full(n, w), 0.0, 2.0,
+                    t_eval=np.linspace(0, 2, 9), rtol=1e-11, atol=1e-12)
+    rho = L - chain.s_link
+    continuum = mu * w**2 * (L**2 - rho**2) / 2
+    discrete = continuum + mu * w**2 * chain.h**2 / 8
+    np.testing.assert_allclose(run.tension, np.broadcast_to(discrete, run.tension.shape),
+                               rtol=1e-9)
+    np.testing.assert_allclose(run.theta, 0.4 + w * run.t[:, None] + 0 * run.theta, atol=1e-9)
+    np.testing.assert_allclose(run.omega, w, atol=1e-9)
+    assert np.max(np.abs(run.tension[0] - continuum)) == pytest.approx(
+        mu * w**2 * chain.h**2 / 8, rel=1e-9)
+
+
+def test_rotation_tension_converges_to_the_continuum_at_second_order() -> None:
+    w = 1.7
+    errs = []
+    for n in (10, 20, 40):
+        chain = Chain(n)
+        T = chain.tensions(np.zeros(n), np.full(n, w), np.zeros(2))
+        rho = 1.0 - chain.s_link
+        errs.append(np.max(np.abs(T - w**2 * (1 - rho**2) / 2)))
+    assert np.log2(errs[0] / errs[1]) == pytest.approx(2, abs=1e-9)
+    assert np.log2(errs[1] / errs[2]) == pytest.approx(2, abs=1e-9)
+
+
+@pytest.mark.parametrize("tol", [1e-6, 1e-10])
+def test_energy_balance_to_the_integrator_tolerance(tol: float) -> None:
+    """KE(t) - KE(t0) = work done by the tow, on a chain whipped around by a circling tow."""
+    n = 20
+    chain = Chain(n)
+    rng = np.random.default_rng(5)
+    theta0 = 0.3 * rng.standard_normal(n).cumsum() / math.sqrt(n)
+    omega0 = rng.standard_normal(n)
+    run = run_chain(chain, circle(0.3, 4.0), theta0, omega0, 0.0, 1.5, rtol=tol, atol=tol)
+    scale = np.max(np.abs(run.kinetic)) + np.max(np.abs(run.work))
+    assert np.max(np.abs(run.work)) > 0.1 * scale  # the tow does real work here
+    assert np.max(np.abs(run.energy_residual)) < 100 * tol * scale
+
+
+def test_links_keep_their_length_to_rounding() -> None:
+    n = 40
+    chain = Chain(n, length=3.0)
+    rng = np.random.default_rng(1)
+    run = run_chain(chain, circle(0.5, 3.0), rng.uniform(-3, 3, n), rng.standard_normal(n),
+                    0.0, 1.0, t_eval=np.linspace(0, 1, 11), rtol=1e-8, atol=1e-8)
+    bound = 8 * EPS * max(np.max(np.abs(run.x)), np.max(np.abs(run.y)))
+    assert np.max(np.abs(run.link_lengths - chain.h)) <= bound
+
+
+def test_tension_solve_matches_a_general_banded_solver() -> None:
+    n = 50
+    chain = Chain(n)
+    rng = np.random.default_rng(2)
+    theta, omega, acc = rng.uniform(-3, 3, n), rng.standard_normal(n), rng.standard_normal(2)
+    T = chain.tensions(theta, omega, acc)
+    im = 1.0 / chain.node_mass[:-1]
+    diag = im.copy()
+    diag[:-1] += im[1:]
+    off = -np.cos(np.diff(theta)) * im[1:]
+    ab = np.zeros((3, n))
+    ab[0, 1:], ab[1], ab[2, :-1] = off, diag, off
+    rhs = chain.h * omega**2
+    rhs[-1] += math.cos(theta[-1]) * acc[0] + math.sin(theta[-1]) * acc[1]
+    np.testing.assert_allclose(T, solve_banded((1, 1), ab, rhs), rtol=1e-12, atol=1e-12)
+
+
+def test_node_equations_hold_for_the_computed_tensions_and_accelerations() -> None:
+    """m_j a_j = T_j e_j - T_{j-1} e_{j-1}, with a_j rebuilt from (theta, omega, alpha)."""
+    n = 30
+    chain = Chain(n)
+    rng = np.random.default_rng(3)
+    theta, omega, acc = rng.uniform(-2, 2, n), rng.standard_normal(n), rng.standard_normal(2)
+    T, alpha = chain.angular_accelerations(theta, omega, acc)
+    e = np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+    nrm = np.stack([-np.sin(theta), np.cos(theta)], axis=-1)
+    # a_k = a_N - h sum_{i >= k} (alpha_i n_i - omega_i^2 e_i)
+    inc = chain.h * (alpha[:, None] * nrm - (omega**2)[:, None] * e)
+    a = np.vstack([acc - np.cumsum(inc[::-1], axis=0)[::-1], acc])
+    force = T[:, None] * e
+    force[1:] -= T[:-1, None] * e[:-1]
+    np.testing.assert_allclose(chain.node_mass[:-1, None] * a[:-1], force, atol=1e-11)
+
+
+def test_projection_keeps_a_rigid_motion_and_removes_stretching() -> None:
+    n = 12
+    chain = Chain(n)
+    theta = np.linspace(0.1, 1.0, n)
+    x, y = chain.positions(theta, np.array([0.2, -0.1]))
+    vx, vy = chain.velocities(theta, np.full(n, 0.7), np.array([0.3, 0.1]))
+    th, om, removed = chain.project(x, y, vx, vy)
+    np.testing.assert_allclose(th, theta, atol=1e-14)
+    np.testing.assert_allclose(om, 0.7, atol=1e-12)
+    assert removed == pytest.approx(0.0, abs=1e-28)
+    # a velocity field that stretches one link: the projection makes it rigid
+    vx2 = vx.copy()
+    vx2[:5] -= 0.5
+    th, om, removed = chain.project(x, y, vx2, vy)
+    ux, uy = chain.velocities(th, om, np.array([vx2[-1], vy[-1]]))
+    dist = 0.5 * float(np.sum(chain.node_mass * ((ux - vx2) ** 2 + (uy - vy) ** 2)))
+    assert removed > 0 and removed == pytest.approx(dist, rel=1e-12)
+    # it is the closest rigid-link velocity in the mass metric: any other is farther
+    rng = np.random.default_rng(4)
+    for _ in range(20):
+        wx, wy = chain.velocities(th, om + 0.01 * rng.standard_normal(n), [vx2[-1], vy[-1]])
+        assert 0.5 * np.sum(chain.node_mass * ((wx - vx2) ** 2 + (wy - vy) ** 2)) > dist
+    # projection inputs are not modified
+    assert vx2[0] == vx[0] - 0.5
+
+
+# --- the pseudosolution's tow and scenes ---------------------------------------------
+
+
+@pytest.mark.parametrize("kink", [0.0, 4 / 9, 1.3])
+@pytest.mark.parametrize("scene", ["sym", "pull", (0.3, -0.2)])
+def test_tow_is_the_pseudosolution_at_s_equals_L(kink: float, scene) -> None:
+    ps = ss.Pseudosolution.from_kink(kink, ss.StringParams(1.2, 2.0, 1.7), scene=scene)
+    tow = PseudosolutionTow(ps)
+    ts = np.linspace(-0.99, 0.99, 41) * ps.half_window
+    got = np.array([tow(t) for t in ts])
+    f = ps.evaluate(ps.params.length, ts, ("x", "y", "vx", "vy", "ax", "ay"))
+    want = np.stack([np.stack([f[a], f[b]], -1) for a, b in (("x", "y"), ("vx", "vy"),
+                                                             ("ax", "ay"))], 1)
+    np.testing.assert_allclose(got, want, rtol=1e-12, atol=1e-12 * np.max(np.abs(want)))
+
+
+def test_pseudo_energy_matches_adaptive_quadrature() -> None:
+    ps = ss.Pseudosolution.from_kink(4 / 9)
+    t = np.array([-0.7, -0.2, 0.0, 0.4])
+    ke, power = pseudo_energy(ps, t)
+
+    def speed2(s: float, tt: float) -> float:
+        f = ps.evaluate(s, tt, ("vx", "vy"))
+        return float(f["vx"] ** 2 + f["vy"] ** 2)
+
+    ref = []
+    for tt, sm in zip(t, ps.splice_point(t), strict=True):
+        pieces = [(0.0, float(sm)), (float(sm), 1.0)] if sm > 0 else [(0.0, 1.0)]
+        ref.append(sum(0.5 * quad(speed2, a, b, args=(tt,), epsabs=1e-13, epsrel=1e-12,
+                                  limit=200)[0] for a, b in pieces))
+    np.testing.assert_allclose(ke, ref, rtol=1e-9)
+    # at t = 0 (sym scene): |v| = 2 (1 - s^(1/4)), KE = 2/15
+    assert ke[2] == pytest.approx(2 / 15, rel=1e-7)
+    end = ps.evaluate(1.0, t, ("sigma", "phi", "vx", "vy"))
+    np.testing.assert_allclose(
+        power, end["sigma"] * (np.cos(end["phi"]) * end["vx"] + np.sin(end["phi"]) * end["vy"]))
+
+
+def test_default_window_is_where_the_splice_point_is_at_0_8_L() -> None:
+    for kink in (0.0, 4 / 9, 1.5):
+        ps = ss.Pseudosolution.from_kink(kink)
+        t0, t1 = default_window(ps)
+        assert t1 == -t0
+        np.testing.assert_allclose(ps.splice_point([t0, t1]), DEFAULT_START_SPLICE, rtol=1e-14)
+
+
+@pytest.mark.parametrize("kink", [0.0, 4 / 9])
+def test_simulation_of_a_scene(kink: float) -> None:
+    sim = simulate(kink, n=20, frames=5, rtol=1e-6, atol=1e-6)
+    nt, n = 5, 20
+    assert sim.run.x.shape == sim.pseudo_x.shape == (nt, n + 1)
+    assert sim.run.tension.shape == sim.pseudo_sigma.shape == (nt, n)
+    assert sim.t[0] == sim.t0 and sim.t[-1] == sim.t1
+    # the chain starts on the pseudosolution (up to its O(h^2) chord shortening)
+    assert sim.deviation[0] < 2e-3
+    assert sim.free_end_distance[0] <= sim.deviation[0] + 1e-15
+    assert np.max(np.abs(sim.energy_residual)) < 1e-4
+    assert isinstance(sim.compression, bool)
+    assert sim.E == pytest.approx(float(ss.solve(kink).E))
+    # the towed end is the pseudosolution's, exactly
+    np.testing.assert_allclose(sim.run.x[:, -1], sim.pseudo_x[:, -1], atol=1e-14)
+    np.testing.assert_allclose(sim.run.y[:, -1], sim.pseudo_y[:, -1], atol=1e-14)
+
+
+def test_a_kinked_start_loses_energy_of_order_h_to_the_projection() -> None:
+    """The link across the kink stretches at O(1) speed; projecting that out costs O(h).
+
+    At the default t0, s_m = 0.8 L is a node of every chain here, so the ratio is clean.
+    """
+    ps = ss.Pseudosolution.from_kink(4 / 9)
+    t0, _ = default_window(ps)
+    removed = []
+    for n in (100, 200, 400, 800):
+        chain = Chain(n)
+        f = ps.evaluate(chain.s, t0, ("x", "y", "vx", "vy"))
+        removed.append(chain.project(f["x"], f["y"], f["vx"], f["vy"])[2])
+    ratios = np.array(removed[:-1]) / removed[1:]
+    assert np.all((ratios > 1.9) & (ratios < 2.05)), ratios  # first order, approaching 2
+    # continuous tangents: no velocity jump, much less to remove
+    ps0 = ss.Pseudosolution.from_kink(0.0)
+    chain = Chain(100)
+    f = ps0.evaluate(chain.s, default_window(ps0)[0], ("x", "y", "vx", "vy"))
+    assert chain.project(f["x"], f["y"], f["vx"], f["vy"])[2] < 1e-2 * removed[0]
+
+
+def test_progress_reports_increasing_times() -> None:
+    seen: list[float] = []
+    ps = ss.Pseudosolution.from_kink(0.3)
+    simulate_model(ps, n=10, t0=-0.5, t1=-0.3, frames=3, rtol=1e-5, atol=1e-5,
+                   progress=seen.append)
+    assert seen and seen[-1] == -0.3 and np.all(np.diff(seen) > 0)
+
+
+def test_rhs_is_linear_in_its_state_size() -> None:
+    chain = Chain(8)
+    f = chain_rhs(chain, fixed)
+    y = np.concatenate([np.zeros(8), np.full(8, 2.0), [0.0]])
+    out = f(0.0, y)
+    assert out.shape == (17,) and np.all(out[:8] == 2.0)
+
+
+# --- errors ------------------------------------------------------------------------------
+
+
+@pytest.mark.parametrize("n", [1, 0, -3, 2.5, True, "4"])
+def test_too_few_links(n) -> None:
+    with pytest.raises(ss.ParameterError, match="at least 2 links"):
+        Chain(n)
+    with pytest.raises(ss.ParameterError):
+        simulate(0.0, n=n)
+
+
+@pytest.mark.parametrize("which", ["t0", "t1"])
+@pytest.mark.parametrize("frac", [1.0, -1.0, 1.5, -7.0])
+def test_times_at_or_beyond_the_singular_edges_are_refused(which: str, frac: float) -> None:
+    ps = ss.Pseudosolution.from_kink(0.0)
+    T = ps.half_window
+    times = {"t0": -0.5 * T, "t1": 0.5 * T}
+    times[which] = frac * T
+    with pytest.raises(ss.DomainError, match=f"{which} = .* outside the open window") as info:
+        simulate_model(ps, n=4, **times)
+    assert "\n" not in str(info.value)
+
+
+@pytest.mark.parametrize("t0, t1", [(0.2, 0.2), (0.3, -0.3), (math.nan, 0.1), (0.0, math.inf)])
+def test_bad_window(t0: float, t1: float) -> None:
+    ps = ss.Pseudosolution.from_kink(0.2)
+    with pytest.raises(ss.DomainError):
+        check_window(ps, t0, t1)
+
+
+@pytest.mark.parametrize("name", ["rtol", "atol"])
+@pytest.mark.parametrize("value", [0.0, -1e-8, math.nan, math.inf])
+def test_bad_tolerances(name: str, value: float) -> None:
+    with pytest.raises(ss.ParameterError, match=name):
+        simulate(0.0, n=4, **{name: value})
+    with pytest.raises(ss.ParameterError, match=name):
+        run_chain(Chain(3), fixed, np.zeros(3), np.zeros(3), 0, 1, **{name: value})
+
+
+def test_rtol_below_the_integrators_floor_is_refused() -> None:
+    with pytest.raises(ss.ParameterError, match="100\\*eps"):
+        simulate(0.0, n=4, rtol=1e-16)
+
+
+@pytest.mark.parametrize("frames", [1, 0, 2.0, True])
+def test_bad_frames(frames) -> None:
+    with pytest.raises(ss.ParameterError, match="frames"):
+        simulate(0.0, n=4, frames=frames)
+
+
+def test_bad_tow_and_state() -> None:
+    chain = Chain(3)
+    with pytest.raises(ss.ParameterError, match="shape \\(3, 2\\)"):
+        run_chain(chain, lambda t: np.zeros(6), np.zeros(3), np.zeros(3), 0, 1)
+    with pytest.raises(ss.ParameterError, match="theta0"):
+        run_chain(chain, fixed, np.zeros(4), np.zeros(3), 0, 1)
+    with pytest.raises(ss.ParameterError, match="t_eval"):
+        run_chain(chain, fixed, np.zeros(3), np.zeros(3), 0, 1, t_eval=[0.5, 2.0])
+    with pytest.raises(ss.DomainError):
+        run_chain(chain, fixed, np.zeros(3), np.zeros(3), 1, 0)
+    with pytest.raises(ss.ParameterError, match="end_mass"):
+        Chain(3, end_mass="none")  # type: ignore[arg-type]
+
+
+def test_a_tow_that_goes_non_finite_fails_with_the_time() -> None:
+    def tow(t: float) -> np.ndarray:
+        return np.full((3, 2), math.nan) if t > 0.5 else np.zeros((3, 2))
+
+    with pytest.raises(SimulationFailed, match="not finite at t = ") as info:
+        run_chain(Chain(4), tow, np.zeros(4), np.ones(4), 0.0, 1.0)
+    assert info.value.t > 0.5
+    assert isinstance(info.value, RuntimeError) and isinstance(info.value, ss.StringspliceError)
