@@ -233,8 +233,9 @@ class Chain:
         rhs[-1] += c[-1] * a[0] + s[-1] * a[1]
         _, _, tension, info = dptsv(diag, off, rhs)
         if info != 0:
-            # cannot happen for a finite state: the matrix is positive definite
-            raise SimulationFailed(f"tension solve failed (LAPACK dptsv info = {info})", math.nan)
+            # only for a non-finite state (the matrix is positive definite otherwise): NaN
+            # makes the integrator reject a trial step; run_chain refuses a non-finite state
+            return np.full(self.n, np.nan)
         return tension
 
     def angular_accelerations(
@@ -343,13 +344,17 @@ def chain_rhs(chain: Chain, tow: TowMotion) -> Callable[[float, FloatArray], Flo
     def rhs(t: float, y: FloatArray) -> FloatArray:
         th, om = y[:n], y[n:2 * n]
         tw = _tow_array(tow, t)
-        c, s, dth = np.cos(th), np.sin(th), np.diff(th)
-        tension = chain._tensions(th, om, tw[2], c, s, dth)
         out = np.empty(2 * n + 1)
-        out[:n] = om
-        out[n:2 * n] = chain._alpha(tension, tw[2], c, s, dth)
-        out[2 * n] = (tension[-1] * (c[-1] * tw[1, 0] + s[-1] * tw[1, 1])
-                      + m_tow * (tw[2] @ tw[1]))
+        # A trial stage of a step too long for the chain's fastest mode can overflow; its
+        # error estimate is then not finite and DOP853 rejects the step and shrinks it.
+        # Accepted states are checked in run_chain.
+        with np.errstate(over="ignore", invalid="ignore"):
+            c, s, dth = np.cos(th), np.sin(th), np.diff(th)
+            tension = chain._tensions(th, om, tw[2], c, s, dth)
+            out[:n] = om
+            out[n:2 * n] = chain._alpha(tension, tw[2], c, s, dth)
+            out[2 * n] = (tension[-1] * (c[-1] * tw[1, 0] + s[-1] * tw[1, 1])
+                          + m_tow * (tw[2] @ tw[1]))
         return out
 
     return rhs

@@ -49,7 +49,8 @@ DEFAULT_FRAMES = 101
 __all__ = [
     "DEFAULT_ATOL", "DEFAULT_FRAMES", "DEFAULT_N", "DEFAULT_RTOL", "DEFAULT_START_SPLICE",
     "DEFAULT_WINDOW_FRACTION",
-    "PseudosolutionTow", "Simulation", "SimulationFailed", "check_window", "default_window",
+    "PseudosolutionTow", "Simulation", "SimulationFailed", "check_time", "check_window",
+    "default_window",
     "pseudo_energy", "simulate", "simulate_model",
 ]
 
@@ -60,20 +61,24 @@ def default_window(model: Pseudosolution) -> tuple[float, float]:
     return -DEFAULT_WINDOW_FRACTION * T, DEFAULT_WINDOW_FRACTION * T
 
 
+def check_time(model: Pseudosolution, name: str, value: float) -> float:
+    """Return ``value`` as a float, or raise DomainError unless -T < value < T."""
+    T = model.half_window
+    v = float(value)
+    if not math.isfinite(v):
+        raise DomainError(f"{name} must be a finite number, got {v!r}")
+    if abs(v) >= T:
+        raise DomainError(
+            f"{name} = {v!r} is outside the open window (-T, T) = ({-T:.6g}, {T:.6g}): "
+            "at |t| >= T the splice point has reached the towed end s = L, where the "
+            "towed end's motion is singular (kink 0) or no longer the bulk's"
+        )
+    return v
+
+
 def check_window(model: Pseudosolution, t0: float, t1: float) -> tuple[float, float]:
     """Return (t0, t1) as floats, or raise DomainError unless -T < t0 < t1 < T."""
-    T = model.half_window
-    for name, value in (("t0", t0), ("t1", t1)):
-        v = float(value)
-        if not math.isfinite(v):
-            raise DomainError(f"{name} must be a finite number, got {v!r}")
-        if abs(v) >= T:
-            raise DomainError(
-                f"{name} = {v!r} is outside the open window (-T, T) = ({-T:.6g}, {T:.6g}): "
-                "at |t| >= T the splice point has reached the towed end s = L, where the "
-                "towed end's motion is singular (kink 0) or no longer the bulk's"
-            )
-    t0, t1 = float(t0), float(t1)
+    t0, t1 = check_time(model, "t0", t0), check_time(model, "t1", t1)
     if t1 <= t0:
         raise DomainError(f"t1 must be later than t0, got t0 = {t0!r}, t1 = {t1!r}")
     return t0, t1
