@@ -1,0 +1,372 @@
+"""The command line: output formats, values against the engine, every bad input, and the
+installed executable (start-up imports, Ctrl-C)."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+import math
+import signal
+import subprocess
+import sys
+import time
+from importlib.metadata import version
+from pathlib import Path
+
+import mpmath
+import numpy as np
+import pytest
+from cli_support import ROOT, files_in, invoke, run_exe, strict_json
+from stringsplice.cli import sweep as sweep_module
+from stringsplice.cli.sweep import grid
+
+import stringsplice as ss
+
+CONSTANTS = ("kink", "c", "d2", "phi_e", "phi_b", "E", "phase_shift", "accel_prefactor",
+             "half_window")
+
+
+# ---------------------------------------------------------------------------- help, version
+
+
+@pytest.mark.parametrize("command", [[], ["solve"], ["sweep"], ["plot"]])
+def test_help_has_examples(command: list[str]) -> None:
+    out = invoke(*command, "--help").output
+    assert "Usage: stringsplice" in out
+    assert "Examples:" in out
+
+
+def test_version_matches_metadata() -> None:
+    out = invoke("--version").output.strip()
+    assert out == f"stringsplice {ss.__version__}"
+    assert ss.__version__ == version("stringsplice")
+
+
+# ---------------------------------------------------------------------------- solve
+
+
+def test_solve_json_equals_engine() -> None:
+    out = invoke("solve", "--kink", "0.44", "--json").stdout
+    keys = list(json.loads(out, object_pairs_hook=lambda pairs: [k for k, _ in pairs]))
+    assert keys == sorted(keys)
+    data = strict_json(out)
+    sol = ss.solve(0.44)
+    for n in CONSTANTS:
+        assert data[n] == float(getattr(sol, n)), n  # repr round-trip: exactly equal
+    assert data["mu_tilde"] == 16 / 9 and data["length"] == 1.0 and data["mu"] == 1.0
+    assert data["precision"] == "double"
+
+
+def test_solve_fraction_kink_and_parameters() -> None:
+    data = strict_json(invoke("solve", "--kink", "4/9", "--mu-tilde", "2", "--length",
+                              "0.5", "--mu", "3", "--json").stdout)
+    sol = ss.solve(4 / 9, ss.StringParams(3.0, 2.0, 0.5))
+    assert data["kink"] == 4 / 9
+    for n in CONSTANTS:
+        assert data[n] == float(getattr(sol, n)), n
+    assert (data["mu"], data["mu_tilde"], data["length"]) == (3.0, 2.0, 0.5)
+
+
+def test_solve_table_lists_every_constant() -> None:
+    out = invoke("solve", "--kink", "0").stdout
+    rows = {line.split()[0]: line.split()[1] for line in out.splitlines()[1:]}
+    sol = ss.solve(0.0)
+    for n in CONSTANTS:
+        assert float(rows[n]) == float(getattr(sol, n)), n
+    assert float(rows["d2"]) == 2.4 and float(rows["c"]) == 0.0
+
+
+def test_solve_high_precision_digits(reference: dict) -> None:
+    ref = next(r for r in reference["kinks"] if r["label"] == "0")
+    data = strict_json(invoke("solve", "--kink", "0", "--precision", "high", "--digits", "35",
+                              "--json").stdout)
+    assert data["digits"] == 35 and data["precision"] == "high"
+    for n in ("c", "d2", "phi_e", "phi_b", "E", "phase_shift"):
+        assert isinstance(data[n], str), n
+        with mpmath.workdps(60):
+            got, want = mpmath.mpf(data[n]), mpmath.mpf(ref[n])
+            assert abs(got - want) <= mpmath.mpf(10) ** -34 * max(1, abs(want)), n
+    # N significant digits, trailing zeros kept
+    mantissa = data["E"].replace("-", "").replace(".", "").lstrip("0")
+    assert len(mantissa) == 35
+
+
+def test_solve_high_precision_takes_the_written_kink() -> None:
+    # near pi/2, c = 1.5 tan(kink) amplifies the kink's float64 rounding: the digits count
+    data = strict_json(invoke("solve", "--kink", "1.5707963", "--precision", "high",
+                              "--json").stdout)
+    with mpmath.workdps(60):
+        want = 1.5 * mpmath.tan(mpmath.mpf("1.5707963"))
+        assert abs(mpmath.mpf(data["c"]) / want - 1) < mpmath.mpf(10) ** -35
+    assert data["kink"].startswith("1.5707963000000000")
+
+
+# ---------------------------------------------------------------------------- sweep
+
+
+def test_sweep_json_rows_and_minimum(reference: dict) -> None:
+    data = strict_json(invoke("sweep", "--from", "0.1", "--to", "0.9", "--num", "9",
+                              "--json").stdout)
+    kinks = np.linspace(0.1, 0.9, 9)
+    sol = ss.solve(kinks)
+    assert [r["kink"] for r in data["rows"]] == kinks.tolist()
+    for n in ("c", "d2", "phi_e", "E"):
+        assert [r[n] for r in data["rows"]] == getattr(sol, n).tolist(), n
+    for row in data["rows"]:
+        assert list(row) == sorted(row)
+    m = data["minimum"]
+    assert abs(m["kink"] - float(reference["error_minimum"]["kink"])) < 1e-10
+    assert abs(m["E"] - float(reference["error_minimum"]["E"])) < 1e-15
+    assert m["converged"] is True and m["in_range"] is True
+    assert m["rtol"] == ss.DEFAULT_RTOL
+    assert data["grid"] == {"from": 0.1, "to": 0.9, "num": 9}
+
+
+def test_sweep_minimum_is_not_the_best_grid_point(reference: dict) -> None:
+    data = strict_json(invoke("sweep", "--num", "4", "--json").stdout)
+    best_grid = min(data["rows"], key=lambda r: r["E"])["kink"]
+    ref = float(reference["error_minimum"]["kink"])
+    assert abs(best_grid - ref) > 0.1
+    assert abs(data["minimum"]["kink"] - ref) < 1e-10
+
+
+def test_sweep_rtol_option() -> None:
+    loose = strict_json(invoke("sweep", "--num", "2", "--rtol", "1e-6", "--json").stdout)
+    assert loose["minimum"]["rtol"] == 1e-6
+    assert abs(loose["minimum"]["kink"] - 0.328087523514567) < 1e-5
+
+
+def test_sweep_csv_equals_engine() -> None:
+    result = invoke("sweep", "--from", "0", "--to", "1.5", "--num", "31", "--csv")
+    rows = list(csv.DictReader(io.StringIO(result.stdout)))
+    assert list(rows[0]) == ["kink", "c", "d2", "phi_e", "E"]
+    kinks = np.linspace(0, 1.5, 31)
+    sol = ss.solve(kinks)
+    assert [float(r["kink"]) for r in rows] == kinks.tolist()
+    for n in ("c", "d2", "phi_e", "E"):
+        assert [float(r[n]) for r in rows] == getattr(sol, n).tolist(), n
+    assert "E is least" in result.stderr  # the minimum goes to stderr, not into the CSV
+
+
+def test_sweep_high_precision_json() -> None:
+    data = strict_json(invoke("sweep", "--num", "3", "--precision", "high", "--digits", "25",
+                              "--json").stdout)
+    sol = ss.solve(np.linspace(0, 1.5, 3), precision="high", digits=25)
+    for row, c in zip(data["rows"], sol.c, strict=True):
+        assert row["c"] == mpmath.nstr(c, 25, strip_zeros=False)
+    assert isinstance(data["minimum"]["kink"], str)
+
+
+def test_sweep_table() -> None:
+    out = invoke("sweep", "--from", "0.3", "--to", "0.36", "--num", "7").stdout
+    lines = out.splitlines()
+    assert lines[0].split() == ["kink", "c", "d2", "phi_e", "E"]
+    assert len(lines) == 1 + 7 + 1 and lines[-1].startswith("E is least")
+
+
+def test_sweep_chunks_equal_one_solve(monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sweep_module.CHUNK, "double", 7)
+    data = strict_json(invoke("sweep", "--num", "50", "--json").stdout)
+    sol = ss.solve(np.linspace(0, 1.5, 50))
+    assert [r["E"] for r in data["rows"]] == sol.E.tolist()
+
+
+@pytest.mark.parametrize("a,b,n", [(0, 1.5, 151), (0.3, 0.36, 7), (0.2, 0.2, 5), (0, 1.5, 1),
+                                   (1e-12, 1.5707963267948963, 99_991)])
+def test_grid_chunks_are_linspace(a: float, b: float, n: int) -> None:
+    parts = [grid(a, b, n, i, min(i + 1000, n)) for i in range(0, n, 1000)]
+    assert np.array_equal(np.concatenate(parts), np.linspace(a, b, n))
+
+
+def test_progress_bar_on_a_terminal_only_and_never_in_json(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setitem(sweep_module.CHUNK, "double", 10)
+    monkeypatch.setattr(sweep_module, "_stderr_is_tty", lambda: True)
+    shown = invoke("sweep", "--num", "100")
+    # click draws the bar itself only on a real terminal; here it writes its label once
+    assert shown.stderr.startswith("sweep")
+    assert not shown.stdout.startswith("sweep") and "\r" not in shown.stdout
+    quiet = invoke("sweep", "--num", "100", "--json")
+    assert quiet.stderr == ""
+    strict_json(quiet.stdout)
+    monkeypatch.setattr(sweep_module, "_stderr_is_tty", lambda: False)
+    assert invoke("sweep", "--num", "100").stderr == ""
+
+
+# ---------------------------------------------------------------------------- bad inputs
+
+NOT_HDF5 = "not-hdf5.h5"
+FOREIGN = "foreign.h5"
+
+BAD = [
+    # (arguments, exit code, words the one-line message must contain)
+    (["solve", "--kink", "1.6"], 2, "outside the valid range 0 <= kink < pi/2"),
+    (["solve", "--kink", "-0.1"], 2, "outside the valid range"),
+    (["solve", "--kink", "1.5707963267948966"], 2, "outside the valid range"),
+    (["solve", "--kink", "nan"], 2, "not a finite number"),
+    (["solve", "--kink", "inf"], 2, "not a finite number"),
+    (["solve", "--kink", "abc"], 2, "is not a number"),
+    (["solve", "--kink", "1/0"], 2, "is not a number"),
+    (["solve"], 2, "Missing option '--kink'"),
+    (["solve", "--kink", "0", "--scene", "spin", "-o", "x.h5"], 2, "'spin' is not one of"),
+    (["solve", "--kink", "0", "--mu-tilde", "0"], 2, "is not positive"),
+    (["solve", "--kink", "0", "--length", "-1"], 2, "is not positive"),
+    (["solve", "--kink", "0", "--mu", "nan"], 2, "not a finite number"),
+    (["solve", "--kink", "0", "--frames", "0", "-o", "x.h5"], 2, "'--frames': 0 is not in"),
+    (["solve", "--kink", "0", "--frames", "-3", "-o", "x.h5"], 2, "'--frames'"),
+    (["solve", "--kink", "0", "--points", "1", "-o", "x.h5"], 2, "'--points': 1 is not in"),
+    (["solve", "--kink", "0", "--fields", "sigma,foo", "-o", "x.h5"], 2, "unknown field 'foo'"),
+    (["solve", "--kink", "0", "--frames", "5"], 2, "'--frames' shapes the output file"),
+    (["solve", "--kink", "0", "--digits", "30"], 2, "needs --precision high"),
+    (["solve", "--kink", "0", "--precision", "high", "--digits", "5"], 2, "'--digits'"),
+    (["solve", "--kink", "0", "--precision", "quad"], 2, "'quad' is not one of"),
+    (["solve", "--kink", "0", "-o", "missing-dir/x.h5"], 2, "does not exist"),
+    (["solve", "--kink", "0", "-o", "."], 2, "is a directory"),
+    (["sweep", "--num", "0"], 2, "'--num': 0 is not in"),
+    (["sweep", "--num", "-5"], 2, "'--num'"),
+    (["sweep", "--to", "1.6"], 2, "outside the valid range"),
+    (["sweep", "--from", "-1"], 2, "outside the valid range"),
+    (["sweep", "--from", "1", "--to", "0.5"], 2, "must not exceed --to"),
+    (["sweep", "--rtol", "1e-20"], 2, "rtol must be a finite number >= 4*eps"),
+    (["sweep", "--rtol", "0"], 2, "is not positive"),
+    (["sweep", "--json", "--csv"], 2, "exclusive"),
+    (["sweep", "--precision", "high", "--rtol", "1e-12"], 2, "applies to --precision double"),
+    (["sweep", "-o", "missing-dir/s.h5"], 2, "does not exist"),
+    (["plot", "missing.h5"], 2, "does not exist"),
+    (["plot", NOT_HDF5], 1, "is not an HDF5 file"),
+    (["plot", FOREIGN], 1, "stringsplice did not write"),
+    (["plot", "good.h5", "-o", "missing-dir"], 2, "does not exist"),
+    (["plot", "good.h5", "--format", "bmp"], 2, "'bmp' is not one of"),
+    (["plot", "good.h5", "--animate", "--fps", "0"], 2, "'--fps'"),
+    (["bogus"], 2, "No such command 'bogus'"),
+]
+
+
+@pytest.fixture
+def inputs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
+    """A working directory with a good solve file, a text file and a foreign HDF5 file."""
+    import h5py
+
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / NOT_HDF5).write_text("this is not HDF5\n")
+    with h5py.File(tmp_path / FOREIGN, "w") as f:
+        f["data"] = np.arange(3.0)
+    invoke("solve", "--kink", "0", "--frames", "3", "--points", "5", "-o", "good.h5")
+    return tmp_path
+
+
+@pytest.mark.parametrize("args,code,words", BAD, ids=[" ".join(b[0]) for b in BAD])
+def test_bad_input(inputs: Path, args: list[str], code: int, words: str) -> None:
+    before = files_in(inputs)
+    result = invoke(*args, ok=False)
+    assert result.exit_code == code, result.output
+    message = [line for line in result.stderr.splitlines() if line.startswith("Error:")]
+    assert len(message) == 1, result.stderr
+    assert words in message[0]
+    assert result.stdout == ""
+    assert files_in(inputs) == before  # no file made, none changed
+
+
+def test_existing_output_needs_force(tmp_path: Path) -> None:
+    out = tmp_path / "s.h5"
+    invoke("solve", "--kink", "0", "-o", out, "--frames", "3", "--points", "5")
+    first = out.read_bytes()
+    again = invoke("solve", "--kink", "0.4", "-o", out, "--frames", "3", "--points", "5",
+                   ok=False)
+    assert again.exit_code == 2 and "exists; pass --force" in again.stderr
+    assert out.read_bytes() == first
+    invoke("solve", "--kink", "0.4", "-o", out, "--frames", "3", "--points", "5", "--force")
+    assert out.read_bytes() != first
+    assert files_in(tmp_path) == ["s.h5"]
+
+
+# ---------------------------------------------------------------------------- the executable
+
+
+def test_executable_json_and_errors(tmp_path: Path) -> None:
+    ok = run_exe("solve", "--kink", "0.44", "--json", cwd=tmp_path)
+    assert ok.returncode == 0, ok.stderr
+    assert strict_json(ok.stdout)["c"] == float(ss.solve(0.44).c)
+    bad = run_exe("solve", "--kink", "2", cwd=tmp_path)
+    assert bad.returncode == 2
+    assert "Traceback" not in bad.stderr
+    assert bad.stderr.strip().splitlines()[-1].startswith("Error: Invalid value for '--kink'")
+    (tmp_path / "x.h5").write_text("text")
+    noth5 = run_exe("plot", "x.h5", cwd=tmp_path)
+    assert noth5.returncode == 1 and "Traceback" not in noth5.stderr
+    assert noth5.stderr.strip() == "Error: 'x.h5' is not an HDF5 file"
+
+
+def test_executable_writes_and_plots(tmp_path: Path) -> None:
+    r = run_exe("solve", "--kink", "4/9", "-o", "k.h5", "--frames", "5", "--points", "50",
+                cwd=tmp_path)
+    assert r.returncode == 0, r.stderr
+    p = run_exe("plot", "k.h5", "-o", ".", cwd=tmp_path)
+    assert p.returncode == 0, p.stderr
+    assert sorted(p.stdout.split()) == ["k-snapshots.png", "k-stress-curvature.png"]
+
+
+HEAVY = ("numpy", "h5py", "matplotlib", "scipy", "mpmath")
+
+
+@pytest.mark.parametrize("args,allowed", [
+    (["--help"], ()),
+    (["--version"], ()),
+    (["solve", "--help"], ()),
+    (["solve", "--kink", "9"], ("numpy",)),
+    (["solve", "--kink", "0.44", "--json"], ("numpy",)),
+])
+def test_start_up_imports_nothing_heavy(tmp_path: Path, args: list[str],
+                                        allowed: tuple[str, ...]) -> None:
+    code = (
+        "import sys\n"
+        "from click.testing import CliRunner\n"
+        "from stringsplice.cli.main import cli\n"
+        f"CliRunner().invoke(cli, {args!r})\n"
+        f"print(','.join(m for m in {HEAVY!r} if m in sys.modules))\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=60)
+    assert out.returncode == 0, out.stderr
+    loaded = set(filter(None, out.stdout.strip().split(",")))
+    assert loaded <= set(allowed), loaded
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_interrupt_leaves_no_file(tmp_path: Path, sig: signal.Signals) -> None:
+    from cli_support import executable
+
+    proc = subprocess.Popen([executable(), "sweep", "--num", "100000000", "-o", "big.h5"],
+                            cwd=tmp_path, stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                            text=True)
+    deadline = time.monotonic() + 30
+    while not any(n.endswith(".tmp") for n in files_in(tmp_path)):  # writing has begun
+        assert proc.poll() is None, proc.communicate()
+        assert time.monotonic() < deadline, "the sweep never started writing"
+        time.sleep(0.02)
+    proc.send_signal(sig)
+    out, err = proc.communicate(timeout=30)
+    assert proc.returncode != 0
+    assert "Traceback" not in err
+    assert files_in(tmp_path) == []
+
+
+def test_ci_runs_the_readme_test_command() -> None:
+    readme = (ROOT / "README.md").read_text()
+    block = readme.split("## Quickstart", 1)[1].split("```", 2)[1]
+    commands = [ln for ln in block.splitlines()[1:] if ln.strip() and not ln.startswith("#")]
+    assert len(commands) == 2
+    ci = (ROOT / ".ci" / "run").read_text()
+    assert commands[1].strip() in ci.splitlines()
+
+
+def test_json_never_holds_non_finite_values() -> None:
+    # the largest float below pi/2: c and E are ~1e16 but finite; JSON stays strict
+    k = math.nextafter(math.pi / 2, 0)
+    data = strict_json(invoke("solve", "--kink", repr(k), "--json").stdout)
+    assert all(math.isfinite(data[n]) for n in CONSTANTS)
+    rows = strict_json(invoke("sweep", "--from", repr(k), "--to", repr(k), "--num", "1",
+                              "--json").stdout)["rows"]
+    assert math.isfinite(rows[0]["E"])

@@ -1,0 +1,185 @@
+"""Figures: the plotted lines are the file's arrays; images have the expected size and are
+not blank; PDF/SVG text stays text; GIFs have one frame per snapshot."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from cli_support import files_in, invoke
+from matplotlib.figure import Figure
+from PIL import Image
+
+from stringsplice import io as ssio
+from stringsplice import plot as ssplot
+
+
+def lines(fig: Figure) -> dict[str, np.ndarray]:
+    """Every line with a gid, by gid, as (n, 2) data."""
+    out = {}
+    for ax in fig.axes:
+        for ln in ax.lines:
+            if ln.get_gid():
+                out[ln.get_gid()] = np.asarray(ln.get_xydata())
+    return out
+
+
+def assert_xy(data: np.ndarray, x: np.ndarray, y: np.ndarray) -> None:
+    np.testing.assert_array_equal(data[:, 0], x)
+    np.testing.assert_array_equal(data[:, 1], y)
+
+
+def assert_image(path: Path, size: tuple[float, float]) -> None:
+    with Image.open(path) as im:  # matplotlib truncates fractional pixels
+        assert abs(im.size[0] - size[0]) <= 1 and abs(im.size[1] - size[1]) <= 1, im.size
+        pixels = np.asarray(im.convert("RGB"), dtype=float)
+    assert pixels.std() > 10, "blank image"
+    assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 50  # lines, text, colour map
+    # not blank where the data go: the central region has ink too
+    h, w = pixels.shape[:2]
+    assert pixels[h // 4: 3 * h // 4, w // 4: 3 * w // 4].std() > 5
+
+
+@pytest.fixture(scope="module")
+def solve_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("plot") / "k.h5"
+    invoke("solve", "--kink", "4/9", "-o", path, "--points", "201", "--fields", "all")
+    return path
+
+
+@pytest.fixture(scope="module")
+def sweep_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("plot") / "w.h5"
+    invoke("sweep", "--num", "301", "-o", path)
+    return path
+
+
+def test_snapshot_lines_are_the_file(solve_file: Path) -> None:
+    c = ssio.read(solve_file)
+    got = lines(ssplot.snapshots_figure(c))
+    snap = c.groups["snapshots"]
+    for i in range(snap["t"].size):
+        assert_xy(got[f"snapshot-{i}"], snap["x"][i], snap["y"][i])
+    traj = c.groups["splice"]
+    assert_xy(got["trajectory"], traj["x"], traj["y"])
+    hit = np.isin(traj["t"], snap["t"])
+    assert_xy(got["splice-points"], traj["x"][hit], traj["y"][hit])
+    assert hit.sum() == snap["t"].size
+
+
+def test_snapshot_axes_are_equal_and_shared(solve_file: Path) -> None:
+    fig = ssplot.snapshots_figure(ssio.read(solve_file))
+    a, b = fig.axes[:2]
+    assert a.get_aspect() == 1.0 and b.get_aspect() == 1.0
+    assert a.get_shared_x_axes().joined(a, b) and a.get_shared_y_axes().joined(a, b)
+    assert a.get_xlabel() == r"$X$ [$\mathrm{L}$]" and a.get_ylabel() == r"$Y$ [$\mathrm{L}$]"
+
+
+def test_figure1_is_at_t_over_5_and_pieces_join_to_the_file(solve_file: Path) -> None:
+    c = ssio.read(solve_file)
+    i = ssplot.figure1_frame(c)
+    snap = c.groups["snapshots"]
+    assert snap["t"][i] == pytest.approx(0.2 * c.attrs["half_window"], rel=1e-12)
+    got = lines(ssplot.stress_curvature_figure(c))
+    for name in ("sigma", "kappa"):
+        joined = np.concatenate([got[f"{name}-end"], got[f"{name}-bulk"]])
+        assert_xy(joined, snap["s"], snap[name][i])
+        end = got[f"{name}-end"][:, 0]
+        assert np.all(end < snap["s_m"][i]) and np.all(got[f"{name}-bulk"][:, 0] >= end.max())
+    fig = ssplot.stress_curvature_figure(c)
+    assert r"$\sigma$" in fig.axes[0].get_ylabel() and r"$\kappa$" in fig.axes[1].get_ylabel()
+    assert "t = T/5" in fig.get_suptitle()
+
+
+def test_sweep_lines_are_the_file_and_minimum_marked(sweep_file: Path) -> None:
+    c = ssio.read(sweep_file)
+    got = lines(ssplot.sweep_figure(c))
+    g = c.groups["sweep"]
+    for name in ("E", "c", "d2"):
+        assert_xy(got[name], g["kink"], g[name])
+    near = ssplot.closeup_mask(g["kink"], c.attrs["minimum_kink"])
+    assert_xy(got["E-closeup"], g["kink"][near], g["E"][near])
+    assert_xy(got["E-least"], np.array([c.attrs["minimum_kink"]]),
+              np.array([c.attrs["minimum_E"]]))
+    assert got["E-minimum"][0, 0] == c.attrs["minimum_kink"]
+
+
+@pytest.mark.parametrize("fmt", ["png", "pdf", "svg"])
+def test_plot_command_formats(tmp_path: Path, solve_file: Path, fmt: str) -> None:
+    out = invoke("plot", solve_file, "-o", tmp_path, "--format", fmt).stdout.split()
+    assert sorted(Path(p).name for p in out) == [f"k-snapshots.{fmt}",
+                                                  f"k-stress-curvature.{fmt}"]
+    data = (tmp_path / f"k-snapshots.{fmt}").read_bytes()
+    if fmt == "png":
+        fig = ssplot.snapshots_figure(ssio.read(solve_file))
+        w, h = fig.get_size_inches() * 150
+        assert_image(tmp_path / "k-snapshots.png", (w, h))
+    elif fmt == "pdf":
+        assert data.startswith(b"%PDF") and b"/FontFile2" in data  # TrueType (fonttype 42)
+        assert b"/Subtype /Type3" not in data
+    else:
+        assert b"<text" in data  # text stays text
+    # reproducible bytes: the same figure twice is the same file
+    again = tmp_path / "again"
+    again.mkdir()
+    invoke("plot", solve_file, "-o", again, "--format", fmt)
+    assert (again / f"k-snapshots.{fmt}").read_bytes() == data
+
+
+def test_sweep_plot_image(tmp_path: Path, sweep_file: Path) -> None:
+    out = invoke("plot", sweep_file, "-o", tmp_path, "--dpi", "80").stdout.split()
+    assert [Path(p).name for p in out] == ["w-sweep.png"]
+    w, h = ssplot.sweep_figure(ssio.read(sweep_file)).get_size_inches() * 80
+    assert_image(tmp_path / "w-sweep.png", (w, h))
+
+
+def test_animation(tmp_path: Path) -> None:
+    src = tmp_path / "m.h5"
+    invoke("solve", "--kink", "0", "--frames", "7", "--points", "60", "-o", src)
+    out = invoke("plot", src, "-o", tmp_path, "--animate", "--fps", "10").stdout.split()
+    gif = tmp_path / "m-motion.gif"
+    assert str(gif) in out
+    with Image.open(gif) as im:
+        assert im.format == "GIF" and im.n_frames == 7
+        assert im.size[0] == 400
+        im.seek(3)
+        assert np.asarray(im.convert("RGB"), dtype=float).std() > 10
+    assert not [n for n in files_in(tmp_path) if n.endswith(".tmp") or ".tmp." in n]
+
+
+def test_existing_figures_are_refused_before_anything_is_written(tmp_path: Path,
+                                                                 solve_file: Path) -> None:
+    (tmp_path / "k-stress-curvature.png").write_bytes(b"old")
+    r = invoke("plot", solve_file, "-o", tmp_path, ok=False)
+    assert r.exit_code == 2 and "exists; pass --force" in r.stderr
+    assert files_in(tmp_path) == ["k-stress-curvature.png"]
+    assert (tmp_path / "k-stress-curvature.png").read_bytes() == b"old"
+    invoke("plot", solve_file, "-o", tmp_path, "--force")
+    assert (tmp_path / "k-stress-curvature.png").read_bytes() != b"old"
+
+
+def test_only_what_the_file_holds(tmp_path: Path) -> None:
+    src = tmp_path / "t.h5"
+    invoke("solve", "--kink", "0", "--fields", "splice,snapshots", "--frames", "3",
+           "--points", "20", "-o", src)
+    out = invoke("plot", src, "-o", tmp_path).stdout.split()
+    assert [Path(p).name for p in out] == ["t-snapshots.png"]
+    bare = tmp_path / "phi.h5"
+    invoke("solve", "--kink", "0", "--fields", "angle", "--frames", "3", "--points", "20",
+           "-o", bare)
+    r = invoke("plot", bare, "-o", tmp_path, ok=False)
+    assert r.exit_code == 1 and "holds nothing to plot" in r.stderr
+    r = invoke("plot", bare, "-o", tmp_path, "--animate", ok=False)
+    assert r.exit_code == 2 and "--animate needs snapshots" in r.stderr
+
+
+def test_many_frames_are_thinned_evenly() -> None:
+    np.testing.assert_array_equal(ssplot.snapshot_indices(11), np.arange(11))
+    np.testing.assert_array_equal(ssplot.snapshot_indices(101), np.arange(0, 101, 10))
+    assert ssplot.snapshot_indices(1).tolist() == [0]
+
+
+def test_units_to_tex() -> None:
+    assert ssplot.units_tex("M L T^-2") == r"$\mathrm{M\,L\,T^{-2}}$"
+    assert ssplot.units_tex("1") == "" and ssplot.units_tex("rad") == "rad"
