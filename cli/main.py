@@ -19,7 +19,7 @@ COMMANDS: dict[str, str] = {
     "solve": "solve:solve",
     "sweep": "sweep:sweep",
     "plot": "plot:plot",
-    # "simulate": "simulate:simulate",
+    "simulate": "simulate:simulate",
 }
 
 
@@ -51,8 +51,8 @@ def _version(ctx: click.Context, param: click.Parameter, value: bool) -> None:
     ctx.exit()
 
 
-@click.group(cls=LazyGroup, lazy=COMMANDS, context_settings={"help_option_names": ["-h",
-                                                                                   "--help"]})
+@click.group(name="stringsplice", cls=LazyGroup, lazy=COMMANDS,
+             context_settings={"help_option_names": ["-h", "--help"]})
 @click.option("--version", is_flag=True, expose_value=False, is_eager=True,
               callback=_version, help="Show the version and exit.")
 def cli() -> None:

@@ -78,7 +78,7 @@ def solve(ctx: click.Context, **kwargs: Any) -> None:
       stringsplice solve --kink 0.44
       stringsplice solve --kink 4/9 --json
       stringsplice solve --kink 0 --scene pull -o pull.h5
-      stringsplice solve --config configs/fig2-kinked.toml -o kinked.h5
+      stringsplice solve --config configs/fig12-kinked.toml -o kinked.h5
       stringsplice solve --kink 1.5 --precision high --digits 50 --json
     """
     config = kwargs.pop("config")

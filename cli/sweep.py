@@ -71,7 +71,7 @@ def sweep(ctx: click.Context, **kwargs: Any) -> None:
       stringsplice sweep --from 0.3 --to 0.36 --num 7 --json
       stringsplice sweep --num 1000000 -o sweep.h5
       stringsplice sweep --to 1.57 --num 1000 --csv > sweep.csv
-      stringsplice sweep --config configs/sweep.toml -o sweep.h5
+      stringsplice sweep --config configs/sweep-E.toml -o sweep.h5
     """
     config = kwargs.pop("config")
     o, typed, configured = apply_config(ctx, kwargs, CONFIG_KEYS, config)

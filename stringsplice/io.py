@@ -52,6 +52,8 @@ SWEEP_COLUMNS = ("c", "d2", "phi_e", "E")
 TRAJECTORY_POINTS = 1001
 #: (t, s) values computed and written per block, so that memory stays bounded.
 BLOCK_VALUES = 1 << 20
+#: HDF5 chunk length of the sweep's columns.
+SWEEP_CHUNK = 1 << 16
 
 
 
@@ -298,7 +300,9 @@ def write_solve(
             sm, x, y = ps.splice_trajectory(tt)
             ts = _scale(g, "t", tt)
             for n, v in (("s_m", sm), ("x", x), ("y", y)):
-                _variable(g, n, [ts], v)
+                ds = _variable(g, n, [ts], v)
+                if n != "s_m":
+                    ds.attrs["long_name"] = f"splice-point {INFO[n][0]}"
     return Path(path)
 
 
@@ -327,10 +331,13 @@ class SweepWriter:
         try:
             g = f.create_group("sweep")
             g.attrs["description"] = "the solved constants against kink"
-            ks = g.create_dataset("kink", shape=(self._num,), dtype=np.float64)
+            # chunked: the file grows as chunks are written, nothing is reserved up front
+            opts: dict[str, Any] = {"chunks": (min(self._num, SWEEP_CHUNK),)}
+            ks = g.create_dataset("kink", shape=(self._num,), dtype=np.float64, **opts)
             _describe(ks, "kink")
             ks.make_scale("kink")
-            self._cols = {"kink": ks, **{n: _variable(g, n, [ks]) for n in SWEEP_COLUMNS}}
+            self._cols = {"kink": ks,
+                          **{n: _variable(g, n, [ks], **opts) for n in SWEEP_COLUMNS}}
         except BaseException as e:
             self._cm.__exit__(type(e), e, e.__traceback__)
             raise
