@@ -337,10 +337,17 @@ def sweep_figures(c: Contents) -> dict[str, Figure]:
     return {"sweep": sweep_figure(c)} if "sweep" in c else {}
 
 
+def simulate_figures(c: Contents) -> dict[str, Figure]:
+    from .simplot import simulate_figures as figures  # the simulator's own module
+
+    return figures(c)
+
+
 #: kind -> function returning {figure name: Figure}.
 RENDERERS: dict[str, Callable[[Contents], dict[str, Figure]]] = {
     "solve": solve_figures,
     "sweep": sweep_figures,
+    "simulate": simulate_figures,
 }
 
 

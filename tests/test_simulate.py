@@ -224,6 +224,51 @@ def test_pseudo_energy_matches_adaptive_quadrature() -> None:
         power, end["sigma"] * (np.cos(end["phi"]) * end["vx"] + np.sin(end["phi"]) * end["vy"]))
 
 
+@pytest.mark.parametrize("kink", [0.0, 4 / 9])
+def test_the_bulk_balances_energy_exactly(kink: float) -> None:
+    """d/dt of the bulk's KE over [s_m, L] = tow power - the flux out through the splice
+    point, sigma t.v + ds_m/dt mu |v|^2/2: the bulk is exact. (The whole pseudosolution does
+    not balance; its end piece is not a solution.) Checks the energy quadrature too."""
+    ps = ss.Pseudosolution.from_kink(kink)
+    h = 1e-5
+    u, wq = np.polynomial.legendre.leggauss(60)
+    u, wq = 0.5 * (u + 1), 0.5 * wq
+
+    def ke(tt: float) -> float:
+        m = float(ps.splice_point(tt))
+        s = m + (1 - m) * u**4
+        f = ps.evaluate(s, tt, ("vx", "vy"))
+        return 0.5 * float(np.sum(wq * 4 * (1 - m) * u**3 * (f["vx"] ** 2 + f["vy"] ** 2)))
+
+    for t in (-0.6, -0.2, 0.3):
+        sm = ps.splice_point(t)
+        _, power = pseudo_energy(ps, np.array([t]))
+        b = ps.evaluate(sm, t, ("sigma", "phi", "vx", "vy"), piece="bulk")
+        flux = (b["sigma"] * (np.cos(b["phi"]) * b["vx"] + np.sin(b["phi"]) * b["vy"])
+                + ps.splice_speed(t) * (b["vx"] ** 2 + b["vy"] ** 2) / 2)
+        dke = (ke(t + h) - ke(t - h)) / (2 * h)
+        assert dke == pytest.approx(float(power[0] - flux), abs=1e-9)
+
+
+@pytest.mark.parametrize("end_mass, order", [("half", 2.0), ("full", 1.0)])
+def test_end_masses_set_the_order_on_a_smooth_motion(end_mass: str, order: float) -> None:
+    """A chain spinning about its towed end, which oscillates: half end masses converge at
+    second order, full ones at first (docs/simulation.md has the longer table)."""
+
+    def tow(t: float) -> np.ndarray:
+        return np.array([[0.05 * math.sin(2 * t), 0.0], [0.1 * math.cos(2 * t), 0.0],
+                         [-0.2 * math.sin(2 * t), 0.0]])
+
+    X = {}
+    for n in (25, 50, 100):
+        run = run_chain(Chain(n, end_mass=end_mass), tow, np.zeros(n), np.full(n, 2.0),
+                        0.0, 1.0, t_eval=[0.5, 1.0], rtol=1e-12, atol=1e-12)
+        X[n] = np.stack([run.x[:, :: n // 25], run.y[:, :: n // 25]])
+    d1 = np.max(np.abs(X[50] - X[25]))
+    d2 = np.max(np.abs(X[100] - X[50]))
+    assert math.log2(d1 / d2) == pytest.approx(order, abs=0.15)
+
+
 def test_default_window_is_where_the_splice_point_is_at_0_8_L() -> None:
     for kink in (0.0, 4 / 9, 1.5):
         ps = ss.Pseudosolution.from_kink(kink)

@@ -1,0 +1,222 @@
+"""``stringsplice simulate``: the real string, as a chain, towed like the pseudosolution."""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from typing import Any
+
+import click
+
+from .options import (
+    NUMBER,
+    POSITIVE,
+    apply_config,
+    check_output,
+    command_line,
+    config_opt,
+    dumps,
+    force_opt,
+    format_value,
+    handle_errors,
+    json_opt,
+    length_opt,
+    mu_opt,
+    mu_tilde_opt,
+    output_opt,
+    where,
+)
+
+CONFIG_KEYS = ("kink", "scene", "mu", "mu_tilde", "length", "n", "t0", "t1", "rtol", "atol",
+               "frames", "end_mass")
+#: What the summary reports, in order, with units.
+SUMMARY: tuple[tuple[str, str, str], ...] = (
+    ("kink", "rad", "jump in tangent angle at the splice"),
+    ("E", "1", "the pseudosolution's relative error (eq. properr)"),
+    ("half_window", "T", "T: the pseudosolution exists for |t| <= T"),
+    ("n", "1", "links in the chain"),
+    ("t0", "T", "start"),
+    ("t1", "T", "end"),
+    ("rtol", "1", "integrator relative tolerance"),
+    ("atol", "1", "integrator absolute tolerance"),
+    ("nsteps", "1", "accepted steps"),
+    ("nfev", "1", "right-hand-side evaluations"),
+    ("wall_time", "s", "integration time"),
+    ("max_deviation", "1", "max over frames and s of |X_chain - X_pseudo| / L"),
+    ("final_deviation", "1", "the same at t1"),
+    ("max_free_end_distance", "L", "max over frames of |X_chain(0) - X_pseudo(0)|"),
+    ("min_tension", "M L T^-2", "least link tension (negative: compression)"),
+    ("min_tension_t", "T", "when"),
+    ("min_tension_s", "L", "where"),
+    ("compression", "", "a link was compressed: the string model breaks down there"),
+    ("max_energy_residual", "M L^2 T^-2", "max |KE - KE(t0) - tow work|, chain"),
+    ("max_pseudo_energy_residual", "M L^2 T^-2", "the same for the pseudosolution"),
+    ("projection_energy", "M L^2 T^-2", "kinetic energy the start's projection removed"),
+)
+
+
+@click.command(short_help="Simulate the real string (a chain) and compare it with the "
+                          "pseudosolution.")
+@click.option("--kink", type=NUMBER, default=None,
+              help="Jump in tangent angle at the splice, rad, 0 <= kink < pi/2 "
+                   "(fractions allowed: 4/9). 0 is continuous tangents.")
+@click.option("--scene", type=click.Choice(["sym", "pull", "none"]), default="sym",
+              show_default=True,
+              help="Uniform velocity of the scene: sym = eq. fisheq (Figure 2), "
+                   "pull = eq. pulleq (Figure 3), none.")
+@mu_opt
+@mu_tilde_opt
+@length_opt
+@click.option("--n", "n", type=click.IntRange(min=2), default=400, show_default=True,
+              help="Links in the chain (the cost of a run grows like N^2).")
+@click.option("--t0", type=NUMBER, default=None,
+              help="Start, inside (-T, T) [default: -0.846 T, when s_m = 0.8 L].")
+@click.option("--t1", type=NUMBER, default=None,
+              help="End, t0 < t1 < T [default: +0.846 T].")
+@click.option("--rtol", type=POSITIVE, default=1e-8, show_default=True,
+              help="Relative tolerance of the DOP853 integrator (at least 100 eps).")
+@click.option("--atol", type=POSITIVE, default=1e-8, show_default=True,
+              help="Absolute tolerance of the integrator.")
+@click.option("--frames", type=click.IntRange(min=2), default=101, show_default=True,
+              help="Instants evenly spaced over [t0, t1] at which the chain and the "
+                   "pseudosolution are recorded and compared.")
+@click.option("--end-mass", type=click.Choice(["half", "full"]), default="half",
+              show_default=True,
+              help="Mass of the end nodes: half (mu L / 2N, second order) or full (mu L / N, "
+                   "first order).")
+@json_opt
+@output_opt
+@force_opt
+@config_opt
+@click.pass_context
+@handle_errors
+def simulate(ctx: click.Context, **kwargs: Any) -> None:
+    """Integrate the string itself, as a chain of --n rigid links, and compare its motion
+    with the pseudosolution of KINK.
+
+    The towed end s = L moves exactly as in the pseudosolution (the bulk there, plus the
+    scene's velocity); the chain starts from the pseudosolution's shape and velocity at t0,
+    projected onto its links, and is free at s = 0. Prints how far the two motions end up
+    apart, the least tension (compression is flagged) and both energy balances. With -o,
+    writes both motions on the same (t, s) frames to HDF5 (see docs/simulation.md); plot it
+    with `stringsplice plot`. Progress (simulated time) goes to stderr on a terminal.
+
+    \b
+    Examples:
+      stringsplice simulate --kink 0
+      stringsplice simulate --kink 4/9 --n 800 --rtol 1e-10 --atol 1e-10 -o kinked-sim.h5
+      stringsplice simulate --kink 0 --scene pull --t0 -0.5 --t1 0.5 --json
+      stringsplice plot kinked-sim.h5 -o figures
+    """
+    config = kwargs.pop("config")
+    o, typed, _ = apply_config(ctx, kwargs, CONFIG_KEYS, config)
+    if o["kink"] is None:
+        raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config).")
+    check_output(o["output"], o["force"])
+
+    from stringsplice.errors import DomainError, KinkOutOfRange
+    from stringsplice.params import StringParams
+    from stringsplice.pseudosolution import Pseudosolution
+    from stringsplice.simulate import check_time, check_window, default_window, simulate_model
+
+    params = StringParams(o["mu"], o["mu_tilde"], o["length"])
+    try:
+        model = Pseudosolution.from_kink(float(o["kink"]), params, o["scene"])
+    except KinkOutOfRange as e:
+        raise click.BadParameter(str(e), param_hint=where(ctx, "kink", typed)) from None
+    d0, d1 = default_window(model)
+    t0 = d0 if o["t0"] is None else float(o["t0"])
+    t1 = d1 if o["t1"] is None else float(o["t1"])
+    for name, value in (("t0", t0), ("t1", t1)):
+        try:
+            check_time(model, name, value)
+        except DomainError as e:
+            raise click.BadParameter(str(e), param_hint=where(ctx, name, typed)) from None
+    try:
+        check_window(model, t0, t1)
+    except DomainError as e:
+        raise click.UsageError(str(e)) from None
+
+    with progress(t0, t1) as report:
+        sim = simulate_model(model, n=o["n"], t0=t0, t1=t1, frames=o["frames"],
+                             rtol=float(o["rtol"]), atol=float(o["atol"]),
+                             end_mass=o["end_mass"], progress=report)
+    values = summary(sim, model)
+    if o["output"] is not None:
+        from stringsplice.simio import write_simulation
+
+        write_simulation(o["output"], sim, model, attrs={"command_line": command_line()},
+                         force=o["force"])
+        values["output"] = o["output"]
+    if o["as_json"]:
+        click.echo(dumps(values))
+    else:
+        click.echo(table(values))
+    if sim.compression:
+        click.echo(f"warning: compression (min tension {sim.min_tension:.3g} at "
+                   f"t = {sim.run.min_tension_time:.4g}, s = {sim.run.min_tension_s:.4g}): "
+                   "the string model breaks down there", err=True)
+    if o["output"] is not None:
+        click.echo(f"wrote {o['output']}", err=True)
+
+
+def summary(sim: Any, model: Any) -> dict[str, Any]:
+    """The numbers the command prints (and puts in --json)."""
+    import numpy as np
+
+    r = sim.run
+    return {
+        "kink": sim.kink, "E": sim.E, "half_window": model.half_window, "n": sim.n,
+        "t0": sim.t0, "t1": sim.t1, "rtol": r.rtol, "atol": r.atol, "nsteps": r.nsteps,
+        "nfev": r.nfev, "wall_time": r.wall_time,
+        "max_deviation": float(np.max(sim.deviation)),
+        "final_deviation": float(sim.deviation[-1]),
+        "max_free_end_distance": float(np.max(sim.free_end_distance)),
+        "min_tension": r.min_tension, "min_tension_t": r.min_tension_time,
+        "min_tension_s": r.min_tension_s, "compression": bool(sim.compression),
+        "max_energy_residual": float(np.max(np.abs(sim.energy_residual))),
+        "max_pseudo_energy_residual": float(np.max(np.abs(sim.pseudo_energy_residual))),
+        "projection_energy": sim.projection_energy,
+        "scene": sim.scene.name, "mu": sim.params.mu, "mu_tilde": sim.params.mu_tilde,
+        "length": sim.params.length, "frames": int(sim.t.size),
+        "end_mass": r.chain.end_mass,
+    }
+
+
+def table(values: dict[str, Any]) -> str:
+    rows = [(n, format_value(values[n]), u, m) for n, u, m in SUMMARY]
+    w0 = max(len(r[0]) for r in rows)
+    w1 = max(len(r[1]) for r in rows)
+    w2 = max(len(r[2]) for r in rows)
+    head = (f"chain simulation, scene {values['scene']}, mu = {values['mu']!r}, "
+            f"mu_tilde = {values['mu_tilde']!r}, L = {values['length']!r}")
+    return "\n".join([head, *(f"{n:<{w0}}  {v:<{w1}}  {u:<{w2}}  {m}" for n, v, u, m in rows)])
+
+
+@contextmanager
+def progress(t0: float, t1: float) -> Iterator[Callable[[float], None] | None]:
+    """A progress callback writing the simulated time to stderr, on a terminal only."""
+    stream = sys.stderr
+    if not stream.isatty():
+        yield None
+        return
+    last = [0.0]
+    start = time.perf_counter()
+
+    def report(t: float) -> None:
+        now = time.perf_counter()
+        if now - last[0] < 0.1 and t < t1:
+            return
+        last[0] = now
+        frac = (t - t0) / (t1 - t0)
+        stream.write(f"\rsimulating: t = {t:+.5f} of [{t0:+.4f}, {t1:+.4f}]  "
+                     f"{100 * frac:5.1f} %  {now - start:6.1f} s")
+        stream.flush()
+
+    try:
+        yield report
+    finally:
+        stream.write("\r\033[K")
+        stream.flush()

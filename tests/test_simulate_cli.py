@@ -1,0 +1,176 @@
+"""`stringsplice simulate`: the file against the in-memory run, the summary, errors, plots."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+import pytest
+from cli_support import invoke, strict_json
+from stringsplice.cli import simulate as simulate_cli
+
+import stringsplice as ss
+from stringsplice.simulate import simulate_model
+
+FAST = ("--n", "12", "--frames", "5", "--rtol", "1e-6", "--atol", "1e-6")
+
+
+@pytest.fixture(scope="module")
+def simfile(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("sim") / "kinked.h5"
+    invoke("simulate", "--kink", "4/9", *FAST, "-o", path)
+    return path
+
+
+def test_help_has_examples() -> None:
+    out = invoke("simulate", "--help").output
+    assert "Usage: stringsplice simulate" in out and "Examples:" in out
+
+
+def test_file_holds_the_in_memory_run(simfile: Path) -> None:
+    from stringsplice.io import read
+
+    c = read(simfile)
+    assert c.kind == "simulate"
+    ps = ss.Pseudosolution.from_kink(4 / 9)
+    sim = simulate_model(ps, n=12, frames=5, rtol=1e-6, atol=1e-6)
+    nodes, links, frames = c.groups["nodes"], c.groups["links"], c.groups["frames"]
+    for name, want in (("x", sim.run.x), ("y", sim.run.y), ("vx", sim.run.vx),
+                       ("x_pseudo", sim.pseudo_x), ("vy_pseudo", sim.pseudo_vy)):
+        np.testing.assert_array_equal(nodes[name], want, err_msg=name)
+    np.testing.assert_array_equal(nodes["s"], sim.run.chain.s)
+    np.testing.assert_array_equal(links["s"], sim.run.chain.s_link)
+    np.testing.assert_array_equal(links["tension"], sim.run.tension)
+    np.testing.assert_array_equal(links["sigma_pseudo"], sim.pseudo_sigma)
+    np.testing.assert_array_equal(frames["deviation"], sim.deviation)
+    np.testing.assert_array_equal(frames["x_free"], sim.run.x[:, 0])
+    np.testing.assert_array_equal(frames["energy_residual"], sim.energy_residual)
+    a = c.attrs
+    assert a["n"] == 12 and a["end_mass"] == "half" and a["scene"] == "sym"
+    assert a["t0"] == sim.t0 and a["t1"] == sim.t1 and a["E"] == sim.E
+    assert a["compression"] in (0, 1) and a["min_tension"] == sim.min_tension
+    assert "simulate" in a["command_line"]
+    for g in ("nodes", "links", "frames"):
+        for name, info in c.info[g].items():
+            assert info.get("units") is not None and info.get("long_name"), (g, name)
+
+
+def test_xarray_reads_every_group(simfile: Path) -> None:
+    xr = pytest.importorskip("xarray")
+    nodes = xr.open_dataset(simfile, engine="h5netcdf", group="nodes")
+    assert dict(nodes.sizes) == {"t": 5, "s": 13}
+    links = xr.open_dataset(simfile, engine="h5netcdf", group="links")
+    assert dict(links.sizes) == {"t": 5, "s": 12}
+    frames = xr.open_dataset(simfile, engine="h5netcdf", group="frames")
+    assert frames["deviation"].dims == ("t",)
+    assert nodes["x"].attrs["units"] == "L"
+
+
+def test_json_summary_is_strict_and_agrees_with_the_engine() -> None:
+    out = strict_json(invoke("simulate", "--kink", "0", *FAST, "--json").output)
+    ps = ss.Pseudosolution.from_kink(0.0)
+    sim = simulate_model(ps, n=12, frames=5, rtol=1e-6, atol=1e-6)
+    assert out["max_deviation"] == float(np.max(sim.deviation))
+    assert out["n"] == 12 and out["t0"] == sim.t0 and out["E"] == sim.E
+    assert isinstance(out["compression"], bool)
+
+
+def test_window_options(tmp_path: Path) -> None:
+    out = strict_json(invoke("simulate", "--kink", "0.3", *FAST, "--t0", "-0.5", "--t1",
+                             "0.25", "--json").output)
+    assert out["t0"] == -0.5 and out["t1"] == 0.25
+
+
+@pytest.mark.parametrize("args, words", [
+    (("--n", "1"), "--n"),
+    (("--t0", "4/3"), "outside the open window"),
+    (("--t1", "-2"), "outside the open window"),
+    (("--t0", "0.2", "--t1", "0.1"), "later than t0"),
+    (("--rtol", "0"), "not positive"),
+    (("--atol", "-1e-9"), "not positive"),
+    (("--rtol", "1e-17"), "100*eps"),
+    (("--frames", "1"), "--frames"),
+    (("--kink", "2"), "outside the valid range"),
+    (("--rtol", "nan"), "not a finite number"),
+])
+def test_usage_errors_exit_2_on_one_line(args: tuple[str, ...], words: str) -> None:
+    base = ["--kink", "0"] if "--kink" not in args else []
+    r = invoke("simulate", *base, *args, ok=False)
+    assert r.exit_code == 2, r.output
+    assert words in r.stderr
+    assert "Traceback" not in r.stderr
+    assert r.stdout == ""
+
+
+def test_t0_error_names_the_option() -> None:
+    r = invoke("simulate", "--kink", "0", "--t0", "-1.4", ok=False)
+    assert r.exit_code == 2 and "'--t0'" in r.stderr
+
+
+def test_missing_kink_and_existing_output(tmp_path: Path) -> None:
+    assert invoke("simulate", ok=False).exit_code == 2
+    target = tmp_path / "x.h5"
+    target.write_bytes(b"old")
+    r = invoke("simulate", "--kink", "0", *FAST, "-o", target, ok=False)
+    assert r.exit_code == 2 and "--force" in r.stderr
+    assert target.read_bytes() == b"old"
+
+
+def test_a_failed_integration_exits_1(monkeypatch: pytest.MonkeyPatch) -> None:
+    from stringsplice import simulate as sim_module
+    from stringsplice.chain import SimulationFailed
+
+    def fail(*args: object, **kwargs: object) -> None:
+        raise SimulationFailed("the integrator stopped at t = 0.1: step size too small", 0.1)
+
+    monkeypatch.setattr(sim_module, "simulate_model", fail)
+    r = invoke("simulate", "--kink", "0", *FAST, ok=False)
+    assert r.exit_code == 1
+    assert r.stderr.strip() == "Error: the integrator stopped at t = 0.1: step size too small"
+
+
+class _Terminal(io.StringIO):
+    def isatty(self) -> bool:
+        return True
+
+
+def test_progress_goes_to_stderr_on_a_terminal_only(monkeypatch: pytest.MonkeyPatch) -> None:
+    term = _Terminal()
+    monkeypatch.setattr(simulate_cli.sys, "stderr", term)
+    with simulate_cli.progress(-1.0, 1.0) as report:
+        assert report is not None
+        report(-1.0)
+        report(1.0)
+    assert "simulating: t = +1.00000" in term.getvalue()
+    pipe = io.StringIO()
+    monkeypatch.setattr(simulate_cli.sys, "stderr", pipe)
+    with simulate_cli.progress(-1.0, 1.0) as report:
+        assert report is None
+    assert pipe.getvalue() == ""
+    # through the command, stderr is not a terminal: only the "wrote" line
+    r = invoke("simulate", "--kink", "0", *FAST)
+    assert "simulating" not in r.stderr
+
+
+def test_plot_overlays_the_file_data(simfile: Path, tmp_path: Path) -> None:
+    out = invoke("plot", simfile, "-o", tmp_path).output.split()
+    assert sorted(Path(p).name for p in out) == ["kinked-diagnostics.png",
+                                                 "kinked-simulation.png"]
+    from stringsplice.io import read
+    from stringsplice.simplot import diagnostics_figure, overlay_figure
+
+    c = read(simfile)
+    lines = {ln.get_gid(): ln for ax in overlay_figure(c).axes for ln in ax.lines}
+    g = c.groups["nodes"]
+    np.testing.assert_array_equal(lines["chain-snapshot-2"].get_xydata(),
+                                  np.column_stack([g["x"][2], g["y"][2]]))
+    np.testing.assert_array_equal(lines["pseudo-snapshot-4"].get_xydata(),
+                                  np.column_stack([g["x_pseudo"][4], g["y_pseudo"][4]]))
+    fr = c.groups["frames"]
+    np.testing.assert_array_equal(lines["chain-free-end"].get_xydata(),
+                                  np.column_stack([fr["x_free"], fr["y_free"]]))
+    lines = {ln.get_gid(): ln for ax in diagnostics_figure(c).axes for ln in ax.lines}
+    np.testing.assert_array_equal(lines["deviation"].get_xydata()[:, 1], fr["deviation"])
+    np.testing.assert_array_equal(lines["tension-0"].get_xydata()[:, 1],
+                                  c.groups["links"]["tension"][0])
