@@ -19,7 +19,7 @@ COMMANDS: dict[str, str] = {
     "solve": "solve:solve",
     "sweep": "sweep:sweep",
     "plot": "plot:plot",
-    # "simulate": "simulate:simulate",  (on when cli/simulate.py is committed)
+    "simulate": "simulate:simulate",
 }
 
 
