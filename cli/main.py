@@ -23,12 +23,22 @@ COMMANDS: dict[str, str] = {
 }
 
 
+#: ctx.meta key under which the group keeps its arguments (see options.command_line).
+ARGV_KEY = "stringsplice.argv"
+
+
 class LazyGroup(click.Group):
     """A group whose subcommands are imported on first use (click's documented pattern)."""
 
     def __init__(self, *args: Any, lazy: dict[str, str], **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
         self.lazy = dict(lazy)
+
+    def parse_args(self, ctx: click.Context, args: list[str]) -> list[str]:
+        # the arguments as given, for the files' provenance (sys.argv is not them when the
+        # group is invoked in-process, e.g. by click's CliRunner)
+        ctx.meta[ARGV_KEY] = list(args)
+        return super().parse_args(ctx, args)
 
     def list_commands(self, ctx: click.Context) -> list[str]:
         return sorted(set(super().list_commands(ctx)) | set(self.lazy))

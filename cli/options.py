@@ -331,10 +331,15 @@ def check_output(path: str | None, force: bool) -> None:
 
 
 def command_line() -> str:
-    """The command line as typed (for the files' provenance)."""
+    """The command line as typed (for the files' provenance): ``stringsplice`` and the
+    arguments the group was given, shell-quoted."""
     import shlex
 
-    return shlex.join([os.path.basename(sys.argv[0]) or "stringsplice", *sys.argv[1:]])
+    ctx = click.get_current_context(silent=True)
+    argv = ctx.meta.get("stringsplice.argv") if ctx is not None else None
+    if argv is None:  # a command invoked on its own, outside the group
+        argv = sys.argv[1:]
+    return shlex.join(["stringsplice", *argv])
 
 
 def to_jsonable(value: Any, digits: int | None = None) -> Any:

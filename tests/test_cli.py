@@ -370,3 +370,12 @@ def test_json_never_holds_non_finite_values() -> None:
     rows = strict_json(invoke("sweep", "--from", repr(k), "--to", repr(k), "--num", "1",
                               "--json").stdout)["rows"]
     assert math.isfinite(rows[0]["E"])
+
+
+def test_files_record_the_command_line(tmp_path: Path) -> None:
+    from stringsplice.io import read
+
+    out = tmp_path / "a b.h5"
+    invoke("solve", "--kink", "4/9", "--frames", "3", "--points", "5", "-o", out)
+    assert read(out).attrs["command_line"] == (
+        f"stringsplice solve --kink 4/9 --frames 3 --points 5 -o '{out}'")
