@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import functools
 import math
-import os
 import sys
 from collections.abc import Callable, Iterable, Mapping
 from typing import Any, TypeVar
