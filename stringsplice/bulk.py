@@ -41,13 +41,14 @@ def root(s: ArrayLike, t: ArrayLike, mu_tilde: float) -> FloatArray:
     s = np.asarray(s, dtype=np.float64)
     at = np.abs(np.asarray(t, dtype=np.float64))
     r = np.sqrt(mu_tilde) * s**0.75
-    w2 = (r - at) * (r + at)
-    if np.any(w2 < 0) or np.any(s < 0):
+    # a few ulps of slack, so that s = critical_s(t) (itself rounded) is accepted as w = 0
+    slack = 4 * np.finfo(np.float64).eps * (r + at)
+    if np.any(r - at < -slack) or np.any(s < 0):
         raise DomainError(
             "the bulk solution exists only for s^(3/2) >= t^2/mu_tilde (and s >= 0); "
             "some (s, t) lie outside it"
         )
-    return np.sqrt(w2)
+    return np.sqrt(np.maximum(r - at, 0.0)) * np.sqrt(r + at)
 
 
 def angle(t: ArrayLike, w: ArrayLike) -> FloatArray:
@@ -68,12 +69,14 @@ def stress(s: ArrayLike, params: StringParams) -> FloatArray:
 
 
 def curvature(s: ArrayLike, t: ArrayLike, w: ArrayLike) -> FloatArray:
-    """kappa^b = t/(2 s w); 0 where t = 0; +-inf where w = 0 with t != 0 (s = s_c)."""
+    """kappa^b = (t/w)/(2 s); 0 where t = 0; +-inf where w = 0 with t != 0 (s = s_c).
+
+    t/w = tan(theta) is formed first, so nothing underflows for tiny t and s.
+    """
     s, t, w = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (s, t, w)))
-    den = 2 * s * w
-    ok = den > 0
     out = np.where(t == 0, 0.0, np.copysign(np.inf, t))
-    np.divide(t, den, out=out, where=ok)
+    ok = (w > 0) & (s > 0) & (t != 0)
+    out[ok] = (t[ok] / w[ok]) / (2 * s[ok])
     return out
 
 

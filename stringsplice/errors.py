@@ -25,8 +25,8 @@ class KinkOutOfRange(ValueError, StringspliceError):
             why = "it is not a finite number"
         elif kink < 0:
             why = (
-                "a negative kink needs c < 0, a splice point inside the region "
-                "s^(3/2) < t^2/mu_tilde where the bulk solution does not exist"
+                "a negative kink needs c < 0, but c = (mu_tilde s_m^(3/2) - t^2)^(1/2)/|t| "
+                "is a square root and never negative"
             )
         else:
             why = (

@@ -4,14 +4,14 @@ With sa = sin(alpha) = 1/sqrt(1 + c^2) and R = sqrt(4 + 5 sa^2), eq. properr squ
 
     E^2 = (100 + 93 sa^2 - 40 sa^4 - 5 sa R (19 - 10 sa^2)) / (8 sa^2 R^4),
 
-and dE^2/d(sa) = -20 R^6 g(sa) / (8 sa^2 R^4)^2 with
+and dE^2/d(sa) = 5 h(sa) / (2 sa^3 R^5) with
 
-    g(sa) = 290 sa^8 - 813 sa^6 + 22 sa^4 + 299 sa^2 + 40
-            + sa R (128 sa^6 - 401 sa^4 + 148 sa^2 + 71),
+    h(sa) = R (4 sa^4 - 25 sa^2 - 10) - sa (25 sa^4 - 105 sa^2 - 19)
 
-(docs/paper-audit.md derives both). g > 0 at sa -> 0 and g(1) = -324: its one root in (0, 1)
-is the minimum. We find it with Brent's method on g, to a relative tolerance named in
-units of machine epsilon, and map it back to the kink by tan(kink) = 2c/3 = (2/3) cot(alpha).
+(docs/paper-audit.md §4; tests/test_engine_splice.py checks the identity against mpmath's
+numerical derivative). h(0) = -20 and h(1) = 6: its one root in (0, 1) is the minimum. We
+find it with Brent's method on h, to a relative tolerance named in units of machine
+epsilon, and map it back to the kink by tan(kink) = 2c/3 = (2/3) cot(alpha).
 """
 
 from __future__ import annotations
@@ -31,12 +31,11 @@ EPS = float(np.finfo(np.float64).eps)
 DEFAULT_RTOL = 4 * EPS
 
 
-def _g(sa: Any, sqrt: Any) -> Any:
+def _h(sa: Any, sqrt: Any) -> Any:
+    """The numerator of dE^2/d(sa), up to the positive factor 5/(2 sa^3 R^5)."""
     s2 = sa * sa
     r = sqrt(4 + 5 * s2)
-    return (((290 * s2 - 813) * s2 + 22) * s2 + 299) * s2 + 40 + sa * r * (
-        ((128 * s2 - 401) * s2 + 148) * s2 + 71
-    )
+    return r * ((4 * s2 - 25) * s2 - 10) - sa * ((25 * s2 - 105) * s2 - 19)
 
 
 def _kink_from_sin_alpha(sa: Any, atan: Any, sqrt: Any) -> Any:
@@ -48,16 +47,17 @@ def _kink_from_sin_alpha(sa: Any, atan: Any, sqrt: Any) -> Any:
 class ErrorMinimum:
     """Where E(kink) is least. ``splice`` holds c, d^2, phi_e, E there.
 
-    kink : the minimizing kink (rad). rtol : the relative tolerance it was found to.
-    iterations, function_calls, converged : as reported by the root finder.
+    kink : the minimizing kink (rad). rtol : the tolerance handed to the root finder.
+    iterations, function_calls, converged : as reported by the root finder (mpmath's
+    findroot reports no counts: None in high precision).
     """
 
     kink: Any
     E: Any
     splice: Splice
     rtol: float
-    iterations: int
-    function_calls: int
+    iterations: int | None
+    function_calls: int | None
     converged: bool
 
 
@@ -82,7 +82,7 @@ def error_minimum(
                 f"rtol must be a finite number >= 4*eps = {DEFAULT_RTOL!r}, got {rtol!r}"
             )
         sa, info = brentq(
-            _g, 0.5, 1.0, args=(np.sqrt,), xtol=1e-300, rtol=rtol, full_output=True
+            _h, 0.5, 1.0, args=(np.sqrt,), xtol=1e-300, rtol=rtol, full_output=True
         )
         kink = float(_kink_from_sin_alpha(sa, np.arctan, np.sqrt))
         sol = solve(kink, params)
@@ -92,12 +92,10 @@ def error_minimum(
         import mpmath
 
         with mpmath.workdps(digits + 10):
-            sa = mpmath.findroot(lambda x: _g(x, mpmath.sqrt), (0.5, 1.0), solver="anderson")
+            tol = mpmath.mp.eps * 2**10  # findroot's own default at this precision
+            sa = mpmath.findroot(lambda x: _h(x, mpmath.sqrt), (0.5, 1.0),
+                                 solver="anderson", tol=tol)
             kink = _kink_from_sin_alpha(sa, mpmath.atan, mpmath.sqrt)
-            # solve() takes float64 kinks; E at the exact minimum comes from the closed forms.
-            from .splice import _closed_forms
-
-            f = _closed_forms(kink, mpmath.mp)
-            sol = solve(float(kink), params, precision="high", digits=digits)
-            return ErrorMinimum(+kink, +f["E"], sol, 10.0 ** (-digits), 0, 0, True)
+            sol = solve(kink, params, precision="high", digits=digits)
+            return ErrorMinimum(+kink, sol.E, sol, float(tol), None, None, True)
     raise ParameterError(f"precision must be 'double' or 'high', got {precision!r}")

@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import bulk
-from .errors import ParameterError
+from .errors import DomainError, ParameterError
 from .model import Model, Piece
 from .params import StringParams
 from .splice import Splice, solve
@@ -97,7 +97,8 @@ class Pseudosolution(Model):
 
     @property
     def half_window(self) -> float:
-        return float(self.splice.half_window)
+        """T = splice_time(L) = sqrt(mu_tilde L^(3/2) / (c^2+1))."""
+        return float(self.splice_time(self.params.length))
 
     def splice_point(self, t: ArrayLike) -> FloatArray:
         """s_m(t) = ((c^2+1)/mu_tilde)^(2/3) |t|^(4/3), eq. sm."""
@@ -127,24 +128,38 @@ class Pseudosolution(Model):
         return sm, sm * self._b[0] + self.scene.vx * t, sg * sm * self._b[1] + self.scene.vy * t
 
     def _bulk_root(self, s: FloatArray, t: FloatArray, sm: FloatArray) -> FloatArray:
-        # w^2 = mu_tilde (s^(3/2) - s_m^(3/2)) + c^2 t^2, exact at s = s_m (where w = c|t|),
-        # with s^(3/2) - s_m^(3/2) = (s - s_m)(s + sqrt(s s_m) + s_m)/(sqrt(s) + sqrt(s_m)).
-        rs, rm = np.sqrt(s), np.sqrt(sm)
+        """w = (mu_tilde s^(3/2) - t^2)^(1/2), anchored at the splice for s >= s_m.
+
+        There w^2 = mu_tilde (s^(3/2) - s_m^(3/2)) + c^2 t^2 with
+        s^(3/2) - s_m^(3/2) = (s - s_m)(s + sqrt(s s_m) + s_m)/(sqrt(s) + sqrt(s_m)): exactly
+        w = c|t| at s = s_m, never negative, and (as a hypot of square roots) free of
+        underflow for tiny t. Points below s_m (only with piece="bulk" forced) use
+        ``bulk.root``, which raises below the critical s.
+        """
+        w = np.empty(s.shape)
+        up = s >= sm
+        su, smu = s[up], sm[up]
+        rs, rm = np.sqrt(su), np.sqrt(smu)
         den = rs + rm
-        diff = np.zeros(s.shape)
-        np.divide((s - sm) * (s + rs * rm + sm), den, out=diff, where=den > 0)
-        c = float(self.splice.c)
-        w2 = self.params.mu_tilde * diff + (c * t) ** 2
-        if np.any(w2 < 0):
-            # only reachable with piece="bulk" forced below the bulk's critical s
-            return bulk.root(s, t, self.params.mu_tilde)
-        return np.sqrt(w2)
+        ratio = np.zeros(su.shape)
+        np.divide(su + rs * rm + smu, den, out=ratio, where=den > 0)
+        lever = np.sqrt(self.params.mu_tilde) * np.sqrt(su - smu) * np.sqrt(ratio)
+        w[up] = np.hypot(lever, float(self.splice.c) * np.abs(t[up]))
+        if not up.all():
+            w[~up] = bulk.root(s[~up], t[~up], self.params.mu_tilde)
+        return w
 
     def _evaluate(
         self, s: FloatArray, t: FloatArray, names: tuple[str, ...], piece: Piece | None
     ) -> dict[str, FloatArray]:
         sm = self.splice_point(t)
-        on_end = (s < sm) if piece is None else np.full(s.shape, piece != "bulk")
+        if piece is None:
+            # s = 0 belongs to the end piece whenever t != 0, also where s_m underflows to 0
+            on_end = (s < sm) | ((s == 0) & (t != 0))
+        else:
+            on_end = np.full(s.shape, piece != "bulk")
+            if piece != "bulk" and np.any(t == 0):
+                raise DomainError("the end piece does not exist at t = 0 (s_m(0) = 0)")
         out = {n: np.empty(s.shape) for n in names}
         if (~on_end).any():
             self._fill_bulk(out, ~on_end, s, t, sm, names)
@@ -190,7 +205,7 @@ class Pseudosolution(Model):
     def _fill_end(self, out: dict[str, FloatArray], m: Any, s: FloatArray, t: FloatArray,
                   sm: FloatArray, names: tuple[str, ...], exact: bool) -> None:
         se, te, sme = s[m], t[m], sm[m]
-        sg = np.sign(te)  # never 0 here unless forced: s < s_m needs t != 0
+        sg = np.sign(te)  # never 0: the end piece needs t != 0
         ex, ey = self._e[0], sg * self._e[1]
         bx, by = self._b[0], sg * self._b[1]
         d2 = float(self.splice.d2)

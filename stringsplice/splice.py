@@ -168,7 +168,8 @@ def solve(
             E=f["E"][()],
             phase_shift=(2.0 * f["phi_e"])[()],
             accel_prefactor=((4.0 / 9.0) * mu * f["d2"] * np.cbrt(c2p1 / mt) ** 2)[()],
-            half_window=np.sqrt(mt * length**1.5 / c2p1)[()],
+            # the same array operations as Pseudosolution.splice_time(L), bit for bit
+            half_window=np.sqrt(np.full(c2p1.shape, length) ** 1.5 / (c2p1 / mt))[()],
             params=params,
             precision="double",
         )

@@ -78,12 +78,16 @@ class StraightSplice(Model):
         phi = np.where(on_end, self.phi_b - sg * self.kink, self.phi_b)
         ex, ey = np.cos(phi), np.sin(phi)
         at = np.abs(t)
-        A = 0.25 * self.c2 / at**1.5  # A^e = A^b = mu d^2 D / dt^2 with D = -s_m
+        # A^e = A^b = mu d^2 D/dt^2 = (c^2/4) |t|^(-3/2), D = -s_m; sigma = A s is formed as
+        # (c^2/4)(s/|t|)/|t|^(1/2): 0 at s = 0 and no intermediate overflow. Where the value
+        # itself exceeds float64's range (|t| below ~1e-205) it is inf, not a warning.
+        with np.errstate(over="ignore"):
+            sigma = 0.25 * self.c2 * (s / at) / np.sqrt(at)
+            acc = 0.25 * self.c2 / at / np.sqrt(at) / self.params.mu
         vel = -self.splice_speed(t)  # dD/dt
-        acc = A / self.params.mu
         vals = {
             "x": (s - sm) * ex, "y": (s - sm) * ey, "phi": phi,
-            "sigma": A * s, "kappa": np.zeros(s.shape),
+            "sigma": sigma, "kappa": np.zeros(s.shape),
             "vx": vel * ex, "vy": vel * ey, "ax": acc * ex, "ay": acc * ey,
         }
         return {n: np.asarray(vals[n], dtype=np.float64) for n in names}

@@ -8,6 +8,7 @@ tests/reference/mp_paper.py (mpmath root-finding on the paper's printed equation
 
 from __future__ import annotations
 
+import json
 import math
 import sys
 from pathlib import Path
@@ -46,6 +47,17 @@ def main() -> None:
     with mpmath.workdps(30):
         line("kink at the minimum (mpmath, 30 digits)", mpmath.nstr(h.kink, 30))
         line("E at the minimum (mpmath, 30 digits)", mpmath.nstr(h.E, 30))
+    with mpmath.workdps(40):
+        ref = mp_paper.error_minimum(dps=40)
+        line("independent module's minimum (findroot on dE/dkink)", mpmath.nstr(ref["kink"], 30))
+        line("  |difference| from ours (40 digits)",
+             mpmath.nstr(abs(ss.error_minimum(precision="high", digits=40).kink - ref["kink"]),
+                         3))
+        line("  float64 kink's |error|", mpmath.nstr(abs(mpmath.mpf(m.kink) - ref["kink"]), 3))
+    from stringsplice.optimum import _h
+
+    line("h(0), h(1) (numerator of dE^2/dsin(alpha))",
+         f"{_h(0.0, math.sqrt)}, {_h(1.0, math.sqrt)}")
     k = np.linspace(0, 0.45, 4501)
     E = ss.solve(k).E
     line("E range over kink in [0, 0.45]", f"[{E.min():.6f}, {E.max():.6f}]")
@@ -67,6 +79,31 @@ def main() -> None:
                 err = abs(got - want) / abs(want) if want != 0 else abs(got)
                 worst = max(worst, float(err))
     line("max relative difference, 40 kinks, 40 digits", f"{worst:.2e}")
+
+    print("\n## Figure parameters at full precision")
+    for k in (0.0, 4 / 9):
+        sol = ss.solve(k)
+        line(f"kink {k!r}: c, d^2, E, phase shift",
+             f"{float(sol.c):.7f}, {float(sol.d2):.7f}, {float(sol.E):.7f}, "
+             f"{float(sol.phase_shift):.7f}")
+
+    print("\n## The splice rebuilt from the raw pieces (independent module, 40 digits)")
+    worst = 0.0
+    for c, d2, pe, t in ((0.7, 1.3, -1.0, 0.4), (2.0, 0.5, -1.3, -0.2), (0.3, 2.2, -1.1, 0.9)):
+        r = mp_paper.splice_check(c, d2, pe, t, dps=40)
+        with mpmath.workdps(40):
+            for a, b in (("Jx", "minus_sigb_jumpx"), ("Jy", "minus_sigb_jumpy"),
+                         ("posx", "sm_bracketx"), ("posy", "sm_brackety"), ("W", "d2_sm"),
+                         ("A", "A_stated"), ("phi_b_at_sm", "phi_b_expected")):
+                worst = max(worst, float(abs(r[a] - r[b]) / (1 + abs(r[b]))))
+    line("max |paper's expression - rebuilt| / (1 + |value|)",
+         "0 (all 40 digits agree)" if worst == 0 else f"{worst:.1e}")
+    with open(Path(__file__).resolve().parents[1] / "tests" / "reference" /
+              "splice_reference.json") as f:
+        bulk_ref = json.load(f)["bulk"]
+    res = max(abs(float(p[k])) for b in bulk_ref for p in b["points"]
+              for k in ("string_residual_x", "string_residual_y"))
+    line("max |string-equation residual| of the bulk, 48 points", f"{res:.1e}")
 
     print("\n## Bulk velocity at t = 0: the paper's -8/(3 sqrt(mu~ s^(3/2))) vs the derivative")
     p = ss.StringParams()
@@ -96,6 +133,11 @@ def main() -> None:
         sol = ps.splice
         line(f"kink {k:.4f}: fields, formula", f"{float(e / b):.6f}, "
              f"{float(sol.d2 * (1 + sol.c**2) / 4):.6f}")
+
+    print("\n## Appendix B from the fields")
+    m2 = ss.StraightSplice(c2=0.6, phi_b=0.2, kink=0.7)
+    t = np.array([-0.9, -0.2, 0.05, 0.6]) * m2.half_window
+    line("max relative jump residual", f"{checks.jump_residual(m2, t).relative.max():.1e}")
 
     print("\n## The paper's limit phi_e -> 0, c -> infinity, d -> 0 (eqs. jumpx, jumpy)")
     for c in (1e1, 1e2, 1e3, 1e4):

@@ -287,3 +287,51 @@ def test_fields_at_the_splice_against_live_mpmath(kink, frac):
         for n in names:
             want = ref[{"x": "X", "y": "Y"}.get(n, n)]
             assert abs(mpmath.mpf(float(got[n])) - want) <= 1e-14 * abs(want), n
+
+
+@pytest.mark.parametrize("kink", [0.0, 4 / 9])
+@pytest.mark.parametrize("t", [1e-130, -1e-300, 5e-324])
+def test_tiny_absolute_times(kink, t):
+    """Nothing underflows: the bulk near the splice, and s = 0 on the end piece, against the
+    independent mpmath bulk (which has no range limits)."""
+    import mp_paper
+    import mpmath
+
+    ps = ss.Pseudosolution.from_kink(kink, scene="none")
+    sm = float(ps.splice_point(t))
+    s = np.array([0.0, 2 * sm, 0.5]) if sm > 0 else np.array([0.0, 1e-300, 0.5])
+    f = ps.evaluate(s, t, ss.FIELD_NAMES)
+    # s = 0 is the end piece (angle phi_e, no curvature) even where s_m underflows to 0
+    assert f["phi"][0] == pytest.approx(np.sign(t) * float(ps.splice.phi_e), rel=1e-15)
+    assert f["kappa"][0] == 0.0
+    for n in ss.FIELD_NAMES:
+        assert not np.isnan(f[n]).any(), n
+        assert np.all(np.isfinite(f[n])), n
+    if sm > 0:
+        with mpmath.workdps(50):
+            ref = mp_paper.bulk_fields(2 * sm, t, dps=50)
+            for n, rk in (("phi", "phi"), ("kappa", "kappa"), ("x", "X"), ("y", "Y")):
+                want = ref[rk]
+                assert abs(mpmath.mpf(float(f[n][1])) - want) <= 1e-13 * abs(want), n
+
+
+def test_checks_refuse_the_end_piece_at_t0():
+    ps = ss.Pseudosolution.from_kink(0.3)
+    with pytest.raises(ss.DomainError, match="t = 0"):
+        checks.jump_residual(ps, 0.0)
+    with pytest.raises(ss.DomainError, match="t = 0"):
+        ps.evaluate(0.0, 0.0, ("sigma",), piece="end")
+
+
+def test_critical_s_is_in_the_bulk_domain():
+    t = np.linspace(0.01, 1.3, 2000)
+    w = bulk.root(bulk.critical_s(t, 16 / 9), t, 16 / 9)
+    assert np.all(w >= 0) and np.all(w < 1e-6)
+
+
+def test_half_window_is_the_splice_time_of_L():
+    rng = np.random.default_rng(5)
+    for kink, length in zip(rng.uniform(0, 1.5, 300), rng.uniform(0.1, 3, 300), strict=True):
+        ps = ss.Pseudosolution.from_kink(float(kink), StringParams(length=float(length)))
+        assert float(ps.splice_time(length)) == ps.half_window == float(ps.splice.half_window)
+        ps.evaluate(length, ps.half_window, ("x",))  # inside the window, not a DomainError

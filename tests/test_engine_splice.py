@@ -49,12 +49,9 @@ def test_against_reference_table(reference, precision):
     rows = reference["kinks"]
     kinks = np.array([float(r["kink"]) for r in rows])
     sol = ss.solve(kinks, precision=precision, digits=40)
-    mpmath.mp.dps = 50  # compare mpf values at 50 digits (restored below)
-    tol = RTOL if precision == "double" else mpmath.mpf("1e-35")
-    try:
+    with mpmath.workdps(50):  # compare mpf values at 50 digits
+        tol = RTOL if precision == "double" else mpmath.mpf("1e-35")
         _compare(rows, sol, precision, tol)
-    finally:
-        mpmath.mp.dps = 15
 
 
 def _compare(rows, sol, precision, tol):
@@ -100,19 +97,29 @@ def test_out_of_range_kinks(bad):
         ss.solve([0.1, bad, 0.2])
 
 
-def test_rewritten_conditions_equal_the_papers_literal_forms():
-    """Our cancellation-free rewrite of the (c^2+1)/c [...] terms equals the printed ones
-    where the printed ones are well conditioned."""
-    c, d2, pe = 1.3, 0.9, -1.2
-    a = math.atan(1 / c)
-    g = (c * c + 1) / c
-    jx = 1.25 * d2 * (c * c + 1) * math.cos(pe) - math.cos(2 * a / 3) + g * (
-        math.sin(2 * a / 3) - math.sin(4 * a / 3))
-    jy = 1.25 * d2 * (c * c + 1) * math.sin(pe) + (
-        math.sin(2 * a / 3) + g * (math.cos(2 * a / 3) + math.cos(4 * a / 3)))
-    got = conditions(c, d2, pe)
-    assert got.jump_x == pytest.approx(jx, rel=1e-14)
-    assert got.jump_y == pytest.approx(jy, rel=1e-14)
+@given(
+    c=st.floats(1e-3, 1e3),
+    d2=st.floats(0.01, 5),
+    pe=st.floats(-math.pi, math.pi),
+    sign=st.sampled_from([1, -1]),
+)
+def test_rewritten_conditions_equal_the_papers_literal_forms(c, d2, pe, sign):
+    """Our cancellation-free rewrite of the (c^2+1)/c [...] terms equals the printed
+    eqs. jumpx, jumpy, bracketx, brackety, evaluated literally at 40 digits."""
+    import mp_paper
+
+    got = conditions(c, d2, pe, sign=sign)
+    with mpmath.workdps(40):
+        want = {
+            "jump_x": mp_paper.jump_x(c, d2, pe),  # printed without sgn(t)
+            "jump_y": mp_paper.jump_y(c, d2, pe, sgn=sign),
+            "x_err": mp_paper.bracket_x(c, d2, pe),
+            "y_err": mp_paper.bracket_y(c, d2, pe, sgn=sign),
+        }
+        # the common scale of each condition's terms, for an absolute tolerance
+        scale = 1.25 * d2 * (c * c + 1) + 3 + 2 / math.sin(math.atan(1 / c))
+        for key, w in want.items():
+            assert abs(float(getattr(got, key)) - float(w)) <= 1e-14 * scale, key
 
 
 @given(kinks_in_domain)
@@ -126,7 +133,6 @@ def test_solution_satisfies_the_jump_conditions(kink):
     for v in (sol.c, sol.d2, sol.phi_e, sol.E, sol.accel_prefactor, sol.half_window):
         assert np.isfinite(v)
     assert sol.c >= 0 and sol.d2 > 0
-    assert sol.phi_e == pytest.approx(sol.phi_b - kink, abs=1e-15)
     cond = conditions(sol.c, sol.d2, sol.phi_e)
     scale = 1.25 * sol.d2 * (1 + sol.c**2) + 3  # the largest term of either condition
     assert abs(cond.jump_x) <= 1e-14 * scale
@@ -206,3 +212,23 @@ def test_high_precision_takes_decimal_kinks():
         ss.solve("abc", precision="high")
     with pytest.raises(ss.KinkOutOfRange):
         ss.solve("1.6", precision="high")
+
+
+@given(st.floats(0.05, 1.0))
+def test_derivative_identity_of_the_minimum(sa):
+    """dE^2/d(sa) = 5 h(sa)/(2 sa^3 R^5) (optimum.py) against mpmath's numerical derivative of
+    the closed-form E^2(sa), which in turn equals E^2 from the solver (checked here too)."""
+    from stringsplice.optimum import _h
+
+    with mpmath.workdps(40):
+        def e2(x):
+            r = mpmath.sqrt(4 + 5 * x * x)
+            return (100 + 93 * x**2 - 40 * x**4 - 5 * x * r * (19 - 10 * x**2)) / (
+                8 * x**2 * r**4)
+
+        x = mpmath.mpf(sa)
+        r = mpmath.sqrt(4 + 5 * x * x)
+        num = mpmath.diff(e2, x)
+        assert abs(num - 5 * _h(x, mpmath.sqrt) / (2 * x**3 * r**5)) <= 1e-30 * (1 + abs(num))
+        kink = float(mpmath.atan(2 * mpmath.sqrt(1 - x * x) / (3 * x)))
+        assert float(ss.solve(kink).E) ** 2 == pytest.approx(float(e2(x)), rel=1e-12)

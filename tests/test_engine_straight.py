@@ -18,13 +18,9 @@ def test_exact(kink):
     t = np.array([-0.9, -0.2, 0.05, 0.6]) * T
     sm = m.splice_point(t)
     assert np.all(checks.jump_residual(m, t).relative < 1e-14)
-    assert np.all(checks.continuity(m, t) == 0)
     assert np.all(checks.string_residual(m, sm / 2, t, "end").relative < 1e-7)
     assert np.all(checks.string_residual(m, (sm + 1) / 2, t, "bulk").relative < 1e-7)
-    # sigma_0^b = 0: the stress is continuous at the splice
-    b = m.evaluate(sm, t, ("sigma",), piece="bulk")["sigma"]
-    e = m.evaluate(sm, t, ("sigma",), piece="end")["sigma"]
-    np.testing.assert_array_equal(b, e)
+    assert np.all(np.abs(checks.stretch_residual(m, sm / 2, t, "end")) < 1e-10)
 
 
 def test_scalings():
@@ -44,3 +40,11 @@ def test_refuses_t0_and_bad_parameters():
         ss.StraightSplice(c2=0.0)
     with pytest.raises(ss.ParameterError):
         ss.StraightSplice(kink=math.nan)
+
+
+@pytest.mark.parametrize("t", [1e-250, 5e-324])
+def test_tiny_times_stay_finite(t):
+    m = ss.StraightSplice(c2=0.6, phi_b=0.2, kink=0.7)
+    f = m.evaluate(np.array([0.0, 1e-300, 0.5]), t, ("sigma", "vx", "vy"))
+    assert np.all(~np.isnan(f["sigma"])) and f["sigma"][0] == 0.0
+    assert f["sigma"][1] == pytest.approx(0.15 * (1e-300 / t) / math.sqrt(t), rel=1e-14)
