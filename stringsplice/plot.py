@@ -218,7 +218,8 @@ def stress_curvature_figure(c: Contents) -> Figure:
             ax.set_title(f"({letter}) {info.get('long_name', name)}", loc="left")
             ax.grid(True, lw=0.3, alpha=0.5)
             if name == "kappa":
-                _curvature_limits(ax, v)
+                # w = c|t| at the splice: with c = 0 the bulk curvature there is infinite
+                _curvature_limits(ax, v, diverges=float(c.attrs["c"]) == 0.0)
             else:
                 top = float(np.max(v[np.isfinite(v)], initial=0.0))
                 ax.set_ylim(-0.03 * top, 1.05 * top if top > 0 else 1.0)
@@ -232,17 +233,15 @@ def stress_curvature_figure(c: Contents) -> Figure:
     return fig
 
 
-def _curvature_limits(ax: Axes, v: np.ndarray) -> None:
-    """kappa diverges at the splice for continuous tangents: show the profile, and say
-    where it leaves the axes."""
+def _curvature_limits(ax: Axes, v: np.ndarray, diverges: bool) -> None:
+    """kappa diverges at the splice for continuous tangents: show the profile, clip it,
+    and say where it leaves the axes."""
     finite = v[np.isfinite(v)]
     if finite.size == 0:
         return
     lo, hi = float(finite.min()), float(finite.max())
     top = max(hi, 0.0)
-    clipped = (not np.all(np.isfinite(v))) or hi > 12 * max(float(np.median(np.abs(finite))),
-                                                             1e-300)
-    if clipped:
+    if diverges or not np.all(np.isfinite(v)):
         top = 8 * float(np.percentile(np.abs(finite), 90))
         ax.annotate(r"$\kappa \to \infty$ at $s_m$", xy=(0.99, 0.95), xycoords="axes fraction",
                     ha="right", va="top", color="C3")

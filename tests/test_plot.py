@@ -183,3 +183,19 @@ def test_many_frames_are_thinned_evenly() -> None:
 def test_units_to_tex() -> None:
     assert ssplot.units_tex("M L T^-2") == r"$\mathrm{M\,L\,T^{-2}}$"
     assert ssplot.units_tex("1") == "" and ssplot.units_tex("rad") == "rad"
+
+
+@pytest.mark.parametrize("kink,diverges", [("0", True), ("4/9", False)])
+def test_curvature_divergence_is_marked_only_for_continuous_tangents(
+        tmp_path: Path, kink: str, diverges: bool) -> None:
+    src = tmp_path / "k.h5"
+    invoke("solve", "--kink", kink, "--points", "401", "-o", src)
+    c = ssio.read(src)
+    fig = ssplot.stress_curvature_figure(c)
+    kappa_ax = fig.axes[1]
+    marked = any("infty" in t.get_text() for t in kappa_ax.texts)
+    assert marked == diverges
+    i = ssplot.figure1_frame(c)
+    peak = float(np.max(c.groups["snapshots"]["kappa"][i]))
+    top = kappa_ax.get_ylim()[1]
+    assert (peak > top) == diverges  # a finite peak is shown whole
