@@ -288,7 +288,10 @@ def sweep_figure(c: Contents) -> Figure:
             name = gid.split("-")[0]
             ax.plot(x, y, color="k", lw=1.2, marker=marker, gid=gid)
             ax.set_ylabel(label(name, c.info["sweep"][name].get("units")))
-            ax.set_title(SWEEP_TITLES[gid], loc="left")
+            title = SWEEP_TITLES[gid]
+            if gid == "E-closeup" and near.all():
+                title = "(b) $E$, linear scale"
+            ax.set_title(title, loc="left")
             ax.set_xlabel(label("kink", "rad", "kink"))
             ax.grid(True, lw=0.3, alpha=0.5)
             if x[-1] > x[0]:
