@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import sys
 import time
 from collections.abc import Callable, Iterator
@@ -110,6 +111,11 @@ def simulate(ctx: click.Context, **kwargs: Any) -> None:
       stringsplice simulate --kink 0 --scene pull --t0 -0.5 --t1 0.5 --json
       stringsplice plot kinked-sim.h5 -o figures
     """
+    # One BLAS thread unless the user chose otherwise (numpy is not loaded yet when run as a
+    # command): DOP853's stage products on (13, 2N) arrays gain nothing from threads and
+    # ran 5x slower at N = 6400 with OpenBLAS threads competing for two busy cores.
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
     config = kwargs.pop("config")
     o, typed, _ = apply_config(ctx, kwargs, CONFIG_KEYS, config)
     if o["kink"] is None:

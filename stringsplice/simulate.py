@@ -204,6 +204,16 @@ class Simulation:
         return self.run.chain.n
 
     @property
+    def free_end(self) -> FloatArray:
+        """The chain's free-end trajectory X(0, t), (nt, 2)."""
+        return np.stack([self.run.x[:, 0], self.run.y[:, 0]], axis=-1)
+
+    @property
+    def pseudo_free_end(self) -> FloatArray:
+        """The pseudosolution's free-end trajectory at the same frames, (nt, 2)."""
+        return np.stack([self.pseudo_x[:, 0], self.pseudo_y[:, 0]], axis=-1)
+
+    @property
     def deviation(self) -> FloatArray:
         """max over the nodes of |X_sim - X_pseudo| / L at each frame (nt,)."""
         d = np.hypot(self.run.x - self.pseudo_x, self.run.y - self.pseudo_y)

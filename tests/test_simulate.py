@@ -287,6 +287,8 @@ def test_simulation_of_a_scene(kink: float) -> None:
     # the chain starts on the pseudosolution (up to its O(h^2) chord shortening)
     assert sim.deviation[0] < 2e-3
     assert sim.free_end_distance[0] <= sim.deviation[0] + 1e-15
+    np.testing.assert_array_equal(
+        np.hypot(*(sim.free_end - sim.pseudo_free_end).T), sim.free_end_distance)
     assert np.max(np.abs(sim.energy_residual)) < 1e-4
     assert isinstance(sim.compression, bool)
     assert sim.E == pytest.approx(float(ss.solve(kink).E))
