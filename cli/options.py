@@ -314,11 +314,20 @@ def handle_errors(func: F) -> F:
     return wrapper  # type: ignore[return-value]
 
 
+def check_kink_range(value: float) -> None:
+    """The engine's range check, 0 <= kink < pi/2, without importing numpy, so that a bad
+    kink is refused at click's speed. Raises stringsplice.KinkOutOfRange."""
+    from stringsplice.errors import KinkOutOfRange
+
+    if not (math.isfinite(value) and 0 <= value < math.pi / 2):
+        raise KinkOutOfRange(float(value))
+
+
 def check_output(path: str | None, force: bool) -> None:
     """Refuse an unusable ``-o`` before any work is done (exit 2, naming the problem)."""
     if path is None:
         return
-    from stringsplice.io import OutputPathError, check_output_path
+    from stringsplice.atomic import OutputPathError, check_output_path
 
     try:
         check_output_path(path, force)

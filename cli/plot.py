@@ -45,7 +45,7 @@ def plot(ctx: click.Context, file: str, outdir: str, fmt: str, animate: bool, dp
       stringsplice plot out.h5 -o figures --format pdf --animate
       stringsplice plot sweep.h5
     """
-    from stringsplice.io import OutputPathError, check_output_dir, check_output_path
+    from stringsplice.atomic import OutputPathError, check_output_dir, check_output_path
 
     try:
         directory = check_output_dir(outdir)

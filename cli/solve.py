@@ -12,6 +12,7 @@ from .options import (
     FieldList,
     Numeral,
     apply_config,
+    check_kink_range,
     check_output,
     command_line,
     config_opt,
@@ -92,9 +93,14 @@ def solve(ctx: click.Context, **kwargs: Any) -> None:
     high = o["precision"] == "high"
     if "digits" in typed | configured and not high:
         raise click.UsageError(f"{where(ctx, 'digits', typed)} needs --precision high.")
-    check_output(o["output"], o["force"])
-
     from stringsplice.errors import KinkOutOfRange
+
+    if not high:  # high precision may take more digits than float64: the engine checks
+        try:
+            check_kink_range(o["kink"])
+        except KinkOutOfRange as e:
+            raise click.BadParameter(str(e), param_hint=where(ctx, "kink", typed)) from None
+    check_output(o["output"], o["force"])
     from stringsplice.params import StringParams
     from stringsplice.splice import solve as solve_splice
 

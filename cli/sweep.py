@@ -13,6 +13,7 @@ from .options import (
     NUMBER,
     POSITIVE,
     apply_config,
+    check_kink_range,
     check_output,
     command_line,
     config_opt,
@@ -85,20 +86,20 @@ def sweep(ctx: click.Context, **kwargs: Any) -> None:
             f"{where(ctx, 'rtol', typed)} applies to --precision double; --precision high "
             "locates the minimum to 10^-digits."
         )
-    check_output(o["output"], o["force"])
-
     from stringsplice.errors import KinkOutOfRange
-    from stringsplice.optimum import DEFAULT_RTOL, error_minimum
-    from stringsplice.splice import check_kink, solve
 
     for name in ("kink_from", "kink_to"):
         try:
-            check_kink(o[name])
+            check_kink_range(o[name])
         except KinkOutOfRange as e:
             raise click.BadParameter(str(e), param_hint=where(ctx, name, typed)) from None
     a, b, n = o["kink_from"], o["kink_to"], o["num"]
     if a > b:
         raise click.UsageError(f"--from ({a!r}) must not exceed --to ({b!r}).")
+    check_output(o["output"], o["force"])
+
+    from stringsplice.optimum import DEFAULT_RTOL, error_minimum
+    from stringsplice.splice import solve
     digits = o["digits"] if high else None
     rtol = DEFAULT_RTOL if o["rtol"] is None else o["rtol"]
     try:

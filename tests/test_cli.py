@@ -314,7 +314,10 @@ HEAVY = ("numpy", "h5py", "matplotlib", "scipy", "mpmath")
     (["--help"], ()),
     (["--version"], ()),
     (["solve", "--help"], ()),
-    (["solve", "--kink", "9"], ("numpy",)),
+    (["solve", "--kink", "9"], ()),
+    (["solve", "--kink", "0", "-o", "missing-dir/x.h5"], ()),
+    (["sweep", "--to", "2"], ()),
+    (["plot", "missing.h5"], ()),
     (["solve", "--kink", "0.44", "--json"], ("numpy",)),
 ])
 def test_start_up_imports_nothing_heavy(tmp_path: Path, args: list[str],
