@@ -17,6 +17,7 @@ epsilon, and map it back to the kink by tan(kink) = 2c/3 = (2/3) cot(alpha).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,7 +28,8 @@ from .params import StringParams
 from .splice import Precision, Splice, solve
 
 EPS = float(np.finfo(np.float64).eps)
-#: The tightest relative tolerance scipy's brentq accepts, and our default.
+#: The default relative tolerance of the minimum's root finder (the tightest scipy's brentq
+#: accepts; ours reaches it too).
 DEFAULT_RTOL = 4 * EPS
 
 
@@ -36,6 +38,40 @@ def _h(sa: Any, sqrt: Any) -> Any:
     s2 = sa * sa
     r = sqrt(4 + 5 * s2)
     return r * ((4 * s2 - 25) * s2 - 10) - sa * ((25 * s2 - 105) * s2 - 19)
+
+
+def _illinois(f: Callable[[float], float], a: float, b: float, rtol: float
+              ) -> tuple[float, int, int]:
+    """Root of f in [a, b] (f(a) f(b) < 0) by the Illinois variant of regula falsi: the
+    bracket always holds the root, convergence is superlinear, and it stops once the
+    bracket is narrower than rtol |x| (or f hits 0). Returns (root, iterations, calls).
+
+    Pure Python floats: the minimum needs no scipy, which costs 0.4 s to import.
+    """
+    fa, fb = f(a), f(b)
+    calls = 2
+    if not fa * fb < 0:
+        raise ParameterError(f"no sign change of the derivative in [{a}, {b}]")
+    side = 0
+    for iterations in range(1, 200):
+        x = (a * fb - b * fa) / (fb - fa)
+        fx = f(x)
+        calls += 1
+        if fx == 0:
+            return x, iterations, calls
+        if fx * fb < 0:  # root in [x, b]: drop a
+            a, fa = b, fb
+            if side == -1:
+                fa /= 2
+            side = -1
+        else:  # root in [a, x]: keep a, halve its weight if it was kept last time too
+            if side == 1:
+                fa /= 2
+            side = 1
+        b, fb = x, fx
+        if abs(b - a) <= rtol * abs(b):
+            return b, iterations, calls
+    raise ParameterError("the root finder did not converge in 200 iterations")
 
 
 def _kink_from_sin_alpha(sa: Any, atan: Any, sqrt: Any) -> Any:
@@ -70,24 +106,19 @@ def error_minimum(
 ) -> ErrorMinimum:
     """Locate the minimum of E over kink in (0, pi/2) by root-finding dE/d(kink) = 0.
 
-    ``rtol`` (double precision) is the relative tolerance on sin(alpha) handed to
-    ``scipy.optimize.brentq``; at the default 4 eps the kink is exact to a few ulps.
+    ``rtol`` (double precision) is the relative tolerance on sin(alpha) of the bracketing
+    root finder; at the default 4 eps the kink is exact to a few ulps.
     ``precision="high"`` finds the root with mpmath at ``digits`` significant digits.
     """
     if precision == "double":
-        from scipy.optimize import brentq
-
         if not (math.isfinite(rtol) and rtol >= DEFAULT_RTOL):
             raise ParameterError(
                 f"rtol must be a finite number >= 4*eps = {DEFAULT_RTOL!r}, got {rtol!r}"
             )
-        sa, info = brentq(
-            _h, 0.5, 1.0, args=(np.sqrt,), xtol=1e-300, rtol=rtol, full_output=True
-        )
-        kink = float(_kink_from_sin_alpha(sa, np.arctan, np.sqrt))
+        sa, iterations, calls = _illinois(lambda x: _h(x, math.sqrt), 0.5, 1.0, rtol)
+        kink = float(_kink_from_sin_alpha(sa, math.atan, math.sqrt))
         sol = solve(kink, params)
-        return ErrorMinimum(kink, sol.E, sol, rtol, info.iterations,
-                            info.function_calls, bool(info.converged))
+        return ErrorMinimum(kink, sol.E, sol, rtol, iterations, calls, True)
     if precision == "high":
         import mpmath
 
