@@ -152,9 +152,10 @@ def section_sweeps(sizes: list[int], md: list[str], wp: dict) -> dict:
     n_last = sizes[-1]
     wp["vectorized double"] = (result[n_last][0] / n_last,
                                max(vec_err[k].max() for k in KEYS))
-    wp["naive brentq (successes)"] = (result[n_last][1] / n_last,
-                                      max(vec_e[np.isfinite(vec_e)].max()
-                                          for vec_e in nai_err.values()))
+    fails = int(np.sum(~np.isfinite(nai_err["c"])))
+    wp[f"naive brentq ({fails} of {len(rows)} kinks fail)"] = (
+        result[n_last][1] / n_last,
+        max(e[np.isfinite(e)].max() for e in nai_err.values()))
 
     # accuracy table over the domain and at the extremes
     md += ["### Maximum relative error against the 40-digit reference", "",
@@ -207,7 +208,8 @@ def section_high(md: list[str], wp: dict) -> None:
                     worst = max(worst, float(e))
         per = t / len(kr)
         md.append(f"| {digits} | {per * 1e6:.0f} µs | {worst:.1e} |")
-        wp[f"high, {digits} digits"] = (per, max(worst, 1e-60))
+        floor = " (the reference's floor)" if worst < 1e-59 else ""
+        wp[f"high, {digits} digits{floor}"] = (per, max(worst, 1e-60))
         print(f"high {digits}: {per * 1e6:.0f} us/kink, err {worst:.1e}", flush=True)
     md += ["", "(errors at 20 kinks against the independent module run at 60 digits; below "
            "its own 1e-60 floor the error is reported as 1e-60.)", ""]
@@ -219,9 +221,10 @@ def section_minimum(md: list[str]) -> None:
     with mpmath.workdps(50):
         kref = mpmath.mpf(ref["kink"])
     md += ["## The E minimum: tolerance against cost", "",
-           "`error_minimum(rtol=...)`, `stringsplice sweep --rtol`: Brent's method on the "
-           "derivative's numerator (docs/paper-audit.md §4). rtol is relative, in units of "
-           "machine epsilon; the default 4 eps is the tightest brentq accepts.", "",
+           "`error_minimum(rtol=...)`, `stringsplice sweep --rtol`: the Illinois method "
+           "(bracketing regula falsi) on the derivative's numerator (docs/paper-audit.md §4), "
+           "in pure Python floats. rtol is relative, on sin(alpha), in units of machine "
+           "epsilon; the default is 4 eps.", "",
            "| rtol | iterations | time per call | error in kink |", "|---|---|---|---|"]
     for label, rtol in (("4 eps (default)", 4 * EPS), ("1e-13", 1e-13), ("1e-10", 1e-10),
                         ("1e-6", 1e-6), ("1e-3", 1e-3)):
@@ -360,7 +363,8 @@ def section_check_resolution(md: list[str]) -> None:
 
 
 def section_cli(md: list[str], quick: bool) -> None:
-    exe = shutil.which("stringsplice")
+    beside = Path(sys.executable).parent / "stringsplice"  # the venv running this script
+    exe = str(beside) if beside.exists() else shutil.which("stringsplice")
     md += ["## The command line, end to end", ""]
     if exe is None:
         md += ["(the `stringsplice` executable is not on PATH: skipped)", ""]
@@ -406,8 +410,11 @@ def plot_work_precision(wp: dict, path: Path) -> None:
         ax.loglog(t, max(e, 1e-60), "o", ms=8, label=name)
         ax.annotate(name, (t, max(e, 1e-60)), textcoords="offset points", xytext=(6, 4),
                     fontsize=8)
+    times = [t for t, _ in wp.values()]
+    ax.set_xlim(min(times) / 3, max(times) * 300)  # room for the labels on the right
     ax.axhline(EPS, color="0.6", lw=0.8, ls="--")
-    ax.text(ax.get_xlim()[0] * 1.5, EPS * 3, "machine epsilon", fontsize=8, color="0.4")
+    ax.text(ax.get_xlim()[1] / 1.5, EPS * 30, "machine epsilon", fontsize=8, color="0.4",
+            ha="right")
     ax.set_xlabel("time per kink (s)")
     ax.set_ylabel("max relative error in c, d², φe, E")
     ax.set_title("Work-precision: splice solver", fontsize=10)
@@ -429,9 +436,9 @@ def main() -> None:
           "* **Kink sweeps**: float64 is exact to ~1e-15 everywhere in [0, π/2); the number "
           "of kinks costs ~linear time and ~linear memory. `--precision high --digits N` "
           "buys digits beyond float64 at ~0.1–1 ms per kink.",
-          "* **`--rtol`** (the E minimum): each factor 10^3 looser saves ~1–2 Brent "
-          "iterations; the default 4 eps costs microseconds, so there is little reason to "
-          "loosen it.",
+          "* **`--rtol`** (the E minimum): a looser tolerance saves root-finder iterations "
+          "(table below), but the default 4 eps already costs only tens of microseconds, so "
+          "there is little reason to loosen it.",
           "* **`--points`, `--frames`** (`solve -o`): cost and file size ∝ points × frames. "
           "Shapes drawn as polylines converge at first order near a kinked splice (the "
           "length table below): 201 points give a curve length within 1e-5 (kink 0) to "
