@@ -53,6 +53,7 @@ from scipy.integrate import DOP853
 from scipy.linalg.lapack import dptsv
 
 from .errors import DomainError, ParameterError, StringspliceError
+from .params import positive
 
 FloatArray = NDArray[np.float64]
 EndMass = Literal["half", "full"]
@@ -76,13 +77,6 @@ class SimulationFailed(RuntimeError, StringspliceError):
         super().__init__(message)
 
 
-def _positive(name: str, value: float) -> float:
-    value = float(value)
-    if not (math.isfinite(value) and value > 0):
-        raise ParameterError(f"{name} must be a positive finite number, got {value!r}")
-    return value
-
-
 @dataclass(frozen=True)
 class Chain:
     """N rigid links of length h = L/N with point masses at the N+1 nodes.
@@ -100,8 +94,8 @@ class Chain:
         if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)) or self.n < 2:
             raise ParameterError(f"the chain needs at least 2 links, got n = {self.n!r}")
         object.__setattr__(self, "n", int(self.n))
-        object.__setattr__(self, "mu", _positive("mu", self.mu))
-        object.__setattr__(self, "length", _positive("length", self.length))
+        object.__setattr__(self, "mu", positive("mu", self.mu))
+        object.__setattr__(self, "length", positive("length", self.length))
         if self.end_mass not in END_MASSES:
             raise ParameterError(
                 f"end_mass must be one of {END_MASSES}, got {self.end_mass!r}"
@@ -326,7 +320,7 @@ def _tow_array(tow: TowMotion, t: float) -> FloatArray:
 
 def check_tolerances(rtol: float, atol: float) -> tuple[float, float]:
     """Both tolerances positive and finite, rtol at least scipy's floor (100 eps)."""
-    rtol, atol = _positive("rtol", rtol), _positive("atol", atol)
+    rtol, atol = positive("rtol", rtol), positive("atol", atol)
     floor = 100 * np.finfo(np.float64).eps  # scipy's RK solvers raise rtol to this anyway
     if rtol < floor:
         raise ParameterError(f"rtol must be at least 100*eps = {floor!r}, got {rtol!r}")

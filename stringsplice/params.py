@@ -11,7 +11,8 @@ from .errors import ParameterError
 MU_TILDE_PAPER = 16.0 / 9.0
 
 
-def _positive(name: str, value: float) -> float:
+def positive(name: str, value: float) -> float:
+    """``value`` as a float, or ParameterError if it is not positive and finite."""
     value = float(value)
     if not (math.isfinite(value) and value > 0):
         raise ParameterError(f"{name} must be a positive finite number, got {value!r}")
@@ -32,7 +33,7 @@ class StringParams:
 
     def __post_init__(self) -> None:
         for name in ("mu", "mu_tilde", "length"):
-            object.__setattr__(self, name, _positive(name, getattr(self, name)))
+            object.__setattr__(self, name, positive(name, getattr(self, name)))
 
     @property
     def B(self) -> float:
