@@ -79,8 +79,10 @@ class Pseudosolution(Model):
         self.params = splice.params
         self.scene = make_scene(scene, self.splice)
         sp = self.splice
-        self._q = (1.0 + float(sp.c) ** 2) / self.params.mu_tilde  # s_m^(3/2) = q t^2
-        self._q23 = float(np.cbrt(self._q) ** 2)
+        # s_m^(3/2) = q t^2 with q = (c^2+1)/mu_tilde; roots taken apart (no overflow)
+        c2p1 = 1.0 + float(sp.c) * float(sp.c)
+        self._q23 = float((np.cbrt(c2p1) / np.cbrt(self.params.mu_tilde)) ** 2)
+        self._tq = float(np.sqrt(self.params.mu_tilde / c2p1))  # splice_time = s^(3/4) tq
         pb, pe = float(sp.phi_b), float(sp.phi_e)
         # bulk splice-point position over s_m, and end direction, for t > 0
         self._b = (2 * np.cos(pb) - np.cos(2 * pb), 2 * np.sin(pb) + np.sin(2 * pb))
@@ -109,8 +111,8 @@ class Pseudosolution(Model):
         return (4.0 / 3.0) * self._q23 * np.cbrt(np.asarray(t, dtype=np.float64))
 
     def splice_time(self, s: ArrayLike) -> FloatArray:
-        """|t| at which s_m = s: (mu_tilde s^(3/2) / (c^2+1))^(1/2)."""
-        return np.sqrt(np.asarray(s, dtype=np.float64) ** 1.5 / self._q)
+        """|t| at which s_m = s: s^(3/4) (mu_tilde / (c^2+1))^(1/2)."""
+        return np.asarray(s, dtype=np.float64) ** 0.75 * self._tq
 
     def splice_acceleration(self, t: ArrayLike) -> FloatArray:
         """d^2 s_m/dt^2 = (4/9) ((c^2+1)/mu_tilde)^(2/3) |t|^(-2/3); infinite at t = 0."""

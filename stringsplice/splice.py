@@ -15,6 +15,7 @@ in [0, pi/2), with no iteration and no tolerance.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 from types import ModuleType
 from typing import Any, Literal
@@ -134,6 +135,7 @@ def solve(
     *,
     precision: Precision = "double",
     digits: int = 40,
+    exact_params: Mapping[str, Any] | None = None,
 ) -> Splice:
     """Solve the jump conditions (eqs. jumpx, jumpy) for c, d^2, phi_e and E at each kink.
 
@@ -146,6 +148,9 @@ def solve(
         object arrays of ``mpmath.mpf``). A float kink is taken exactly as the float64 it
         is; in "high" a kink may also be a decimal string or an mpf, to give it more digits
         than float64 holds (near pi/2, c = 1.5 tan(kink) amplifies the kink's own error).
+    exact_params : "high" only: mu, mu_tilde and/or length as decimal strings, fractions
+        ("16/9") or mpf, used instead of the float64 values in ``params`` for T and the
+        acceleration prefactor; each must round to the float64 value in ``params``.
 
     Raises
     ------
@@ -153,12 +158,25 @@ def solve(
     """
     params = StringParams() if params is None else params
     if precision == "high":
-        return _solve_high(kink, params, digits)
+        return _solve_high(kink, params, digits, exact_params or {})
+    if exact_params:
+        raise ParameterError("exact_params are used only with precision='high'")
     k = check_kink(kink)
     if precision == "double":
         f = _closed_forms(k, np)
         c2p1 = 1.0 + f["c"] * f["c"]
         mt, mu, length = params.mu_tilde, params.mu, params.length
+        # cube roots and square roots taken separately: no intermediate overflow for
+        # extreme mu_tilde or L; half_window uses the same operations as
+        # Pseudosolution.splice_time(L), bit for bit
+        half_window = np.full(c2p1.shape, length) ** 0.75 * np.sqrt(mt / c2p1)
+        prefactor = (4.0 / 9.0) * mu * f["d2"] * (np.cbrt(c2p1) / np.cbrt(mt)) ** 2
+        if not (np.all(np.isfinite(half_window)) and np.all(half_window > 0)
+                and np.all(np.isfinite(prefactor))):
+            raise ParameterError(
+                "mu, mu_tilde and length are too extreme: the window T or the acceleration "
+                "prefactor is not a positive finite float64"
+            )
         return Splice(
             kink=k[()],
             c=f["c"][()],
@@ -167,9 +185,8 @@ def solve(
             phi_b=f["phi_b"][()],
             E=f["E"][()],
             phase_shift=(2.0 * f["phi_e"])[()],
-            accel_prefactor=((4.0 / 9.0) * mu * f["d2"] * np.cbrt(c2p1 / mt) ** 2)[()],
-            # the same array operations as Pseudosolution.splice_time(L), bit for bit
-            half_window=np.sqrt(np.full(c2p1.shape, length) ** 1.5 / (c2p1 / mt))[()],
+            accel_prefactor=prefactor[()],
+            half_window=half_window[()],
             params=params,
             precision="double",
         )
@@ -195,16 +212,41 @@ def _high_kinks(kink: Any) -> NDArray[Any]:
     return out
 
 
-def _solve_high(kink: Any, params: StringParams, digits: int) -> Splice:
+def _exact_param(name: str, given: Any, value: float) -> Any:
+    """An mpf for parameter ``name``: ``given`` (text, fraction or mpf) if any, else the
+    float64 ``value`` exactly; ``given`` must round to ``value``."""
+    import mpmath
+
+    if given is None:
+        return mpmath.mpf(value)
+    try:
+        if isinstance(given, str) and "/" in given:
+            num, den = given.split("/")
+            x = mpmath.mpf(num.strip()) / mpmath.mpf(den.strip())
+        else:
+            x = mpmath.mpf(given.strip() if isinstance(given, str) else given)
+    except (TypeError, ValueError, ZeroDivisionError):
+        raise ParameterError(f"{name} {given!r} is not a number") from None
+    if not (mpmath.isfinite(x) and abs(x - value) <= 1e-15 * abs(value)):
+        raise ParameterError(f"exact {name} {given!r} does not round to params.{name} = "
+                             f"{value!r}")
+    return x
+
+
+def _solve_high(kink: Any, params: StringParams, digits: int,
+                exact: Mapping[str, Any]) -> Splice:
     import mpmath
 
     if not (isinstance(digits, int) and 15 <= digits <= 10000):
         raise ParameterError(f"digits must be an integer from 15 to 10000, got {digits!r}")
+    unknown = set(exact) - {"mu", "mu_tilde", "length"}
+    if unknown:
+        raise ParameterError(f"unknown exact parameter(s): {', '.join(sorted(unknown))}")
     cols: dict[str, list[Any]] = {n: [] for n in SPLICE_VALUES}
     with mpmath.workdps(digits + 10):
-        mu = mpmath.mpf(params.mu)
-        mt = mpmath.mpf(params.mu_tilde)
-        length = mpmath.mpf(params.length)
+        mu = _exact_param("mu", exact.get("mu"), params.mu)
+        mt = _exact_param("mu_tilde", exact.get("mu_tilde"), params.mu_tilde)
+        length = _exact_param("length", exact.get("length"), params.length)
         k = _high_kinks(kink)
         for km in k.flat:
             f = _closed_forms(km, mpmath.mp)
@@ -212,7 +254,7 @@ def _solve_high(kink: Any, params: StringParams, digits: int) -> Splice:
             row = {
                 "kink": km, **f, "phase_shift": 2 * f["phi_e"],
                 "accel_prefactor": 4 * mu * f["d2"] * mpmath.cbrt(c2p1 / mt) ** 2 / 9,
-                "half_window": mpmath.sqrt(mt * length ** mpmath.mpf(1.5) / c2p1),
+                "half_window": length ** mpmath.mpf(0.75) * mpmath.sqrt(mt / c2p1),
             }
             for n in SPLICE_VALUES:
                 cols[n].append(+row[n])

@@ -232,3 +232,32 @@ def test_derivative_identity_of_the_minimum(sa):
         assert abs(num - 5 * _h(x, mpmath.sqrt) / (2 * x**3 * r**5)) <= 1e-30 * (1 + abs(num))
         kink = float(mpmath.atan(2 * mpmath.sqrt(1 - x * x) / (3 * x)))
         assert float(ss.solve(kink).E) ** 2 == pytest.approx(float(e2(x)), rel=1e-12)
+
+
+def test_high_precision_exact_parameters():
+    """With mu_tilde given as the fraction 16/9, T = sqrt(mu~/(c^2+1)) is 4/3 to all digits
+    for continuous tangents; from the float64 16/9 it is only good to ~1e-16."""
+    with mpmath.workdps(50):
+        exact = ss.solve(0.0, precision="high", digits=40, exact_params={"mu_tilde": "16/9"})
+        assert abs(exact.half_window - mpmath.mpf(4) / 3) < mpmath.mpf("1e-45")
+        f64 = ss.solve(0.0, precision="high", digits=40)
+        assert abs(f64.half_window - mpmath.mpf(4) / 3) > mpmath.mpf("1e-18")
+    with pytest.raises(ss.ParameterError, match="does not round"):
+        ss.solve(0.1, precision="high", exact_params={"mu_tilde": "2"})
+    with pytest.raises(ss.ParameterError, match="only with precision='high'"):
+        ss.solve(0.1, exact_params={"mu": "1"})
+
+
+@pytest.mark.parametrize(("name", "value"), [("length", 1e-300), ("length", 1e300),
+                                             ("mu_tilde", 1e-300), ("mu_tilde", 1e300)])
+def test_extreme_parameters_stay_finite(name, value):
+    sol = ss.solve([0.0, 1.0], ss.StringParams(**{name: value}))
+    assert np.all(np.isfinite(sol.half_window)) and np.all(sol.half_window > 0)
+    assert np.all(np.isfinite(sol.accel_prefactor))
+    ps = ss.Pseudosolution(sol[1])
+    assert float(ps.splice_time(ps.params.length)) == ps.half_window
+
+
+def test_unrepresentable_parameters_are_refused():
+    with pytest.raises(ss.ParameterError, match="too extreme"):
+        ss.solve(0.3, ss.StringParams(length=1e308, mu_tilde=1e308))  # T = 1e385
