@@ -169,8 +169,9 @@ def solve(
         # cube roots and square roots taken separately: no intermediate overflow for
         # extreme mu_tilde or L; half_window uses the same operations as
         # Pseudosolution.splice_time(L), bit for bit
-        half_window = np.full(c2p1.shape, length) ** 0.75 * np.sqrt(mt / c2p1)
-        prefactor = (4.0 / 9.0) * mu * f["d2"] * (np.cbrt(c2p1) / np.cbrt(mt)) ** 2
+        with np.errstate(over="ignore"):  # checked just below
+            half_window = np.full(c2p1.shape, length) ** 0.75 * np.sqrt(mt / c2p1)
+            prefactor = (4.0 / 9.0) * mu * f["d2"] * (np.cbrt(c2p1) / np.cbrt(mt)) ** 2
         if not (np.all(np.isfinite(half_window)) and np.all(half_window > 0)
                 and np.all(np.isfinite(prefactor))):
             raise ParameterError(
