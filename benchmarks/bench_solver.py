@@ -397,6 +397,21 @@ def section_cli(md: list[str], quick: bool) -> None:
            f"E minimum, HDF5 write): {ts:.2f} s. The naive loop for the same kinks, at its "
            f"rate measured here on 20,000 kinks ({per * 1e6:.1f} µs per kink): "
            f"{per * n:.1f} s, {per * n / ts:.0f}x slower.", ""]
+    md += ["`stringsplice solve --kink 0.44 -o f.h5` end to end (default fields: snapshots, "
+           "splice trajectory, stress, curvature) against points × frames:", "",
+           "| points × frames | wall time | file size | bytes per grid point |",
+           "|---|---|---|---|"]
+    with tempfile.TemporaryDirectory() as d:
+        out = os.path.join(d, "g.h5")
+        for pts, frm in ((201, 11), (2001, 11), (2001, 101), (10001, 101), (10001, 1001)):
+            tw = min(run([exe, "solve", "--kink", "0.44", "--points", str(pts), "--frames",
+                          str(frm), "-o", out, "--force"]) for _ in range(2))
+            size = os.path.getsize(out)
+            md.append(f"| {pts:,} × {frm:,} | {tw:.2f} s | {size / 1e6:.2f} MB | "
+                      f"{size / (pts * frm):.1f} |")
+    md += ["", "Past the fixed start-up (imports, the dense splice trajectory) time and size "
+           "grow linearly with points × frames; four (t, s) fields of float64, compressed.",
+           ""]
     print(f"cli: solve {solve / base:.2f}x base, sweep {n}: {ts:.2f}s vs naive {per * n:.1f}s",
           flush=True)
 
