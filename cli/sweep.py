@@ -84,7 +84,7 @@ def sweep(ctx: click.Context, **kwargs: Any) -> None:
     if "rtol" in typed | configured and high:
         raise click.UsageError(
             f"{where(ctx, 'rtol', typed)} applies to --precision double; --precision high "
-            "locates the minimum to 10^-digits."
+            "locates the minimum with mpmath's findroot at --digits."
         )
     from stringsplice.errors import KinkOutOfRange
 
@@ -224,8 +224,11 @@ def _minimum_attrs(m: dict[str, Any], digits: int | None) -> dict[str, Any]:
     out: dict[str, Any] = {}
     for k in ("kink", "E", "c", "d2", "phi_e", "rtol"):
         out[f"minimum_{k}"] = float(m[k])
-    for k in ("converged", "iterations", "function_calls", "in_range"):
-        out[f"minimum_{k}"] = int(m[k])
+    for k in ("converged", "in_range"):
+        out[f"minimum_{k}"] = bool(m[k])  # flags: stored as int8 0/1 (no bool attributes)
+    for k in ("iterations", "function_calls"):
+        if m[k] is not None:  # mpmath's findroot (--precision high) reports no counts
+            out[f"minimum_{k}"] = int(m[k])
     if digits is not None:
         import mpmath
 

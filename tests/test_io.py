@@ -166,6 +166,37 @@ def test_sweep_file_round_trip(tmp_path: Path, reference: dict) -> None:
     assert (a["kink_from"], a["kink_to"], a["num"]) == (0.2, 1.4, 25)
 
 
+def test_sweep_file_minimum_attribute_types(tmp_path: Path) -> None:
+    invoke("sweep", "--num", "3", "-o", tmp_path / "d.h5")
+    with h5py.File(tmp_path / "d.h5", "r") as f:
+        a = f.attrs
+        for k in ("minimum_converged", "minimum_in_range"):
+            assert a[k].dtype == np.int8 and a[k] == 1, k  # as docs/hdf5-format.md says
+        for k in ("minimum_iterations", "minimum_function_calls"):
+            assert a[k].dtype == np.int64 and a[k] > 0, k
+
+
+def test_high_precision_sweep_file(tmp_path: Path) -> None:
+    import mpmath
+
+    r = invoke("sweep", "--num", "3", "--precision", "high", "--digits", "30",
+               "-o", tmp_path / "hs.h5")
+    assert "Traceback" not in r.stderr
+    best = ss.error_minimum(precision="high", digits=30)
+    with h5py.File(tmp_path / "hs.h5", "r") as f:
+        a = f.attrs
+        assert a["precision"] == "high" and a["digits"] == 30
+        assert a["minimum_kink_decimal"] == mpmath.nstr(best.kink, 30, strip_zeros=False)
+        assert a["minimum_E_decimal"] == mpmath.nstr(best.E, 30, strip_zeros=False)
+        assert a["minimum_kink"] == float(best.kink)
+        assert a["minimum_rtol"] == best.rtol  # findroot's tolerance, not 10^-digits
+        assert a["minimum_converged"].dtype == np.int8 and a["minimum_converged"] == 1
+        # mpmath's findroot reports no counts: the attributes are absent, not made up
+        assert "minimum_iterations" not in a and "minimum_function_calls" not in a
+        np.testing.assert_array_equal(f["sweep/kink"][()], np.linspace(0, 1.5, 3))
+    assert files_in(tmp_path) == ["hs.h5"]
+
+
 def test_high_precision_values_as_string_attributes(tmp_path: Path) -> None:
     invoke("solve", "--kink", "4/9", "--precision", "high", "--digits", "30", "-o",
            tmp_path / "h.h5", "--frames", "3", "--points", "5")
