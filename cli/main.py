@@ -79,14 +79,24 @@ def cli() -> None:
     """
 
 
-def _terminated(signum: int, frame: Any) -> None:
-    # unwinds like Ctrl-C does, so temporary output files are removed on the way out
-    raise SystemExit(128 + signum)
-
-
 def main() -> None:
     """Entry point of the ``stringsplice`` executable."""
-    import signal
+    import sys
 
-    signal.signal(signal.SIGTERM, _terminated)
-    cli(prog_name="stringsplice")
+    from stringsplice.atomic import install_signal_handlers, interrupt_exit_code
+
+    # SIGINT and SIGTERM unwind (temporary files are removed on the way out) and are also
+    # remembered, so one whose exception h5py's callbacks swallowed still stops the write
+    install_signal_handlers()
+    try:
+        cli(prog_name="stringsplice")
+        code: Any = 0
+    except SystemExit as e:
+        code = e.code
+    lost = interrupt_exit_code()
+    if lost is not None and code in (0, None):
+        # the interrupt's exception was lost and nothing raised it again: still report it
+        if lost == 1:
+            click.echo("Aborted!", err=True)
+        code = lost
+    sys.exit(code)

@@ -120,9 +120,12 @@ def sweep(ctx: click.Context, **kwargs: Any) -> None:
     if o["output"] is not None:
         header["output"] = o["output"]
 
+    from stringsplice.atomic import check_interrupted
+
     def chunks() -> Iterator[tuple[int, Any]]:
         step = CHUNK[o["precision"]]
         for i in range(0, n, step):
+            check_interrupted()  # an interrupt whose exception was lost stops here
             j = min(i + step, n)
             yield i, solve(grid(a, b, n, i, j), precision=o["precision"], digits=o["digits"])
 

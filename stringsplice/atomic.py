@@ -4,19 +4,94 @@ Light on purpose (no numpy, no h5py): the command line refuses a bad ``-o`` at o
 ``atomic_path`` yields a temporary path in the target directory and moves it into place
 (fsync, ``os.replace``) only if the block succeeds; any exception, KeyboardInterrupt
 included, removes it and leaves an existing file untouched.
+
+Interrupts are also remembered, not only raised. A signal handler's exception can be lost:
+Python runs the handler wherever the main thread happens to be, and when that is a
+callback whose exceptions Python discards (h5py closes objects in weakref callbacks and
+``__dealloc__``), the KeyboardInterrupt or SystemExit vanishes and the write would go on
+and replace the file. :func:`install_signal_handlers` (the ``stringsplice`` executable
+calls it) makes SIGINT and SIGTERM also set a flag; :func:`check_interrupted`, called by
+``atomic_path`` before ``os.replace`` and by the writers between chunks, raises the
+interrupt again, so a swallowed one still leaves no file.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import signal
+import sys
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+from types import FrameType
+from typing import Any
 
 from .errors import StringspliceError
 
-__all__ = ["OutputPathError", "atomic_path", "check_output_dir", "check_output_path"]
+__all__ = ["OutputPathError", "atomic_path", "check_interrupted", "check_output_dir",
+           "check_output_path", "install_signal_handlers", "interrupt_exit_code"]
+
+# ---------------------------------------------------------------------------- interrupts
+
+#: Signals received since start (or since clear_interrupts): the first one decides.
+_RECEIVED: list[int] = []
+
+
+def _interrupt(signum: int) -> BaseException:
+    """What an interrupt raises: KeyboardInterrupt for SIGINT (click prints "Aborted!" and
+    exits 1), SystemExit(128 + signum) for the rest (143 for SIGTERM, as a shell reports)."""
+    if signum == signal.SIGINT:
+        return KeyboardInterrupt()
+    return SystemExit(128 + signum)
+
+
+def on_signal(signum: int, frame: FrameType | None) -> None:
+    """Signal handler: remember the signal, then unwind as Ctrl-C does (so temporary files
+    are removed on the way out). If the exception is discarded, the flag remains."""
+    _RECEIVED.append(signum)
+    raise _interrupt(signum)
+
+
+def check_interrupted() -> None:
+    """Raise the interrupt received earlier, if any (see the module docstring)."""
+    if _RECEIVED:
+        raise _interrupt(_RECEIVED[0])
+
+
+def interrupt_exit_code() -> int | None:
+    """The exit code of the interrupt received, or None: 1 for SIGINT (click's "Aborted!"),
+    128 + signum otherwise."""
+    if not _RECEIVED:
+        return None
+    return 1 if _RECEIVED[0] == signal.SIGINT else 128 + _RECEIVED[0]
+
+
+def clear_interrupts() -> None:
+    """Forget received interrupts (for tests and long-lived callers)."""
+    _RECEIVED.clear()
+
+
+def _quiet_lost_interrupts(hook: Any) -> Any:
+    def unraisable(info: Any) -> None:
+        # an interrupt raised inside a callback whose exceptions Python discards: the flag
+        # carries it on, so do not print a traceback for it
+        if _RECEIVED and isinstance(info.exc_value, (KeyboardInterrupt, SystemExit)):
+            return
+        hook(info)
+
+    unraisable.stringsplice = True  # type: ignore[attr-defined]
+    return unraisable
+
+
+def install_signal_handlers() -> None:
+    """SIGINT and SIGTERM set the flag and raise (KeyboardInterrupt, SystemExit(143)); an
+    interrupt lost in a discarded callback prints nothing there and is raised again at the
+    next :func:`check_interrupted`."""
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    if not getattr(sys.unraisablehook, "stringsplice", False):
+        sys.unraisablehook = _quiet_lost_interrupts(sys.unraisablehook)
 
 
 class OutputPathError(StringspliceError, ValueError):
@@ -63,7 +138,8 @@ def atomic_path(path: str | os.PathLike[str], force: bool = False,
 
     The temporary file is fsynced before ``os.replace`` and the directory after it. On any
     exception, KeyboardInterrupt included, the temporary file is removed and nothing at
-    ``path`` changes.
+    ``path`` changes; so too after an interrupt whose exception was lost inside the block
+    (:func:`check_interrupted`).
     """
     target = check_output_path(path, force)
     fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=suffix)
@@ -71,12 +147,14 @@ def atomic_path(path: str | os.PathLike[str], force: bool = False,
     tmp = Path(tmp_name)
     try:
         yield tmp
+        check_interrupted()  # an interrupt lost inside the block still stops the replace
         with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
         # mkstemp makes the file 0600; give it the mode a plain open() would have
         os.chmod(tmp, 0o666 & ~_umask())
         if target.exists() and not force:  # appeared while we were writing
             raise OutputPathError(f"{str(target)!r} exists; pass --force to replace it")
+        check_interrupted()
         os.replace(tmp, target)
     except BaseException:
         with contextlib.suppress(FileNotFoundError):

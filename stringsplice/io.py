@@ -32,6 +32,7 @@ from . import __version__
 # re-exported: the output-path helpers live in the light module .atomic
 from .atomic import OutputPathError as OutputPathError
 from .atomic import atomic_path as atomic_path
+from .atomic import check_interrupted
 from .atomic import check_output_dir as check_output_dir
 from .atomic import check_output_path as check_output_path
 from .errors import StringspliceError
@@ -214,6 +215,7 @@ def write_solve(
             dsets = {n: _variable(g, n, [ts, ss], **opts) for n in names}
             step = max(1, BLOCK_VALUES // max(1, s.size))
             for i in range(0, t.size, step):
+                check_interrupted()  # one lost in h5py's callbacks stops here
                 block = ps.fields(s, t[i:i + step], names)
                 for n in names:
                     dsets[n][i:i + step] = block.values[n]
@@ -268,6 +270,7 @@ class SweepWriter:
         return self
 
     def write(self, start: int, splice: Splice) -> None:
+        check_interrupted()  # one lost in h5py's callbacks stops here
         flt = splice.as_float()
         stop = start + int(np.size(flt.kink))
         for n in ("kink", *SWEEP_COLUMNS):

@@ -26,6 +26,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
+from .atomic import check_interrupted
 from .io import Contents, atomic_path
 
 FORMATS = ("png", "pdf", "svg")
@@ -397,6 +398,7 @@ def animate(c: Contents, path: str | os.PathLike[str], *, fps: int = 5, dpi: int
         with atomic_path(path, force, suffix=".tmp.gif") as tmp:
             with writer.saving(fig, str(tmp), dpi):
                 for i in range(t.size):
+                    check_interrupted()
                     # earlier snapshots as one line, broken by NaN between frames
                     gx = np.append(x[:i], np.full((i, 1), np.nan), axis=1).ravel()
                     gy = np.append(y[:i], np.full((i, 1), np.nan), axis=1).ravel()

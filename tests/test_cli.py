@@ -3,6 +3,7 @@ installed executable (start-up imports, Ctrl-C)."""
 
 from __future__ import annotations
 
+import contextlib
 import csv
 import io
 import json
@@ -11,8 +12,10 @@ import signal
 import subprocess
 import sys
 import time
+from collections.abc import Iterator
 from importlib.metadata import version
 from pathlib import Path
+from typing import Any
 
 import mpmath
 import numpy as np
@@ -22,6 +25,7 @@ from stringsplice.cli import sweep as sweep_module
 from stringsplice.cli.sweep import grid
 
 import stringsplice as ss
+from stringsplice import atomic
 
 CONSTANTS = ("kink", "c", "d2", "phi_e", "phi_b", "E", "phase_shift", "accel_prefactor",
              "half_window")
@@ -336,9 +340,66 @@ def test_start_up_imports_nothing_heavy(tmp_path: Path, args: list[str],
     assert loaded <= set(allowed), loaded
 
 
+@pytest.fixture
+def interrupts() -> Iterator[None]:
+    """The interrupt flag is process-wide: start and end each test without one."""
+    atomic.clear_interrupts()
+    yield
+    atomic.clear_interrupts()
+
+
+@pytest.mark.parametrize("sig,code", [(signal.SIGTERM, 143), (signal.SIGINT, 1)])
+def test_sweep_stops_after_a_lost_interrupt(tmp_path: Path, interrupts: None,
+                                            monkeypatch: pytest.MonkeyPatch,
+                                            sig: int, code: int) -> None:
+    # the signal's exception discarded (as in one of h5py's weakref callbacks): the flag
+    # stops the sweep at the next chunk, with the interrupt's exit code and no file
+    import stringsplice.splice
+
+    monkeypatch.setitem(sweep_module.CHUNK, "double", 10)
+    real = stringsplice.splice.solve
+    calls = []
+
+    def solve(*args: Any, **kwargs: Any) -> Any:
+        calls.append(1)
+        if len(calls) == 3:
+            with contextlib.suppress(BaseException):
+                atomic.on_signal(sig, None)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(stringsplice.splice, "solve", solve)
+    r = invoke("sweep", "--num", "100", "-o", tmp_path / "s.h5", ok=False)
+    assert r.exit_code == code
+    assert len(calls) == 3
+    assert files_in(tmp_path) == []
+
+
+def test_executable_reports_a_lost_interrupt(tmp_path: Path) -> None:
+    # an interrupt lost after the last check: the work is done, but the exit code says so
+    code = (
+        "import contextlib, signal, sys\n"
+        "from stringsplice import atomic\n"
+        "from stringsplice.cli import main, solve\n"
+        "real = solve.table\n"
+        "def table(*a):\n"
+        "    with contextlib.suppress(BaseException):\n"
+        "        atomic.on_signal(signal.SIGTERM, None)\n"
+        "    return real(*a)\n"
+        "solve.table = table\n"
+        "sys.argv = ['stringsplice', 'solve', '--kink', '0.44']\n"
+        "main.main()\n"
+    )
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=60)
+    assert out.returncode == 143, out.stderr
+    assert "Traceback" not in out.stderr
+
+
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
-def test_interrupt_leaves_no_file(tmp_path: Path, sig: signal.Signals) -> None:
+@pytest.mark.parametrize("sig,code", [(signal.SIGINT, 1), (signal.SIGTERM, 143)])
+def test_interrupt_leaves_no_file(tmp_path: Path, sig: signal.Signals, code: int) -> None:
+    # wherever the signal lands (in numpy, in h5py's callbacks, between chunks), the
+    # outcome is the same: the interrupt's exit code, one line at most, no file
     from cli_support import executable
 
     proc = subprocess.Popen([executable(), "sweep", "--num", "100000000", "-o", "big.h5"],
@@ -349,10 +410,12 @@ def test_interrupt_leaves_no_file(tmp_path: Path, sig: signal.Signals) -> None:
         assert proc.poll() is None, proc.communicate()
         assert time.monotonic() < deadline, "the sweep never started writing"
         time.sleep(0.02)
+    time.sleep(0.1)  # well inside the writing of chunks
     proc.send_signal(sig)
     out, err = proc.communicate(timeout=30)
-    assert proc.returncode != 0
-    assert "Traceback" not in err
+    assert proc.returncode == code, err
+    assert "Traceback" not in err and "Exception ignored" not in err
+    assert err.strip() == ("Aborted!" if sig == signal.SIGINT else "")
     assert files_in(tmp_path) == []
 
 

@@ -3,7 +3,11 @@ self-describing (dimension scales, units, xarray); writes are atomic."""
 
 from __future__ import annotations
 
+import contextlib
 import os
+import signal
+import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import h5py
@@ -12,6 +16,7 @@ import pytest
 from cli_support import files_in, invoke
 
 import stringsplice as ss
+from stringsplice import atomic
 from stringsplice import io as ssio
 
 CONSTANTS = ssio.SPLICE_NAMES
@@ -230,6 +235,79 @@ def test_interrupt_inside_keeps_the_old_file(tmp_path: Path) -> None:
         raise KeyboardInterrupt
     assert target.read_bytes() == b"old"
     assert files_in(tmp_path) == ["a.h5"]
+
+
+@pytest.fixture
+def interrupts() -> Iterator[None]:
+    """The interrupt flag is process-wide: start and end each test without one."""
+    atomic.clear_interrupts()
+    yield
+    atomic.clear_interrupts()
+
+
+@pytest.mark.parametrize("sig,exc,code", [(signal.SIGTERM, SystemExit, 143),
+                                          (signal.SIGINT, KeyboardInterrupt, None)])
+def test_a_lost_interrupt_still_stops_the_replace(tmp_path: Path, interrupts: None,
+                                                  sig: int, exc: type, code: int | None
+                                                  ) -> None:
+    target = tmp_path / "a.h5"
+    target.write_bytes(b"old")
+    with pytest.raises(exc) as info, ssio.atomic_path(target, force=True) as tmp:
+        tmp.write_bytes(b"new, complete")
+        try:
+            atomic.on_signal(sig, None)
+        except BaseException:  # discarded, as Python discards it in a weakref callback
+            pass
+    if code is not None:
+        assert info.value.code == code
+    assert target.read_bytes() == b"old"
+    assert files_in(tmp_path) == ["a.h5"]
+    assert atomic.interrupt_exit_code() == (code or 1)
+
+
+def test_an_interrupt_in_a_weakref_callback_is_not_lost(
+        tmp_path: Path, interrupts: None, monkeypatch: pytest.MonkeyPatch) -> None:
+    # what h5py does: its objects are closed in callbacks whose exceptions Python discards
+    import weakref
+
+    seen: list[BaseException] = []
+    monkeypatch.setattr(sys, "unraisablehook", lambda info: seen.append(info.exc_value))
+    monkeypatch.setattr(sys, "unraisablehook", atomic._quiet_lost_interrupts(sys.unraisablehook))
+
+    class Obj:
+        pass
+
+    with pytest.raises(SystemExit) as info, ssio.atomic_path(tmp_path / "a.h5") as tmp:
+        tmp.write_bytes(b"x")
+        obj = Obj()
+        ref = weakref.ref(obj, lambda _: atomic.on_signal(signal.SIGTERM, None))
+        del obj  # the callback runs; its SystemExit goes to sys.unraisablehook
+        assert ref() is None
+    assert info.value.code == 143
+    assert seen == []  # the lost interrupt printed nothing (no traceback on stderr)
+    assert files_in(tmp_path) == []
+
+
+def test_a_lost_interrupt_stops_a_chunked_write(tmp_path: Path, interrupts: None,
+                                                monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(ssio, "BLOCK_VALUES", 101)  # one frame per block
+    ps = ss.Pseudosolution.from_kink(0.0)
+    real = ps.fields
+    blocks = []
+
+    def fields(*args: object, **kw: object) -> object:
+        blocks.append(1)
+        if len(blocks) == 2:
+            with contextlib.suppress(BaseException):
+                atomic.on_signal(signal.SIGTERM, None)
+        return real(*args, **kw)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(ps, "fields", fields)
+    with pytest.raises(SystemExit):
+        ssio.write_solve(tmp_path / "a.h5", ps, t=ps.snapshot_times(11),
+                         s=np.linspace(0, 1, 101), names=("x", "y"))
+    assert len(blocks) == 2  # stopped at the next block, not at the end
+    assert files_in(tmp_path) == []
 
 
 def test_replace_and_mode(tmp_path: Path) -> None:
