@@ -29,8 +29,9 @@ from typing import Any
 
 from .errors import StringspliceError
 
-__all__ = ["OutputPathError", "atomic_path", "check_interrupted", "check_output_dir",
-           "check_output_path", "install_signal_handlers", "interrupt_exit_code"]
+__all__ = ["OutputPathError", "OutputWriteError", "atomic_path", "check_interrupted",
+           "check_output_dir", "check_output_path", "install_signal_handlers",
+           "interrupt_exit_code"]
 
 # ---------------------------------------------------------------------------- interrupts
 
@@ -99,6 +100,21 @@ class OutputPathError(StringspliceError, ValueError):
     the file exists and ``force`` was not given."""
 
 
+class OutputWriteError(StringspliceError, OSError):
+    """Writing an output failed (a full disk, a quota, an I/O error). The message is one
+    line naming the target, never the temporary file; ``errno`` is the OS's error number.
+    Nothing was written at the target."""
+
+    def __init__(self, target: str | os.PathLike[str], error: OSError) -> None:
+        why = error.strerror or str(error).splitlines()[0] or type(error).__name__
+        super().__init__(f"cannot write {str(target)!r}: {why}")
+        self.errno = error.errno
+        self.target = str(target)
+
+    def __str__(self) -> str:
+        return str(self.args[0])
+
+
 # ---------------------------------------------------------------------------- output paths
 
 
@@ -136,10 +152,11 @@ def atomic_path(path: str | os.PathLike[str], force: bool = False,
 
     ``suffix`` ends the temporary name (some writers pick the format from it: ".tmp.gif").
 
-    The temporary file is fsynced before ``os.replace`` and the directory after it. On any
-    exception, KeyboardInterrupt included, the temporary file is removed and nothing at
-    ``path`` changes; so too after an interrupt whose exception was lost inside the block
-    (:func:`check_interrupted`).
+    The temporary file is fsynced before ``os.replace`` and the directory after it. An
+    OSError in the block (or in the fsync or the rename) becomes :class:`OutputWriteError`
+    naming ``path``. On any exception, KeyboardInterrupt included, the temporary file is
+    removed and nothing at ``path`` changes; so too after an interrupt whose exception was
+    lost inside the block (:func:`check_interrupted`).
     """
     target = check_output_path(path, force)
     fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=suffix)
@@ -156,9 +173,12 @@ def atomic_path(path: str | os.PathLike[str], force: bool = False,
             raise OutputPathError(f"{str(target)!r} exists; pass --force to replace it")
         check_interrupted()
         os.replace(tmp, target)
-    except BaseException:
+    except BaseException as e:
         with contextlib.suppress(FileNotFoundError):
             tmp.unlink()
+        if isinstance(e, OSError) and not isinstance(e, OutputWriteError):
+            # a full disk while writing, fsyncing or renaming: one line naming the target
+            raise OutputWriteError(target, e) from e
         raise
     _fsync_dir(target.parent)
 

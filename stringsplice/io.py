@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import io
 import os
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
@@ -31,6 +32,7 @@ from . import __version__
 
 # re-exported: the output-path helpers live in the light module .atomic
 from .atomic import OutputPathError as OutputPathError
+from .atomic import OutputWriteError as OutputWriteError
 from .atomic import atomic_path as atomic_path
 from .atomic import check_interrupted
 from .atomic import check_output_dir as check_output_dir
@@ -67,15 +69,119 @@ class NotAStringspliceFile(StringspliceError, ValueError):
     """An input that is not HDF5, or an HDF5 file that stringsplice did not write."""
 
 
+class _Sink(io.RawIOBase):
+    """The temporary file as HDF5 sees it (through h5py's file-object driver), with write
+    failures kept from HDF5.
+
+    A write that fails (a full disk) is remembered and reported to HDF5 as done. Were it
+    passed on, HDF5 would be left unable to close the file, and closing or merely freeing
+    the h5py objects later segfaults (HDF5 2.0: H5D__flush_all_cb on a dataset already
+    torn down), so the command died with exit 139. Instead the writers stop at their next
+    chunk (:func:`_check_written`), the file closes cleanly (its later writes dropped too),
+    and :func:`_new_file` raises :class:`OutputWriteError`; ``atomic_path`` deletes it.
+    """
+
+    def __init__(self, path: Path, target: str | os.PathLike[str]) -> None:
+        super().__init__()
+        self._f = open(path, "r+b", buffering=0)  # noqa: SIM115 (closed in close())
+        self.target = target
+        self.error: OSError | None = None
+
+    def readable(self) -> bool:
+        return True
+
+    def writable(self) -> bool:
+        return True
+
+    def seekable(self) -> bool:
+        return True
+
+    def seek(self, pos: int, whence: int = os.SEEK_SET) -> int:
+        return self._f.seek(pos, whence)
+
+    def tell(self) -> int:
+        return self._f.tell()
+
+    def readinto(self, buffer: Any) -> int:
+        view = memoryview(buffer).cast("B")
+        got = self._f.readinto(view) or 0
+        view[got:] = bytes(len(view) - got)  # past the end (or a dropped write): zeros
+        return len(view)
+
+    def _write_raw(self, view: memoryview) -> None:
+        done = 0
+        while done < len(view):
+            done += self._f.write(view[done:]) or 0
+
+    def write(self, data: Any) -> int:
+        view = memoryview(data).cast("B")
+        start = self._f.tell()
+        if self.error is None:
+            try:
+                self._write_raw(view)
+                return len(view)
+            except OSError as e:
+                self.error = e
+        self._f.seek(start + len(view))
+        return len(view)
+
+    def truncate(self, size: int | None = None) -> int:
+        if self.error is None:
+            try:
+                return self._f.truncate(size)
+            except OSError as e:
+                self.error = e
+        return self._f.tell() if size is None else size
+
+    def flush(self) -> None:
+        pass  # unbuffered; atomic_path fsyncs
+
+    def close(self) -> None:
+        if not self.closed:
+            try:
+                self._f.close()
+            except OSError as e:
+                self.error = self.error or e
+        super().close()
+
+    def check(self) -> None:
+        """Raise OutputWriteError if a write has failed."""
+        if self.error is not None:
+            raise OutputWriteError(self.target, self.error) from self.error
+
+
+def _check_written(f: h5py.File) -> None:
+    """Stop a chunked write as soon as a write to ``f`` has failed (see :class:`_Sink`)."""
+    sink = _SINKS.get(id(f))
+    if sink is not None:
+        sink.check()
+
+
+#: The open files' sinks, by id of the h5py.File (only during _new_file's block).
+_SINKS: dict[int, _Sink] = {}
+
+
 @contextlib.contextmanager
 def _new_file(path: str | os.PathLike[str], force: bool, kind: str,
               attrs: Mapping[str, Any]) -> Iterator[h5py.File]:
+    """Create the file (a temporary one, moved into place if the block succeeds) with its
+    provenance and ``attrs``; a write failure anywhere raises OutputWriteError."""
     with atomic_path(path, force) as tmp:
-        # track_order: dense attribute storage, so long attributes (command lines) fit.
-        with h5py.File(tmp, "w", track_order=True) as f:
-            _set_attrs(f, _provenance(kind, attrs.get("command_line", "")))
-            _set_attrs(f, {k: v for k, v in attrs.items() if k != "command_line"})
-            yield f
+        sink = _Sink(tmp, path)
+        try:
+            # track_order: dense attribute storage, so long attributes (command lines) fit.
+            with h5py.File(sink, "w", track_order=True) as f:
+                _SINKS[id(f)] = sink
+                try:
+                    _set_attrs(f, _provenance(kind, attrs.get("command_line", "")))
+                    _set_attrs(f, {k: v for k, v in attrs.items() if k != "command_line"})
+                    yield f
+                    _check_written(f)
+                finally:
+                    del _SINKS[id(f)]
+        finally:
+            sink.close()
+        sink.check()  # the close's own writes (metadata) may have failed too
 
 
 def _provenance(kind: str, command_line: str) -> dict[str, Any]:
@@ -216,6 +322,7 @@ def write_solve(
             step = max(1, BLOCK_VALUES // max(1, s.size))
             for i in range(0, t.size, step):
                 check_interrupted()  # one lost in h5py's callbacks stops here
+                _check_written(f)  # a full disk stops here, not after every frame
                 block = ps.fields(s, t[i:i + step], names)
                 for n in names:
                     dsets[n][i:i + step] = block.values[n]
@@ -251,9 +358,10 @@ class SweepWriter:
         self._num = int(num)
         self.path = Path(path)
         self._cols: dict[str, h5py.Dataset] = {}
+        self._file: h5py.File | None = None
 
     def __enter__(self) -> SweepWriter:
-        f = self._cm.__enter__()
+        f = self._file = self._cm.__enter__()
         try:
             g = f.create_group("sweep")
             g.attrs["description"] = "the solved constants against kink"
@@ -271,6 +379,8 @@ class SweepWriter:
 
     def write(self, start: int, splice: Splice) -> None:
         check_interrupted()  # one lost in h5py's callbacks stops here
+        if self._file is not None:
+            _check_written(self._file)  # a full disk stops the sweep at the next chunk
         flt = splice.as_float()
         stop = start + int(np.size(flt.kink))
         for n in ("kink", *SWEEP_COLUMNS):

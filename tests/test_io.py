@@ -4,6 +4,7 @@ self-describing (dimension scales, units, xarray); writes are atomic."""
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
 import signal
 import sys
@@ -307,6 +308,69 @@ def test_a_lost_interrupt_stops_a_chunked_write(tmp_path: Path, interrupts: None
         ssio.write_solve(tmp_path / "a.h5", ps, t=ps.snapshot_times(11),
                          s=np.linspace(0, 1, 101), names=("x", "y"))
     assert len(blocks) == 2  # stopped at the next block, not at the end
+    assert files_in(tmp_path) == []
+
+
+def _disk_fills_after(monkeypatch: pytest.MonkeyPatch, limit: int) -> list[int]:
+    """Make every HDF5 write past ``limit`` bytes of file fail as on a full disk (ENOSPC);
+    returns the list of the write sizes attempted after that."""
+    real = ssio._Sink._write_raw
+    failed: list[int] = []
+
+    def write_raw(self: ssio._Sink, view: memoryview) -> None:
+        if self.tell() + len(view) > limit:
+            failed.append(len(view))
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
+        real(self, view)
+
+    monkeypatch.setattr(ssio._Sink, "_write_raw", write_raw)
+    return failed
+
+
+@pytest.mark.parametrize("limit", [0, 5_000, 200_000])
+def test_full_disk_solve_is_one_line_and_no_file(tmp_path: Path, limit: int,
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    monkeypatch.setattr(ssio, "BLOCK_VALUES", 4_000)  # ten frames per block
+    failed = _disk_fills_after(monkeypatch, limit)
+    r = invoke("solve", "--kink", "4/9", "--frames", "201", "--points", "401", "-o",
+               tmp_path / "s.h5", ok=False)
+    assert r.exit_code == 1
+    assert r.stderr == f"Error: cannot write '{tmp_path / 's.h5'}': No space left on device\n"
+    assert r.stdout == ""
+    assert failed  # the failure was met (and not passed on to HDF5)
+    assert files_in(tmp_path) == []
+
+
+def test_full_disk_sweep_stops_at_the_next_chunk(tmp_path: Path,
+                                                 monkeypatch: pytest.MonkeyPatch) -> None:
+    from stringsplice.cli import sweep as sweep_module
+
+    # a small chunk cache, as for a sweep far bigger than HDF5's: chunks reach the disk early
+    real_file = h5py.File
+    monkeypatch.setattr(h5py, "File", lambda *a, **k: real_file(*a, rdcc_nbytes=1 << 16, **k))
+    monkeypatch.setitem(sweep_module.CHUNK, "double", 20_000)
+    _disk_fills_after(monkeypatch, 50_000)
+    written: list[int] = []
+    real = ssio.SweepWriter.write
+    monkeypatch.setattr(ssio.SweepWriter, "write",
+                        lambda self, i, sp: (written.append(i), real(self, i, sp))[-1])
+    target = tmp_path / "w.h5"
+    target.write_bytes(b"old")
+    r = invoke("sweep", "--num", "1000000", "-o", target, "--force", ok=False)
+    assert r.exit_code == 1 and "No space left on device" in r.stderr
+    assert len(r.stderr.splitlines()) == 1
+    assert len(written) < 20  # of 50 chunks: it stopped soon after the disk filled
+    assert target.read_bytes() == b"old"
+    assert files_in(tmp_path) == ["w.h5"]
+
+
+def test_write_error_inside_atomic_path_names_the_target(tmp_path: Path) -> None:
+    target = tmp_path / "f.png"
+    with pytest.raises(ssio.OutputWriteError) as info, ssio.atomic_path(target) as tmp:
+        tmp.write_bytes(b"x")
+        raise OSError(errno.EDQUOT, os.strerror(errno.EDQUOT), str(tmp))
+    assert str(info.value) == f"cannot write '{target}': {os.strerror(errno.EDQUOT)}"
+    assert info.value.errno == errno.EDQUOT
     assert files_in(tmp_path) == []
 
 
