@@ -20,6 +20,7 @@ from __future__ import annotations
 import contextlib
 import os
 import signal
+import stat
 import sys
 import tempfile
 from collections.abc import Iterator
@@ -96,8 +97,9 @@ def install_signal_handlers() -> None:
 
 
 class OutputPathError(StringspliceError, ValueError):
-    """An output path that cannot be used: its directory is missing or not writable, or
-    the file exists and ``force`` was not given."""
+    """An output path that cannot be used: its directory is missing or not writable, it
+    is a symbolic link or not a regular file, or the file exists and ``force`` was not
+    given."""
 
 
 class OutputWriteError(StringspliceError, OSError):
@@ -118,18 +120,46 @@ class OutputWriteError(StringspliceError, OSError):
 # ---------------------------------------------------------------------------- output paths
 
 
+def _refuse_special(p: Path) -> bool:
+    """Raise OutputPathError if ``p`` is a symbolic link or exists and is not a regular
+    file; return whether it exists.
+
+    Only regular files are ever replaced. A symbolic link is refused rather than followed
+    or replaced: ``os.replace`` would turn the link itself into a regular file (its target
+    left stale), and following it would replace a file somewhere else than named. A FIFO,
+    a device or a socket is never a place for an output file.
+    """
+    try:
+        st = os.lstat(p)
+    except FileNotFoundError:
+        return False
+    except OSError:  # e.g. a parent that is not a directory: reported by the caller
+        return False
+    if stat.S_ISLNK(st.st_mode):
+        raise OutputPathError(
+            f"{str(p)!r} is a symbolic link (to {os.readlink(p)!r}); stringsplice replaces "
+            "only regular files: give the path of the file itself"
+        )
+    if stat.S_ISDIR(st.st_mode):
+        raise OutputPathError(f"{str(p)!r} is a directory, not a file name")
+    if not stat.S_ISREG(st.st_mode):
+        raise OutputPathError(f"{str(p)!r} exists and is not a regular file; "
+                              "stringsplice replaces only regular files")
+    return True
+
+
 def check_output_path(path: str | os.PathLike[str], force: bool = False) -> Path:
     """Raise :class:`OutputPathError` unless ``path`` can be written (or replaced, with
-    ``force``). Returns it as a Path."""
+    ``force``; only a regular file is ever replaced, never a symbolic link, a FIFO or a
+    device). Returns it as a Path."""
     p = Path(path)
     parent = p.parent if str(p.parent) else Path(".")
-    if p.is_dir():
-        raise OutputPathError(f"{str(p)!r} is a directory, not a file name")
+    exists = _refuse_special(p)
     if not parent.is_dir():
         raise OutputPathError(f"directory {str(parent)!r} does not exist")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise OutputPathError(f"directory {str(parent)!r} cannot be written")
-    if p.exists() and not force:
+    if exists and not force:
         raise OutputPathError(f"{str(p)!r} exists; pass --force to replace it")
     return p
 
@@ -169,7 +199,8 @@ def atomic_path(path: str | os.PathLike[str], force: bool = False,
             os.fsync(f.fileno())
         # mkstemp makes the file 0600; give it the mode a plain open() would have
         os.chmod(tmp, 0o666 & ~_umask())
-        if target.exists() and not force:  # appeared while we were writing
+        # what is at the target may have changed while we were writing
+        if _refuse_special(target) and not force:
             raise OutputPathError(f"{str(target)!r} exists; pass --force to replace it")
         check_interrupted()
         os.replace(tmp, target)

@@ -8,7 +8,9 @@ import csv
 import io
 import json
 import math
+import os
 import signal
+import stat
 import subprocess
 import sys
 import time
@@ -283,6 +285,51 @@ def test_existing_output_needs_force(tmp_path: Path) -> None:
     invoke("solve", "--kink", "0.4", "-o", out, "--frames", "3", "--points", "5", "--force")
     assert out.read_bytes() != first
     assert files_in(tmp_path) == ["s.h5"]
+
+
+@pytest.mark.skipif(not hasattr(os, "mkfifo"), reason="POSIX FIFOs")
+@pytest.mark.parametrize("command", [["solve", "--kink", "0"], ["sweep", "--num", "3"]])
+def test_force_never_replaces_a_fifo(tmp_path: Path, command: list[str]) -> None:
+    fifo = tmp_path / "out.h5"
+    os.mkfifo(fifo)
+    for force in ([], ["--force"]):
+        r = invoke(*command, "-o", fifo, *force, ok=False)
+        assert r.exit_code == 2, r.output
+        assert r.stderr.strip().endswith("exists and is not a regular file; stringsplice "
+                                         "replaces only regular files")
+        assert stat.S_ISFIFO(os.lstat(fifo).st_mode)
+    assert files_in(tmp_path) == ["out.h5"]
+
+
+def test_force_never_replaces_a_symlink(tmp_path: Path) -> None:
+    (tmp_path / "real.h5").write_bytes(b"old")
+    link = tmp_path / "link.h5"
+    link.symlink_to("real.h5")
+    dangling = tmp_path / "dangling.h5"
+    dangling.symlink_to("nowhere.h5")
+    for target in (link, dangling):
+        r = invoke("solve", "--kink", "0", "-o", target, "--force", ok=False)
+        assert r.exit_code == 2
+        assert "is a symbolic link" in r.stderr and "give the path of the file" in r.stderr
+    assert link.is_symlink() and dangling.is_symlink()
+    assert (tmp_path / "real.h5").read_bytes() == b"old"
+    assert files_in(tmp_path) == ["dangling.h5", "link.h5", "real.h5"]
+    # the figures of plot too
+    invoke("solve", "--kink", "0", "--frames", "3", "--points", "5", "-o", tmp_path / "k.h5")
+    (tmp_path / "figs").mkdir()
+    (tmp_path / "figs" / "k-snapshots.png").symlink_to(tmp_path / "real.h5")
+    r = invoke("plot", tmp_path / "k.h5", "-o", tmp_path / "figs", "--force", ok=False)
+    assert r.exit_code == 2 and "is a symbolic link" in r.stderr
+    assert (tmp_path / "real.h5").read_bytes() == b"old"
+
+
+def test_a_special_file_appearing_while_writing_is_not_replaced(tmp_path: Path) -> None:
+    target = tmp_path / "a.h5"
+    with pytest.raises(atomic.OutputPathError, match="symbolic link"):
+        with atomic.atomic_path(target, force=True) as tmp:
+            tmp.write_bytes(b"new")
+            target.symlink_to(tmp_path / "elsewhere")
+    assert target.is_symlink() and files_in(tmp_path) == ["a.h5"]
 
 
 # ---------------------------------------------------------------------------- the executable
