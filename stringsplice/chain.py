@@ -59,6 +59,9 @@ FloatArray = NDArray[np.float64]
 EndMass = Literal["half", "full"]
 END_MASSES = ("half", "full")
 
+#: The integrator's first step turns no link by more than this (rad): see run_chain.
+FIRST_TURN = 0.1
+
 #: A prescribed motion of the towed end: t -> array (3, 2) of its position, velocity and
 #: acceleration (rows), each (x, y).
 TowMotion = Callable[[float], ArrayLike]
@@ -401,7 +404,15 @@ def run_chain(
 
     rhs = chain_rhs(chain, tow)
     y0 = np.concatenate([th0, om0, [0.0]])
-    solver = DOP853(rhs, t0, y0, t1, rtol=rtol, atol=atol, max_step=max_step)
+    # DOP853's own first step (Hairer's estimate from |y| and |f|) ignores how fast the
+    # links turn: after a kinked start is projected, the link beside the kink spins at
+    # |omega| ~ 1/h (842 at N = 3200), and that first trial step turned it by 2.7 rad and
+    # overflowed. Start instead with a step that turns no link by more than FIRST_TURN rad;
+    # the controller grows it by up to 10x per step.
+    w_max = float(np.max(np.abs(om0)))
+    first_step = min(FIRST_TURN / w_max, t1 - t0, max_step) if w_max > 0 else None
+    solver = DOP853(rhs, t0, y0, t1, rtol=rtol, atol=atol, max_step=max_step,
+                    first_step=first_step)
     states = np.empty((frames.size, 2 * n + 1))
     k = 0
     while k < frames.size and frames[k] == t0:
@@ -421,7 +432,12 @@ def run_chain(
     nsteps = 0
     while solver.status == "running":
         t_old = solver.t
-        message = solver.step()
+        # A trial step too long for the chain's fastest mode can still overflow (the
+        # right-hand side tolerates it, see chain_rhs); scipy's error estimate of such a
+        # step is then NaN, which numpy would report as "invalid value encountered in dot"
+        # before DOP853 rejects the step and shrinks it. Accepted states are checked below.
+        with np.errstate(over="ignore", invalid="ignore"):
+            message = solver.step()
         if solver.status == "failed":
             raise SimulationFailed(
                 f"the integrator stopped at t = {solver.t!r}: {message}", solver.t

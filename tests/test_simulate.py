@@ -10,7 +10,7 @@ from scipy.integrate import quad
 from scipy.linalg import solve_banded
 
 import stringsplice as ss
-from stringsplice.chain import Chain, SimulationFailed, chain_rhs, run_chain
+from stringsplice.chain import FIRST_TURN, Chain, SimulationFailed, chain_rhs, run_chain
 from stringsplice.simulate import (
     DEFAULT_START_SPLICE,
     PseudosolutionTow,
@@ -332,6 +332,38 @@ def test_rhs_is_linear_in_its_state_size() -> None:
     y = np.concatenate([np.zeros(8), np.full(8, 2.0), [0.0]])
     out = f(0.0, y)
     assert out.shape == (17,) and np.all(out[:8] == 2.0)
+
+
+@pytest.mark.filterwarnings("error")
+@pytest.mark.parametrize("first_turn", [FIRST_TURN, 2.7])
+def test_a_fine_kinked_start_raises_no_floating_point_warnings(
+        monkeypatch: pytest.MonkeyPatch, first_turn: float) -> None:
+    """After a kinked start is projected, the link beside the kink spins at |omega| ~ 1/h;
+    DOP853's own first trial step turned it by 2.7 rad (N = 3200) and its error estimate
+    overflowed into "invalid value" warnings. The first step now turns no link by more than
+    FIRST_TURN rad; and a trial step that does overflow (first_turn = 2.7, close to
+    DOP853's own choice, overflows on x86-64) is rejected silently."""
+    import stringsplice.chain as chain_module
+
+    monkeypatch.setattr(chain_module, "FIRST_TURN", first_turn)
+    seen: dict[str, object] = {}
+    real = chain_module.DOP853
+
+    def spy(*args: object, **kwargs: object) -> object:
+        seen.update(kwargs)
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(chain_module, "DOP853", spy)
+    ps = ss.Pseudosolution.from_kink(4 / 9)
+    t0, _ = default_window(ps)
+    sim = simulate_model(ps, n=3200, t0=t0, t1=t0 + 0.004, frames=3, rtol=1e-10, atol=1e-10)
+    chain = sim.run.chain
+    f = ps.evaluate(chain.s, t0, ("x", "y", "vx", "vy"))
+    _, omega0, _ = chain.project(f["x"], f["y"], f["vx"], f["vy"])
+    w_max = float(np.max(np.abs(omega0)))
+    assert w_max * chain.h > 0.1  # the fast link this is about
+    assert seen["first_step"] == pytest.approx(first_turn / w_max, rel=1e-15)
+    assert np.all(np.isfinite(sim.run.theta))
 
 
 # --- errors ------------------------------------------------------------------------------
