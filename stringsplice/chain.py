@@ -304,6 +304,16 @@ class ChainRun:
         return self.kinetic - self.kinetic[0] - self.work
 
     @property
+    def relative_energy_residual(self) -> float:
+        """max |KE(t) - KE(t0) - W(t)| / max KE over the frames: the energy balance as a
+        fraction of the chain's kinetic energy (0 for a chain that never moves)."""
+        res = float(np.max(np.abs(self.energy_residual)))
+        scale = float(np.max(self.kinetic))
+        if res == 0.0:
+            return 0.0
+        return res / scale if scale > 0 else math.inf
+
+    @property
     def link_lengths(self) -> FloatArray:
         """|x_{k+1} - x_k| at every frame (nt, N): h to rounding."""
         return np.hypot(np.diff(self.x, axis=-1), np.diff(self.y, axis=-1))

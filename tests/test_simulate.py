@@ -7,7 +7,6 @@ import math
 import numpy as np
 import pytest
 from scipy.integrate import quad
-from scipy.linalg import solve_banded
 
 import stringsplice as ss
 from stringsplice.chain import FIRST_TURN, Chain, SimulationFailed, chain_rhs, run_chain
@@ -66,6 +65,9 @@ def test_straight_pull_tension_is_mu_a_s(end_mass: str) -> None:
     np.testing.assert_allclose(run.x, (xn[:, None] - (2.0 - chain.s)) * math.cos(angle),
                                atol=1e-12)
     assert run.min_tension > 0
+    # every node moves at a t: KE = M (a t)^2 / 2, M = mu L ("half") or mu L (N+1)/N
+    mass = mu * 2.0 * (1.0 if end_mass == "half" else 17 / 16)
+    np.testing.assert_allclose(run.kinetic, 0.5 * mass * (a * run.t) ** 2, rtol=1e-12)
 
 
 def test_rigid_rotation_about_the_towed_end() -> None:
@@ -116,31 +118,127 @@ def test_energy_balance_to_the_integrator_tolerance(tol: float) -> None:
     assert np.max(np.abs(run.energy_residual)) < 100 * tol * scale
 
 
-def test_links_keep_their_length_to_rounding() -> None:
+def wobbling_tow(t: float) -> np.ndarray:
+    """A towed end that speeds up and slows down along its path: a . v != 0."""
+    return np.array([
+        [0.3 * math.sin(3 * t) + 0.2 * t * t, 0.1 * math.cos(2 * t)],
+        [0.9 * math.cos(3 * t) + 0.4 * t, -0.2 * math.sin(2 * t)],
+        [-2.7 * math.sin(3 * t) + 0.4, -0.4 * math.cos(2 * t)],
+    ])
+
+
+@pytest.mark.parametrize("end_mass", ["half", "full"])
+@pytest.mark.parametrize("tol", [1e-6, 1e-10])
+def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float) -> None:
+    """The tow's power includes m_N a_N . v_N, the towed node's own kinetic energy change:
+    with a . v != 0 at the towed end, leaving it out would break the balance by
+    Delta(m_N |v_N|^2 / 2), here more than 1e3 tol of the kinetic energy."""
+    n = 16
+    chain = Chain(n, mu=1.3, length=1.2, end_mass=end_mass)
+    rng = np.random.default_rng(6)
+    theta0 = 0.4 * rng.standard_normal(n).cumsum() / math.sqrt(n)
+    omega0 = 0.5 * rng.standard_normal(n)
+    run = run_chain(chain, wobbling_tow, theta0, omega0, 0.0, 2.0,
+                    t_eval=np.linspace(0, 2, 41), rtol=tol, atol=tol)
+    v_tow = np.array([wobbling_tow(float(t))[1] for t in run.t])
+    towed_ke = 0.5 * chain.node_mass[-1] * np.sum(v_tow**2, axis=1)
+    ke_max = float(np.max(run.kinetic))
+    assert np.max(np.abs(towed_ke - towed_ke[0])) > 1e3 * tol * ke_max  # the term matters
+    assert run.relative_energy_residual == pytest.approx(
+        float(np.max(np.abs(run.energy_residual))) / ke_max, rel=1e-15)
+    assert run.relative_energy_residual < 100 * tol
+
+
+def test_positions_and_velocities_are_rebuilt_from_the_towed_end() -> None:
+    """The reconstruction x_k = x_N - h sum_{i >= k} e_i and its time derivative: every
+    chord has length h and the angle theta_k (to rounding), the last node is the towed
+    end, and the node velocities are the time derivatives of the node positions (central
+    differences of the dense output, to their O(dt^2))."""
     n = 40
     chain = Chain(n, length=3.0)
     rng = np.random.default_rng(1)
-    run = run_chain(chain, circle(0.5, 3.0), rng.uniform(-3, 3, n), rng.standard_normal(n),
-                    0.0, 1.0, t_eval=np.linspace(0, 1, 11), rtol=1e-8, atol=1e-8)
-    bound = 8 * EPS * max(np.max(np.abs(run.x)), np.max(np.abs(run.y)))
-    assert np.max(np.abs(run.link_lengths - chain.h)) <= bound
+    dt = 1e-5  # the random start whips: third derivatives ~ 1e4, dt^2 x_ttt / 6 ~ 1e-6
+    centres = np.linspace(0.1, 0.9, 5)
+    frames = np.sort(np.concatenate([centres - dt, centres, centres + dt]))
+    tow = circle(0.5, 3.0)
+    run = run_chain(chain, tow, rng.uniform(-3, 3, n), rng.standard_normal(n), 0.0, 1.0,
+                    t_eval=frames, rtol=1e-12, atol=1e-12)
+    scale = max(np.max(np.abs(run.x)), np.max(np.abs(run.y)))
+    assert np.max(np.abs(run.link_lengths - chain.h)) <= 8 * EPS * scale
+    chord = np.arctan2(np.diff(run.y, axis=-1), np.diff(run.x, axis=-1))
+    wrapped = np.angle(np.exp(1j * (chord - run.theta)))
+    assert np.max(np.abs(wrapped)) < 1e-12
+    tows = np.array([tow(float(t)) for t in run.t])
+    np.testing.assert_allclose(run.x[:, -1], tows[:, 0, 0], rtol=0, atol=4 * EPS)
+    np.testing.assert_allclose(run.vy[:, -1], tows[:, 1, 1], rtol=0, atol=4 * EPS)
+    mid = slice(1, None, 3)
+    dxdt = (run.x[2::3] - run.x[0::3]) / (2 * dt)
+    dydt = (run.y[2::3] - run.y[0::3]) / (2 * dt)
+    vmax = max(np.max(np.abs(run.vx)), np.max(np.abs(run.vy)))
+    np.testing.assert_allclose(dxdt, run.vx[mid], rtol=0, atol=1e-6 * vmax)
+    np.testing.assert_allclose(dydt, run.vy[mid], rtol=0, atol=1e-6 * vmax)
 
 
-def test_tension_solve_matches_a_general_banded_solver() -> None:
-    n = 50
-    chain = Chain(n)
-    rng = np.random.default_rng(2)
-    theta, omega, acc = rng.uniform(-3, 3, n), rng.standard_normal(n), rng.standard_normal(2)
-    T = chain.tensions(theta, omega, acc)
-    im = 1.0 / chain.node_mass[:-1]
-    diag = im.copy()
-    diag[:-1] += im[1:]
-    off = -np.cos(np.diff(theta)) * im[1:]
-    ab = np.zeros((3, n))
-    ab[0, 1:], ab[1], ab[2, :-1] = off, diag, off
-    rhs = chain.h * omega**2
-    rhs[-1] += math.cos(theta[-1]) * acc[0] + math.sin(theta[-1]) * acc[1]
-    np.testing.assert_allclose(T, solve_banded((1, 1), ab, rhs), rtol=1e-12, atol=1e-12)
+def lagrange_reference(m: np.ndarray, x: np.ndarray, v: np.ndarray, a_tow: np.ndarray
+                       ) -> tuple[np.ndarray, np.ndarray]:
+    """Tensions (N,) and node accelerations (N+1, 2) of a chain in full coordinates.
+
+    Independent of the package's reduced coordinates: the free nodes' 2N accelerations and
+    N multipliers from the dense saddle-point system M a = G^T lam, G a = r, where G is the
+    Jacobian of the constraints g_k = |x_{k+1} - x_k|^2 / 2 (row k: -d_k at node k, +d_k at
+    node k+1, d_k = x_{k+1} - x_k) and r_k = -|v_{k+1} - v_k|^2 (minus d_{N-1} . a_N for the
+    last link, whose outer node is the prescribed towed end). The force of link k on node k
+    is -lam_k d_k = T_k e_k, so T_k = -lam_k |d_k|.
+    """
+    n = x.shape[0] - 1
+    d, dv = np.diff(x, axis=0), np.diff(v, axis=0)
+    G = np.zeros((n, 2 * n))
+    r = -np.sum(dv * dv, axis=1)
+    for k in range(n):
+        G[k, 2 * k:2 * k + 2] = -d[k]
+        if k + 1 < n:
+            G[k, 2 * k + 2:2 * k + 4] = d[k]
+        else:
+            r[k] -= d[k] @ a_tow
+    K = np.block([[np.diag(np.repeat(m[:n], 2)), -G.T], [G, np.zeros((n, n))]])
+    sol = np.linalg.solve(K, np.concatenate([np.zeros(2 * n), r]))
+    a = np.vstack([sol[:2 * n].reshape(n, 2), a_tow])
+    return -sol[2 * n:] * np.linalg.norm(d, axis=1), a
+
+
+@pytest.mark.parametrize("end_mass", ["half", "full"])
+@pytest.mark.parametrize("n", [2, 3, 5, 8, 13, 20])
+def test_right_hand_side_matches_a_full_coordinate_lagrange_chain(end_mass: str, n: int) -> None:
+    """chain_rhs (theta, omega, W) -> (omega, alpha, P) against the dense Lagrange-multiplier
+    chain at random states: tensions, angular accelerations n_k . (a_{k+1} - a_k) / h, and the
+    tow's power as the kinetic energy's rate sum_j m_j a_j . v_j over all N+1 nodes."""
+    rng = np.random.default_rng(100 * n + len(end_mass))
+    worst = 0.0
+    for trial in range(10):
+        chain = Chain(n, mu=rng.uniform(0.3, 3), length=rng.uniform(0.5, 3),
+                      end_mass=end_mass)  # type: ignore[arg-type]
+        theta = rng.uniform(-4, 4, n) if trial % 2 else np.cumsum(rng.normal(0, 0.5, n))
+        omega = rng.normal(0, 3, n)
+        tow = np.array([rng.normal(size=2), rng.normal(size=2), rng.normal(0, 5, size=2)])
+        x, y = chain.positions(theta, tow[0])
+        vx, vy = chain.velocities(theta, omega, tow[1])
+        xs, vs = np.stack([x, y], -1), np.stack([vx, vy], -1)
+        T_ref, a_ref = lagrange_reference(chain.node_mass, xs, vs, tow[2])
+        nrm = np.stack([-np.sin(theta), np.cos(theta)], -1)
+        alpha_ref = np.sum(nrm * np.diff(a_ref, axis=0), axis=1) / chain.h
+        power_ref = float(np.sum(chain.node_mass[:, None] * a_ref * vs))
+
+        f = chain_rhs(chain, lambda t, tow=tow: tow)(0.0, np.concatenate([theta, omega, [0.0]]))
+        np.testing.assert_array_equal(f[:n], omega)
+        T, alpha = chain.angular_accelerations(theta, omega, tow[2])
+        np.testing.assert_array_equal(f[n:2 * n], alpha)
+        sT = max(1.0, float(np.max(np.abs(T_ref))))
+        sa = max(1.0, float(np.max(np.abs(alpha_ref))))
+        sp = max(1.0, float(np.sum(chain.node_mass * np.sum(vs * vs, 1))), abs(power_ref))
+        worst = max(worst, float(np.max(np.abs(T - T_ref))) / sT,
+                    float(np.max(np.abs(alpha - alpha_ref))) / sa,
+                    abs(f[-1] - power_ref) / sp)
+    assert worst < 1e-11, worst
 
 
 def test_node_equations_hold_for_the_computed_tensions_and_accelerations() -> None:
@@ -326,12 +424,29 @@ def test_progress_reports_increasing_times() -> None:
     assert seen and seen[-1] == -0.3 and np.all(np.diff(seen) > 0)
 
 
-def test_rhs_is_linear_in_its_state_size() -> None:
-    chain = Chain(8)
-    f = chain_rhs(chain, fixed)
-    y = np.concatenate([np.zeros(8), np.full(8, 2.0), [0.0]])
-    out = f(0.0, y)
-    assert out.shape == (17,) and np.all(out[:8] == 2.0)
+def test_compression_between_frames_is_found() -> None:
+    """The least tension is tracked at every accepted step, not only at the frames: a
+    straight chain pulled along itself at a(t) = cos(2 pi t) has sigma = mu a(t) s, positive
+    at both frames t = 0, 1 and -mu s at t = 1/2, in the link at the towed end."""
+    n, mu = 8, 1.3
+    chain = Chain(n, mu=mu)
+    w = 2 * math.pi
+
+    def tow(t: float) -> np.ndarray:
+        return np.array([[-math.cos(w * t) / w**2, 0.0], [math.sin(w * t) / w, 0.0],
+                         [math.cos(w * t), 0.0]])
+
+    run = run_chain(chain, tow, np.zeros(n), np.zeros(n), 0.0, 1.0, t_eval=[0.0, 1.0],
+                    rtol=1e-10, atol=1e-10, max_step=0.01)
+    assert np.min(run.tension) > 0  # the frames see no compression
+    assert run.min_tension == pytest.approx(-mu * chain.s_link[-1], rel=1e-3)
+    assert run.min_tension_time == pytest.approx(0.5, abs=0.01)
+    assert run.min_tension_s == chain.s_link[-1]
+    # and at t0 itself when t0 is not a frame: from t = 1/2 on, a(t) > -1
+    run = run_chain(chain, tow, np.zeros(n), np.zeros(n), 0.5, 1.0, t_eval=[1.0],
+                    rtol=1e-10, atol=1e-10)
+    assert run.min_tension_time == 0.5
+    assert run.min_tension == pytest.approx(-mu * chain.s_link[-1], rel=1e-12)
 
 
 @pytest.mark.filterwarnings("error")
