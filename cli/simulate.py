@@ -48,12 +48,17 @@ SUMMARY: tuple[tuple[str, str, str], ...] = (
     ("max_deviation", "1", "max over frames and s of |X_chain - X_pseudo| / L"),
     ("final_deviation", "1", "the same at t1"),
     ("max_free_end_distance", "L", "max over frames of |X_chain(0) - X_pseudo(0)|"),
+    ("free_end_acceleration_error_t0", "1",
+     "|a_chain - a_pseudo| / |a_pseudo| at the free end at t0 (the analogue of E)"),
     ("min_tension", "M L T^-2", "least link tension (negative: compression)"),
     ("min_tension_t", "T", "when"),
     ("min_tension_s", "L", "where"),
     ("compression", "", "a link was compressed: the string model breaks down there"),
     ("max_energy_residual", "M L^2 T^-2", "max |KE - KE(t0) - tow work|, chain"),
-    ("max_pseudo_energy_residual", "M L^2 T^-2", "the same for the pseudosolution"),
+    ("max_relative_energy_residual", "1", "the same over the chain's largest KE"),
+    ("max_pseudo_energy_residual", "M L^2 T^-2", "max |KE - KE(t0) - tow work|, "
+                                                 "pseudosolution"),
+    ("max_relative_pseudo_energy_residual", "1", "the same over its largest KE"),
     ("projection_energy", "M L^2 T^-2", "kinetic energy the start's projection removed"),
 )
 
@@ -160,10 +165,8 @@ def simulate(ctx: click.Context, **kwargs: Any) -> None:
         click.echo(dumps(values))
     else:
         click.echo(table(values))
-    if sim.compression:
-        click.echo(f"warning: compression (min tension {sim.min_tension:.3g} at "
-                   f"t = {sim.run.min_tension_time:.4g}, s = {sim.run.min_tension_s:.4g}): "
-                   "the string model breaks down there", err=True)
+    for line in warning_lines(sim):
+        click.echo(f"warning: {line}", err=True)
     if o["output"] is not None:
         click.echo(f"wrote {o['output']}", err=True)
 
@@ -180,15 +183,42 @@ def summary(sim: Any, model: Any) -> dict[str, Any]:
         "max_deviation": float(np.max(sim.deviation)),
         "final_deviation": float(sim.deviation[-1]),
         "max_free_end_distance": float(np.max(sim.free_end_distance)),
+        "free_end_acceleration_error_t0": float(sim.free_end_acceleration_error[0]),
         "min_tension": r.min_tension, "min_tension_t": r.min_tension_time,
         "min_tension_s": r.min_tension_s, "compression": bool(sim.compression),
         "max_energy_residual": float(np.max(np.abs(sim.energy_residual))),
+        "max_relative_energy_residual": sim.relative_energy_residual,
         "max_pseudo_energy_residual": float(np.max(np.abs(sim.pseudo_energy_residual))),
+        "max_relative_pseudo_energy_residual": sim.pseudo_relative_energy_residual,
         "projection_energy": sim.projection_energy,
         "scene": sim.scene.name, "mu": sim.params.mu, "mu_tilde": sim.params.mu_tilde,
         "length": sim.params.length, "frames": int(sim.t.size),
         "end_mass": r.chain.end_mass,
     }
+
+
+#: Above this E the pseudosolution's end piece is off by more than its own acceleration.
+E_WARN = 1.0
+#: Above this max |KE - KE(t0) - W| / max KE the integration, not the model, is in doubt.
+ENERGY_WARN = 1e-3
+
+
+def warning_lines(sim: Any) -> list[str]:
+    """One line per thing the user should not miss (printed to stderr)."""
+    lines = []
+    if sim.E > E_WARN:
+        lines.append(f"E = {sim.E:.3g} > {E_WARN:g}: the pseudosolution's end piece is "
+                     "wrong by more than its own acceleration at this kink, so it is no "
+                     "approximation to compare the chain with")
+    if sim.compression:
+        lines.append(f"compression (min tension {sim.min_tension:.3g} at "
+                     f"t = {sim.run.min_tension_time:.4g}, s = {sim.run.min_tension_s:.4g}): "
+                     "the string model breaks down there")
+    rel = sim.relative_energy_residual
+    if not rel <= ENERGY_WARN:
+        lines.append(f"the chain's energy balance is off by {rel:.3g} of its largest kinetic "
+                     "energy: the integration is not accurate (tighten --rtol and --atol)")
+    return lines
 
 
 def table(values: dict[str, Any]) -> str:

@@ -314,6 +314,12 @@ class ChainRun:
         return res / scale if scale > 0 else math.inf
 
     @property
+    def free_end_acceleration(self) -> FloatArray:
+        """The free node's acceleration a_0 = T_0 e_0 / m_0 at each frame, (nt, 2)."""
+        a = self.tension[:, 0] / self.chain.node_mass[0]
+        return np.stack([a * np.cos(self.theta[:, 0]), a * np.sin(self.theta[:, 0])], axis=-1)
+
+    @property
     def link_lengths(self) -> FloatArray:
         """|x_{k+1} - x_k| at every frame (nt, N): h to rounding."""
         return np.hypot(np.diff(self.x, axis=-1), np.diff(self.y, axis=-1))

@@ -8,13 +8,17 @@ Same root provenance, atomic write, dimension scales on every axis and ``units``
   files), the scene, and the run: ``n``, ``end_mass``, ``t0``, ``t1``, ``rtol``, ``atol``,
   ``frames``, ``min_tension`` (+ ``_t``, ``_s``), ``compression`` (int8), ``nsteps``,
   ``nfev``, ``wall_time``, ``projection_energy``, ``max_deviation``,
-  ``max_energy_residual``;
+  ``max_energy_residual`` and ``max_relative_energy_residual`` (over the largest kinetic
+  energy; ``max_relative_pseudo_energy_residual`` for the pseudosolution),
+  ``free_end_acceleration_error_t0``;
 * group ``nodes`` (dims t, s; s = the nodes j L / N): ``x``, ``y``, ``vx``, ``vy`` of the
   chain and ``x_pseudo``, ``y_pseudo``, ``vx_pseudo``, ``vy_pseudo``;
 * group ``links`` (dims t, s; s = the link midpoints): ``tension`` of the chain beside the
   pseudosolution's ``sigma_pseudo``, and the link angle ``theta``;
 * group ``frames`` (dim t): the free-end trajectories ``x_free``, ``y_free``,
-  ``x_free_pseudo``, ``y_free_pseudo``, the splice point ``s_m``, ``deviation``,
+  ``x_free_pseudo``, ``y_free_pseudo``, the free-end accelerations ``ax_free``, ``ay_free``,
+  ``ax_free_pseudo``, ``ay_free_pseudo`` (infinite at t = 0) and their relative difference
+  ``free_end_acceleration_error`` (NaN at t = 0), the splice point ``s_m``, ``deviation``,
   ``free_end_distance``, ``min_tension``, ``kinetic``, ``work``, ``energy_residual``,
   ``kinetic_pseudo``, ``work_pseudo``.
 """
@@ -52,6 +56,12 @@ SIM_INFO: dict[str, tuple[str, str]] = {
     "y_free": ("chain free end Y", "L"),
     "x_free_pseudo": ("pseudosolution free end X", "L"),
     "y_free_pseudo": ("pseudosolution free end Y", "L"),
+    "ax_free": ("chain free end acceleration d2X/dt2", "L T^-2"),
+    "ay_free": ("chain free end acceleration d2Y/dt2", "L T^-2"),
+    "ax_free_pseudo": ("pseudosolution free end acceleration d2X/dt2", "L T^-2"),
+    "ay_free_pseudo": ("pseudosolution free end acceleration d2Y/dt2", "L T^-2"),
+    "free_end_acceleration_error": (
+        "|a_chain(0, t) - a_pseudo(0, t)| / |a_pseudo(0, t)|, compare E", "1"),
     "s_m": ("splice point s_m(t) (eq. sm)", "L"),
     "deviation": ("max over s of |X_chain - X_pseudo| / L", "1"),
     "free_end_distance": ("|X_chain(0, t) - X_pseudo(0, t)|", "L"),
@@ -106,6 +116,9 @@ def simulation_attrs(sim: Simulation, model: Pseudosolution) -> dict[str, Any]:
         "projection_energy": sim.projection_energy,
         "max_deviation": float(np.max(sim.deviation)),
         "max_energy_residual": float(np.max(np.abs(sim.energy_residual))),
+        "max_relative_energy_residual": sim.relative_energy_residual,
+        "max_relative_pseudo_energy_residual": sim.pseudo_relative_energy_residual,
+        "free_end_acceleration_error_t0": float(sim.free_end_acceleration_error[0]),
     }
 
 
@@ -136,6 +149,11 @@ def write_simulation(path: str | os.PathLike[str], sim: Simulation, model: Pseud
         for name, v in (
             ("x_free", r.x[:, 0]), ("y_free", r.y[:, 0]),
             ("x_free_pseudo", sim.pseudo_x[:, 0]), ("y_free_pseudo", sim.pseudo_y[:, 0]),
+            ("ax_free", sim.free_end_acceleration[:, 0]),
+            ("ay_free", sim.free_end_acceleration[:, 1]),
+            ("ax_free_pseudo", sim.pseudo_free_end_acceleration[:, 0]),
+            ("ay_free_pseudo", sim.pseudo_free_end_acceleration[:, 1]),
+            ("free_end_acceleration_error", sim.free_end_acceleration_error),
             ("s_m", sim.splice_point), ("deviation", sim.deviation),
             ("free_end_distance", sim.free_end_distance),
             ("min_tension", np.min(r.tension, axis=1)), ("kinetic", r.kinetic),

@@ -3,8 +3,9 @@
 * :func:`overlay_figure` — (a) snapshots of the chain (solid) over the pseudosolution
   (dashed), same colour per instant; (b) the free ends' trajectories, and the towed end's.
 * :func:`diagnostics_figure` — the deviation max_s |X_chain - X_pseudo| / L and the free-end
-  distance against t (E marked), the tension beside the pseudosolution's stress at a few
-  frames, and both energy balances.
+  distance against t; the free end's relative acceleration error with E marked (both are
+  ratios of accelerations); the tension beside the pseudosolution's stress at a few frames;
+  both energy balances.
 
 Lines carry gids (``chain-snapshot-3``, ``pseudo-snapshot-3``, ``chain-free-end``, ...) and
 plot the file's arrays unchanged. Registered in ``plot.RENDERERS`` as kind "simulate".
@@ -78,21 +79,37 @@ def overlay_figure(c: Contents) -> Figure:
 
 
 def diagnostics_figure(c: Contents) -> Figure:
-    """Deviation and free-end distance, tensions side by side, energy balances."""
+    """Deviation and free-end distance; the free end's acceleration error against E;
+    tensions side by side; energy balances.
+
+    E (eq. properr) is a relative error of accelerations in the end piece, so it is drawn
+    beside the free end's relative acceleration error, not beside the position deviation
+    (a distance that starts at 0 and accumulates).
+    """
     fr, lk = c.groups["frames"], c.groups["links"]
     t = fr["t"]
     E = float(c.attrs["E"])
     with style():
-        fig = Figure(figsize=(10.0, 3.4), layout="constrained")
-        ax, bx, cx = fig.subplots(1, 3)
+        fig = Figure(figsize=(9.0, 6.6), layout="constrained")
+        (ax, dx), (bx, cx) = fig.subplots(2, 2)
         ax.plot(t, fr["deviation"], color="C0", gid="deviation",
                 label=r"$\max_s |X_{chain} - X_{pseudo}| / L$")
         ax.plot(t, fr["free_end_distance"] / float(c.attrs["length"]), color="C1",
                 gid="free-end-distance", label="free-end distance / L")
-        ax.axhline(E, color="C3", ls=":", lw=1.0, gid="E", label=f"E = {E:.3g}")
         ax.set_xlabel(label("t", _units(c, "frames", "t")))
-        ax.set_title("(a) chain against pseudosolution")
+        ax.set_title("(a) positions: chain against pseudosolution")
         ax.legend(loc="best", frameon=False)
+        if "free_end_acceleration_error" in fr:
+            dx.semilogy(t, fr["free_end_acceleration_error"], color="C2",
+                        gid="free-end-acceleration-error",
+                        label=r"$|a_{chain} - a_{pseudo}| / |a_{pseudo}|$ at s = 0")
+            dx.axhline(E, color="C3", ls=":", lw=1.0, gid="E", label=f"E = {E:.3g}")
+            dx.legend(loc="best", frameon=False)
+        else:  # a file written before the accelerations were stored
+            dx.text(0.5, 0.5, "no free-end accelerations in this file", ha="center",
+                    va="center", transform=dx.transAxes)
+        dx.set_xlabel(label("t", _units(c, "frames", "t")))
+        dx.set_title("(b) free-end acceleration error, and E")
         n = t.size
         for j, i in enumerate(np.unique(np.round(np.linspace(0, n - 1, 4)).astype(int))):
             ln, = bx.plot(lk["s"], lk["tension"][i], lw=1.0, color=f"C{j}",
@@ -102,7 +119,7 @@ def diagnostics_figure(c: Contents) -> Figure:
         bx.axhline(0.0, color="0.6", lw=0.6)
         bx.set_xlabel(label("s", _units(c, "links", "s")))
         bx.set_ylabel(label("sigma", _units(c, "links", "tension"), "tension"))
-        bx.set_title("(b) tension: chain (solid), pseudosolution (dashed)")
+        bx.set_title("(c) tension: chain (solid), pseudosolution (dashed)")
         bx.legend(loc="best", frameon=False)
         ke, w = fr["kinetic"], fr["work"]
         cx.plot(t, ke - ke[0], color="C3", gid="chain-kinetic", label="chain KE - KE(t0)")
@@ -112,7 +129,7 @@ def diagnostics_figure(c: Contents) -> Figure:
                 label="pseudosolution KE - KE(t0)")
         cx.plot(t, wpd, color="k", ls=":", gid="pseudo-work", label="pseudosolution: tow work")
         cx.set_xlabel(label("t", _units(c, "frames", "t")))
-        cx.set_title("(c) energy balance")
+        cx.set_title("(d) energy balance")
         cx.legend(loc="best", frameon=False)
         fig.suptitle(_title(c))
     return fig

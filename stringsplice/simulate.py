@@ -171,6 +171,8 @@ class Simulation:
     pseudo_x, pseudo_y, pseudo_vx, pseudo_vy : the pseudosolution's positions and velocities
         at the nodes (nt, N+1).
     pseudo_sigma : its stress at the link midpoints (nt, N), beside ``run.tension``.
+    pseudo_free_end_acceleration : its free end's acceleration d^2X/dt^2(0, t) (nt, 2),
+        the end piece's; infinite at t = 0, where A(t) ~ |t|^(-2/3).
     splice_point : s_m at each frame (nt,).
     pseudo_kinetic, pseudo_work : the continuum pseudosolution's kinetic energy and the work
         its towed end's tension does on it since t0 (nt,); equal changes mean it balances.
@@ -190,6 +192,7 @@ class Simulation:
     pseudo_vx: FloatArray
     pseudo_vy: FloatArray
     pseudo_sigma: FloatArray
+    pseudo_free_end_acceleration: FloatArray
     splice_point: FloatArray
     pseudo_kinetic: FloatArray
     pseudo_work: FloatArray
@@ -226,6 +229,27 @@ class Simulation:
                         self.run.y[:, 0] - self.pseudo_y[:, 0])
 
     @property
+    def free_end_acceleration(self) -> FloatArray:
+        """The chain's free-end acceleration T_0 e_0 / m_0 at each frame, (nt, 2)."""
+        return self.run.free_end_acceleration
+
+    @property
+    def free_end_acceleration_error(self) -> FloatArray:
+        """|a_chain(0, t) - a_pseudo(0, t)| / |a_pseudo(0, t)| at each frame (nt,).
+
+        The free end's relative acceleration error: the quantity E (eq. properr) bounds
+        for the pseudosolution's end piece, measured against the chain. NaN where the
+        pseudosolution's acceleration is infinite (t = 0).
+        """
+        a_p = self.pseudo_free_end_acceleration
+        norm_p = np.hypot(a_p[:, 0], a_p[:, 1])
+        ok = np.isfinite(norm_p) & (norm_p > 0)
+        d = self.free_end_acceleration - np.where(ok[:, None], a_p, 0.0)
+        out = np.full(norm_p.shape, np.nan)
+        out[ok] = np.hypot(d[ok, 0], d[ok, 1]) / norm_p[ok]
+        return out
+
+    @property
     def min_tension(self) -> float:
         return self.run.min_tension
 
@@ -240,9 +264,20 @@ class Simulation:
         return self.run.energy_residual
 
     @property
+    def relative_energy_residual(self) -> float:
+        """The chain's max |KE - KE(t0) - W| / max KE (``ChainRun.relative_energy_residual``)."""
+        return self.run.relative_energy_residual
+
+    @property
     def pseudo_energy_residual(self) -> FloatArray:
         """The pseudosolution's KE(t) - KE(t0) - W(t) (nt,): zero for a true motion."""
         return self.pseudo_kinetic - self.pseudo_kinetic[0] - self.pseudo_work
+
+    @property
+    def pseudo_relative_energy_residual(self) -> float:
+        """The pseudosolution's max |KE - KE(t0) - W| / max KE."""
+        return float(np.max(np.abs(self.pseudo_energy_residual))
+                     / np.max(self.pseudo_kinetic))
 
 
 def simulate_model(
@@ -281,11 +316,13 @@ def simulate_model(
 
     ps = model.evaluate(chain.s[None, :], times[:, None], ("x", "y", "vx", "vy"))
     sig = model.evaluate(chain.s_link[None, :], times[:, None], ("sigma",))["sigma"]
+    acc = model.evaluate(np.zeros_like(times), times, ("ax", "ay"))
     ke, _ = pseudo_energy(model, times)
     return Simulation(
         kink=float(model.splice.kink), E=float(model.splice.E), params=p, scene=model.scene,
         t0=t0, t1=t1, run=run, pseudo_x=ps["x"], pseudo_y=ps["y"],
         pseudo_vx=ps["vx"], pseudo_vy=ps["vy"], pseudo_sigma=sig,
+        pseudo_free_end_acceleration=np.stack([acc["ax"], acc["ay"]], axis=-1),
         splice_point=model.splice_point(times), pseudo_kinetic=ke,
         pseudo_work=_cumulative_work(model, times), projection_energy=removed,
     )

@@ -390,6 +390,18 @@ def test_simulation_of_a_scene(kink: float) -> None:
     assert np.max(np.abs(sim.energy_residual)) < 1e-4
     assert isinstance(sim.compression, bool)
     assert sim.E == pytest.approx(float(ss.solve(kink).E))
+    # the free end's relative acceleration error, undefined only at t = 0 (A ~ |t|^(-2/3))
+    assert sim.t[2] == 0.0
+    err = sim.free_end_acceleration_error
+    assert np.isnan(err[2]) and np.all(np.isfinite(np.delete(err, 2)))
+    a_c, a_p = sim.free_end_acceleration, sim.pseudo_free_end_acceleration
+    np.testing.assert_allclose(a_c, sim.run.tension[:, :1] / sim.run.chain.node_mass[0]
+                               * np.stack([np.cos(sim.run.theta[:, 0]),
+                                           np.sin(sim.run.theta[:, 0])], -1), rtol=1e-15)
+    np.testing.assert_allclose(
+        err[0], np.linalg.norm(a_c[0] - a_p[0]) / np.linalg.norm(a_p[0]), rtol=1e-14)
+    f = ss.Pseudosolution.from_kink(kink).evaluate(0.0, sim.t[0], ("ax", "ay"))
+    np.testing.assert_array_equal(a_p[0], [f["ax"], f["ay"]])
     # the towed end is the pseudosolution's, exactly
     np.testing.assert_allclose(sim.run.x[:, -1], sim.pseudo_x[:, -1], atol=1e-14)
     np.testing.assert_allclose(sim.run.y[:, -1], sim.pseudo_y[:, -1], atol=1e-14)

@@ -46,11 +46,18 @@ def test_file_holds_the_in_memory_run(simfile: Path) -> None:
     np.testing.assert_array_equal(frames["deviation"], sim.deviation)
     np.testing.assert_array_equal(frames["x_free"], sim.run.x[:, 0])
     np.testing.assert_array_equal(frames["energy_residual"], sim.energy_residual)
+    np.testing.assert_array_equal(frames["ax_free"], sim.free_end_acceleration[:, 0])
+    np.testing.assert_array_equal(frames["ay_free_pseudo"],
+                                  sim.pseudo_free_end_acceleration[:, 1])
+    np.testing.assert_array_equal(frames["free_end_acceleration_error"],
+                                  sim.free_end_acceleration_error)
     a = c.attrs
     assert a["n"] == 12 and a["end_mass"] == "half" and a["scene"] == "sym"
     assert a["t0"] == sim.t0 and a["t1"] == sim.t1 and a["E"] == sim.E
     assert a["compression"] in (0, 1) and a["min_tension"] == sim.min_tension
     assert "simulate" in a["command_line"]
+    assert a["max_relative_energy_residual"] == sim.relative_energy_residual
+    assert a["free_end_acceleration_error_t0"] == sim.free_end_acceleration_error[0]
     for g in ("nodes", "links", "frames"):
         for name, info in c.info[g].items():
             assert info.get("units") is not None and info.get("long_name"), (g, name)
@@ -74,6 +81,28 @@ def test_json_summary_is_strict_and_agrees_with_the_engine() -> None:
     assert out["max_deviation"] == float(np.max(sim.deviation))
     assert out["n"] == 12 and out["t0"] == sim.t0 and out["E"] == sim.E
     assert isinstance(out["compression"], bool)
+    assert out["max_relative_energy_residual"] == sim.relative_energy_residual
+    assert out["max_relative_pseudo_energy_residual"] == sim.pseudo_relative_energy_residual
+    assert out["free_end_acceleration_error_t0"] == float(sim.free_end_acceleration_error[0])
+
+
+def test_a_large_E_is_flagged_on_stderr() -> None:
+    r = invoke("simulate", "--kink", "1.0", *FAST)
+    lines = [ln for ln in r.stderr.splitlines() if ln.startswith("warning: E = ")]
+    assert len(lines) == 1 and "1.17 > 1" in lines[0], r.stderr
+    assert "warning: E" not in invoke("simulate", "--kink", "0", *FAST).stderr
+
+
+def test_warning_lines() -> None:
+    from types import SimpleNamespace
+
+    ok = SimpleNamespace(E=0.17, compression=False, relative_energy_residual=1e-9)
+    assert simulate_cli.warning_lines(ok) == []
+    bad = SimpleNamespace(E=0.17, compression=False, relative_energy_residual=0.02)
+    (line,) = simulate_cli.warning_lines(bad)
+    assert "energy balance is off by 0.02" in line and "--rtol" in line
+    nan = SimpleNamespace(E=0.17, compression=False, relative_energy_residual=float("nan"))
+    assert len(simulate_cli.warning_lines(nan)) == 1
 
 
 def test_window_options(tmp_path: Path) -> None:
@@ -170,7 +199,13 @@ def test_plot_overlays_the_file_data(simfile: Path, tmp_path: Path) -> None:
     fr = c.groups["frames"]
     np.testing.assert_array_equal(lines["chain-free-end"].get_xydata(),
                                   np.column_stack([fr["x_free"], fr["y_free"]]))
-    lines = {ln.get_gid(): ln for ax in diagnostics_figure(c).axes for ln in ax.lines}
+    axes = diagnostics_figure(c).axes
+    lines = {ln.get_gid(): ln for ax in axes for ln in ax.lines}
     np.testing.assert_array_equal(lines["deviation"].get_xydata()[:, 1], fr["deviation"])
+    np.testing.assert_array_equal(lines["free-end-acceleration-error"].get_xydata()[:, 1],
+                                  fr["free_end_acceleration_error"])
+    # E is drawn with the acceleration error it is comparable with, not with the deviation
+    assert lines["E"].axes is lines["free-end-acceleration-error"].axes
+    assert lines["E"].axes is not lines["deviation"].axes
     np.testing.assert_array_equal(lines["tension-0"].get_xydata()[:, 1],
                                   c.groups["links"]["tension"][0])
