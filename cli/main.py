@@ -27,8 +27,47 @@ COMMANDS: dict[str, str] = {
 ARGV_KEY = "stringsplice.argv"
 
 
+#: The exit status for a closed pipe (``stringsplice sweep --csv | head``): 128 + SIGPIPE,
+#: what a shell reports for a program that the signal ended, as ``seq``, ``yes`` and
+#: ``cat`` do. Nothing is printed.
+BROKEN_PIPE_EXIT = 141
+
+
+class UsageErrorLine(click.ClickException):
+    """A usage error shown as one line, ``Error: ...``, exit 2 (click prints the usage and
+    a hint first, three lines in all)."""
+
+    exit_code = 2
+
+
+def _one_line(e: click.UsageError) -> UsageErrorLine:
+    return UsageErrorLine(e.format_message())
+
+
+def silence_stdout() -> None:
+    """After a broken pipe: point stdout at the null device, so that the interpreter's
+    final flush of what is still buffered fails neither loudly nor with exit 120."""
+    import os
+    import sys
+
+    try:
+        fd = sys.stdout.fileno()
+    except (AttributeError, OSError, ValueError):  # not a real file (CliRunner)
+        return
+    null = os.open(os.devnull, os.O_WRONLY)
+    try:
+        os.dup2(null, fd)
+    finally:
+        os.close(null)
+
+
 class LazyGroup(click.Group):
-    """A group whose subcommands are imported on first use (click's documented pattern)."""
+    """A group whose subcommands are imported on first use (click's documented pattern).
+
+    It also owns two conventions for every command: a usage error is one line (no usage
+    text and hint before it), and a closed stdout pipe ends the command quietly with
+    BROKEN_PIPE_EXIT.
+    """
 
     def __init__(self, *args: Any, lazy: dict[str, str], **kwargs: Any) -> None:
         super().__init__(*args, **kwargs)
@@ -39,6 +78,26 @@ class LazyGroup(click.Group):
         # group is invoked in-process, e.g. by click's CliRunner)
         ctx.meta[ARGV_KEY] = list(args)
         return super().parse_args(ctx, args)
+
+    def make_context(self, info_name: str | None, args: list[str],
+                     parent: click.Context | None = None, **extra: Any) -> click.Context:
+        try:
+            return super().make_context(info_name, args, parent, **extra)
+        except click.exceptions.NoArgsIsHelpError:
+            raise  # bare `stringsplice`: the help text, as click shows it
+        except click.UsageError as e:
+            raise _one_line(e) from None
+
+    def invoke(self, ctx: click.Context) -> Any:
+        try:
+            return super().invoke(ctx)
+        except click.exceptions.NoArgsIsHelpError:
+            raise
+        except click.UsageError as e:
+            raise _one_line(e) from None
+        except BrokenPipeError:
+            silence_stdout()
+            raise click.exceptions.Exit(BROKEN_PIPE_EXIT) from None
 
     def list_commands(self, ctx: click.Context) -> list[str]:
         return sorted(set(super().list_commands(ctx)) | set(self.lazy))
@@ -93,6 +152,11 @@ def main() -> None:
         code: Any = 0
     except SystemExit as e:
         code = e.code
+    try:
+        sys.stdout.flush()  # here, not at interpreter exit, so a closed pipe is caught
+    except BrokenPipeError:
+        silence_stdout()
+        code = BROKEN_PIPE_EXIT
     lost = interrupt_exit_code()
     if lost is not None and code in (0, None):
         # the interrupt's exception was lost and nothing raised it again: still report it

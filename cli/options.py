@@ -301,8 +301,8 @@ def handle_errors(func: F) -> F:
 
         try:
             return func(*args, **kwargs)
-        except click.ClickException:
-            raise
+        except (click.ClickException, BrokenPipeError):
+            raise  # a closed stdout pipe ends the command quietly (cli/main.py)
         except (KinkOutOfRange, ParameterError) as e:
             raise click.UsageError(str(e)) from None
         except StringspliceError as e:

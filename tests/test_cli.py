@@ -267,11 +267,42 @@ def test_bad_input(inputs: Path, args: list[str], code: int, words: str) -> None
     before = files_in(inputs)
     result = invoke(*args, ok=False)
     assert result.exit_code == code, result.output
-    message = [line for line in result.stderr.splitlines() if line.startswith("Error:")]
-    assert len(message) == 1, result.stderr
+    # one line: no "Usage: ..." and "Try ... --help" before it, as click prints by default
+    message = result.stderr.splitlines()
+    assert len(message) == 1 and message[0].startswith("Error: "), result.stderr
     assert words in message[0]
     assert result.stdout == ""
     assert files_in(inputs) == before  # no file made, none changed
+
+
+def test_bare_command_still_shows_the_help() -> None:
+    r = invoke(ok=False)
+    assert r.exit_code == 2 and "Usage: stringsplice" in r.output and "Commands:" in r.output
+
+
+def test_broken_pipe_is_quiet(monkeypatch: pytest.MonkeyPatch) -> None:
+    def closed(*args: Any) -> None:
+        raise BrokenPipeError(32, "Broken pipe")
+
+    monkeypatch.setattr(sweep_module, "_emit_csv", closed)
+    r = invoke("sweep", "--csv", ok=False)
+    assert r.exit_code == 141 and r.stderr == ""
+
+
+@pytest.mark.skipif(sys.platform == "win32", reason="POSIX pipes")
+@pytest.mark.parametrize("fmt", ["--csv", "--json"])
+def test_executable_broken_pipe(tmp_path: Path, fmt: str) -> None:
+    # `stringsplice sweep --num 1000000 --csv | head -2`
+    from cli_support import executable
+
+    with subprocess.Popen([executable(), "sweep", "--num", "1000000", fmt], cwd=tmp_path,
+                          stdout=subprocess.PIPE, stderr=subprocess.PIPE) as proc:
+        assert proc.stdout is not None and proc.stderr is not None
+        proc.stdout.read(200)
+        proc.stdout.close()
+        err = proc.stderr.read().decode()
+        assert proc.wait(timeout=60) == 141
+    assert err == ""
 
 
 def test_existing_output_needs_force(tmp_path: Path) -> None:
