@@ -237,6 +237,11 @@ def read_config(path: str, ctx: click.Context, keys: Iterable[str]) -> dict[str,
         raise click.UsageError(f"config {path}: {e.strerror}") from None
     except tomllib.TOMLDecodeError as e:
         raise click.UsageError(f"config {path}: not valid TOML: {e}") from None
+    except UnicodeDecodeError as e:  # tomllib decodes the bytes itself, as UTF-8
+        raise click.UsageError(
+            f"config {path}: not UTF-8 text (byte 0x{e.object[e.start]:02x} at offset "
+            f"{e.start}); TOML files must be UTF-8"
+        ) from None
     allowed = sorted(keys)
     params = {config_key(p): p for p in ctx.command.params if config_key(p) in allowed}
     out: dict[str, Any] = {}

@@ -173,6 +173,19 @@ def test_bad_config(tmp_path: Path, command: str, text: str, words: str) -> None
     assert files_in(tmp_path) == ["c.toml"]
 
 
+@pytest.mark.parametrize("data", [b"\xff\xfe = 1\n", b"kink = 0\n# caf\xe9 (latin-1)\n",
+                                  "kink = 0\n".encode("utf-16")])
+def test_config_that_is_not_utf8(tmp_path: Path, data: bytes) -> None:
+    cfg = tmp_path / "c.toml"
+    cfg.write_bytes(data)
+    r = invoke("solve", "--config", cfg, "-o", tmp_path / "out.h5", ok=False)
+    assert r.exit_code == 2
+    assert r.stderr.splitlines() == [r.stderr.strip()]  # one line
+    assert r.stderr.startswith(f"Error: config {cfg}: not UTF-8 text")
+    assert "TOML files must be UTF-8" in r.stderr
+    assert files_in(tmp_path) == ["c.toml"]
+
+
 def test_missing_config_file(tmp_path: Path) -> None:
     r = invoke("solve", "--config", tmp_path / "nope.toml", ok=False)
     assert r.exit_code == 2 and "does not exist" in r.stderr
