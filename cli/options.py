@@ -315,6 +315,9 @@ def handle_errors(func: F) -> F:
         except OSError as e:
             where = f"{e.filename}: " if e.filename else ""
             raise click.ClickException(f"{where}{e.strerror or e}") from None
+        except MemoryError as e:  # e.g. plot reading a very large file whole
+            why = f": {e}" if str(e) else ""
+            raise click.ClickException(f"out of memory{why}") from None
 
     return wrapper  # type: ignore[return-value]
 

@@ -37,6 +37,15 @@ CONFIG_KEYS = ("kink", "scene", "mu", "mu_tilde", "length", "frames", "points", 
 FILE_ONLY = ("scene", "frames", "points", "fields")
 CONSTANTS = ("kink", "c", "d2", "phi_e", "phi_b", "E", "phase_shift", "accel_prefactor",
              "half_window")
+#: Bounds of the grid. Each frame is one HDF5 chunk, and HDF5's bookkeeping grows with
+#: their number (10^6 frames took 3.7 GB of memory and 90 s even at 2 points); a figure
+#: draws 11 frames and a GIF a few hundred.
+MAX_FRAMES = 100_000
+#: One frame's fields are computed at once (10^6 points, every field: 0.4 GB); no figure
+#: resolves more.
+MAX_POINTS = 1_000_000
+#: frames x points: 8 GB per field before compression; `plot` reads a file whole.
+MAX_VALUES = 1_000_000_000
 
 
 @click.command(short_help="Solve the splice for one kink; optionally write the scene.")
@@ -50,10 +59,10 @@ CONSTANTS = ("kink", "c", "d2", "phi_e", "phi_b", "E", "phase_shift", "accel_pre
 @mu_opt
 @mu_tilde_opt
 @length_opt
-@click.option("--frames", type=click.IntRange(min=1), default=11, show_default=True,
+@click.option("--frames", type=click.IntRange(1, MAX_FRAMES), default=11, show_default=True,
               help="Snapshots evenly spaced over [-T, T] (with -o).")
-@click.option("--points", type=click.IntRange(min=2), default=401, show_default=True,
-              help="Points along s in [0, L] (with -o).")
+@click.option("--points", type=click.IntRange(2, MAX_POINTS), default=401, show_default=True,
+              help="Points along s in [0, L] (with -o; frames x points at most 10^9).")
 @click.option("--fields", type=FieldList(), default=DEFAULT_FIELDS, show_default=True,
               help="What to compute and write (with -o), comma-separated: snapshots (x,y), "
                    "splice (trajectory), stress (sigma), curvature (kappa), angle (phi), "
@@ -100,6 +109,12 @@ def solve(ctx: click.Context, **kwargs: Any) -> None:
             check_kink_range(o["kink"])
         except KinkOutOfRange as e:
             raise click.BadParameter(str(e), param_hint=where(ctx, "kink", typed)) from None
+    if o["output"] is not None and o["frames"] * o["points"] > MAX_VALUES:
+        raise click.UsageError(
+            f"{where(ctx, 'frames', typed)} x {where(ctx, 'points', typed)} = "
+            f"{o['frames'] * o['points']:.3g} values per field, more than 10^9 (8 GB per "
+            "field before compression; plot reads a file whole): ask for fewer."
+        )
     check_output(o["output"], o["force"])
     from stringsplice.params import StringParams
     from stringsplice.splice import solve as solve_splice

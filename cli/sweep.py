@@ -33,6 +33,8 @@ COLUMNS = ("kink", "c", "d2", "phi_e", "E")
 #: Kinks solved at a time: memory stays bounded and the progress bar can move.
 CHUNK = {"double": 100_000, "high": 1_000}
 KINK_TO_DEFAULT = 1.5
+#: At most this many kinks: 40 GB of HDF5 and about 20 minutes here (10^6 take 0.5 s).
+MAX_NUM = 1_000_000_000
 
 
 @click.command(short_help="Solve a grid of kinks and locate the minimum of E.")
@@ -40,7 +42,7 @@ KINK_TO_DEFAULT = 1.5
               help="First kink of the grid (rad, >= 0).")
 @click.option("--to", "kink_to", type=NUMBER, default=KINK_TO_DEFAULT, show_default=True,
               help="Last kink of the grid, included (rad, < pi/2 = 1.5707963...).")
-@click.option("--num", type=click.IntRange(min=1), default=151, show_default=True,
+@click.option("--num", type=click.IntRange(1, MAX_NUM), default=151, show_default=True,
               help="Number of kinks, evenly spaced from --from to --to inclusive.")
 @click.option("--rtol", type=POSITIVE, default=None, show_default="4*eps",
               help="Relative tolerance of the E minimum's root finding (>= 4*eps; "

@@ -224,6 +224,15 @@ BAD = [
     (["solve", "--kink", "0", "--points", "1", "-o", "x.h5"], 2, "'--points': 1 is not in"),
     (["solve", "--kink", "0", "--fields", "sigma,foo", "-o", "x.h5"], 2, "unknown field 'foo'"),
     (["solve", "--kink", "0", "--frames", "5"], 2, "'--frames' shapes the output file"),
+    # bounded counts (docs/cli.md says why): never a MemoryError or ValueError traceback
+    (["solve", "--kink", "0", "--points", "1000000000", "-o", "x.h5"], 2,
+     "'--points': 1000000000 is not in the range 2<=x<=1000000"),
+    (["solve", "--kink", "0", "--frames", "100000000000000000000", "-o", "x.h5"], 2,
+     "'--frames': 100000000000000000000 is not in the range 1<=x<=100000"),
+    (["solve", "--kink", "0", "--frames", "1e20", "-o", "x.h5"], 2, "'--frames'"),
+    (["solve", "--kink", "0", "--frames", "100000", "--points", "100000", "-o", "x.h5"], 2,
+     "'--frames' x '--points' = 1e+10 values per field, more than 10^9"),
+    (["sweep", "--num", "100000000000"], 2, "'--num': 100000000000 is not in the range"),
     (["solve", "--kink", "0", "--digits", "30"], 2, "needs --precision high"),
     (["solve", "--kink", "0", "--precision", "high", "--digits", "5"], 2, "'--digits'"),
     (["solve", "--kink", "0", "--precision", "quad"], 2, "'quad' is not one of"),
@@ -303,6 +312,20 @@ def test_executable_broken_pipe(tmp_path: Path, fmt: str) -> None:
         err = proc.stderr.read().decode()
         assert proc.wait(timeout=60) == 141
     assert err == ""
+
+
+def test_out_of_memory_is_one_line(inputs: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    import stringsplice.io
+
+    def read(path: object) -> None:
+        raise MemoryError("Unable to allocate 12.0 GiB for an array with shape (1000000, "
+                          "401, 4) and data type float64")
+
+    monkeypatch.setattr(stringsplice.io, "read", read)
+    r = invoke("plot", "good.h5", ok=False)
+    assert r.exit_code == 1
+    assert r.stderr == ("Error: out of memory: Unable to allocate 12.0 GiB for an array with "
+                        "shape (1000000, 401, 4) and data type float64\n")
 
 
 def test_existing_output_needs_force(tmp_path: Path) -> None:
