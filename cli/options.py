@@ -164,7 +164,8 @@ mu_opt = click.option(
     "--mu", type=POSITIVE, default=1.0, show_default=True,
     help="Mass per unit length mu; stresses are in units where mu = 1 unless given.")
 mu_tilde_opt = click.option(
-    "--mu-tilde", type=POSITIVE, default=MU_TILDE_DEFAULT, show_default="16/9",
+    # the default as text: --precision high takes it as the exact fraction
+    "--mu-tilde", type=POSITIVE, default="16/9", show_default="16/9",
     help="The bulk constant mu_tilde (the paper uses 16/9).")
 length_opt = click.option(
     "--length", type=POSITIVE, default=1.0, show_default=True,

@@ -33,6 +33,8 @@ from .options import (
 #: What a --config file may set for solve.
 CONFIG_KEYS = ("kink", "scene", "mu", "mu_tilde", "length", "frames", "points", "fields",
                "precision", "digits")
+#: The string's parameters.
+PARAMETERS = ("mu", "mu_tilde", "length")
 #: Options that only shape the output file.
 FILE_ONLY = ("scene", "frames", "points", "fields")
 CONSTANTS = ("kink", "c", "d2", "phi_e", "phi_b", "E", "phase_shift", "accel_prefactor",
@@ -116,17 +118,37 @@ def solve(ctx: click.Context, **kwargs: Any) -> None:
             "field before compression; plot reads a file whole): ask for fewer."
         )
     check_output(o["output"], o["force"])
+    from stringsplice.errors import ParameterError
     from stringsplice.params import StringParams
     from stringsplice.splice import solve as solve_splice
 
     params = StringParams(o["mu"], o["mu_tilde"], o["length"])
     kink = o["kink"]
-    if high and isinstance(kink, Numeral):
-        kink = kink.decimal(o["digits"])  # all the digits the user wrote, not float64's
+    exact: dict[str, str] | None = None
+    if high:
+        if isinstance(kink, Numeral):
+            kink = kink.decimal(o["digits"])  # all the digits the user wrote, not float64's
+        # the parameters as written too ("16/9", not its float64), for T and P
+        exact = {n: o[n].text if isinstance(o[n], Numeral) else repr(float(o[n]))
+                 for n in PARAMETERS}
     try:
-        sp = solve_splice(kink, params, precision=o["precision"], digits=o["digits"])
+        sp = solve_splice(kink, params, precision=o["precision"], digits=o["digits"],
+                          exact_params=exact)
     except KinkOutOfRange as e:
         raise click.BadParameter(str(e), param_hint=where(ctx, "kink", typed)) from None
+    except ParameterError:  # the engine's check: T or P does not fit float64
+        raise _too_extreme(ctx, o, typed, configured, "the window T or the acceleration "
+                           "prefactor P is not a positive finite float64") from None
+    if high and o["output"] is not None:  # the file holds float64
+        import math
+
+        flt = sp.as_float()
+        for n, sym in (("half_window", "T"), ("accel_prefactor", "P")):
+            v = float(getattr(flt, n))
+            if not (math.isfinite(v) and v > 0):
+                raise _too_extreme(ctx, o, typed, configured, (
+                    f"{sym} = {format_value(getattr(sp, n), 6)} does not fit the file's "
+                    "float64"))
 
     digits = o["digits"] if high else None
     values: dict[str, Any] = {n: getattr(sp, n) for n in CONSTANTS}
@@ -138,7 +160,16 @@ def solve(ctx: click.Context, **kwargs: Any) -> None:
         values["digits"] = o["digits"]
 
     if o["output"] is not None:
-        _write(o, sp, digits)
+        import numpy as np
+
+        try:
+            # every field is finite or a genuine singularity (an inf from a division by
+            # zero); an overflow or a nan means float64 cannot hold this scene
+            with np.errstate(over="raise", invalid="raise"):
+                _write(o, sp, digits)
+        except FloatingPointError as e:
+            raise _too_extreme(ctx, o, typed, configured, (
+                f"the scene's positions or fields overflow float64 ({e})")) from None
         values.update(output=o["output"], scene=o["scene"], frames=o["frames"],
                       points=o["points"])
     if o["as_json"]:
@@ -147,6 +178,15 @@ def solve(ctx: click.Context, **kwargs: Any) -> None:
         click.echo(table(values, digits))
     if o["output"] is not None:
         click.echo(f"wrote {o['output']}", err=True)
+
+
+def _too_extreme(ctx: click.Context, o: dict[str, Any], typed: set[str],
+                 configured: set[str], why: str) -> click.UsageError:
+    """The one-line error for parameters float64 cannot take, naming the options set."""
+    chosen = [n for n in PARAMETERS if n in typed | configured]
+    named = [f"{where(ctx, n, typed)} = {o[n].text if isinstance(o[n], Numeral) else o[n]}"
+             for n in chosen or PARAMETERS]
+    return click.UsageError(f"{', '.join(named)}: too extreme: {why}")
 
 
 def _write(o: dict[str, Any], sp: Any, digits: int | None) -> None:

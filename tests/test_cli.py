@@ -108,6 +108,49 @@ def test_solve_high_precision_takes_the_written_kink() -> None:
     assert data["kink"].startswith("1.5707963000000000")
 
 
+def test_solve_high_precision_takes_the_written_parameters() -> None:
+    # T = L^(3/4) sqrt(mu_tilde/(c^2 + 1)) = 4/3 exactly for continuous tangents, L = 1 and
+    # mu_tilde = 16/9: exact only if the default 16/9 is taken as the fraction
+    data = strict_json(invoke("solve", "--kink", "0", "--precision", "high", "--json").stdout)
+    assert data["half_window"] == "1." + "3" * 39
+    with mpmath.workdps(60):
+        d2 = mpmath.mpf(12) / 5
+        want = 4 * d2 * mpmath.cbrt(mpmath.mpf(9) / 16) ** 2 / 9  # (4/9) mu d2 (1/mu~)^(2/3)
+        assert abs(mpmath.mpf(data["accel_prefactor"]) / want - 1) < mpmath.mpf(10) ** -39
+    # a typed fraction and a typed decimal, all their digits
+    data = strict_json(invoke("solve", "--kink", "0", "--precision", "high", "--mu-tilde",
+                              "1/3", "--length", "0.1", "--json").stdout)
+    with mpmath.workdps(60):
+        want = mpmath.mpf("0.1") ** mpmath.mpf(0.75) * mpmath.sqrt(mpmath.mpf(1) / 3)
+        assert abs(mpmath.mpf(data["half_window"]) / want - 1) < mpmath.mpf(10) ** -39
+    assert data["mu_tilde"] == 1 / 3 and data["length"] == 0.1  # the parameters: float64
+
+
+@pytest.mark.parametrize("args,named", [
+    (["--length", "1e308", "--mu-tilde", "1e308"], "'--mu-tilde' = 1e308, '--length' = 1e308"),
+    (["--mu", "1e308", "--mu-tilde", "1e-308"], "'--mu' = 1e308, '--mu-tilde' = 1e-308"),
+    (["--length", "1e308", "-o", "x.h5"], "'--length' = 1e308: too extreme: the scene's "
+                                          "positions or fields overflow float64"),
+    (["--length", "1e308", "--mu-tilde", "1e308", "--precision", "high", "-o", "x.h5"],
+     "too extreme: T = 9.07106e+384 does not fit the file's float64"),
+])
+def test_parameters_float64_cannot_take(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
+                                        args: list[str], named: str) -> None:
+    monkeypatch.chdir(tmp_path)
+    r = invoke("solve", "--kink", "0.3", *args, "--json", ok=False)
+    assert r.exit_code == 2
+    assert r.stderr.startswith("Error: ") and len(r.stderr.splitlines()) == 1, r.stderr
+    assert named in r.stderr
+    assert r.stdout == "" and files_in(tmp_path) == []
+
+
+def test_huge_length_alone_is_fine_without_a_file() -> None:
+    # T = L^(3/4) ... = 1.2e231 fits float64: a result, no warning, no null
+    data = strict_json(invoke("solve", "--kink", "0.3", "--length", "1e308", "--json").stdout)
+    assert data["half_window"] == float(ss.solve(0.3, ss.StringParams(length=1e308)).half_window)
+    assert 1e231 < data["half_window"] < 1e232
+
+
 # ---------------------------------------------------------------------------- sweep
 
 

@@ -208,7 +208,7 @@ def test_high_precision_values_as_string_attributes(tmp_path: Path) -> None:
            tmp_path / "h.h5", "--frames", "3", "--points", "5")
     a = ssio.read(tmp_path / "h.h5").attrs
     hp = ss.solve("0.4444444444444444444444444444444444444444444444444", precision="high",
-                  digits=30)
+                  digits=30, exact_params={"mu": "1", "mu_tilde": "16/9", "length": "1"})
     import mpmath
 
     assert a["precision"] == "high" and a["digits"] == 30
