@@ -66,7 +66,7 @@ def sweep(ctx: click.Context, **kwargs: Any) -> None:
     The default grid, 151 kinks over [0, 1.5], stops short of pi/2, where c and E grow
     without bound; --to may be anything below pi/2. The constants do not depend on mu,
     mu_tilde or L. A progress bar appears on stderr when stderr is a terminal and the
-    sweep is long (never with --json or --csv).
+    sweep is long (never with --json or --csv, nor when the table goes to the terminal).
 
     \b
     Examples:
@@ -132,8 +132,11 @@ def sweep(ctx: click.Context, **kwargs: Any) -> None:
             yield i, solve(grid(a, b, n, i, j), precision=o["precision"], digits=o["digits"])
 
     stream: Iterator[tuple[int, Any]] = chunks()
+    # never with --json/--csv; and not when the table goes to the same terminal, where
+    # the bar's carriage returns would garble it (with -o only a summary line follows)
+    text_to_terminal = o["output"] is None and _stdout_is_tty()
     show_bar = (_stderr_is_tty() and not (o["as_json"] or o["as_csv"])
-                and n > CHUNK[o["precision"]])
+                and not text_to_terminal and n > CHUNK[o["precision"]])
     with _maybe_bar(show_bar, n) as bar:
         stream = _advancing(stream, bar)
         if o["output"] is not None:
@@ -173,6 +176,10 @@ def grid(a: float, b: float, n: int, i: int, j: int) -> Any:
 
 def _stderr_is_tty() -> bool:
     return sys.stderr.isatty()
+
+
+def _stdout_is_tty() -> bool:
+    return sys.stdout.isatty()
 
 
 def _minimum_line(m: dict[str, Any], digits: int | None) -> str:

@@ -243,6 +243,22 @@ def test_progress_bar_on_a_terminal_only_and_never_in_json(
     assert invoke("sweep", "--num", "100").stderr == ""
 
 
+def test_no_progress_bar_over_a_table_on_the_terminal(tmp_path: Path,
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    # both on one terminal, the bar's carriage returns garble the table
+    monkeypatch.setitem(sweep_module.CHUNK, "double", 10)
+    monkeypatch.setattr(sweep_module, "_stderr_is_tty", lambda: True)
+    monkeypatch.setattr(sweep_module, "_stdout_is_tty", lambda: True)
+    table = invoke("sweep", "--num", "100")
+    assert table.stderr == "" and len(table.stdout.splitlines()) == 102
+    # with -o only a summary line goes to stdout: the bar is drawn
+    written = invoke("sweep", "--num", "100", "-o", tmp_path / "s.h5")
+    assert written.stderr.startswith("sweep")
+    # the table to a file or a pipe, the bar on the terminal
+    monkeypatch.setattr(sweep_module, "_stdout_is_tty", lambda: False)
+    assert invoke("sweep", "--num", "100").stderr.startswith("sweep")
+
+
 # ---------------------------------------------------------------------------- bad inputs
 
 NOT_HDF5 = "not-hdf5.h5"
