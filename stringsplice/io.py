@@ -69,6 +69,25 @@ class NotAStringspliceFile(StringspliceError, ValueError):
     """An input that is not HDF5, or an HDF5 file that stringsplice did not write."""
 
 
+class MalformedFile(NotAStringspliceFile):
+    """A file tagged ``format = "stringsplice"`` that lacks a group, dataset or attribute
+    its kind needs (a hand-made or damaged file)."""
+
+
+class _Required(dict):  # type: ignore[type-arg]
+    """A dict whose missing keys are reported as a malformed file, not a KeyError.
+    ``get`` and ``in`` behave as for any dict."""
+
+    def __init__(self, data: Mapping[str, Any], path: Path, what: str) -> None:
+        super().__init__(data)
+        self._path = path
+        self._what = what  # "root attribute", "group", "dataset 'snapshots/"
+
+    def __missing__(self, key: str) -> Any:
+        name = f"{self._what}{key}'" if self._what.endswith("/") else f"{self._what} {key!r}"
+        raise MalformedFile(f"malformed stringsplice file {str(self._path)!r}: missing {name}")
+
+
 class _Sink(io.RawIOBase):
     """The temporary file as HDF5 sees it (through h5py's file-object driver), with write
     failures kept from HDF5.
@@ -418,12 +437,22 @@ def _plain(v: Any) -> Any:
 
 def read(path: str | os.PathLike[str]) -> Contents:
     """Read a file stringsplice wrote. Raises FileNotFoundError if it is missing, and
-    :class:`NotAStringspliceFile` if it is not HDF5 or stringsplice did not write it."""
+    :class:`NotAStringspliceFile` if it is not HDF5, is damaged (truncated) or stringsplice
+    did not write it. A group, dataset or root attribute looked up in the result but
+    missing from the file raises :class:`MalformedFile` naming it."""
     p = Path(path)
     if not p.exists():
         raise FileNotFoundError(f"{str(p)!r} does not exist")
     if p.is_dir() or not h5py.is_hdf5(p):
         raise NotAStringspliceFile(f"{str(p)!r} is not an HDF5 file")
+    try:
+        return _read(p)
+    except (OSError, RuntimeError) as e:  # h5py's errors for a truncated or damaged file
+        why = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise NotAStringspliceFile(f"{str(p)!r} is a damaged HDF5 file ({why})") from None
+
+
+def _read(p: Path) -> Contents:
     with h5py.File(p, "r") as f:
         attrs = {k: _plain(v) for k, v in f.attrs.items()}
         if attrs.get("format") != FORMAT:
@@ -440,12 +469,13 @@ def read(path: str | os.PathLike[str]) -> Contents:
                 f"{str(p)!r} has format_version {version!r}; this stringsplice reads "
                 f"up to {FORMAT_VERSION}"
             )
-        out = Contents(path=p, kind=str(kind), attrs=attrs)
+        out = Contents(path=p, kind=str(kind), attrs=_Required(attrs, p, "root attribute"),
+                       groups=_Required({}, p, "group"), info=_Required({}, p, "group"))
         for gname, g in f.items():
             if not isinstance(g, h5py.Group):
                 continue
-            out.groups[gname] = {}
-            out.info[gname] = {}
+            out.groups[gname] = _Required({}, p, f"dataset '{gname}/")
+            out.info[gname] = _Required({}, p, f"dataset '{gname}/")
             for dname, ds in g.items():
                 if isinstance(ds, h5py.Dataset):
                     out.groups[gname][dname] = ds[()]

@@ -199,3 +199,51 @@ def test_curvature_divergence_is_marked_only_for_continuous_tangents(
     peak = float(np.max(c.groups["snapshots"]["kappa"][i]))
     top = kappa_ax.get_ylim()[1]
     assert (peak > top) == diverges  # a finite peak is shown whole
+
+
+def _hand_made(path: Path, kind: str, attrs: dict[str, object],
+               groups: dict[str, dict[str, np.ndarray]]) -> Path:
+    import h5py
+
+    with h5py.File(path, "w") as f:
+        f.attrs.update({"format": "stringsplice", "format_version": 1, "kind": kind, **attrs})
+        for g, dsets in groups.items():
+            grp = f.create_group(g)
+            for n, v in dsets.items():
+                grp[n] = v
+    return path
+
+
+SOLVE_ATTRS = {"kink": 0.0, "c": 0.0, "d2": 2.4, "E": 1 / 6, "half_window": 4 / 3,
+               "scene": "sym"}
+XY = {"t": np.linspace(-1, 1, 3), "s": np.linspace(0, 1, 4), "x": np.zeros((3, 4)),
+      "y": np.zeros((3, 4))}
+
+
+@pytest.mark.parametrize("kind,attrs,groups,missing", [
+    ("solve", {k: v for k, v in SOLVE_ATTRS.items() if k != "half_window"},
+     {"snapshots": XY}, "missing root attribute 'half_window'"),
+    ("solve", SOLVE_ATTRS, {"snapshots": {k: v for k, v in XY.items() if k != "t"}},
+     "missing dataset 'snapshots/t'"),
+    ("solve", SOLVE_ATTRS, {"snapshots": {**XY, "sigma": np.zeros((3, 4))}},
+     "missing dataset 'snapshots/s_m'"),
+    ("sweep", {}, {"sweep": {"kink": np.linspace(0, 1, 3), "E": np.ones(3)}},
+     "missing root attribute 'minimum_kink'"),
+])
+def test_malformed_files_are_named_not_a_traceback(
+        tmp_path: Path, kind: str, attrs: dict[str, object],
+        groups: dict[str, dict[str, np.ndarray]], missing: str) -> None:
+    src = _hand_made(tmp_path / "m.h5", kind, attrs, groups)
+    r = invoke("plot", src, "-o", tmp_path, ok=False)
+    assert r.exit_code == 1
+    assert r.stderr == f"Error: malformed stringsplice file '{src}': {missing}\n"
+    assert files_in(tmp_path) == ["m.h5"]
+
+
+def test_truncated_file_names_the_file(tmp_path: Path, solve_file: Path) -> None:
+    src = tmp_path / "cut.h5"
+    src.write_bytes(solve_file.read_bytes()[:4000])
+    r = invoke("plot", src, "-o", tmp_path, ok=False)
+    assert r.exit_code == 1
+    assert r.stderr.startswith(f"Error: '{src}' is a damaged HDF5 file (")
+    assert len(r.stderr.splitlines()) == 1
