@@ -58,6 +58,15 @@ FRAMES = 81
 BASE = 50  # comparison nodes: s = j / BASE
 SMOOTH = dict(amplitude=0.05, rate=2.0, spin=2.0, t_end=1.0)  # the end-mass problem
 SMOOTH_NS = (25, 50, 100, 200, 400)
+#: The conservative order for the error bound of the finest chain: the observed orders
+#: between successive N wander (0.5 to 1.6) and cannot justify a Richardson step.
+P_MIN = 0.5
+#: The free end's acceleration is compared with E after the start-up transient:
+SKIP_START = 0.05  # ... from t0 + SKIP_START T on
+STARTUP_SPAN, STARTUP_FRAMES, STARTUP_TOL = 0.1, 41, 1e-10
+SETTLED = 0.01  # the start-up curves are compared across N from t0 + SETTLED T on
+STARTUP_NS = (200, 800, 3200)
+START_NS = (100, 400, 1600, 6400, 25600, 102400)
 
 
 # ------------------------------------------------------------------------------ the jobs
@@ -88,6 +97,11 @@ def scene_job(kink: float, n: int, tol: float, t0_fraction: float | None = None,
         "compressed_links_max": int(np.max(np.count_nonzero(compressed, axis=1))),
         "compressed_s_max": float(r.chain.s_link[compressed.any(axis=0)].max())
         if compressed.any() else 0.0,
+        "compressed_t_min": float(sim.t[compressed.any(axis=1)].min())
+        if compressed.any() else math.nan,
+        "acc_err": sim.free_end_acceleration_error.copy(),
+        "relative_energy_residual": sim.relative_energy_residual,
+        "pseudo_relative_energy_residual": sim.pseudo_relative_energy_residual,
         "energy_residual": float(np.max(np.abs(sim.energy_residual))),
         "energy_scale": float(np.max(r.kinetic)),
         "projection_energy": sim.projection_energy,
@@ -101,6 +115,80 @@ def scene_job(kink: float, n: int, tol: float, t0_fraction: float | None = None,
             pwork=sim.pseudo_work, splice=sim.splice_point,
         )
     return out
+
+
+def startup_job(kink: float, n: int) -> dict[str, Any]:
+    """The first STARTUP_SPAN T after t0, finely framed: the free end's acceleration."""
+    ps = ss.Pseudosolution.from_kink(kink)
+    T = ps.half_window
+    t0 = -(DEFAULT_START_SPLICE ** 0.75) * T
+    sim = simulate_model(ps, n=n, t0=t0, t1=t0 + STARTUP_SPAN * T, frames=STARTUP_FRAMES,
+                         rtol=STARTUP_TOL, atol=STARTUP_TOL)
+    a_c, a_p = sim.free_end_acceleration, sim.pseudo_free_end_acceleration
+    return {"kink": kink, "n": n, "dt": (sim.t - t0) / T, "err": sim.free_end_acceleration_error,
+            "ratio": np.hypot(*a_c.T) / np.hypot(*a_p.T), "wall": sim.run.wall_time}
+
+
+def start_states(kink: float, ns: tuple[int, ...]) -> dict[str, Any]:
+    """The projected start on chains up to N = 102400 (no integration): the tension at s_m
+    and the free end's acceleration error at t0, and tension profiles near s_m."""
+    ps = ss.Pseudosolution.from_kink(kink)
+    tow = PseudosolutionTow(ps)
+    t0 = -(DEFAULT_START_SPLICE ** 0.75) * ps.half_window
+    sm = float(ps.splice_point(t0))
+    f0 = ps.evaluate(0.0, t0, ("ax", "ay"))
+    a_p = np.array([float(f0["ax"]), float(f0["ay"])])
+    rows, curves = [], {}
+    for n in ns:
+        chain = Chain(n)
+        f = ps.evaluate(chain.s, t0, ("x", "y", "vx", "vy"))
+        th, om, _ = chain.project(f["x"], f["y"], f["vx"], f["vy"])
+        tension = chain.tensions(th, om, tow(t0)[2])
+        j = int(round(sm * n / ps.params.length))  # node j sits at s_m
+        a0 = tension[0] / chain.node_mass[0] * np.array([math.cos(th[0]), math.sin(th[0])])
+        rows.append({"n": n, "below": float(tension[j - 1]), "above": float(tension[j]),
+                     "towed": float(tension[-1]),
+                     "acc_err": float(np.linalg.norm(a0 - a_p) / np.linalg.norm(a_p))})
+        keep = np.abs(chain.s_link - sm) < 0.15
+        step = max(1, int(np.count_nonzero(keep) // 400))
+        curves[n] = (chain.s_link[keep][::step], tension[keep][::step])
+    return {"kink": kink, "sm": sm, "rows": rows, "curves": curves,
+            "sigma_bulk": float(ps.evaluate(sm, t0, ("sigma",), piece="bulk")["sigma"]),
+            "sigma_end": float(ps.evaluate(sm, t0, ("sigma",), piece="end")["sigma"])}
+
+
+def solver_speed(ns: tuple[int, ...]) -> list[dict[str, float]]:
+    """The tension solve: LAPACK dptsv against scipy.linalg.solve_banded on the same
+    tridiagonal system (kinked start, best of 7, CPU time), and their largest difference."""
+    from scipy.linalg import solve_banded
+    from scipy.linalg.lapack import dptsv
+
+    ps = ss.Pseudosolution.from_kink(4 / 9)
+    tow = PseudosolutionTow(ps)
+    t0 = -0.5 * ps.half_window
+    rows = []
+    for n in ns:
+        chain = Chain(n)
+        f = ps.evaluate(chain.s, t0, ("x", "y", "vx", "vy"))
+        th, om, _ = chain.project(f["x"], f["y"], f["vx"], f["vy"])
+        im = 1.0 / chain.node_mass[:-1]
+        diag = im.copy()
+        diag[:-1] += im[1:]
+        off = -np.cos(np.diff(th)) * im[1:]
+        rhs = chain.h * om * om
+        a = tow(t0)[2]
+        rhs[-1] += math.cos(th[-1]) * a[0] + math.sin(th[-1]) * a[1]
+        ab = np.zeros((3, n))
+        ab[0, 1:], ab[1], ab[2, :-1] = off, diag, off
+        number = max(20, int(2e5 / n))
+        t_pt = min(timeit.repeat(lambda d=diag, e=off, b=rhs: dptsv(d, e, b), number=number,
+                                 repeat=7, timer=time.process_time)) / number
+        t_bd = min(timeit.repeat(lambda m=ab, b=rhs: solve_banded((1, 1), m, b),
+                                 number=number, repeat=7, timer=time.process_time)) / number
+        x1, x2 = dptsv(diag, off, rhs)[2], solve_banded((1, 1), ab, rhs)
+        rows.append({"n": n, "dptsv_us": 1e6 * t_pt, "banded_us": 1e6 * t_bd,
+                     "rel_diff": float(np.max(np.abs(x1 - x2)) / np.max(np.abs(x2)))})
+    return rows
 
 
 def smooth_job(end_mass: str, n: int) -> dict[str, Any]:
@@ -243,27 +331,23 @@ def convergence(jobs: dict[tuple, dict], kink: float, tol: float, ns: tuple[int,
     for key in ("d", "d_pre", "d_post", "free_end"):
         for i in range(len(rows) - 1):
             rows[i + 1][f"p_{key}"] = math.log2(rows[i][key] / rows[i + 1][key])
-    # Richardson: X_inf = X_N + (X_N - X_N/2) / (2^p - 1), p from the last two differences
-    p = rows[-1].get("p_d", 1.0)
-    p_used = min(max(p, 0.5), 2.0)
+    # No Richardson step: the observed orders wander, so the finest chain is reported as
+    # it is, with the bound |X_N - X_N/2| / (2^p - 1) for the smallest order p seen
+    # (or P_MIN, if that is smaller): |X_N - X_inf| <= that if the error falls at least
+    # as fast as N^-p from here on.
+    orders = [r[k] for r in rows for k in ("p_d", "p_d_pre") if k in r]
+    p_min = min([P_MIN, *orders])
+    factor = 1.0 / (2.0**p_min - 1.0)
     fine, coarse = X[ns[-1]], X[ns[-2]]
-    factor = 1.0 / (2.0**p_used - 1.0)
-    x_inf = fine + (fine - coarse) * factor
     job = jobs[(kink, ns[-1], tol)]
     P = np.stack([job["px"], job["py"]])
-    dev_inf = sup(x_inf - P, axis=-1)
     dev_fine = sup(fine - P, axis=-1)
-    uncert = sup(fine - coarse, axis=-1) * factor
-    # the free end's displacement since t0, minus its initial velocity's part, in both
-    disp_ps = P[:, :, 0] - P[:, :1, 0] - np.array([job["pvx0"], job["pvy0"]])[:, None] * (
-        t - t[0])[None, :]
-    disp_sim = x_inf[:, :, 0] - x_inf[:, :1, 0] - np.array([job["pvx0"], job["pvy0"]])[
-        :, None] * (t - t[0])[None, :]
-    with np.errstate(divide="ignore", invalid="ignore"):
-        rel = np.hypot(*(disp_sim - disp_ps)) / np.hypot(*disp_ps)
-    return {"rows": rows, "p": p, "p_used": p_used, "x_inf": x_inf, "dev_inf": dev_inf,
-            "dev_fine": dev_fine, "uncert": uncert, "t": t, "pre": pre, "rel_free": rel,
-            "E": job["E"], "T": job["T"]}
+    bound = sup(fine - coarse, axis=-1) * factor
+    acc = {n: jobs[(kink, n, tol)]["acc_err"] for n in ns}
+    after = (t - t[0] >= SKIP_START * job["T"]) & pre
+    return {"rows": rows, "orders": orders, "p_min": p_min, "factor": factor, "fine": fine,
+            "dev_fine": dev_fine, "bound": bound, "t": t, "pre": pre, "after": after,
+            "acc": acc, "E": job["E"], "T": job["T"]}
 
 
 def fit_linear(ns: list[float], cost: list[float]) -> tuple[float, float, float]:
@@ -278,7 +362,7 @@ def fit_linear(ns: list[float], cost: list[float]) -> tuple[float, float, float]
 
 
 def figures(jobs: dict, conv: dict, costs: list, serial_steps: list, smooth: dict,
-            profiles: dict, wp: dict) -> list[str]:
+            profiles: dict, wp: dict, startup: dict, starts: dict) -> list[str]:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -325,25 +409,72 @@ def figures(jobs: dict, conv: dict, costs: list, serial_steps: list, smooth: dic
         ax.legend(loc="best", fontsize=7)
     save(fig, "simulation-shapes.png")
 
-    # 2. deviation from the pseudosolution against time, per N and extrapolated, with E
+    # 2. deviation from the pseudosolution against time, per N, the finest with its bound
     fig = Figure(figsize=(11, 4.2), layout="constrained")
     axs = fig.subplots(1, 2, sharey=True)
     for ax, (label, kink) in zip(axs, KINKS.items(), strict=True):
         c = conv[kink]
         t = c["t"] / c["T"]
-        for n in NS:
+        for n in NS[:-1]:
             X = stack(jobs[(kink, n, REF_TOL)])
             P = np.stack([jobs[(kink, n, REF_TOL)]["px"], jobs[(kink, n, REF_TOL)]["py"]])
             ax.plot(t, sup(X - P, axis=-1), lw=0.7, label=f"N = {n}")
-        ax.plot(t, c["dev_inf"], "k", lw=1.6, label="extrapolated")
-        ax.fill_between(t, c["dev_inf"] - c["uncert"], c["dev_inf"] + c["uncert"],
-                        color="k", alpha=0.2)
-        ax.axhline(c["E"], color="C3", ls=":", label=f"E = {c['E']:.4f}")
+        ax.plot(t, c["dev_fine"], "k", lw=1.4, label=f"N = {NS[-1]}")
+        ax.fill_between(t, c["dev_fine"] - c["bound"], c["dev_fine"] + c["bound"],
+                        color="k", alpha=0.25,
+                        label=f"N = {NS[-1]} +- |X_{NS[-1]} - X_{NS[-2]}| / "
+                              f"(2^{c['p_min']:.2f} - 1)")
         ax.axvline(0, color="0.6", lw=0.6)
         ax.set_xlabel("t / T")
-        ax.set_title(f"{label}: max over s of |X_sim - X_pseudo| / L")
+        ax.set_title(f"{label}: max over s of |X_chain - X_pseudo| / L")
         ax.legend(fontsize=7)
+    fig.suptitle("A distance from the pseudosolution, accumulated since t0: not comparable "
+                 "with E (a ratio of accelerations)", fontsize=10)
     save(fig, "simulation-deviation.png")
+
+    # 2b. the free end's relative acceleration error, the analogue of E
+    fig = Figure(figsize=(11, 8), layout="constrained")
+    axs = fig.subplots(2, 2)
+    for col, (label, kink) in enumerate(KINKS.items()):
+        c = conv[kink]
+        t = c["t"] / c["T"]
+        ax = axs[0, col]
+        for n in NS[2:]:
+            ax.semilogy(t, c["acc"][n], lw=1.4 if n == NS[-1] else 0.7,
+                        color="k" if n == NS[-1] else None, label=f"N = {n}")
+        ax.axhline(c["E"], color="C3", ls=":", label=f"E = {c['E']:.4f}")
+        ax.axvspan(t[0], t[0] + SKIP_START, color="C1", alpha=0.2,
+                   label=f"start-up, first {SKIP_START:g} T")
+        ax.axvline(0, color="0.6", lw=0.6)
+        ax.set_xlabel("t / T")
+        ax.set_title(f"{label}: |a_chain - a_pseudo| / |a_pseudo| at the free end")
+        ax.legend(fontsize=7)
+        ax = axs[1, col]
+        for n in STARTUP_NS:
+            st = startup[(kink, n)]
+            ax.plot(st["dt"], st["err"], ".-", ms=3, lw=0.8, label=f"N = {n}")
+        ax.axhline(c["E"], color="C3", ls=":", label="E")
+        ax.axvline(SKIP_START, color="C1", lw=0.8)
+        ax.set_xlabel("(t - t0) / T")
+        ax.set_title(f"{label}: the first {STARTUP_SPAN:g} T (tol {STARTUP_TOL:g})")
+        ax.legend(fontsize=7)
+    save(fig, "simulation-free-end-acceleration.png")
+
+    # 2c. the projected start's tension near s_m, N up to 102400
+    fig = Figure(figsize=(11, 4.2), layout="constrained")
+    axs = fig.subplots(1, 2, sharey=True)
+    for ax, (label, kink) in zip(axs, KINKS.items(), strict=True):
+        st = starts[kink]
+        for n, (sl, tn) in st["curves"].items():
+            ax.plot(sl, tn, lw=0.8, label=f"N = {n}")
+        ax.axvline(st["sm"], color="0.6", lw=0.6)
+        ax.plot([st["sm"]], [st["sigma_bulk"]], "k^", ms=6, label="pseudosolution sigma^b(s_m)")
+        ax.plot([st["sm"]], [st["sigma_end"]], "kv", ms=6, label="pseudosolution A s_m")
+        ax.set_xlabel("s")
+        ax.set_title(f"{label}: chain tension at t0 near s_m = {st['sm']:.1f}")
+        ax.legend(fontsize=7)
+    axs[0].set_ylabel("tension")
+    save(fig, "simulation-start-tension.png")
 
     # 3. convergence in N
     fig = Figure(figsize=(11, 4.2), layout="constrained")
@@ -407,15 +538,21 @@ def figures(jobs: dict, conv: dict, costs: list, serial_steps: list, smooth: dic
     axs = fig.subplots(1, 2, sharey=True)
     for ax, (label, kink) in zip(axs, KINKS.items(), strict=True):
         for n in NS:
-            pts = [(wp[(kink, n, tol)]["wall"], wp[(kink, n, tol)]["err"]) for tol in TOLS]
-            ax.loglog(*zip(*pts, strict=True), "o-", label=f"N = {n}")
-            for (wall, err), tol in zip(pts, TOLS, strict=True):
+            tols = [tol for tol in TOLS if wp[(kink, n, tol)]["err"] > 0]  # 0: the reference
+            pts = [(wp[(kink, n, tol)]["wall"], wp[(kink, n, tol)]["err"]) for tol in tols]
+            dependent = n in NS[-2:]
+            ax.loglog(*zip(*pts, strict=True), "o--" if dependent else "o-",
+                      mfc="none" if dependent else None,
+                      label=f"N = {n}" + (" (not independent)" if dependent else ""))
+            for (wall, err), tol in zip(pts, tols, strict=True):
                 if n == NS[-1]:
                     ax.annotate(f"{tol:g}", (wall, err), fontsize=6)
+        ax.axhline(conv[kink]["bound"].max(), color="k", ls=":", lw=0.8,
+                   label=f"B, bound on N = {NS[-1]}'s own error: no accuracy below")
         ax.set_xlabel("wall time of the run (s)")
-        ax.set_title(f"{label}: error vs extrapolated motion")
+        ax.set_title(f"{label}: difference from N = {NS[-1]}, tol {REF_TOL:g}")
         ax.legend(fontsize=7)
-    axs[0].set_ylabel("max |X - X_inf| / L")
+    axs[0].set_ylabel(f"max |X - X_{NS[-1]}| / L")
     save(fig, "simulation-work-precision.png")
 
     # 6. the kinked start, projected onto chains of growing N
@@ -446,8 +583,10 @@ def figures(jobs: dict, conv: dict, costs: list, serial_steps: list, smooth: dic
         job = jobs[(kink, NS[-1], REF_TOL)]
         ax = axs[0, col]
         for i in np.linspace(0, FRAMES - 1, 5).round().astype(int):
+            note = " (t0: not converged in N)" if i == 0 and kink == 0 else ""
             ln, = ax.plot(job["s_link"], job["tension"][i], lw=0.8,
-                          label=f"t/T = {job['t'][i] / job['T']:.2f}")
+                          ls=":" if note else "-",
+                          label=f"t/T = {job['t'][i] / job['T']:.2f}{note}")
             ax.plot(job["s_link"], job["sigma"][i], "--", color=ln.get_color(), lw=0.8)
         ax.set_xlabel("s")
         ax.set_title(f"{label}: tension, chain (solid) and pseudosolution (dashed)")
@@ -491,6 +630,7 @@ def main() -> None:
     start = time.perf_counter()
     # serial timings first, while this study has the machine to itself
     costs = rhs_costs((50, 100, 200, 400, 800, 1600, 3200, 6400, 12800))
+    speed = solver_speed(NS)
     serial_steps = step_costs_serial((50, 100, 200, 400, 800, 1600, 3200, 6400, 12800))
 
     specs: list[tuple] = []
@@ -509,6 +649,8 @@ def main() -> None:
         futs = {pool.submit(scene_job, *spec): spec for spec in specs}
         smooth_futs = {pool.submit(smooth_job, em, n): (em, n)
                        for em in ("half", "full") for n in SMOOTH_NS}
+        startup_futs = {pool.submit(startup_job, kink, n): (kink, n)
+                        for kink in KINKS.values() for n in STARTUP_NS}
         for fut, spec in futs.items():
             res = fut.result()
             if spec[3] is None:
@@ -519,10 +661,12 @@ def main() -> None:
                   f"{' t0 -0.9T' if spec[3] else ''}: {res['wall']:6.1f} s, "
                   f"{res['nsteps']} steps", flush=True)
         smooth_res = {key: fut.result() for fut, key in smooth_futs.items()}
+        startup = {key: fut.result() for fut, key in startup_futs.items()}
     pool_time = time.perf_counter() - start
 
     proj = projection_table(KINKS["kinked"], unaligned, (50, 100, 200, 400, 800, 1600, 3200))
     profiles = kink_start_profiles(KINKS["kinked"], (50, 100, 200, 400))
+    starts = {kink: start_states(kink, START_NS) for kink in KINKS.values()}
 
     conv = {kink: convergence(jobs, kink, REF_TOL, NS) for kink in KINKS.values()}
     conv_unal = None
@@ -546,21 +690,23 @@ def main() -> None:
                   for kink in KINKS.values()}
     wp: dict[tuple, dict] = {}
     for kink in KINKS.values():
-        x_inf = conv[kink]["x_inf"]
+        x_ref, bound = conv[kink]["fine"], float(conv[kink]["bound"].max())
         for n in NS:
             for tol in TOLS:
                 job = jobs[(kink, n, tol)]
+                err = float(sup(stack(job) - x_ref))
                 wp[(kink, n, tol)] = {
                     "wall": job["wall"], "nsteps": job["nsteps"], "nfev": job["nfev"],
-                    "err": float(sup(stack(job) - x_inf)),
+                    "err": err, "err_bound": err + bound,
                     "err_time": float(sup(stack(job) - stack(jobs[(kink, n, REF_TOL)]))),
                     "energy": job["energy_residual"] / job["energy_scale"],
                 }
 
     for kink, c in conv.items():
         print(f"kink {kink:.4f}: orders {[round(r.get('p_d', math.nan), 2) for r in c['rows']]}"
-              f", max dev (extrapolated) {c['dev_inf'].max():.4f} +- {c['uncert'].max():.1e}"
-              f", t<0 {c['dev_inf'][c['pre']].max():.4f}; E = {c['E']:.4f}")
+              f", max dev (N = {NS[-1]}) {c['dev_fine'].max():.4f} +- {c['bound'].max():.1e}"
+              f" (p = {c['p_min']:.2f}), t<0 {c['dev_fine'][c['pre']].max():.4f}; "
+              f"E = {c['E']:.4f}")
     print("smooth:", {em: [round(r.get("p", math.nan), 2) for r in rows]
                       for em, rows in smooth.items()})
     print("rhs us:", [(r["n"], round(r["us"], 1)) for r in costs])
@@ -569,18 +715,27 @@ def main() -> None:
     if args.quick and args.out is None:
         return
 
-    imgs = figures(jobs, conv, costs, serial_steps, smooth, profiles, wp)
+    imgs = figures(jobs, conv, costs, serial_steps, smooth, profiles, wp, startup, starts)
     total = time.perf_counter() - start
     write_doc(jobs, conv, conv_unal, smooth, costs, serial_steps, step_costs, wp, proj,
-              profiles, imgs, total, args.jobs)
+              profiles, imgs, total, args.jobs, startup, starts, speed)
     summary = {
         "command": COMMAND, "seconds": total, "jobs": args.jobs,
         "orders": {str(k): [r.get("p_d") for r in c["rows"]] for k, c in conv.items()},
-        "max_deviation_extrapolated": {str(k): float(c["dev_inf"].max())
-                                       for k, c in conv.items()},
-        "max_deviation_before_t0": {str(k): float(c["dev_inf"][c["pre"]].max())
+        "max_deviation_finest": {str(k): float(c["dev_fine"].max()) for k, c in conv.items()},
+        "max_deviation_before_t0": {str(k): float(c["dev_fine"][c["pre"]].max())
                                     for k, c in conv.items()},
-        "uncertainty": {str(k): float(c["uncert"].max()) for k, c in conv.items()},
+        "deviation_bound": {str(k): float(c["bound"].max()) for k, c in conv.items()},
+        "deviation_bound_order": {str(k): c["p_min"] for k, c in conv.items()},
+        "free_end_acceleration_error": {
+            str(k): {"t0": float(c["acc"][NS[-1]][0]),
+                     "after_start_before_0": [float(np.min(c["acc"][NS[-1]][c["after"]])),
+                                              float(np.max(c["acc"][NS[-1]][c["after"]]))]}
+            for k, c in conv.items()},
+        "start_states": {str(k): v["rows"] for k, v in starts.items()},
+        "startup": [{"kink": k[0], "n": k[1], "dt": v["dt"].tolist(), "err": v["err"].tolist()}
+                    for k, v in startup.items()],
+        "tension_solver": speed,
         "E": {str(k): c["E"] for k, c in conv.items()},
         "smooth_orders": {em: [r.get("p") for r in rows] for em, rows in smooth.items()},
         "rhs_us": costs, "rhs_fit": fit_linear([r["n"] for r in costs],
@@ -601,7 +756,8 @@ def main() -> None:
 
 def write_doc(jobs: dict, conv: dict, conv_unal: list | None, smooth: dict, costs: list,
               serial_steps: list, step_costs: dict, wp: dict, proj: list, profiles: dict,
-              imgs: list[str], total: float, njobs: int) -> None:
+              imgs: list[str], total: float, njobs: int, startup: dict, starts: dict,
+              speed: list) -> None:
     c0, ck = conv[KINKS["continuous"]], conv[KINKS["kinked"]]
     j0 = jobs[(KINKS["continuous"], NS[-1], REF_TOL)]
     a, b, resid = fit_linear([r["n"] for r in costs], [r["us"] for r in costs])
@@ -633,41 +789,105 @@ def write_doc(jobs: dict, conv: dict, conv_unal: list | None, smooth: dict, cost
       "the same); the per-right-hand-side and per-step timings are serial, in CPU time.")
     w("")
     pre0, prek = c0["pre"], ck["pre"]
-    rel0 = c0["rel_free"][pre0][1:]
-    relk = ck["rel_free"][prek][1:]
     jk = jobs[(KINKS["kinked"], NS[-1], REF_TOL)]
     pres = j0["pkinetic"] - j0["pkinetic"][0] - j0["pwork"]
     presk = jk["pkinetic"] - jk["pkinetic"][0] - jk["pwork"]
+    nf, nc = NS[-1], NS[-2]
+
+    def orders(c: dict, key: str) -> list[float]:
+        return [r[key] for r in c["rows"] if key in r]
+
+    def span(v: list[float] | np.ndarray, fmt: str = ".2f") -> str:
+        return f"{min(v):{fmt}} to {max(v):{fmt}}"
+
+    def acc_stats(c: dict) -> dict[str, Any]:
+        a, a2 = c["acc"][nf], c["acc"][nc]
+        post = ~c["pre"] & np.isfinite(a)
+        ta = c["t"][c["after"]] / c["T"]
+        tail = int(np.argmax(a[c["after"]])) == 0  # the max is the first frame kept
+        return {"tail": tail, "t0": float(a[0]), "lo": float(a[c["after"]].min()),
+                "hi": float(a[c["after"]].max()),
+                "t_lo": float(ta[np.argmin(a[c["after"]])]),
+                "t_hi": float(ta[np.argmax(a[c["after"]])]),
+                "conv": float(np.max(np.abs(a - a2)[c["after"]])),
+                "post_lo": float(a[post].min()), "post_hi": float(a[post].max()),
+                "post_conv": float(np.max(np.abs(a - a2)[post] / a[post]))}
+
+    A0, Ak = acc_stats(c0), acc_stats(ck)
+    s0, sk = starts[KINKS["continuous"]], starts[KINKS["kinked"]]
+
+    def startup_peak(kink: float) -> dict[str, Any]:
+        runs = [startup[(kink, n)] for n in STARTUP_NS]
+        top = runs[-1]
+        first = (top["dt"] > 0) & (top["dt"] <= SKIP_START)
+        i = int(np.argmax(np.where(first, top["err"], -np.inf)))
+        late = top["dt"] >= SETTLED
+        spread = {r["n"]: float(np.max(np.abs(r["err"] - top["err"])[late])) for r in runs[:-1]}
+        return {"peak": float(top["err"][i]), "at": float(top["dt"][i]),
+                "ratio0": float(top["ratio"][0]), "ratio_peak": float(top["ratio"][i]),
+                "ratio_settled": float(np.interp(SETTLED, top["dt"], top["ratio"])),
+                "at_skip": float(np.interp(SKIP_START, top["dt"], top["err"])),
+                "spread": spread}
+
+    S0, Sk = startup_peak(KINKS["continuous"]), startup_peak(KINKS["kinked"])
     w("## Findings")
     w("")
-    w(f"* The chain converges, at about first order for these scenes (their data are not "
-      f"smooth) and second order on smooth motions; at N = {NS[-1]} the motion is known to "
-      f"about {max(c0['uncert'].max(), ck['uncert'].max()):.0e} L.")
+    w(f"* The chain converges at about first order over the window (orders between successive "
+      f"N: {span(orders(c0, 'p_d'))} for continuous tangents, {span(orders(ck, 'p_d'))} "
+      f"kinked); before t = 0 the kinked scene converges at only "
+      f"{span(orders(ck, 'p_d_pre'), '.1f')}. Smooth motions converge at second order. The "
+      "orders wander too much for a Richardson extrapolation, so the finest chain "
+      f"(N = {nf}) is reported as it is, with the conservative bound "
+      f"|X_{nf} - X_{nc}| / (2^p - 1), p = {c0['p_min']:.2f} (continuous) and "
+      f"{ck['p_min']:.2f} (kinked; the smallest order observed, or {P_MIN:g}): "
+      f"+-{c0['bound'].max():.1e} L and +-{ck['bound'].max():.1e} L.")
     w(f"* The real string leaves the pseudosolution from the start. By t = 0, when the "
       f"splice point reaches the free end, max_s |X - X_pseudo| / L is "
-      f"{c0['dev_inf'][pre0].max():.3f} (continuous tangents) and "
-      f"{ck['dev_inf'][prek].max():.3f} (kink 4/9); over the whole window it reaches "
-      f"{c0['dev_inf'].max():.3f} and {ck['dev_inf'].max():.3f}. E = {c0['E']:.4f} for both.")
-    w(f"* Measured the way E is defined, as a relative error of the end's acceleration "
-      f"(accumulated into the free end's displacement, t < 0): "
-      f"{rel0.min():.2f} to {rel0.max():.2f} for continuous tangents "
-      f"({rel0.min() / c0['E']:.1f} to {rel0.max() / c0['E']:.1f} times E); "
-      f"{relk.min():.2f} to {relk.max():.2f} for the kinked splice "
-      f"({relk.min() / ck['E']:.1f} to {relk.max() / ck['E']:.1f} times E).")
+      f"{c0['dev_fine'][pre0].max():.4f} +- {c0['bound'][pre0].max():.4f} (continuous "
+      f"tangents) and {ck['dev_fine'][prek].max():.4f} +- {ck['bound'][prek].max():.4f} "
+      f"(kink 4/9); over the whole window it reaches {c0['dev_fine'].max():.4f} +- "
+      f"{c0['bound'].max():.4f} and {ck['dev_fine'].max():.4f} +- {ck['bound'].max():.4f}. "
+      "This is a distance accumulated since t0, not a quantity E bounds.")
+    w(f"* What E measures, a relative error of accelerations in the end piece, measured at "
+      f"the free end, |a_chain - a_pseudo| / |a_pseudo| (E = {c0['E']:.4f} for both): at t0 "
+      f"itself, from the starting data, {Ak['t0']:.2f} for the kinked splice and "
+      f"{A0['t0']:.2f} for continuous tangents (still growing with N: "
+      f"{s0['rows'][0]['acc_err']:.2f} at N = {s0['rows'][0]['n']}, "
+      f"{s0['rows'][-1]['acc_err']:.2f} at N = {s0['rows'][-1]['n']}; below). A start-up "
+      f"transient follows (up to {Sk['peak']:.2f} kinked and {S0['peak']:.2f} continuous "
+      f"in the first {SKIP_START:g} T; N = {STARTUP_NS[-2]} and {STARTUP_NS[-1]} agree "
+      f"to {max(Sk['spread'][STARTUP_NS[-2]], S0['spread'][STARTUP_NS[-2]]):.2f} from "
+      f"t0 + {SETTLED:g} T on: real dynamics from starting data that are not a solution). "
+      f"From t0 + {SKIP_START:g} T to t = 0: {A0['lo']:.2f} to "
+      f"{A0['hi']:.2f} for continuous tangents ({A0['lo'] / c0['E']:.1f} to "
+      f"{A0['hi'] / c0['E']:.1f} times E) and {Ak['lo']:.2f} to {Ak['hi']:.2f} kinked "
+      f"({Ak['lo'] / ck['E']:.1f} to {Ak['hi'] / ck['E']:.1f} times E). After t = 0 the "
+      "free end whips round and its acceleration is a grid-scale quantity, not converged.")
     w(f"* The pseudosolution does not conserve energy: the work its towed end does and its "
       f"kinetic energy change differ by up to {np.max(np.abs(pres)):.3f} (continuous) and "
-      f"{np.max(np.abs(presk)):.3f} (kinked), against a kinetic energy of "
-      f"{j0['pkinetic'].min():.2f} to {j0['pkinetic'].max():.2f}. Its bulk alone balances "
-      "exactly (tests/test_simulate.py), so the imbalance is the end piece's and the "
-      "splice's. The chain balances to the integrator's tolerance.")
-    w(f"* The kink the pseudosolution carries is not one a real string keeps: at t0 the "
-      f"chain's tension is continuous across it ({profiles['chain_below']:.2f} | "
-      f"{profiles['chain_above']:.2f}) where the pseudosolution's jumps "
-      f"({profiles['sigma_end']:.2f} | {profiles['sigma_bulk']:.2f}), and the end piece "
-      f"is pulled harder (slope {profiles['chain_slope']:.2f} against "
+      f"{np.max(np.abs(presk)):.3f} (kinked), {j0['pseudo_relative_energy_residual']:.0%} and "
+      f"{jk['pseudo_relative_energy_residual']:.0%} of its largest kinetic energy. Its bulk "
+      "alone balances exactly (tests/test_simulate.py), so the imbalance is the end piece's "
+      "and the splice's. The chain balances to the integrator's tolerance (at most "
+      f"{max(j['relative_energy_residual'] for k, j in jobs.items() if k[2] == REF_TOL):.0e} "
+      f"of its kinetic energy at tol {REF_TOL:g}).")
+    w(f"* The kink the pseudosolution carries breaks the jump condition (eq. jump): a kink "
+      f"moving through a string at ds_m/dt needs sigma = mu (ds_m/dt)^2 = "
+      f"{profiles['mu_sdot2']:.2f} on both sides, and the pseudosolution has "
+      f"{profiles['sigma_end']:.2f} | {profiles['sigma_bulk']:.2f}. The chain, started from "
+      f"it, has tension {profiles['chain_below']:.2f} at the kink, so its kink travels at "
+      f"sqrt({profiles['chain_below']:.2f}/mu) = {math.sqrt(profiles['chain_below']):.2f} "
+      f"through the material, not {math.sqrt(profiles['mu_sdot2']):.2f}, and falls behind; "
+      f"its end piece is pulled harder (slope {profiles['chain_slope']:.2f} against "
       f"{profiles['pseudo_slope']:.2f}).")
-    w("* Compression: brief, in the one or two links at the free end, after the end has "
-      "whipped round; nowhere else. The pseudosolution's own stress is never negative.")
+    comp = [j for k, j in jobs.items() if k[2] == REF_TOL and j["compressed_frames"]]
+    if comp:
+        t_first = min(j["compressed_t_min"] / j["T"] for j in comp)
+        fine_links = max(round(j["compressed_s_max"] * j["n"] + 0.5) for j in comp
+                         if j["n"] >= 200)
+        w(f"* Compression: brief, from t = {t_first:+.2f} T on (after the end has whipped "
+          f"round), in the first {fine_links} links at the free end for N >= 200; nowhere "
+          "else. The pseudosolution's own stress is never negative.")
     w("")
     w("## The model")
     w("")
@@ -676,8 +896,13 @@ def write_doc(jobs: dict, conv: dict, conv_unal: list | None, smooth: dict, cost
       "its length to rounding. Tensions solve the tridiagonal system obtained by "
       "differentiating each link's constraint twice, with the towed end's prescribed "
       "acceleration in the last row and no tension beyond the free end; the matrix is "
-      "symmetric positive definite, so LAPACK's `dptsv` solves it in O(N) (2 to 14 times "
-      "faster than `solve_banded` at these N, same answers). DOP853 at rtol = atol = tol.")
+      "symmetric positive definite, so LAPACK's `dptsv` solves it in O(N) ("
+      + span([r["banded_us"] / r["dptsv_us"] for r in speed], ".1f")
+      + f" times faster than `solve_banded` for N = {speed[0]['n']} to {speed[-1]['n']}, "
+      f"answers within {max(r['rel_diff'] for r in speed):.0e} of each other). The tests "
+      "check the right-hand side against an independent dense chain in full coordinates "
+      "with Lagrange multipliers. DOP853 at rtol = atol = tol, its first step turning no "
+      "link by more than 0.1 rad.")
     w("* **End masses.** Node masses are mu h inside and mu h / 2 at the two ends: the "
       "trapezoidal rule for the mass, which makes the chain a second-order approximation of "
       "the string. Full masses mu h at the ends put mass mu L (N+1)/N on the chain and give "
@@ -736,9 +961,15 @@ def write_doc(jobs: dict, conv: dict, conv_unal: list | None, smooth: dict, cost
     w("The Figure 2 scenes converge at about first order, not the chain's second: the "
       "initial data are not smooth (a kink, or for continuous tangents a curvature that "
       "diverges like (s - s_m)^(-1/2) at the splice point), the end whips round at t = 0, "
-      "and the observed order wanders between successive pairs of N. The differences "
-      "between the two finest chains are still two orders of magnitude below the distance "
-      "to the pseudosolution, which is what this study is after.")
+      "and the observed order wanders between successive pairs of N "
+      f"({span(orders(c0, 'p_d'))} and {span(orders(ck, 'p_d'))} over the window, "
+      f"{span(orders(c0, 'p_d_pre'))} and {span(orders(ck, 'p_d_pre'))} before t = 0). "
+      "With orders that wander, neither a Richardson extrapolation nor an error estimate "
+      "from the last pair's order is justified; what the table does support is a bound "
+      "with the smallest order seen. The differences between the two finest chains are "
+      f"{c0['dev_fine'].max() / c0['rows'][-1]['d']:.0f} (continuous) and "
+      f"{ck['dev_fine'].max() / ck['rows'][-1]['d']:.0f} (kinked) times smaller than the "
+      "largest distance to the pseudosolution, which is what this study is after.")
     w("")
     if conv_unal:
         w("Starting where the kink is not at a node (t0 = -0.9 T, where s_m N/L has an "
@@ -747,31 +978,127 @@ def write_doc(jobs: dict, conv: dict, conv_unal: list | None, smooth: dict, cost
         w("")
     w("## The pseudosolution against the real string")
     w("")
-    w("X_inf = X_1600 + (X_1600 - X_800) / (2^p - 1), the Richardson extrapolation with the "
-      f"last observed order (p = {c0['p']:.2f} continuous, {ck['p']:.2f} kinked; clamped to "
-      "[0.5, 2]); its uncertainty is taken as |X_1600 - X_800| / (2^p - 1).")
+    w(f"Reported: the finest chain, N = {nf} at tol {REF_TOL:g}, with the bound "
+      f"B(t) = max_s |X_{nf} - X_{nc}| / (2^p - 1) on its own error, p the smallest order "
+      f"observed in the table above or {P_MIN:g} if that is smaller (p = {c0['p_min']:.2f} "
+      f"continuous, {ck['p_min']:.2f} kinked: B = {c0['factor']:.2f} and "
+      f"{ck['factor']:.2f} times the last difference). B holds if the error keeps falling "
+      f"at least as fast as N^-p beyond N = {nf}; it is not an independent measurement.")
     w("")
-    w("| | E (eq. properr) | max over the window of max_s abs(X_inf - X_pseudo)/L | same, t < 0 "
-      "| at t1 | uncertainty |")
-    w("|---|---|---|---|---|---|")
+    w("| | max over the window of max_s abs(X - X_pseudo)/L | same, t < 0 | at t1 | B, max "
+      "over the window |")
+    w("|---|---|---|---|---|")
     for label, c in (("continuous", c0), ("kinked", ck)):
-        w(f"| {label} | {c['E']:.4f} | {c['dev_inf'].max():.4f} | "
-          f"{c['dev_inf'][c['pre']].max():.4f} | {c['dev_inf'][-1]:.4f} | "
-          f"{c['uncert'].max():.1e} |")
+        w(f"| {label} | {c['dev_fine'].max():.4f} +- {c['bound'].max():.4f} | "
+          f"{c['dev_fine'][c['pre']].max():.4f} +- {c['bound'][c['pre']].max():.4f} | "
+          f"{c['dev_fine'][-1]:.4f} +- {c['bound'][-1]:.4f} | {c['bound'].max():.1e} |")
+    w("")
+    w("This distance starts at 0 and accumulates; E is a ratio of accelerations, so the two "
+      "are not to be compared (the plot has no E line). E's analogue is below.")
     w("")
     w("![deviation](img/simulation-deviation.png)")
     w("")
     idx = np.linspace(0, FRAMES - 1, 9).round().astype(int)
-    w("The same at nine frames, with the free end's relative error: the distance between "
-      "the two free ends' displacements since t0 (less the initial velocity's part, "
-      "v(0, t0) (t - t0)), over the pseudosolution's; a relative error of accelerations, "
-      "accumulated, which is what E measures for the end piece:")
+    w(f"The same at nine frames, N = {nf} with B, and the free end's relative acceleration "
+      f"error |a_chain - a_pseudo| / |a_pseudo| at N = {nc} and {nf} (undefined at t = 0, "
+      "where the pseudosolution's end acceleration A(t) ~ |t|^(-2/3) is infinite):")
     w("")
-    w("| t / T | continuous dev | free-end rel. error | kinked dev | free-end rel. error |")
-    w("|---|---|---|---|---|")
-    for i in idx[1:]:  # at t0 both displacements vanish
-        w(f"| {c0['t'][i] / c0['T']:+.3f} | {c0['dev_inf'][i]:.4f} | "
-          f"{c0['rel_free'][i]:.3f} | {ck['dev_inf'][i]:.4f} | {ck['rel_free'][i]:.3f} |")
+    w(f"| t / T | continuous dev | accel. error N = {nc} | N = {nf} | kinked dev | "
+      f"accel. error N = {nc} | N = {nf} |")
+    w("|---|---|---|---|---|---|---|")
+    for i in idx:
+        w(f"| {c0['t'][i] / c0['T']:+.3f} | {c0['dev_fine'][i]:.4f} +- {c0['bound'][i]:.4f} | "
+          f"{c0['acc'][nc][i]:.3f} | {c0['acc'][nf][i]:.3f} | "
+          f"{ck['dev_fine'][i]:.4f} +- {ck['bound'][i]:.4f} | {ck['acc'][nc][i]:.3f} | "
+          f"{ck['acc'][nf][i]:.3f} |")
+    w("")
+    w("### The free end's acceleration, against E")
+    w("")
+    w("E (eq. properr) is the relative size of the force imbalance on the pseudosolution's end "
+      "piece, |mu d^2X/dt^2 - d/ds(sigma dX/ds)| over |d/ds(sigma dX/ds)|. The fair "
+      "measurement against the real string is the same kind of ratio: the chain's free-end "
+      "acceleration T_0 e_0 / m_0 against the pseudosolution's, "
+      "|a_chain - a_pseudo| / |a_pseudo|, at s = 0 (both files and `stringsplice simulate` "
+      "report it).")
+    w("")
+    w("![free-end acceleration](img/simulation-free-end-acceleration.png)")
+    w("")
+    w("| | E | at t0 | start-up peak (0 < t - t0 <= "
+      f"{SKIP_START:g} T) | t0 + {SKIP_START:g} T <= t < 0 | in units of E | "
+      f"max change N = {nc} -> {nf} there |")
+    w("|---|---|---|---|---|---|---|")
+    for label, c, A, S in (("continuous", c0, A0, S0), ("kinked", ck, Ak, Sk)):
+        w(f"| {label} | {c['E']:.4f} | {A['t0']:.3f} | {S['peak']:.2f} at t0 + "
+          f"{S['at']:.4f} T | {A['lo']:.3f} to {A['hi']:.3f} | {A['lo'] / c['E']:.1f} to "
+          f"{A['hi'] / c['E']:.1f} | {A['conv']:.1e} |")
+    w("")
+    w(f"* **At t0** the value comes from the starting data alone (the pseudosolution's shape "
+      f"and velocity, projected). For the kinked splice it has converged "
+      f"({sk['rows'][1]['acc_err']:.4f} at N = {sk['rows'][1]['n']}, "
+      f"{sk['rows'][-1]['acc_err']:.4f} at N = {sk['rows'][-1]['n']}); for continuous "
+      "tangents it has not (next section).")
+    w(f"* **Start-up.** Right after t0 the chain's free-end acceleration changes fast: "
+      f"|a_chain| / |a_pseudo| goes from {Sk['ratio0']:.2f} at t0 to {Sk['ratio_peak']:.2f} "
+      f"at t0 + {Sk['at']:.4f} T and {Sk['ratio_settled']:.2f} at t0 + {SETTLED:g} T "
+      f"(kinked), and from {S0['ratio0']:.2f} to {S0['ratio_settled']:.2f} by "
+      f"t0 + {SETTLED:g} T (continuous); the error is {Sk['at_skip']:.2f} and "
+      f"{S0['at_skip']:.2f} at t0 + {SKIP_START:g} T. From t0 + {SETTLED:g} T on, the "
+      f"curves of N = {' and '.join(str(n) for n in STARTUP_NS[:-1])} differ from "
+      f"N = {STARTUP_NS[-1]}'s by at most "
+      + " and ".join(f"{max(Sk['spread'][n], S0['spread'][n]):.3f}" for n in STARTUP_NS[:-1])
+      + f" respectively (lower panels, tol {STARTUP_TOL:g}; the coarsest oscillates about "
+      "the others): the transient is not a grid effect but the real string's "
+      "answer to starting data that do not satisfy its equations, a transient the "
+      "comparison with E should leave out.")
+    w(f"* **Until t = 0** the error stays {span([A0['lo'], A0['hi']])} (continuous) and "
+      f"{span([Ak['lo'], Ak['hi']])} (kinked): {A0['lo'] / c0['E']:.1f} to "
+      f"{A0['hi'] / c0['E']:.1f} and {Ak['lo'] / ck['E']:.1f} to {Ak['hi'] / ck['E']:.1f} "
+      f"times E, lowest at t = {A0['t_lo']:+.3f} T and {Ak['t_lo']:+.3f} T, highest at "
+      f"{A0['t_hi']:+.3f} T and {Ak['t_hi']:+.3f} T"
+      + "".join(f" ({label}: the first frame kept, the start-up's tail)"
+                for label, A in (("continuous", A0), ("kinked", Ak)) if A["tail"])
+      + ". Both accelerations grow as t -> 0-, the "
+      "pseudosolution's without bound (A(t) ~ |t|^(-2/3)); for continuous tangents the "
+      "chain's is the larger until their magnitudes cross, which is where the low end "
+      "comes from, and the smaller after.")
+    w(f"* **After t = 0** the free end whips round; its acceleration at N = {nf} ranges over "
+      f"{A0['post_lo']:.2g} to {A0['post_hi']:.3g} (continuous) and {Ak['post_lo']:.2g} to "
+      f"{Ak['post_hi']:.3g} (kinked) times the pseudosolution's, and changes by up to "
+      f"{max(A0['post_conv'], Ak['post_conv']):.0%} of itself from N = {nc} to {nf}: a "
+      "grid-scale quantity (the tip's compression, below), not a measurement.")
+    w("")
+    w("### The start for continuous tangents converges slowly")
+    w("")
+    w("At t0 the chain's tension (and with it the free end's acceleration, T_0 / m_0 at the "
+      "tip) comes from one tridiagonal solve on the projected start, so it can be followed to "
+      "N = 102400 without integrating. Tension at the link below s_m and the free end's "
+      "acceleration error at t0:")
+    w("")
+    w("| N | continuous T(s_m) | order | accel. error | kinked T(s_m) | accel. error |")
+    w("|---|---|---|---|---|---|")
+    for i, (r0, rk) in enumerate(zip(s0["rows"], sk["rows"], strict=True)):
+        p = ""
+        if i >= 2:
+            d1 = s0["rows"][i - 1]["below"] - s0["rows"][i - 2]["below"]
+            d2 = r0["below"] - s0["rows"][i - 1]["below"]
+            p = f"{math.log2(d1 / d2) / math.log2(r0['n'] / s0['rows'][i - 1]['n']):.2f}"
+        w(f"| {r0['n']} | {r0['below']:.4f} | {p} | {r0['acc_err']:.4f} | {rk['below']:.4f} | "
+          f"{rk['acc_err']:.4f} |")
+    w("")
+    w(f"(sigma^b(s_m) = {s0['sigma_bulk']:.4f}; order = log2 of successive differences per "
+      "doubling of N.) For continuous tangents s_m is the bulk's critical point at every t "
+      "(c = 0, where w = 0), the curvature there diverges like kappa^2 ~ 1/(s - s_m), and "
+      "the chain's tension near it converges at an order below 0.3 that is still falling, "
+      "and drags the whole profile with it (figure): at t0 neither the tension nor the free "
+      "end's acceleration is known to better than several percent, and their limits cannot "
+      "be read off these N. The kinked start, "
+      "whose s_m is not a critical point, converges at once. The defect lasts only an "
+      f"instant: from t0 + {SETTLED:g} T on the acceleration error curves of "
+      f"N = {STARTUP_NS[-2]} and {STARTUP_NS[-1]} agree to "
+      f"{S0['spread'][STARTUP_NS[-2]]:.3f} (start-up, above), and the positions converge as "
+      "in the table of the convergence section.")
+    w("")
+    w("![start tension](img/simulation-start-tension.png)")
     w("")
     w("## The kinked start")
     w("")
@@ -799,23 +1126,28 @@ def write_doc(jobs: dict, conv: dict, conv_unal: list | None, smooth: dict, cost
       "window starts with the kink on a node (runs from such starts still converge, more "
       "irregularly: above).")
     w("")
-    w(f"The tension the chain finds at t0 (right panel) converges with N and is continuous "
-      f"across the kink, {profiles['chain_below']:.3f} | {profiles['chain_above']:.3f} "
-      f"either side of s_m at N = {max(profiles['chains'])}; the pseudosolution's jumps there "
-      f"from A s_m = {profiles['sigma_end']:.3f} to sigma^b = {profiles['sigma_bulk']:.3f}. "
-      "For a real string a kink needs exactly that continuity: with [v] = -ds_m/dt [t], eq. "
-      "jump reads sigma^b t^b - sigma^e t^e = mu (ds_m/dt)^2 (t^b - t^e), so "
-      "sigma^b = sigma^e = mu (ds_m/dt)^2 for any non-zero kink; here "
-      f"mu (ds_m/dt)^2 = {profiles['mu_sdot2']:.3f}. (In general mu (ds_m/dt)^2 = "
-      "(1 + c^2) sigma^b(s_m) at every t, from eqs. sm and the bulk stress: the splice "
-      "point runs at exactly the bulk's wave speed sqrt(sigma^b/mu) for continuous tangents, "
-      "and faster for any kink.) The chain's kink moves at the speed its tension allows, "
-      f"sqrt({profiles['chain_below']:.3f}/mu) = {math.sqrt(profiles['chain_below']):.2f} "
-      f"through the material against ds_m/dt = {math.sqrt(profiles['mu_sdot2']):.2f}, and "
-      "falls behind the pseudosolution's splice point (at t = 0 "
-      "the kinked chain's tension below still jumps close to the free end: its kink has "
-      "not arrived yet). The end piece is pulled harder than in the pseudosolution "
-      f"(d sigma/ds = {profiles['chain_slope']:.3f} against A = "
+    w(f"The tension the chain finds at t0 (right panel) converges with N: "
+      f"{profiles['chain_below']:.3f} | {profiles['chain_above']:.3f} in the links either "
+      f"side of s_m at N = {max(profiles['chains'])}, where the pseudosolution's jumps from "
+      f"A s_m = {profiles['sigma_end']:.3f} to sigma^b = {profiles['sigma_bulk']:.3f}. "
+      "(That the chain's two values agree says little by itself: neighbouring links of any "
+      "chain differ by O(h).) What rules the pseudosolution's kink out is the jump "
+      "condition. With [v] = -ds_m/dt [t] (continuity of position at a moving kink), eq. "
+      "jump reads sigma^b t^b - sigma^e t^e = mu (ds_m/dt)^2 (t^b - t^e), and for a non-zero "
+      "kink (t^b and t^e independent) both sides must match term by term: "
+      "sigma^b = sigma^e = mu (ds_m/dt)^2. A string can carry a kink only with the same "
+      "tension on both sides, and only if the kink moves through the material at the wave "
+      "speed sqrt(sigma/mu). The pseudosolution has neither: its tensions differ, and "
+      f"mu (ds_m/dt)^2 = {profiles['mu_sdot2']:.3f} exceeds both. (In general "
+      "mu (ds_m/dt)^2 = (1 + c^2) sigma^b(s_m) at every t, from eqs. sm and the bulk stress: "
+      "the splice point runs at exactly the bulk's wave speed sqrt(sigma^b/mu) for "
+      "continuous tangents, and faster for any kink.) The chain's kink obeys the condition: "
+      f"it moves at sqrt({profiles['chain_below']:.3f}/mu) = "
+      f"{math.sqrt(profiles['chain_below']):.2f} through the material against "
+      f"ds_m/dt = {math.sqrt(profiles['mu_sdot2']):.2f}, and falls behind the "
+      "pseudosolution's splice point (at t = 0 the kinked chain's tension below still jumps "
+      "close to the free end: its kink has not arrived yet). The end piece is pulled harder "
+      f"than in the pseudosolution (d sigma/ds = {profiles['chain_slope']:.3f} against A = "
       f"{profiles['pseudo_slope']:.3f}), which is why its acceleration is off by much more "
       "than E.")
     w("")
@@ -835,27 +1167,42 @@ def write_doc(jobs: dict, conv: dict, conv_unal: list | None, smooth: dict, cost
               f"| {j['min_tension_s']:.4f} | {j['compressed_frames']} / {FRAMES} | "
               f"{j['compressed_links_max']} |")
     w("")
-    w("Compression appears only after the end has whipped round (t > 0) and only in the "
-      "one or two links at the free end (s <= 2h for N >= 200), where the tension is small "
-      "anyway. Its depth does not settle as N grows (it is a grid-scale event at the tip, "
-      "where the string equations have no bending stiffness to smooth the whip), so read "
-      "it as a flag, not a number: the string model assumes sigma >= 0, and this is where "
-      "the model and its discretization are least trustworthy. Everywhere else the tension "
-      "is positive; the pseudosolution's own stress is never negative. After the kink has "
-      "reflected, the kinked chain's tension also carries grid-scale ripples (upper right), "
-      "another sign of the moving kink being resolved link by link; the positions still "
-      "converge.")
+    comp = [j for k, j in jobs.items() if k[2] == REF_TOL and j["compressed_frames"]]
+    if comp:
+        t_first = min(j["compressed_t_min"] / j["T"] for j in comp)
+        links = {j["n"]: round(j["compressed_s_max"] * j["n"] + 0.5) for j in comp}
+        fine_links = max(v for n, v in links.items() if n >= 200)
+        coarse = {n: v for n, v in links.items() if n < 200 and v > fine_links}
+        w(f"Compression appears only from t = {t_first:+.3f} T on, after the end has whipped "
+          f"round, and for N >= 200 only in the first {fine_links} links at the free end"
+          + ("" if not coarse else " (" + ", ".join(
+              f"the first {v} at N = {n}" for n, v in sorted(coarse.items())) + ")")
+          + ", where the tension is small anyway. Its depth does not settle as N grows (it is "
+          "a grid-scale event at the tip, where the string equations have no bending "
+          "stiffness to smooth the whip), so read it as a flag, not a number: the string "
+          "model assumes sigma >= 0, and this is where the model and its discretization are "
+          "least trustworthy. Everywhere else the tension is positive; the pseudosolution's "
+          "own stress is never negative.")
+        w("")
+    w("After the kink has reflected, the kinked chain's tension carries grid-scale ripples "
+      "(upper right), another sign of the moving kink being resolved link by link; the "
+      "positions still converge. The dotted t0 curve of the continuous case (upper left) is "
+      "the start whose tension near s_m has not converged in N (above).")
     w("")
-    w("Energy: the chain's KE(t) - KE(t0) - W(t) stays at the integrator's tolerance (table "
-      "below). The continuum pseudosolution does not balance: its kinetic energy change "
-      "differs from the work its towed end's tension does by up to "
+    rel_chain = max(j["relative_energy_residual"] for k, j in jobs.items() if k[2] == REF_TOL)
+    w("Energy: the chain's KE(t) - KE(t0) - W(t) stays at the integrator's tolerance (at most "
+      f"{rel_chain:.1e} of its largest kinetic energy at tol {REF_TOL:g}; the speed table "
+      "below has every tolerance). The continuum pseudosolution does not balance: its "
+      "kinetic energy change differs from the work its towed end's tension does by up to "
       f"{np.max(np.abs(pres)):.3f} (continuous) and {np.max(np.abs(presk)):.3f} (kinked), "
-      f"against kinetic energies of {j0['pkinetic'].min():.2f} to "
-      f"{j0['pkinetic'].max():.2f}; the mismatch is symmetric in t and returns to zero at "
-      "t1 = -t0 (KE is even in t and the tow's power odd, for the sym scene). The bulk "
-      "balances on its own (d/dt of its kinetic energy = the tow's power minus the flux "
-      "sigma t.v + (ds_m/dt) mu |v|^2 / 2 out through the splice point, to 1e-9 in the "
-      "tests), so the imbalance sits in the end piece and at the splice.")
+      f"{j0['pseudo_relative_energy_residual']:.0%} and "
+      f"{jk['pseudo_relative_energy_residual']:.0%} of its largest kinetic energy "
+      f"({j0['pkinetic'].max():.2f} and {jk['pkinetic'].max():.2f}); the mismatch is "
+      "symmetric in t and returns to zero at t1 = -t0 (KE is even in t and the tow's power "
+      "odd, for the sym scene). The bulk balances on its own (d/dt of its kinetic energy = "
+      "the tow's power minus the flux sigma t.v + (ds_m/dt) mu |v|^2 / 2 out through the "
+      "splice point, to 1e-9 in the tests), so the imbalance sits in the end piece and at "
+      "the splice.")
     w("")
     w("## Cost")
     w("")
@@ -889,56 +1236,80 @@ def write_doc(jobs: dict, conv: dict, conv_unal: list | None, smooth: dict, cost
                                                                   REF_TOL)]["nsteps"]
     tol_ratio = wp[(KINKS["kinked"], n_hi, TOLS[-1])]["nsteps"] / wp[(KINKS["kinked"], n_hi,
                                                                       TOLS[0])]["nsteps"]
+    decades = math.log10(TOLS[0] / TOLS[-1])
     w(f"The number of steps grows in proportion to N at every tolerance ({ratio:.0f} times "
       f"more steps for {n_hi // n_lo} times the links, kinked, tol {REF_TOL:g}), and like "
-      f"tol^(-1/8) at fixed N ({tol_ratio:.1f} times more from {TOLS[0]:g} to "
-      f"{TOLS[-1]:g} at N = {n_hi}; DOP853 is of order 8). So the step is set by accuracy, "
-      "not by stability, even at 1e-5; that it still shrinks like h suggests the motion "
-      "holds features moving on the grid's time scale h / sqrt(sigma/mu) (the resolved "
-      "kink, the whip at the tip). A run therefore costs O(N^2): linear per step, linear "
-      "in steps.")
+      f"tol^(-{math.log10(tol_ratio) / decades:.2f}) at fixed N ({tol_ratio:.1f} times more "
+      f"from {TOLS[0]:g} to {TOLS[-1]:g} at N = {n_hi}; DOP853 is of order 8, tol^(-1/8) = "
+      f"tol^(-0.125)). So the step is set by accuracy, not by stability, even at "
+      f"{TOLS[0]:g}; that it still shrinks like h suggests the motion holds features moving "
+      "on the grid's time scale h / sqrt(sigma/mu) (the resolved kink, the whip at the tip). "
+      "A run therefore costs O(N^2): linear per step, linear in steps.")
     w("")
     w("![cost](img/simulation-cost.png)")
     w("")
     w("## Speed against accuracy")
     w("")
-    w("err = max over frames and common nodes of |X - X_inf| / L (the extrapolated motion); "
-      f"time err = the same against the same N at tol {REF_TOL:g}; energy = "
-      "max |KE - KE0 - W| / max KE.")
+    w(f"diff = max over frames and common nodes of |X - X_{nf}| / L, the difference from the "
+      f"finest chain at tol {REF_TOL:g}; bound = diff + B, B = max over the window of the "
+      f"finest chain's own error bound ({c0['bound'].max():.1e} continuous, "
+      f"{ck['bound'].max():.1e} kinked), so that |X - X_true| / L <= bound (triangle "
+      f"inequality); time err = the difference from the same N at tol {REF_TOL:g}; "
+      "energy = max |KE - KE0 - W| / max KE. Rows marked * are not independent of the "
+      f"reference: for N = {nf} diff is the time error alone, and for N = {nc} at "
+      f"{REF_TOL:g} it is the very difference B is made from; for them only the bound column "
+      "means anything, and it is mostly B.")
     w("")
-    w("| scene | N | tol | wall (s) | steps | err | time err | energy |")
-    w("|---|---|---|---|---|---|---|---|")
+    w("| scene | N | tol | wall (s) | steps | diff | bound | time err | energy |")
+    w("|---|---|---|---|---|---|---|---|---|")
     for label, kink in KINKS.items():
         for n in NS:
             for tol in TOLS:
                 v = wp[(kink, n, tol)]
-                w(f"| {label} | {n} | {tol:g} | {v['wall']:.2f} | {v['nsteps']} | "
-                  f"{g(v['err'])} | {g(v['err_time'])} | {g(v['energy'])} |")
+                star = " *" if n in (nc, nf) else ""
+                w(f"| {label} | {n}{star} | {tol:g} | {v['wall']:.2f} | {v['nsteps']} | "
+                  f"{g(v['err'])} | {g(v['err_bound'])} | {g(v['err_time'])} | "
+                  f"{g(v['energy'])} |")
     w("")
     w("![work-precision](img/simulation-work-precision.png)")
     w("")
     n_mid = 400 if 400 in NS else NS[-1]
     d400 = wp[(KINKS["continuous"], n_mid, 1e-7)]
     k400 = wp[(KINKS["kinked"], n_mid, 1e-7)]
-    loosest = {}
+    loosest: dict[tuple[str, int], str] = {}
     for label, kink in KINKS.items():
         for n in NS:
-            ok = [t for t in TOLS if wp[(kink, n, t)]["err_time"] < 0.1 * wp[(kink, n, t)]["err"]]
-            loosest[(label, n)] = max(ok) if ok else None
+            ok = [t for t in TOLS
+                  if wp[(kink, n, t)]["err_time"] < 0.1 * wp[(kink, n, t)]["err_bound"]]
+            loosest[(label, n)] = f"{max(ok):g}" if ok else "none"
+    # steps per factor 100 in tolerance, per doubling of N; the error per doubling of N
+    per100 = [(wp[(k, n, TOLS[-1])]["nsteps"] / wp[(k, n, TOLS[0])]["nsteps"])
+              ** (2 / decades) for k in KINKS.values() for n in NS]
+    per2n = [wp[(k, NS[i + 1], t)]["nsteps"] / wp[(k, NS[i], t)]["nsteps"]
+             for k in KINKS.values() for t in TOLS for i in range(len(NS) - 1)]
+    st_n = {r["n"]: r["ms"] for r in serial_steps}
+    cost2n = [st_n[2 * n] / st_n[n] for n in st_n if 2 * n in st_n and n >= 400]
+    indep = [n for n in NS if n < nc]
+    err2n = [wp[(k, indep[i], REF_TOL)]["err"] / wp[(k, indep[i + 1], REF_TOL)]["err"]
+             for k in KINKS.values() for i in range(len(indep) - 1)]
     w("Which setting buys what. The loosest tolerance whose time error is under a tenth of "
-      "the chain's (N) error: " + "; ".join(
-          f"{label}: " + ", ".join(f"N = {n}: {loosest[(label, n)]:g}" for n in NS)
+      "the bound on the chain's error: " + "; ".join(
+          f"{label}: " + ", ".join(f"N = {n}: {loosest[(label, n)]}" for n in NS)
           for label in KINKS) + ". "
-      "The kinked scene at large N, with its fast kink and whip, wants a tighter one. "
-      "Each factor 100 in tolerance costs about 1.8 times the steps; each doubling of N "
-      "doubles the steps and, once N is in the hundreds, nearly doubles the cost of each. "
-      "N buys accuracy (about halving the error per doubling); the tolerance only "
-      "has to keep up. The command's default, N = 400 at tol 1e-8, takes a few seconds "
-      f"(N = {n_mid} at 1e-7: {d400['wall']:.1f} s continuous, {k400['wall']:.1f} s kinked) and "
-      f"gets the motion to {d400['err']:.1%} (continuous) and {k400['err']:.1%} (kinked) "
-      "of L, so the deviations from the pseudosolution it reports (tens of percent of L) "
-      "are good to about two digits. The chain's energy balance is a cheap check of the "
-      "integration: it tracks tol.")
+      + ("The kinked scene at large N, with its fast kink and whip, wants a tighter one. "
+         if loosest[("kinked", NS[-1])] != loosest[("kinked", NS[0])] else "")
+      + f"Each factor 100 in tolerance costs {span(per100)} times the steps; each doubling of "
+      f"N multiplies the steps by {span(per2n)} and, for N >= 400, the cost of each by "
+      f"{span(cost2n)}. N buys accuracy"
+      + (f" (the difference from N = {nf} falls by {span(err2n, '.1f')} times per doubling "
+         f"for N = {indep[0]} to {indep[-1]})" if err2n else "")
+      + "; the tolerance only has to keep up. The command's default, N = 400 at tol 1e-8, "
+      f"takes seconds (N = {n_mid} at 1e-7: {d400['wall']:.1f} s continuous, "
+      f"{k400['wall']:.1f} s kinked) "
+      f"and gets the motion to within {d400['err_bound']:.1%} (continuous) and "
+      f"{k400['err_bound']:.1%} (kinked) of L, so the deviations from the pseudosolution "
+      "it reports (tens of percent of L) are good to one or two digits. The chain's energy "
+      "balance is a cheap check of the integration: it tracks tol.")
     w("")
     w("## Using it")
     w("")
@@ -951,8 +1322,8 @@ def write_doc(jobs: dict, conv: dict, conv_unal: list | None, smooth: dict, cost
     w("```python")
     w("from stringsplice.simulate import simulate")
     w("sim = simulate(4/9, scene='sym', n=400, rtol=1e-8, atol=1e-8)")
-    w("sim.deviation, sim.free_end_distance, sim.run.tension, sim.pseudo_sigma, "
-      "sim.min_tension")
+    w("sim.deviation, sim.free_end_distance, sim.free_end_acceleration_error, "
+      "sim.run.tension, sim.pseudo_sigma, sim.min_tension, sim.relative_energy_residual")
     w("")
     w("from stringsplice.chain import Chain, run_chain      # any towed-end motion")
     w("run = run_chain(Chain(100), tow, theta0, omega0, t0, t1)  # tow(t) -> (3, 2) array")
@@ -961,7 +1332,10 @@ def write_doc(jobs: dict, conv: dict, conv_unal: list | None, smooth: dict, cost
     w("Times outside the open window (-T, T), t1 <= t0, N < 2, tolerances that are not "
       "positive (or rtol below 100 eps) are refused before any work with a one-line "
       "error (exit 2 from the command); an integration that cannot go on raises "
-      "`SimulationFailed` (exit 1), naming the simulated time.")
+      "`SimulationFailed` (exit 1), naming the simulated time. The command warns on stderr, "
+      "one line each, when a link was compressed, when E > 1 (near kink pi/2, where the "
+      "pseudosolution is no approximation: at kink 1.5707963, E = 5e7 and T = 2.4e-8), and "
+      "when the chain's energy balance is off by more than 1e-3 of its kinetic energy.")
     w("")
     w("### The file (`kind = \"simulate\"`)")
     w("")
@@ -975,14 +1349,19 @@ def write_doc(jobs: dict, conv: dict, conv_unal: list | None, smooth: dict, cost
       "`length` as in solve files; `scene`, `scene_vx`, `scene_vy`; the run: `n`, "
       "`end_mass`, `t0`, `t1`, `rtol`, `atol`, `frames`, `nsteps`, `nfev`, `wall_time`; "
       "the results: `min_tension` (and `_t`, `_s`), `compression` (int8), "
-      "`projection_energy`, `max_deviation`, `max_energy_residual` |")
+      "`projection_energy`, `max_deviation`, `max_energy_residual`, "
+      "`max_relative_energy_residual` and `max_relative_pseudo_energy_residual` (over the "
+      "largest kinetic energy), `free_end_acceleration_error_t0` |")
     w("| group `nodes`, dims (t, s), s = j L / N | `x`, `y`, `vx`, `vy` of the chain; "
       "`x_pseudo`, `y_pseudo`, `vx_pseudo`, `vy_pseudo` |")
     w("| group `links`, dims (t, s), s = the link midpoints | `tension` (chain), "
       "`sigma_pseudo`, `theta` (link angle) |")
     w("| group `frames`, dim t | `x_free`, `y_free`, `x_free_pseudo`, `y_free_pseudo` (the "
-      "free-end trajectories), `s_m`, `deviation`, `free_end_distance`, `min_tension`, "
-      "`kinetic`, `work`, `energy_residual`, `kinetic_pseudo`, `work_pseudo` |")
+      "free-end trajectories), `ax_free`, `ay_free`, `ax_free_pseudo`, `ay_free_pseudo` "
+      "(the free ends' accelerations; the pseudosolution's is infinite at t = 0), "
+      "`free_end_acceleration_error` (NaN at t = 0), `s_m`, `deviation`, "
+      "`free_end_distance`, `min_tension`, `kinetic`, `work`, `energy_residual`, "
+      "`kinetic_pseudo`, `work_pseudo` |")
     w("")
     DOC.write_text("\n".join(md))
 
