@@ -24,6 +24,7 @@ from typing import Any
 import matplotlib as mpl
 import numpy as np
 from matplotlib.axes import Axes
+from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
 from .atomic import check_interrupted
@@ -117,29 +118,61 @@ def _aspect(x: np.ndarray, y: np.ndarray) -> float:
     fx, fy = x[np.isfinite(x)], y[np.isfinite(y)]
     w = float(np.ptp(fx)) if fx.size else 1.0
     h = float(np.ptp(fy)) if fy.size else 1.0
-    return min(max(h / w, 0.25), 2.0) if w > 0 else 1.0
+    return min(max(h / w, 0.25), 6.0) if w > 0 else 1.0
 
 
 #: Width of one shape panel, inches (the paper's figures are 3.2 in wide).
 PANEL_WIDTH = 3.2
+#: Height of one shape panel at most, inches: tall data get narrower panels instead.
+PANEL_HEIGHT = 4.6
+#: ... and at least (flat data get wider panels).
+PANEL_MIN_HEIGHT = 1.4
+#: A turn sharper than this (cosine between successive steps) is a reversal of course.
+REVERSAL_COS = -0.9
+
+
+def _panel_size(aspect: float) -> tuple[float, float]:
+    """(width, height) of the plotting box of one equal-aspect panel, inches: tall data
+    get a narrower panel, flat data a wider one (up to twice the width)."""
+    w = PANEL_WIDTH - 0.55
+    h = w * aspect
+    if h > PANEL_HEIGHT:
+        h, w = PANEL_HEIGHT, PANEL_HEIGHT / aspect
+    elif h < PANEL_MIN_HEIGHT:
+        w = min(PANEL_MIN_HEIGHT / aspect, 2 * w)
+        h = w * aspect
+    return w, h
+
+
+def _zoom_width(h: float, zoom: tuple[slice, tuple[float, ...]]) -> float:
+    # at least wide enough for its title
+    return max(h * _box_aspect(zoom), 1.1)
+
+
+def _time_norm(T: float) -> Any:
+    return mpl.colors.Normalize(-T, T) if T > 0 else mpl.colors.Normalize(-1, 1)
 
 
 def snapshots_figure(c: Contents) -> Figure:
     """Figure 2 (scene sym) / Figure 3 (scene pull): (a) snapshots, (b) the splice point's
-    clockwise trajectory, on equal, shared axes."""
+    trajectory, on equal, shared axes, both coloured by t/T; and (c), if the splice point
+    turns back along its own path (Figure 3), that stretch enlarged."""
     snap = c.groups["snapshots"]
     has_traj = "splice" in c
     t = snap["t"]
     T = float(c.attrs["half_window"])
     idx = snapshot_indices(t.size)
-    panels = 2 if has_traj else 1
-    height = (PANEL_WIDTH - 0.55) * _aspect(snap["x"], snap["y"]) + 1.05
+    turns = (reversals(c.groups["splice"]["x"], c.groups["splice"]["y"]) if has_traj
+             else np.array([], dtype=int))
+    w, h = _panel_size(_aspect(snap["x"], snap["y"]))
+    zoom = _reversal_box(c, int(turns[0])) if len(turns) else None
+    widths = [w] * (2 if has_traj else 1) + ([_zoom_width(h, zoom)] if zoom else [])
     with style():
-        fig = Figure(figsize=(PANEL_WIDTH * panels + 1.0, height), layout="constrained")
-        axes = fig.subplots(1, panels, sharex=True, sharey=True, squeeze=False)[0]
+        fig = Figure(figsize=(sum(widths) + 0.6 * len(widths) + 1.0, h + 1.05),
+                     layout="constrained")
+        axes = fig.subplots(1, len(widths), squeeze=False, width_ratios=widths)[0]
         ax = axes[0]
-        norm = mpl.colors.Normalize(-T, T) if T > 0 else mpl.colors.Normalize(-1, 1)
-        cmap = mpl.colormaps[CMAP]
+        norm, cmap = _time_norm(T), mpl.colormaps[CMAP]
         for i in idx:
             ax.plot(snap["x"][i], snap["y"][i], color=cmap(norm(t[i])), lw=1.2,
                     gid=f"snapshot-{i}")
@@ -148,41 +181,194 @@ def snapshots_figure(c: Contents) -> Figure:
             ax.plot(mx, my, ls="none", marker="o", ms=2.5, color="k", gid="splice-points",
                     label="splice point $s_m$")
             ax.legend(loc="best", frameon=False)
-        ax.set_title(f"(a) {idx.size} snapshots, $-T \\leq t \\leq T$ (T = {T:.4g})")
+        gap = "\n" if w < 2.3 else " "  # narrow panels (tall data): titles on two lines
+        ax.set_title(f"(a) {idx.size} snapshots,{gap}$-T \\leq t \\leq T$ (T = {T:.4g})")
         ux = _units(c, "snapshots", "x")
-        uy = _units(c, "snapshots", "y")
         ax.set_xlabel(label("x", ux))
-        ax.set_ylabel(label("y", uy))
+        ax.set_ylabel(label("y", _units(c, "snapshots", "y")))
         if has_traj:
-            g = c.groups["splice"]
-            bx = axes[1]
-            bx.plot(g["x"], g["y"], color="k", lw=1.0, gid="trajectory")
-            mx, my = _frame_markers(c, t[idx])
-            bx.plot(mx, my, ls="none", marker="o", ms=2.5, color="k", gid="trajectory-frames")
-            _direction_arrows(bx, g["x"], g["y"])
-            bx.set_title("(b) splice-point trajectory")
-            bx.set_xlabel(label("x", ux))
+            axes[1].sharex(ax)
+            axes[1].sharey(ax)
+            axes[1].tick_params(labelleft=False)
+            _trajectory_panel(axes[1], c, norm, t[idx], "trajectory")
+            axes[1].set_title(f"(b) splice-point{gap}trajectory")
+            axes[1].set_xlabel(label("x", ux))
+        if zoom:
+            _zoom_panel(axes[1], axes[2], c, norm, t[idx], zoom, "(c)")
         for a in axes:
             a.set_aspect("equal", adjustable="box")
             a.grid(True, lw=0.3, alpha=0.5)
-        sm = mpl.cm.ScalarMappable(norm=norm, cmap=cmap)
-        fig.colorbar(sm, ax=list(axes), label=label("t", _units(c, "snapshots", "t")),
-                     shrink=0.8)
+        _time_colorbar(fig, list(axes), T)
+        fig.suptitle(f"Pseudosolution, scene {c.attrs['scene']}:{gap}{_params_text(c)}")
+    return fig
+
+
+def trajectory_figure(c: Contents) -> Figure:
+    """The splice point's trajectory alone (a file written with ``--fields splice``), and
+    the stretch where it turns back, enlarged, if it does."""
+    g = c.groups["splice"]
+    T = float(c.attrs["half_window"])
+    w, h = _panel_size(_aspect(g["x"], g["y"]))
+    turns = reversals(g["x"], g["y"])
+    zoom = _reversal_box(c, int(turns[0])) if turns.size else None
+    widths = [w] + ([_zoom_width(h, zoom)] if zoom else [])
+    with style():
+        fig = Figure(figsize=(sum(widths) + 0.6 * len(widths) + 1.0, h + 1.05),
+                     layout="constrained")
+        axes = fig.subplots(1, len(widths), squeeze=False, width_ratios=widths)[0]
+        ax = axes[0]
+        norm = _time_norm(T)
+        _trajectory_panel(ax, c, norm, np.array([]), "trajectory")
+        ax.set_title(f"{'(a) ' if zoom else ''}splice-point trajectory, "
+                     f"$-T \\leq t \\leq T$ (T = {T:.4g})")
+        ax.set_xlabel(label("x", _units(c, "splice", "x")))
+        ax.set_ylabel(label("y", _units(c, "splice", "y")))
+        if zoom:
+            _zoom_panel(ax, axes[1], c, norm, np.array([]), zoom, "(b)")
+        for a in axes:
+            a.set_aspect("equal", adjustable="box")
+            a.grid(True, lw=0.3, alpha=0.5)
+        _time_colorbar(fig, list(axes), T)
         fig.suptitle(f"Pseudosolution, scene {c.attrs['scene']}: {_params_text(c)}")
     return fig
 
 
-def _direction_arrows(ax: Axes, x: np.ndarray, y: np.ndarray) -> None:
-    """Arrow heads along the trajectory, showing which way the splice point moves."""
-    n = x.size
-    for f in (0.15, 0.4, 0.65, 0.9):
-        i = int(f * (n - 1))
-        j = min(i + max(1, n // 200), n - 1)
-        if i == j or (x[i] == x[j] and y[i] == y[j]):
+def _time_colorbar(fig: Figure, axes: list[Axes], T: float) -> None:
+    # t/T, not "t [T]": T is also the half window named in the titles
+    sm = mpl.cm.ScalarMappable(norm=mpl.colors.Normalize(-1, 1), cmap=mpl.colormaps[CMAP])
+    fig.colorbar(sm, ax=axes, label="time $t\\,/\\,T$", shrink=0.8)
+
+
+def reversals(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Indices where the path turns back on itself: successive steps at an angle whose
+    cosine is below REVERSAL_COS (the pulled string's splice point, Figure 3)."""
+    d = np.diff(np.c_[x, y], axis=0)
+    n = np.hypot(d[:, 0], d[:, 1])
+    ok = (n[:-1] > 0) & (n[1:] > 0)
+    cos = np.full(n.size - 1, 1.0) if n.size > 1 else np.array([])
+    cos[ok] = (d[:-1][ok] * d[1:][ok]).sum(axis=1) / (n[:-1][ok] * n[1:][ok])
+    return np.flatnonzero(cos < REVERSAL_COS) + 1
+
+
+def _trajectory_panel(ax: Axes, c: Contents, norm: Any, frame_t: np.ndarray,
+                      gid: str, keep: slice = slice(None)) -> None:
+    """The trajectory (the stretch ``keep`` of it) coloured by t, the snapshots' colours,
+    with arrows along it and each reversal of course marked."""
+    g = c.groups["splice"]
+    x, y, t = g["x"][keep], g["y"][keep], g["t"][keep]
+    turns = reversals(x, y)
+    # the file's arrays as one line: a white outline under the coloured path
+    ax.plot(x, y, color="white", lw=5.0, solid_capstyle="round", gid=gid, zorder=2)
+    mx, my = _frame_markers(c, frame_t[(frame_t >= t[0]) & (frame_t <= t[-1])])
+    _draw_path(ax, x, y, t, norm, turns, mx, my, gid=gid)
+    for i in turns:
+        ax.plot([x[i]], [y[i]], ls="none", marker="o", ms=6, mfc="none", mec="C3", mew=1.0,
+                gid=f"{gid}-reversal", zorder=5)
+
+
+def _draw_path(ax: Axes, x: np.ndarray, y: np.ndarray, t: np.ndarray, norm: Any,
+               turns: np.ndarray, mx: np.ndarray, my: np.ndarray, gid: str) -> None:
+    """A path coloured by t, with arrows, frame markers and reversals. A leg drawn after a
+    reversal is thinner than the one before, so where the path comes back along itself
+    both legs stay visible (the earlier one as a border around the later)."""
+    pts = np.c_[x, y]
+    leg = np.searchsorted(turns, np.arange(x.size - 1), side="right")  # leg of each step
+    widths = 1.3 + 2.4 * (turns.size - leg) / max(turns.size, 1) if turns.size else 1.6
+    lc = LineCollection(list(np.stack([pts[:-1], pts[1:]], axis=1)), cmap=mpl.colormaps[CMAP],
+                        norm=norm, linewidths=widths, capstyle="round", gid=f"{gid}-t",
+                        zorder=3)
+    lc.set_array(0.5 * (t[:-1] + t[1:]))
+    ax.add_collection(lc)
+    if mx.size:
+        ax.plot(mx, my, ls="none", marker="o", ms=2.5, color="k", gid=f"{gid}-frames",
+                zorder=4)
+    _direction_arrows(ax, x, y, t, norm, turns)
+
+
+def _reversal_box(c: Contents, turn: int) -> tuple[slice, tuple[float, ...]]:
+    """The stretch of the trajectory through reversal ``turn`` that stays near it (within
+    1.3 times the leg before it), and the box (x0, x1, y0, y1) that shows it."""
+    g = c.groups["splice"]
+    x, y = g["x"], g["y"]
+    r = 1.3 * float(np.max(np.hypot(x[:turn + 1] - x[turn], y[:turn + 1] - y[turn])))
+    near = np.hypot(x - x[turn], y - y[turn]) <= r
+    lo = hi = turn
+    while lo > 0 and near[lo - 1]:
+        lo -= 1
+    while hi < x.size - 1 and near[hi + 1]:
+        hi += 1
+    sx, sy = x[lo:hi + 1], y[lo:hi + 1]
+    pad = 0.12 * max(float(np.ptp(sx)), float(np.ptp(sy)), 1e-12)
+    return slice(lo, hi + 1), (float(sx.min()) - pad, float(sx.max()) + pad,
+                               float(sy.min()) - pad, float(sy.max()) + pad)
+
+
+def _box_aspect(zoom: tuple[slice, tuple[float, ...]]) -> float:
+    x0, x1, y0, y1 = zoom[1]
+    return (x1 - x0) / (y1 - y0)
+
+
+def _zoom_panel(main: Axes, ax: Axes, c: Contents, norm: Any, frame_t: np.ndarray,
+                zoom: tuple[slice, tuple[float, ...]], letter: str) -> None:
+    """Where the splice point comes back along its own path, the stretch is too short to
+    read at the full trajectory's scale: the same drawing, enlarged, beside it."""
+    keep, (x0, x1, y0, y1) = zoom
+    _trajectory_panel(ax, c, norm, frame_t, "enlarged", keep)
+    g = c.groups["splice"]
+    t = g["t"][keep]
+    turn = reversals(g["x"][keep], g["y"][keep])[0]
+    ax.annotate(f"turns back\nat t = {t[turn] / norm.vmax:.2f} T",
+                xy=(g["x"][keep][turn], g["y"][keep][turn]), xytext=(0.97, 0.04),
+                textcoords="axes fraction", ha="right", va="bottom", color="C3",
+                fontsize=7)
+    ax.set_xlim(x0, x1)
+    ax.set_ylim(y0, y1)
+    ax.set_title(f"{letter} enlarged", loc="left")
+    ax.set_xlabel(label("x", _units(c, "splice", "x")))
+    main.indicate_inset_zoom(ax, edgecolor="0.45", lw=0.6)
+
+
+def arrow_positions(x: np.ndarray, y: np.ndarray, turns: np.ndarray,
+                    per_path: int = 4) -> list[int]:
+    """Indices of the direction arrows: evenly spaced by arc length (about ``per_path``
+    over the whole path), at least one on every leg between reversals, none at a corner
+    and none closer than 1/12 of the path's extent to another (a path that comes back
+    along itself would otherwise get arrows on top of each other)."""
+    pts = np.c_[x, y]
+    arc = np.concatenate([[0.0], np.cumsum(np.hypot(*np.diff(pts, axis=0).T))])
+    total = float(arc[-1])
+    if not total > 0:
+        return []
+    extent = max(float(np.ptp(x)), float(np.ptp(y)))
+    bounds = [0, *turns.tolist(), x.size - 1]
+    # with reversals each leg's middle first; then the evenly spaced ones
+    wanted = [0.5 * (arc[a] + arc[b]) for a, b in zip(bounds[:-1], bounds[1:], strict=True)
+              ] if turns.size else []
+    wanted += [(k + 0.5) * total / per_path for k in range(per_path)]
+    step = max(1, x.size // 200)
+    chosen: list[int] = []
+    for s_ in wanted:
+        i = int(np.clip(np.searchsorted(arc, s_), step, x.size - 1 - step))
+        a, b = pts[i] - pts[i - step], pts[i + step] - pts[i]
+        if np.dot(a, b) < 0.7 * np.hypot(*a) * np.hypot(*b):
+            continue  # a corner: the arrow's direction would be neither leg's
+        if all(np.hypot(x[i] - x[j], y[i] - y[j]) >= extent / 12 for j in chosen):
+            chosen.append(i)
+    return sorted(chosen)
+
+
+def _direction_arrows(ax: Axes, x: np.ndarray, y: np.ndarray, t: np.ndarray, norm: Any,
+                      turns: np.ndarray) -> None:
+    """Arrow heads along the trajectory, in its colour, showing which way it runs."""
+    cmap = mpl.colormaps[CMAP]
+    step = max(1, x.size // 200)
+    for i in arrow_positions(x, y, turns):
+        j = min(i + step, x.size - 1)
+        if x[i] == x[j] and y[i] == y[j]:
             continue
-        ax.annotate("", xy=(x[j], y[j]), xytext=(x[i], y[i]),
-                    arrowprops={"arrowstyle": "-|>", "color": "k", "lw": 0.8,
-                                "mutation_scale": 9})
+        ax.annotate("", xy=(x[j], y[j]), xytext=(x[i], y[i]), zorder=6,
+                    arrowprops={"arrowstyle": "-|>", "color": cmap(norm(t[i])), "lw": 0.8,
+                                "mutation_scale": 11, "shrinkA": 0, "shrinkB": 0})
 
 
 # ---------------------------------------------------------------------------- Figure 1
@@ -331,6 +517,8 @@ def solve_figures(c: Contents) -> dict[str, Figure]:
     snap = c.groups.get("snapshots", {})
     if "x" in snap and "y" in snap:
         out["snapshots"] = snapshots_figure(c)
+    elif "splice" in c:  # --fields splice: the trajectory alone
+        out["trajectory"] = trajectory_figure(c)
     if "sigma" in snap or "kappa" in snap:
         out["stress-curvature"] = stress_curvature_figure(c)
     return out

@@ -11,6 +11,7 @@ from cli_support import files_in, invoke
 from matplotlib.figure import Figure
 from PIL import Image
 
+import stringsplice as ss
 from stringsplice import io as ssio
 from stringsplice import plot as ssplot
 
@@ -74,6 +75,113 @@ def test_snapshot_axes_are_equal_and_shared(solve_file: Path) -> None:
     assert a.get_aspect() == 1.0 and b.get_aspect() == 1.0
     assert a.get_shared_x_axes().joined(a, b) and a.get_shared_y_axes().joined(a, b)
     assert a.get_xlabel() == r"$X$ [$\mathrm{L}$]" and a.get_ylabel() == r"$Y$ [$\mathrm{L}$]"
+
+
+@pytest.fixture(scope="module")
+def pull_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """Figure 3's scene: the splice point goes down-left, then turns back along its path."""
+    path = tmp_path_factory.mktemp("plot") / "p.h5"
+    invoke("solve", "--kink", "0", "--scene", "pull", "-o", path, "--points", "101")
+    return path
+
+
+def collections(fig: Figure) -> dict[str, object]:
+    return {col.get_gid(): col for ax in fig.axes for col in ax.collections if col.get_gid()}
+
+
+def test_trajectory_is_coloured_by_t_like_the_snapshots(solve_file: Path) -> None:
+    c = ssio.read(solve_file)
+    fig = ssplot.snapshots_figure(c)
+    lc = collections(fig)["trajectory-t"]
+    traj = c.groups["splice"]
+    segs = lc.get_segments()  # type: ignore[attr-defined]
+    np.testing.assert_array_equal(np.vstack([segs[0][:1], [sg[1] for sg in segs]]),
+                                  np.c_[traj["x"], traj["y"]])
+    np.testing.assert_array_equal(lc.get_array(),  # type: ignore[attr-defined]
+                                  (traj["t"][:-1] + traj["t"][1:]) / 2)
+    T = c.attrs["half_window"]
+    snap_ax = fig.axes[0]
+    assert lc.cmap.name == ssplot.CMAP  # type: ignore[attr-defined]
+    assert (lc.norm.vmin, lc.norm.vmax) == (-T, T)  # type: ignore[attr-defined]
+    first = next(ln for ln in snap_ax.lines if ln.get_gid() == "snapshot-0")
+    assert first.get_color() == lc.cmap(lc.norm(c.groups["snapshots"]["t"][0]))  # type: ignore[attr-defined]
+
+
+def test_colour_bar_is_t_over_T(solve_file: Path) -> None:
+    # "t [T]" beside a title naming T the half window read as t in units of T
+    fig = ssplot.snapshots_figure(ssio.read(solve_file))
+    bar = fig.axes[-1]
+    assert bar.get_ylabel() == r"time $t\,/\,T$"
+    assert bar.get_ylim() == (-1.0, 1.0)
+
+
+def test_reversal_is_found_and_enlarged(pull_file: Path) -> None:
+    c = ssio.read(pull_file)
+    traj = c.groups["splice"]
+    turns = ssplot.reversals(traj["x"], traj["y"])
+    assert turns.size == 1  # "initially moves down and to the left, then reverses course"
+    i = int(turns[0])
+    assert traj["x"][i] < traj["x"][0] and traj["y"][i] < traj["y"][0]
+    assert -0.5 < traj["t"][i] / c.attrs["half_window"] < -0.4
+    fig = ssplot.snapshots_figure(c)
+    assert [ax.get_title(loc="left") for ax in fig.axes[:3]][2] == "(c) enlarged"
+    got = lines(fig)
+    zoom = got["enlarged"]
+    start = int(np.flatnonzero((traj["x"] == zoom[0, 0]) & (traj["y"] == zoom[0, 1]))[0])
+    assert_xy(zoom, traj["x"][start:start + len(zoom)], traj["y"][start:start + len(zoom)])
+    assert start <= i < start + len(zoom)  # the stretch holds the reversal
+    assert_xy(got["trajectory-reversal"], traj["x"][i:i + 1], traj["y"][i:i + 1])
+    # the sym scene never turns back: no third panel
+    for kink in (0.0, 4 / 9):
+        ps = ss.Pseudosolution.from_kink(kink, scene="sym")
+        sm, x, y = ps.splice_trajectory(np.linspace(-ps.half_window, ps.half_window, 1001))
+        assert ssplot.reversals(x, y).size == 0
+
+
+def test_arrows_mark_both_legs_and_never_overlap(pull_file: Path) -> None:
+    traj = ssio.read(pull_file).groups["splice"]
+    x, y = traj["x"], traj["y"]
+    turns = ssplot.reversals(x, y)
+    at = ssplot.arrow_positions(x, y, turns)
+    i = int(turns[0])
+    assert any(a < i for a in at) and any(a > i for a in at)  # out, and back
+    extent = max(np.ptp(x), np.ptp(y))
+    for a in at:
+        for b in at:
+            if a < b:
+                assert np.hypot(x[a] - x[b], y[a] - y[b]) >= extent / 12
+    # and in the enlarged stretch, an arrow on each leg there too
+    keep, _ = ssplot._reversal_box(ssio.read(pull_file), i)
+    sx, sy = x[keep], y[keep]
+    st = ssplot.reversals(sx, sy)
+    zat = ssplot.arrow_positions(sx, sy, st)
+    assert any(a < st[0] for a in zat) and any(a > st[0] for a in zat)
+
+
+def test_splice_only_file_draws_the_trajectory(tmp_path: Path) -> None:
+    # --fields splice holds the trajectory: "holds nothing to plot" was wrong
+    src = tmp_path / "s.h5"
+    invoke("solve", "--kink", "0", "--scene", "pull", "--fields", "splice", "-o", src)
+    out = invoke("plot", src, "-o", tmp_path).stdout.split()
+    assert [Path(p).name for p in out] == ["s-trajectory.png"]
+    c = ssio.read(src)
+    fig = ssplot.trajectory_figure(c)
+    assert_xy(lines(fig)["trajectory"], c.groups["splice"]["x"], c.groups["splice"]["y"])
+    w, h = fig.get_size_inches() * 150
+    assert_image(tmp_path / "s-trajectory.png", (w, h))
+
+
+def test_tall_scene_has_no_wide_margins(tmp_path: Path) -> None:
+    # scene none: the data are 3.4 times as tall as wide; the panels are made narrow
+    src = tmp_path / "n.h5"
+    invoke("solve", "--kink", "0.4", "--scene", "none", "--frames", "5", "--points", "50",
+           "-o", src)
+    fig = ssplot.snapshots_figure(ssio.read(src))
+    fig.canvas.draw()
+    fw = fig.get_size_inches()[0]
+    boxes = [ax.get_position().width * fw for ax in fig.axes[:2]]
+    slot = (fw - 1.0) / 2  # each panel's share of the width, the colour bar aside
+    assert all(b > 0.6 * slot for b in boxes), (boxes, slot)
 
 
 def test_figure1_is_at_t_over_5_and_pieces_join_to_the_file(solve_file: Path) -> None:
@@ -227,6 +335,8 @@ XY = {"t": np.linspace(-1, 1, 3), "s": np.linspace(0, 1, 4), "x": np.zeros((3, 4
      "missing dataset 'snapshots/t'"),
     ("solve", SOLVE_ATTRS, {"snapshots": {**XY, "sigma": np.zeros((3, 4))}},
      "missing dataset 'snapshots/s_m'"),
+    ("solve", SOLVE_ATTRS, {"splice": {"t": np.linspace(-1, 1, 5)}},
+     "missing dataset 'splice/x'"),
     ("sweep", {}, {"sweep": {"kink": np.linspace(0, 1, 3), "E": np.ones(3)}},
      "missing root attribute 'minimum_kink'"),
 ])
