@@ -489,12 +489,24 @@ def sweep_figure(c: Contents) -> Figure:
                 ax.axvline(FLAT_KINK, color="0.5", lw=0.8, ls=":")
         if np.all(E > 0) and E.max() > 10 * E.min():
             axes[0].set_yscale("log")
-            axes[0].yaxis.set_major_locator(mpl.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
-            axes[0].yaxis.set_major_formatter(mpl.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
-            axes[0].yaxis.set_minor_formatter(mpl.ticker.NullFormatter())
+            if E.max() <= 1e3 * E.min():
+                # a few decades (the default range): 1-2-5 ticks, as plain numbers
+                axes[0].yaxis.set_major_locator(mpl.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
+                axes[0].yaxis.set_major_formatter(
+                    mpl.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+                axes[0].yaxis.set_minor_formatter(mpl.ticker.NullFormatter())
+            # more (near pi/2, E grows without bound): matplotlib's own decade ticks, since
+            # subs over many decades leave LogLocator no ticks at all
             axes[0].annotate(r"$\pi/2 - 1$", xy=(FLAT_KINK, 1.0),
                              xycoords=("data", "axes fraction"), xytext=(3, -11),
                              textcoords="offset points", color="0.4")
+        cs = g["c"]
+        if np.nanmax(cs) > 1e3:
+            # c = 1.5 tan(kink) grows without bound near pi/2: linear up to 1, logarithmic
+            # beyond (c = 0 at kink 0 rules out a plain log axis)
+            axes[2].set_yscale("symlog", linthresh=1.0, linscale=0.5)
+            axes[2].set_ylim(0.0, 2.0 * float(np.nanmax(cs)))  # c >= 0
+            axes[2].set_title(SWEEP_TITLES["c"] + ", symlog axis", loc="left")
         text = f"least E = {emin:.10f}\nat kink {kmin:.10f} rad"
         for ax, (gid, (x, _)) in zip(axes[:2], list(series.items())[:2], strict=True):
             if inside and x[0] <= kmin <= x[-1]:
@@ -504,7 +516,8 @@ def sweep_figure(c: Contents) -> Figure:
             text += "\n(outside this range)"
         axes[1].text(0.5, 0.95, text, transform=axes[1].transAxes, ha="center", va="top",
                      color="C3", bbox={"fc": "white", "ec": "none", "alpha": 0.85})
-        fig.suptitle(f"The splice against the kink: {k.size} kinks from {k[0]:.4g} to "
+        kinks = "1 kink" if k.size == 1 else f"{k.size} kinks"
+        fig.suptitle(f"The splice against the kink: {kinks} from {k[0]:.4g} to "
                      f"{k[-1]:.4g} rad")
     return fig
 

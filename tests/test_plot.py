@@ -213,6 +213,37 @@ def test_sweep_lines_are_the_file_and_minimum_marked(sweep_file: Path) -> None:
     assert got["E-minimum"][0, 0] == c.attrs["minimum_kink"]
 
 
+def _visible_tick_labels(ax: object) -> list[str]:
+    ax.figure.canvas.draw()  # type: ignore[attr-defined]
+    lo, hi = ax.get_ylim()  # type: ignore[attr-defined]
+    return [tk.get_text() for tk, v in zip(ax.get_yticklabels(),  # type: ignore[attr-defined]
+                                           ax.get_yticks(), strict=True)  # type: ignore[attr-defined]
+            if lo <= v <= hi and tk.get_text()]
+
+
+def test_sweep_axes_near_pi_over_2(tmp_path: Path, sweep_file: Path) -> None:
+    # E spans 9 decades and c 8 there: a log axis with labels, and c on a symlog axis
+    src = tmp_path / "near.h5"
+    invoke("sweep", "--to", "1.5707963", "--num", "200", "-o", src)
+    c = ssio.read(src)
+    fig = ssplot.sweep_figure(c)
+    a, _, cx, _ = fig.axes
+    assert a.get_yscale() == "log" and len(_visible_tick_labels(a)) >= 3
+    assert cx.get_yscale() == "symlog" and cx.get_ylim()[0] == 0.0
+    assert len(_visible_tick_labels(cx)) >= 3
+    assert_xy(lines(fig)["c"], c.groups["sweep"]["kink"], c.groups["sweep"]["c"])
+    # the default range keeps its 1-2-5 labels and a linear c
+    a, _, cx, _ = ssplot.sweep_figure(ssio.read(sweep_file)).axes
+    assert {"0.2", "0.5", "1", "2", "5", "10"} <= set(_visible_tick_labels(a))
+    assert cx.get_yscale() == "linear"
+
+
+def test_sweep_title_counts_kinks(tmp_path: Path) -> None:
+    src = tmp_path / "one.h5"
+    invoke("sweep", "--from", "0.3", "--to", "0.3", "--num", "1", "-o", src)
+    assert "1 kink from" in ssplot.sweep_figure(ssio.read(src)).get_suptitle()
+
+
 @pytest.mark.parametrize("fmt", ["png", "pdf", "svg"])
 def test_plot_command_formats(tmp_path: Path, solve_file: Path, fmt: str) -> None:
     out = invoke("plot", solve_file, "-o", tmp_path, "--format", fmt).stdout.split()
