@@ -287,6 +287,23 @@ def test_animation(tmp_path: Path) -> None:
     assert not [n for n in files_in(tmp_path) if n.endswith(".tmp") or ".tmp." in n]
 
 
+def test_animation_keeps_only_the_last_snapshots(tmp_path: Path,
+                                                monkeypatch: pytest.MonkeyPatch) -> None:
+    # all earlier snapshots stayed drawn: a grey mass, and a cost growing with frames^2
+    from matplotlib.collections import LineCollection
+
+    src = tmp_path / "m.h5"
+    invoke("solve", "--kink", "0", "--frames", "25", "--points", "40", "-o", src)
+    drawn: list[int] = []
+    real = LineCollection.set_segments
+    monkeypatch.setattr(LineCollection, "set_segments",
+                        lambda self, segs: (drawn.append(len(segs)), real(self, segs))[-1])
+    ssplot.animate(ssio.read(src), tmp_path / "m.gif")
+    assert drawn[1:] == [min(i, ssplot.GHOSTS) for i in range(25)]  # [0]: the constructor
+    with Image.open(tmp_path / "m.gif") as im:
+        assert im.n_frames == 25
+
+
 def test_existing_figures_are_refused_before_anything_is_written(tmp_path: Path,
                                                                  solve_file: Path) -> None:
     (tmp_path / "k-stress-curvature.png").write_bytes(b"old")
