@@ -95,6 +95,7 @@ class Number(click.ParamType):
             self.fail(f"{value!r} is not a number", param, ctx)
         if self.positive and not number > 0:
             self.fail(f"{value!r} is not positive", param, ctx)
+        number += 0.0  # -0 is 0: no "-0.0" in the output
         return Numeral(number, value if isinstance(value, str) else repr(number))
 
 
@@ -330,6 +331,36 @@ def check_kink_range(value: float) -> None:
 
     if not (math.isfinite(value) and 0 <= value < math.pi / 2):
         raise KinkOutOfRange(float(value))
+
+
+def _same_decimal(a: str, b: str) -> bool:
+    from decimal import Decimal, InvalidOperation
+
+    try:
+        return Decimal(a) == Decimal(b)
+    except InvalidOperation:  # a fraction such as 16/9
+        return False
+
+
+def kink_message(e: Exception, value: Any, high: bool = False) -> str:
+    """The engine's KinkOutOfRange message, naming the kink as it was typed: a typed
+    ``1.5707963267948965`` is the float64 1.5707963267948966 (pi/2 rounded), and saying
+    only the latter looks like a different number. In high precision the typed digits
+    themselves were compared."""
+    message = str(e)
+    text = getattr(value, "text", None)
+    if text is None:
+        return message
+    text = text.strip()
+    flt = repr(float(value))
+    if high or _same_decimal(text, flt):  # "3" is 3.0 and "0.1" is 0.1: nothing to add
+        shown = text
+    else:
+        shown = f"{text} (as a float64, {flt})"
+    for old in (f"kink {getattr(e, 'kink', None)!r}", f"kink {flt}"):
+        if message.startswith(old):
+            return f"kink {shown}" + message[len(old):]
+    return message
 
 
 def check_output(path: str | None, force: bool) -> None:

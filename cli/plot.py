@@ -45,6 +45,8 @@ def plot(ctx: click.Context, file: str, outdir: str, fmt: str, animate: bool, dp
       stringsplice plot out.h5 -o figures --format pdf --animate
       stringsplice plot sweep.h5
     """
+    if not animate and ctx.get_parameter_source("fps") is click.core.ParameterSource.COMMANDLINE:
+        raise click.UsageError("'--fps' is the GIF's frame rate: give --animate too.")
     from stringsplice.atomic import OutputPathError, check_output_dir, check_output_path
 
     try:

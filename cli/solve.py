@@ -22,6 +22,7 @@ from .options import (
     format_value,
     handle_errors,
     json_opt,
+    kink_message,
     length_opt,
     mu_opt,
     mu_tilde_opt,
@@ -78,8 +79,8 @@ MAX_VALUES = 1_000_000_000
 @click.pass_context
 @handle_errors
 def solve(ctx: click.Context, **kwargs: Any) -> None:
-    """Solve the jump conditions for one KINK: print c, d^2, phi_e, phi_b, E, the phase
-    shift, the acceleration prefactor P and the half window T.
+    """Solve the jump conditions for one kink (--kink): print c, d^2, phi_e, phi_b, E, the
+    phase shift, the acceleration prefactor P and the half window T.
 
     With -o, also write the motion (the paper's pseudosolution plus the scene's velocity) to
     an HDF5 file: snapshots at --frames instants over [-T, T] on --points points in s, and
@@ -110,7 +111,8 @@ def solve(ctx: click.Context, **kwargs: Any) -> None:
         try:
             check_kink_range(o["kink"])
         except KinkOutOfRange as e:
-            raise click.BadParameter(str(e), param_hint=where(ctx, "kink", typed)) from None
+            raise click.BadParameter(kink_message(e, o["kink"]),
+                                     param_hint=where(ctx, "kink", typed)) from None
     if o["output"] is not None and o["frames"] * o["points"] > MAX_VALUES:
         raise click.UsageError(
             f"{where(ctx, 'frames', typed)} x {where(ctx, 'points', typed)} = "
@@ -135,7 +137,8 @@ def solve(ctx: click.Context, **kwargs: Any) -> None:
         sp = solve_splice(kink, params, precision=o["precision"], digits=o["digits"],
                           exact_params=exact)
     except KinkOutOfRange as e:
-        raise click.BadParameter(str(e), param_hint=where(ctx, "kink", typed)) from None
+        raise click.BadParameter(kink_message(e, o["kink"], high),
+                                 param_hint=where(ctx, "kink", typed)) from None
     except ParameterError:  # the engine's check: T or P does not fit float64
         raise _too_extreme(ctx, o, typed, configured, "the window T or the acceleration "
                            "prefactor P is not a positive finite float64") from None
@@ -171,7 +174,7 @@ def solve(ctx: click.Context, **kwargs: Any) -> None:
             raise _too_extreme(ctx, o, typed, configured, (
                 f"the scene's positions or fields overflow float64 ({e})")) from None
         values.update(output=o["output"], scene=o["scene"], frames=o["frames"],
-                      points=o["points"])
+                      points=o["points"], fields=list(o["fields"]))  # what was written
     if o["as_json"]:
         click.echo(dumps(values, digits))
     else:

@@ -22,6 +22,7 @@ from .options import (
     force_opt,
     format_value,
     handle_errors,
+    kink_message,
     output_opt,
     precision_opt,
     where,
@@ -94,7 +95,8 @@ def sweep(ctx: click.Context, **kwargs: Any) -> None:
         try:
             check_kink_range(o[name])
         except KinkOutOfRange as e:
-            raise click.BadParameter(str(e), param_hint=where(ctx, name, typed)) from None
+            raise click.BadParameter(kink_message(e, o[name]),
+                                     param_hint=where(ctx, name, typed)) from None
     a, b, n = o["kink_from"], o["kink_to"], o["num"]
     if a > b:
         raise click.UsageError(f"--from ({a!r}) must not exceed --to ({b!r}).")

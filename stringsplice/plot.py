@@ -6,7 +6,7 @@
   (t = T/5, or the frame nearest it), the end piece and the bulk drawn as separate lines
   so that the jumps at s_m show as jumps.
 * :func:`sweep_figure` — E, c and d^2 against the kink, the minimum of E marked.
-* :func:`animate` — a GIF of the motion, one frame per snapshot (PillowWriter: no ffmpeg).
+* :func:`animate` — a GIF of the motion, one frame per snapshot (Pillow: no ffmpeg).
 
 Every line carries a ``gid`` (e.g. ``"snapshot-3"``, ``"sigma-end"``) so that tests and
 users can find the data behind it; the data are the file's arrays, unchanged.

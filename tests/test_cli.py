@@ -74,6 +74,33 @@ def test_solve_fraction_kink_and_parameters() -> None:
     assert (data["mu"], data["mu_tilde"], data["length"]) == (3.0, 2.0, 0.5)
 
 
+@pytest.mark.parametrize("zero", ["-0", "-0.0", "-0/3"])
+def test_negative_zero_kink_is_zero(zero: str) -> None:
+    data = strict_json(invoke("solve", "--kink", zero, "--json").stdout)
+    assert math.copysign(1.0, data["kink"]) == 1.0 and data["kink"] == 0.0
+    assert math.copysign(1.0, data["c"]) == 1.0
+    rows = strict_json(invoke("sweep", "--from", zero, "--to", "0", "--num", "2",
+                              "--json").stdout)["rows"]
+    assert all(math.copysign(1.0, r["kink"]) == 1.0 for r in rows)
+
+
+def test_solve_json_says_what_was_written(tmp_path: Path) -> None:
+    out = tmp_path / "j.h5"
+    data = strict_json(invoke("solve", "--kink", "0", "--fields", "stress,splice", "-o", out,
+                              "--frames", "3", "--points", "5", "--json").stdout)
+    assert data["output"] == str(out) and data["scene"] == "sym"
+    assert (data["frames"], data["points"]) == (3, 5)
+    assert data["fields"] == ["sigma", "splice"]
+    from stringsplice.io import read
+
+    assert read(out).attrs["fields"] == ",".join(data["fields"])
+
+
+def test_solve_help_names_the_kink_option() -> None:
+    out = invoke("solve", "--help").output
+    assert "for one kink (--kink)" in out and "one KINK" not in out
+
+
 def test_solve_table_lists_every_constant() -> None:
     out = invoke("solve", "--kink", "0").stdout
     rows = {line.split()[0]: line.split()[1] for line in out.splitlines()[1:]}
@@ -269,6 +296,13 @@ BAD = [
     (["solve", "--kink", "1.6"], 2, "outside the valid range 0 <= kink < pi/2"),
     (["solve", "--kink", "-0.1"], 2, "outside the valid range"),
     (["solve", "--kink", "1.5707963267948966"], 2, "outside the valid range"),
+    # what was typed, and what it rounds to (not a seemingly different number)
+    (["solve", "--kink", "1.5707963267948965"], 2,
+     "kink 1.5707963267948965 (as a float64, 1.5707963267948966) is outside"),
+    (["solve", "--kink", "16/9"], 2, "kink 16/9 (as a float64, 1.7777777777777777) is "),
+    (["solve", "--kink", "3"], 2, "kink 3 is outside"),
+    (["sweep", "--to", "1.5707963267948965"], 2, "'--to': kink 1.5707963267948965 (as a"),
+    (["solve", "--kink", "1.6", "--precision", "high"], 2, "kink 1.6 is outside"),
     (["solve", "--kink", "nan"], 2, "not a finite number"),
     (["solve", "--kink", "inf"], 2, "not a finite number"),
     (["solve", "--kink", "abc"], 2, "is not a number"),
@@ -313,6 +347,7 @@ BAD = [
     (["plot", "good.h5", "-o", "missing-dir"], 2, "does not exist"),
     (["plot", "good.h5", "--format", "bmp"], 2, "'bmp' is not one of"),
     (["plot", "good.h5", "--animate", "--fps", "0"], 2, "'--fps'"),
+    (["plot", "good.h5", "--fps", "10"], 2, "'--fps' is the GIF's frame rate: give --animate"),
     (["bogus"], 2, "No such command 'bogus'"),
 ]
 
