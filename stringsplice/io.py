@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import contextlib
 import datetime as _dt
+import errno
 import io
 import os
 from collections.abc import Iterator, Mapping, Sequence
@@ -130,7 +131,10 @@ class _Sink(io.RawIOBase):
     def _write_raw(self, view: memoryview) -> None:
         done = 0
         while done < len(view):
-            done += self._f.write(view[done:]) or 0
+            n = self._f.write(view[done:]) or 0
+            if n == 0:  # never for a regular file; do not spin
+                raise OSError(errno.EIO, os.strerror(errno.EIO))
+            done += n
 
     def write(self, data: Any) -> int:
         view = memoryview(data).cast("B")
