@@ -376,15 +376,27 @@ def section_cli(md: list[str], quick: bool) -> None:
         return time.perf_counter() - t0
 
     py = sys.executable
-    base = min(run([py, "-c", "import numpy, click"]) for _ in range(7))
-    solve = min(run([exe, "solve", "--kink", "0.44", "--json"]) for _ in range(7))
-    helpt = min(run([exe, "--help"]) for _ in range(7))
-    md += ["| command | best of 7 | ratio to `python -c \"import numpy, click\"` |",
+
+    def paired(args: list[str], n: int = 15) -> tuple[float, float]:
+        """Median time of ``args`` and median of its ratio to the baseline, run in
+        alternation with it so that both see the same machine."""
+        times, ratios = [], []
+        for _ in range(n):
+            tb, tc = run([py, "-c", "import numpy, click"]), run(args)
+            times.append(tc)
+            ratios.append(tc / tb)
+        return float(np.median(times)), float(np.median(ratios))
+
+    base = float(np.median([run([py, "-c", "import numpy, click"]) for _ in range(15)]))
+    solve, solve_ratio = paired([exe, "solve", "--kink", "0.44", "--json"])
+    helpt, help_ratio = paired([exe, "--help"])
+    md += ["| command | median of 15 | median ratio to `python -c \"import numpy, click\"`, "
+           "run alternately |",
            "|---|---|---|",
            f"| `python -c \"import numpy, click\"` | {base * 1e3:.0f} ms | 1.00 |",
-           f"| `stringsplice --help` | {helpt * 1e3:.0f} ms | {helpt / base:.2f} |",
+           f"| `stringsplice --help` | {helpt * 1e3:.0f} ms | {help_ratio:.2f} |",
            f"| `stringsplice solve --kink 0.44 --json` | {solve * 1e3:.0f} ms | "
-           f"{solve / base:.2f} |", ""]
+           f"{solve_ratio:.2f} |", ""]
     n = 100_000 if quick else 1_000_000
     with tempfile.TemporaryDirectory() as d:
         out = os.path.join(d, "f.h5")
@@ -412,7 +424,7 @@ def section_cli(md: list[str], quick: bool) -> None:
     md += ["", "Past the fixed start-up (imports, the dense splice trajectory) time and size "
            "grow linearly with points × frames; four (t, s) fields of float64, compressed.",
            ""]
-    print(f"cli: solve {solve / base:.2f}x base, sweep {n}: {ts:.2f}s vs naive {per * n:.1f}s",
+    print(f"cli: solve {solve_ratio:.2f}x base, sweep {n}: {ts:.2f}s vs naive {per * n:.1f}s",
           flush=True)
 
 
