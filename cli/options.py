@@ -161,6 +161,10 @@ force_opt = click.option(
 json_opt = click.option(
     "--json", "as_json", is_flag=True, default=False,
     help="Print one strict JSON object (sorted keys) instead of the table.")
+kink_opt = click.option(
+    "--kink", type=NUMBER, default=None,
+    help="Jump in tangent angle at the splice, rad, 0 <= kink < pi/2 "
+         "(fractions allowed: 4/9). 0 is continuous tangents.")
 mu_opt = click.option(
     "--mu", type=POSITIVE, default=1.0, show_default=True,
     help="Mass per unit length mu; stresses are in units where mu = 1 unless given.")

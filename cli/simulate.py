@@ -23,6 +23,7 @@ from .options import (
     format_value,
     handle_errors,
     json_opt,
+    kink_opt,
     length_opt,
     mu_opt,
     mu_tilde_opt,
@@ -65,9 +66,7 @@ SUMMARY: tuple[tuple[str, str, str], ...] = (
 
 @click.command(short_help="Simulate the real string (a chain) and compare it with the "
                           "pseudosolution.")
-@click.option("--kink", type=NUMBER, default=None,
-              help="Jump in tangent angle at the splice, rad, 0 <= kink < pi/2 "
-                   "(fractions allowed: 4/9). 0 is continuous tangents.")
+@kink_opt
 @click.option("--scene", type=click.Choice(["sym", "pull", "none"]), default="sym",
               show_default=True,
               help="Uniform velocity of the scene: sym = eq. fisheq (Figure 2), "

@@ -8,7 +8,6 @@ import click
 
 from .options import (
     DEFAULT_FIELDS,
-    NUMBER,
     FieldList,
     Numeral,
     apply_config,
@@ -23,6 +22,7 @@ from .options import (
     handle_errors,
     json_opt,
     kink_message,
+    kink_opt,
     length_opt,
     mu_opt,
     mu_tilde_opt,
@@ -52,9 +52,7 @@ MAX_VALUES = 1_000_000_000
 
 
 @click.command(short_help="Solve the splice for one kink; optionally write the scene.")
-@click.option("--kink", type=NUMBER, default=None,
-              help="Jump in tangent angle at the splice, rad, 0 <= kink < pi/2 "
-                   "(fractions allowed: 4/9). 0 is continuous tangents.")
+@kink_opt
 @click.option("--scene", type=click.Choice(["sym", "pull", "none"]), default="sym",
               show_default=True,
               help="Uniform velocity added (with -o): sym = eq. fisheq (Figure 2), "
