@@ -165,6 +165,10 @@ kink_opt = click.option(
     "--kink", type=NUMBER, default=None,
     help="Jump in tangent angle at the splice, rad, 0 <= kink < pi/2 "
          "(fractions allowed: 4/9). 0 is continuous tangents.")
+scene_opt = click.option(
+    "--scene", type=click.Choice(["sym", "pull", "none"]), default="sym", show_default=True,
+    help="Uniform velocity of the scene: sym = eq. fisheq (Figure 2), pull = eq. pulleq "
+         "(Figure 3), none = the bare pseudosolution.")
 mu_opt = click.option(
     "--mu", type=POSITIVE, default=1.0, show_default=True,
     help="Mass per unit length mu; stresses are in units where mu = 1 unless given.")

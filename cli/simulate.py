@@ -28,6 +28,7 @@ from .options import (
     mu_opt,
     mu_tilde_opt,
     output_opt,
+    scene_opt,
     where,
 )
 
@@ -67,10 +68,7 @@ SUMMARY: tuple[tuple[str, str, str], ...] = (
 @click.command(short_help="Simulate the real string (a chain) and compare it with the "
                           "pseudosolution.")
 @kink_opt
-@click.option("--scene", type=click.Choice(["sym", "pull", "none"]), default="sym",
-              show_default=True,
-              help="Uniform velocity of the scene: sym = eq. fisheq (Figure 2), "
-                   "pull = eq. pulleq (Figure 3), none.")
+@scene_opt
 @mu_opt
 @mu_tilde_opt
 @length_opt

@@ -28,6 +28,7 @@ from .options import (
     mu_tilde_opt,
     output_opt,
     precision_opt,
+    scene_opt,
     where,
 )
 
@@ -53,10 +54,7 @@ MAX_VALUES = 1_000_000_000
 
 @click.command(short_help="Solve the splice for one kink; optionally write the scene.")
 @kink_opt
-@click.option("--scene", type=click.Choice(["sym", "pull", "none"]), default="sym",
-              show_default=True,
-              help="Uniform velocity added (with -o): sym = eq. fisheq (Figure 2), "
-                   "pull = eq. pulleq (Figure 3), none = the bare pseudosolution.")
+@scene_opt
 @mu_opt
 @mu_tilde_opt
 @length_opt

@@ -18,11 +18,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from .io import Contents
-from .plot import CMAP, PANEL_WIDTH, label, snapshot_indices, style
-
-
-def _units(c: Contents, group: str, name: str) -> str:
-    return str(c.info.get(group, {}).get(name, {}).get("units", ""))
+from .plot import CMAP, PANEL_WIDTH, _units, label, snapshot_indices, style
 
 
 def _title(c: Contents) -> str:
