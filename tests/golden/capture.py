@@ -20,7 +20,6 @@ from typing import Any
 import h5py
 import numpy as np
 from click.testing import CliRunner
-
 from stringsplice.cli.main import cli
 
 ROOT = Path(__file__).resolve().parents[2]
