@@ -29,7 +29,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 import stringsplice as ss
-from stringsplice import checks
+from stringsplice import residuals
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT / "tests" / "reference"))
@@ -354,8 +354,8 @@ def section_check_resolution(md: list[str]) -> None:
     t = 0.4 * ps.half_window
     sm = float(ps.splice_point(t))
     for step in (1e-1, 3e-2, 1e-2, 3e-3, 2e-3, 1e-3, 1e-4, 1e-5):
-        rb = checks.string_residual(ps, (sm + 1) / 2, t, "bulk", step=step).relative
-        re = checks.string_residual(ps, sm / 2, t, "end", step=step).relative
+        rb = residuals.string_residual(ps, (sm + 1) / 2, t, "bulk", step=step).relative
+        re = residuals.string_residual(ps, sm / 2, t, "end", step=step).relative
         md.append(f"| {step:g} | {float(rb):.1e} | {float(re) - float(ps.splice.E):.1e} |")
     md += ["", "The default step 2e-3 sits near the optimum of the 4th-order stencils. The "
            "jump condition needs no resolution: from the fields it is 6e-16 for the end "

@@ -142,7 +142,7 @@ def main() -> None:
     """Entry point of the ``stringsplice`` executable."""
     import sys
 
-    from stringsplice.atomic import install_signal_handlers, interrupt_exit_code
+    from stringsplice.io.atomic import install_signal_handlers, interrupt_exit_code
 
     # SIGINT and SIGTERM unwind (temporary files are removed on the way out) and are also
     # remembered, so one whose exception h5py's callbacks swallowed still stops the write

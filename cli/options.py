@@ -375,7 +375,7 @@ def check_output(path: str | None, force: bool) -> None:
     """Refuse an unusable ``-o`` before any work is done (exit 2, naming the problem)."""
     if path is None:
         return
-    from stringsplice.atomic import OutputPathError, check_output_path
+    from stringsplice.io.atomic import OutputPathError, check_output_path
 
     try:
         check_output_path(path, force)

@@ -47,7 +47,7 @@ def plot(ctx: click.Context, file: str, outdir: str, fmt: str, animate: bool, dp
     """
     if not animate and ctx.get_parameter_source("fps") is click.core.ParameterSource.COMMANDLINE:
         raise click.UsageError("'--fps' is the GIF's frame rate: give --animate too.")
-    from stringsplice.atomic import OutputPathError, check_output_dir, check_output_path
+    from stringsplice.io.atomic import OutputPathError, check_output_dir, check_output_path
 
     try:
         directory = check_output_dir(outdir)

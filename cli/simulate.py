@@ -153,7 +153,7 @@ def simulate(ctx: click.Context, **kwargs: Any) -> None:
                              end_mass=o["end_mass"], progress=report)
     values = summary(sim, model)
     if o["output"] is not None:
-        from stringsplice.simio import write_simulation
+        from stringsplice.io.simulate import write_simulation
 
         write_simulation(o["output"], sim, model, attrs={"command_line": command_line()},
                          force=o["force"])

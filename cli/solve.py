@@ -207,7 +207,7 @@ def _write(o: dict[str, Any], sp: Any, digits: int | None) -> None:
 
 def table(values: dict[str, Any], digits: int | None) -> str:
     """The readable table: name, value, units, meaning."""
-    from stringsplice.quantities import CONSTANT_INFO, PARAMETER_INFO
+    from stringsplice.io.names import CONSTANT_INFO, PARAMETER_INFO
 
     info = {**CONSTANT_INFO, **PARAMETER_INFO}
     rows = [(n, format_value(values[n], digits), *info[n][::-1]) for n in (*CONSTANTS,

@@ -124,7 +124,7 @@ def sweep(ctx: click.Context, **kwargs: Any) -> None:
     if o["output"] is not None:
         header["output"] = o["output"]
 
-    from stringsplice.atomic import check_interrupted
+    from stringsplice.io.atomic import check_interrupted
 
     def chunks() -> Iterator[tuple[int, Any]]:
         step = CHUNK[o["precision"]]

@@ -16,21 +16,6 @@ FloatArray = NDArray[np.float64]
 #: and acceleration (the last two at fixed material point s, scene velocity included).
 FIELD_NAMES = ("x", "y", "phi", "sigma", "kappa", "vx", "vy", "ax", "ay")
 
-#: What each field means and its units (L = length, T = time, M = mass), for files and plots.
-FIELD_INFO: dict[str, tuple[str, str]] = {
-    "t": ("time", "T"),
-    "s": ("arc length from the free end", "L"),
-    "x": ("position X", "L"),
-    "y": ("position Y", "L"),
-    "phi": ("tangent angle", "rad"),
-    "sigma": ("stress (tension)", "M L T^-2"),
-    "kappa": ("curvature", "L^-1"),
-    "vx": ("velocity dX/dt at fixed s", "L T^-1"),
-    "vy": ("velocity dY/dt at fixed s", "L T^-1"),
-    "ax": ("acceleration d2X/dt2 at fixed s", "L T^-2"),
-    "ay": ("acceleration d2Y/dt2 at fixed s", "L T^-2"),
-    "s_m": ("splice point", "L"),
-}
 
 
 def check_names(names: Any) -> tuple[str, ...]:

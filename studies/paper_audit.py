@@ -17,7 +17,7 @@ import mpmath
 import numpy as np
 
 import stringsplice as ss
-from stringsplice import checks
+from stringsplice import residuals
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "reference"))
 import mp_paper  # noqa: E402
@@ -117,8 +117,8 @@ def main() -> None:
     for k in (0.0, 4 / 9, 1.2):
         ps = ss.Pseudosolution.from_kink(k)
         t = np.array([-0.9, -0.3, 0.01, 0.5, 0.9]) * ps.half_window
-        pseudo = checks.jump_residual(ps, t).relative
-        exact = checks.jump_residual(ps, t, end="end-exact").relative
+        pseudo = residuals.jump_residual(ps, t).relative
+        exact = residuals.jump_residual(ps, t, end="end-exact").relative
         line(f"kink {k:.4f}: pseudosolution (X^e - X^err), min..max",
              f"{pseudo.min():.6f}..{pseudo.max():.6f}")
         line(f"kink {k:.4f}: end solution X^e before subtraction, max", f"{exact.max():.1e}")
@@ -137,7 +137,7 @@ def main() -> None:
     print("\n## Appendix B from the fields")
     m2 = ss.StraightSplice(c2=0.6, phi_b=0.2, kink=0.7)
     t = np.array([-0.9, -0.2, 0.05, 0.6]) * m2.half_window
-    line("max relative jump residual", f"{checks.jump_residual(m2, t).relative.max():.1e}")
+    line("max relative jump residual", f"{residuals.jump_residual(m2, t).relative.max():.1e}")
 
     print("\n## The paper's limit phi_e -> 0, c -> infinity, d -> 0 (eqs. jumpx, jumpy)")
     for c in (1e1, 1e2, 1e3, 1e4):

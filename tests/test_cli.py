@@ -27,7 +27,7 @@ from stringsplice.cli import sweep as sweep_module
 from stringsplice.cli.sweep import grid
 
 import stringsplice as ss
-from stringsplice import atomic
+from stringsplice.io import atomic
 
 CONSTANTS = ("kink", "c", "d2", "phi_e", "phi_b", "E", "phase_shift", "accel_prefactor",
              "half_window")
@@ -573,7 +573,7 @@ def test_executable_reports_a_lost_interrupt(tmp_path: Path) -> None:
     # an interrupt lost after the last check: the work is done, but the exit code says so
     code = (
         "import contextlib, signal, sys\n"
-        "from stringsplice import atomic\n"
+        "from stringsplice.io import atomic\n"
         "from stringsplice.cli import main, solve\n"
         "real = solve.table\n"
         "def table(*a):\n"

@@ -10,7 +10,7 @@ from hypothesis import given
 from hypothesis import strategies as st
 
 import stringsplice as ss
-from stringsplice import bulk, checks
+from stringsplice import bulk, residuals
 from stringsplice.params import StringParams
 
 FIELD_TOL = 1e-13  # relative (absolute near zero), float64 fields vs the 40-digit table
@@ -129,13 +129,13 @@ def test_splice_checks(kink, frac):
     t = frac * ps.half_window
     sm = float(ps.splice_point(t))
     # position is continuous at the splice, to rounding
-    assert checks.continuity(ps, t) <= 1e-14
+    assert residuals.continuity(ps, t) <= 1e-14
     # the unsubtracted end solution satisfies eq. jump to rounding (jumpx, jumpy hold)
-    assert checks.jump_residual(ps, t, end="end-exact").relative <= 1e-12
+    assert residuals.jump_residual(ps, t, end="end-exact").relative <= 1e-12
     # the end piece's string residual is E: that is what E measures (eq. properr)
-    er = checks.string_residual(ps, sm / 2, t, "end")
+    er = residuals.string_residual(ps, sm / 2, t, "end")
     assert float(er.relative) == pytest.approx(float(ps.splice.E), rel=1e-5)
-    assert abs(checks.stretch_residual(ps, sm / 2, t, "end")) < 1e-9
+    assert abs(residuals.stretch_residual(ps, sm / 2, t, "end")) < 1e-9
 
 
 def test_pseudosolution_violates_the_jump_condition():
@@ -144,7 +144,7 @@ def test_pseudosolution_violates_the_jump_condition():
     = 2/5 at d^2 = 12/5 (docs/paper-audit.md)."""
     ps = ss.Pseudosolution.from_kink(0.0)
     t = np.array([-0.9, -0.1, 0.3, 0.8]) * ps.half_window
-    np.testing.assert_allclose(checks.jump_residual(ps, t).relative, 0.4, rtol=1e-13)
+    np.testing.assert_allclose(residuals.jump_residual(ps, t).relative, 0.4, rtol=1e-13)
 
 
 @pytest.mark.parametrize("kink", [0.0, 4 / 9, 1.2])
@@ -154,9 +154,9 @@ def test_bulk_string_equation_and_stretch(kink):
     t = np.array([-0.8, -0.3, -1e-6, 0.0, 0.2, 0.7]) * T
     sm = ps.splice_point(t)
     for s in (sm + 0.3 * (1 - sm), sm + 0.9 * (1 - sm)):
-        r = checks.string_residual(ps, s, t, "bulk")
+        r = residuals.string_residual(ps, s, t, "bulk")
         assert np.all(r.relative < 1e-6)  # 4th-order differences: truncation, not rounding
-        assert np.all(np.abs(checks.stretch_residual(ps, s, t, "bulk")) < 1e-10)
+        assert np.all(np.abs(residuals.stretch_residual(ps, s, t, "bulk")) < 1e-10)
 
 
 @pytest.mark.parametrize("kink", [0.0, 4 / 9])
@@ -318,7 +318,7 @@ def test_tiny_absolute_times(kink, t):
 def test_checks_refuse_the_end_piece_at_t0():
     ps = ss.Pseudosolution.from_kink(0.3)
     with pytest.raises(ss.DomainError, match="t = 0"):
-        checks.jump_residual(ps, 0.0)
+        residuals.jump_residual(ps, 0.0)
     with pytest.raises(ss.DomainError, match="t = 0"):
         ps.evaluate(0.0, 0.0, ("sigma",), piece="end")
 

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 import stringsplice as ss
-from stringsplice import checks
+from stringsplice import residuals
 
 
 @pytest.mark.parametrize("kink", [0.0, 0.7, 2.5, -1.0])
@@ -17,10 +17,10 @@ def test_exact(kink):
     T = m.half_window
     t = np.array([-0.9, -0.2, 0.05, 0.6]) * T
     sm = m.splice_point(t)
-    assert np.all(checks.jump_residual(m, t).relative < 1e-14)
-    assert np.all(checks.string_residual(m, sm / 2, t, "end").relative < 1e-7)
-    assert np.all(checks.string_residual(m, (sm + 1) / 2, t, "bulk").relative < 1e-7)
-    assert np.all(np.abs(checks.stretch_residual(m, sm / 2, t, "end")) < 1e-10)
+    assert np.all(residuals.jump_residual(m, t).relative < 1e-14)
+    assert np.all(residuals.string_residual(m, sm / 2, t, "end").relative < 1e-7)
+    assert np.all(residuals.string_residual(m, (sm + 1) / 2, t, "bulk").relative < 1e-7)
+    assert np.all(np.abs(residuals.stretch_residual(m, sm / 2, t, "end")) < 1e-10)
 
 
 def test_scalings():

@@ -17,10 +17,13 @@ import pytest
 from cli_support import files_in, invoke
 
 import stringsplice as ss
-from stringsplice import atomic
 from stringsplice import io as ssio
+from stringsplice.io import atomic
+from stringsplice.io import solve as solve_io
+from stringsplice.io.hdf5 import Sink
+from stringsplice.splice import SPLICE_VALUES
 
-CONSTANTS = ssio.SPLICE_NAMES
+CONSTANTS = SPLICE_VALUES
 
 
 def _solve_file(path: Path, kink: float = 4 / 9, scene: str = "sym", frames: int = 11,
@@ -77,7 +80,7 @@ def test_infinities_are_stored(tmp_path: Path) -> None:
 def test_blocks_do_not_change_the_result(tmp_path: Path,
                                          monkeypatch: pytest.MonkeyPatch) -> None:
     _solve_file(tmp_path / "one.h5")
-    monkeypatch.setattr(ssio, "BLOCK_VALUES", 150)  # one frame (101 points) per block
+    monkeypatch.setattr(solve_io, "BLOCK_VALUES", 150)  # one frame (101 points) per block
     _solve_file(tmp_path / "many.h5")
     a, b = ssio.read(tmp_path / "one.h5"), ssio.read(tmp_path / "many.h5")
     for n in ("x", "y", "sigma", "kappa", "phi"):
@@ -291,7 +294,7 @@ def test_an_interrupt_in_a_weakref_callback_is_not_lost(
 
 def test_a_lost_interrupt_stops_a_chunked_write(tmp_path: Path, interrupts: None,
                                                 monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(ssio, "BLOCK_VALUES", 101)  # one frame per block
+    monkeypatch.setattr(solve_io, "BLOCK_VALUES", 101)  # one frame per block
     ps = ss.Pseudosolution.from_kink(0.0)
     real = ps.fields
     blocks = []
@@ -314,23 +317,23 @@ def test_a_lost_interrupt_stops_a_chunked_write(tmp_path: Path, interrupts: None
 def _disk_fills_after(monkeypatch: pytest.MonkeyPatch, limit: int) -> list[int]:
     """Make every HDF5 write past ``limit`` bytes of file fail as on a full disk (ENOSPC);
     returns the list of the write sizes attempted after that."""
-    real = ssio._Sink._write_raw
+    real = Sink._write_raw
     failed: list[int] = []
 
-    def write_raw(self: ssio._Sink, view: memoryview) -> None:
+    def write_raw(self: Sink, view: memoryview) -> None:
         if self.tell() + len(view) > limit:
             failed.append(len(view))
             raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC))
         real(self, view)
 
-    monkeypatch.setattr(ssio._Sink, "_write_raw", write_raw)
+    monkeypatch.setattr(Sink, "_write_raw", write_raw)
     return failed
 
 
 @pytest.mark.parametrize("limit", [0, 5_000, 200_000])
 def test_full_disk_solve_is_one_line_and_no_file(tmp_path: Path, limit: int,
                                                  monkeypatch: pytest.MonkeyPatch) -> None:
-    monkeypatch.setattr(ssio, "BLOCK_VALUES", 4_000)  # ten frames per block
+    monkeypatch.setattr(solve_io, "BLOCK_VALUES", 4_000)  # ten frames per block
     failed = _disk_fills_after(monkeypatch, limit)
     r = invoke("solve", "--kink", "4/9", "--frames", "201", "--points", "401", "-o",
                tmp_path / "s.h5", ok=False)

@@ -10,7 +10,7 @@ import numpy as np
 import pytest
 
 import stringsplice as ss
-from stringsplice import checks
+from stringsplice import residuals
 
 
 def test_where_E_stays_near_fifteen_percent():
@@ -36,7 +36,7 @@ def test_figure_constants_and_phase_shift():
 def test_pseudosolution_jump_residual(kink, want):
     ps = ss.Pseudosolution.from_kink(kink)
     t = np.array([-0.9, -0.3, 0.01, 0.5, 0.9]) * ps.half_window
-    r = checks.jump_residual(ps, t).relative
+    r = residuals.jump_residual(ps, t).relative
     np.testing.assert_allclose(r, want, atol=5e-7)
 
 

@@ -14,6 +14,7 @@ from PIL import Image
 import stringsplice as ss
 from stringsplice import io as ssio
 from stringsplice import plot as ssplot
+from stringsplice.plot import solve as solve_plot
 
 
 def lines(fig: Figure) -> dict[str, np.ndarray]:
@@ -151,7 +152,7 @@ def test_arrows_mark_both_legs_and_never_overlap(pull_file: Path) -> None:
             if a < b:
                 assert np.hypot(x[a] - x[b], y[a] - y[b]) >= extent / 12
     # and in the enlarged stretch, an arrow on each leg there too
-    keep, _ = ssplot._reversal_box(ssio.read(pull_file), i)
+    keep, _ = solve_plot.reversal_box(ssio.read(pull_file), i)
     sx, sy = x[keep], y[keep]
     st = ssplot.reversals(sx, sy)
     zat = ssplot.arrow_positions(sx, sy, st)

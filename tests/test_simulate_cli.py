@@ -187,7 +187,7 @@ def test_plot_overlays_the_file_data(simfile: Path, tmp_path: Path) -> None:
     assert sorted(Path(p).name for p in out) == ["kinked-diagnostics.png",
                                                  "kinked-simulation.png"]
     from stringsplice.io import read
-    from stringsplice.simplot import diagnostics_figure, overlay_figure
+    from stringsplice.plot.simulate import diagnostics_figure, overlay_figure
 
     c = read(simfile)
     lines = {ln.get_gid(): ln for ax in overlay_figure(c).axes for ln in ax.lines}

@@ -1,24 +1,17 @@
-"""The paper's figures from a stringsplice file, with matplotlib's Figure API (no pyplot).
+"""Figures of a solve file: the paper's Figures 1, 2 and 3.
 
 * :func:`snapshots_figure` — Figures 2 and 3: the string at each frame, with the splice
   point marked, and the splice point's trajectory, at the same scale (equal aspect).
 * :func:`stress_curvature_figure` — Figure 1: sigma and kappa against s at one instant
   (t = T/5, or the frame nearest it), the end piece and the bulk drawn as separate lines
   so that the jumps at s_m show as jumps.
-* :func:`sweep_figure` — E, c and d^2 against the kink, the minimum of E marked.
-* :func:`animate` — a GIF of the motion, one frame per snapshot (Pillow: no ffmpeg).
 
 Every line carries a ``gid`` (e.g. ``"snapshot-3"``, ``"sigma-end"``) so that tests and
 users can find the data behind it; the data are the file's arrays, unchanged.
-A new file kind plugs in with ``RENDERERS[kind] = function(contents) -> {name: Figure}``.
 """
 
 from __future__ import annotations
 
-import os
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
-from pathlib import Path
 from typing import Any
 
 import matplotlib as mpl
@@ -27,85 +20,11 @@ from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
-from .atomic import check_interrupted
-from .io import Contents, atomic_path
+from ..io.reader import Contents
+from .style import CMAP, PANEL_WIDTH, aspect, label, params_text, snapshot_indices, style, units
 
-FORMATS = ("png", "pdf", "svg")
-#: Vector-friendly text (TrueType in PDF, real text in SVG) and reproducible SVG ids.
-RC: Any = {
-    "pdf.fonttype": 42,
-    "ps.fonttype": 42,
-    "svg.fonttype": "none",
-    "svg.hashsalt": "stringsplice",
-    "font.size": 9.0,
-    "axes.titlesize": 9.0,
-    "axes.labelsize": 9.0,
-    "legend.fontsize": 8.0,
-    "xtick.labelsize": 8.0,
-    "ytick.labelsize": 8.0,
-}
 #: The instant of Figure 1, as a fraction of the half window T.
 FIGURE1_FRACTION = 0.2
-#: The most snapshots drawn in one panel (more frames are thinned evenly; the GIF uses all).
-MAX_SNAPSHOTS = 21
-SYMBOLS = {
-    "t": "t", "s": "s", "x": "X", "y": "Y", "phi": r"\phi", "sigma": r"\sigma",
-    "kappa": r"\kappa", "vx": r"\dot X", "vy": r"\dot Y", "ax": r"\ddot X", "ay": r"\ddot Y",
-    "s_m": "s_m", "E": "E", "c": "c", "d2": "d^2", "phi_e": r"\phi_e",
-    "kink": r"\phi_b - \phi_e",
-}
-CMAP = "viridis"
-
-
-@contextmanager
-def style() -> Iterator[None]:
-    """matplotlib settings for every figure made here (and for saving it)."""
-    with mpl.rc_context(RC):
-        yield
-
-
-def units_tex(units: str) -> str:
-    """``"M L T^-2"`` -> ``"$\\mathrm{M\\,L\\,T^{-2}}$"``; ``"1"`` -> ``""``."""
-    if units in ("", "1"):
-        return ""
-    if units == "rad":
-        return "rad"
-    parts = []
-    for tok in units.split():
-        base, _, power = tok.partition("^")
-        parts.append(base + (f"^{{{power}}}" if power else ""))
-    return r"$\mathrm{" + r"\,".join(parts) + "}$"
-
-
-def label(name: str, units: str | None, long_name: str | None = None) -> str:
-    """An axis label: symbol and units, e.g. ``stress $\\sigma$ [M L T^-2]``."""
-    sym = f"${SYMBOLS.get(name, name)}$"
-    u = units_tex(units or "")
-    text = f"{long_name} {sym}" if long_name else sym
-    return f"{text} [{u}]" if u else text
-
-
-def _units(c: Contents, group: str, name: str) -> str:
-    return str(c.info.get(group, {}).get(name, {}).get("units", ""))
-
-
-def _params_text(c: Contents) -> str:
-    a = c.attrs
-    return (f"kink {a['kink']:.4g} rad, c = {a['c']:.3g}, $d^2$ = {a['d2']:.3g}, "
-            f"E = {a['E']:.3g}")
-
-
-# ---------------------------------------------------------------------------- Figures 2, 3
-
-
-def snapshot_indices(nt: int, most: int = MAX_SNAPSHOTS) -> np.ndarray:
-    """The frames drawn: all of them, or 11 evenly spaced ones if there are more than
-    ``most`` (exactly evenly spaced when nt - 1 is a multiple of 10)."""
-    if nt <= most:
-        return np.arange(nt)
-    return np.unique(np.round(np.linspace(0, nt - 1, 11)).astype(int))
-
-
 def _frame_markers(c: Contents, t_frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Splice-point positions at the frame times (the trajectory contains them exactly)."""
     g = c.groups["splice"]
@@ -113,16 +32,6 @@ def _frame_markers(c: Contents, t_frames: np.ndarray) -> tuple[np.ndarray, np.nd
     return g["x"][hit], g["y"][hit]
 
 
-def _aspect(x: np.ndarray, y: np.ndarray) -> float:
-    """Height over width of the data, for figures drawn at equal aspect."""
-    fx, fy = x[np.isfinite(x)], y[np.isfinite(y)]
-    w = float(np.ptp(fx)) if fx.size else 1.0
-    h = float(np.ptp(fy)) if fy.size else 1.0
-    return min(max(h / w, 0.25), 6.0) if w > 0 else 1.0
-
-
-#: Width of one shape panel, inches (the paper's figures are 3.2 in wide).
-PANEL_WIDTH = 3.2
 #: Height of one shape panel at most, inches: tall data get narrower panels instead.
 PANEL_HEIGHT = 4.6
 #: ... and at least (flat data get wider panels).
@@ -164,8 +73,8 @@ def snapshots_figure(c: Contents) -> Figure:
     idx = snapshot_indices(t.size)
     turns = (reversals(c.groups["splice"]["x"], c.groups["splice"]["y"]) if has_traj
              else np.array([], dtype=int))
-    w, h = _panel_size(_aspect(snap["x"], snap["y"]))
-    zoom = _reversal_box(c, int(turns[0])) if len(turns) else None
+    w, h = _panel_size(aspect(snap["x"], snap["y"]))
+    zoom = reversal_box(c, int(turns[0])) if len(turns) else None
     widths = [w] * (2 if has_traj else 1) + ([_zoom_width(h, zoom)] if zoom else [])
     with style():
         fig = Figure(figsize=(sum(widths) + 0.6 * len(widths) + 1.0, h + 1.05),
@@ -183,9 +92,9 @@ def snapshots_figure(c: Contents) -> Figure:
             ax.legend(loc="best", frameon=False)
         gap = "\n" if w < 2.3 else " "  # narrow panels (tall data): titles on two lines
         ax.set_title(f"(a) {idx.size} snapshots,{gap}$-T \\leq t \\leq T$ (T = {T:.4g})")
-        ux = _units(c, "snapshots", "x")
+        ux = units(c, "snapshots", "x")
         ax.set_xlabel(label("x", ux))
-        ax.set_ylabel(label("y", _units(c, "snapshots", "y")))
+        ax.set_ylabel(label("y", units(c, "snapshots", "y")))
         if has_traj:
             axes[1].sharex(ax)
             axes[1].sharey(ax)
@@ -199,7 +108,7 @@ def snapshots_figure(c: Contents) -> Figure:
             a.set_aspect("equal", adjustable="box")
             a.grid(True, lw=0.3, alpha=0.5)
         _time_colorbar(fig, list(axes), T)
-        fig.suptitle(f"Pseudosolution, scene {c.attrs['scene']}:{gap}{_params_text(c)}")
+        fig.suptitle(f"Pseudosolution, scene {c.attrs['scene']}:{gap}{params_text(c)}")
     return fig
 
 
@@ -208,9 +117,9 @@ def trajectory_figure(c: Contents) -> Figure:
     the stretch where it turns back, enlarged, if it does."""
     g = c.groups["splice"]
     T = float(c.attrs["half_window"])
-    w, h = _panel_size(_aspect(g["x"], g["y"]))
+    w, h = _panel_size(aspect(g["x"], g["y"]))
     turns = reversals(g["x"], g["y"])
-    zoom = _reversal_box(c, int(turns[0])) if turns.size else None
+    zoom = reversal_box(c, int(turns[0])) if turns.size else None
     widths = [w] + ([_zoom_width(h, zoom)] if zoom else [])
     with style():
         fig = Figure(figsize=(sum(widths) + 0.6 * len(widths) + 1.0, h + 1.05),
@@ -221,15 +130,15 @@ def trajectory_figure(c: Contents) -> Figure:
         _trajectory_panel(ax, c, norm, np.array([]), "trajectory")
         ax.set_title(f"{'(a) ' if zoom else ''}splice-point trajectory, "
                      f"$-T \\leq t \\leq T$ (T = {T:.4g})")
-        ax.set_xlabel(label("x", _units(c, "splice", "x")))
-        ax.set_ylabel(label("y", _units(c, "splice", "y")))
+        ax.set_xlabel(label("x", units(c, "splice", "x")))
+        ax.set_ylabel(label("y", units(c, "splice", "y")))
         if zoom:
             _zoom_panel(ax, axes[1], c, norm, np.array([]), zoom, "(b)")
         for a in axes:
             a.set_aspect("equal", adjustable="box")
             a.grid(True, lw=0.3, alpha=0.5)
         _time_colorbar(fig, list(axes), T)
-        fig.suptitle(f"Pseudosolution, scene {c.attrs['scene']}: {_params_text(c)}")
+        fig.suptitle(f"Pseudosolution, scene {c.attrs['scene']}: {params_text(c)}")
     return fig
 
 
@@ -285,7 +194,7 @@ def _draw_path(ax: Axes, x: np.ndarray, y: np.ndarray, t: np.ndarray, norm: Any,
     _direction_arrows(ax, x, y, t, norm, turns)
 
 
-def _reversal_box(c: Contents, turn: int) -> tuple[slice, tuple[float, ...]]:
+def reversal_box(c: Contents, turn: int) -> tuple[slice, tuple[float, ...]]:
     """The stretch of the trajectory through reversal ``turn`` that stays near it (within
     1.3 times the leg before it), and the box (x0, x1, y0, y1) that shows it."""
     g = c.groups["splice"]
@@ -324,7 +233,7 @@ def _zoom_panel(main: Axes, ax: Axes, c: Contents, norm: Any, frame_t: np.ndarra
     ax.set_xlim(x0, x1)
     ax.set_ylim(y0, y1)
     ax.set_title(f"{letter} enlarged", loc="left")
-    ax.set_xlabel(label("x", _units(c, "splice", "x")))
+    ax.set_xlabel(label("x", units(c, "splice", "x")))
     main.indicate_inset_zoom(ax, edgecolor="0.45", lw=0.6)
 
 
@@ -371,8 +280,6 @@ def _direction_arrows(ax: Axes, x: np.ndarray, y: np.ndarray, t: np.ndarray, nor
                                 "mutation_scale": 11, "shrinkA": 0, "shrinkB": 0})
 
 
-# ---------------------------------------------------------------------------- Figure 1
-
 
 def figure1_frame(c: Contents) -> int:
     """The frame of Figure 1: the one nearest t = T/5."""
@@ -413,10 +320,10 @@ def stress_curvature_figure(c: Contents) -> Figure:
         axes[0].legend(loc="best", frameon=False)
         axes[0].annotate("$s_m$", xy=(sm, 1.0), xycoords=("data", "axes fraction"),
                          xytext=(3, -10), textcoords="offset points", color="0.3")
-        axes[-1].set_xlabel(label("s", _units(c, "snapshots", "s")))
+        axes[-1].set_xlabel(label("s", units(c, "snapshots", "s")))
         axes[-1].set_xlim(s[0], s[-1])
         when = "T/5" if abs(t - FIGURE1_FRACTION * T) <= 1e-9 * max(T, 1.0) else f"{t / T:.3g} T"
-        fig.suptitle(f"Stress and curvature at t = {when} = {t:.4g}\n{_params_text(c)}")
+        fig.suptitle(f"Stress and curvature at t = {when} = {t:.4g}\n{params_text(c)}")
     return fig
 
 
@@ -437,95 +344,8 @@ def _curvature_limits(ax: Axes, v: np.ndarray, diverges: bool) -> None:
     ax.set_ylim(bottom - 0.03 * (top - bottom), top)
 
 
-# ---------------------------------------------------------------------------- sweep
-
-
-SWEEP_TITLES = {
-    "E": r"(a) relative error $E$ of the end segment (eq. properr)",
-    "E-closeup": r"(b) $E$ where it 'hovers', linear scale",
-    "c": r"(c) $c$: $s_m^{3/2} = (c^2 + 1)\,t^2/\tilde\mu$ (eq. sm)",
-    "d2": r"(d) $d^2$: $A = \frac{4}{9}\,\mu\, d^2 s_m / t^2$ (eq. slope)",
-}
-#: The paper's "jumps in tangential angle of magnitudes less than about pi/2 - 1".
-FLAT_KINK = np.pi / 2 - 1
-
-
-def closeup_mask(k: np.ndarray, kmin: float) -> np.ndarray:
-    """The kinks of panel (b): those up to pi/2 - 1 (or 1.5 x the minimum, if larger)."""
-    near = k <= max(FLAT_KINK, 1.5 * kmin)
-    return near if near.sum() >= 2 else np.ones(k.shape, dtype=bool)
-
-
-def sweep_figure(c: Contents) -> Figure:
-    """(a) E against kink (log scale if it spans decades), (b) a linear close-up of E's
-    shallow minimum, (c) c and (d) d^2 against kink; the minimum of E marked."""
-    g = c.groups["sweep"]
-    k, E = g["kink"], g["E"]
-    a = c.attrs
-    kmin, emin = float(a["minimum_kink"]), float(a["minimum_E"])
-    inside = bool(a["minimum_in_range"])
-    marker = "." if k.size < 40 else None
-    near = closeup_mask(k, kmin)
-    series = {"E": (k, E), "E-closeup": (k[near], E[near]), "c": (k, g["c"]),
-              "d2": (k, g["d2"])}
-    with style():
-        fig = Figure(figsize=(7.6, 5.4), layout="constrained")
-        axes = fig.subplots(2, 2).ravel()
-        for ax, (gid, (x, y)) in zip(axes, series.items(), strict=True):
-            name = gid.split("-")[0]
-            ax.plot(x, y, color="k", lw=1.2, marker=marker, gid=gid)
-            ax.set_ylabel(label(name, c.info["sweep"][name].get("units")))
-            title = SWEEP_TITLES[gid]
-            if gid == "E-closeup" and near.all():
-                title = "(b) $E$, linear scale"
-            ax.set_title(title, loc="left")
-            ax.set_xlabel(label("kink", "rad", "kink"))
-            ax.grid(True, lw=0.3, alpha=0.5)
-            if x[-1] > x[0]:
-                ax.set_xlim(x[0], x[-1])
-            if inside and x[0] <= kmin <= x[-1]:
-                ax.axvline(kmin, color="C3", lw=0.8, ls="--", gid=f"{gid}-minimum")
-            if x[0] < FLAT_KINK < x[-1] and gid != "E-closeup":
-                ax.axvline(FLAT_KINK, color="0.5", lw=0.8, ls=":")
-        if np.all(E > 0) and E.max() > 10 * E.min():
-            axes[0].set_yscale("log")
-            if E.max() <= 1e3 * E.min():
-                # a few decades (the default range): 1-2-5 ticks, as plain numbers
-                axes[0].yaxis.set_major_locator(mpl.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
-                axes[0].yaxis.set_major_formatter(
-                    mpl.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
-                axes[0].yaxis.set_minor_formatter(mpl.ticker.NullFormatter())
-            # more (near pi/2, E grows without bound): matplotlib's own decade ticks, since
-            # subs over many decades leave LogLocator no ticks at all
-            axes[0].annotate(r"$\pi/2 - 1$", xy=(FLAT_KINK, 1.0),
-                             xycoords=("data", "axes fraction"), xytext=(3, -11),
-                             textcoords="offset points", color="0.4")
-        cs = g["c"]
-        if np.nanmax(cs) > 1e3:
-            # c = 1.5 tan(kink) grows without bound near pi/2: linear up to 1, logarithmic
-            # beyond (c = 0 at kink 0 rules out a plain log axis)
-            axes[2].set_yscale("symlog", linthresh=1.0, linscale=0.5)
-            axes[2].set_ylim(0.0, 2.0 * float(np.nanmax(cs)))  # c >= 0
-            axes[2].set_title(SWEEP_TITLES["c"] + ", symlog axis", loc="left")
-        text = f"least E = {emin:.10f}\nat kink {kmin:.10f} rad"
-        for ax, (gid, (x, _)) in zip(axes[:2], list(series.items())[:2], strict=True):
-            if inside and x[0] <= kmin <= x[-1]:
-                ax.plot([kmin], [emin], ls="none", marker="o", color="C3", ms=5,
-                        gid=f"{gid}-least")
-        if not inside:
-            text += "\n(outside this range)"
-        axes[1].text(0.5, 0.95, text, transform=axes[1].transAxes, ha="center", va="top",
-                     color="C3", bbox={"fc": "white", "ec": "none", "alpha": 0.85})
-        kinks = "1 kink" if k.size == 1 else f"{k.size} kinks"
-        fig.suptitle(f"The splice against the kink: {kinks} from {k[0]:.4g} to "
-                     f"{k[-1]:.4g} rad")
-    return fig
-
-
-# ---------------------------------------------------------------------------- dispatch
-
-
-def solve_figures(c: Contents) -> dict[str, Figure]:
+def figures(c: Contents) -> dict[str, Figure]:
+    """{"snapshots" or "trajectory", "stress-curvature"}: whatever the file holds."""
     out: dict[str, Figure] = {}
     snap = c.groups.get("snapshots", {})
     if "x" in snap and "y" in snap:
@@ -535,110 +355,3 @@ def solve_figures(c: Contents) -> dict[str, Figure]:
     if "sigma" in snap or "kappa" in snap:
         out["stress-curvature"] = stress_curvature_figure(c)
     return out
-
-
-def sweep_figures(c: Contents) -> dict[str, Figure]:
-    return {"sweep": sweep_figure(c)} if "sweep" in c else {}
-
-
-def simulate_figures(c: Contents) -> dict[str, Figure]:
-    from .simplot import simulate_figures as figures  # the simulator's own module
-
-    return figures(c)
-
-
-#: kind -> function returning {figure name: Figure}.
-RENDERERS: dict[str, Callable[[Contents], dict[str, Figure]]] = {
-    "solve": solve_figures,
-    "sweep": sweep_figures,
-    "simulate": simulate_figures,
-}
-
-
-def can_animate(c: Contents) -> bool:
-    snap = c.groups.get("snapshots", {})
-    return c.kind == "solve" and "x" in snap and "y" in snap
-
-
-def save(fig: Figure, path: str | os.PathLike[str], fmt: str, *, dpi: int = 150,
-         force: bool = False) -> Path:
-    """Write ``fig`` atomically, with metadata that keeps the bytes reproducible."""
-    if fmt not in FORMATS:
-        raise ValueError(f"format must be one of {FORMATS}, got {fmt!r}")
-    metadata: dict[str, Any] = {"pdf": {"CreationDate": None, "ModDate": None},
-                                "svg": {"Date": None}, "png": {}}[fmt]
-    with style(), atomic_path(path, force) as tmp:
-        fig.savefig(tmp, format=fmt, dpi=dpi, metadata=metadata)
-    return Path(path)
-
-
-#: Earlier snapshots kept (faded) in each GIF frame.
-GHOSTS = 10
-
-
-def animate(c: Contents, path: str | os.PathLike[str], *, fps: int = 5, dpi: int = 100,
-            force: bool = False) -> Path:
-    """A GIF of the motion: each frame shows one snapshot, the GHOSTS before it fading,
-    and the splice point's trajectory so far. One GIF frame per snapshot in the file.
-
-    The axes, labels and ticks are drawn once; each frame restores that background and
-    draws only what moves (matplotlib's blitting), so a frame costs the same whatever its
-    number and far less than a full redraw. Pillow writes the GIF (no ffmpeg).
-    """
-    from matplotlib.backends.backend_agg import FigureCanvasAgg
-    from PIL import Image
-
-    snap = c.groups["snapshots"]
-    t, x, y = snap["t"], snap["x"], snap["y"]
-    traj = c.groups.get("splice")
-    with style():
-        fig = Figure(figsize=(4.0, min(4.0 * _aspect(x, y) + 0.8, 5.0)), dpi=dpi,
-                     layout="constrained")
-        canvas = FigureCanvasAgg(fig)
-        ax = fig.add_subplot()
-        pad = 0.04 * max(np.ptp(x), np.ptp(y), 1e-12)
-        ax.set_xlim(x.min() - pad, x.max() + pad)
-        ax.set_ylim(y.min() - pad, y.max() + pad)
-        ax.set_aspect("equal", adjustable="box")
-        ax.set_xlabel(label("x", _units(c, "snapshots", "x")))
-        ax.set_ylabel(label("y", _units(c, "snapshots", "y")))
-        ghosts = LineCollection([], lw=0.8)
-        ax.add_collection(ghosts)
-        (path_line,) = ax.plot([], [], color="k", lw=0.8)
-        (line,) = ax.plot([], [], color="C0", lw=1.8)
-        (dot,) = ax.plot([], [], ls="none", marker="o", ms=4, color="k")
-
-        def caption(i: int) -> str:
-            return f"t = {t[i]:+.3f}  (kink {c.attrs['kink']:.3g}, scene {c.attrs['scene']})"
-
-        title = ax.set_title(caption(0))
-        moving = (ghosts, path_line, line, dot, title)
-        for artist in moving:
-            artist.set_animated(True)  # left out of the background
-        canvas.draw()  # lays the figure out (once) and draws the background
-        fig.set_layout_engine("none")
-        background = canvas.copy_from_bbox(fig.bbox)
-        frames = []
-        for i in range(t.size):
-            check_interrupted()
-            # the last GHOSTS snapshots, fading with age (all earlier ones, as before,
-            # made the frames' cost grow with their number)
-            first = max(0, i - GHOSTS)
-            ghosts.set_segments([np.c_[x[j], y[j]] for j in range(first, i)])
-            age = (i - np.arange(first, i)) / (GHOSTS + 1)
-            ghosts.set_color([(0.45, 0.45, 0.45, 0.55 * (1 - a)) for a in age])
-            line.set_data(x[i], y[i])
-            if traj is not None:
-                upto = traj["t"] <= t[i]
-                path_line.set_data(traj["x"][upto], traj["y"][upto])
-                dot.set_data(traj["x"][upto][-1:], traj["y"][upto][-1:])
-            title.set_text(caption(i))
-            canvas.restore_region(background)
-            for artist in moving:
-                fig.draw_artist(artist)
-            frames.append(Image.frombuffer("RGBA", canvas.get_width_height(),
-                                           canvas.buffer_rgba()).convert("RGB"))
-        with atomic_path(path, force, suffix=".tmp.gif") as tmp:
-            frames[0].save(tmp, format="GIF", save_all=True, append_images=frames[1:],
-                           duration=int(1000 / fps), loop=0)
-    return Path(path)

@@ -17,8 +17,8 @@ import matplotlib as mpl
 import numpy as np
 from matplotlib.figure import Figure
 
-from .io import Contents
-from .plot import CMAP, PANEL_WIDTH, _units, label, snapshot_indices, style
+from ..io.reader import Contents
+from .style import CMAP, PANEL_WIDTH, label, snapshot_indices, style, units
 
 
 def _title(c: Contents) -> str:
@@ -61,7 +61,7 @@ def overlay_figure(c: Contents) -> Figure:
         bx.plot(fr["x_free"][:1], fr["y_free"][:1], "ko", ms=3)
         bx.legend(loc="best", frameon=False)
         bx.set_title("(b) trajectories (dot: start)")
-        ux, uy = _units(c, "nodes", "x"), _units(c, "nodes", "y")
+        ux, uy = units(c, "nodes", "x"), units(c, "nodes", "y")
         ax.set_xlabel(label("x", ux))
         ax.set_ylabel(label("y", uy))
         bx.set_xlabel(label("x", ux))
@@ -69,7 +69,7 @@ def overlay_figure(c: Contents) -> Figure:
             a.set_aspect("equal", adjustable="box")
             a.grid(True, lw=0.3, alpha=0.5)
         fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=cmap), ax=[ax, bx],
-                     label=label("t", _units(c, "nodes", "t")), shrink=0.8)
+                     label=label("t", units(c, "nodes", "t")), shrink=0.8)
         fig.suptitle(_title(c))
     return fig
 
@@ -92,7 +92,7 @@ def diagnostics_figure(c: Contents) -> Figure:
                 label=r"$\max_s |X_{chain} - X_{pseudo}| / L$")
         ax.plot(t, fr["free_end_distance"] / float(c.attrs["length"]), color="C1",
                 gid="free-end-distance", label="free-end distance / L")
-        ax.set_xlabel(label("t", _units(c, "frames", "t")))
+        ax.set_xlabel(label("t", units(c, "frames", "t")))
         ax.set_title("(a) positions: chain against pseudosolution")
         ax.legend(loc="best", frameon=False)
         if "free_end_acceleration_error" in fr:
@@ -104,7 +104,7 @@ def diagnostics_figure(c: Contents) -> Figure:
         else:  # a file written before the accelerations were stored
             dx.text(0.5, 0.5, "no free-end accelerations in this file", ha="center",
                     va="center", transform=dx.transAxes)
-        dx.set_xlabel(label("t", _units(c, "frames", "t")))
+        dx.set_xlabel(label("t", units(c, "frames", "t")))
         dx.set_title("(b) free-end acceleration error, and E")
         n = t.size
         for j, i in enumerate(np.unique(np.round(np.linspace(0, n - 1, 4)).astype(int))):
@@ -113,8 +113,8 @@ def diagnostics_figure(c: Contents) -> Figure:
             bx.plot(lk["s"], lk["sigma_pseudo"][i], lw=0.8, ls="--", color=ln.get_color(),
                     gid=f"sigma-pseudo-{i}")
         bx.axhline(0.0, color="0.6", lw=0.6)
-        bx.set_xlabel(label("s", _units(c, "links", "s")))
-        bx.set_ylabel(label("sigma", _units(c, "links", "tension"), "tension"))
+        bx.set_xlabel(label("s", units(c, "links", "s")))
+        bx.set_ylabel(label("sigma", units(c, "links", "tension"), "tension"))
         bx.set_title("(c) tension: chain (solid), pseudosolution (dashed)")
         bx.legend(loc="best", frameon=False)
         ke, w = fr["kinetic"], fr["work"]
@@ -124,14 +124,14 @@ def diagnostics_figure(c: Contents) -> Figure:
         cx.plot(t, kp - kp[0], color="k", gid="pseudo-kinetic",
                 label="pseudosolution KE - KE(t0)")
         cx.plot(t, wpd, color="k", ls=":", gid="pseudo-work", label="pseudosolution: tow work")
-        cx.set_xlabel(label("t", _units(c, "frames", "t")))
+        cx.set_xlabel(label("t", units(c, "frames", "t")))
         cx.set_title("(d) energy balance")
         cx.legend(loc="best", frameon=False)
         fig.suptitle(_title(c))
     return fig
 
 
-def simulate_figures(c: Contents) -> dict[str, Figure]:
+def figures(c: Contents) -> dict[str, Figure]:
     """{"simulation": overlay, "diagnostics": ...} for whatever the file holds."""
     out: dict[str, Figure] = {}
     if "nodes" in c and "frames" in c:

@@ -1,4 +1,5 @@
-"""HDF5 files of chain simulations (``kind = "simulate"``), in the conventions of ``io``.
+"""HDF5 files of chain simulations (``kind = "simulate"``), written by the same core as solve
+files (:mod:`.hdf5`).
 
 Same root provenance, atomic write, dimension scales on every axis and ``units`` /
 ``long_name`` on every dataset as solve files (docs/hdf5-format.md), so ``io.read`` and
@@ -33,45 +34,12 @@ from typing import Any
 import h5py
 import numpy as np
 
-from .io import _new_file, splice_attrs  # _new_file: provenance + atomic write
-from .pseudosolution import Pseudosolution
-from .simulate import Simulation
+from ..pseudosolution import Pseudosolution
+from ..simulate import Simulation
+from .hdf5 import new_file, scale, variable
+from .names import SIM_INFO
+from .solve import splice_attrs
 
-#: long_name and units of every dataset a simulate file holds.
-SIM_INFO: dict[str, tuple[str, str]] = {
-    "t": ("time", "T"),
-    "s": ("arc length from the free end", "L"),
-    "x": ("chain position X", "L"),
-    "y": ("chain position Y", "L"),
-    "vx": ("chain velocity dX/dt", "L T^-1"),
-    "vy": ("chain velocity dY/dt", "L T^-1"),
-    "x_pseudo": ("pseudosolution position X", "L"),
-    "y_pseudo": ("pseudosolution position Y", "L"),
-    "vx_pseudo": ("pseudosolution velocity dX/dt at fixed s", "L T^-1"),
-    "vy_pseudo": ("pseudosolution velocity dY/dt at fixed s", "L T^-1"),
-    "tension": ("chain link tension", "M L T^-2"),
-    "sigma_pseudo": ("pseudosolution stress (tension)", "M L T^-2"),
-    "theta": ("chain link angle", "rad"),
-    "x_free": ("chain free end X", "L"),
-    "y_free": ("chain free end Y", "L"),
-    "x_free_pseudo": ("pseudosolution free end X", "L"),
-    "y_free_pseudo": ("pseudosolution free end Y", "L"),
-    "ax_free": ("chain free end acceleration d2X/dt2", "L T^-2"),
-    "ay_free": ("chain free end acceleration d2Y/dt2", "L T^-2"),
-    "ax_free_pseudo": ("pseudosolution free end acceleration d2X/dt2", "L T^-2"),
-    "ay_free_pseudo": ("pseudosolution free end acceleration d2Y/dt2", "L T^-2"),
-    "free_end_acceleration_error": (
-        "|a_chain(0, t) - a_pseudo(0, t)| / |a_pseudo(0, t)|, compare E", "1"),
-    "s_m": ("splice point s_m(t) (eq. sm)", "L"),
-    "deviation": ("max over s of |X_chain - X_pseudo| / L", "1"),
-    "free_end_distance": ("|X_chain(0, t) - X_pseudo(0, t)|", "L"),
-    "min_tension": ("least chain tension at this frame", "M L T^-2"),
-    "kinetic": ("chain kinetic energy", "M L^2 T^-2"),
-    "work": ("work done by the tow on the chain since t0", "M L^2 T^-2"),
-    "energy_residual": ("chain KE(t) - KE(t0) - work", "M L^2 T^-2"),
-    "kinetic_pseudo": ("pseudosolution kinetic energy", "M L^2 T^-2"),
-    "work_pseudo": ("work done by the pseudosolution's towed end since t0", "M L^2 T^-2"),
-}
 GROUP_DESCRIPTIONS = {
     "nodes": "chain and pseudosolution at the chain's nodes s_j = j L / N, at each frame",
     "links": "at the link midpoints (j + 1/2) L / N: chain tension beside the "
@@ -81,9 +49,7 @@ GROUP_DESCRIPTIONS = {
 
 
 def _scale(g: h5py.Group, name: str, values: np.ndarray) -> h5py.Dataset:
-    ds = _dataset(g, name, values)
-    ds.make_scale(name)
-    return ds
+    return scale(g, name, np.asarray(values, dtype=np.float64), SIM_INFO)
 
 
 def _dataset(g: h5py.Group, name: str, values: np.ndarray,
@@ -93,13 +59,7 @@ def _dataset(g: h5py.Group, name: str, values: np.ndarray,
     if values.ndim == 2:  # one frame per chunk, as in solve files
         opts = {"chunks": (1, values.shape[1]), "compression": "gzip",
                 "compression_opts": 4, "shuffle": True}
-    ds = g.create_dataset(name, data=values, **opts)
-    long_name, units = SIM_INFO[name]
-    ds.attrs["long_name"] = long_name
-    ds.attrs["units"] = units
-    for i, sc in enumerate(scales):
-        ds.dims[i].attach_scale(sc)
-    return ds
+    return variable(g, name, scales, values, SIM_INFO, **opts)
 
 
 def simulation_attrs(sim: Simulation, model: Pseudosolution) -> dict[str, Any]:
@@ -127,7 +87,8 @@ def write_simulation(path: str | os.PathLike[str], sim: Simulation, model: Pseud
     """Write ``sim`` (a simulation of ``model``) to ``path`` atomically. Returns the path."""
     r = sim.run
     root = {**simulation_attrs(sim, model), **(attrs or {})}
-    with _new_file(path, force, "simulate", root) as f:
+    with new_file(path, force, "simulate", root) as out:
+        f = out.file
         f.attrs["title"] = (f"stringsplice chain simulation, kink {sim.kink!r}, "
                             f"scene {sim.scene.name}, N = {sim.n}")
         g = f.create_group("nodes")

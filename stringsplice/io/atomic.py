@@ -28,7 +28,7 @@ from pathlib import Path
 from types import FrameType
 from typing import Any
 
-from .errors import StringspliceError
+from ..errors import StringspliceError
 
 __all__ = ["OutputPathError", "OutputWriteError", "atomic_path", "check_interrupted",
            "check_output_dir", "check_output_path", "install_signal_handlers",

@@ -1,0 +1,115 @@
+"""The look shared by every figure: matplotlib settings, symbols, units in labels, the
+colour map, and saving (atomic, with reproducible bytes)."""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+import matplotlib as mpl
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..io.atomic import atomic_path
+from ..io.reader import Contents
+
+FORMATS = ("png", "pdf", "svg")
+#: Vector-friendly text (TrueType in PDF, real text in SVG) and reproducible SVG ids.
+RC: Any = {
+    "pdf.fonttype": 42,
+    "ps.fonttype": 42,
+    "svg.fonttype": "none",
+    "svg.hashsalt": "stringsplice",
+    "font.size": 9.0,
+    "axes.titlesize": 9.0,
+    "axes.labelsize": 9.0,
+    "legend.fontsize": 8.0,
+    "xtick.labelsize": 8.0,
+    "ytick.labelsize": 8.0,
+}
+#: The most snapshots drawn in one panel (more frames are thinned evenly; the GIF uses all).
+MAX_SNAPSHOTS = 21
+SYMBOLS = {
+    "t": "t", "s": "s", "x": "X", "y": "Y", "phi": r"\phi", "sigma": r"\sigma",
+    "kappa": r"\kappa", "vx": r"\dot X", "vy": r"\dot Y", "ax": r"\ddot X", "ay": r"\ddot Y",
+    "s_m": "s_m", "E": "E", "c": "c", "d2": "d^2", "phi_e": r"\phi_e",
+    "kink": r"\phi_b - \phi_e",
+}
+CMAP = "viridis"
+
+
+#: Width of one shape panel, inches (the paper's figures are 3.2 in wide).
+PANEL_WIDTH = 3.2
+
+@contextmanager
+def style() -> Iterator[None]:
+    """matplotlib settings for every figure made here (and for saving it)."""
+    with mpl.rc_context(RC):
+        yield
+
+
+def units_tex(units: str) -> str:
+    """``"M L T^-2"`` -> ``"$\\mathrm{M\\,L\\,T^{-2}}$"``; ``"1"`` -> ``""``."""
+    if units in ("", "1"):
+        return ""
+    if units == "rad":
+        return "rad"
+    parts = []
+    for tok in units.split():
+        base, _, power = tok.partition("^")
+        parts.append(base + (f"^{{{power}}}" if power else ""))
+    return r"$\mathrm{" + r"\,".join(parts) + "}$"
+
+
+def label(name: str, units: str | None, long_name: str | None = None) -> str:
+    """An axis label: symbol and units, e.g. ``stress $\\sigma$ [M L T^-2]``."""
+    sym = f"${SYMBOLS.get(name, name)}$"
+    u = units_tex(units or "")
+    text = f"{long_name} {sym}" if long_name else sym
+    return f"{text} [{u}]" if u else text
+
+
+def units(c: Contents, group: str, name: str) -> str:
+    """The ``units`` attribute of dataset ``group/name``, or "" if the file has none."""
+    return str(c.info.get(group, {}).get(name, {}).get("units", ""))
+
+
+def params_text(c: Contents) -> str:
+    """The splice constants, for a title."""
+    a = c.attrs
+    return (f"kink {a['kink']:.4g} rad, c = {a['c']:.3g}, $d^2$ = {a['d2']:.3g}, "
+            f"E = {a['E']:.3g}")
+
+
+# ---------------------------------------------------------------------------- Figures 2, 3
+
+
+def snapshot_indices(nt: int, most: int = MAX_SNAPSHOTS) -> np.ndarray:
+    """The frames drawn: all of them, or 11 evenly spaced ones if there are more than
+    ``most`` (exactly evenly spaced when nt - 1 is a multiple of 10)."""
+    if nt <= most:
+        return np.arange(nt)
+    return np.unique(np.round(np.linspace(0, nt - 1, 11)).astype(int))
+
+
+def aspect(x: np.ndarray, y: np.ndarray) -> float:
+    """Height over width of the data, for figures drawn at equal aspect."""
+    fx, fy = x[np.isfinite(x)], y[np.isfinite(y)]
+    w = float(np.ptp(fx)) if fx.size else 1.0
+    h = float(np.ptp(fy)) if fy.size else 1.0
+    return min(max(h / w, 0.25), 6.0) if w > 0 else 1.0
+
+
+def save(fig: Figure, path: str | os.PathLike[str], fmt: str, *, dpi: int = 150,
+         force: bool = False) -> Path:
+    """Write ``fig`` atomically, with metadata that keeps the bytes reproducible."""
+    if fmt not in FORMATS:
+        raise ValueError(f"format must be one of {FORMATS}, got {fmt!r}")
+    metadata: dict[str, Any] = {"pdf": {"CreationDate": None, "ModDate": None},
+                                "svg": {"Date": None}, "png": {}}[fmt]
+    with style(), atomic_path(path, force) as tmp:
+        fig.savefig(tmp, format=fmt, dpi=dpi, metadata=metadata)
+    return Path(path)

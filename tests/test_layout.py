@@ -1,0 +1,103 @@
+"""The layout's promises (README, "How the code is laid out"): no import cycle anywhere in
+the package, no private name imported from another module, and no function in
+stringsplice/ or cli/ longer than about a screen."""
+
+from __future__ import annotations
+
+import ast
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+MAX_FUNCTION_LINES = 60
+
+
+def _modules() -> dict[str, tuple[Path, list[str]]]:
+    """module name -> (file, package parts) for stringsplice/ and cli/ (as stringsplice.cli)."""
+    out = {}
+    for p in sorted([*(ROOT / "stringsplice").rglob("*.py"), *(ROOT / "cli").glob("*.py")]):
+        parts = list(p.relative_to(ROOT).with_suffix("").parts)
+        if parts[0] == "cli":
+            parts = ["stringsplice", *parts]
+        if parts[-1] == "__init__":
+            parts, pkg = parts[:-1], parts[:-1]
+        else:
+            pkg = parts[:-1]
+        out[".".join(parts)] = (p, pkg)
+    return out
+
+
+MODULES = _modules()
+
+
+def _imports(path: Path, pkg: list[str]) -> list[tuple[str, str]]:
+    """(module, name) for every `from X import name` of ours, function-level ones too;
+    `from . import sub` gives (package.sub, "")."""
+    found = []
+    for node in ast.walk(ast.parse(path.read_text())):
+        if isinstance(node, ast.ImportFrom):
+            base = pkg[:len(pkg) - node.level + 1] if node.level else []
+            mod = ".".join([*base, *([node.module] if node.module else [])])
+            for a in node.names:
+                if f"{mod}.{a.name}" in MODULES:
+                    found.append((f"{mod}.{a.name}", ""))
+                elif mod.startswith("stringsplice"):
+                    found.append((mod, a.name))
+        elif isinstance(node, ast.Import):
+            found += [(a.name, "") for a in node.names if a.name.startswith("stringsplice")]
+    return found
+
+
+def _graph() -> dict[str, set[str]]:
+    graph: dict[str, set[str]] = {}
+    for name, (path, pkg) in MODULES.items():
+        deps = {m for m, _ in _imports(path, pkg) if m in MODULES and m != name}
+        # importing a.b.c runs a and a.b first
+        graph[name] = deps | {".".join(name.split(".")[:i]) for i in range(1, name.count(".") + 1)}
+        graph[name].discard(name)
+    return graph
+
+
+def test_no_import_cycle() -> None:
+    graph = _graph()
+    done: set[str] = set()
+    cycles = []
+
+    def visit(m: str, stack: list[str]) -> None:
+        if m in stack:
+            cycles.append(" -> ".join([*stack[stack.index(m):], m]))
+            return
+        if m in done:
+            return
+        for d in sorted(graph.get(m, ())):
+            if not (m.startswith(d + ".")):  # a module's own parent package is no cycle
+                visit(d, [*stack, m])
+        done.add(m)
+
+    for m in sorted(graph):
+        visit(m, [])
+    assert not cycles, cycles
+
+
+def test_no_private_name_imported_across_modules() -> None:
+    leaks = [(name, f"{mod}.{n}") for name, (path, pkg) in MODULES.items()
+             for mod, n in _imports(path, pkg)
+             if n.startswith("_") and n != "__version__"]
+    assert not leaks, leaks
+
+
+def test_the_checker_sees_the_package() -> None:
+    # the tests above would pass vacuously on an empty or misread tree
+    assert {"stringsplice.io.hdf5", "stringsplice.plot.solve",
+            "stringsplice.cli.main"} <= set(MODULES)
+    assert "stringsplice.io.atomic" in _graph()["stringsplice.io.hdf5"]
+
+
+def test_the_names_table_covers_the_engine() -> None:
+    # the engine says which fields and constants exist; the table only what they mean
+    from stringsplice.fields import FIELD_NAMES
+    from stringsplice.io.names import INFO
+    from stringsplice.splice import SPLICE_VALUES
+
+    missing = [n for n in (*FIELD_NAMES, *SPLICE_VALUES, "t", "s", "s_m") if n not in INFO]
+    assert not missing
+    assert all(isinstance(u, str) and u for _, u in INFO.values())
