@@ -7,7 +7,8 @@ from typing import Any
 
 import click
 
-from .options import force_opt, handle_errors
+from .errors import handle_errors
+from .options import force_opt
 
 
 @click.command(short_help="Render the paper's figures from a stringsplice HDF5 file.")

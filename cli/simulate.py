@@ -7,33 +7,19 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
-from .options import (
-    NUMBER,
-    POSITIVE,
-    apply_config,
-    check_output,
-    command_line,
-    config_opt,
-    dumps,
-    force_opt,
-    format_value,
-    handle_errors,
-    json_opt,
-    kink_opt,
-    length_opt,
-    mu_opt,
-    mu_tilde_opt,
-    output_opt,
-    scene_opt,
-    where,
-)
+from .config import config_opt, where
+from .errors import check_output, handle_errors
+from .options import force_opt, json_opt, kink_opt, output_opt, scene_opt, string_opts
+from .output import command_line, dumps, format_value, table
+from .types import NUMBER, POSITIVE, Numeral
 
-CONFIG_KEYS = ("kink", "scene", "mu", "mu_tilde", "length", "n", "t0", "t1", "rtol", "atol",
-               "frames", "end_mass")
+if TYPE_CHECKING:
+    from stringsplice.chain import EndMass
+
 #: What the summary reports, in order, with units.
 SUMMARY: tuple[tuple[str, str, str], ...] = (
     ("kink", "rad", "jump in tangent angle at the splice"),
@@ -69,9 +55,7 @@ SUMMARY: tuple[tuple[str, str, str], ...] = (
                           "pseudosolution.")
 @kink_opt
 @scene_opt
-@mu_opt
-@mu_tilde_opt
-@length_opt
+@string_opts
 @click.option("--n", "n", type=click.IntRange(min=2), default=400, show_default=True,
               help="Links in the chain (the cost of a run grows like N^2).")
 @click.option("--t0", type=NUMBER, default=None,
@@ -95,7 +79,10 @@ SUMMARY: tuple[tuple[str, str, str], ...] = (
 @config_opt
 @click.pass_context
 @handle_errors
-def simulate(ctx: click.Context, **kwargs: Any) -> None:
+def simulate(ctx: click.Context, kink: Numeral | None, scene: str, mu: Numeral,
+             mu_tilde: Numeral, length: Numeral, n: int, t0: Numeral | None,
+             t1: Numeral | None, rtol: Numeral, atol: Numeral, frames: int, end_mass: EndMass,
+             as_json: bool, output: str | None, force: bool) -> None:
     """Integrate the string itself, as a chain of --n rigid links, and compare its motion
     with the pseudosolution of KINK.
 
@@ -118,54 +105,60 @@ def simulate(ctx: click.Context, **kwargs: Any) -> None:
     # ran 5x slower at N = 6400 with OpenBLAS threads competing for two busy cores.
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
-    config = kwargs.pop("config")
-    o, typed, _ = apply_config(ctx, kwargs, CONFIG_KEYS, config)
-    if o["kink"] is None:
+    if kink is None:
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config).")
-    check_output(o["output"], o["force"])
+    check_output(output, force)
+    model, window = validate(ctx, kink, scene, (mu, mu_tilde, length), t0, t1)
+    from stringsplice.simulate import simulate_model
 
+    with progress(*window) as report:
+        sim = simulate_model(model, n=n, t0=window[0], t1=window[1], frames=frames,
+                             rtol=float(rtol), atol=float(atol), end_mass=end_mass,
+                             progress=report)
+    emit(sim, model, as_json, output, force)
+
+
+def validate(ctx: click.Context, kink: Numeral, scene: str,
+             params: tuple[float, float, float], t0: float | None,
+             t1: float | None) -> tuple[Any, tuple[float, float]]:
+    """The pseudosolution to compare with, and the window [t0, t1] inside its (-T, T)."""
     from stringsplice.errors import DomainError, KinkOutOfRange
     from stringsplice.params import StringParams
     from stringsplice.pseudosolution import Pseudosolution
-    from stringsplice.simulate import check_time, check_window, default_window, simulate_model
+    from stringsplice.simulate import check_time, check_window, default_window
 
-    params = StringParams(o["mu"], o["mu_tilde"], o["length"])
     try:
-        model = Pseudosolution.from_kink(float(o["kink"]), params, o["scene"])
-    except KinkOutOfRange as e:
-        raise click.BadParameter(str(e), param_hint=where(ctx, "kink", typed)) from None
+        model = Pseudosolution.from_kink(float(kink), StringParams(*params), scene)
+    except KinkOutOfRange as e:  # the engine's message as it is (solve's names the typed text)
+        raise click.BadParameter(str(e), param_hint=where(ctx, "kink")) from None
     d0, d1 = default_window(model)
-    t0 = d0 if o["t0"] is None else float(o["t0"])
-    t1 = d1 if o["t1"] is None else float(o["t1"])
-    for name, value in (("t0", t0), ("t1", t1)):
+    window = (d0 if t0 is None else float(t0), d1 if t1 is None else float(t1))
+    for name, value in zip(("t0", "t1"), window, strict=True):
         try:
             check_time(model, name, value)
         except DomainError as e:
-            raise click.BadParameter(str(e), param_hint=where(ctx, name, typed)) from None
+            raise click.BadParameter(str(e), param_hint=where(ctx, name)) from None
     try:
-        check_window(model, t0, t1)
+        check_window(model, *window)
     except DomainError as e:
         raise click.UsageError(str(e)) from None
+    return model, window
 
-    with progress(t0, t1) as report:
-        sim = simulate_model(model, n=o["n"], t0=t0, t1=t1, frames=o["frames"],
-                             rtol=float(o["rtol"]), atol=float(o["atol"]),
-                             end_mass=o["end_mass"], progress=report)
+
+def emit(sim: Any, model: Any, as_json: bool, output: str | None, force: bool) -> None:
+    """Write the file (with -o), print the summary (table or JSON), then the warnings."""
     values = summary(sim, model)
-    if o["output"] is not None:
+    if output is not None:
         from stringsplice.io.simulate import write_simulation
 
-        write_simulation(o["output"], sim, model, attrs={"command_line": command_line()},
-                         force=o["force"])
-        values["output"] = o["output"]
-    if o["as_json"]:
-        click.echo(dumps(values))
-    else:
-        click.echo(table(values))
+        write_simulation(output, sim, model, attrs={"command_line": command_line()},
+                         force=force)
+        values["output"] = output
+    click.echo(dumps(values) if as_json else table(*_table_rows(values)))
     for line in warning_lines(sim):
         click.echo(f"warning: {line}", err=True)
-    if o["output"] is not None:
-        click.echo(f"wrote {o['output']}", err=True)
+    if output is not None:
+        click.echo(f"wrote {output}", err=True)
 
 
 def summary(sim: Any, model: Any) -> dict[str, Any]:
@@ -218,14 +211,11 @@ def warning_lines(sim: Any) -> list[str]:
     return lines
 
 
-def table(values: dict[str, Any]) -> str:
-    rows = [(n, format_value(values[n]), u, m) for n, u, m in SUMMARY]
-    w0 = max(len(r[0]) for r in rows)
-    w1 = max(len(r[1]) for r in rows)
-    w2 = max(len(r[2]) for r in rows)
+def _table_rows(values: dict[str, Any]) -> tuple[str, list[tuple[str, str, str, str]]]:
+    """simulate's table: a head line naming the scene and string, then SUMMARY's rows."""
     head = (f"chain simulation, scene {values['scene']}, mu = {values['mu']!r}, "
             f"mu_tilde = {values['mu_tilde']!r}, L = {values['length']!r}")
-    return "\n".join([head, *(f"{n:<{w0}}  {v:<{w1}}  {u:<{w2}}  {m}" for n, v, u, m in rows)])
+    return head, [(n, format_value(values[n]), u, m) for n, u, m in SUMMARY]
 
 
 @contextmanager

@@ -1,46 +1,38 @@
-"""``stringsplice solve``: the splice constants of one kink, and optionally the scene's file."""
+"""``stringsplice solve``: the splice constants of one kink, and optionally the scene's file.
+
+validate (options, before any work) -> compute (the engine's solve) -> emit (the file, then
+the table or JSON).
+"""
 
 from __future__ import annotations
 
-from typing import Any
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import click
 
+from .config import config_opt, given, typed, where
+from .errors import bad_kink, check_kink, check_output, handle_errors, needs
 from .options import (
-    DEFAULT_FIELDS,
-    FieldList,
-    Numeral,
-    apply_config,
-    check_kink_range,
-    check_output,
-    command_line,
-    config_opt,
     digits_opt,
-    dumps,
     force_opt,
-    format_value,
-    handle_errors,
     json_opt,
-    kink_message,
     kink_opt,
-    length_opt,
-    mu_opt,
-    mu_tilde_opt,
     output_opt,
     precision_opt,
     scene_opt,
-    where,
+    string_opts,
 )
+from .output import command_line, dumps, format_value, table
+from .types import DEFAULT_FIELDS, FieldList, Numeral, fields_or_default, written
 
-#: What a --config file may set for solve.
-CONFIG_KEYS = ("kink", "scene", "mu", "mu_tilde", "length", "frames", "points", "fields",
-               "precision", "digits")
+if TYPE_CHECKING:
+    from stringsplice.splice import Precision
+
 #: The string's parameters.
 PARAMETERS = ("mu", "mu_tilde", "length")
 #: Options that only shape the output file.
 FILE_ONLY = ("scene", "frames", "points", "fields")
-CONSTANTS = ("kink", "c", "d2", "phi_e", "phi_b", "E", "phase_shift", "accel_prefactor",
-             "half_window")
 #: Bounds of the grid. Each frame is one HDF5 chunk, and HDF5's bookkeeping grows with
 #: their number (10^6 frames took 3.7 GB of memory and 90 s even at 2 points); a figure
 #: draws 11 frames and a GIF a few hundred.
@@ -52,17 +44,43 @@ MAX_POINTS = 1_000_000
 MAX_VALUES = 1_000_000_000
 
 
+@dataclass(frozen=True)
+class SolveArgs:
+    """The command's options, checked (see :func:`validate`)."""
+
+    kink: Numeral
+    scene: str
+    mu: Numeral
+    mu_tilde: Numeral
+    length: Numeral
+    frames: int
+    points: int
+    fields: tuple[str, ...] | None  # None: DEFAULT_FIELDS
+    precision: Precision
+    digits: int
+    as_json: bool
+    output: str | None
+    force: bool
+
+    @property
+    def high(self) -> bool:
+        return self.precision == "high"
+
+    @property
+    def shown_digits(self) -> int | None:
+        """Digits of the printed values: None (repr of float64) unless --precision high."""
+        return self.digits if self.high else None
+
+
 @click.command(short_help="Solve the splice for one kink; optionally write the scene.")
 @kink_opt
 @scene_opt
-@mu_opt
-@mu_tilde_opt
-@length_opt
+@string_opts
 @click.option("--frames", type=click.IntRange(1, MAX_FRAMES), default=11, show_default=True,
               help="Snapshots evenly spaced over [-T, T] (with -o).")
 @click.option("--points", type=click.IntRange(2, MAX_POINTS), default=401, show_default=True,
               help="Points along s in [0, L] (with -o; frames x points at most 10^9).")
-@click.option("--fields", type=FieldList(), default=DEFAULT_FIELDS, show_default=True,
+@click.option("--fields", type=FieldList(), default=None, show_default=DEFAULT_FIELDS,
               help="What to compute and write (with -o), comma-separated: snapshots (x,y), "
                    "splice (trajectory), stress (sigma), curvature (kappa), angle (phi), "
                    "velocity (vx,vy), acceleration (ax,ay), or all.")
@@ -74,7 +92,10 @@ MAX_VALUES = 1_000_000_000
 @config_opt
 @click.pass_context
 @handle_errors
-def solve(ctx: click.Context, **kwargs: Any) -> None:
+def solve(ctx: click.Context, kink: Numeral | None, scene: str, mu: Numeral,
+          mu_tilde: Numeral, length: Numeral, frames: int, points: int,
+          fields: tuple[str, ...] | None, precision: Precision, digits: int, as_json: bool,
+          output: str | None, force: bool) -> None:
     """Solve the jump conditions for one kink (--kink): print c, d^2, phi_e, phi_b, E, the
     phase shift, the acceleration prefactor P and the half window T.
 
@@ -90,133 +111,132 @@ def solve(ctx: click.Context, **kwargs: Any) -> None:
       stringsplice solve --config configs/fig12-kinked.toml -o kinked.h5
       stringsplice solve --kink 1.5 --precision high --digits 50 --json
     """
-    config = kwargs.pop("config")
-    o, typed, configured = apply_config(ctx, kwargs, CONFIG_KEYS, config)
-    if o["kink"] is None:
+    if kink is None:
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config).")
-    if o["output"] is None:
-        for name in FILE_ONLY:
-            if name in typed:
-                raise click.UsageError(f"'--{name}' shapes the output file: give -o too.")
-    high = o["precision"] == "high"
-    if "digits" in typed | configured and not high:
-        raise click.UsageError(f"{where(ctx, 'digits', typed)} needs --precision high.")
-    from stringsplice.errors import KinkOutOfRange
+    args = SolveArgs(kink, scene, mu, mu_tilde, length, frames, points, fields, precision,
+                     digits, as_json, output, force)
+    validate(ctx, args)
+    emit(ctx, args, compute(ctx, args))
 
-    if not high:  # high precision may take more digits than float64: the engine checks
-        try:
-            check_kink_range(o["kink"])
-        except KinkOutOfRange as e:
-            raise click.BadParameter(kink_message(e, o["kink"]),
-                                     param_hint=where(ctx, "kink", typed)) from None
-    if o["output"] is not None and o["frames"] * o["points"] > MAX_VALUES:
+
+def validate(ctx: click.Context, a: SolveArgs) -> None:
+    """Refuse inconsistent options before any work (usage errors, exit 2)."""
+    if a.output is None:
+        for name in FILE_ONLY:
+            if typed(ctx, name):
+                raise click.UsageError(f"'--{name}' shapes the output file: give -o too.")
+    needs(ctx, "digits", a.high, "needs --precision high.")
+    if not a.high:  # high precision may take more digits than float64: the engine checks
+        check_kink(ctx, "kink", a.kink)
+    if a.output is not None and a.frames * a.points > MAX_VALUES:
         raise click.UsageError(
-            f"{where(ctx, 'frames', typed)} x {where(ctx, 'points', typed)} = "
-            f"{o['frames'] * o['points']:.3g} values per field, more than 10^9 (8 GB per "
+            f"{where(ctx, 'frames')} x {where(ctx, 'points')} = "
+            f"{a.frames * a.points:.3g} values per field, more than 10^9 (8 GB per "
             "field before compression; plot reads a file whole): ask for fewer."
         )
-    check_output(o["output"], o["force"])
-    from stringsplice.errors import ParameterError
+    check_output(a.output, a.force)
+
+
+def compute(ctx: click.Context, a: SolveArgs) -> Any:
+    """The engine's Splice for the kink (float64, or mpmath at --digits)."""
+    from stringsplice.errors import KinkOutOfRange, ParameterError
     from stringsplice.params import StringParams
     from stringsplice.splice import solve as solve_splice
 
-    params = StringParams(o["mu"], o["mu_tilde"], o["length"])
-    kink = o["kink"]
+    params = StringParams(a.mu, a.mu_tilde, a.length)
+    kink: Any = a.kink
     exact: dict[str, str] | None = None
-    if high:
-        if isinstance(kink, Numeral):
-            kink = kink.decimal(o["digits"])  # all the digits the user wrote, not float64's
+    if a.high:
+        kink = a.kink.decimal(a.digits)  # all the digits the user wrote, not float64's
         # the parameters as written too ("16/9", not its float64), for T and P
-        exact = {n: o[n].text if isinstance(o[n], Numeral) else repr(float(o[n]))
-                 for n in PARAMETERS}
+        exact = {n: written(getattr(a, n)) for n in PARAMETERS}
     try:
-        sp = solve_splice(kink, params, precision=o["precision"], digits=o["digits"],
+        sp = solve_splice(kink, params, precision=a.precision, digits=a.digits,
                           exact_params=exact)
     except KinkOutOfRange as e:
-        raise click.BadParameter(kink_message(e, o["kink"], high),
-                                 param_hint=where(ctx, "kink", typed)) from None
+        raise bad_kink(ctx, "kink", e, a.kink, a.high) from None
     except ParameterError:  # the engine's check: T or P does not fit float64
-        raise _too_extreme(ctx, o, typed, configured, "the window T or the acceleration "
-                           "prefactor P is not a positive finite float64") from None
-    if high and o["output"] is not None:  # the file holds float64
-        import math
-
-        flt = sp.as_float()
-        for n, sym in (("half_window", "T"), ("accel_prefactor", "P")):
-            v = float(getattr(flt, n))
-            if not (math.isfinite(v) and v > 0):
-                raise _too_extreme(ctx, o, typed, configured, (
-                    f"{sym} = {format_value(getattr(sp, n), 6)} does not fit the file's "
-                    "float64"))
-
-    digits = o["digits"] if high else None
-    values: dict[str, Any] = {n: getattr(sp, n) for n in CONSTANTS}
-    if not high:
-        values["kink"] = float(o["kink"])  # exactly the float64 it was given as
-    values.update(mu=params.mu, mu_tilde=params.mu_tilde, length=params.length,
-                  precision=o["precision"])
-    if high:
-        values["digits"] = o["digits"]
-
-    if o["output"] is not None:
-        import numpy as np
-
-        try:
-            # every field is finite or a genuine singularity (an inf from a division by
-            # zero); an overflow or a nan means float64 cannot hold this scene
-            with np.errstate(over="raise", invalid="raise"):
-                _write(o, sp, digits)
-        except FloatingPointError as e:
-            raise _too_extreme(ctx, o, typed, configured, (
-                f"the scene's positions or fields overflow float64 ({e})")) from None
-        values.update(output=o["output"], scene=o["scene"], frames=o["frames"],
-                      points=o["points"], fields=list(o["fields"]))  # what was written
-    if o["as_json"]:
-        click.echo(dumps(values, digits))
-    else:
-        click.echo(table(values, digits))
-    if o["output"] is not None:
-        click.echo(f"wrote {o['output']}", err=True)
+        raise too_extreme(ctx, a, "the window T or the acceleration prefactor P is not a "
+                          "positive finite float64") from None
+    if a.high and a.output is not None:  # the file holds float64
+        _check_fits_float64(ctx, a, sp)
+    return sp
 
 
-def _too_extreme(ctx: click.Context, o: dict[str, Any], typed: set[str],
-                 configured: set[str], why: str) -> click.UsageError:
+def _check_fits_float64(ctx: click.Context, a: SolveArgs, sp: Any) -> None:
+    import math
+
+    flt = sp.as_float()
+    for n, sym in (("half_window", "T"), ("accel_prefactor", "P")):
+        v = float(getattr(flt, n))
+        if not (math.isfinite(v) and v > 0):
+            raise too_extreme(ctx, a, f"{sym} = {format_value(getattr(sp, n), 6)} does not "
+                              "fit the file's float64")
+
+
+def too_extreme(ctx: click.Context, a: SolveArgs, why: str) -> click.UsageError:
     """The one-line error for parameters float64 cannot take, naming the options set."""
-    chosen = [n for n in PARAMETERS if n in typed | configured]
-    named = [f"{where(ctx, n, typed)} = {o[n].text if isinstance(o[n], Numeral) else o[n]}"
-             for n in chosen or PARAMETERS]
+    chosen = [n for n in PARAMETERS if given(ctx, n)]
+    named = [f"{where(ctx, n)} = {getattr(a, n).text}" for n in chosen or PARAMETERS]
     return click.UsageError(f"{', '.join(named)}: too extreme: {why}")
 
 
-def _write(o: dict[str, Any], sp: Any, digits: int | None) -> None:
+def emit(ctx: click.Context, a: SolveArgs, sp: Any) -> None:
+    """Write the file (with -o), then print the values as a table or JSON."""
+    from stringsplice.splice import SPLICE_VALUES
+
+    values: dict[str, Any] = {n: getattr(sp, n) for n in SPLICE_VALUES}
+    if not a.high:
+        values["kink"] = float(a.kink)  # exactly the float64 it was given as
+    values.update(mu=sp.params.mu, mu_tilde=sp.params.mu_tilde, length=sp.params.length,
+                  precision=a.precision)
+    if a.high:
+        values["digits"] = a.digits
+    if a.output is not None:
+        fields = write(ctx, a, sp, a.output)
+        values.update(output=a.output, scene=a.scene, frames=a.frames, points=a.points,
+                      fields=list(fields))  # what was written
+    digits = a.shown_digits
+    click.echo(dumps(values, digits) if a.as_json else table(*_table_rows(values, digits)))
+    if a.output is not None:
+        click.echo(f"wrote {a.output}", err=True)
+
+
+def _table_rows(values: dict[str, Any], digits: int | None) -> tuple[str, list[Any]]:
+    """solve's table: a head line and (name, value, units, meaning) per constant."""
+    from stringsplice.io.names import CONSTANT_INFO, PARAMETER_INFO
+    from stringsplice.splice import SPLICE_VALUES
+
+    info = {**CONSTANT_INFO, **PARAMETER_INFO}
+    rows = [(n, format_value(values[n], digits), *info[n][::-1])
+            for n in (*SPLICE_VALUES, *PARAMETERS)]
+    head = f"precision: {values['precision']}"
+    if digits is not None:
+        head += f" ({digits} significant digits)"
+    return head, rows
+
+
+def write(ctx: click.Context, a: SolveArgs, sp: Any, path: str) -> tuple[str, ...]:
+    """Write the scene's motion to ``path``; returns the fields written."""
     import numpy as np
 
     from stringsplice.io import write_solve
     from stringsplice.pseudosolution import Pseudosolution
 
-    ps = Pseudosolution(sp, o["scene"])
-    names = tuple(f for f in o["fields"] if f != "splice")
-    write_solve(
-        o["output"], ps,
-        t=ps.snapshot_times(o["frames"]),
-        s=np.linspace(0.0, sp.params.length, o["points"]),
-        names=names, splice_trajectory="splice" in o["fields"], splice=sp, digits=digits,
-        attrs={"command_line": command_line()}, force=o["force"],
-    )
-
-
-def table(values: dict[str, Any], digits: int | None) -> str:
-    """The readable table: name, value, units, meaning."""
-    from stringsplice.io.names import CONSTANT_INFO, PARAMETER_INFO
-
-    info = {**CONSTANT_INFO, **PARAMETER_INFO}
-    rows = [(n, format_value(values[n], digits), *info[n][::-1]) for n in (*CONSTANTS,
-            "mu", "mu_tilde", "length")]
-    w0 = max(len(r[0]) for r in rows)
-    w1 = max(len(r[1]) for r in rows)
-    w2 = max(len(r[2]) for r in rows)
-    head = f"precision: {values['precision']}"
-    if digits is not None:
-        head += f" ({digits} significant digits)"
-    lines = [f"{n:<{w0}}  {v:<{w1}}  {u:<{w2}}  {m}" for n, v, u, m in rows]
-    return "\n".join([head, *lines])
+    fields = fields_or_default(a.fields)
+    try:
+        # every field is finite or a genuine singularity (an inf from a division by zero);
+        # an overflow or a nan means float64 cannot hold this scene
+        with np.errstate(over="raise", invalid="raise"):
+            ps = Pseudosolution(sp, a.scene)
+            write_solve(
+                path, ps, t=ps.snapshot_times(a.frames),
+                s=np.linspace(0.0, sp.params.length, a.points),
+                names=tuple(f for f in fields if f != "splice"),
+                splice_trajectory="splice" in fields, splice=sp, digits=a.shown_digits,
+                attrs={"command_line": command_line()}, force=a.force,
+            )
+    except FloatingPointError as e:
+        raise too_extreme(ctx, a, (
+            f"the scene's positions or fields overflow float64 ({e})")) from None
+    return fields

@@ -1,41 +1,61 @@
-"""``stringsplice sweep``: the splice constants over a grid of kinks, and the E minimum."""
+"""``stringsplice sweep``: the splice constants over a grid of kinks, and the E minimum.
+
+validate (options) -> compute (the minimum; the grid a chunk at a time, lazily) -> emit (the
+file and one of table, CSV, JSON, summary, consuming the chunks as they come).
+"""
 
 from __future__ import annotations
 
-import json
 import sys
 from collections.abc import Iterator
-from typing import Any
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import click
 
-from .options import (
-    NUMBER,
-    POSITIVE,
-    apply_config,
-    check_kink_range,
-    check_output,
-    command_line,
-    config_opt,
-    digits_opt,
-    dumps,
-    force_opt,
-    format_value,
-    handle_errors,
-    kink_message,
-    output_opt,
-    precision_opt,
-    where,
-)
+from .config import config_opt, where
+from .errors import check_kink, check_output, handle_errors, needs
+from .options import digits_opt, force_opt, output_opt, precision_opt
+from .output import columns, command_line, format_value, json_rows, stream_json
+from .types import NUMBER, POSITIVE, Numeral
 
-CONFIG_KEYS = ("from", "to", "num", "rtol", "precision", "digits")
-#: Columns of the table, the CSV and the JSON rows, in this order.
+if TYPE_CHECKING:
+    from stringsplice.splice import Precision
+
+#: Columns of the table, the CSV and the JSON rows, in this order (JSON sorts them).
 COLUMNS = ("kink", "c", "d2", "phi_e", "E")
 #: Kinks solved at a time: memory stays bounded and the progress bar can move.
 CHUNK = {"double": 100_000, "high": 1_000}
 KINK_TO_DEFAULT = 1.5
 #: At most this many kinks: 40 GB of HDF5 and about 20 minutes here (10^6 take 0.5 s).
 MAX_NUM = 1_000_000_000
+
+Chunks = Iterator[tuple[int, Any]]
+
+
+@dataclass(frozen=True)
+class SweepArgs:
+    """The command's options, checked (see :func:`validate`)."""
+
+    kink_from: Numeral
+    kink_to: Numeral
+    num: int
+    rtol: Numeral | None
+    precision: Precision
+    digits: int
+    as_json: bool
+    as_csv: bool
+    output: str | None
+    force: bool
+
+    @property
+    def high(self) -> bool:
+        return self.precision == "high"
+
+    @property
+    def shown_digits(self) -> int | None:
+        """Digits of the printed values: None (repr of float64) unless --precision high."""
+        return self.digits if self.high else None
 
 
 @click.command(short_help="Solve a grid of kinks and locate the minimum of E.")
@@ -59,7 +79,9 @@ MAX_NUM = 1_000_000_000
 @config_opt
 @click.pass_context
 @handle_errors
-def sweep(ctx: click.Context, **kwargs: Any) -> None:
+def sweep(ctx: click.Context, kink_from: Numeral, kink_to: Numeral, num: int,
+          rtol: Numeral | None, precision: Precision, digits: int, as_json: bool, as_csv: bool,
+          output: str | None, force: bool) -> None:
     """Solve every kink of an evenly spaced grid from --from to --to (inclusive) for c, d^2,
     phi_e and E, and locate the kink where E is least (by root-finding dE/dkink = 0, not
     the best grid point) to --rtol.
@@ -77,86 +99,96 @@ def sweep(ctx: click.Context, **kwargs: Any) -> None:
       stringsplice sweep --to 1.57 --num 1000 --csv > sweep.csv
       stringsplice sweep --config configs/sweep-E.toml -o sweep.h5
     """
-    config = kwargs.pop("config")
-    o, typed, configured = apply_config(ctx, kwargs, CONFIG_KEYS, config)
-    if o["as_json"] and o["as_csv"]:
+    args = SweepArgs(kink_from, kink_to, num, rtol, precision, digits, as_json, as_csv,
+                     output, force)
+    validate(ctx, args)
+    minimum = locate_minimum(ctx, args)
+    emit(args, minimum, solve_chunks(args))
+
+
+def validate(ctx: click.Context, a: SweepArgs) -> None:
+    """Refuse inconsistent options before any work (usage errors, exit 2)."""
+    if a.as_json and a.as_csv:
         raise click.UsageError("--json and --csv are exclusive: choose one.")
-    high = o["precision"] == "high"
-    if "digits" in typed | configured and not high:
-        raise click.UsageError(f"{where(ctx, 'digits', typed)} needs --precision high.")
-    if "rtol" in typed | configured and high:
+    needs(ctx, "digits", a.high, "needs --precision high.")
+    needs(ctx, "rtol", not a.high, "applies to --precision double; --precision high "
+          "locates the minimum with mpmath's findroot at --digits.")
+    check_kink(ctx, "kink_from", a.kink_from)
+    check_kink(ctx, "kink_to", a.kink_to)
+    if a.kink_from > a.kink_to:
         raise click.UsageError(
-            f"{where(ctx, 'rtol', typed)} applies to --precision double; --precision high "
-            "locates the minimum with mpmath's findroot at --digits."
-        )
-    from stringsplice.errors import KinkOutOfRange
+            f"--from ({a.kink_from!r}) must not exceed --to ({a.kink_to!r}).")
+    check_output(a.output, a.force)
 
-    for name in ("kink_from", "kink_to"):
-        try:
-            check_kink_range(o[name])
-        except KinkOutOfRange as e:
-            raise click.BadParameter(kink_message(e, o[name]),
-                                     param_hint=where(ctx, name, typed)) from None
-    a, b, n = o["kink_from"], o["kink_to"], o["num"]
-    if a > b:
-        raise click.UsageError(f"--from ({a!r}) must not exceed --to ({b!r}).")
-    check_output(o["output"], o["force"])
 
+def locate_minimum(ctx: click.Context, a: SweepArgs) -> dict[str, Any]:
+    """The E minimum (stringsplice.optimum.error_minimum), as printed and stored."""
     from stringsplice.optimum import DEFAULT_RTOL, error_minimum
-    from stringsplice.splice import solve
-    digits = o["digits"] if high else None
-    rtol = DEFAULT_RTOL if o["rtol"] is None else o["rtol"]
-    try:
-        best = error_minimum(rtol=rtol, precision=o["precision"], digits=o["digits"])
-    except ValueError as e:  # the engine names the bad rtol and its bound
-        raise click.BadParameter(str(e), param_hint=where(ctx, "rtol", typed)) from None
 
-    minimum = {
+    rtol = DEFAULT_RTOL if a.rtol is None else a.rtol
+    try:
+        best = error_minimum(rtol=rtol, precision=a.precision, digits=a.digits)
+    except ValueError as e:  # the engine names the bad rtol and its bound
+        raise click.BadParameter(str(e), param_hint=where(ctx, "rtol")) from None
+    return {
         "kink": best.kink, "E": best.E, "c": best.splice.c, "d2": best.splice.d2,
         "phi_e": best.splice.phi_e, "rtol": best.rtol, "converged": best.converged,
         "iterations": best.iterations, "function_calls": best.function_calls,
-        "in_range": bool(a <= float(best.kink) <= b),
+        "in_range": bool(a.kink_from <= float(best.kink) <= a.kink_to),
     }
-    header = {"grid": {"from": a, "to": b, "num": n}, "minimum": minimum,
-              "precision": o["precision"]}
-    if high:
-        header["digits"] = o["digits"]
-    if o["output"] is not None:
-        header["output"] = o["output"]
 
+
+def solve_chunks(a: SweepArgs) -> Chunks:
+    """(first index, Splice) for the grid, CHUNK kinks at a time, solved as consumed."""
     from stringsplice.io.atomic import check_interrupted
+    from stringsplice.splice import solve
 
-    def chunks() -> Iterator[tuple[int, Any]]:
-        step = CHUNK[o["precision"]]
-        for i in range(0, n, step):
-            check_interrupted()  # an interrupt whose exception was lost stops here
-            j = min(i + step, n)
-            yield i, solve(grid(a, b, n, i, j), precision=o["precision"], digits=o["digits"])
+    step = CHUNK[a.precision]
+    for i in range(0, a.num, step):
+        check_interrupted()  # an interrupt whose exception was lost stops here
+        j = min(i + step, a.num)
+        yield i, solve(grid(a.kink_from, a.kink_to, a.num, i, j), precision=a.precision,
+                       digits=a.digits)
 
-    stream: Iterator[tuple[int, Any]] = chunks()
-    # never with --json/--csv; and not when the table goes to the same terminal, where
-    # the bar's carriage returns would garble it (with -o only a summary line follows)
-    text_to_terminal = o["output"] is None and _stdout_is_tty()
-    show_bar = (_stderr_is_tty() and not (o["as_json"] or o["as_csv"])
-                and not text_to_terminal and n > CHUNK[o["precision"]])
-    with _maybe_bar(show_bar, n) as bar:
+
+def emit(a: SweepArgs, minimum: dict[str, Any], stream: Chunks) -> None:
+    """Consume the chunks: into the file (with -o) and to stdout as JSON, CSV, a table, or
+    (with -o and no format) a one-line summary."""
+    digits = a.shown_digits
+    with _maybe_bar(_show_bar(a), a.num) as bar:
         stream = _advancing(stream, bar)
-        if o["output"] is not None:
-            stream = _writing(stream, o, minimum, digits)
-        if o["as_json"]:
-            _emit_json(header, stream, digits)
-        elif o["as_csv"]:
+        if a.output is not None:
+            stream = _writing(stream, a, minimum)
+        if a.as_json:
+            stream_json(sys.stdout, _header(a, minimum), "rows",
+                        (json_rows(dict(zip(COLUMNS, r, strict=True)) for r in _rows(sp, digits))
+                         for _, sp in stream), digits)
+        elif a.as_csv:
             _emit_csv(stream, digits)
             click.echo(f"# {_minimum_line(minimum, digits)}", err=True)
-        elif o["output"] is None:
+        elif a.output is None:
             _emit_table(stream, digits)
             click.echo(_minimum_line(minimum, digits))
         else:
             for _ in stream:
                 pass
-            click.echo(f"{n} kinks from {a!r} to {b!r}; {_minimum_line(minimum, digits)}")
-    if o["output"] is not None:
-        click.echo(f"wrote {o['output']}", err=True)
+            click.echo(f"{a.num} kinks from {a.kink_from!r} to {a.kink_to!r}; "
+                       f"{_minimum_line(minimum, digits)}")
+    if a.output is not None:
+        click.echo(f"wrote {a.output}", err=True)
+
+
+def _header(a: SweepArgs, minimum: dict[str, Any]) -> dict[str, Any]:
+    """The JSON object around the rows: the grid, the minimum, the precision."""
+    header: dict[str, Any] = {
+        "grid": {"from": a.kink_from, "to": a.kink_to, "num": a.num}, "minimum": minimum,
+        "precision": a.precision,
+    }
+    if a.high:
+        header["digits"] = a.digits
+    if a.output is not None:
+        header["output"] = a.output
+    return header
 
 
 def grid(a: float, b: float, n: int, i: int, j: int) -> Any:
@@ -184,6 +216,14 @@ def _stdout_is_tty() -> bool:
     return sys.stdout.isatty()
 
 
+def _show_bar(a: SweepArgs) -> bool:
+    # never with --json/--csv; and not when the table goes to the same terminal, where
+    # the bar's carriage returns would garble it (with -o only a summary line follows)
+    text_to_terminal = a.output is None and _stdout_is_tty()
+    return (_stderr_is_tty() and not (a.as_json or a.as_csv) and not text_to_terminal
+            and a.num > CHUNK[a.precision])
+
+
 def _minimum_line(m: dict[str, Any], digits: int | None) -> str:
     where_ = "inside" if m["in_range"] else "outside"
     return (f"E is least, {format_value(m['E'], digits)}, at kink "
@@ -209,26 +249,26 @@ def _maybe_bar(show: bool, n: int) -> Any:
     return click.progressbar(length=n, label="sweep", file=sys.stderr, show_eta=True)
 
 
-def _advancing(stream: Iterator[tuple[int, Any]], bar: Any) -> Iterator[tuple[int, Any]]:
+def _advancing(stream: Chunks, bar: Any) -> Chunks:
     for i, sp in stream:
         yield i, sp
         bar.update(len(sp.shape and sp.kink))
 
 
-def _writing(stream: Iterator[tuple[int, Any]], o: dict[str, Any],
-             minimum: dict[str, Any], digits: int | None) -> Iterator[tuple[int, Any]]:
+def _writing(stream: Chunks, a: SweepArgs, minimum: dict[str, Any]) -> Chunks:
     """Pass the chunks through, writing each to the HDF5 file; the file appears only when
     the last chunk is written."""
     from stringsplice.io import SweepWriter
 
     attrs: dict[str, Any] = {
-        "command_line": command_line(), "precision": o["precision"],
-        "kink_from": o["kink_from"], "kink_to": o["kink_to"], "num": o["num"],
+        "command_line": command_line(), "precision": a.precision,
+        "kink_from": a.kink_from, "kink_to": a.kink_to, "num": a.num,
     }
-    if digits is not None:
-        attrs["digits"] = digits
-    attrs.update(_minimum_attrs(minimum, digits))
-    with SweepWriter(o["output"], o["num"], attrs, force=o["force"]) as w:
+    if a.high:
+        attrs["digits"] = a.digits
+    attrs.update(_minimum_attrs(minimum, a.shown_digits))
+    assert a.output is not None
+    with SweepWriter(a.output, a.num, attrs, force=a.force) as w:
         for i, sp in stream:
             w.write(i, sp)
             yield i, sp
@@ -251,13 +291,13 @@ def _minimum_attrs(m: dict[str, Any], digits: int | None) -> dict[str, Any]:
     return out
 
 
-def _rows(sp: Any, digits: int | None) -> Iterator[list[str]]:
-    """Each kink's values as text: repr of float64 (round-trips), or decimal strings."""
+def _rows(sp: Any, digits: int | None) -> Iterator[list[Any]]:
+    """Each kink's COLUMNS: float64 values, or (high precision) the float64 kink and the
+    rest as decimal strings of ``digits`` digits."""
     import numpy as np
 
     if digits is None:
-        # repr of a Python float is the shortest string that round-trips
-        cols = [list(map(repr, np.asarray(getattr(sp, n), dtype=np.float64).ravel().tolist()))
+        cols = [np.asarray(getattr(sp, n), dtype=np.float64).ravel().tolist()
                 for n in COLUMNS]
         yield from map(list, zip(*cols, strict=True))
     else:
@@ -266,44 +306,24 @@ def _rows(sp: Any, digits: int | None) -> Iterator[list[str]]:
         kinks = np.asarray(sp.as_float().kink).reshape(-1).tolist()
         high = [np.asarray(getattr(sp, n)).reshape(-1) for n in COLUMNS[1:]]
         for j, k in enumerate(kinks):
-            yield [repr(k)] + [mpmath.nstr(c[j], digits, strip_zeros=False) for c in high]
+            yield [k] + [mpmath.nstr(c[j], digits, strip_zeros=False) for c in high]
 
 
-def _emit_json(header: dict[str, Any], stream: Iterator[tuple[int, Any]],
-               digits: int | None) -> None:
-    """One JSON object, sorted keys, its "rows" streamed a chunk at a time."""
-    head = dumps(header, digits)
-    assert all(k < "rows" for k in header), "rows must sort last"
-    out = sys.stdout
-    out.write(head[:-1] + ', "rows": [')
-    order = sorted(range(len(COLUMNS)), key=lambda j: COLUMNS[j])  # sort_keys within a row
-    quote = [digits is not None and j != 0 for j in order]  # high precision: strings
-    template = "{" + ", ".join(
-        f"{json.dumps(COLUMNS[j])}: " + ('"%s"' if q else "%s") for j, q in zip(order, quote,
-                                                                               strict=True)
-    ) + "}"
-    first = True
-    for _, sp in stream:
-        lines = [template % tuple(row[j] for j in order) for row in _rows(sp, digits)]
-        if lines:
-            out.write(("" if first else ", ") + ", ".join(lines))
-            first = False
-    out.write("]}\n")
-    out.flush()
+def _text(row: list[Any]) -> list[str]:
+    # repr of a Python float is the shortest string that round-trips
+    return [v if isinstance(v, str) else repr(v) for v in row]
 
 
-def _emit_csv(stream: Iterator[tuple[int, Any]], digits: int | None) -> None:
+def _emit_csv(stream: Chunks, digits: int | None) -> None:
     out = sys.stdout
     out.write(",".join(COLUMNS) + "\n")
     for _, sp in stream:
-        out.write("".join(",".join(row) + "\n" for row in _rows(sp, digits)))
+        out.write("".join(",".join(_text(row)) + "\n" for row in _rows(sp, digits)))
     out.flush()
 
 
-def _emit_table(stream: Iterator[tuple[int, Any]], digits: int | None) -> None:
+def _emit_table(stream: Chunks, digits: int | None) -> None:
     width = 22 if digits is None else digits + 8
-    click.echo("  ".join(f"{c:>{width}}" for c in COLUMNS))
+    click.echo(next(columns([COLUMNS], width)))
     for _, sp in stream:
-        click.echo("\n".join("  ".join(f"{v:>{width}}" for v in row)
-                             for row in _rows(sp, digits)))
-
+        click.echo("\n".join(columns(map(_text, _rows(sp, digits)), width)))

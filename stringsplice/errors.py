@@ -1,8 +1,28 @@
-"""Exceptions raised by stringsplice: one root class, each also a built-in kind."""
+"""Exceptions raised by stringsplice: one root class, each also a built-in kind.
+
+Light on purpose (math only): the command line imports it to check a kink before numpy loads.
+"""
 
 from __future__ import annotations
 
 import math
+
+#: The kink domain, [KINK_RANGE[0], KINK_RANGE[1]): the one place its bounds are written.
+KINK_RANGE = (0.0, math.pi / 2)
+
+#: Why a kink is outside KINK_RANGE, by KinkOutOfRange.reason.
+KINK_REASONS = {
+    "not a number": "it is not a number",
+    "not finite": "it is not a finite number",
+    "negative": (
+        "a negative kink needs c < 0, but c = (mu_tilde s_m^(3/2) - t^2)^(1/2)/|t| "
+        "is a square root and never negative"
+    ),
+    "too large": (
+        "a kink of pi/2 or more needs c = infinity, a splice point moving "
+        "infinitely fast, with d^2 = 0"
+    ),
+}
 
 
 class StringspliceError(Exception):
@@ -14,29 +34,41 @@ class KinkOutOfRange(ValueError, StringspliceError):
 
     Attributes
     ----------
-    kink : the offending value (the first one found, for array input).
+    kink : the offending value (the first one found, for array input); a str if it could
+        not be read as a number.
+    low, high : the valid range, low <= kink < high (KINK_RANGE).
+    reason : a key of KINK_REASONS: "not a number", "not finite", "negative", "too large".
     """
 
     def __init__(self, kink: float | str) -> None:
         self.kink = kink
+        self.low, self.high = KINK_RANGE
         if isinstance(kink, str):
-            why = "it is not a number"
+            self.reason = "not a number"
         elif math.isnan(kink) or math.isinf(kink):
-            why = "it is not a finite number"
-        elif kink < 0:
-            why = (
-                "a negative kink needs c < 0, but c = (mu_tilde s_m^(3/2) - t^2)^(1/2)/|t| "
-                "is a square root and never negative"
-            )
+            self.reason = "not finite"
+        elif kink < self.low:
+            self.reason = "negative"
         else:
-            why = (
-                "a kink of pi/2 or more needs c = infinity, a splice point moving "
-                "infinitely fast, with d^2 = 0"
-            )
-        super().__init__(
-            f"kink {kink!r} is outside the valid range 0 <= kink < pi/2 "
-            f"(= {math.pi / 2!r}): no pseudosolution exists there, because {why}"
+            self.reason = "too large"
+        super().__init__(self.message())
+
+    def message(self, shown: str | None = None) -> str:
+        """The message, naming the kink as ``shown`` (default: its repr), e.g. as typed."""
+        shown = repr(self.kink) if shown is None else shown
+        return (
+            f"kink {shown} is outside the valid range {self.low:g} <= kink < pi/2 "
+            f"(= {self.high!r}): no pseudosolution exists there, because "
+            f"{KINK_REASONS[self.reason]}"
         )
+
+
+def check_kink_value(kink: float) -> float:
+    """One kink as a float, or KinkOutOfRange: the scalar check, without numpy."""
+    low, high = KINK_RANGE
+    if not (math.isfinite(kink) and low <= kink < high):
+        raise KinkOutOfRange(float(kink))
+    return float(kink)
 
 
 class ParameterError(ValueError, StringspliceError):

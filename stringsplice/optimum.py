@@ -40,11 +40,13 @@ def _h(sa: Any, sqrt: Any) -> Any:
     return r * ((4 * s2 - 25) * s2 - 10) - sa * ((25 * s2 - 105) * s2 - 19)
 
 
-def _illinois(f: Callable[[float], float], a: float, b: float, rtol: float
-              ) -> tuple[float, int, int]:
+def _illinois(f: Callable[[float], float], a: float, b: float, rtol: float,
+              maxiter: int = 200) -> tuple[float, int, int, bool]:
     """Root of f in [a, b] (f(a) f(b) < 0) by the Illinois variant of regula falsi: the
     bracket always holds the root, convergence is superlinear, and it stops once the
-    bracket is narrower than rtol |x| (or f hits 0). Returns (root, iterations, calls).
+    bracket is narrower than rtol |x| (or f hits 0). Returns (root, iterations, calls,
+    converged); after ``maxiter`` iterations without converging, the last estimate with
+    converged False (as scipy's RootResults.converged).
 
     Pure Python floats: the minimum needs no scipy, which costs 0.4 s to import.
     """
@@ -53,12 +55,12 @@ def _illinois(f: Callable[[float], float], a: float, b: float, rtol: float
     if not fa * fb < 0:
         raise ParameterError(f"no sign change of the derivative in [{a}, {b}]")
     side = 0
-    for iterations in range(1, 200):
+    for iterations in range(1, maxiter + 1):
         x = (a * fb - b * fa) / (fb - fa)
         fx = f(x)
         calls += 1
         if fx == 0:
-            return x, iterations, calls
+            return x, iterations, calls, True
         if fx * fb < 0:  # root in [x, b]: drop a
             a, fa = b, fb
             if side == -1:
@@ -70,8 +72,8 @@ def _illinois(f: Callable[[float], float], a: float, b: float, rtol: float
             side = 1
         b, fb = x, fx
         if abs(b - a) <= rtol * abs(b):
-            return b, iterations, calls
-    raise ParameterError("the root finder did not converge in 200 iterations")
+            return b, iterations, calls, True
+    return b, maxiter, calls, False
 
 
 def _kink_from_sin_alpha(sa: Any, atan: Any, sqrt: Any) -> Any:
@@ -84,8 +86,11 @@ class ErrorMinimum:
     """Where E(kink) is least. ``splice`` holds c, d^2, phi_e, E there.
 
     kink : the minimizing kink (rad). rtol : the tolerance handed to the root finder.
-    iterations, function_calls, converged : as reported by the root finder (mpmath's
-    findroot reports no counts: None in high precision).
+    iterations, function_calls : as reported by the root finder (mpmath's findroot reports
+    no counts: None in high precision).
+    converged : whether the root finder met its tolerance (double: the bracket narrower
+    than rtol |x|; high: findroot's own test, |h|^2 <= its tol); if not, ``kink`` is its
+    last estimate.
     """
 
     kink: Any
@@ -115,18 +120,20 @@ def error_minimum(
             raise ParameterError(
                 f"rtol must be a finite number >= 4*eps = {DEFAULT_RTOL!r}, got {rtol!r}"
             )
-        sa, iterations, calls = _illinois(lambda x: _h(x, math.sqrt), 0.5, 1.0, rtol)
+        sa, iterations, calls, converged = _illinois(lambda x: _h(x, math.sqrt), 0.5, 1.0,
+                                                     rtol)
         kink = float(_kink_from_sin_alpha(sa, math.atan, math.sqrt))
         sol = solve(kink, params)
-        return ErrorMinimum(kink, sol.E, sol, rtol, iterations, calls, True)
+        return ErrorMinimum(kink, sol.E, sol, rtol, iterations, calls, converged)
     if precision == "high":
         import mpmath
 
         with mpmath.workdps(digits + 10):
             tol = mpmath.mp.eps * 2**10  # findroot's own default at this precision
             sa = mpmath.findroot(lambda x: _h(x, mpmath.sqrt), (0.5, 1.0),
-                                 solver="anderson", tol=tol)
+                                 solver="anderson", tol=tol, verify=False)
+            converged = bool(abs(_h(sa, mpmath.sqrt)) ** 2 <= tol)  # findroot's verify test
             kink = _kink_from_sin_alpha(sa, mpmath.atan, mpmath.sqrt)
             sol = solve(kink, params, precision="high", digits=digits)
-            return ErrorMinimum(+kink, sol.E, sol, float(tol), None, None, True)
+            return ErrorMinimum(+kink, sol.E, sol, float(tol), None, None, converged)
     raise ParameterError(f"precision must be 'double' or 'high', got {precision!r}")

@@ -7,8 +7,10 @@ from dataclasses import dataclass
 
 from .errors import ParameterError
 
-#: The paper's choice, "for simplicity": with mu = 1 it makes sigma^b = sqrt(s).
-MU_TILDE_PAPER = 16.0 / 9.0
+#: The paper's choice, "for simplicity": with mu = 1 it makes sigma^b = sqrt(s). As an exact
+#: fraction (numerator, denominator) too, for callers that work beyond float64.
+MU_TILDE_PAPER_FRACTION = (16, 9)
+MU_TILDE_PAPER = MU_TILDE_PAPER_FRACTION[0] / MU_TILDE_PAPER_FRACTION[1]
 
 
 def positive(name: str, value: float) -> float:

@@ -13,6 +13,7 @@ A scene adds a uniform velocity V to every point: X -> X + V t.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -28,6 +29,17 @@ from .splice import Splice, solve
 FloatArray = NDArray[np.float64]
 
 SCENES = ("sym", "pull", "none")
+
+#: The bulk's fields, in groups computed together, as functions of (s, t, w, phi, params):
+#: w is the bulk root at (s, t) and phi = bulk.angle(t, w).
+BULK_FIELDS: tuple[tuple[tuple[str, ...], Callable[..., tuple[Any, ...]]], ...] = (
+    (("x", "y"), lambda s, t, w, phi, p: bulk.position(s, phi)),
+    (("phi",), lambda s, t, w, phi, p: (phi,)),
+    (("sigma",), lambda s, t, w, phi, p: (bulk.stress(s, p),)),
+    (("kappa",), lambda s, t, w, phi, p: (bulk.curvature(s, t, w),)),
+    (("vx", "vy"), lambda s, t, w, phi, p: bulk.velocity(s, phi, p)),
+    (("ax", "ay"), lambda s, t, w, phi, p: bulk.acceleration(s, phi, w, p)),
+)
 
 
 @dataclass(frozen=True)
@@ -178,31 +190,16 @@ class Pseudosolution(Model):
 
     def _fill_bulk(self, out: dict[str, FloatArray], m: Any, s: FloatArray, t: FloatArray,
                    sm: FloatArray, names: tuple[str, ...]) -> None:
+        """The bulk solution (module ``bulk``) where ``m``: each of BULK_FIELDS' groups
+        computed only if one of its fields is asked for."""
         sb, tb = s[m], t[m]
         w = self._bulk_root(sb, tb, sm[m])
         phi = bulk.angle(tb, w)
-        p = self.params
-        if "x" in names or "y" in names:
-            x, y = bulk.position(sb, phi)
-            for n, v in (("x", x), ("y", y)):
-                if n in names:
-                    out[n][m] = v
-        if "phi" in names:
-            out["phi"][m] = phi
-        if "sigma" in names:
-            out["sigma"][m] = bulk.stress(sb, p)
-        if "kappa" in names:
-            out["kappa"][m] = bulk.curvature(sb, tb, w)
-        if "vx" in names or "vy" in names:
-            vx, vy = bulk.velocity(sb, phi, p)
-            for n, v in (("vx", vx), ("vy", vy)):
-                if n in names:
-                    out[n][m] = v
-        if "ax" in names or "ay" in names:
-            ax, ay = bulk.acceleration(sb, phi, w, p)
-            for n, v in (("ax", ax), ("ay", ay)):
-                if n in names:
-                    out[n][m] = v
+        for group, compute in BULK_FIELDS:
+            if any(n in names for n in group):
+                for n, v in zip(group, compute(sb, tb, w, phi, self.params), strict=True):
+                    if n in names:
+                        out[n][m] = v
 
     def _fill_end(self, out: dict[str, FloatArray], m: Any, s: FloatArray, t: FloatArray,
                   sm: FloatArray, names: tuple[str, ...], exact: bool) -> None:

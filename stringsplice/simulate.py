@@ -25,7 +25,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -95,6 +95,9 @@ class PseudosolutionTow:
     """
 
     model: Pseudosolution
+    #: sqrt(mu_tilde) L^(3/4) and V0 = (8 / (3 sqrt(mu_tilde))) L^(1/4), derived once
+    _r: float = field(init=False, repr=False, compare=False)
+    _v: float = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         p = self.model.params
@@ -107,7 +110,7 @@ class PseudosolutionTow:
         # this runs once per right-hand side, where numpy's per-call overhead would cost 4x.
         m = self.model
         t = float(t)
-        L, r, v = m.params.length, self._r, self._v  # type: ignore[attr-defined]
+        L, r, v = m.params.length, self._r, self._v
         at = abs(t)
         if at >= m.half_window:
             raise DomainError(f"the towed end is on the bulk only for |t| < T, got t = {t!r}")

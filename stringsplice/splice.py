@@ -14,7 +14,6 @@ in [0, pi/2), with no iteration and no tolerance.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from types import ModuleType
@@ -23,14 +22,14 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import KinkOutOfRange, ParameterError
+from .errors import KINK_RANGE, KinkOutOfRange, ParameterError
 from .params import StringParams
 
 Precision = Literal["double", "high"]
 FloatArray = NDArray[np.float64]
 
-#: Upper end (excluded) of the kink domain.
-KINK_MAX = math.pi / 2
+#: Upper end (excluded) of the kink domain (errors.KINK_RANGE says it once).
+KINK_MAX = KINK_RANGE[1]
 
 
 def check_kink(kink: ArrayLike) -> FloatArray:
@@ -161,37 +160,41 @@ def solve(
         return _solve_high(kink, params, digits, exact_params or {})
     if exact_params:
         raise ParameterError("exact_params are used only with precision='high'")
-    k = check_kink(kink)
     if precision == "double":
-        f = _closed_forms(k, np)
-        c2p1 = 1.0 + f["c"] * f["c"]
-        mt, mu, length = params.mu_tilde, params.mu, params.length
-        # cube roots and square roots taken separately: no intermediate overflow for
-        # extreme mu_tilde or L; half_window uses the same operations as
-        # Pseudosolution.splice_time(L), bit for bit
-        with np.errstate(over="ignore"):  # checked just below
-            half_window = np.full(c2p1.shape, length) ** 0.75 * np.sqrt(mt / c2p1)
-            prefactor = (4.0 / 9.0) * mu * f["d2"] * (np.cbrt(c2p1) / np.cbrt(mt)) ** 2
-        if not (np.all(np.isfinite(half_window)) and np.all(half_window > 0)
-                and np.all(np.isfinite(prefactor))):
-            raise ParameterError(
-                "mu, mu_tilde and length are too extreme: the window T or the acceleration "
-                "prefactor is not a positive finite float64"
-            )
-        return Splice(
-            kink=k[()],
-            c=f["c"][()],
-            d2=f["d2"][()],
-            phi_e=f["phi_e"][()],
-            phi_b=f["phi_b"][()],
-            E=f["E"][()],
-            phase_shift=(2.0 * f["phi_e"])[()],
-            accel_prefactor=prefactor[()],
-            half_window=half_window[()],
-            params=params,
-            precision="double",
-        )
+        return _solve_double(check_kink(kink), params)
     raise ParameterError(f"precision must be 'double' or 'high', got {precision!r}")
+
+
+def _solve_double(k: FloatArray, params: StringParams) -> Splice:
+    """The closed forms in float64 for checked kinks ``k``, with T and P."""
+    f = _closed_forms(k, np)
+    c2p1 = 1.0 + f["c"] * f["c"]
+    mt, mu, length = params.mu_tilde, params.mu, params.length
+    # cube roots and square roots taken separately: no intermediate overflow for
+    # extreme mu_tilde or L; half_window uses the same operations as
+    # Pseudosolution.splice_time(L), bit for bit
+    with np.errstate(over="ignore"):  # checked just below
+        half_window = np.full(c2p1.shape, length) ** 0.75 * np.sqrt(mt / c2p1)
+        prefactor = (4.0 / 9.0) * mu * f["d2"] * (np.cbrt(c2p1) / np.cbrt(mt)) ** 2
+    if not (np.all(np.isfinite(half_window)) and np.all(half_window > 0)
+            and np.all(np.isfinite(prefactor))):
+        raise ParameterError(
+            "mu, mu_tilde and length are too extreme: the window T or the acceleration "
+            "prefactor is not a positive finite float64"
+        )
+    return Splice(
+        kink=k[()],
+        c=f["c"][()],
+        d2=f["d2"][()],
+        phi_e=f["phi_e"][()],
+        phi_b=f["phi_b"][()],
+        E=f["E"][()],
+        phase_shift=(2.0 * f["phi_e"])[()],
+        accel_prefactor=prefactor[()],
+        half_window=half_window[()],
+        params=params,
+        precision="double",
+    )
 
 
 def _high_kinks(kink: Any) -> NDArray[Any]:

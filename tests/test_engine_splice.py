@@ -168,6 +168,20 @@ def test_error_minimum(reference):
     with mpmath.workdps(50):
         assert abs(h.kink - mpmath.mpf(ref["kink"])) < mpmath.mpf("1e-35")
         assert abs(h.E - mpmath.mpf(ref["E"])) < mpmath.mpf("1e-35")
+    assert h.converged
+
+
+def test_root_finder_reports_not_converging():
+    # converged is the root finder's own verdict: cut off early, it says so (and still
+    # keeps the root bracketed), instead of claiming convergence
+    from stringsplice.optimum import _illinois
+
+    f = lambda x: x**3 - 2.0  # noqa: E731  root 2^(1/3), independent of the engine's h
+    root, iterations, calls, converged = _illinois(f, 0.0, 2.0, 4e-16, maxiter=3)
+    assert (iterations, converged) == (3, False)
+    assert 0.0 < root < 2.0
+    root, _, _, converged = _illinois(f, 0.0, 2.0, 4e-16)
+    assert converged and root == pytest.approx(2.0 ** (1 / 3), rel=1e-15)
 
 
 def test_error_minimum_tolerance_is_checked():

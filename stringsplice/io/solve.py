@@ -86,29 +86,40 @@ def write_solve(
         f.attrs["title"] = (f"stringsplice pseudosolution, kink {float(sp.kink)!r}, "
                             f"scene {ps.scene.name}")
         if names:
-            g = f.create_group("snapshots")
-            g.attrs["description"] = "the string at evenly spaced instants over [-T, T]"
-            ts, ss = scale(g, "t", t), scale(g, "s", s)
-            variable(g, "s_m", [ts], ps.splice_point(t))
-            # chunk by frame (a plot reads one frame cheaply); gzip+shuffle saves ~20%
-            opts: dict[str, Any] = {"chunks": (1, s.size), "compression": "gzip",
-                                    "compression_opts": 4, "shuffle": True}
-            dsets = {n: variable(g, n, [ts, ss], **opts) for n in names}
-            step = max(1, BLOCK_VALUES // max(1, s.size))
-            for i in range(0, t.size, step):
-                check_interrupted()  # one lost in h5py's callbacks stops here
-                out.check()  # a full disk stops here, not after every frame
-                block = ps.fields(s, t[i:i + step], names)
-                for n in names:
-                    dsets[n][i:i + step] = block.values[n]
+            _write_snapshots(out, ps, t, s, names)
         if splice_trajectory:
-            g = f.create_group("splice")
-            g.attrs["description"] = "the splice point's trajectory, densely sampled over [-T, T]"
-            tt = trajectory_times(t, ps.half_window)
-            sm, x, y = ps.splice_trajectory(tt)
-            ts = scale(g, "t", tt)
-            for n, v in (("s_m", sm), ("x", x), ("y", y)):
-                ds = variable(g, n, [ts], v)
-                if n != "s_m":
-                    ds.attrs["long_name"] = f"splice-point {INFO[n][0]}"
+            _write_trajectory(f, ps, t)
     return Path(path)
+
+
+def _write_snapshots(out: Any, ps: Pseudosolution, t: FloatArray, s: FloatArray,
+                     names: Sequence[str]) -> None:
+    """The group ``snapshots``: s_m(t) and the fields on t x s, a block of frames at a time."""
+    g = out.file.create_group("snapshots")
+    g.attrs["description"] = "the string at evenly spaced instants over [-T, T]"
+    ts, ss = scale(g, "t", t), scale(g, "s", s)
+    variable(g, "s_m", [ts], ps.splice_point(t))
+    # chunk by frame (a plot reads one frame cheaply); gzip+shuffle saves ~20%
+    opts: dict[str, Any] = {"chunks": (1, s.size), "compression": "gzip",
+                            "compression_opts": 4, "shuffle": True}
+    dsets = {n: variable(g, n, [ts, ss], **opts) for n in names}
+    step = max(1, BLOCK_VALUES // max(1, s.size))
+    for i in range(0, t.size, step):
+        check_interrupted()  # one lost in h5py's callbacks stops here
+        out.check()  # a full disk stops here, not after every frame
+        block = ps.fields(s, t[i:i + step], names)
+        for n in names:
+            dsets[n][i:i + step] = block.values[n]
+
+
+def _write_trajectory(f: Any, ps: Pseudosolution, t: FloatArray) -> None:
+    """The group ``splice``: the splice point's trajectory, densely sampled over [-T, T]."""
+    g = f.create_group("splice")
+    g.attrs["description"] = "the splice point's trajectory, densely sampled over [-T, T]"
+    tt = trajectory_times(t, ps.half_window)
+    sm, x, y = ps.splice_trajectory(tt)
+    ts = scale(g, "t", tt)
+    for n, v in (("s_m", sm), ("x", x), ("y", y)):
+        ds = variable(g, n, [ts], v)
+        if n != "s_m":
+            ds.attrs["long_name"] = f"splice-point {INFO[n][0]}"

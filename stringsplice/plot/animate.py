@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import os
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.collections import LineCollection
@@ -43,13 +44,7 @@ def animate(c: Contents, path: str | os.PathLike[str], *, fps: int = 5, dpi: int
         fig = Figure(figsize=(4.0, min(4.0 * aspect(x, y) + 0.8, 5.0)), dpi=dpi,
                      layout="constrained")
         canvas = FigureCanvasAgg(fig)
-        ax = fig.add_subplot()
-        pad = 0.04 * max(np.ptp(x), np.ptp(y), 1e-12)
-        ax.set_xlim(x.min() - pad, x.max() + pad)
-        ax.set_ylim(y.min() - pad, y.max() + pad)
-        ax.set_aspect("equal", adjustable="box")
-        ax.set_xlabel(label("x", units(c, "snapshots", "x")))
-        ax.set_ylabel(label("y", units(c, "snapshots", "y")))
+        ax = _axes(fig, c, x, y)
         ghosts = LineCollection([], lw=0.8)
         ax.add_collection(ghosts)
         (path_line,) = ax.plot([], [], color="k", lw=0.8)
@@ -69,12 +64,7 @@ def animate(c: Contents, path: str | os.PathLike[str], *, fps: int = 5, dpi: int
         frames = []
         for i in range(t.size):
             check_interrupted()
-            # the last GHOSTS snapshots, fading with age (all earlier ones, as before,
-            # made the frames' cost grow with their number)
-            first = max(0, i - GHOSTS)
-            ghosts.set_segments([np.c_[x[j], y[j]] for j in range(first, i)])
-            age = (i - np.arange(first, i)) / (GHOSTS + 1)
-            ghosts.set_color([(0.45, 0.45, 0.45, 0.55 * (1 - a)) for a in age])
+            _set_ghosts(ghosts, x, y, i)
             line.set_data(x[i], y[i])
             if traj is not None:
                 upto = traj["t"] <= t[i]
@@ -90,3 +80,24 @@ def animate(c: Contents, path: str | os.PathLike[str], *, fps: int = 5, dpi: int
             frames[0].save(tmp, format="GIF", save_all=True, append_images=frames[1:],
                            duration=int(1000 / fps), loop=0)
     return Path(path)
+
+
+def _axes(fig: Figure, c: Contents, x: Any, y: Any) -> Any:
+    """The animation's axes, fixed to the whole motion's extent, equal aspect."""
+    ax = fig.add_subplot()
+    pad = 0.04 * max(np.ptp(x), np.ptp(y), 1e-12)
+    ax.set_xlim(x.min() - pad, x.max() + pad)
+    ax.set_ylim(y.min() - pad, y.max() + pad)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel(label("x", units(c, "snapshots", "x")))
+    ax.set_ylabel(label("y", units(c, "snapshots", "y")))
+    return ax
+
+
+def _set_ghosts(ghosts: LineCollection, x: Any, y: Any, i: int) -> None:
+    """The last GHOSTS snapshots before frame i, fading with age (all earlier ones, as
+    before, made the frames' cost grow with their number)."""
+    first = max(0, i - GHOSTS)
+    ghosts.set_segments([np.c_[x[j], y[j]] for j in range(first, i)])
+    age = (i - np.arange(first, i)) / (GHOSTS + 1)
+    ghosts.set_color([(0.45, 0.45, 0.45, 0.55 * (1 - a)) for a in age])

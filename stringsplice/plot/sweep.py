@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import matplotlib as mpl
 import numpy as np
 from matplotlib.figure import Figure
@@ -57,18 +59,7 @@ def sweep_figure(c: Contents) -> Figure:
             if x[0] < FLAT_KINK < x[-1] and gid != "E-closeup":
                 ax.axvline(FLAT_KINK, color="0.5", lw=0.8, ls=":")
         if np.all(E > 0) and E.max() > 10 * E.min():
-            axes[0].set_yscale("log")
-            if E.max() <= 1e3 * E.min():
-                # a few decades (the default range): 1-2-5 ticks, as plain numbers
-                axes[0].yaxis.set_major_locator(mpl.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
-                axes[0].yaxis.set_major_formatter(
-                    mpl.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
-                axes[0].yaxis.set_minor_formatter(mpl.ticker.NullFormatter())
-            # more (near pi/2, E grows without bound): matplotlib's own decade ticks, since
-            # subs over many decades leave LogLocator no ticks at all
-            axes[0].annotate(r"$\pi/2 - 1$", xy=(FLAT_KINK, 1.0),
-                             xycoords=("data", "axes fraction"), xytext=(3, -11),
-                             textcoords="offset points", color="0.4")
+            _log_axis(axes[0], E)
         cs = g["c"]
         if np.nanmax(cs) > 1e3:
             # c = 1.5 tan(kink) grows without bound near pi/2: linear up to 1, logarithmic
@@ -94,3 +85,17 @@ def sweep_figure(c: Contents) -> Figure:
 def figures(c: Contents) -> dict[str, Figure]:
     """{"sweep": the figure}, if the file holds a sweep."""
     return {"sweep": sweep_figure(c)} if "sweep" in c else {}
+
+
+def _log_axis(ax: Any, E: Any) -> None:
+    """Panel (a) on a log scale, for E spanning more than a decade."""
+    ax.set_yscale("log")
+    if E.max() <= 1e3 * E.min():
+        # a few decades (the default range): 1-2-5 ticks, as plain numbers
+        ax.yaxis.set_major_locator(mpl.ticker.LogLocator(subs=(1.0, 2.0, 5.0)))
+        ax.yaxis.set_major_formatter(mpl.ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.yaxis.set_minor_formatter(mpl.ticker.NullFormatter())
+    # more (near pi/2, E grows without bound): matplotlib's own decade ticks, since
+    # subs over many decades leave LogLocator no ticks at all
+    ax.annotate(r"$\pi/2 - 1$", xy=(FLAT_KINK, 1.0), xycoords=("data", "axes fraction"),
+                xytext=(3, -11), textcoords="offset points", color="0.4")

@@ -1,0 +1,151 @@
+"""``--config FILE.toml``: a TOML file of option values, under the command line.
+
+``--config`` is an eager option: its callback runs before any other option is processed,
+reads the file, checks every key and value against the command's own options, and puts the
+values in ``ctx.default_map``. Click then takes each configured value through its option's
+type like a typed one, ``ctx.get_parameter_source(name)`` is DEFAULT_MAP for it (and
+COMMANDLINE for a typed one, which wins), and the command sees plain parameters.
+
+click's default_map alone would ignore a misspelt key and take TOML's ``nan``: hence the
+checks here (docs/cli.md, "Config files").
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import click
+from click.core import ParameterSource
+
+from .types import FieldList, Number
+
+#: Sources that mean "the user typed it": a config file never overrides these.
+TYPED = (ParameterSource.COMMANDLINE, ParameterSource.ENVIRONMENT, ParameterSource.PROMPT)
+#: Options a file may not set: where the output goes, and the file itself.
+NOT_CONFIGURABLE = ("output", "force", "config")
+
+
+def config_key(param: click.Parameter) -> str:
+    """The config-file key of an option: its long flag without the dashes (``--mu-tilde``
+    -> ``mu_tilde``; a file may also write ``mu-tilde``)."""
+    longs = [o for o in getattr(param, "opts", []) if o.startswith("--")]
+    flag = max(longs, key=len) if longs else f"--{param.name}"
+    return flag[2:].replace("-", "_")
+
+
+def configurable(command: click.Command) -> dict[str, click.Parameter]:
+    """Config key -> option, for every option of ``command`` a file may set: all but the
+    flags (--json, --csv, --force) and NOT_CONFIGURABLE."""
+    return {config_key(p): p for p in command.params
+            if isinstance(p, click.Option) and not p.is_flag
+            and p.name not in NOT_CONFIGURABLE}
+
+
+def typed(ctx: click.Context, name: str) -> bool:
+    """Whether the user gave option ``name`` on the command line (not the file, no default)."""
+    return ctx.get_parameter_source(name) in TYPED
+
+
+def given(ctx: click.Context, name: str) -> bool:
+    """Whether option ``name`` was typed or set by the config file."""
+    return typed(ctx, name) or ctx.get_parameter_source(name) is ParameterSource.DEFAULT_MAP
+
+
+def where(ctx: click.Context, name: str) -> str:
+    """How a message names option ``name``: its flag if typed, else its config key."""
+    param = next(p for p in ctx.command.params if p.name == name)
+    key = config_key(param)
+    return f"'--{key.replace('_', '-')}'" if typed(ctx, name) else f"config key {key!r}"
+
+
+def _toml_type_ok(param: click.Parameter, value: Any) -> bool:
+    """Whether a TOML value has a Python type the option's type takes (a bool never
+    counts as a number)."""
+    t = param.type
+    if isinstance(value, bool):
+        return isinstance(t, click.types.BoolParamType)
+    if isinstance(t, Number):
+        return isinstance(value, (int, float, str))
+    if isinstance(t, (click.IntRange, click.types.IntParamType)):
+        return isinstance(value, int)
+    if isinstance(t, click.Choice):
+        return isinstance(value, str)
+    if isinstance(t, FieldList):
+        return isinstance(value, (str, list))
+    return False
+
+
+def _type_name(param: click.Parameter) -> str:
+    t = param.type
+    if isinstance(t, Number):
+        return "a number (or a fraction string such as \"4/9\")"
+    if isinstance(t, (click.IntRange, click.types.IntParamType)):
+        return "an integer"
+    if isinstance(t, click.Choice):
+        return "one of " + ", ".join(map(repr, t.choices))
+    if isinstance(t, FieldList):
+        return "a list of field names"
+    return t.name
+
+
+def load_toml(path: str) -> dict[str, Any]:
+    """The TOML file at ``path``, or a one-line click.UsageError saying what is wrong."""
+    try:
+        import tomllib
+    except ModuleNotFoundError:  # Python 3.10
+        import tomli as tomllib  # type: ignore[no-redef]
+
+    try:
+        with open(path, "rb") as f:
+            return tomllib.load(f)
+    except OSError as e:
+        raise click.UsageError(f"config {path}: {e.strerror}") from None
+    except tomllib.TOMLDecodeError as e:
+        raise click.UsageError(f"config {path}: not valid TOML: {e}") from None
+    except UnicodeDecodeError as e:  # tomllib decodes the bytes itself, as UTF-8
+        raise click.UsageError(
+            f"config {path}: not UTF-8 text (byte 0x{e.object[e.start]:02x} at offset "
+            f"{e.start}); TOML files must be UTF-8"
+        ) from None
+
+
+def check_config(ctx: click.Context, path: str, data: dict[str, Any]) -> dict[str, Any]:
+    """The file's values by parameter name, each checked against its option: an unknown
+    key, a key given twice, a value of the wrong type or one the option's type rejects is
+    a click.UsageError (exit 2) naming the key and the file."""
+    params = configurable(ctx.command)
+    allowed = sorted(params)
+    out: dict[str, Any] = {}
+    for key, value in data.items():
+        param = params.get(key.replace("-", "_"))
+        if param is None or param.name is None:
+            raise click.UsageError(
+                f"config {path}: unknown key {key!r} for '{ctx.info_name}' "
+                f"(valid keys: {', '.join(allowed)})"
+            )
+        if param.name in out:
+            raise click.UsageError(f"config {path}: key {key!r} is given twice")
+        if not _toml_type_ok(param, value):
+            raise click.UsageError(
+                f"config {path}: key {key!r} must be {_type_name(param)}, got {value!r}"
+            )
+        try:  # here, to name the key; click converts the raw value again, as if typed
+            param.type.convert(value, param, ctx)
+        except click.BadParameter as e:
+            raise click.UsageError(f"config {path}: key {key!r}: {e.message}") from None
+        out[param.name] = value
+    return out
+
+
+def _read_config(ctx: click.Context, param: click.Parameter, path: str | None) -> None:
+    if path is None or ctx.resilient_parsing:
+        return
+    values = check_config(ctx, path, load_toml(path))
+    ctx.default_map = {**(ctx.default_map or {}), **values}
+
+
+config_opt = click.option(
+    "--config", type=click.Path(exists=True, dir_okay=False), default=None,
+    is_eager=True, expose_value=False, callback=_read_config,
+    help="Read options from this TOML file (keys as the long options, e.g. mu_tilde = "
+         "\"16/9\"); options given on the command line win.")

@@ -1,0 +1,148 @@
+"""Parameter types of the command line: numbers (fractions allowed) and field lists.
+
+Light: click and the standard library only, so that parsing never loads numpy. The field
+names come from the engine (stringsplice.fields.FIELD_NAMES), imported when a --fields value
+is converted: the default is applied after parsing (see solve), so ``--help`` and a bad
+kink still never import numpy.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import click
+
+
+def parse_number(text: str) -> float:
+    """A finite float from ``"0.44"``, ``"1e-3"`` or an exact fraction like ``"4/9"``."""
+    text = text.strip()
+    try:
+        if "/" in text:
+            from fractions import Fraction  # only when needed: it imports decimal
+
+            value = float(Fraction(text))
+        else:
+            value = float(text)
+    except (ValueError, ZeroDivisionError, OverflowError):
+        raise ValueError(f"{text!r} is not a number (write e.g. 0.44, 1e-3 or 4/9)") from None
+    if not math.isfinite(value):
+        raise ValueError(f"{text!r} is not a finite number")
+    return value
+
+
+class Numeral(float):
+    """A float that remembers the text it was written as (``"4/9"``, ``"1.5707963"``), so
+    that --precision high can take the kink with more digits than float64 holds."""
+
+    text: str
+
+    def __new__(cls, value: float, text: str) -> Numeral:
+        self = super().__new__(cls, value)
+        self.text = text
+        return self
+
+    def decimal(self, digits: int) -> str:
+        """The number as a decimal string good to about ``digits`` + 10 digits: a written
+        decimal as it is, a fraction p/q evaluated at that precision."""
+        if "/" not in self.text:
+            return self.text.strip()
+        from fractions import Fraction
+
+        import mpmath
+
+        f = Fraction(self.text.strip())
+        with mpmath.workdps(digits + 20):
+            return str(mpmath.mpf(f.numerator) / f.denominator)
+
+
+def written(value: float) -> str:
+    """A number as the user wrote it (a Numeral's text), else its repr."""
+    return value.text if isinstance(value, Numeral) else repr(float(value))
+
+
+class Number(click.ParamType):
+    """A finite float (click.FloatRange lets nan and inf through); fractions allowed.
+
+    ``positive=True`` also requires > 0.
+    """
+
+    name = "number"
+
+    def __init__(self, positive: bool = False) -> None:
+        self.positive = positive
+
+    def convert(self, value: Any, param: click.Parameter | None,
+                ctx: click.Context | None) -> Numeral:
+        if isinstance(value, bool):
+            self.fail(f"{value!r} is not a number", param, ctx)
+        if isinstance(value, (int, float)):
+            number = float(value)
+            if not math.isfinite(number):
+                self.fail(f"{value!r} is not a finite number", param, ctx)
+        elif isinstance(value, str):
+            try:
+                number = parse_number(value)
+            except ValueError as e:
+                self.fail(str(e), param, ctx)
+        else:
+            self.fail(f"{value!r} is not a number", param, ctx)
+        if self.positive and not number > 0:
+            self.fail(f"{value!r} is not positive", param, ctx)
+        number += 0.0  # -0 is 0: no "-0.0" in the output
+        return Numeral(number, value if isinstance(value, str) else repr(number))
+
+
+NUMBER = Number()
+POSITIVE = Number(positive=True)
+
+#: Words --fields accepts besides the engine's own field names and "splice" (the trajectory).
+FIELD_ALIASES: dict[str, tuple[str, ...]] = {
+    "snapshots": ("x", "y"),
+    "stress": ("sigma",),
+    "curvature": ("kappa",),
+    "angle": ("phi",),
+    "velocity": ("vx", "vy"),
+    "acceleration": ("ax", "ay"),
+}
+DEFAULT_FIELDS = "snapshots,splice,stress,curvature"
+
+
+class FieldList(click.ParamType):
+    """A comma-separated list of field names (or a TOML list of them) -> a tuple of the
+    engine's names in canonical order, plus ``"splice"`` if the trajectory is wanted."""
+
+    name = "fields"
+
+    def convert(self, value: Any, param: click.Parameter | None,
+                ctx: click.Context | None) -> tuple[str, ...]:
+        if isinstance(value, tuple):
+            return value
+        if isinstance(value, str):
+            items = [v.strip() for v in value.split(",")]
+        elif isinstance(value, list) and all(isinstance(v, str) for v in value):
+            items = [v.strip() for v in value]
+        else:
+            self.fail(f"{value!r} is not a list of field names", param, ctx)
+        from stringsplice.fields import FIELD_NAMES
+
+        chosen: set[str] = set()
+        for item in items:
+            if item == "all":
+                chosen.update((*FIELD_NAMES, "splice"))
+            elif item in FIELD_ALIASES:
+                chosen.update(FIELD_ALIASES[item])
+            elif item in FIELD_NAMES or item == "splice":
+                chosen.add(item)
+            else:
+                valid = ", ".join(["splice", *FIELD_NAMES, *FIELD_ALIASES, "all"])
+                self.fail(f"unknown field {item!r}; choose from {valid}", param, ctx)
+        if not chosen:
+            self.fail("name at least one field", param, ctx)
+        return tuple(n for n in (*FIELD_NAMES, "splice") if n in chosen)
+
+
+def fields_or_default(fields: tuple[str, ...] | None) -> tuple[str, ...]:
+    """``fields`` as given, or DEFAULT_FIELDS converted (--fields has no click default:
+    converting one at parse time would import the engine, and numpy, on every call)."""
+    return fields if fields is not None else FieldList().convert(DEFAULT_FIELDS, None, None)
