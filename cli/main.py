@@ -14,6 +14,8 @@ from typing import Any
 
 import click
 
+from stringsplice._version import __version__
+
 #: name -> "module of stringsplice.cli:click command". One line per command.
 COMMANDS: dict[str, str] = {
     "solve": "solve:solve",
@@ -23,7 +25,7 @@ COMMANDS: dict[str, str] = {
 }
 
 
-#: ctx.meta key under which the group keeps its arguments (see options.command_line).
+#: ctx.meta key under which the group keeps its arguments (see output.command_line).
 ARGV_KEY = "stringsplice.argv"
 
 
@@ -111,19 +113,10 @@ class LazyGroup(click.Group):
         return super().get_command(ctx, name)
 
 
-def _version(ctx: click.Context, param: click.Parameter, value: bool) -> None:
-    if not value or ctx.resilient_parsing:
-        return
-    from stringsplice._version import __version__
-
-    click.echo(f"stringsplice {__version__}")
-    ctx.exit()
-
-
 @click.group(name="stringsplice", cls=LazyGroup, lazy=COMMANDS,
              context_settings={"help_option_names": ["-h", "--help"]})
-@click.option("--version", is_flag=True, expose_value=False, is_eager=True,
-              callback=_version, help="Show the version and exit.")
+@click.version_option(__version__, "--version", prog_name="stringsplice",
+                      message="%(prog)s %(version)s", help="Show the version and exit.")
 def cli() -> None:
     """Free-end pseudosolutions of a moving inextensible string (Hanna & Santangelo,
     "At the end of a moving string"): solve the splice, sweep the kink, plot the paper's

@@ -7,6 +7,7 @@ from typing import Any
 
 import click
 
+from .config import typed
 from .errors import handle_errors
 from .options import force_opt
 
@@ -46,42 +47,65 @@ def plot(ctx: click.Context, file: str, outdir: str, fmt: str, animate: bool, dp
       stringsplice plot out.h5 -o figures --format pdf --animate
       stringsplice plot sweep.h5
     """
-    if not animate and ctx.get_parameter_source("fps") is click.core.ParameterSource.COMMANDLINE:
+    if not animate and typed(ctx, "fps"):
         raise click.UsageError("'--fps' is the GIF's frame rate: give --animate too.")
-    from stringsplice.io.atomic import OutputPathError, check_output_dir, check_output_path
+    from stringsplice.io.atomic import OutputPathError, check_output_dir
 
     try:
         directory = check_output_dir(outdir)
     except OutputPathError as e:
         raise click.BadParameter(str(e), param_hint="'-o' / '--output'") from None
-
     from stringsplice.io import read
-    from stringsplice.plot import RENDERERS, can_animate, save
-    from stringsplice.plot import animate as make_gif
 
     contents = read(file)
-    render = RENDERERS.get(contents.kind)
-    if render is None:
+    figures = render(file, contents, animate)
+    targets = plan(file, directory, figures, fmt, animate, force)
+    gif_dpi = dpi if typed(ctx, "dpi") else 100  # a GIF's frames are large at 150 dpi
+    emit(contents, figures, targets, fmt, dpi, gif_dpi, fps, force)
+
+
+def render(file: str, contents: Any, animate: bool) -> dict[str, Any]:
+    """The figures for what the file holds (its kind's renderer), checked non-empty."""
+    from stringsplice.plot import RENDERERS, can_animate
+
+    renderer = RENDERERS.get(contents.kind)
+    if renderer is None:
         raise click.ClickException(f"{file}: no figures for a {contents.kind!r} file")
     if animate and not can_animate(contents):
         raise click.UsageError(f"--animate needs snapshots (x, y), which {file} does not hold")
-    stem = Path(file).stem
-    figures = render(contents)
+    figures: dict[str, Any] = renderer(contents)
     if not figures and not animate:
         raise click.ClickException(f"{file}: holds nothing to plot")
-    targets: dict[str, Any] = {name: directory / f"{stem}-{name}.{fmt}" for name in figures}
+    return figures
+
+
+def plan(file: str, directory: Path, figures: dict[str, Any], fmt: str, animate: bool,
+         force: bool) -> dict[str, Path]:
+    """Figure name -> path (``motion``: the GIF), each refused before anything is written
+    if it exists and --force was not given."""
+    from stringsplice.io.atomic import OutputPathError, check_output_path
+
+    stem = Path(file).stem
+    targets = {name: directory / f"{stem}-{name}.{fmt}" for name in figures}
     if animate:
         targets["motion"] = directory / f"{stem}-motion.gif"
-    for target in targets.values():  # refuse before writing anything
+    for target in targets.values():
         try:
             check_output_path(target, force)
         except OutputPathError as e:
             raise click.BadParameter(str(e), param_hint="'-o' / '--output'") from None
+    return targets
+
+
+def emit(contents: Any, figures: dict[str, Any], targets: dict[str, Path], fmt: str,
+         dpi: int, gif_dpi: int, fps: int, force: bool) -> None:
+    """Save each figure, then the GIF (with --animate), printing each path as written."""
+    from stringsplice.plot import animate as make_gif
+    from stringsplice.plot import save
+
     for name, fig in figures.items():
         save(fig, targets[name], fmt, dpi=dpi, force=force)
         click.echo(str(targets[name]))
-    if animate:
-        typed = ctx.get_parameter_source("dpi") is click.core.ParameterSource.COMMANDLINE
-        gif_dpi = dpi if typed else 100
+    if "motion" in targets:
         make_gif(contents, targets["motion"], fps=fps, dpi=gif_dpi, force=force)
         click.echo(str(targets["motion"]))

@@ -24,7 +24,7 @@ from .options import (
     string_opts,
 )
 from .output import command_line, dumps, format_value, table
-from .types import DEFAULT_FIELDS, FieldList, Numeral, fields_or_default, written
+from .types import DEFAULT_FIELDS, FieldList, Numeral, written
 
 if TYPE_CHECKING:
     from stringsplice.splice import Precision
@@ -55,7 +55,7 @@ class SolveArgs:
     length: Numeral
     frames: int
     points: int
-    fields: tuple[str, ...] | None  # None: DEFAULT_FIELDS
+    fields: tuple[str, ...]
     precision: Precision
     digits: int
     as_json: bool
@@ -80,7 +80,7 @@ class SolveArgs:
               help="Snapshots evenly spaced over [-T, T] (with -o).")
 @click.option("--points", type=click.IntRange(2, MAX_POINTS), default=401, show_default=True,
               help="Points along s in [0, L] (with -o; frames x points at most 10^9).")
-@click.option("--fields", type=FieldList(), default=None, show_default=DEFAULT_FIELDS,
+@click.option("--fields", type=FieldList(), default=DEFAULT_FIELDS, show_default=True,
               help="What to compute and write (with -o), comma-separated: snapshots (x,y), "
                    "splice (trajectory), stress (sigma), curvature (kappa), angle (phi), "
                    "velocity (vx,vy), acceleration (ax,ay), or all.")
@@ -94,7 +94,7 @@ class SolveArgs:
 @handle_errors
 def solve(ctx: click.Context, kink: Numeral | None, scene: str, mu: Numeral,
           mu_tilde: Numeral, length: Numeral, frames: int, points: int,
-          fields: tuple[str, ...] | None, precision: Precision, digits: int, as_json: bool,
+          fields: tuple[str, ...], precision: Precision, digits: int, as_json: bool,
           output: str | None, force: bool) -> None:
     """Solve the jump conditions for one kink (--kink): print c, d^2, phi_e, phi_b, E, the
     phase shift, the acceleration prefactor P and the half window T.
@@ -193,9 +193,9 @@ def emit(ctx: click.Context, a: SolveArgs, sp: Any) -> None:
     if a.high:
         values["digits"] = a.digits
     if a.output is not None:
-        fields = write(ctx, a, sp, a.output)
+        write(ctx, a, sp, a.output)
         values.update(output=a.output, scene=a.scene, frames=a.frames, points=a.points,
-                      fields=list(fields))  # what was written
+                      fields=list(a.fields))  # what was written
     digits = a.shown_digits
     click.echo(dumps(values, digits) if a.as_json else table(*_table_rows(values, digits)))
     if a.output is not None:
@@ -216,14 +216,13 @@ def _table_rows(values: dict[str, Any], digits: int | None) -> tuple[str, list[A
     return head, rows
 
 
-def write(ctx: click.Context, a: SolveArgs, sp: Any, path: str) -> tuple[str, ...]:
-    """Write the scene's motion to ``path``; returns the fields written."""
+def write(ctx: click.Context, a: SolveArgs, sp: Any, path: str) -> None:
+    """Write the scene's motion (a.fields; "splice": the trajectory) to ``path``."""
     import numpy as np
 
     from stringsplice.io import write_solve
     from stringsplice.pseudosolution import Pseudosolution
 
-    fields = fields_or_default(a.fields)
     try:
         # every field is finite or a genuine singularity (an inf from a division by zero);
         # an overflow or a nan means float64 cannot hold this scene
@@ -232,11 +231,10 @@ def write(ctx: click.Context, a: SolveArgs, sp: Any, path: str) -> tuple[str, ..
             write_solve(
                 path, ps, t=ps.snapshot_times(a.frames),
                 s=np.linspace(0.0, sp.params.length, a.points),
-                names=tuple(f for f in fields if f != "splice"),
-                splice_trajectory="splice" in fields, splice=sp, digits=a.shown_digits,
+                names=tuple(f for f in a.fields if f != "splice"),
+                splice_trajectory="splice" in a.fields, splice=sp, digits=a.shown_digits,
                 attrs={"command_line": command_line()}, force=a.force,
             )
     except FloatingPointError as e:
         raise too_extreme(ctx, a, (
             f"the scene's positions or fields overflow float64 ({e})")) from None
-    return fields

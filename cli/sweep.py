@@ -160,9 +160,8 @@ def emit(a: SweepArgs, minimum: dict[str, Any], stream: Chunks) -> None:
         if a.output is not None:
             stream = _writing(stream, a, minimum)
         if a.as_json:
-            stream_json(sys.stdout, _header(a, minimum), "rows",
-                        (json_rows(dict(zip(COLUMNS, r, strict=True)) for r in _rows(sp, digits))
-                         for _, sp in stream), digits)
+            stream_json(sys.stdout, _header(a, minimum), "rows", _json_chunks(stream, digits),
+                        digits)
         elif a.as_csv:
             _emit_csv(stream, digits)
             click.echo(f"# {_minimum_line(minimum, digits)}", err=True)
@@ -176,6 +175,9 @@ def emit(a: SweepArgs, minimum: dict[str, Any], stream: Chunks) -> None:
                        f"{_minimum_line(minimum, digits)}")
     if a.output is not None:
         click.echo(f"wrote {a.output}", err=True)
+    if not minimum["converged"]:
+        click.echo("warning: the root finder did not converge: the minimum is its last "
+                   "estimate", err=True)
 
 
 def _header(a: SweepArgs, minimum: dict[str, Any]) -> dict[str, Any]:
@@ -307,6 +309,12 @@ def _rows(sp: Any, digits: int | None) -> Iterator[list[Any]]:
         high = [np.asarray(getattr(sp, n)).reshape(-1) for n in COLUMNS[1:]]
         for j, k in enumerate(kinks):
             yield [k] + [mpmath.nstr(c[j], digits, strip_zeros=False) for c in high]
+
+
+def _json_chunks(stream: Chunks, digits: int | None) -> Iterator[str]:
+    """Each chunk's rows as JSON objects keyed by COLUMNS (sorted, as every JSON we print)."""
+    for _, sp in stream:
+        yield json_rows(dict(zip(COLUMNS, row, strict=True)) for row in _rows(sp, digits))
 
 
 def _text(row: list[Any]) -> list[str]:

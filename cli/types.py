@@ -1,9 +1,10 @@
 """Parameter types of the command line: numbers (fractions allowed) and field lists.
 
 Light: click and the standard library only, so that parsing never loads numpy. The field
-names come from the engine (stringsplice.fields.FIELD_NAMES), imported when a --fields value
-is converted: the default is applied after parsing (see solve), so ``--help`` and a bad
-kink still never import numpy.
+names are the engine's, stringsplice.fields.FIELD_NAMES; that module imports numpy, and
+click converts --fields' default on every call of solve (even for a bad kink, which must
+be refused at click's speed), so FIELD_NAMES is copied here and tests/test_layout.py asserts
+the copy equals the engine's.
 """
 
 from __future__ import annotations
@@ -96,6 +97,8 @@ class Number(click.ParamType):
 NUMBER = Number()
 POSITIVE = Number(positive=True)
 
+#: stringsplice.fields.FIELD_NAMES (a copy: see the module docstring).
+FIELD_NAMES = ("x", "y", "phi", "sigma", "kappa", "vx", "vy", "ax", "ay")
 #: Words --fields accepts besides the engine's own field names and "splice" (the trajectory).
 FIELD_ALIASES: dict[str, tuple[str, ...]] = {
     "snapshots": ("x", "y"),
@@ -124,8 +127,6 @@ class FieldList(click.ParamType):
             items = [v.strip() for v in value]
         else:
             self.fail(f"{value!r} is not a list of field names", param, ctx)
-        from stringsplice.fields import FIELD_NAMES
-
         chosen: set[str] = set()
         for item in items:
             if item == "all":
@@ -141,8 +142,3 @@ class FieldList(click.ParamType):
             self.fail("name at least one field", param, ctx)
         return tuple(n for n in (*FIELD_NAMES, "splice") if n in chosen)
 
-
-def fields_or_default(fields: tuple[str, ...] | None) -> tuple[str, ...]:
-    """``fields`` as given, or DEFAULT_FIELDS converted (--fields has no click default:
-    converting one at parse time would import the engine, and numpy, on every call)."""
-    return fields if fields is not None else FieldList().convert(DEFAULT_FIELDS, None, None)

@@ -101,3 +101,71 @@ def test_the_names_table_covers_the_engine() -> None:
     missing = [n for n in (*FIELD_NAMES, *SPLICE_VALUES, "t", "s", "s_m") if n not in INFO]
     assert not missing
     assert all(isinstance(u, str) and u for _, u in INFO.values())
+
+
+#: Not measured: issue 8 splits stringsplice/chain.py's run_chain and stringsplice/simulate.py.
+LONG_FUNCTIONS_EXEMPT = {"stringsplice/chain.py", "stringsplice/simulate.py"}
+
+
+def _function_lengths() -> list[tuple[int, str]]:
+    """(lines from `def` to the last line, "path:name") for every function and method in
+    stringsplice/ and cli/ (docstrings included, decorators not)."""
+    out = []
+    for path, _ in MODULES.values():
+        rel = path.relative_to(ROOT).as_posix()
+        if rel in LONG_FUNCTIONS_EXEMPT:
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
+                assert node.end_lineno is not None
+                out.append((node.end_lineno - node.lineno + 1, f"{rel}:{node.name}"))
+    return out
+
+
+def test_no_function_longer_than_a_screen() -> None:
+    lengths = _function_lengths()
+    assert len(lengths) > 100  # the walk found the package's functions
+    long = sorted((n, f) for n, f in lengths if n > MAX_FUNCTION_LINES)
+    assert not long, long
+
+
+def test_the_length_check_measures_what_it_says() -> None:
+    # a 61-line function is caught, a 60-line one is not (the bound is inclusive)
+    body = "".join(f"    x{i} = {i}\n" for i in range(59))
+    for extra, caught in ((0, False), (1, True)):
+        src = "def f():\n" + body + "    y = 0\n" * extra
+        (node,) = ast.parse(src).body
+        assert isinstance(node, ast.FunctionDef) and node.end_lineno is not None
+        assert (node.end_lineno - node.lineno + 1 > MAX_FUNCTION_LINES) is caught
+
+
+def test_the_cli_lists_are_the_engines() -> None:
+    # copies kept for start-up speed (cli/types.py, cli/options.py say why): equal, in order
+    from stringsplice.cli import options, types
+
+    from stringsplice.fields import FIELD_NAMES
+    from stringsplice.params import MU_TILDE_PAPER
+    from stringsplice.pseudosolution import SCENES
+
+    assert types.FIELD_NAMES == FIELD_NAMES
+    assert options.SCENES == SCENES
+    assert float(types.POSITIVE.convert(options.MU_TILDE_TEXT, None, None)) == MU_TILDE_PAPER
+    assert set(types.FIELD_ALIASES).isdisjoint(FIELD_NAMES)
+    assert all(set(v) <= set(FIELD_NAMES) for v in types.FIELD_ALIASES.values())
+
+
+def test_commands_take_explicit_parameters() -> None:
+    # typed signatures, no **kwargs: a misspelt option name is an error mypy sees
+    import inspect
+
+    from stringsplice.cli.main import COMMANDS, cli
+
+    ctx = cli.make_context("stringsplice", ["--help"], resilient_parsing=True)
+    for name in COMMANDS:
+        command = cli.get_command(ctx, name)
+        assert command is not None and command.callback is not None
+        sig = inspect.signature(inspect.unwrap(command.callback))
+        kinds = {p.kind for p in sig.parameters.values()}
+        assert inspect.Parameter.VAR_KEYWORD not in kinds, name
+        exposed = {p.name for p in command.params if p.expose_value}
+        assert exposed <= set(sig.parameters), (name, exposed - set(sig.parameters))
