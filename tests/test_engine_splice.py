@@ -97,6 +97,21 @@ def test_out_of_range_kinks(bad):
         ss.solve([0.1, bad, 0.2])
 
 
+@pytest.mark.parametrize("bad,reason", [(-0.1, "negative"), (-1e-300, "negative"),
+                                        (math.pi / 2, "too large"), (2.0, "too large"),
+                                        (math.nan, "not finite"), (-math.inf, "not finite")])
+def test_out_of_range_kink_carries_its_data(bad, reason):
+    # what a caller (the CLI) formats its own message from: value, bounds, reason
+    with pytest.raises(ss.KinkOutOfRange) as info:
+        ss.solve([0.1, bad])
+    e = info.value
+    assert e.reason == reason
+    assert (e.low, e.high) == (0.0, math.pi / 2) and e.high == ss.KINK_MAX
+    assert e.kink == bad or (math.isnan(bad) and math.isnan(e.kink))
+    assert str(e) == e.message() and e.message("4/9 (typed)").startswith("kink 4/9 (typed) is ")
+    assert e.message("x") == str(e).replace(f"kink {bad!r} ", "kink x ", 1)
+
+
 @given(
     c=st.floats(1e-3, 1e3),
     d2=st.floats(0.01, 5),
