@@ -231,7 +231,8 @@ def test_sweep_high_precision_json() -> None:
     sol = ss.solve(np.linspace(0, 1.5, 3), precision="high", digits=25)
     for row, c in zip(data["rows"], sol.c, strict=True):
         assert row["c"] == mpmath.nstr(c, 25, strip_zeros=False)
-    assert isinstance(data["minimum"]["kink"], str)
+    best = ss.error_minimum(precision="high", digits=25)
+    assert data["minimum"]["kink"] == mpmath.nstr(best.kink, 25, strip_zeros=False)
 
 
 def test_sweep_table() -> None:

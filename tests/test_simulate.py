@@ -388,7 +388,10 @@ def test_simulation_of_a_scene(kink: float) -> None:
     np.testing.assert_array_equal(
         np.hypot(*(sim.free_end - sim.pseudo_free_end).T), sim.free_end_distance)
     assert np.max(np.abs(sim.energy_residual)) < 1e-4
-    assert isinstance(sim.compression, bool)
+    # the least tension is tracked over every accepted step, so it is at most the frames'
+    # least; compression is flagged exactly when it is negative
+    assert sim.run.min_tension <= float(np.min(sim.run.tension))
+    assert sim.compression == (sim.run.min_tension < 0)
     assert sim.E == pytest.approx(float(ss.solve(kink).E))
     # the free end's relative acceleration error, undefined only at t = 0 (A ~ |t|^(-2/3))
     assert sim.t[2] == 0.0

@@ -80,7 +80,8 @@ def test_json_summary_is_strict_and_agrees_with_the_engine() -> None:
     sim = simulate_model(ps, n=12, frames=5, rtol=1e-6, atol=1e-6)
     assert out["max_deviation"] == float(np.max(sim.deviation))
     assert out["n"] == 12 and out["t0"] == sim.t0 and out["E"] == sim.E
-    assert isinstance(out["compression"], bool)
+    assert out["compression"] is bool(sim.compression)  # a JSON true/false, the engine's
+    assert out["min_tension"] == sim.min_tension
     assert out["max_relative_energy_residual"] == sim.relative_energy_residual
     assert out["max_relative_pseudo_energy_residual"] == sim.pseudo_relative_energy_residual
     assert out["free_end_acceleration_error_t0"] == float(sim.free_end_acceleration_error[0])
