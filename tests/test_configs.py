@@ -29,11 +29,11 @@ def lines_by_gid(fig: object) -> dict[str, np.ndarray]:
             for ax in fig.axes for ln in ax.lines if ln.get_gid()}  # type: ignore[attr-defined]
 
 
-def make(tmp_path: Path, config: str, command: str) -> tuple[ssio.Contents, list[Path]]:
-    """Run the config's command to a file, plot it, and return the file and the figures."""
-    h5 = tmp_path / f"{Path(config).stem}.h5"
-    invoke(command, "--config", CONFIGS / config, "-o", h5)
-    figs = [Path(p) for p in invoke("plot", h5, "-o", tmp_path).stdout.split()]
+def make(files: dict[str, Path], config: str) -> tuple[ssio.Contents, list[Path]]:
+    """The config's file (conftest's config_files: written once per session), plotted
+    beside it; returns the file and the figures."""
+    h5 = files[Path(config).stem]
+    figs = [Path(p) for p in invoke("plot", h5, "-o", h5.parent, "--force").stdout.split()]
     return ssio.read(h5), figs
 
 
@@ -67,8 +67,8 @@ def check_figure1(c: ssio.Contents, got: dict[str, np.ndarray]) -> None:
         np.testing.assert_array_equal(joined, np.c_[snap["s"], snap[n][i]])
 
 
-def test_figures_1_and_2_continuous(tmp_path: Path) -> None:
-    c, figs = make(tmp_path, "fig12-continuous.toml", "solve")
+def test_figures_1_and_2_continuous(config_files: dict[str, Path]) -> None:
+    c, figs = make(config_files, "fig12-continuous.toml")
     a = c.attrs
     assert (a["kink"], a["c"], a["d2"]) == (0.0, 0.0, 2.4)  # "c = 0, d^2 = 2.4"
     assert a["E"] == pytest.approx(1 / 6, rel=1e-15)
@@ -82,8 +82,8 @@ def test_figures_1_and_2_continuous(tmp_path: Path) -> None:
     assert bulk[0] > 10 * bulk[-1]
 
 
-def test_figures_1_and_2_kinked(tmp_path: Path) -> None:
-    c, figs = make(tmp_path, "fig12-kinked.toml", "solve")
+def test_figures_1_and_2_kinked(config_files: dict[str, Path]) -> None:
+    c, figs = make(config_files, "fig12-kinked.toml")
     a = c.attrs
     assert a["kink"] == 4 / 9
     assert round(a["c"], 3) == 0.714 and round(a["d2"], 2) == 1.76  # the caption's values
@@ -95,8 +95,8 @@ def test_figures_1_and_2_kinked(tmp_path: Path) -> None:
     assert a["phase_shift"] == pytest.approx(-2 * math.pi / 3, abs=0.1)
 
 
-def test_figure_3_pulled(tmp_path: Path) -> None:
-    c, figs = make(tmp_path, "fig3-pulled.toml", "solve")
+def test_figure_3_pulled(config_files: dict[str, Path]) -> None:
+    c, figs = make(config_files, "fig3-pulled.toml")
     a = c.attrs
     assert a["scene"] == "pull" and (a["c"], a["d2"]) == (0.0, 2.4)
     pe = abs(a["phi_e"])
@@ -110,8 +110,8 @@ def test_figure_3_pulled(tmp_path: Path) -> None:
     assert traj["x"][-1] > traj["x"][0]
 
 
-def test_sweep_of_E_against_kink(tmp_path: Path, reference: dict) -> None:
-    c, figs = make(tmp_path, "sweep-E.toml", "sweep")
+def test_sweep_of_E_against_kink(config_files: dict[str, Path], reference: dict) -> None:
+    c, figs = make(config_files, "sweep-E.toml")
     g, a = c.groups["sweep"], c.attrs
     assert g["kink"][0] == 0.0 and g["kink"][-1] == 1.5 and g["kink"].size == 1501
     assert abs(a["minimum_kink"] - float(reference["error_minimum"]["kink"])) < 1e-10

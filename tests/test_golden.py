@@ -8,20 +8,18 @@ here. Datasets are compared by the SHA-256 of their bytes, attributes by repr.
 from __future__ import annotations
 
 import json
-import sys
 from pathlib import Path
 
 import pytest
 
-GOLDEN = Path(__file__).parent / "golden"
-sys.path.insert(0, str(GOLDEN))
+GOLDEN = Path(__file__).parent / "golden"  # on sys.path (conftest.py)
 
 from capture import RUNS, capture  # noqa: E402
 
 
 @pytest.fixture(scope="module")
-def now() -> dict:
-    return capture()
+def now(config_files: dict[str, Path]) -> dict:
+    return capture(config_files)
 
 
 @pytest.fixture(scope="module")

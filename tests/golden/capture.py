@@ -14,6 +14,7 @@ import hashlib
 import json
 import sys
 import tempfile
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -68,19 +69,30 @@ def fingerprint(path: Path) -> dict[str, Any]:
     return out
 
 
-def capture() -> dict[str, Any]:
+def write(stem: str, h5: Path) -> None:
+    """``stringsplice <command> --config configs/<stem>.toml -o h5``."""
+    command, cfg = RUNS[stem], str(CONFIGS / f"{stem}.toml")
+    r = CliRunner().invoke(cli, [command, "--config", cfg, "-o", str(h5)])
+    if r.exit_code != 0:
+        raise SystemExit(f"{command} {stem}: exit {r.exit_code}: {r.output}")
+
+
+def capture(files: Mapping[str, Path] | None = None) -> dict[str, Any]:
+    """Each run's table, JSON and file; ``files`` (stem -> path) are files :func:`write`
+    already made (tests share them), else they are written here."""
     runner = CliRunner()
     result: dict[str, Any] = {}
     with tempfile.TemporaryDirectory() as tmp:
         for stem, command in RUNS.items():
             cfg = str(CONFIGS / f"{stem}.toml")
-            h5 = Path(tmp) / f"{stem}.h5"
             table = runner.invoke(cli, [command, "--config", cfg])
             js = runner.invoke(cli, [command, "--config", cfg, "--json"])
-            wrote = runner.invoke(cli, [command, "--config", cfg, "-o", str(h5)])
-            for r in (table, js, wrote):
+            for r in (table, js):
                 if r.exit_code != 0:
                     raise SystemExit(f"{command} {stem}: exit {r.exit_code}: {r.output}")
+            h5 = files[stem] if files is not None else Path(tmp) / f"{stem}.h5"
+            if files is None:
+                write(stem, h5)
             result[stem] = {"table": _text(table.stdout), "json": _text(js.stdout),
                             "file": fingerprint(h5)}
     return result
