@@ -25,6 +25,8 @@ class Model(ABC):
     0 <= s < s_m(t), defined for -T <= t <= T (``half_window``)."""
 
     params: StringParams
+    #: True for a model that does not exist at t = 0 (Appendix B's straight splice).
+    singular_at_zero = False
 
     @property
     @abstractmethod
@@ -42,6 +44,10 @@ class Model(ABC):
     @abstractmethod
     def splice_time(self, s: ArrayLike) -> FloatArray:
         """|t| at which s_m(t) = s: the inverse of the splice point."""
+
+    @abstractmethod
+    def splice_trajectory(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """(s_m, x, y) of the splice point at times t."""
 
     @abstractmethod
     def _evaluate(
@@ -96,8 +102,29 @@ class Model(ABC):
         return Fields(t=t1, s=s1, s_m=self.splice_point(t1), values=values)
 
     def snapshot_times(self, frames: int) -> FloatArray:
-        """``frames`` instants evenly spaced over [-T, T] (the paper's Figures 2 and 3)."""
-        if frames < 1:
-            raise ParameterError(f"frames must be at least 1, got {frames}")
+        """``frames`` instants evenly spaced over [-T, T] (the paper's Figures 2 and 3;
+        with 11 frames t = T/5 is one of them, Figure 1). A model singular at t = 0
+        (``singular_at_zero``) leaves out the middle instant of an odd ``frames``, the one
+        meant to be t = 0: it then gives frames - 1 instants, and frames = 1 is refused."""
+        if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 1:
+            raise ParameterError(f"frames must be an integer of at least 1, got {frames!r}")
         T = self.half_window
-        return np.linspace(-T, T, frames) if frames > 1 else np.zeros(1)
+        n = int(frames)
+        t = np.linspace(-T, T, n) if n > 1 else np.zeros(1)
+        if self.singular_at_zero and n % 2 == 1:
+            if n == 1:
+                raise ParameterError("frames = 1 asks only for t = 0, where this model is "
+                                     "singular: ask for at least 2")
+            t = np.delete(t, n // 2)  # linspace's middle value is 0 only to rounding
+        return t
+
+    def times_at(self, fractions: ArrayLike) -> FloatArray:
+        """Instants given as fractions of the half window, t = f T, -1 <= f <= 1 (the CLI's
+        --times); checked like any time of the model (t = 0 refused where it is singular)."""
+        f = grid_axis("times", fractions)
+        if np.any(np.abs(f) > 1):
+            raise DomainError(f"times are fractions of the half window T and must lie in "
+                              f"[-1, 1], got {float(f[np.abs(f) > 1][0])!r}")
+        t = f * self.half_window
+        self.check_times(t)
+        return t

@@ -299,6 +299,12 @@ def simulate_model(
     positive) or DomainError (t0, t1 not inside (-T, T), t1 <= t0) before any work, and
     SimulationFailed if the integrator cannot go on.
     """
+    if not isinstance(model, Pseudosolution):  # e.g. Appendix B's StraightSplice
+        raise ParameterError(
+            f"simulate tows a chain by a Pseudosolution's bulk at s = L, not by a "
+            f"{type(model).__name__}: Appendix B's straight splice is not supported (its "
+            "motion is singular at t = 0, velocity ~ |t|^(-1/2), which a run across the "
+            "window crosses)")
     p = model.params
     chain = Chain(n, p.mu, p.length, end_mass)
     d0, d1 = default_window(model)

@@ -6,7 +6,13 @@ continuous. Both pieces slide along their own tangents, X = (s - s_m(t)) e(phi):
 point stays at the origin and material moves toward the free end. The bulk angle phi_b is
 fixed; the end angle is phi_b - kink for t > 0 and phi_b + kink for t < 0 (the mirror of
 the pseudosolution's convention; the appendix leaves phi^e_0(sgn t) free). Any kink
-angle is allowed. The velocity blows up as |t|^(-1/2) and the stress as |t|^(-3/2) at t = 0.
+angle is allowed. The velocity blows up as |t|^(-1/2) and the stress as |t|^(-3/2) at t = 0,
+so t = 0 is outside the model: ``evaluate`` refuses it and ``snapshot_times`` leaves it out.
+
+Derivation (checked in docs/paper-audit.md): matching positions gives A^e = A^b = A and
+D(t) = int int A/mu = -s_m; the jump condition (eq. jump) then leaves
+d/dt[s_m int A dt] = 0 with int A dt = -mu ds_m/dt, i.e. s_m^2 linear in t, so
+s_m = k |t|^(1/2) and A = -mu d^2 s_m/dt^2 = (mu k/4) |t|^(-3/2); the paper writes k = c^2/mu.
 """
 
 from __future__ import annotations
@@ -26,10 +32,21 @@ FloatArray = NDArray[np.float64]
 class StraightSplice(Model):
     """Appendix B's exact two-segment splice, with the same interface as Pseudosolution.
 
-    Parameters: ``c2`` (the appendix's c^2 > 0), ``phi_b`` (bulk angle, rad), ``kink``
-    (rad, any finite value), ``params`` (mu and L are used; mu_tilde plays no role).
-    The window is 0 < |t| <= T with s_m(T) = L, i.e. T = (mu L / c^2)^2.
+    Parameters: ``c2`` (the appendix's c^2 > 0, units M tau^(-1/2): s_m = c^2 t^(1/2)/mu),
+    ``phi_b`` (bulk angle, rad), ``kink`` (rad, any finite value: the end
+    angle is phi_b - kink for t > 0), ``params`` (mu and L are used; mu_tilde plays no
+    role). The window is 0 < |t| <= T with s_m(T) = L, i.e. T = (mu L / c^2)^2.
+
+    >>> m = StraightSplice(c2=1.0, kink=0.5)
+    >>> m
+    StraightSplice(c2=1.0, phi_b=0.0, kink=0.5, params=StringParams(mu=1.0, \
+mu_tilde=1.7777777777777777, length=1.0))
+    >>> float(m.half_window)
+    1.0
     """
+
+    #: t = 0 is singular (velocity ~ |t|^(-1/2)): snapshot_times leaves it out.
+    singular_at_zero = True
 
     def __init__(
         self,
@@ -47,9 +64,26 @@ class StraightSplice(Model):
         self.c2, self.phi_b, self.kink = float(c2), float(phi_b), float(kink)
         self._k = self.c2 / self.params.mu  # s_m = k |t|^(1/2)
 
+    def __repr__(self) -> str:
+        return (f"StraightSplice(c2={self.c2!r}, phi_b={self.phi_b!r}, kink={self.kink!r}, "
+                f"params={self.params!r})")
+
+    @property
+    def phi_e(self) -> float:
+        """The end piece's angle for t > 0, phi_b - kink (phi_b + kink for t < 0)."""
+        return self.phi_b - self.kink
+
     @property
     def half_window(self) -> float:
+        """T = (mu L / c^2)^2: s_m(T) = L."""
         return (self.params.length / self._k) ** 2
+
+    def splice_trajectory(self, t: ArrayLike) -> tuple[FloatArray, FloatArray, FloatArray]:
+        """(s_m, x, y) of the splice point at times t: both pieces slide along themselves
+        and the splice point stays at the origin."""
+        t = np.asarray(t, dtype=np.float64)
+        self.check_times(t)
+        return self.splice_point(t), np.zeros(t.shape), np.zeros(t.shape)
 
     def splice_point(self, t: ArrayLike) -> FloatArray:
         return self._k * np.sqrt(np.abs(np.asarray(t, dtype=np.float64)))

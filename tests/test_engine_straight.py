@@ -48,3 +48,57 @@ def test_tiny_times_stay_finite(t):
     f = m.evaluate(np.array([0.0, 1e-300, 0.5]), t, ("sigma", "vx", "vy"))
     assert np.all(~np.isnan(f["sigma"])) and f["sigma"][0] == 0.0
     assert f["sigma"][1] == pytest.approx(0.15 * (1e-300 / t) / math.sqrt(t), rel=1e-14)
+
+
+@pytest.mark.parametrize("c2,mu,phi_b,kink", [(1.0, 1.0, 0.0, 0.5), (0.6, 2.5, 0.3, -1.2)])
+def test_fields_are_the_appendix_formulas(c2, mu, phi_b, kink):
+    """Every field against Appendix B written out independently, to 1e-12:
+    s_m = c^2 |t|^(1/2)/mu (eq. sm2), A = (c^2/4)|t|^(-3/2) (eq. slope2), sigma = A s on both
+    pieces (sigma^b_0 = 0), X = (s + D) e(phi) with D = int int A/mu = -s_m, so that
+    dX/dt = -ds_m/dt e and d^2X/dt^2 = (A/mu) e; phi = phi_b on the bulk and
+    phi_b - sgn(t) kink on the end."""
+    m = ss.StraightSplice(c2=c2, phi_b=phi_b, kink=kink, params=ss.StringParams(mu=mu))
+    T = m.half_window
+    assert T == pytest.approx((mu * 1.0 / c2) ** 2, rel=1e-15)
+    t = m.snapshot_times(11)[:, None]
+    s = np.linspace(0.0, 1.0, 41)[None, :]
+    f = m.evaluate(s, t, ss.FIELD_NAMES)
+    at = np.abs(t)
+    sm = c2 * np.sqrt(at) / mu
+    A = 0.25 * c2 * at**-1.5
+    end = s < sm
+    phi = np.where(end, phi_b - np.sign(t) * kink, phi_b)
+    dsm = 0.5 * c2 / mu * np.sign(t) / np.sqrt(at)
+    want = {
+        "sigma": A * s, "kappa": 0 * s + 0 * t, "phi": phi,
+        "x": (s - sm) * np.cos(phi), "y": (s - sm) * np.sin(phi),
+        "vx": -dsm * np.cos(phi), "vy": -dsm * np.sin(phi),
+        "ax": A / mu * np.cos(phi), "ay": A / mu * np.sin(phi),
+    }
+    for name, w in want.items():
+        scale = np.max(np.abs(w)) or 1.0
+        assert np.max(np.abs(f[name] - w)) <= 1e-12 * scale, name
+    np.testing.assert_allclose(m.splice_point(t[:, 0]), sm[:, 0], rtol=1e-12)
+
+
+def test_snapshot_times_leave_out_t0():
+    """t = 0 is singular: 11 frames give the 10 instants other than 0; 10 frames as usual."""
+    m = ss.StraightSplice(c2=1.0, kink=0.5)
+    t = m.snapshot_times(11)
+    assert t.size == 10 and not np.any(t == 0)
+    np.testing.assert_allclose(t, np.delete(np.linspace(-1, 1, 11), 5), atol=1e-15)
+    assert m.snapshot_times(10).size == 10
+    with pytest.raises(ss.ParameterError, match="t = 0"):
+        m.snapshot_times(1)
+    m.fields([0.5], t)  # every instant evaluates
+    with pytest.raises(ss.DomainError, match="t = 0"):
+        m.times_at([-0.5, 0.0])
+    np.testing.assert_allclose(m.times_at([-1, -0.5, 0.2]), [-1.0, -0.5, 0.2])
+
+
+def test_simulate_refuses_the_straight_splice():
+    """simulate_model tows by a pseudosolution's bulk: a clear refusal, not AttributeError."""
+    from stringsplice.simulate import simulate_model
+
+    with pytest.raises(ss.ParameterError, match="StraightSplice"):
+        simulate_model(ss.StraightSplice(c2=1, kink=0.5), n=100)

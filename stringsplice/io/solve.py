@@ -10,8 +10,10 @@ from typing import Any
 
 import numpy as np
 
+from ..model import Model
 from ..pseudosolution import Pseudosolution
 from ..splice import SPLICE_VALUES, Splice
+from ..straight import StraightSplice
 from .atomic import check_interrupted
 from .hdf5 import FloatArray, new_file, scale, variable
 from .names import INFO
@@ -39,6 +41,27 @@ def splice_attrs(splice: Splice, digits: int | None = None) -> dict[str, Any]:
     return out
 
 
+def straight_attrs(m: StraightSplice) -> dict[str, Any]:
+    """Root attributes of Appendix B's straight splice: its constants and the string's."""
+    p = m.params
+    return {"model": "straight", "c2": m.c2, "kink": m.kink, "phi_b": m.phi_b,
+            "phi_e": m.phi_e, "half_window": m.half_window, "mu": p.mu, "length": p.length,
+            "precision": "double", "scene": "none", "scene_vx": 0.0, "scene_vy": 0.0,
+            "t0_skipped": "t = 0 is singular (velocity ~ |t|^(-1/2)) and left out"}
+
+
+def model_attrs(m: Model, splice: Splice | None, digits: int | None) -> dict[str, Any]:
+    """Root attributes for a pseudosolution (its splice constants and scene) or for
+    Appendix B's straight splice."""
+    if isinstance(m, StraightSplice):
+        return straight_attrs(m)
+    if not isinstance(m, Pseudosolution):
+        raise TypeError(f"cannot write a {type(m).__name__}")
+    sp = m.splice if splice is None else splice
+    return {"model": "pseudosolution", **splice_attrs(sp, digits), "scene": m.scene.name,
+            "scene_vx": m.scene.vx, "scene_vy": m.scene.vy}
+
+
 def trajectory_times(frame_times: FloatArray, half_window: float,
                      points: int = TRAJECTORY_POINTS) -> FloatArray:
     """About ``points`` instants over [-T, T] that contain every frame time exactly, so a
@@ -53,7 +76,7 @@ def trajectory_times(frame_times: FloatArray, half_window: float,
 
 def write_solve(
     path: str | os.PathLike[str],
-    ps: Pseudosolution,
+    ps: Model,
     *,
     t: FloatArray,
     s: FloatArray,
@@ -64,8 +87,9 @@ def write_solve(
     attrs: Mapping[str, Any] | None = None,
     force: bool = False,
 ) -> Path:
-    """Compute ``ps``'s fields ``names`` on the grid t x s and write them, with the splice
-    trajectory, to ``path`` (layout in docs/hdf5-format.md). Returns the path.
+    """Compute the model ``ps``'s fields ``names`` on the grid t x s and write them, with
+    the splice trajectory, to ``path`` (layout in docs/hdf5-format.md). Returns the path.
+    ``ps`` is a Pseudosolution or Appendix B's StraightSplice (root attribute ``model``).
 
     The fields are computed a block of frames at a time (at most about ``BLOCK_VALUES``
     values), so memory does not grow with ``frames``. ``splice`` (default ``ps.splice``) may
@@ -73,18 +97,18 @@ def write_solve(
     """
     t = np.asarray(t, dtype=np.float64)
     s = np.asarray(s, dtype=np.float64)
-    sp = ps.splice if splice is None else splice
     root: dict[str, Any] = {
-        **splice_attrs(sp, digits),
-        "scene": ps.scene.name, "scene_vx": ps.scene.vx, "scene_vy": ps.scene.vy,
+        **model_attrs(ps, splice, digits),
         "frames": int(t.size), "points": int(s.size),
         "fields": ",".join([*names, *(["splice"] if splice_trajectory else [])]),
         **(attrs or {}),
     }
     with new_file(path, force, "solve", root) as out:
         f = out.file
-        f.attrs["title"] = (f"stringsplice pseudosolution, kink {float(sp.kink)!r}, "
-                            f"scene {ps.scene.name}")
+        f.attrs["title"] = (f"stringsplice pseudosolution, kink {root['kink']!r}, "
+                            f"scene {root['scene']}" if root["model"] == "pseudosolution"
+                            else f"stringsplice straight splice (Appendix B), c2 "
+                            f"{root['c2']!r}, kink {root['kink']!r}")
         if names:
             g = f.create_group("snapshots")
             g.attrs["description"] = "the string at evenly spaced instants over [-T, T]"
@@ -105,6 +129,8 @@ def write_solve(
             g = f.create_group("splice")
             g.attrs["description"] = "the splice point's trajectory, densely sampled over [-T, T]"
             tt = trajectory_times(t, ps.half_window)
+            if ps.singular_at_zero:
+                tt = tt[tt != 0]
             sm, x, y = ps.splice_trajectory(tt)
             ts = scale(g, "t", tt)
             for n, v in (("s_m", sm), ("x", x), ("y", y)):
