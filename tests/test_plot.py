@@ -112,7 +112,7 @@ def test_colour_bar_is_t_over_T(solve_file: Path) -> None:
     # "t [T]" beside a title naming T the half window read as t in units of T
     fig = ssplot.snapshots_figure(ssio.read(solve_file))
     bar = fig.axes[-1]
-    assert bar.get_ylabel() == r"time $t\,/\,T$"
+    assert bar.get_ylabel() == r"time $t\,/\,T_{1/2}$"
     assert bar.get_ylim() == (-1.0, 1.0)
 
 
@@ -198,7 +198,7 @@ def test_figure1_is_at_t_over_5_and_pieces_join_to_the_file(solve_file: Path) ->
         assert np.all(end < snap["s_m"][i]) and np.all(got[f"{name}-bulk"][:, 0] >= end.max())
     fig = ssplot.stress_curvature_figure(c)
     assert r"$\sigma$" in fig.axes[0].get_ylabel() and r"$\kappa$" in fig.axes[1].get_ylabel()
-    assert "t = T/5" in fig.get_suptitle()
+    assert "$t = T_{1/2}/5$" in fig.get_suptitle()
 
 
 def test_sweep_lines_are_the_file_and_minimum_marked(sweep_file: Path) -> None:
@@ -282,7 +282,7 @@ def test_animation(tmp_path: Path) -> None:
     assert str(gif) in out
     with Image.open(gif) as im:
         assert im.format == "GIF" and im.n_frames == 7
-        assert im.size[0] == 400
+        assert im.size[0] == 440  # 4.4 in at 100 dpi
         im.seek(3)
         assert np.asarray(im.convert("RGB"), dtype=float).std() > 10
     assert not [n for n in files_in(tmp_path) if n.endswith(".tmp") or ".tmp." in n]
@@ -338,7 +338,9 @@ def test_many_frames_are_thinned_evenly() -> None:
 
 
 def test_units_to_tex() -> None:
-    assert ssplot.units_tex("M L T^-2") == r"$\mathrm{M\,L\,T^{-2}}$"
+    # the time unit tau is the Greek letter, never T (the half window T_1/2)
+    assert ssplot.units_tex("M L tau^-2") == r"$\mathrm{M}\,\mathrm{L}\,\tau^{-2}$"
+    assert ssplot.units_tex("M tau^(-4/3)") == r"$\mathrm{M}\,\tau^{-4/3}$"
     assert ssplot.units_tex("1") == "" and ssplot.units_tex("rad") == "rad"
 
 

@@ -1,25 +1,33 @@
 """Names, meanings and units of every quantity stringsplice prints or writes to a file: the
 one table, for tables, files and figures alike.
 
-Units are dimensions (L length, T time, M mass): the model is scale-free, so L is whatever
-unit the length was given in, and sigma is in units where mu = 1 unless --mu says otherwise.
+Units are the string's own units (the model is scale-free): L is whatever unit the length
+was given in, M the mass unit in which mu is given per L (mu in M L^-1), and ``tau`` the time
+unit they imply through mu_tilde (in tau^2 L^(-3/2)). The time unit is ``tau``, never "T",
+which is the half window T_half. Every units string parses with pint once those three base
+units are defined (:data:`UNIT_DEFINITIONS`; docs/hdf5-format.md): products by spaces,
+powers by ``^``, a fractional power in parentheses (``tau^(-4/3)``), "1" for a pure number.
 """
 
 from __future__ import annotations
 
+#: The pint definitions under which every units string here parses (docs/hdf5-format.md):
+#: ``ureg = pint.UnitRegistry(None)``, then ``ureg.define(d)`` for each.
+UNIT_DEFINITIONS = ("L = [length]", "M = [mass]", "tau = [time]", "rad = []")
+
 #: What each field means and its units (L = length, T = time, M = mass), for files and plots.
 FIELD_INFO: dict[str, tuple[str, str]] = {
-    "t": ("time", "T"),
+    "t": ("time", "tau"),
     "s": ("arc length from the free end", "L"),
     "x": ("position X", "L"),
     "y": ("position Y", "L"),
     "phi": ("tangent angle", "rad"),
-    "sigma": ("stress (tension)", "M L T^-2"),
+    "sigma": ("stress (tension)", "M L tau^-2"),
     "kappa": ("curvature", "L^-1"),
-    "vx": ("velocity dX/dt at fixed s", "L T^-1"),
-    "vy": ("velocity dY/dt at fixed s", "L T^-1"),
-    "ax": ("acceleration d2X/dt2 at fixed s", "L T^-2"),
-    "ay": ("acceleration d2Y/dt2 at fixed s", "L T^-2"),
+    "vx": ("velocity dX/dt at fixed s", "L tau^-1"),
+    "vy": ("velocity dY/dt at fixed s", "L tau^-1"),
+    "ax": ("acceleration d2X/dt2 at fixed s", "L tau^-2"),
+    "ay": ("acceleration d2Y/dt2 at fixed s", "L tau^-2"),
     "s_m": ("splice point s_m(t) (eq. sm)", "L"),
 }
 
@@ -32,14 +40,17 @@ CONSTANT_INFO: dict[str, tuple[str, str]] = {
     "phi_b": ("bulk tangent angle at the splice, t > 0", "rad"),
     "E": ("relative error of the end segment (eq. properr)", "1"),
     "phase_shift": ("angle the end turns through at t = 0, 2 phi_e", "rad"),
-    "accel_prefactor": ("P in |mu d^2X^e/dt^2| = P |t|^(-2/3)", "M T^-4/3"),
-    "half_window": ("T: the time at which s_m reaches the towed end s = L", "T"),
+    "accel_prefactor": ("P in |mu d^2X^e/dt^2| = P |t|^(-2/3)", "M tau^(-4/3)"),
+    "half_window": ("T_half, the half window: s_m reaches the towed end s = L at "
+                    "t = +-T_half", "tau"),
+    "c2": ("straight splice constant c^2: s_m = c^2 |t|^(1/2) / mu (Appendix B, eq. sm2)",
+           "M tau^(-1/2)"),
 }
 
 #: The string's parameters.
 PARAMETER_INFO: dict[str, tuple[str, str]] = {
     "mu": ("mass per unit length", "M L^-1"),
-    "mu_tilde": ("bulk constant mu_tilde = 4 mu (2/(3B))^(3/2)", "T^2 L^-3/2"),
+    "mu_tilde": ("bulk constant mu_tilde = 4 mu (2/(3B))^(3/2)", "tau^2 L^(-3/2)"),
     "length": ("length of the string (towed end at s = L)", "L"),
 }
 
@@ -49,36 +60,36 @@ INFO: dict[str, tuple[str, str]] = {**FIELD_INFO, **CONSTANT_INFO, **PARAMETER_I
 #: long_name and units of every dataset a simulate file holds (its own names: "x" there is
 #: the chain's position).
 SIM_INFO: dict[str, tuple[str, str]] = {
-    "t": ("time", "T"),
+    "t": ("time", "tau"),
     "s": ("arc length from the free end", "L"),
     "x": ("chain position X", "L"),
     "y": ("chain position Y", "L"),
-    "vx": ("chain velocity dX/dt", "L T^-1"),
-    "vy": ("chain velocity dY/dt", "L T^-1"),
+    "vx": ("chain velocity dX/dt", "L tau^-1"),
+    "vy": ("chain velocity dY/dt", "L tau^-1"),
     "x_pseudo": ("pseudosolution position X", "L"),
     "y_pseudo": ("pseudosolution position Y", "L"),
-    "vx_pseudo": ("pseudosolution velocity dX/dt at fixed s", "L T^-1"),
-    "vy_pseudo": ("pseudosolution velocity dY/dt at fixed s", "L T^-1"),
-    "tension": ("chain link tension", "M L T^-2"),
-    "sigma_pseudo": ("pseudosolution stress (tension)", "M L T^-2"),
+    "vx_pseudo": ("pseudosolution velocity dX/dt at fixed s", "L tau^-1"),
+    "vy_pseudo": ("pseudosolution velocity dY/dt at fixed s", "L tau^-1"),
+    "tension": ("chain link tension", "M L tau^-2"),
+    "sigma_pseudo": ("pseudosolution stress (tension)", "M L tau^-2"),
     "theta": ("chain link angle", "rad"),
     "x_free": ("chain free end X", "L"),
     "y_free": ("chain free end Y", "L"),
     "x_free_pseudo": ("pseudosolution free end X", "L"),
     "y_free_pseudo": ("pseudosolution free end Y", "L"),
-    "ax_free": ("chain free end acceleration d2X/dt2", "L T^-2"),
-    "ay_free": ("chain free end acceleration d2Y/dt2", "L T^-2"),
-    "ax_free_pseudo": ("pseudosolution free end acceleration d2X/dt2", "L T^-2"),
-    "ay_free_pseudo": ("pseudosolution free end acceleration d2Y/dt2", "L T^-2"),
+    "ax_free": ("chain free end acceleration d2X/dt2", "L tau^-2"),
+    "ay_free": ("chain free end acceleration d2Y/dt2", "L tau^-2"),
+    "ax_free_pseudo": ("pseudosolution free end acceleration d2X/dt2", "L tau^-2"),
+    "ay_free_pseudo": ("pseudosolution free end acceleration d2Y/dt2", "L tau^-2"),
     "free_end_acceleration_error": (
         "|a_chain(0, t) - a_pseudo(0, t)| / |a_pseudo(0, t)|, compare E", "1"),
     "s_m": ("splice point s_m(t) (eq. sm)", "L"),
     "deviation": ("max over s of |X_chain - X_pseudo| / L", "1"),
     "free_end_distance": ("|X_chain(0, t) - X_pseudo(0, t)|", "L"),
-    "min_tension": ("least chain tension at this frame", "M L T^-2"),
-    "kinetic": ("chain kinetic energy", "M L^2 T^-2"),
-    "work": ("work done by the tow on the chain since t0", "M L^2 T^-2"),
-    "energy_residual": ("chain KE(t) - KE(t0) - work", "M L^2 T^-2"),
-    "kinetic_pseudo": ("pseudosolution kinetic energy", "M L^2 T^-2"),
-    "work_pseudo": ("work done by the pseudosolution's towed end since t0", "M L^2 T^-2"),
+    "min_tension": ("least chain tension at this frame", "M L tau^-2"),
+    "kinetic": ("chain kinetic energy", "M L^2 tau^-2"),
+    "work": ("work done by the tow on the chain since t0", "M L^2 tau^-2"),
+    "energy_residual": ("chain KE(t) - KE(t0) - work", "M L^2 tau^-2"),
+    "kinetic_pseudo": ("pseudosolution kinetic energy", "M L^2 tau^-2"),
+    "work_pseudo": ("work done by the pseudosolution's towed end since t0", "M L^2 tau^-2"),
 }

@@ -1,8 +1,10 @@
 """Figures of stringsplice files, with matplotlib's Figure API (no pyplot).
 
 One module per kind of file, each with ``figures(contents) -> {name: Figure}``:
-:mod:`.solve` (the paper's Figures 1-3), :mod:`.sweep` (E, c, d^2 against the kink) and
-:mod:`.simulate` (the chain over the pseudosolution); :mod:`.animate` makes a GIF;
+:mod:`.solve` (Figures 1-3 of one file), :mod:`.sweep` (E, c, d^2 against the kink) and
+:mod:`.simulate` (the chain over the pseudosolution); :mod:`.compose` lays several files
+out as the paper does (Figure 1: 2 x 2; Figure 2: four panels on one scale);
+:mod:`.animate` makes a GIF (or an MP4 with ffmpeg) of a solve or simulate file;
 :mod:`.style` holds the look they share and :func:`save`.
 
 A new file kind plugs in with ``RENDERERS[kind] = function(contents) -> {name: Figure}``.
@@ -16,16 +18,28 @@ from matplotlib.figure import Figure
 
 from ..io.reader import Contents
 from . import simulate, solve, sweep
-from .animate import GHOSTS, animate, can_animate
+from .animate import (
+    GHOSTS,
+    MOVIE_FORMATS,
+    animate,
+    can_animate,
+    default_fps,
+    ffmpeg_available,
+    frame_count,
+)
+from .compose import COMPOSED, CompositionError, figure1, figure2, figure3
 from .solve import (
+    MissingInstant,
     arrow_positions,
     figure1_frame,
+    has_figure1_instant,
+    missing_instant_message,
     reversals,
     snapshots_figure,
     stress_curvature_figure,
     trajectory_figure,
 )
-from .style import CMAP, FORMATS, label, save, snapshot_indices, style, units_tex
+from .style import CMAP, FORMATS, HALF, label, save, snapshot_indices, style, units_tex
 from .sweep import closeup_mask, sweep_figure
 
 #: kind -> function returning {figure name: Figure}.
@@ -36,8 +50,11 @@ RENDERERS: dict[str, Callable[[Contents], dict[str, Figure]]] = {
 }
 
 __all__ = [
-    "CMAP", "FORMATS", "GHOSTS", "RENDERERS", "animate", "arrow_positions", "can_animate",
-    "closeup_mask", "figure1_frame", "label", "reversals", "save", "snapshot_indices",
+    "CMAP", "COMPOSED", "FORMATS", "GHOSTS", "HALF", "MOVIE_FORMATS", "RENDERERS",
+    "CompositionError", "MissingInstant", "animate", "arrow_positions", "can_animate",
+    "closeup_mask", "default_fps", "ffmpeg_available", "figure1", "figure1_frame",
+    "figure2", "figure3", "frame_count", "has_figure1_instant", "label",
+    "missing_instant_message", "reversals", "save", "snapshot_indices",
     "snapshots_figure", "stress_curvature_figure", "style", "sweep_figure",
     "trajectory_figure", "units_tex",
 ]

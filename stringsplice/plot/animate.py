@@ -1,92 +1,226 @@
-"""Animation: a GIF of a solve file's motion (Pillow: no ffmpeg)."""
+"""Animation of a solve or simulate file: a GIF (Pillow, always available) or an MP4
+(matplotlib's FFMpegWriter, where ffmpeg is installed).
+
+* solve files: each frame one snapshot, the end piece and the bulk in their own colours
+  (END_COLOR, BULK_COLOR), the GHOSTS snapshots before it fading, and the splice point's
+  trajectory so far;
+* simulate files: the chain (solid) over the pseudosolution (dashed) at each recorded
+  instant, and the free end's (the tip's) trajectory so far, of both.
+
+A file has the frames it has: one animation frame per snapshot. A smooth animation needs a
+file with many frames (``solve --frames 61``: the GIF then takes about 2 s to render; a
+simulate file has 101 by default).
+"""
 
 from __future__ import annotations
 
 import os
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
+from matplotlib.artist import Artist
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
 from ..io.atomic import atomic_path, check_interrupted
 from ..io.reader import Contents
-from .style import aspect, label, style, units
+from .style import BULK_COLOR, END_COLOR, HALF, aspect, label, model_text, style, units
+
+#: Earlier snapshots kept (faded) in each frame of a solve file's animation.
+GHOSTS = 10
+#: Formats of an animation.
+MOVIE_FORMATS = ("gif", "mp4")
+#: The default duration of an animation, seconds: fps = frames / this, within FPS_RANGE.
+DEFAULT_SECONDS = 4.0
+FPS_RANGE = (2, 25)
 
 
 def can_animate(c: Contents) -> bool:
-    """Whether the file holds snapshots to animate."""
-    snap = c.groups.get("snapshots", {})
-    return c.kind == "solve" and "x" in snap and "y" in snap
+    """Whether the file holds frames to animate (solve: snapshots x, y; simulate: nodes)."""
+    if c.kind == "solve":
+        snap = c.groups.get("snapshots", {})
+        return "x" in snap and "y" in snap
+    if c.kind == "simulate":
+        nodes = c.groups.get("nodes", {})
+        return all(n in nodes for n in ("x", "y", "x_pseudo", "y_pseudo"))
+    return False
 
 
-#: Earlier snapshots kept (faded) in each GIF frame.
-GHOSTS = 10
+def frame_count(c: Contents) -> int:
+    """Frames of the animation of ``c`` (one per snapshot or recorded instant)."""
+    group = "snapshots" if c.kind == "solve" else "nodes"
+    return int(c.groups[group]["t"].size)
 
 
-def animate(c: Contents, path: str | os.PathLike[str], *, fps: int = 5, dpi: int = 100,
-            force: bool = False) -> Path:
-    """A GIF of the motion: each frame shows one snapshot, the GHOSTS before it fading,
-    and the splice point's trajectory so far. One GIF frame per snapshot in the file.
+def default_fps(frames: int) -> int:
+    """An fps that plays ``frames`` in about DEFAULT_SECONDS (11 frames: 3 fps)."""
+    lo, hi = FPS_RANGE
+    return int(min(max(round(frames / DEFAULT_SECONDS), lo), hi))
 
-    The axes, labels and ticks are drawn once; each frame restores that background and
-    draws only what moves (matplotlib's blitting), so a frame costs the same whatever its
-    number and far less than a full redraw. Pillow writes the GIF (no ffmpeg).
-    """
+
+def ffmpeg_available() -> bool:
+    """Whether matplotlib finds ffmpeg (for MP4)."""
+    from matplotlib.animation import FFMpegWriter
+
+    return bool(FFMpegWriter.isAvailable())
+
+
+@dataclass
+class _Movie:
+    fig: Figure
+    moving: tuple[Artist, ...]
+    update: Callable[[int], None]
+    frames: int
+
+
+def _axes(fig: Figure, c: Contents, group: str, x: np.ndarray, y: np.ndarray) -> Any:
+    ax = fig.add_subplot()
+    fx, fy = x[np.isfinite(x)], y[np.isfinite(y)]
+    pad = 0.04 * max(float(np.ptp(fx)), float(np.ptp(fy)), 1e-12)
+    ax.set_xlim(fx.min() - pad, fx.max() + pad)
+    ax.set_ylim(fy.min() - pad, fy.max() + pad)
+    ax.set_aspect("equal", adjustable="box")
+    ax.set_xlabel(label("x", units(c, group, "x")))
+    ax.set_ylabel(label("y", units(c, group, "y")))
+    ax.grid(True, lw=0.3, alpha=0.5)
+    return ax
+
+
+def _caption(c: Contents, t: float) -> str:
+    T = float(c.attrs["half_window"])
+    return (f"t = {t / T:+.3f} ${HALF}$  ({model_text(c)}, kink "
+            f"{float(c.attrs['kink']):.3g})")
+
+
+def _solve_movie(c: Contents, dpi: int) -> _Movie:
+    snap = c.groups["snapshots"]
+    t, x, y, s = snap["t"], snap["x"], snap["y"], snap["s"]
+    sm = snap["s_m"] if "s_m" in snap else np.zeros(t.size)
+    traj = c.groups.get("splice")
+    fig = Figure(figsize=(4.4, min(4.4 * aspect(x, y) + 0.9, 5.4)), dpi=dpi,
+                 layout="constrained")
+    ax = _axes(fig, c, "snapshots", x, y)
+    ghosts = LineCollection([], lw=0.8)
+    ax.add_collection(ghosts)
+    (path_line,) = ax.plot([], [], color="k", lw=0.8)
+    (end_line,) = ax.plot([], [], color=END_COLOR, lw=2.0, label="end piece")
+    (bulk_line,) = ax.plot([], [], color=BULK_COLOR, lw=1.8, label="bulk")
+    (dot,) = ax.plot([], [], ls="none", marker="o", ms=4, color="k", label="splice point")
+    ax.legend(handles=[end_line, bulk_line, dot], loc="upper left", frameon=False, fontsize=7)
+    title = ax.set_title(_caption(c, float(t[0])), fontsize=8)
+
+    def update(i: int) -> None:
+        first = max(0, i - GHOSTS)  # the last GHOSTS snapshots, fading with age
+        ghosts.set_segments([np.c_[x[j], y[j]] for j in range(first, i)])
+        age = (i - np.arange(first, i)) / (GHOSTS + 1)
+        ghosts.set_color([(0.45, 0.45, 0.45, 0.55 * (1 - a)) for a in age])
+        end = s < sm[i]
+        # the end piece up to and including the splice point, so the two lines meet
+        k = int(np.count_nonzero(end))
+        end_line.set_data(x[i][:k + 1], y[i][:k + 1])
+        bulk_line.set_data(x[i][k:], y[i][k:])
+        if traj is not None:
+            upto = traj["t"] <= t[i]
+            path_line.set_data(traj["x"][upto], traj["y"][upto])
+            dot.set_data(traj["x"][upto][-1:], traj["y"][upto][-1:])
+        title.set_text(_caption(c, float(t[i])))
+
+    return _Movie(fig, (ghosts, path_line, end_line, bulk_line, dot, title), update, t.size)
+
+
+def _simulate_movie(c: Contents, dpi: int) -> _Movie:
+    g, fr = c.groups["nodes"], c.groups.get("frames", {})
+    t = g["t"]
+    xs = np.concatenate([g["x"].ravel(), g["x_pseudo"].ravel()])
+    ys = np.concatenate([g["y"].ravel(), g["y_pseudo"].ravel()])
+    fig = Figure(figsize=(4.4, min(4.4 * aspect(xs, ys) + 0.9, 5.4)), dpi=dpi,
+                 layout="constrained")
+    ax = _axes(fig, c, "nodes", xs, ys)
+    (pseudo,) = ax.plot([], [], color="k", lw=1.0, ls="--", label="pseudosolution")
+    (chain,) = ax.plot([], [], color="C3", lw=1.6, label=f"chain, N = {c.attrs['n']}")
+    (tip_p,) = ax.plot([], [], color="k", lw=0.7, ls=":", label="free end, pseudosolution")
+    (tip_c,) = ax.plot([], [], color="C3", lw=0.8, alpha=0.7, label="free end, chain")
+    (dot,) = ax.plot([], [], ls="none", marker="o", ms=4, color="C3")
+    ax.legend(loc="upper left", frameon=False, fontsize=7)
+    title = ax.set_title(_caption(c, float(t[0])), fontsize=8)
+    xf = fr.get("x_free", g["x"][:, 0])
+    yf = fr.get("y_free", g["y"][:, 0])
+    xfp = fr.get("x_free_pseudo", g["x_pseudo"][:, 0])
+    yfp = fr.get("y_free_pseudo", g["y_pseudo"][:, 0])
+
+    def update(i: int) -> None:
+        pseudo.set_data(g["x_pseudo"][i], g["y_pseudo"][i])
+        chain.set_data(g["x"][i], g["y"][i])
+        tip_p.set_data(xfp[:i + 1], yfp[:i + 1])
+        tip_c.set_data(xf[:i + 1], yf[:i + 1])
+        dot.set_data(xf[i:i + 1], yf[i:i + 1])
+        title.set_text(_caption(c, float(t[i])))
+
+    return _Movie(fig, (pseudo, chain, tip_p, tip_c, dot, title), update, t.size)
+
+
+def _gif(movie: _Movie, tmp: Path, fps: int) -> None:
+    """Pillow writes the GIF. The axes, labels and ticks are drawn once; each frame restores
+    that background and draws only what moves (blitting), so a frame costs the same
+    whatever its number."""
     from matplotlib.backends.backend_agg import FigureCanvasAgg
     from PIL import Image
 
-    snap = c.groups["snapshots"]
-    t, x, y = snap["t"], snap["x"], snap["y"]
-    traj = c.groups.get("splice")
-    with style():
-        fig = Figure(figsize=(4.0, min(4.0 * aspect(x, y) + 0.8, 5.0)), dpi=dpi,
-                     layout="constrained")
-        canvas = FigureCanvasAgg(fig)
-        ax = fig.add_subplot()
-        pad = 0.04 * max(np.ptp(x), np.ptp(y), 1e-12)
-        ax.set_xlim(x.min() - pad, x.max() + pad)
-        ax.set_ylim(y.min() - pad, y.max() + pad)
-        ax.set_aspect("equal", adjustable="box")
-        ax.set_xlabel(label("x", units(c, "snapshots", "x")))
-        ax.set_ylabel(label("y", units(c, "snapshots", "y")))
-        ghosts = LineCollection([], lw=0.8)
-        ax.add_collection(ghosts)
-        (path_line,) = ax.plot([], [], color="k", lw=0.8)
-        (line,) = ax.plot([], [], color="C0", lw=1.8)
-        (dot,) = ax.plot([], [], ls="none", marker="o", ms=4, color="k")
+    fig = movie.fig
+    canvas = FigureCanvasAgg(fig)
+    for artist in movie.moving:
+        artist.set_animated(True)  # left out of the background
+    canvas.draw()  # lays the figure out (once) and draws the background
+    fig.set_layout_engine("none")
+    background = canvas.copy_from_bbox(fig.bbox)
+    frames = []
+    for i in range(movie.frames):
+        check_interrupted()
+        movie.update(i)
+        canvas.restore_region(background)
+        for artist in movie.moving:
+            fig.draw_artist(artist)
+        frames.append(Image.frombuffer("RGBA", canvas.get_width_height(),
+                                       canvas.buffer_rgba()).convert("RGB"))
+    frames[0].save(tmp, format="GIF", save_all=True, append_images=frames[1:],
+                   duration=int(round(1000 / fps)), loop=0)
 
-        def caption(i: int) -> str:
-            return f"t = {t[i]:+.3f}  (kink {c.attrs['kink']:.3g}, scene {c.attrs['scene']})"
 
-        title = ax.set_title(caption(0))
-        moving = (ghosts, path_line, line, dot, title)
-        for artist in moving:
-            artist.set_animated(True)  # left out of the background
-        canvas.draw()  # lays the figure out (once) and draws the background
-        fig.set_layout_engine("none")
-        background = canvas.copy_from_bbox(fig.bbox)
-        frames = []
-        for i in range(t.size):
+def _mp4(movie: _Movie, tmp: Path, fps: int, dpi: int) -> None:
+    """matplotlib's FFMpegWriter (H.264) writes the MP4, one full draw per frame."""
+    from matplotlib.animation import FFMpegWriter
+    from matplotlib.backends.backend_agg import FigureCanvasAgg
+
+    FigureCanvasAgg(movie.fig)
+    movie.update(0)
+    movie.fig.canvas.draw()
+    movie.fig.set_layout_engine("none")  # the same layout in every frame
+    writer = FFMpegWriter(fps=fps, codec="h264", extra_args=["-pix_fmt", "yuv420p"])
+    with writer.saving(movie.fig, str(tmp), dpi):
+        for i in range(movie.frames):
             check_interrupted()
-            # the last GHOSTS snapshots, fading with age (all earlier ones, as before,
-            # made the frames' cost grow with their number)
-            first = max(0, i - GHOSTS)
-            ghosts.set_segments([np.c_[x[j], y[j]] for j in range(first, i)])
-            age = (i - np.arange(first, i)) / (GHOSTS + 1)
-            ghosts.set_color([(0.45, 0.45, 0.45, 0.55 * (1 - a)) for a in age])
-            line.set_data(x[i], y[i])
-            if traj is not None:
-                upto = traj["t"] <= t[i]
-                path_line.set_data(traj["x"][upto], traj["y"][upto])
-                dot.set_data(traj["x"][upto][-1:], traj["y"][upto][-1:])
-            title.set_text(caption(i))
-            canvas.restore_region(background)
-            for artist in moving:
-                fig.draw_artist(artist)
-            frames.append(Image.frombuffer("RGBA", canvas.get_width_height(),
-                                           canvas.buffer_rgba()).convert("RGB"))
-        with atomic_path(path, force, suffix=".tmp.gif") as tmp:
-            frames[0].save(tmp, format="GIF", save_all=True, append_images=frames[1:],
-                           duration=int(1000 / fps), loop=0)
+            movie.update(i)
+            writer.grab_frame()
+
+
+def animate(c: Contents, path: str | os.PathLike[str], *, fps: int | None = None,
+            dpi: int = 100, force: bool = False, fmt: str = "gif") -> Path:
+    """Write the animation of ``c`` (a solve or simulate file) to ``path`` atomically, one
+    frame per snapshot; ``fps`` defaults to :func:`default_fps`. ``fmt`` "mp4" needs
+    ffmpeg (:func:`ffmpeg_available`)."""
+    if fmt not in MOVIE_FORMATS:
+        raise ValueError(f"format must be one of {MOVIE_FORMATS}, got {fmt!r}")
+    if not can_animate(c):
+        raise ValueError(f"{c.path.name} holds no frames to animate")
+    fps = default_fps(frame_count(c)) if fps is None else int(fps)
+    with style():
+        movie = _solve_movie(c, dpi) if c.kind == "solve" else _simulate_movie(c, dpi)
+        with atomic_path(path, force, suffix=f".tmp.{fmt}") as tmp:
+            if fmt == "gif":
+                _gif(movie, Path(tmp), fps)
+            else:
+                _mp4(movie, Path(tmp), fps, dpi)
     return Path(path)

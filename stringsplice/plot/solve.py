@@ -20,11 +20,35 @@ from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
+from ..errors import StringspliceError
 from ..io.reader import Contents
-from .style import CMAP, PANEL_WIDTH, aspect, label, params_text, snapshot_indices, style, units
+from .style import (
+    BULK_COLOR,
+    CMAP,
+    END_COLOR,
+    HALF,
+    PANEL_WIDTH,
+    aspect,
+    half_text,
+    label,
+    model_text,
+    params_text,
+    snapshot_indices,
+    style,
+    time_label,
+    units,
+)
 
-#: The instant of Figure 1, as a fraction of the half window T.
+#: The instant of Figure 1, as a fraction of the half window T_half.
 FIGURE1_FRACTION = 0.2
+#: How close (relative to T_half) a frame must be to T_half/5 to count as Figure 1's instant.
+INSTANT_RTOL = 1e-9
+
+
+class MissingInstant(StringspliceError, ValueError):
+    """A figure needs an instant the file has no snapshot at."""
+
+
 def _frame_markers(c: Contents, t_frames: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Splice-point positions at the frame times (the trajectory contains them exactly)."""
     g = c.groups["splice"]
@@ -58,40 +82,57 @@ def _zoom_width(h: float, zoom: tuple[slice, tuple[float, ...]]) -> float:
     return max(h * _box_aspect(zoom), 1.1)
 
 
-def _time_norm(T: float) -> Any:
-    return mpl.colors.Normalize(-T, T) if T > 0 else mpl.colors.Normalize(-1, 1)
+def snapshot_widths(n: int) -> np.ndarray:
+    """Line widths of n snapshots, earliest widest: where later snapshots lie on earlier
+    ones (the pulled string's end sliding along itself, Figure 3) each earlier one still
+    shows as a border around the later."""
+    return 1.0 + 1.6 * (1.0 - np.arange(n) / max(n - 1, 1))
+
+
+def snapshots_panel(ax: Axes, c: Contents, norm: Any, overlap: bool = False) -> np.ndarray:
+    """The snapshots (coloured by t/T_half) with the splice point marked; returns the
+    indices of the frames drawn. ``overlap``: snapshots lie on each other (the splice point
+    turns back along its path), so earlier ones are drawn wider (:func:`snapshot_widths`)."""
+    snap = c.groups["snapshots"]
+    t = snap["t"]
+    idx = snapshot_indices(t.size)
+    cmap = mpl.colormaps[CMAP]
+    widths = snapshot_widths(idx.size) if overlap else np.full(idx.size, 1.2)
+    for k, (i, lw) in enumerate(zip(idx, widths, strict=True)):
+        ax.plot(snap["x"][i], snap["y"][i], color=cmap(norm(t[i])), lw=lw,
+                gid=f"snapshot-{i}", zorder=2 + k / idx.size)
+    if "splice" in c:
+        mx, my = _frame_markers(c, t[idx])
+        ax.plot(mx, my, ls="none", marker="o", ms=2.5, color="k", gid="splice-points",
+                label="splice point $s_m$", zorder=4)
+    return idx
 
 
 def snapshots_figure(c: Contents) -> Figure:
     """Figure 2 (scene sym) / Figure 3 (scene pull): (a) snapshots, (b) the splice point's
-    trajectory, on equal, shared axes, both coloured by t/T; and (c), if the splice point
-    turns back along its own path (Figure 3), that stretch enlarged."""
+    trajectory, on equal, shared axes, both coloured by t/T_half; and (c), if the splice
+    point turns back along its own path (Figure 3), that stretch enlarged."""
     snap = c.groups["snapshots"]
     has_traj = "splice" in c
     t = snap["t"]
     T = float(c.attrs["half_window"])
-    idx = snapshot_indices(t.size)
     turns = (reversals(c.groups["splice"]["x"], c.groups["splice"]["y"]) if has_traj
              else np.array([], dtype=int))
     w, h = _panel_size(aspect(snap["x"], snap["y"]))
     zoom = reversal_box(c, int(turns[0])) if len(turns) else None
     widths = [w] * (2 if has_traj else 1) + ([_zoom_width(h, zoom)] if zoom else [])
     with style():
-        fig = Figure(figsize=(sum(widths) + 0.6 * len(widths) + 1.0, h + 1.05),
+        fig = Figure(figsize=(sum(widths) + 0.6 * len(widths) + 0.9, h + 1.05),
                      layout="constrained")
         axes = fig.subplots(1, len(widths), squeeze=False, width_ratios=widths)[0]
         ax = axes[0]
-        norm, cmap = _time_norm(T), mpl.colormaps[CMAP]
-        for i in idx:
-            ax.plot(snap["x"][i], snap["y"][i], color=cmap(norm(t[i])), lw=1.2,
-                    gid=f"snapshot-{i}")
+        norm = time_norm(c)
+        idx = snapshots_panel(ax, c, norm, overlap=len(turns) > 0)
         if has_traj:
-            mx, my = _frame_markers(c, t[idx])
-            ax.plot(mx, my, ls="none", marker="o", ms=2.5, color="k", gid="splice-points",
-                    label="splice point $s_m$")
             ax.legend(loc="best", frameon=False)
         gap = "\n" if w < 2.3 else " "  # narrow panels (tall data): titles on two lines
-        ax.set_title(f"(a) {idx.size} snapshots,{gap}$-T \\leq t \\leq T$ (T = {T:.4g})")
+        ax.set_title(f"(a) {idx.size} snapshots,{gap}$-{HALF} \\leq t \\leq {HALF}$ "
+                     f"({half_text(T)})")
         ux = units(c, "snapshots", "x")
         ax.set_xlabel(label("x", ux))
         ax.set_ylabel(label("y", units(c, "snapshots", "y")))
@@ -99,7 +140,7 @@ def snapshots_figure(c: Contents) -> Figure:
             axes[1].sharex(ax)
             axes[1].sharey(ax)
             axes[1].tick_params(labelleft=False)
-            _trajectory_panel(axes[1], c, norm, t[idx], "trajectory")
+            trajectory_panel(axes[1], c, norm, t[idx], "trajectory")
             axes[1].set_title(f"(b) splice-point{gap}trajectory")
             axes[1].set_xlabel(label("x", ux))
         if zoom:
@@ -107,8 +148,8 @@ def snapshots_figure(c: Contents) -> Figure:
         for a in axes:
             a.set_aspect("equal", adjustable="box")
             a.grid(True, lw=0.3, alpha=0.5)
-        _time_colorbar(fig, list(axes), T)
-        fig.suptitle(f"Pseudosolution, scene {c.attrs['scene']}:{gap}{params_text(c)}")
+        time_colorbar(fig, list(axes))
+        fig.suptitle(f"{model_text(c)}:{gap}{params_text(c)}")
     return fig
 
 
@@ -126,10 +167,10 @@ def trajectory_figure(c: Contents) -> Figure:
                      layout="constrained")
         axes = fig.subplots(1, len(widths), squeeze=False, width_ratios=widths)[0]
         ax = axes[0]
-        norm = _time_norm(T)
-        _trajectory_panel(ax, c, norm, np.array([]), "trajectory")
+        norm = time_norm(c)
+        trajectory_panel(ax, c, norm, np.array([]), "trajectory")
         ax.set_title(f"{'(a) ' if zoom else ''}splice-point trajectory, "
-                     f"$-T \\leq t \\leq T$ (T = {T:.4g})")
+                     f"$-{HALF} \\leq t \\leq {HALF}$ ({half_text(T)})")
         ax.set_xlabel(label("x", units(c, "splice", "x")))
         ax.set_ylabel(label("y", units(c, "splice", "y")))
         if zoom:
@@ -137,15 +178,23 @@ def trajectory_figure(c: Contents) -> Figure:
         for a in axes:
             a.set_aspect("equal", adjustable="box")
             a.grid(True, lw=0.3, alpha=0.5)
-        _time_colorbar(fig, list(axes), T)
-        fig.suptitle(f"Pseudosolution, scene {c.attrs['scene']}: {params_text(c)}")
+        time_colorbar(fig, list(axes))
+        fig.suptitle(f"{model_text(c)}: {params_text(c)}")
     return fig
 
 
-def _time_colorbar(fig: Figure, axes: list[Axes], T: float) -> None:
-    # t/T, not "t [T]": T is also the half window named in the titles
+def time_norm(c: Contents) -> Any:
+    """Colours of time: t over [-T_half, T_half], so the same colour is the same t/T_half in
+    every file (the colour bar is labelled in t/T_half)."""
+    T = float(c.attrs["half_window"])
+    return mpl.colors.Normalize(-T, T) if T > 0 else mpl.colors.Normalize(-1, 1)
+
+
+def time_colorbar(fig: Figure, axes: list[Axes], **kwargs: Any) -> Any:
+    """One t/T_half colour bar for ``axes``, close to them."""
     sm = mpl.cm.ScalarMappable(norm=mpl.colors.Normalize(-1, 1), cmap=mpl.colormaps[CMAP])
-    fig.colorbar(sm, ax=axes, label="time $t\\,/\\,T$", shrink=0.8)
+    opts = {"shrink": 0.8, "pad": 0.01, "aspect": 25, **kwargs}
+    return fig.colorbar(sm, ax=axes, label=time_label(), **opts)
 
 
 def reversals(x: np.ndarray, y: np.ndarray) -> np.ndarray:
@@ -159,7 +208,7 @@ def reversals(x: np.ndarray, y: np.ndarray) -> np.ndarray:
     return np.flatnonzero(cos < REVERSAL_COS) + 1
 
 
-def _trajectory_panel(ax: Axes, c: Contents, norm: Any, frame_t: np.ndarray,
+def trajectory_panel(ax: Axes, c: Contents, norm: Any, frame_t: np.ndarray,
                       gid: str, keep: slice = slice(None)) -> None:
     """The trajectory (the stretch ``keep`` of it) coloured by t, the snapshots' colours,
     with arrows along it and each reversal of course marked."""
@@ -222,11 +271,12 @@ def _zoom_panel(main: Axes, ax: Axes, c: Contents, norm: Any, frame_t: np.ndarra
     """Where the splice point comes back along its own path, the stretch is too short to
     read at the full trajectory's scale: the same drawing, enlarged, beside it."""
     keep, (x0, x1, y0, y1) = zoom
-    _trajectory_panel(ax, c, norm, frame_t, "enlarged", keep)
+    trajectory_panel(ax, c, norm, frame_t, "enlarged", keep)
     g = c.groups["splice"]
     t = g["t"][keep]
     turn = reversals(g["x"][keep], g["y"][keep])[0]
-    ax.annotate(f"turns back\nat t = {t[turn] / norm.vmax:.2f} T",
+    T = float(c.attrs["half_window"])
+    ax.annotate(f"turns back\nat t = {t[turn] / T:.2f} ${HALF}$",
                 xy=(g["x"][keep][turn], g["y"][keep][turn]), xytext=(0.97, 0.04),
                 textcoords="axes fraction", ha="right", va="bottom", color="C3",
                 fontsize=7)
@@ -282,48 +332,85 @@ def _direction_arrows(ax: Axes, x: np.ndarray, y: np.ndarray, t: np.ndarray, nor
 
 
 def figure1_frame(c: Contents) -> int:
-    """The frame of Figure 1: the one nearest t = T/5."""
+    """The frame of Figure 1: the one nearest t = T_half/5."""
     t = c.groups["snapshots"]["t"]
     T = float(c.attrs["half_window"])
     return int(np.argmin(np.abs(t - FIGURE1_FRACTION * T)))
 
 
+def has_figure1_instant(c: Contents) -> bool:
+    """Whether the file has a snapshot at t = T_half/5 (to INSTANT_RTOL of T_half)."""
+    t = float(c.groups["snapshots"]["t"][figure1_frame(c)])
+    T = float(c.attrs["half_window"])
+    return abs(t - FIGURE1_FRACTION * T) <= INSTANT_RTOL * T
+
+
+def missing_instant_message(c: Contents) -> str:
+    """What to say when a file lacks Figure 1's instant, naming the options that add it."""
+    t = float(c.groups["snapshots"]["t"][figure1_frame(c)])
+    T = float(c.attrs["half_window"])
+    return (f"{c.path.name} has no snapshot at Figure 1's instant t = T_half/5 (its nearest "
+            f"is t = {t / T:.4g} T_half): write the file with `stringsplice solve ... "
+            f"--times 0.2` (or --frames 11, or any 10k + 1)")
+
+
+def require_figure1_instant(c: Contents) -> None:
+    """Raise MissingInstant unless the file has Figure 1's instant."""
+    if not has_figure1_instant(c):
+        raise MissingInstant(missing_instant_message(c))
+
+
+def profile_panel(ax: Axes, c: Contents, name: str, i: int, title: str) -> None:
+    """sigma or kappa against s at frame i: end piece and bulk as separate lines (so the
+    jump at s_m shows as a jump), the splice point dotted."""
+    snap = c.groups["snapshots"]
+    s, v = snap["s"], snap[name][i]
+    sm = float(snap["s_m"][i])
+    end = s < sm
+    info = c.info["snapshots"][name]
+    ax.plot(s[end], v[end], color=END_COLOR, lw=1.4, gid=f"{name}-end", label="end piece")
+    ax.plot(s[~end], v[~end], color=BULK_COLOR, lw=1.4, gid=f"{name}-bulk", label="bulk")
+    ax.axvline(sm, color="0.4", lw=0.8, ls=":", gid=f"{name}-splice")
+    ax.annotate("$s_m$", xy=(sm, 1.0), xycoords=("data", "axes fraction"),
+                xytext=(3, -10), textcoords="offset points", color="0.3")
+    ax.set_ylabel(label(name, info.get("units"), info.get("long_name", "").split(" (")[0]))
+    ax.set_title(title, loc="left")
+    ax.grid(True, lw=0.3, alpha=0.5)
+    ax.set_xlim(s[0], s[-1])
+    if name == "kappa":
+        # w = c|t| at the splice: with c = 0 the bulk curvature there is infinite
+        _curvature_limits(ax, v, diverges=c.attrs.get("c", 1.0) == 0.0)
+    else:
+        top = float(np.max(v[np.isfinite(v)], initial=0.0))
+        ax.set_ylim(-0.03 * top, 1.05 * top if top > 0 else 1.0)
+
+
+def instant_text(c: Contents, i: int) -> str:
+    """``t = T½/5 = 0.2667 τ`` for frame i (or ``t = 0.1111 T½ = ...`` off T½/5)."""
+    t = float(c.groups["snapshots"]["t"][i])
+    T = float(c.attrs["half_window"])
+    frac = f"{HALF}/5" if has_figure1_instant(c) and i == figure1_frame(c) else \
+        f"{t / T:.4g}\\,{HALF}"
+    return f"$t = {frac}$ = {t:.4g} $\\tau$"
+
+
 def stress_curvature_figure(c: Contents) -> Figure:
-    """Figure 1: sigma and kappa against s at the frame nearest t = T/5."""
+    """Figure 1 for one file: sigma and kappa against s at the frame nearest t = T_half/5
+    (the title gives the instant drawn; `plot` warns if it is not T_half/5)."""
     snap = c.groups["snapshots"]
     names = [n for n in ("sigma", "kappa") if n in snap]
     i = figure1_frame(c)
-    t = float(snap["t"][i])
-    T = float(c.attrs["half_window"])
-    s = snap["s"]
-    sm = float(snap["s_m"][i])
-    end = s < sm
     with style():
         fig = Figure(figsize=(4.8, 2.3 * len(names) + 0.7), layout="constrained")
         axes = fig.subplots(len(names), 1, sharex=True, squeeze=False)[:, 0]
         for ax, name, letter in zip(axes, names, "ab"[:len(names)], strict=True):
-            v = snap[name][i]
-            info = c.info["snapshots"][name]
-            ax.plot(s[end], v[end], color="C0", lw=1.4, gid=f"{name}-end", label="end piece")
-            ax.plot(s[~end], v[~end], color="C3", lw=1.4, gid=f"{name}-bulk", label="bulk")
-            ax.axvline(sm, color="0.4", lw=0.8, ls=":", gid=f"{name}-splice")
-            ax.set_ylabel(label(name, info.get("units"), info.get("long_name", "")
-                                .split(" (")[0]))
-            ax.set_title(f"({letter}) {info.get('long_name', name)}", loc="left")
-            ax.grid(True, lw=0.3, alpha=0.5)
-            if name == "kappa":
-                # w = c|t| at the splice: with c = 0 the bulk curvature there is infinite
-                _curvature_limits(ax, v, diverges=float(c.attrs["c"]) == 0.0)
-            else:
-                top = float(np.max(v[np.isfinite(v)], initial=0.0))
-                ax.set_ylim(-0.03 * top, 1.05 * top if top > 0 else 1.0)
+            long_name = c.info["snapshots"][name].get("long_name", name)
+            profile_panel(ax, c, name, i, f"({letter}) {long_name}")
+        for ax in axes[:-1]:
+            ax.set_xlabel("")
         axes[0].legend(loc="best", frameon=False)
-        axes[0].annotate("$s_m$", xy=(sm, 1.0), xycoords=("data", "axes fraction"),
-                         xytext=(3, -10), textcoords="offset points", color="0.3")
         axes[-1].set_xlabel(label("s", units(c, "snapshots", "s")))
-        axes[-1].set_xlim(s[0], s[-1])
-        when = "T/5" if abs(t - FIGURE1_FRACTION * T) <= 1e-9 * max(T, 1.0) else f"{t / T:.3g} T"
-        fig.suptitle(f"Stress and curvature at t = {when} = {t:.4g}\n{params_text(c)}")
+        fig.suptitle(f"Stress and curvature at {instant_text(c, i)}\n{params_text(c)}")
     return fig
 
 

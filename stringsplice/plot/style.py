@@ -51,8 +51,15 @@ def style() -> Iterator[None]:
         yield
 
 
+#: The half window as figures write it: never a bare "T", which read as a time unit.
+HALF = r"T_{1/2}"
+#: The colours of the two pieces, in every figure and animation.
+END_COLOR, BULK_COLOR = "C1", "C0"
+
+
 def units_tex(units: str) -> str:
-    """``"M L T^-2"`` -> ``"$\\mathrm{M\\,L\\,T^{-2}}$"``; ``"1"`` -> ``""``."""
+    """``"M L tau^-2"`` -> ``"$\\mathrm{M}\\,\\mathrm{L}\\,\\tau^{-2}$"``; ``"1"`` ->
+    ``""``; the time unit ``tau`` is the Greek letter, never T (the half window)."""
     if units in ("", "1"):
         return ""
     if units == "rad":
@@ -60,8 +67,20 @@ def units_tex(units: str) -> str:
     parts = []
     for tok in units.split():
         base, _, power = tok.partition("^")
-        parts.append(base + (f"^{{{power}}}" if power else ""))
-    return r"$\mathrm{" + r"\,".join(parts) + "}$"
+        sym = r"\tau" if base == "tau" else rf"\mathrm{{{base}}}"
+        power = power.strip("()")
+        parts.append(sym + (f"^{{{power}}}" if power else ""))
+    return "$" + r"\,".join(parts) + "$"
+
+
+def time_label() -> str:
+    """The label of every time axis and colour bar: t in units of the half window."""
+    return rf"time $t\,/\,{HALF}$"
+
+
+def half_text(T: float) -> str:
+    """``T½ = 1.333 τ`` (mathtext): the half window, with the time unit spelled tau."""
+    return rf"${HALF}$ = {T:.4g} $\tau$"
 
 
 def label(name: str, units: str | None, long_name: str | None = None) -> str:
@@ -77,11 +96,39 @@ def units(c: Contents, group: str, name: str) -> str:
     return str(c.info.get(group, {}).get(name, {}).get("units", ""))
 
 
+#: The string parameters' defaults (the paper's); a title names any other value.
+PARAM_DEFAULTS = (("mu", r"$\mu$", 1.0), ("mu_tilde", r"$\tilde\mu$", 16.0 / 9.0),
+                  ("length", "L", 1.0))
+
+
+def is_straight(c: Contents) -> bool:
+    """Whether the file holds Appendix B's straight splice (not the pseudosolution)."""
+    return c.attrs.get("model") == "straight"
+
+
+def model_text(c: Contents) -> str:
+    """What the file holds, for a title."""
+    if is_straight(c):
+        return "Straight splice (Appendix B)"
+    return f"Pseudosolution, scene {c.attrs['scene']}"
+
+
 def params_text(c: Contents) -> str:
-    """The splice constants, for a title."""
+    """The splice constants, for a title, and mu, mu_tilde and L where not the paper's."""
     a = c.attrs
-    return (f"kink {a['kink']:.4g} rad, c = {a['c']:.3g}, $d^2$ = {a['d2']:.3g}, "
-            f"E = {a['E']:.3g}")
+    if is_straight(c):
+        text = (f"$c^2$ = {a['c2']:.4g}, kink {a['kink']:.4g} rad, "
+                f"$\\phi_b$ = {a['phi_b']:.4g} rad")
+    else:
+        text = (f"kink {a['kink']:.4g} rad, c = {a['c']:.3g}, $d^2$ = {a['d2']:.3g}, "
+                f"E = {a['E']:.3g}")
+    for name, sym, default in PARAM_DEFAULTS:
+        v = a.get(name)
+        if is_straight(c) and name == "mu_tilde" or v is None:
+            continue  # mu_tilde plays no role in the straight splice
+        if abs(float(v) - default) > 1e-12 * default:
+            text += f", {sym} = {float(v):.4g}"
+    return text
 
 
 # ---------------------------------------------------------------------------- Figures 2, 3

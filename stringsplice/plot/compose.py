@@ -1,0 +1,154 @@
+"""The paper's figures as the paper composes them, from several solve files.
+
+* :func:`figure1` — Figure 1: a 2 x 2 grid, stress (top) over curvature (bottom), the
+  continuous-tangent file (left) against the kinked one (right), each at its own
+  t = T_half/5 (the caption's t = sqrt(mu_tilde/(c^2+1))/5 for L = 1).
+* :func:`figure2` — Figure 2: four panels, snapshots and splice-point trajectory of the
+  continuous file (top) and of the kinked one (bottom), all on one scale ("all images
+  have the same scale": the four axes share both limits, at equal aspect).
+* :func:`figure3` — Figure 3: snapshots and trajectory of the pulled file, one scale.
+
+``COMPOSED[name] = (function, number of files)``; the CLI's ``plot --figure`` uses it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..io.reader import Contents
+from .solve import (
+    MissingInstant,
+    figure1_frame,
+    instant_text,
+    profile_panel,
+    require_figure1_instant,
+    snapshots_figure,
+    snapshots_panel,
+    time_colorbar,
+    time_norm,
+    trajectory_panel,
+)
+from .style import HALF, PANEL_WIDTH, half_text, label, params_text, style, units
+
+
+class CompositionError(MissingInstant):
+    """Files that cannot make the figure asked for (wrong kind, fields or count)."""
+
+
+def _need(files: Sequence[Contents], n: int, figure: str, groups: dict[str, tuple[str, ...]],
+          what: str) -> None:
+    if len(files) != n:
+        raise CompositionError(f"{figure} takes {n} solve file(s) ({what}), got {len(files)}")
+    for c in files:
+        if c.kind != "solve":
+            raise CompositionError(f"{figure}: {c.path.name} is a {c.kind!r} file, not solve")
+        for g, names in groups.items():
+            lacking = [n_ for n_ in names if n_ not in c.groups.get(g, {})]
+            if lacking:
+                raise CompositionError(
+                    f"{figure}: {c.path.name} lacks {g}/{', '.join(lacking)} (write it with "
+                    "stringsplice solve --fields snapshots,splice,stress,curvature)")
+
+
+def _row_title(c: Contents) -> str:
+    """``continuous tangents`` or ``kink 0.4444 rad``, then c, d^2, E (and any non-default
+    mu, mu_tilde, L) on a second line."""
+    kink = float(c.attrs["kink"])
+    kind = "continuous tangents" if kink == 0 else f"kink {kink:.4g} rad"
+    rest = params_text(c).split(", ", 1)[1]  # params_text starts with the kink
+    return f"{kind}\n{rest}"
+
+
+def figure1(files: Sequence[Contents]) -> Figure:
+    """Figure 1 from [continuous, kinked]: (a) sigma and (c) kappa of the first, (b) sigma
+    and (d) kappa of the second, each at its own t = T_half/5 (MissingInstant if a file
+    has no snapshot there)."""
+    _need(files, 2, "figure1", {"snapshots": ("sigma", "kappa")},
+          "continuous tangents first, then kinked")
+    for c in files:
+        require_figure1_instant(c)
+    with style():
+        fig = Figure(figsize=(2 * PANEL_WIDTH + 0.8, 5.6), layout="constrained")
+        axes = fig.subplots(2, 2, sharex=True)
+        for col, c in enumerate(files):
+            i = figure1_frame(c)
+            for row, name in enumerate(("sigma", "kappa")):
+                letter = "abcd"[2 * row + col]
+                head = (f"({letter}) " + ("stress" if name == "sigma" else "curvature")
+                        + f" at {instant_text(c, i)}"
+                        + ("\n" + _row_title(c) if row == 0 else ""))
+                profile_panel(axes[row, col], c, name, i, head)
+            axes[1, col].set_xlabel(label("s", units(c, "snapshots", "s")))
+        axes[0, 0].legend(loc="upper right", frameon=False, bbox_to_anchor=(1.0, 0.9))
+        fig.suptitle(rf"Figure 1: stress $\sigma$ and curvature $\kappa$ at "
+                     rf"$t = {HALF}/5$, continuous tangents (left) and kinked (right)")
+    return fig
+
+
+def _shared_limits(files: Sequence[Contents]) -> tuple[float, float, float, float]:
+    xs = np.concatenate([np.ravel(c.groups["snapshots"]["x"]) for c in files]
+                        + [c.groups["splice"]["x"] for c in files])
+    ys = np.concatenate([np.ravel(c.groups["snapshots"]["y"]) for c in files]
+                        + [c.groups["splice"]["y"] for c in files])
+    xs, ys = xs[np.isfinite(xs)], ys[np.isfinite(ys)]
+    pad = 0.04 * max(float(np.ptp(xs)), float(np.ptp(ys)), 1e-12)
+    return (float(xs.min()) - pad, float(xs.max()) + pad,
+            float(ys.min()) - pad, float(ys.max()) + pad)
+
+
+def figure2(files: Sequence[Contents]) -> Figure:
+    """Figure 2 from [continuous, kinked]: (a) snapshots and (b) trajectory of the first,
+    (c) and (d) of the second; all four panels on one scale, coloured by t/T_half."""
+    _need(files, 2, "figure2", {"snapshots": ("x", "y"), "splice": ("x", "y")},
+          "continuous tangents first, then kinked")
+    x0, x1, y0, y1 = _shared_limits(files)
+    box = (y1 - y0) / (x1 - x0)
+    w = PANEL_WIDTH - 0.5
+    with style():
+        fig = Figure(figsize=(2 * w + 1.6, 2 * w * box + 1.9), layout="constrained")
+        axes = fig.subplots(2, 2, sharex=True, sharey=True)
+        for row, c in enumerate(files):
+            a, b = axes[row]
+            idx = snapshots_panel(a, c, time_norm(c))
+            t = c.groups["snapshots"]["t"]
+            trajectory_panel(b, c, time_norm(c), t[idx], "trajectory")
+            T = float(c.attrs["half_window"])
+            a.set_title(f"({'ac'[row]}) {idx.size} snapshots, {half_text(T)}, "
+                        f"{_row_title(c)}", loc="left")
+            b.set_title(f"({'bd'[row]}) splice-point trajectory (clockwise)", loc="left")
+            a.set_ylabel(label("y", units(c, "snapshots", "y")))
+        axes[0, 0].legend(loc="lower left", frameon=False)
+        for ax in axes.ravel():
+            ax.set_xlim(x0, x1)
+            ax.set_ylim(y0, y1)
+            ax.set_aspect("equal", adjustable="box")
+            ax.grid(True, lw=0.3, alpha=0.5)
+        for ax in axes[1]:
+            ax.set_xlabel(label("x", units(files[1], "snapshots", "x")))
+        time_colorbar(fig, list(axes.ravel()), shrink=0.6)
+        fig.suptitle(rf"Figure 2: snapshots over $-{HALF} \leq t \leq {HALF}$ and the "
+                     "splice point's path,\ncontinuous (top) and kinked (bottom), all four "
+                     "panels on one scale")
+    return fig
+
+
+def figure3(files: Sequence[Contents]) -> Figure:
+    """Figure 3 from [pulled]: snapshots and trajectory on one scale (and the stretch where
+    the splice point turns back, enlarged)."""
+    _need(files, 1, "figure3", {"snapshots": ("x", "y"), "splice": ("x", "y")},
+          "the pulled scene")
+    fig = snapshots_figure(files[0])
+    with style():
+        fig.suptitle("Figure 3: " + str(fig.get_suptitle()))
+    return fig
+
+
+#: name -> (function, number of files it takes).
+COMPOSED: dict[str, tuple[Callable[[Sequence[Contents]], Figure], int]] = {
+    "figure1": (figure1, 2),
+    "figure2": (figure2, 2),
+    "figure3": (figure3, 1),
+}
