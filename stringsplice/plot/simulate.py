@@ -13,18 +13,36 @@ plot the file's arrays unchanged. Registered in ``plot.RENDERERS`` as kind "simu
 
 from __future__ import annotations
 
+from typing import Any
+
 import matplotlib as mpl
 import numpy as np
+from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ..io.reader import Contents
-from .style import CMAP, PANEL_WIDTH, label, snapshot_indices, style, units
+from .style import (
+    CMAP,
+    HALF,
+    PANEL_WIDTH,
+    label,
+    params_text,
+    snapshot_indices,
+    style,
+    time_label,
+    units,
+)
 
 
 def _title(c: Contents) -> str:
     a = c.attrs
-    return (f"Chain (N = {a['n']}) and pseudosolution, scene {a['scene']}: kink "
-            f"{a['kink']:.4g} rad, E = {a['E']:.3g}")
+    return (f"Chain (N = {a['n']}) and pseudosolution, scene {a['scene']}: "
+            f"{params_text(c)}")
+
+
+def _tau(c: Contents) -> float:
+    """T_half of the file: times are shown as t/T_half."""
+    return float(c.attrs["half_window"])
 
 
 def overlay_figure(c: Contents) -> Figure:
@@ -32,6 +50,7 @@ def overlay_figure(c: Contents) -> Figure:
     g = c.groups["nodes"]
     t = g["t"]
     idx = snapshot_indices(t.size)
+    T = _tau(c)
     xs = np.concatenate([g["x"].ravel(), g["x_pseudo"].ravel()])
     ys = np.concatenate([g["y"].ravel(), g["y_pseudo"].ravel()])
     w, h = float(np.ptp(xs)), float(np.ptp(ys))
@@ -40,17 +59,18 @@ def overlay_figure(c: Contents) -> Figure:
         fig = Figure(figsize=(2 * PANEL_WIDTH + 1.0, (PANEL_WIDTH - 0.55) * aspect + 1.3),
                      layout="constrained")
         ax, bx = fig.subplots(1, 2, sharex=True, sharey=True)
-        norm = mpl.colors.Normalize(float(t[0]), float(t[-1]))
+        norm = mpl.colors.Normalize(float(t[0]) / T, float(t[-1]) / T)
         cmap = mpl.colormaps[CMAP]
         for i in idx:
-            col = cmap(norm(t[i]))
+            col = cmap(norm(t[i] / T))
             ax.plot(g["x_pseudo"][i], g["y_pseudo"][i], color=col, lw=0.9, ls="--",
                     gid=f"pseudo-snapshot-{i}")
             ax.plot(g["x"][i], g["y"][i], color=col, lw=1.3, gid=f"chain-snapshot-{i}")
         ax.plot([], [], color="0.3", lw=1.3, label="chain")
         ax.plot([], [], color="0.3", lw=0.9, ls="--", label="pseudosolution")
         ax.legend(loc="best", frameon=False)
-        ax.set_title(f"(a) {idx.size} snapshots, {t[0]:.3g} <= t <= {t[-1]:.3g}")
+        ax.set_title(f"(a) {idx.size} snapshots, ${t[0] / T:.3g}\\,{HALF} \\leq t \\leq "
+                     f"{t[-1] / T:.3g}\\,{HALF}$")
         fr = c.groups["frames"]
         bx.plot(fr["x_free_pseudo"], fr["y_free_pseudo"], color="k", lw=0.9, ls="--",
                 gid="pseudo-free-end", label="free end, pseudosolution")
@@ -69,7 +89,7 @@ def overlay_figure(c: Contents) -> Figure:
             a.set_aspect("equal", adjustable="box")
             a.grid(True, lw=0.3, alpha=0.5)
         fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=cmap), ax=[ax, bx],
-                     label=label("t", units(c, "nodes", "t")), shrink=0.8)
+                     label=time_label(), shrink=0.8, pad=0.01)
         fig.suptitle(_title(c))
     return fig
 
@@ -82,8 +102,9 @@ def diagnostics_figure(c: Contents) -> Figure:
     beside the free end's relative acceleration error, not beside the position deviation
     (a distance that starts at 0 and accumulates).
     """
-    fr, lk = c.groups["frames"], c.groups["links"]
-    t = fr["t"]
+    fr = c.groups["frames"]
+    T = _tau(c)
+    t = fr["t"] / T  # the figure's time axis: t/T_half
     E = float(c.attrs["E"])
     with style():
         fig = Figure(figsize=(9.0, 6.6), layout="constrained")
@@ -92,7 +113,7 @@ def diagnostics_figure(c: Contents) -> Figure:
                 label=r"$\max_s |X_{chain} - X_{pseudo}| / L$")
         ax.plot(t, fr["free_end_distance"] / float(c.attrs["length"]), color="C1",
                 gid="free-end-distance", label="free-end distance / L")
-        ax.set_xlabel(label("t", units(c, "frames", "t")))
+        ax.set_xlabel(time_label())
         ax.set_title("(a) positions: chain against pseudosolution")
         ax.legend(loc="best", frameon=False)
         if "free_end_acceleration_error" in fr:
@@ -100,22 +121,24 @@ def diagnostics_figure(c: Contents) -> Figure:
                         gid="free-end-acceleration-error",
                         label=r"$|a_{chain} - a_{pseudo}| / |a_{pseudo}|$ at s = 0")
             dx.axhline(E, color="C3", ls=":", lw=1.0, gid="E", label=f"E = {E:.3g}")
-            dx.legend(loc="best", frameon=False)
+            # room above the data for the legend, so that it covers no curve
+            err = fr["free_end_acceleration_error"]
+            err = err[np.isfinite(err) & (err > 0)]
+            if err.size:
+                lo, hi = min(float(err.min()), E), max(float(err.max()), E)
+                dx.set_ylim(lo / 2, hi * (hi / lo) ** 0.6 * 2)
+            dx.legend(loc="upper left", frameon=False)
         else:  # a file written before the accelerations were stored
             dx.text(0.5, 0.5, "no free-end accelerations in this file", ha="center",
                     va="center", transform=dx.transAxes)
-        dx.set_xlabel(label("t", units(c, "frames", "t")))
+        dx.set_xlabel(time_label())
         dx.set_title("(b) free-end acceleration error, and E")
-        n = t.size
-        for j, i in enumerate(np.unique(np.round(np.linspace(0, n - 1, 4)).astype(int))):
-            ln, = bx.plot(lk["s"], lk["tension"][i], lw=1.0, color=f"C{j}",
-                          gid=f"tension-{i}", label=f"t = {t[i]:.3g}")
-            bx.plot(lk["s"], lk["sigma_pseudo"][i], lw=0.8, ls="--", color=ln.get_color(),
-                    gid=f"sigma-pseudo-{i}")
+        _tensions(bx, c, t)
         bx.axhline(0.0, color="0.6", lw=0.6)
         bx.set_xlabel(label("s", units(c, "links", "s")))
         bx.set_ylabel(label("sigma", units(c, "links", "tension"), "tension"))
-        bx.set_title("(c) tension: chain (solid), pseudosolution (dashed)")
+        bx.set_title("(c) tension: chain (solid), pseudosolution (dashed;\n"
+                     "the same at t and -t, drawn once)")
         bx.legend(loc="best", frameon=False)
         ke, w = fr["kinetic"], fr["work"]
         cx.plot(t, ke - ke[0], color="C3", gid="chain-kinetic", label="chain KE - KE(t0)")
@@ -124,11 +147,32 @@ def diagnostics_figure(c: Contents) -> Figure:
         cx.plot(t, kp - kp[0], color="k", gid="pseudo-kinetic",
                 label="pseudosolution KE - KE(t0)")
         cx.plot(t, wpd, color="k", ls=":", gid="pseudo-work", label="pseudosolution: tow work")
-        cx.set_xlabel(label("t", units(c, "frames", "t")))
+        cx.set_xlabel(time_label())
         cx.set_title("(d) energy balance")
         cx.legend(loc="best", frameon=False)
         fig.suptitle(_title(c))
     return fig
+
+
+def _tensions(bx: Axes, c: Contents, t: np.ndarray) -> None:
+    """Chain tension at four frames, and the pseudosolution's stress beside it. That stress
+    is even in t (sigma^b depends on s alone, sigma^e = A(|t|) s), so at frames t and -t the
+    dashed lines would coincide and hide each other: a repeat is drawn once, in the colour
+    of the first, and the legend says +-t."""
+    lk = c.groups["links"]
+    n = t.size
+    drawn: list[tuple[np.ndarray, Any]] = []
+    for j, i in enumerate(np.unique(np.round(np.linspace(0, n - 1, 4)).astype(int))):
+        ln, = bx.plot(lk["s"], lk["tension"][i], lw=1.0, color=f"C{j}",
+                      gid=f"tension-{i}", label=f"t = {t[i]:.3g} ${HALF}$")
+        sig = lk["sigma_pseudo"][i]
+        twin = next((d for d in drawn if np.allclose(d[0], sig, rtol=1e-9, atol=0)), None)
+        if twin is None:
+            dash, = bx.plot(lk["s"], sig, lw=0.9, ls="--", color=ln.get_color(),
+                            gid=f"sigma-pseudo-{i}")
+            drawn.append((sig, dash))
+        else:
+            twin[1].set_gid(f"{twin[1].get_gid()},{i}")
 
 
 def figures(c: Contents) -> dict[str, Figure]:
