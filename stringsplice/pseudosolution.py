@@ -95,7 +95,20 @@ class Pseudosolution(Model):
         params: StringParams | None = None,
         scene: str | tuple[float, float] = "sym",
     ) -> Pseudosolution:
+        """Solve the splice for ``kink`` (rad, 0 <= kink < pi/2, or text such as ``"4/9"``;
+        eqs. jumpx, jumpy) and build the pseudosolution in ``scene`` ("sym": eq. fisheq,
+        "pull": eq. pulleq, "none", or a custom (vx, vy)).
+
+        >>> float(Pseudosolution.from_kink("4/9").splice.c)
+        0.7143321498367415
+        """
         return cls(solve(kink, params), scene)
+
+    def __repr__(self) -> str:
+        sc = self.scene
+        scene = repr(sc.name) if sc.name != "custom" else repr((sc.vx, sc.vy))
+        return (f"Pseudosolution(kink={float(self.splice.kink)!r}, scene={scene}, "
+                f"params={self.params!r})")
 
     @property
     def half_window(self) -> float:

@@ -23,6 +23,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import numerals
 from .errors import KinkOutOfRange, ParameterError
 from .params import StringParams
 
@@ -33,8 +34,24 @@ FloatArray = NDArray[np.float64]
 KINK_MAX = math.pi / 2
 
 
+def _numeral(v: Any) -> float:
+    try:
+        return numerals.evaluate(v)
+    except ValueError:
+        raise KinkOutOfRange(str(v)) from None
+
+
 def check_kink(kink: ArrayLike) -> FloatArray:
-    """Return ``kink`` as a float64 array, or raise :class:`KinkOutOfRange`."""
+    """Return ``kink`` as a float64 array, or raise :class:`KinkOutOfRange`. Text is read by
+    :mod:`.numerals` (``"4/9"``, ``"pi/2 - 1"``), as on the command line."""
+    if isinstance(kink, str):
+        kink = _numeral(kink)
+    elif not isinstance(kink, np.ndarray) and isinstance(kink, (list, tuple)) and any(
+            isinstance(v, str) for v in np.ravel(np.array(kink, dtype=object))):
+        kink = np.vectorize(lambda v: _numeral(v) if isinstance(v, str) else float(v),
+                            otypes=[np.float64])(np.array(kink, dtype=object))
+    elif isinstance(kink, np.ndarray) and kink.dtype.kind in "US":
+        kink = np.vectorize(_numeral, otypes=[np.float64])(kink)
     k = np.array(kink, dtype=np.float64)  # a copy: never alias the caller's array
     bad = ~(np.isfinite(k) & (k >= 0) & (k < KINK_MAX))
     if bad.any():
@@ -105,6 +122,16 @@ class Splice:
     half_window: Any
     params: StringParams
     precision: Precision = "double"
+    #: Significant digits of a high-precision solve (None for double).
+    digits: int | None = None
+
+    def __repr__(self) -> str:
+        """Every value at its precision: float64 as the shortest repr that round-trips,
+        high precision at ``digits`` significant digits (not mpmath's global 15)."""
+        vals = ", ".join(f"{n}={_show(getattr(self, n), self.digits)}" for n in SPLICE_VALUES)
+        tail = f", digits={self.digits}" if self.digits is not None else ""
+        return (f"Splice({vals}, params={self.params!r}, precision={self.precision!r}"
+                f"{tail})")
 
     @property
     def shape(self) -> tuple[int, ...]:
@@ -113,7 +140,8 @@ class Splice:
     def __getitem__(self, index: Any) -> Splice:
         """The constants of some kinks, e.g. ``sol[3]`` for a scalar result."""
         vals = {n: np.asarray(getattr(self, n))[index] for n in SPLICE_VALUES}
-        return Splice(**vals, params=self.params, precision=self.precision)
+        return Splice(**vals, params=self.params, precision=self.precision,
+                      digits=self.digits)
 
     def as_float(self) -> Splice:
         """The same constants rounded to float64 (a no-op for double precision)."""
@@ -121,6 +149,19 @@ class Splice:
             return self
         vals = {n: _to_float(getattr(self, n)) for n in SPLICE_VALUES}
         return Splice(**vals, params=self.params, precision="double")
+
+
+def _show(x: Any, digits: int | None) -> str:
+    """One value (or array of values) for a repr."""
+    arr = np.asarray(x)
+    if arr.dtype == object:
+        import mpmath
+
+        items = [mpmath.nstr(v, digits or 15, strip_zeros=False) for v in arr.flat]
+        return items[0] if arr.ndim == 0 else "[" + ", ".join(items) + "]"
+    if arr.ndim == 0:
+        return repr(float(arr))
+    return "[" + ", ".join(repr(float(v)) for v in arr.flat) + "]"
 
 
 def _to_float(x: Any) -> Any:
@@ -141,7 +182,8 @@ def solve(
 
     Parameters
     ----------
-    kink : scalar or array, rad, in [0, pi/2). Scalar in gives 0-d fields out.
+    kink : scalar or array, rad, in [0, pi/2); text is read as on the command line
+        (``"4/9"``, ``"pi/2 - 1"``, module ``numerals``). Scalar in gives 0-d fields out.
     params : the string; defaults to mu = 1, mu_tilde = 16/9, L = 1 (the paper's).
     precision : "double" evaluates the closed forms in float64 (vectorized, a few ulps);
         "high" evaluates them in mpmath with ``digits`` significant digits (fields are then
@@ -203,8 +245,10 @@ def _high_kinks(kink: Any) -> NDArray[Any]:
     out = np.empty(arr.shape, dtype=object)
     for i, v in np.ndenumerate(arr):
         try:
-            m = mpmath.mpf(v.strip() if isinstance(v, str) else float(v)
-                           if not isinstance(v, mpmath.mpf) else v)
+            if isinstance(v, str):  # "4/9", "pi/2 - 1": at the working precision
+                m = numerals.to_mpf(v, mpmath.mp.dps)
+            else:
+                m = v if isinstance(v, mpmath.mpf) else mpmath.mpf(float(v))
         except (TypeError, ValueError):
             raise KinkOutOfRange(str(v)) from None
         if not (mpmath.isfinite(m) and 0 <= m < mpmath.pi / 2):
@@ -221,11 +265,10 @@ def _exact_param(name: str, given: Any, value: float) -> Any:
     if given is None:
         return mpmath.mpf(value)
     try:
-        if isinstance(given, str) and "/" in given:
-            num, den = given.split("/")
-            x = mpmath.mpf(num.strip()) / mpmath.mpf(den.strip())
+        if isinstance(given, str):  # "16/9", "pi/2": at the working precision
+            x = numerals.to_mpf(given, mpmath.mp.dps)
         else:
-            x = mpmath.mpf(given.strip() if isinstance(given, str) else given)
+            x = mpmath.mpf(given)
     except (TypeError, ValueError, ZeroDivisionError):
         raise ParameterError(f"{name} {given!r} is not a number") from None
     if not (mpmath.isfinite(x) and abs(x - value) <= 1e-15 * abs(value)):
@@ -265,7 +308,7 @@ def _solve_high(kink: Any, params: StringParams, digits: int,
         flat[:] = cols[n]
         shaped = flat.reshape(k.shape)
         out[n] = shaped[()] if shaped.ndim == 0 else shaped
-    return Splice(**out, params=params, precision="high")
+    return Splice(**out, params=params, precision="high", digits=digits)
 
 
 @dataclass(frozen=True)

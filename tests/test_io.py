@@ -133,7 +133,7 @@ def test_xarray_opens_snapshots_with_named_dims(tmp_path: Path) -> None:
     with xr.open_dataset(path, engine="h5netcdf", group="snapshots") as ds:
         assert ds["x"].dims == ("t", "s")
         assert dict(ds.sizes) == {"t": 7, "s": 33}
-        assert ds["sigma"].attrs["units"] == "M L T^-2"
+        assert ds["sigma"].attrs["units"] == "M L tau^-2"
         assert ds["s_m"].dims == ("t",)
         np.testing.assert_array_equal(ds["t"].values, ps.snapshot_times(7))
         np.testing.assert_array_equal(ds["y"].values,
