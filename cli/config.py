@@ -17,7 +17,7 @@ from typing import Any
 import click
 from click.core import ParameterSource
 
-from .types import FieldList, Number
+from .types import FieldList, Number, TimeList
 
 #: Sources that mean "the user typed it": a config file never overrides these.
 TYPED = (ParameterSource.COMMANDLINE, ParameterSource.ENVIRONMENT, ParameterSource.PROMPT)
@@ -72,19 +72,25 @@ def _toml_type_ok(param: click.Parameter, value: Any) -> bool:
         return isinstance(value, str)
     if isinstance(t, FieldList):
         return isinstance(value, (str, list))
+    if isinstance(t, TimeList):
+        return isinstance(value, (str, list)) and (
+            isinstance(value, str) or all(isinstance(v, (int, float, str))
+                                          and not isinstance(v, bool) for v in value))
     return False
 
 
 def _type_name(param: click.Parameter) -> str:
     t = param.type
     if isinstance(t, Number):
-        return "a number (or a fraction string such as \"4/9\")"
+        return "a number (or a string such as \"4/9\" or \"pi/2 - 1\")"
     if isinstance(t, (click.IntRange, click.types.IntParamType)):
         return "an integer"
     if isinstance(t, click.Choice):
         return "one of " + ", ".join(map(repr, t.choices))
     if isinstance(t, FieldList):
         return "a list of field names"
+    if isinstance(t, TimeList):
+        return "a list of times, fractions of the half window (e.g. [-1, -0.5, 0.2])"
     return t.name
 
 

@@ -31,7 +31,7 @@ import click
 from stringsplice.params import MU_TILDE_PAPER_FRACTION
 
 from .config import config_opt
-from .types import NUMBER, POSITIVE
+from .types import NUMBER, POSITIVE, TimeList
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -42,7 +42,7 @@ MU_TILDE_TEXT = "{}/{}".format(*MU_TILDE_PAPER_FRACTION)
 
 __all__ = [
     "config_opt", "digits_opt", "force_opt", "json_opt", "kink_opt", "length_opt", "mu_opt",
-    "mu_tilde_opt", "output_opt", "precision_opt", "scene_opt", "string_opts",
+    "mu_tilde_opt", "output_opt", "precision_opt", "scene_opt", "string_opts", "times_opt",
 ]
 
 output_opt = click.option(
@@ -56,7 +56,7 @@ json_opt = click.option(
 kink_opt = click.option(
     "--kink", type=NUMBER, default=None,
     help="Jump in tangent angle at the splice, rad, 0 <= kink < pi/2 "
-         "(fractions allowed: 4/9). 0 is continuous tangents.")
+         "(expressions allowed: 4/9, pi/2 - 1). 0 is continuous tangents.")
 scene_opt = click.option(
     "--scene", type=click.Choice(SCENES), default="sym", show_default=True,
     help="Uniform velocity of the scene: sym = eq. fisheq (Figure 2), pull = eq. pulleq "
@@ -79,6 +79,12 @@ precision_opt = click.option(
 digits_opt = click.option(
     "--digits", type=click.IntRange(15, 10000), default=40, show_default=True,
     help="Significant digits for --precision high.")
+
+
+times_opt = click.option(
+    "--times", type=TimeList(), default=None,
+    help="Explicit instants instead of --frames, in units of the half window T_half "
+         "(t / T_half, -1 to 1), comma-separated: --times -1,-0.5,0.2.")
 
 
 def string_opts(f: F) -> F:

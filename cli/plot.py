@@ -1,4 +1,9 @@
-"""``stringsplice plot``: the paper's figures from a file written by solve or sweep."""
+"""``stringsplice plot``: the paper's figures from files written by solve, sweep, simulate.
+
+validate (options, the output directory) -> read (the files, or a composition config's
+inputs) -> plan (every target, refused before anything is written) -> emit (figures, then
+the animation).
+"""
 
 from __future__ import annotations
 
@@ -11,84 +16,233 @@ from .config import typed
 from .errors import handle_errors
 from .options import force_opt
 
+#: The paper's figures composed from several files (stringsplice.plot.compose.COMPOSED).
+COMPOSED = ("figure1", "figure2", "figure3")
+#: What --only accepts besides the figures' names: the animation.
+MOTION = ("motion", "gif", "mp4")
+#: Keys of a composition config (configs/paper-figures.toml).
+LAYOUT_KEYS = ("figures", "inputs")
 
-@click.command(short_help="Render the paper's figures from a stringsplice HDF5 file.")
-@click.argument("file", type=click.Path(exists=True, dir_okay=False))
+
+class FigureList(click.ParamType):
+    """Comma-separated names (``figure1,figure2``)."""
+
+    name = "names"
+
+    def convert(self, value: Any, param: click.Parameter | None,
+                ctx: click.Context | None) -> tuple[str, ...]:
+        if isinstance(value, tuple):
+            return value
+        items = tuple(v.strip() for v in str(value).split(",") if v.strip())
+        if not items:
+            self.fail("name at least one", param, ctx)
+        return items
+
+
+@click.command(short_help="Render the paper's figures (and animations) from stringsplice "
+                          "files.")
+@click.argument("files", nargs=-1, type=click.Path(exists=True, dir_okay=False))
 @click.option("-o", "--output", "outdir", type=click.Path(file_okay=False), default=".",
               show_default=True, help="Existing directory to write the figures into.")
 @click.option("--format", "fmt", type=click.Choice(["png", "pdf", "svg"]), default="png",
               show_default=True, help="Image format of the figures.")
+@click.option("--figure", "composed", type=FigureList(), default=None,
+              help="Compose the paper's figures from FILES in the paper's order, "
+                   "comma-separated: figure1 (2x2 stress over curvature: continuous file, "
+                   "then kinked), figure2 (four panels on one scale: the same two files), "
+                   "figure3 (the pulled file).")
+@click.option("--config", "layout", type=click.Path(exists=True, dir_okay=False),
+              default=None,
+              help="A composition config (TOML: figures = [...], inputs = [...]), each input "
+                   "a solve file or a solve config, solved on the fly; paths relative to it.")
 @click.option("--animate", is_flag=True, default=False,
-              help="Also write a GIF of the motion, one frame per snapshot (solve files).")
+              help="Also animate the motion, one frame per snapshot (solve and simulate "
+                   "files).")
+@click.option("--only", type=FigureList(), default=None,
+              help="Write only these, comma-separated figure names (snapshots, "
+                   "stress-curvature, sweep, simulation, diagnostics, figure1, ...) or "
+                   "motion/gif (the animation alone; implies --animate).")
+@click.option("--movie", type=click.Choice(["gif", "mp4"]), default="gif", show_default=True,
+              help="Format of the animation: gif (Pillow, always works) or mp4 (matplotlib's "
+                   "ffmpeg writer; needs ffmpeg on PATH).")
 @click.option("--dpi", type=click.IntRange(min=20, max=1200), default=150, show_default=True,
-              help="Resolution of png figures (and of the GIF, at 100 dpi when not given).")
-@click.option("--fps", type=click.IntRange(min=1, max=50), default=5,
-              show_default=True, help="Frames per second of the GIF.")
+              help="Resolution of png figures (and of the animation, 100 dpi when not given).")
+@click.option("--fps", type=click.IntRange(min=1, max=50), default=None,
+              help="Frames per second of the animation [default: frames / 4 s, 2 to 25].")
 @force_opt
 @click.pass_context
 @handle_errors
-def plot(ctx: click.Context, file: str, outdir: str, fmt: str, animate: bool, dpi: int,
-         fps: int, force: bool) -> None:
-    """Render what FILE holds, into DIR (-o) as STEM-<figure>.FORMAT:
+def plot(ctx: click.Context, files: tuple[str, ...], outdir: str, fmt: str,
+         composed: tuple[str, ...] | None, layout: str | None, animate: bool,
+         only: tuple[str, ...] | None, movie: str, dpi: int, fps: int | None,
+         force: bool) -> None:
+    """Render what FILES hold, into DIR (-o), as STEM-<figure>.FORMAT per file:
 
     \b
-    solve files:  STEM-snapshots     snapshots and the splice-point trajectory
-                                     (Figure 2 for --scene sym, Figure 3 for pull)
-                  STEM-stress-curvature  sigma and kappa at t = T/5 (Figure 1)
-                  STEM-motion.gif    with --animate
-    sweep files:  STEM-sweep         E, c and d^2 against kink, E's minimum marked
+    solve files:    STEM-snapshots          snapshots and splice-point trajectory
+                    STEM-stress-curvature   sigma and kappa at t = T_half/5
+                    STEM-motion.gif         with --animate
+    sweep files:    STEM-sweep              E, c and d^2 against kink
+    simulate files: STEM-simulation, STEM-diagnostics, STEM-motion.gif (--animate)
 
-    Each figure appears only if the file holds its data. The paths written are printed,
-    one per line. An existing figure is replaced only with --force.
+    With --figure (or --config), the paper's figures composed as the paper lays them out,
+    as figure1.FORMAT, figure2.FORMAT, figure3.FORMAT. The paths written are printed, one
+    per line. An existing file is replaced only with --force.
 
     \b
     Examples:
       stringsplice plot out.h5 -o figures
-      stringsplice plot out.h5 -o figures --format pdf --animate
-      stringsplice plot sweep.h5
+      stringsplice plot continuous.h5 kinked.h5 --figure figure1,figure2 -o figures
+      stringsplice plot --config configs/paper-figures.toml -o figures
+      stringsplice plot sim.h5 --only gif
+      stringsplice plot kinked.h5 --animate --movie mp4 --fps 12
     """
-    if not animate and typed(ctx, "fps"):
-        raise click.UsageError("'--fps' is the GIF's frame rate: give --animate too.")
-    from stringsplice.io.atomic import OutputPathError, check_output_dir
-
-    try:
-        directory = check_output_dir(outdir)
-    except OutputPathError as e:
-        raise click.BadParameter(str(e), param_hint="'-o' / '--output'") from None
+    animate = animate or bool(only and set(only) & set(MOTION))
+    directory = _validate(ctx, files, composed, layout, animate, movie, outdir)
     from stringsplice.io import read
 
-    contents = read(file)
-    figures = render(file, contents, animate)
-    targets = plan(file, directory, figures, fmt, animate, force)
-    gif_dpi = dpi if typed(ctx, "dpi") else 100  # a GIF's frames are large at 150 dpi
+    if layout is not None:
+        composed, contents = _read_layout(layout, composed)
+    else:
+        contents = [read(f) for f in files]
+    figures = render(contents, composed, animate)
+    targets = plan(directory, contents, figures, fmt, animate, movie, only, force)
+    gif_dpi = dpi if typed(ctx, "dpi") else 100  # an animation's frames are large at 150
     emit(contents, figures, targets, fmt, dpi, gif_dpi, fps, force)
 
 
-def render(file: str, contents: Any, animate: bool) -> dict[str, Any]:
-    """The figures for what the file holds (its kind's renderer), checked non-empty."""
-    from stringsplice.plot import RENDERERS, can_animate
+def _validate(ctx: click.Context, files: tuple[str, ...], composed: tuple[str, ...] | None,
+              layout: str | None, animate: bool, movie: str, outdir: str) -> Path:
+    """Refuse inconsistent options before reading anything (usage errors, exit 2)."""
+    if not animate and typed(ctx, "fps"):
+        raise click.UsageError("'--fps' is the animation's frame rate: give --animate too.")
+    if not animate and typed(ctx, "movie"):
+        raise click.UsageError("'--movie' is the animation's format: give --animate too.")
+    if layout is not None and files:
+        raise click.UsageError("give FILES or --config (which names its inputs), not both.")
+    if layout is None and not files:
+        raise click.UsageError("Missing argument 'FILES...' (or a --config naming them).")
+    for name in composed or ():
+        if name not in COMPOSED:
+            raise click.BadParameter(f"unknown figure {name!r}; choose from "
+                                     f"{', '.join(COMPOSED)}", param_hint="'--figure'")
+    if animate and movie == "mp4":
+        from stringsplice.plot import ffmpeg_available
 
-    renderer = RENDERERS.get(contents.kind)
-    if renderer is None:
-        raise click.ClickException(f"{file}: no figures for a {contents.kind!r} file")
-    if animate and not can_animate(contents):
-        raise click.UsageError(f"--animate needs snapshots (x, y), which {file} does not hold")
-    figures: dict[str, Any] = renderer(contents)
-    if not figures and not animate:
-        raise click.ClickException(f"{file}: holds nothing to plot")
-    return figures
+        if not ffmpeg_available():
+            raise click.UsageError("--movie mp4 needs ffmpeg (matplotlib's FFMpegWriter "
+                                   "found none on PATH); --movie gif needs nothing.")
+    from stringsplice.io.atomic import OutputPathError, check_output_dir
+
+    try:
+        return check_output_dir(outdir)
+    except OutputPathError as e:
+        raise click.BadParameter(str(e), param_hint="'-o' / '--output'") from None
 
 
-def plan(file: str, directory: Path, figures: dict[str, Any], fmt: str, animate: bool,
-         force: bool) -> dict[str, Path]:
-    """Figure name -> path (``motion``: the GIF), each refused before anything is written
-    if it exists and --force was not given."""
+def _read_layout(path: str, composed: tuple[str, ...] | None) -> tuple[Any, list[Any]]:
+    """A composition config: its figures (unless --figure chose) and its inputs, read or,
+    for a solve config, solved into a temporary file and read."""
+    from .config import load_toml
+
+    data = load_toml(path)
+    unknown = sorted(set(data) - set(LAYOUT_KEYS))
+    if unknown:
+        raise click.UsageError(f"config {path}: unknown key {unknown[0]!r} (valid keys: "
+                               f"{', '.join(LAYOUT_KEYS)})")
+    for key in LAYOUT_KEYS:
+        value = data.get(key)
+        if not (isinstance(value, list) and value and all(isinstance(v, str) for v in value)):
+            raise click.UsageError(f"config {path}: key {key!r} must be a list of strings")
+    for name in data["figures"]:
+        if name not in COMPOSED:
+            raise click.UsageError(f"config {path}: unknown figure {name!r}; choose from "
+                                   f"{', '.join(COMPOSED)}")
+    base = Path(path).parent
+    contents = [_input(path, base / name) for name in data["inputs"]]
+    return composed or tuple(data["figures"]), contents
+
+
+def _input(config: str, path: Path) -> Any:
+    """One input of a composition config: a stringsplice file, or a solve config solved
+    now (its table and messages kept off the terminal)."""
+    import contextlib
+    import io
+    import tempfile
+
+    from stringsplice.io import read
+
+    if not path.exists():
+        raise click.UsageError(f"config {config}: input {str(path)!r} does not exist")
+    if path.suffix != ".toml":
+        return read(path)
+    from .solve import solve as solve_command
+
+    with tempfile.TemporaryDirectory() as tmp:
+        out = Path(tmp) / f"{path.stem}.h5"
+        sink = io.StringIO()
+        try:
+            with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
+                solve_command.main(["--config", str(path), "-o", str(out)],
+                                   prog_name="stringsplice solve", standalone_mode=False)
+        except click.ClickException as e:
+            raise click.ClickException(f"config {config}: input {path.name}: "
+                                       f"{e.format_message()}") from None
+        contents = read(out)
+    contents.path = path.with_suffix(".h5")  # named for its config in messages and titles
+    return contents
+
+
+def render(contents: list[Any], composed: tuple[str, ...] | None,
+           animate: bool) -> dict[tuple[int, str], Any]:
+    """(file index, figure name) -> Figure: each file's own figures, or with --figure the
+    composed ones (index -1). A file lacking Figure 1's instant is warned about."""
+    from stringsplice.plot import RENDERERS, can_animate, compose, has_figure1_instant
+    from stringsplice.plot import missing_instant_message as missing
+
+    out: dict[tuple[int, str], Any] = {}
+    if composed:
+        for name in composed:
+            out[(-1, name)] = compose(name, contents)
+        return out
+    for k, c in enumerate(contents):
+        renderer = RENDERERS.get(c.kind)
+        if renderer is None:
+            raise click.ClickException(f"{c.path}: no figures for a {c.kind!r} file")
+        if animate and not can_animate(c):
+            raise click.UsageError(f"--animate needs snapshots (solve: snapshots/x, y; "
+                                   f"simulate: nodes), which {c.path} does not hold")
+        figs = renderer(c)
+        if "stress-curvature" in figs and not has_figure1_instant(c):
+            click.echo(f"warning: {missing(c)}; drawn at the nearest", err=True)
+        if not figs and not animate:
+            raise click.ClickException(f"{c.path}: holds nothing to plot")
+        out.update({(k, name): fig for name, fig in figs.items()})
+    return out
+
+
+def plan(directory: Path, contents: list[Any], figures: dict[tuple[int, str], Any],
+         fmt: str, animate: bool, movie: str, only: tuple[str, ...] | None,
+         force: bool) -> dict[tuple[int, str], Path]:
+    """(file index, name) -> path (``motion``: the animation), restricted to --only, each
+    refused before anything is written if it exists and --force was not given."""
     from stringsplice.io.atomic import OutputPathError, check_output_path
 
-    stem = Path(file).stem
-    targets = {name: directory / f"{stem}-{name}.{fmt}" for name in figures}
+    def stem(k: int) -> str:
+        return "" if k < 0 else f"{Path(contents[k].path).stem}-"
+
+    targets = {key: directory / f"{stem(key[0])}{key[1]}.{fmt}" for key in figures}
     if animate:
-        targets["motion"] = directory / f"{stem}-motion.gif"
+        for k in range(len(contents)):
+            targets[(k, "motion")] = directory / f"{stem(k)}motion.{movie}"
+    if only is not None:
+        wanted = {"motion" if n in MOTION else n for n in only}
+        unknown = wanted - {name for _, name in targets}
+        if unknown:
+            raise click.BadParameter(
+                f"nothing called {sorted(unknown)[0]!r} to write; this run writes "
+                f"{', '.join(sorted({n for _, n in targets}))}", param_hint="'--only'")
+        targets = {key: p for key, p in targets.items() if key[1] in wanted}
     for target in targets.values():
         try:
             check_output_path(target, force)
@@ -97,15 +251,26 @@ def plan(file: str, directory: Path, figures: dict[str, Any], fmt: str, animate:
     return targets
 
 
-def emit(contents: Any, figures: dict[str, Any], targets: dict[str, Path], fmt: str,
-         dpi: int, gif_dpi: int, fps: int, force: bool) -> None:
-    """Save each figure, then the GIF (with --animate), printing each path as written."""
-    from stringsplice.plot import animate as make_gif
-    from stringsplice.plot import save
+def emit(contents: list[Any], figures: dict[tuple[int, str], Any],
+         targets: dict[tuple[int, str], Path], fmt: str, dpi: int, gif_dpi: int,
+         fps: int | None, force: bool) -> None:
+    """Save each figure, then each animation, printing each path as written."""
+    from stringsplice.plot import animate as make_movie
+    from stringsplice.plot import default_fps, frame_count, save
 
-    for name, fig in figures.items():
-        save(fig, targets[name], fmt, dpi=dpi, force=force)
-        click.echo(str(targets[name]))
-    if "motion" in targets:
-        make_gif(contents, targets["motion"], fps=fps, dpi=gif_dpi, force=force)
-        click.echo(str(targets["motion"]))
+    for key, path in targets.items():
+        if key[1] != "motion":
+            save(figures[key], path, fmt, dpi=dpi, force=force)
+            click.echo(str(path))
+    for (k, name), path in targets.items():
+        if name == "motion":
+            c = contents[k]
+            n = frame_count(c)
+            rate = default_fps(n) if fps is None else fps
+            if n < 30:
+                click.echo(f"note: {path.name}: {n} frames at {rate} fps, one per snapshot "
+                           "in the file; for a smooth one write it with more (stringsplice "
+                           "solve ... --frames 61: about 3 s to render)", err=True)
+            make_movie(c, path, fps=rate, dpi=gif_dpi, force=force,
+                       fmt=path.suffix.lstrip("."))
+            click.echo(str(path))

@@ -11,48 +11,33 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
-from .config import config_opt, where
+from .config import config_opt, given, where
 from .errors import check_output, handle_errors
-from .options import force_opt, json_opt, kink_opt, output_opt, scene_opt, string_opts
+from .options import (
+    force_opt,
+    json_opt,
+    kink_opt,
+    output_opt,
+    scene_opt,
+    string_opts,
+    times_opt,
+)
 from .output import command_line, dumps, format_value, table
 from .types import NUMBER, POSITIVE, Numeral
 
 if TYPE_CHECKING:
     from stringsplice.chain import EndMass
 
-#: What the summary reports, in order, with units.
-SUMMARY: tuple[tuple[str, str, str], ...] = (
-    ("kink", "rad", "jump in tangent angle at the splice"),
-    ("E", "1", "the pseudosolution's relative error (eq. properr)"),
-    ("half_window", "T", "T: the pseudosolution exists for |t| <= T"),
-    ("n", "1", "links in the chain"),
-    ("t0", "T", "start"),
-    ("t1", "T", "end"),
-    ("rtol", "1", "integrator relative tolerance"),
-    ("atol", "1", "integrator absolute tolerance"),
-    ("nsteps", "1", "accepted steps"),
-    ("nfev", "1", "right-hand-side evaluations"),
-    ("wall_time", "s", "integration time"),
-    ("max_deviation", "1", "max over frames and s of |X_chain - X_pseudo| / L"),
-    ("final_deviation", "1", "the same at t1"),
-    ("max_free_end_distance", "L", "max over frames of |X_chain(0) - X_pseudo(0)|"),
-    ("free_end_acceleration_error_t0", "1",
-     "|a_chain - a_pseudo| / |a_pseudo| at the free end at t0 (the analogue of E)"),
-    ("min_tension", "M L T^-2", "least link tension (negative: compression)"),
-    ("min_tension_t", "T", "when"),
-    ("min_tension_s", "L", "where"),
-    ("compression", "", "a link was compressed: the string model breaks down there"),
-    ("max_energy_residual", "M L^2 T^-2", "max |KE - KE(t0) - tow work|, chain"),
-    ("max_relative_energy_residual", "1", "the same over the chain's largest KE"),
-    ("max_pseudo_energy_residual", "M L^2 T^-2", "max |KE - KE(t0) - tow work|, "
-                                                 "pseudosolution"),
-    ("max_relative_pseudo_energy_residual", "1", "the same over its largest KE"),
-    ("projection_energy", "M L^2 T^-2", "kinetic energy the start's projection removed"),
-)
+#: Times in the summary, shown also as t / T_half (the one convention for time).
+SUMMARY_TIMES = ("t0", "t1", "min_tension_t")
 
 
 @click.command(short_help="Simulate the real string (a chain) and compare it with the "
                           "pseudosolution.")
+@click.option("--model", type=click.Choice(["pseudosolution", "straight"]),
+              default="pseudosolution", show_default=True,
+              help="The motion that tows the chain; only the pseudosolution is supported "
+                   "(straight is refused, saying why).")
 @kink_opt
 @scene_opt
 @string_opts
@@ -69,6 +54,7 @@ SUMMARY: tuple[tuple[str, str, str], ...] = (
 @click.option("--frames", type=click.IntRange(min=2), default=101, show_default=True,
               help="Instants evenly spaced over [t0, t1] at which the chain and the "
                    "pseudosolution are recorded and compared.")
+@times_opt
 @click.option("--end-mass", type=click.Choice(["half", "full"]), default="half",
               show_default=True,
               help="Mass of the end nodes: half (mu L / 2N, second order) or full (mu L / N, "
@@ -79,10 +65,11 @@ SUMMARY: tuple[tuple[str, str, str], ...] = (
 @config_opt
 @click.pass_context
 @handle_errors
-def simulate(ctx: click.Context, kink: Numeral | None, scene: str, mu: Numeral,
+def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, mu: Numeral,
              mu_tilde: Numeral, length: Numeral, n: int, t0: Numeral | None,
-             t1: Numeral | None, rtol: Numeral, atol: Numeral, frames: int, end_mass: EndMass,
-             as_json: bool, output: str | None, force: bool) -> None:
+             t1: Numeral | None, rtol: Numeral, atol: Numeral, frames: int,
+             times: tuple[float, ...] | None, end_mass: EndMass, as_json: bool,
+             output: str | None, force: bool) -> None:
     """Integrate the string itself, as a chain of --n rigid links, and compare its motion
     with the pseudosolution of KINK.
 
@@ -98,7 +85,8 @@ def simulate(ctx: click.Context, kink: Numeral | None, scene: str, mu: Numeral,
       stringsplice simulate --kink 0
       stringsplice simulate --kink 4/9 --n 800 --rtol 1e-10 --atol 1e-10 -o kinked-sim.h5
       stringsplice simulate --kink 0 --scene pull --t0 -0.5 --t1 0.5 --json
-      stringsplice plot kinked-sim.h5 -o figures
+      stringsplice simulate --kink 0 --times -0.8,-0.4,0,0.4,0.8 -o five.h5
+      stringsplice plot kinked-sim.h5 -o figures --animate
     """
     # One BLAS thread unless the user chose otherwise (numpy is not loaded yet when run as a
     # command): DOP853's stage products on (13, 2N) arrays gain nothing from threads and
@@ -107,21 +95,32 @@ def simulate(ctx: click.Context, kink: Numeral | None, scene: str, mu: Numeral,
         os.environ.setdefault(var, "1")
     if kink is None:
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config).")
+    if model == "straight":
+        raise click.UsageError(
+            "--model straight: simulate tows a chain by a pseudosolution's bulk at s = L; "
+            "Appendix B's straight splice is not supported (its motion is singular at "
+            "t = 0, velocity ~ |t|^(-1/2), which a run across the window crosses)")
+    if given(ctx, "frames") and given(ctx, "times"):
+        raise click.UsageError(f"give {where(ctx, 'frames')} or {where(ctx, 'times')}, "
+                               "not both.")
     check_output(output, force)
-    model, window = validate(ctx, kink, scene, (mu, mu_tilde, length), t0, t1)
+    ps, window, at = validate(ctx, kink, scene, (mu, mu_tilde, length), t0, t1, times)
     from stringsplice.simulate import simulate_model
 
     with progress(*window) as report:
-        sim = simulate_model(model, n=n, t0=window[0], t1=window[1], frames=frames,
+        sim = simulate_model(ps, n=n, t0=window[0], t1=window[1], frames=frames, times=at,
                              rtol=float(rtol), atol=float(atol), end_mass=end_mass,
                              progress=report)
-    emit(sim, model, as_json, output, force)
+    emit(sim, ps, as_json, output, force)
 
 
 def validate(ctx: click.Context, kink: Numeral, scene: str,
-             params: tuple[float, float, float], t0: float | None,
-             t1: float | None) -> tuple[Any, tuple[float, float]]:
-    """The pseudosolution to compare with, and the window [t0, t1] inside its (-T, T)."""
+             params: tuple[float, float, float], t0: float | None, t1: float | None,
+             times: tuple[float, ...] | None) -> tuple[Any, tuple[float, float], Any]:
+    """The pseudosolution to compare with, the window [t0, t1] inside its (-T, T), and
+    the recorded instants of --times (None: --frames), which t0 and t1 default to span."""
+    import numpy as np
+
     from stringsplice.errors import DomainError, KinkOutOfRange
     from stringsplice.params import StringParams
     from stringsplice.pseudosolution import Pseudosolution
@@ -132,6 +131,9 @@ def validate(ctx: click.Context, kink: Numeral, scene: str,
     except KinkOutOfRange as e:  # the engine's message as it is (solve's names the typed text)
         raise click.BadParameter(str(e), param_hint=where(ctx, "kink")) from None
     d0, d1 = default_window(model)
+    at = None if times is None else model.half_window * np.asarray(times)
+    if at is not None:
+        d0, d1 = float(at[0]), float(at[-1])
     window = (d0 if t0 is None else float(t0), d1 if t1 is None else float(t1))
     for name, value in zip(("t0", "t1"), window, strict=True):
         try:
@@ -141,8 +143,11 @@ def validate(ctx: click.Context, kink: Numeral, scene: str,
     try:
         check_window(model, *window)
     except DomainError as e:
-        raise click.UsageError(str(e)) from None
-    return model, window
+        where_ = "--times spans one instant only: " if at is not None and at.size < 2 else ""
+        raise click.UsageError(where_ + str(e)) from None
+    if at is not None and (at[0] < window[0] or at[-1] > window[1]):
+        raise click.BadParameter("every time must lie in [t0, t1]", param_hint=where(ctx, "times"))
+    return model, window, at
 
 
 def emit(sim: Any, model: Any, as_json: bool, output: str | None, force: bool) -> None:
@@ -215,7 +220,15 @@ def _table_rows(values: dict[str, Any]) -> tuple[str, list[tuple[str, str, str, 
     """simulate's table: a head line naming the scene and string, then SUMMARY's rows."""
     head = (f"chain simulation, scene {values['scene']}, mu = {values['mu']!r}, "
             f"mu_tilde = {values['mu_tilde']!r}, L = {values['length']!r}")
-    return head, [(n, format_value(values[n]), u, m) for n, u, m in SUMMARY]
+    from stringsplice.io.names import SUMMARY_INFO
+
+    T = float(values["half_window"])
+    rows = []
+    for n, (meaning, units) in SUMMARY_INFO.items():
+        if n in SUMMARY_TIMES:
+            meaning += f" (t / T_half = {float(values[n]) / T:.4g})"
+        rows.append((n, format_value(values[n]), units, meaning))
+    return head, rows
 
 
 @contextmanager

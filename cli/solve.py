@@ -22,9 +22,10 @@ from .options import (
     precision_opt,
     scene_opt,
     string_opts,
+    times_opt,
 )
 from .output import command_line, dumps, format_value, table
-from .types import DEFAULT_FIELDS, FieldList, Numeral, written
+from .types import DEFAULT_FIELDS, NUMBER, POSITIVE, FieldList, Numeral, written
 
 if TYPE_CHECKING:
     from stringsplice.splice import Precision
@@ -32,7 +33,12 @@ if TYPE_CHECKING:
 #: The string's parameters.
 PARAMETERS = ("mu", "mu_tilde", "length")
 #: Options that only shape the output file.
-FILE_ONLY = ("scene", "frames", "points", "fields")
+FILE_ONLY = ("scene", "frames", "times", "points", "fields")
+#: The models --model offers: the paper's pseudosolution, Appendix B's straight splice.
+MODELS = ("pseudosolution", "straight")
+#: Options of one model only, refused for the other.
+PSEUDO_ONLY = ("scene", "mu_tilde", "precision", "digits")
+STRAIGHT_ONLY = ("c2", "phi_b")
 #: Bounds of the grid. Each frame is one HDF5 chunk, and HDF5's bookkeeping grows with
 #: their number (10^6 frames took 3.7 GB of memory and 90 s even at 2 points); a figure
 #: draws 11 frames and a GIF a few hundred.
@@ -61,6 +67,10 @@ class SolveArgs:
     as_json: bool
     output: str | None
     force: bool
+    model: str = "pseudosolution"
+    c2: float | None = None
+    phi_b: float | None = None
+    times: tuple[float, ...] | None = None
 
     @property
     def high(self) -> bool:
@@ -73,11 +83,23 @@ class SolveArgs:
 
 
 @click.command(short_help="Solve the splice for one kink; optionally write the scene.")
+@click.option("--model", type=click.Choice(MODELS), default="pseudosolution",
+              show_default=True,
+              help="pseudosolution: the paper's splice (eqs. fisheq, pulleq). straight: "
+                   "Appendix B's exact splice of two straight pieces (--c2, --kink, --phi-b).")
 @kink_opt
+@click.option("--c2", type=POSITIVE, default=None,
+              help="--model straight: the constant c^2 of s_m = c^2 |t|^(1/2) / mu "
+                   "(eq. sm2) [default: 1].")
+@click.option("--phi-b", type=NUMBER, default=None,
+              help="--model straight: the bulk piece's angle, rad [default: 0]; the end "
+                   "piece's is phi_b - kink for t > 0, phi_b + kink for t < 0.")
 @scene_opt
 @string_opts
 @click.option("--frames", type=click.IntRange(1, MAX_FRAMES), default=11, show_default=True,
-              help="Snapshots evenly spaced over [-T, T] (with -o).")
+              help="Snapshots evenly spaced over [-T_half, T_half] (with -o); the straight "
+                   "splice leaves out the singular t = 0.")
+@times_opt
 @click.option("--points", type=click.IntRange(2, MAX_POINTS), default=401, show_default=True,
               help="Points along s in [0, L] (with -o; frames x points at most 10^9).")
 @click.option("--fields", type=FieldList(), default=DEFAULT_FIELDS, show_default=True,
@@ -92,16 +114,19 @@ class SolveArgs:
 @config_opt
 @click.pass_context
 @handle_errors
-def solve(ctx: click.Context, kink: Numeral | None, scene: str, mu: Numeral,
-          mu_tilde: Numeral, length: Numeral, frames: int, points: int,
+def solve(ctx: click.Context, model: str, kink: Numeral | None, c2: Numeral | None,
+          phi_b: Numeral | None, scene: str, mu: Numeral, mu_tilde: Numeral,
+          length: Numeral, frames: int, times: tuple[float, ...] | None, points: int,
           fields: tuple[str, ...], precision: Precision, digits: int, as_json: bool,
           output: str | None, force: bool) -> None:
     """Solve the jump conditions for one kink (--kink): print c, d^2, phi_e, phi_b, E, the
-    phase shift, the acceleration prefactor P and the half window T.
+    phase shift, the acceleration prefactor P and the half window T_half.
 
     With -o, also write the motion (the paper's pseudosolution plus the scene's velocity) to
-    an HDF5 file: snapshots at --frames instants over [-T, T] on --points points in s, and
-    the splice point's trajectory. Plot it with `stringsplice plot`.
+    an HDF5 file: snapshots at --frames instants over [-T_half, T_half] (or at --times) on
+    --points points in s, and the splice point's trajectory. Plot it with
+    `stringsplice plot`. --model straight writes Appendix B's straight splice instead
+    (constants --c2, --kink, --phi-b; t = 0, where it is singular, is left out).
 
     \b
     Examples:
@@ -110,17 +135,44 @@ def solve(ctx: click.Context, kink: Numeral | None, scene: str, mu: Numeral,
       stringsplice solve --kink 0 --scene pull -o pull.h5
       stringsplice solve --config configs/fig12-kinked.toml -o kinked.h5
       stringsplice solve --kink 1.5 --precision high --digits 50 --json
+      stringsplice solve --kink 4/9 --times -1,-0.5,0.2 -o three.h5
+      stringsplice solve --model straight --c2 1 --kink 0.5 -o st.h5
     """
     if kink is None:
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config).")
     args = SolveArgs(kink, scene, mu, mu_tilde, length, frames, points, fields, precision,
-                     digits, as_json, output, force)
+                     digits, as_json, output, force, model, c2, phi_b, times)
     validate(ctx, args)
+    if model == "straight":
+        from .straight import emit_straight
+
+        emit_straight(ctx, args)
+        return
     emit(ctx, args, compute(ctx, args))
+
+
+def _check_model_options(ctx: click.Context, a: SolveArgs) -> None:
+    """Each model's own options, refused for the other; --frames or --times, not both."""
+    wrong, other = ((PSEUDO_ONLY, "the pseudosolution (the default --model)")
+                    if a.model == "straight" else (STRAIGHT_ONLY, "--model straight"))
+    for name in wrong:
+        if given(ctx, name):
+            raise click.UsageError(f"{where(ctx, name)} is an option of {other} only.")
+    if given(ctx, "frames") and given(ctx, "times"):
+        raise click.UsageError(f"give {where(ctx, 'frames')} or {where(ctx, 'times')}, "
+                               "not both.")
 
 
 def validate(ctx: click.Context, a: SolveArgs) -> None:
     """Refuse inconsistent options before any work (usage errors, exit 2)."""
+    _check_model_options(ctx, a)
+    if a.model == "straight":
+        if a.output is None:
+            for name in ("frames", "times", "points", "fields"):
+                if typed(ctx, name):
+                    raise click.UsageError(f"'--{name}' shapes the output file: give -o too.")
+        check_output(a.output, a.force)
+        return
     if a.output is None:
         for name in FILE_ONLY:
             if typed(ctx, name):
@@ -194,8 +246,9 @@ def emit(ctx: click.Context, a: SolveArgs, sp: Any) -> None:
         values["digits"] = a.digits
     if a.output is not None:
         write(ctx, a, sp, a.output)
-        values.update(output=a.output, scene=a.scene, frames=a.frames, points=a.points,
+        values.update(output=a.output, scene=a.scene, points=a.points,
                       fields=list(a.fields))  # what was written
+        values.update({"times": list(a.times)} if a.times else {"frames": a.frames})
     digits = a.shown_digits
     click.echo(dumps(values, digits) if a.as_json else table(*_table_rows(values, digits)))
     if a.output is not None:
@@ -227,9 +280,11 @@ def write(ctx: click.Context, a: SolveArgs, sp: Any, path: str) -> None:
         # every field is finite or a genuine singularity (an inf from a division by zero);
         # an overflow or a nan means float64 cannot hold this scene
         with np.errstate(over="raise", invalid="raise"):
+            from .straight import instants
+
             ps = Pseudosolution(sp, a.scene)
             write_solve(
-                path, ps, t=ps.snapshot_times(a.frames),
+                path, ps, t=instants(ctx, ps, a),
                 s=np.linspace(0.0, sp.params.length, a.points),
                 names=tuple(f for f in a.fields if f != "splice"),
                 splice_trajectory="splice" in a.fields, splice=sp, digits=a.shown_digits,
@@ -238,3 +293,4 @@ def write(ctx: click.Context, a: SolveArgs, sp: Any, path: str) -> None:
     except FloatingPointError as e:
         raise too_extreme(ctx, a, (
             f"the scene's positions or fields overflow float64 ({e})")) from None
+

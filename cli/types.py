@@ -1,4 +1,5 @@
-"""Parameter types of the command line: numbers (fractions allowed) and field lists.
+"""Parameter types of the command line: numbers (fractions and pi allowed), field lists
+and time lists.
 
 Light: click and the standard library only, so that parsing never loads numpy. The field
 names are the engine's, stringsplice.fields.FIELD_NAMES; that module imports numpy, and
@@ -16,24 +17,15 @@ import click
 
 
 def parse_number(text: str) -> float:
-    """A finite float from ``"0.44"``, ``"1e-3"`` or an exact fraction like ``"4/9"``."""
-    text = text.strip()
-    try:
-        if "/" in text:
-            from fractions import Fraction  # only when needed: it imports decimal
+    """A finite float from ``"0.44"``, ``"1e-3"``, ``"4/9"`` or ``"pi/2 - 1"``
+    (stringsplice.numerals: no eval; rational text is exact until rounded once)."""
+    from stringsplice.numerals import evaluate
 
-            value = float(Fraction(text))
-        else:
-            value = float(text)
-    except (ValueError, ZeroDivisionError, OverflowError):
-        raise ValueError(f"{text!r} is not a number (write e.g. 0.44, 1e-3 or 4/9)") from None
-    if not math.isfinite(value):
-        raise ValueError(f"{text!r} is not a finite number")
-    return value
+    return evaluate(text)
 
 
 class Numeral(float):
-    """A float that remembers the text it was written as (``"4/9"``, ``"1.5707963"``), so
+    """A float that remembers the text it was written as (``"4/9"``, ``"pi/2 - 1"``), so
     that --precision high can take the kink with more digits than float64 holds."""
 
     text: str
@@ -45,16 +37,10 @@ class Numeral(float):
 
     def decimal(self, digits: int) -> str:
         """The number as a decimal string good to about ``digits`` + 10 digits: a written
-        decimal as it is, a fraction p/q evaluated at that precision."""
-        if "/" not in self.text:
-            return self.text.strip()
-        from fractions import Fraction
+        decimal as it is, an expression (4/9, pi/2 - 1) evaluated at that precision."""
+        from stringsplice.numerals import decimal
 
-        import mpmath
-
-        f = Fraction(self.text.strip())
-        with mpmath.workdps(digits + 20):
-            return str(mpmath.mpf(f.numerator) / f.denominator)
+        return decimal(self.text, digits)
 
 
 def written(value: float) -> str:
@@ -96,6 +82,34 @@ class Number(click.ParamType):
 
 NUMBER = Number()
 POSITIVE = Number(positive=True)
+
+
+class TimeList(click.ParamType):
+    """Instants as fractions of the half window T_half: ``-1,-0.5,0.2`` (or a TOML list),
+    each a number as --kink takes it, in [-1, 1]; returned sorted, without repeats."""
+
+    name = "times"
+
+    def convert(self, value: Any, param: click.Parameter | None,
+                ctx: click.Context | None) -> tuple[float, ...]:
+        if isinstance(value, tuple):
+            return value
+        if isinstance(value, str):
+            items: list[Any] = [v for v in value.split(",")]
+        elif isinstance(value, list):
+            items = value
+        else:
+            self.fail(f"{value!r} is not a list of times", param, ctx)
+        out = []
+        for item in items:
+            number = NUMBER.convert(item, param, ctx)
+            if not -1 <= number <= 1:
+                self.fail(f"{item!r}: times are fractions of the half window T_half, "
+                          "from -1 to 1", param, ctx)
+            out.append(float(number))
+        if not out:
+            self.fail("name at least one time", param, ctx)
+        return tuple(sorted(set(out)))
 
 #: stringsplice.fields.FIELD_NAMES (a copy: see the module docstring).
 FIELD_NAMES = ("x", "y", "phi", "sigma", "kappa", "vx", "vy", "ax", "ay")

@@ -96,6 +96,8 @@ class _Parser:
             return ("num", tok)
         if tok in NAMES:
             return ("name", tok)
+        if tok.lower() in ("nan", "inf", "infinity"):
+            raise ValueError(f"{self.text!r} is not a finite number")
         if tok[0].isalpha() or tok[0] == "_":
             raise self.fail(f"unknown name {tok!r}; the only name allowed is pi")
         raise self.fail(f"unexpected {tok!r}")
@@ -187,7 +189,7 @@ def evaluate(text: str) -> float:
         else:
             value = float(to_mpf(text, FLOAT_DIGITS))
     except ZeroDivisionError:
-        raise ValueError(f"{text.strip()!r} divides by zero") from None
+        raise ValueError(f"{text.strip()!r} is not a number (it divides by zero)") from None
     except OverflowError:
         raise ValueError(f"{text.strip()!r} is too large for a float64") from None
     if not math.isfinite(value):
@@ -207,7 +209,7 @@ def to_mpf(text: str, digits: int) -> Any:
             value = (mpmath.mpf(exact.numerator) / exact.denominator if exact is not None
                      else _mp(node, mpmath.mp))
     except ZeroDivisionError:
-        raise ValueError(f"{text.strip()!r} divides by zero") from None
+        raise ValueError(f"{text.strip()!r} is not a number (it divides by zero)") from None
     if not mpmath.isfinite(value):
         raise ValueError(f"{text.strip()!r} is not a finite number")
     return value

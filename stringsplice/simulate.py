@@ -28,7 +28,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
-from numpy.typing import NDArray
+from numpy.typing import ArrayLike, NDArray
 
 from .chain import Chain, ChainRun, EndMass, SimulationFailed, check_tolerances, run_chain
 from .errors import DomainError, ParameterError
@@ -294,11 +294,13 @@ def simulate_model(
     atol: float = DEFAULT_ATOL,
     end_mass: EndMass = "half",
     progress: Callable[[float], None] | None = None,
+    times: ArrayLike | None = None,
 ) -> Simulation:
     """Simulate an N-link chain towed by ``model``'s towed end from t0 to t1.
 
     ``t0``/``t1`` default to ``default_window(model)``; ``frames`` evenly spaced instants in
-    [t0, t1] (both included) are recorded. Raises ParameterError (n < 2, frames < 2, tolerances not
+    [t0, t1] (both included) are recorded, or the increasing instants ``times`` (inside
+    [t0, t1]; then ``frames`` is ignored). Raises ParameterError (n < 2, frames < 2, tolerances not
     positive) or DomainError (t0, t1 not inside (-T, T), t1 <= t0) before any work, and
     SimulationFailed if the integrator cannot go on.
     """
@@ -316,7 +318,7 @@ def simulate_model(
         raise ParameterError(f"frames must be an integer of at least 2, got {frames!r}")
     rtol, atol = check_tolerances(rtol, atol)
     tow = PseudosolutionTow(model)
-    times = np.linspace(t0, t1, int(frames))
+    times = _recorded(t0, t1, frames, times)
 
     start = model.evaluate(chain.s, t0, ("x", "y", "vx", "vy"))
     theta0, omega0, removed = chain.project(start["x"], start["y"], start["vx"], start["vy"])
@@ -335,6 +337,18 @@ def simulate_model(
         splice_point=model.splice_point(times), pseudo_kinetic=ke,
         pseudo_work=_cumulative_work(model, times), projection_energy=removed,
     )
+
+
+def _recorded(t0: float, t1: float, frames: int, times: ArrayLike | None) -> FloatArray:
+    """The recorded instants: ``frames`` evenly spaced over [t0, t1], or ``times``."""
+    if times is None:
+        return np.linspace(t0, t1, int(frames))
+    at = np.array(times, dtype=np.float64).reshape(-1)
+    if at.size < 1 or not np.all(np.isfinite(at)) or np.any(np.diff(at) <= 0):
+        raise ParameterError("times must be finite and increasing")
+    if at[0] < t0 or at[-1] > t1:
+        raise DomainError(f"times must lie in [t0, t1] = [{t0!r}, {t1!r}]")
+    return at
 
 
 def simulate(

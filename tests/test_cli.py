@@ -347,7 +347,7 @@ BAD = [
     (["plot", "good.h5", "-o", "missing-dir"], 2, "does not exist"),
     (["plot", "good.h5", "--format", "bmp"], 2, "'bmp' is not one of"),
     (["plot", "good.h5", "--animate", "--fps", "0"], 2, "'--fps'"),
-    (["plot", "good.h5", "--fps", "10"], 2, "'--fps' is the GIF's frame rate: give --animate"),
+    (["plot", "good.h5", "--fps", "10"], 2, "'--fps' is the animation's frame rate: give --animate"),
     (["bogus"], 2, "No such command 'bogus'"),
 ]
 

@@ -53,6 +53,8 @@ def _files(tmp: Path) -> list[Path]:
     for name, args in {
         "solve": ("solve", "--kink", "4/9", "--frames", "5", "--points", "20", "--fields",
                   "all"),
+        "straight": ("solve", "--model", "straight", "--kink", "0.5", "--frames", "4",
+                     "--points", "10", "--fields", "all"),
         "sweep": ("sweep", "--from", "0", "--to", "1", "--num", "11"),
         "simulate": ("simulate", "--kink", "0", "--n", "10", "--frames", "3", "--rtol",
                      "1e-6", "--atol", "1e-6", "--t0", "-0.5", "--t1", "-0.4"),

@@ -93,3 +93,33 @@ SIM_INFO: dict[str, tuple[str, str]] = {
     "kinetic_pseudo": ("pseudosolution kinetic energy", "M L^2 tau^-2"),
     "work_pseudo": ("work done by the pseudosolution's towed end since t0", "M L^2 tau^-2"),
 }
+
+#: What ``stringsplice simulate`` prints, in order: meaning and units (the run's summary).
+SUMMARY_INFO: dict[str, tuple[str, str]] = {
+    "kink": ("jump in tangent angle at the splice", "rad"),
+    "E": ("the pseudosolution's relative error (eq. properr)", "1"),
+    "half_window": ("T_half: the pseudosolution exists for |t| <= T_half", "tau"),
+    "n": ("links in the chain", "1"),
+    "t0": ("start", "tau"),
+    "t1": ("end", "tau"),
+    "rtol": ("integrator relative tolerance", "1"),
+    "atol": ("integrator absolute tolerance", "1"),
+    "nsteps": ("accepted steps", "1"),
+    "nfev": ("right-hand-side evaluations", "1"),
+    "wall_time": ("integration time (wall clock, seconds)", "s"),
+    "max_deviation": ("max over frames and s of |X_chain - X_pseudo| / L", "1"),
+    "final_deviation": ("the same at t1", "1"),
+    "max_free_end_distance": ("max over frames of |X_chain(0) - X_pseudo(0)|", "L"),
+    "free_end_acceleration_error_t0": (
+        "|a_chain - a_pseudo| / |a_pseudo| at the free end at t0 (the analogue of E)", "1"),
+    "min_tension": ("least link tension (negative: compression)", "M L tau^-2"),
+    "min_tension_t": ("when", "tau"),
+    "min_tension_s": ("where", "L"),
+    "compression": ("a link was compressed: the string model breaks down there", ""),
+    "max_energy_residual": ("max |KE - KE(t0) - tow work|, chain", "M L^2 tau^-2"),
+    "max_relative_energy_residual": ("the same over the chain's largest KE", "1"),
+    "max_pseudo_energy_residual": ("max |KE - KE(t0) - tow work|, pseudosolution",
+                                   "M L^2 tau^-2"),
+    "max_relative_pseudo_energy_residual": ("the same over its largest KE", "1"),
+    "projection_energy": ("kinetic energy the start's projection removed", "M L^2 tau^-2"),
+}

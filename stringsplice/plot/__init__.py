@@ -27,7 +27,7 @@ from .animate import (
     ffmpeg_available,
     frame_count,
 )
-from .compose import COMPOSED, CompositionError, figure1, figure2, figure3
+from .compose import COMPOSED, CompositionError, compose, figure1, figure2, figure3
 from .solve import (
     MissingInstant,
     arrow_positions,
@@ -52,7 +52,7 @@ RENDERERS: dict[str, Callable[[Contents], dict[str, Figure]]] = {
 __all__ = [
     "CMAP", "COMPOSED", "FORMATS", "GHOSTS", "HALF", "MOVIE_FORMATS", "RENDERERS",
     "CompositionError", "MissingInstant", "animate", "arrow_positions", "can_animate",
-    "closeup_mask", "default_fps", "ffmpeg_available", "figure1", "figure1_frame",
+    "closeup_mask", "compose", "default_fps", "ffmpeg_available", "figure1", "figure1_frame",
     "figure2", "figure3", "frame_count", "has_figure1_instant", "label",
     "missing_instant_message", "reversals", "save", "snapshot_indices",
     "snapshots_figure", "stress_curvature_figure", "style", "sweep_figure",

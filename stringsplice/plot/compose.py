@@ -146,9 +146,19 @@ def figure3(files: Sequence[Contents]) -> Figure:
     return fig
 
 
-#: name -> (function, number of files it takes).
-COMPOSED: dict[str, tuple[Callable[[Sequence[Contents]], Figure], int]] = {
-    "figure1": (figure1, 2),
-    "figure2": (figure2, 2),
-    "figure3": (figure3, 1),
+#: name -> (function, number of files it takes, the scenes it takes them from).
+COMPOSED: dict[str, tuple[Callable[[Sequence[Contents]], Figure], int, tuple[str, ...]]] = {
+    "figure1": (figure1, 2, ("sym", "none", "custom")),
+    "figure2": (figure2, 2, ("sym", "none", "custom")),
+    "figure3": (figure3, 1, ("pull",)),
 }
+
+
+def compose(name: str, files: Sequence[Contents]) -> Figure:
+    """Figure ``name`` from ``files``, in the order given: all of them if they are as many
+    as it takes, else those of its scenes (Figures 1 and 2 the symmetric ones, Figure 3 the
+    pulled one), so that one list of inputs makes all three figures."""
+    function, count, scenes = COMPOSED[name]
+    if len(files) != count:
+        files = [c for c in files if c.kind == "solve" and c.attrs.get("scene") in scenes]
+    return function(files)

@@ -30,6 +30,7 @@ from .style import (
     PANEL_WIDTH,
     aspect,
     half_text,
+    is_straight,
     label,
     model_text,
     params_text,
@@ -141,7 +142,8 @@ def snapshots_figure(c: Contents) -> Figure:
             axes[1].sharey(ax)
             axes[1].tick_params(labelleft=False)
             trajectory_panel(axes[1], c, norm, t[idx], "trajectory")
-            axes[1].set_title(f"(b) splice-point{gap}trajectory")
+            axes[1].set_title("(b) splice point: fixed at the origin" if is_straight(c)
+                              else f"(b) splice-point{gap}trajectory")
             axes[1].set_xlabel(label("x", ux))
         if zoom:
             _zoom_panel(axes[1], axes[2], c, norm, t[idx], zoom, "(c)")
@@ -351,7 +353,8 @@ def missing_instant_message(c: Contents) -> str:
     T = float(c.attrs["half_window"])
     return (f"{c.path.name} has no snapshot at Figure 1's instant t = T_half/5 (its nearest "
             f"is t = {t / T:.4g} T_half): write the file with `stringsplice solve ... "
-            f"--times 0.2` (or --frames 11, or any 10k + 1)")
+            f"--frames 11` (or 21, 31, ...), or name the instant in --times (e.g. "
+            f"--times -1,-0.2,0.2,1)")
 
 
 def require_figure1_instant(c: Contents) -> None:
