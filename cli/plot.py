@@ -82,7 +82,7 @@ def plot(ctx: click.Context, files: tuple[str, ...], outdir: str, fmt: str,
     solve files:    STEM-snapshots          snapshots and splice-point trajectory
                     STEM-stress-curvature   sigma and kappa at t = T_half/5
                     STEM-motion.gif         with --animate
-    sweep files:    STEM-sweep              E, c and d^2 against kink
+    sweep files:    STEM-sweep              E, c and d^2 against kink (sweep.h5: sweep)
     simulate files: STEM-simulation, STEM-diagnostics, STEM-motion.gif (--animate)
 
     With --figure (or --config), the paper's figures composed as the paper lays them out,
@@ -228,13 +228,15 @@ def plan(directory: Path, contents: list[Any], figures: dict[tuple[int, str], An
     refused before anything is written if it exists and --force was not given."""
     from stringsplice.io.atomic import OutputPathError, check_output_path
 
-    def stem(k: int) -> str:
-        return "" if k < 0 else f"{Path(contents[k].path).stem}-"
+    def name(k: int, figure: str) -> str:
+        # STEM-figure; a figure named like its file (sweep.h5's sweep) is just STEM
+        stem = "" if k < 0 else Path(contents[k].path).stem
+        return figure if not stem else stem if stem == figure else f"{stem}-{figure}"
 
-    targets = {key: directory / f"{stem(key[0])}{key[1]}.{fmt}" for key in figures}
+    targets = {key: directory / f"{name(*key)}.{fmt}" for key in figures}
     if animate:
         for k in range(len(contents)):
-            targets[(k, "motion")] = directory / f"{stem(k)}motion.{movie}"
+            targets[(k, "motion")] = directory / f"{name(k, 'motion')}.{movie}"
     if only is not None:
         wanted = {"motion" if n in MOTION else n for n in only}
         unknown = wanted - {name for _, name in targets}

@@ -194,20 +194,49 @@ def _header(a: SweepArgs, minimum: dict[str, Any]) -> dict[str, Any]:
 
 
 def grid(a: float, b: float, n: int, i: int, j: int) -> Any:
-    """Elements i..j-1 of ``numpy.linspace(a, b, n)``, bit for bit, without making the
-    rest: the same arithmetic (start + k * step, the last point set to b) as numpy's."""
+    """Elements i..j-1 of the grid of n kinks from a to b: each the float64 nearest the exact
+    a + k (b - a)/(n - 1), with a and b as written (so 0.33 is 0.33, where
+    ``numpy.linspace(0, 1.5, 151)`` gives 0.32999999999999996 and start + k * step gives
+    0.35000000000000003). Exact endpoints (decimals, fractions) make every grid value one
+    correctly rounded division of two integers; an endpoint with pi falls back to numpy's
+    arithmetic (start + k * step, the last point b)."""
     import numpy as np
 
     if n == 1:
         return np.full(j - i, float(a))
+    exact = _exact_grid(a, b, n, i, j)
+    if exact is not None:
+        return exact
     step = (b - a) / (n - 1)
-    if step == 0:
-        out = np.arange(i, j, dtype=np.float64) / (n - 1) * (b - a) + a
-    else:
-        out = np.arange(i, j, dtype=np.float64) * step + a
+    out = np.arange(i, j, dtype=np.float64) * step + a
     if j == n:
         out[-1] = b
     return out
+
+
+def _exact_grid(a: float, b: float, n: int, i: int, j: int) -> Any:
+    """N_k / D with N_k = p_a (n-1) + k (p_b - p_a), D = q (n-1) over a common denominator
+    q: exact integers below 2^53, so numpy's float division rounds each value once. None if
+    an endpoint is not rational as written."""
+    import math
+
+    import numpy as np
+
+    from stringsplice.numerals import fraction
+
+    fa, fb = (fraction(getattr(v, "text", repr(float(v)))) for v in (a, b))
+    if fa is None or fb is None:
+        return None
+    q = math.lcm(fa.denominator, fb.denominator)
+    pa, pb = fa.numerator * (q // fa.denominator), fb.numerator * (q // fb.denominator)
+    den = q * (n - 1)
+    top = max(abs(pa) * (n - 1), abs(pb) * (n - 1)) + abs(pb - pa) * n
+    if max(top, den) < 2**53:
+        k = np.arange(i, j, dtype=np.int64)
+        return (pa * (n - 1) + k * (pb - pa)).astype(np.float64) / float(den)
+    # larger integers: Python's int / int, also correctly rounded (slower, ~0.3 us each)
+    return np.array([(pa * (n - 1) + k * (pb - pa)) / den for k in range(i, j)],
+                    dtype=np.float64)
 
 
 def _stderr_is_tty() -> bool:

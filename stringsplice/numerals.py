@@ -179,6 +179,15 @@ def _mp(node: Node, mp: Any) -> Any:
     return a**b
 
 
+def fraction(text: str) -> Any:
+    """``text``'s exact value as a ``fractions.Fraction``, or None if it is irrational as
+    written (pi) or needs a fractional power."""
+    try:
+        return _exact(parse(text))
+    except ZeroDivisionError:
+        raise ValueError(f"{text.strip()!r} is not a number (it divides by zero)") from None
+
+
 def evaluate(text: str) -> float:
     """``text`` as the float64 nearest its value; ValueError if it is not a finite number."""
     node = parse(text)

@@ -53,3 +53,16 @@ def run_exe(*args: Any, cwd: Path, timeout: float = 60) -> subprocess.CompletedP
 def files_in(path: Path) -> list[str]:
     """Every entry of a directory, hidden temporary files included."""
     return sorted(p.name for p in path.iterdir())
+
+
+def decimal_grid(a: str, b: str, n: int) -> Any:
+    """The sweep's grid, computed independently: the float64 nearest each exact
+    a + k (b - a)/(n - 1) (Fraction -> float rounds correctly)."""
+    from fractions import Fraction
+
+    import numpy as np
+
+    fa, fb = Fraction(a), Fraction(b)
+    if n == 1:
+        return np.array([float(fa)])
+    return np.array([float(fa + k * (fb - fa) / (n - 1)) for k in range(n)])

@@ -22,7 +22,7 @@ from typing import Any
 import mpmath
 import numpy as np
 import pytest
-from cli_support import ROOT, files_in, invoke, run_exe, strict_json
+from cli_support import ROOT, decimal_grid, files_in, invoke, run_exe, strict_json
 from stringsplice.cli import sweep as sweep_module
 from stringsplice.cli.sweep import grid
 
@@ -184,7 +184,7 @@ def test_huge_length_alone_is_fine_without_a_file() -> None:
 def test_sweep_json_rows_and_minimum(reference: dict) -> None:
     data = strict_json(invoke("sweep", "--from", "0.1", "--to", "0.9", "--num", "9",
                               "--json").stdout)
-    kinks = np.linspace(0.1, 0.9, 9)
+    kinks = decimal_grid("0.1", "0.9", 9)
     sol = ss.solve(kinks)
     assert [r["kink"] for r in data["rows"]] == kinks.tolist()
     for n in ("c", "d2", "phi_e", "E"):
@@ -217,7 +217,7 @@ def test_sweep_csv_equals_engine() -> None:
     result = invoke("sweep", "--from", "0", "--to", "1.5", "--num", "31", "--csv")
     rows = list(csv.DictReader(io.StringIO(result.stdout)))
     assert list(rows[0]) == ["kink", "c", "d2", "phi_e", "E"]
-    kinks = np.linspace(0, 1.5, 31)
+    kinks = decimal_grid("0", "1.5", 31)
     sol = ss.solve(kinks)
     assert [float(r["kink"]) for r in rows] == kinks.tolist()
     for n in ("c", "d2", "phi_e", "E"):
@@ -228,7 +228,7 @@ def test_sweep_csv_equals_engine() -> None:
 def test_sweep_high_precision_json() -> None:
     data = strict_json(invoke("sweep", "--num", "3", "--precision", "high", "--digits", "25",
                               "--json").stdout)
-    sol = ss.solve(np.linspace(0, 1.5, 3), precision="high", digits=25)
+    sol = ss.solve(decimal_grid("0", "1.5", 3), precision="high", digits=25)
     for row, c in zip(data["rows"], sol.c, strict=True):
         assert row["c"] == mpmath.nstr(c, 25, strip_zeros=False)
     assert isinstance(data["minimum"]["kink"], str)
@@ -244,15 +244,37 @@ def test_sweep_table() -> None:
 def test_sweep_chunks_equal_one_solve(monkeypatch: pytest.MonkeyPatch) -> None:
     monkeypatch.setitem(sweep_module.CHUNK, "double", 7)
     data = strict_json(invoke("sweep", "--num", "50", "--json").stdout)
-    sol = ss.solve(np.linspace(0, 1.5, 50))
+    sol = ss.solve(decimal_grid("0", "1.5", 50))
     assert [r["E"] for r in data["rows"]] == sol.E.tolist()
 
 
-@pytest.mark.parametrize("a,b,n", [(0, 1.5, 151), (0.3, 0.36, 7), (0.2, 0.2, 5), (0, 1.5, 1),
-                                   (1e-12, 1.5707963267948963, 99_991)])
-def test_grid_chunks_are_linspace(a: float, b: float, n: int) -> None:
-    parts = [grid(a, b, n, i, min(i + 1000, n)) for i in range(0, n, 1000)]
-    assert np.array_equal(np.concatenate(parts), np.linspace(a, b, n))
+@pytest.mark.parametrize("a,b,n", [("0", "1.5", 151), ("0.3", "0.36", 7), ("0.2", "0.2", 5),
+                                   ("0", "1.5", 1), ("1e-12", "1.5707963267948963", 99_991),
+                                   ("4/9", "1", 12)])
+def test_grid_values_are_the_nearest_floats_to_the_decimal_grid(a: str, b: str,
+                                                               n: int) -> None:
+    """Each grid value, computed a chunk at a time, is the float64 nearest the exact
+    a + k (b - a)/(n - 1) (Fraction -> float is correctly rounded): 0.33 is 0.33."""
+    from fractions import Fraction
+
+    from stringsplice.cli.types import NUMBER
+
+    na, nb = NUMBER.convert(a, None, None), NUMBER.convert(b, None, None)
+    parts = [grid(na, nb, n, i, min(i + 1000, n)) for i in range(0, n, 1000)]
+    got = np.concatenate(parts)
+    fa, fb = Fraction(a), Fraction(b)
+    ks = range(n) if n < 2000 else [0, 1, 2, 33, n // 2, n - 2, n - 1]
+    want = [float(fa) if n == 1 else float(fa + k * (fb - fa) / (n - 1)) for k in ks]
+    assert got[list(ks)].tolist() == want
+    if (a, b, n) == ("0", "1.5", 151):
+        assert got[33] == 0.33 and repr(float(got[35])) == "0.35"
+
+
+def test_grid_with_pi_falls_back_to_numpy() -> None:
+    from stringsplice.cli.types import NUMBER
+
+    a, b = NUMBER.convert("0", None, None), NUMBER.convert("pi/4", None, None)
+    assert np.array_equal(grid(a, b, 9, 0, 9), np.linspace(0.0, np.pi / 4, 9))
 
 
 def test_progress_bar_on_a_terminal_only_and_never_in_json(
@@ -347,7 +369,8 @@ BAD = [
     (["plot", "good.h5", "-o", "missing-dir"], 2, "does not exist"),
     (["plot", "good.h5", "--format", "bmp"], 2, "'bmp' is not one of"),
     (["plot", "good.h5", "--animate", "--fps", "0"], 2, "'--fps'"),
-    (["plot", "good.h5", "--fps", "10"], 2, "'--fps' is the animation's frame rate: give --animate"),
+    (["plot", "good.h5", "--fps", "10"], 2,
+     "'--fps' is the animation's frame rate: give --animate"),
     (["bogus"], 2, "No such command 'bogus'"),
 ]
 

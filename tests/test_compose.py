@@ -214,3 +214,10 @@ def test_straight_jump_condition_from_the_written_fields(tmp_path: Path) -> None
         scale = max(np.hypot(*side["b"][0]), abs(mu * sdot) * np.hypot(*side["b"][1]))
         assert np.hypot(*r) < 2e-4 * scale, (t, r, scale)
     assert checked == 8
+
+
+def test_a_figure_named_like_its_file_is_not_named_twice(tmp_path: Path) -> None:
+    sweep = tmp_path / "sweep.h5"
+    invoke("sweep", "--num", "5", "-o", sweep)
+    out = invoke("plot", sweep, "-o", tmp_path).stdout.split()
+    assert out == [str(tmp_path / "sweep.png")]  # not sweep-sweep.png

@@ -14,7 +14,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
-from cli_support import files_in, invoke
+from cli_support import decimal_grid, files_in, invoke
 
 import stringsplice as ss
 from stringsplice import io as ssio
@@ -162,7 +162,7 @@ def test_sweep_file_round_trip(tmp_path: Path, reference: dict) -> None:
     invoke("sweep", "--from", "0.2", "--to", "1.4", "--num", "25", "-o", tmp_path / "w.h5")
     got = ssio.read(tmp_path / "w.h5")
     assert got.kind == "sweep"
-    k = np.linspace(0.2, 1.4, 25)
+    k = decimal_grid("0.2", "1.4", 25)
     sol = ss.solve(k)
     g = got.groups["sweep"]
     np.testing.assert_array_equal(g["kink"], k)
