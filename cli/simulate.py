@@ -44,9 +44,10 @@ SUMMARY_TIMES = ("t0", "t1", "min_tension_t")
 @click.option("--n", "n", type=click.IntRange(min=2), default=400, show_default=True,
               help="Links in the chain (the cost of a run grows like N^2).")
 @click.option("--t0", type=NUMBER, default=None,
-              help="Start, inside (-T, T) [default: -0.846 T, when s_m = 0.8 L].")
+              help="Start, time unit tau, inside (-T_half, T_half) [default: -0.846 T_half, "
+                   "when s_m = 0.8 L].")
 @click.option("--t1", type=NUMBER, default=None,
-              help="End, t0 < t1 < T [default: +0.846 T].")
+              help="End, t0 < t1 < T_half [default: +0.846 T_half].")
 @click.option("--rtol", type=POSITIVE, default=1e-8, show_default=True,
               help="Relative tolerance of the DOP853 integrator (at least 100 eps).")
 @click.option("--atol", type=POSITIVE, default=1e-8, show_default=True,

@@ -208,7 +208,7 @@ def compute(ctx: click.Context, a: SolveArgs) -> Any:
     except KinkOutOfRange as e:
         raise bad_kink(ctx, "kink", e, a.kink, a.high) from None
     except ParameterError:  # the engine's check: T or P does not fit float64
-        raise too_extreme(ctx, a, "the window T or the acceleration prefactor P is not a "
+        raise too_extreme(ctx, a, "the half window T_half or the acceleration prefactor P is not a "
                           "positive finite float64") from None
     if a.high and a.output is not None:  # the file holds float64
         _check_fits_float64(ctx, a, sp)
@@ -219,7 +219,7 @@ def _check_fits_float64(ctx: click.Context, a: SolveArgs, sp: Any) -> None:
     import math
 
     flt = sp.as_float()
-    for n, sym in (("half_window", "T"), ("accel_prefactor", "P")):
+    for n, sym in (("half_window", "T_half"), ("accel_prefactor", "P")):
         v = float(getattr(flt, n))
         if not (math.isfinite(v) and v > 0):
             raise too_extreme(ctx, a, f"{sym} = {format_value(getattr(sp, n), 6)} does not "

@@ -159,7 +159,7 @@ def test_solve_high_precision_takes_the_written_parameters() -> None:
     (["--length", "1e308", "-o", "x.h5"], "'--length' = 1e308: too extreme: the scene's "
                                           "positions or fields overflow float64"),
     (["--length", "1e308", "--mu-tilde", "1e308", "--precision", "high", "-o", "x.h5"],
-     "too extreme: T = 9.07106e+384 does not fit the file's float64"),
+     "too extreme: T_half = 9.07106e+384 does not fit the file's float64"),
 ])
 def test_parameters_float64_cannot_take(tmp_path: Path, monkeypatch: pytest.MonkeyPatch,
                                         args: list[str], named: str) -> None:

@@ -3,7 +3,7 @@
 * :func:`snapshots_figure` — Figures 2 and 3: the string at each frame, with the splice
   point marked, and the splice point's trajectory, at the same scale (equal aspect).
 * :func:`stress_curvature_figure` — Figure 1: sigma and kappa against s at one instant
-  (t = T/5, or the frame nearest it), the end piece and the bulk drawn as separate lines
+  (t = T_half/5, or the frame nearest it), the end piece and the bulk drawn as separate lines
   so that the jumps at s_m show as jumps.
 
 Every line carries a ``gid`` (e.g. ``"snapshot-3"``, ``"sigma-end"``) so that tests and
