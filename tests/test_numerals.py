@@ -99,3 +99,29 @@ def test_package_ships_its_type_hints() -> None:
         cfg = tomllib.load(f)["tool"]["setuptools"]
     assert "py.typed" in cfg["package-data"]["stringsplice"]
     assert {"stringsplice.io", "stringsplice.plot"} <= set(cfg["packages"])
+
+
+def test_cli_high_precision_kink_with_pi_is_evaluated_at_the_digits_asked() -> None:
+    import json
+
+    from cli_support import invoke
+
+    out = json.loads(invoke("solve", "--kink", "pi/2 - 1", "--precision", "high",
+                            "--digits", "50", "--json").stdout)
+    with mpmath.workdps(70):
+        want = mpmath.nstr(mpmath.pi / 2 - 1, 50, strip_zeros=False)
+    assert out["kink"] == want
+
+
+def test_times_from_a_config_file(tmp_path: Path) -> None:
+    from cli_support import invoke
+
+    import stringsplice.io as ssio
+
+    cfg = tmp_path / "t.toml"
+    cfg.write_text('kink = "pi/8"\ntimes = [0.2, -1, "-1/2"]\npoints = 5\n')
+    invoke("solve", "--config", cfg, "-o", tmp_path / "t.h5")
+    c = ssio.read(tmp_path / "t.h5")
+    np.testing.assert_allclose(c.groups["snapshots"]["t"] / c.attrs["half_window"],
+                               [-1, -0.5, 0.2], rtol=1e-15)
+    assert c.attrs["kink"] == math.pi / 8
