@@ -185,9 +185,9 @@ def _input(config: str, path: Path) -> Any:
             with contextlib.redirect_stdout(sink), contextlib.redirect_stderr(sink):
                 solve_command.main(["--config", str(path), "-o", str(out)],
                                    prog_name="stringsplice solve", standalone_mode=False)
-        except click.ClickException as e:
-            raise click.ClickException(f"config {config}: input {path.name}: "
-                                       f"{e.format_message()}") from None
+        except click.ClickException as e:  # a usage error in the input stays one (exit 2)
+            kind = click.UsageError if isinstance(e, click.UsageError) else click.ClickException
+            raise kind(f"config {config}: input {path.name}: {e.format_message()}") from None
         contents = read(out)
     contents.path = path.with_suffix(".h5")  # named for its config in messages and titles
     return contents

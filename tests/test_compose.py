@@ -221,3 +221,14 @@ def test_a_figure_named_like_its_file_is_not_named_twice(tmp_path: Path) -> None
     invoke("sweep", "--num", "5", "-o", sweep)
     out = invoke("plot", sweep, "-o", tmp_path).stdout.split()
     assert out == [str(tmp_path / "sweep.png")]  # not sweep-sweep.png
+
+
+def test_a_bad_input_of_a_composition_config_is_named(tmp_path: Path) -> None:
+    (tmp_path / "bad.toml").write_text('kink = "pi"\n')
+    (tmp_path / "lay.toml").write_text('figures = ["figure3"]\ninputs = ["bad.toml"]\n')
+    r = invoke("plot", "--config", tmp_path / "lay.toml", "-o", tmp_path, ok=False)
+    assert r.exit_code == 2 and "input bad.toml" in r.stderr and "kink pi" in r.stderr
+    assert sorted(files_in(tmp_path)) == ["bad.toml", "lay.toml"]
+    (tmp_path / "lay.toml").write_text('figures = ["figure3"]\ninputs = ["x.h5"]\nn = 1\n')
+    r = invoke("plot", "--config", tmp_path / "lay.toml", ok=False)
+    assert r.exit_code == 2 and "unknown key 'n'" in r.stderr
