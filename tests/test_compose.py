@@ -232,3 +232,39 @@ def test_a_bad_input_of_a_composition_config_is_named(tmp_path: Path) -> None:
     (tmp_path / "lay.toml").write_text('figures = ["figure3"]\ninputs = ["x.h5"]\nn = 1\n')
     r = invoke("plot", "--config", tmp_path / "lay.toml", ok=False)
     assert r.exit_code == 2 and "unknown key 'n'" in r.stderr
+
+
+def test_mp4_goes_through_matplotlibs_ffmpeg_writer(pair: list[Path], tmp_path: Path,
+                                                   monkeypatch: pytest.MonkeyPatch) -> None:
+    """With ffmpeg absent here, a stand-in for FFMpegWriter records what it is given: one
+    grab per snapshot, at the fps asked, into the temporary file moved into place."""
+    import contextlib
+
+    import matplotlib.animation as mpl_animation
+
+    seen: dict[str, object] = {"grabs": 0}
+
+    class FakeWriter:
+        def __init__(self, fps: int, codec: str, extra_args: list[str]) -> None:
+            seen.update(fps=fps, codec=codec)
+
+        @classmethod
+        def isAvailable(cls) -> bool:  # noqa: N802 (matplotlib's name)
+            return True
+
+        @contextlib.contextmanager
+        def saving(self, fig, outfile: str, dpi: int):
+            seen["size"] = tuple(fig.get_size_inches() * dpi)
+            yield self
+            Path(outfile).write_bytes(b"mp4")
+
+        def grab_frame(self) -> None:
+            seen["grabs"] = int(seen["grabs"]) + 1  # type: ignore[call-overload]
+
+    monkeypatch.setattr(mpl_animation, "FFMpegWriter", FakeWriter)
+    out = invoke("plot", pair[0], "--animate", "--movie", "mp4", "--fps", "7", "-o",
+                 tmp_path).stdout.split()
+    movie = tmp_path / "cont-motion.mp4"
+    assert str(movie) in out and movie.read_bytes() == b"mp4"
+    assert seen["grabs"] == 11 and seen["fps"] == 7 and seen["codec"] == "h264"
+    assert not [n for n in files_in(tmp_path) if ".tmp" in n]
