@@ -54,13 +54,27 @@ from scipy.linalg.lapack import dptsv
 
 from .errors import DomainError, ParameterError, StringspliceError
 from .params import positive
+from .rattle import (
+    DEFAULT_COURANT,
+    DEFAULT_MAX_TURN,
+    Geometry,
+    State,
+    StepFailed,
+    check_courant,
+    check_max_turn,
+    integrate,
+)
 
 FloatArray = NDArray[np.float64]
 EndMass = Literal["half", "full"]
 END_MASSES = ("half", "full")
+StartModel = Literal["mass", "links"]
+STARTS = ("mass", "links")
 
 #: The integrator's first step turns no link by more than this (rad): see run_chain.
 FIRST_TURN = 0.1
+#: A graded chain (grading > 0) needs at least this many links in its graded zone.
+MIN_GRADED_LINKS = 4
 
 #: A prescribed motion of the towed end: t -> array (3, 2) of its position, velocity and
 #: acceleration (rows), each (x, y).
@@ -80,18 +94,59 @@ class SimulationFailed(RuntimeError, StringspliceError):
         super().__init__(message)
 
 
+def check_grading(grading: object) -> float:
+    """``grading`` as a float in [0, 1], or ParameterError."""
+    try:
+        g = float(grading)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ParameterError(f"grading must be a number in [0, 1], got {grading!r}") from None
+    if isinstance(grading, bool) or not 0.0 <= g <= 1.0:
+        raise ParameterError(
+            f"grading must be in [0, 1] (0: uniform links; g: links ~ sqrt(s) for s < g L), "
+            f"got {grading!r}"
+        )
+    return g
+
+
+def graded_nodes(n: int, length: float, grading: float) -> FloatArray:
+    """Node arc lengths s_j = L S(j/N), shape (N+1,), for a grading g = s_g/L in [0, 1].
+
+    S has ds/du proportional to sqrt(s) on the graded zone s < s_g and is linear beyond:
+
+        s = s_g (u/u_g)^2 (u <= u_g),  s = s_g (1 + 2 (u - u_g)/u_g) (u >= u_g),
+        u_g = 2 s_g / (L + s_g),
+
+    so link lengths are h_k ~ h_u sqrt(s/s_g) near the free end and h_u = (L + s_g)/N beyond:
+    near the tip sigma ~ mu a s, the wave speed is sqrt(a s), and every graded link is
+    crossed by a wave in the same time h_u / sqrt(a s_g). g = 0 is the uniform chain
+    (s_j = j L/N exactly), g = 1 is s = L u^2 throughout.
+    """
+    u = np.arange(n + 1, dtype=np.float64) / n
+    if grading == 0.0:
+        return length * u
+    sg = grading * length
+    ug = 2.0 * sg / (length + sg)
+    s = np.where(u <= ug, sg * (u / ug) ** 2, sg * (1.0 + 2.0 * (u - ug) / ug))
+    s[-1] = length
+    return np.asarray(s, dtype=np.float64)
+
+
 @dataclass(frozen=True)
 class Chain:
-    """N rigid links of length h = L/N with point masses at the N+1 nodes.
+    """N rigid links with point masses at the N+1 nodes, uniform or graded toward the tip.
 
-    ``end_mass="half"`` (default) puts mu h / 2 at nodes 0 and N and mu h elsewhere;
-    ``"full"`` puts mu h at every node (first order; kept to measure the difference).
+    ``grading`` g in [0, 1] (``graded_nodes``): 0 (default) gives links h = L/N; g > 0
+    shrinks them like sqrt(s) over s < g L, and needs at least MIN_GRADED_LINKS links there.
+    ``end_mass="half"`` (default) gives trapezoidal node masses mu (h_{j-1} + h_j)/2 (mu h/2
+    at the two ends); ``"full"`` puts mu h_0 and mu h_{N-1} at the ends (first order; kept to
+    measure the difference).
     """
 
     n: int
     mu: float = 1.0
     length: float = 1.0
     end_mass: EndMass = "half"
+    grading: float = 0.0
 
     def __post_init__(self) -> None:
         if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)) or self.n < 2:
@@ -103,29 +158,48 @@ class Chain:
             raise ParameterError(
                 f"end_mass must be one of {END_MASSES}, got {self.end_mass!r}"
             )
+        object.__setattr__(self, "grading", check_grading(self.grading))
+        g = self.grading
+        if g > 0 and self.n * 2 * g / (1 + g) < MIN_GRADED_LINKS:
+            need = math.ceil(MIN_GRADED_LINKS * (1 + g) / (2 * g))
+            raise ParameterError(
+                f"a chain of {self.n} links is too short for grading {g!r}: its graded zone "
+                f"s < {g!r} L would hold fewer than {MIN_GRADED_LINKS} links; use n >= {need} "
+                "or a larger grading (0 for a uniform chain)"
+            )
+        s = graded_nodes(self.n, self.length, g)
+        object.__setattr__(self, "_s", s)
+        object.__setattr__(self, "_hk", np.diff(s))
 
     @property
     def h(self) -> float:
-        """Link length L/N."""
+        """Mean link length L/N (every link's, for a uniform chain)."""
         return self.length / self.n
 
     @property
+    def links(self) -> FloatArray:
+        """Link lengths h_k = s_{k+1} - s_k, shape (N,) (a copy)."""
+        return np.array(self._hk)  # type: ignore[attr-defined]
+
+    @property
     def s(self) -> FloatArray:
-        """Arc length of the nodes, s_j = j L / N, shape (N+1,)."""
-        return np.linspace(0.0, self.length, self.n + 1)
+        """Arc length of the nodes s_j, shape (N+1,) (j L/N for a uniform chain)."""
+        return np.array(self._s)  # type: ignore[attr-defined]
 
     @property
     def s_link(self) -> FloatArray:
-        """Arc length of the link midpoints, (k + 1/2) h, shape (N,): where T_k lives."""
-        return (np.arange(self.n, dtype=np.float64) + 0.5) * self.h
+        """Arc length of the link midpoints (s_k + s_{k+1})/2, shape (N,): where T_k lives."""
+        s = self._s  # type: ignore[attr-defined]
+        return np.asarray(0.5 * (s[:-1] + s[1:]), dtype=np.float64)
 
     @property
     def node_mass(self) -> FloatArray:
-        """m_j, shape (N+1,), summing to mu L ("half") or mu L (N+1)/N ("full")."""
-        m = np.full(self.n + 1, self.mu * self.h)
-        if self.end_mass == "half":
-            m[0] *= 0.5
-            m[-1] *= 0.5
+        """m_j, shape (N+1,), summing to mu L ("half") or mu (L + (h_0 + h_{N-1})/2)."""
+        hk = self._hk  # type: ignore[attr-defined]
+        m = np.empty(self.n + 1)
+        m[1:-1] = 0.5 * self.mu * (hk[:-1] + hk[1:])
+        f = 0.5 if self.end_mass == "half" else 1.0
+        m[0], m[-1] = f * self.mu * hk[0], f * self.mu * hk[-1]
         return m
 
     # --- kinematics -------------------------------------------------------------------
@@ -150,32 +224,37 @@ class Chain:
         )
 
     def _from_tow(self, comp: FloatArray, end: FloatArray) -> FloatArray:
-        tail = np.cumsum(comp[..., ::-1], axis=-1)[..., ::-1]  # sum over i >= k
+        hk = self._hk  # type: ignore[attr-defined]
+        tail = np.cumsum((hk * comp)[..., ::-1], axis=-1)[..., ::-1]  # sum over i >= k
         out = np.empty(comp.shape[:-1] + (self.n + 1,))
         out[..., -1] = end
-        out[..., :-1] = end[..., None] - self.h * tail
+        out[..., :-1] = end[..., None] - tail
         return out
 
     def project(
-        self, x: ArrayLike, y: ArrayLike, vx: ArrayLike, vy: ArrayLike
+        self, x: ArrayLike, y: ArrayLike, vx: ArrayLike, vy: ArrayLike,
+        start: StartModel = "mass",
     ) -> tuple[FloatArray, FloatArray, float]:
         """The chain state (theta, omega), each (N,), for node positions and velocities
-        (N+1,) of a continuum motion, and the kinetic energy the projection removes.
+        (N+1,) of a continuum motion, and the kinetic energy distance it removes.
 
-        theta_k is the angle of the chord x_{k+1} - x_k (unwrapped along the chain). The
-        velocities u_j are projected onto the chain's constraints e_k . (v_{k+1} - v_k) = 0
-        in the mass metric, keeping the towed end's: v minimizes sum_j m_j |v_j - u_j|^2, i.e.
+        theta_k is the angle of the chord x_{k+1} - x_k (unwrapped along the chain).
+        ``start="mass"`` (default) projects the velocities u_j onto the chain's constraints
+        e_k . (v_{k+1} - v_k) = 0 in the mass metric, keeping the towed end's: v minimizes
+        sum_j m_j |v_j - u_j|^2, i.e.
 
             v_j = u_j + (J_j e_j - J_{j-1} e_{j-1}) / m_j,   A J = (e_k . (u_{k+1} - u_k))_k,
 
         with A the tension matrix: the velocity the nodes keep if the links turned rigid at
-        once, through impulsive tensions J. Then omega_k = n_k . (v_{k+1} - v_k) / h. The
-        third value is sum_j m_j |u_j - v_j|^2 / 2, the energy such an inelastic impulse
-        dissipates (Carnot); zero for a motion that keeps every chord's length. (The chain's
-        kinetic energy changes by that plus the impulsive work of the towed end, which keeps
-        its velocity.) Reconstructing from the towed end alone would instead shift every node
-        beyond a stretching chord by the whole stretching rate.
+        once, through impulsive tensions J (docs/simulation.md derives why this is the
+        physical answer). ``start="links"`` instead keeps each link's normal relative
+        velocity, omega_k = n_k . (u_{k+1} - u_k) / h_k, and drops its stretching rate, the
+        velocities then rebuilt from the towed end. The third value is
+        sum_j m_j |u_j - v_j|^2 / 2: for "mass" the energy the inelastic impulse dissipates
+        (Carnot); zero for a motion that keeps every chord's length.
         """
+        if start not in STARTS:
+            raise ParameterError(f"start must be one of {STARTS}, got {start!r}")
         arrs = [np.asarray(a, dtype=np.float64) for a in (x, y, vx, vy)]
         if any(a.shape != (self.n + 1,) for a in arrs):
             raise ParameterError(f"node arrays must have shape ({self.n + 1},)")
@@ -187,6 +266,19 @@ class Chain:
             raise ParameterError("two neighbouring nodes coincide: the link angle is undefined")
         theta = np.unwrap(np.arctan2(dy, dx))
         c, s = np.cos(theta), np.sin(theta)
+        hk = self._hk  # type: ignore[attr-defined]
+        if start == "links":
+            omega = (-s * np.diff(ux) + c * np.diff(uy)) / hk
+            vx_, vy_ = self.velocities(theta, omega, np.array([ux[-1], uy[-1]]))
+        else:
+            vx_, vy_ = self._mass_projection(theta, c, s, ux, uy)
+            omega = (-s * np.diff(vx_) + c * np.diff(vy_)) / hk
+        removed = 0.5 * float(np.sum(self.node_mass * ((ux - vx_) ** 2 + (uy - vy_) ** 2)))
+        return theta, omega, removed
+
+    def _mass_projection(self, theta: FloatArray, c: FloatArray, s: FloatArray,
+                         ux: FloatArray, uy: FloatArray) -> tuple[FloatArray, FloatArray]:
+        """v = u + M^-1 G^T J with A J = e_k . (u_{k+1} - u_k) (``project``)."""
         im = self._inv_mass
         diag = im.copy()
         diag[:-1] += im[1:]
@@ -201,9 +293,7 @@ class Chain:
         vy_[:-1] += fy * im
         vx_[1:-1] -= fx[:-1] * im[1:]
         vy_[1:-1] -= fy[:-1] * im[1:]
-        omega = (-s * np.diff(vx_) + c * np.diff(vy_)) / self.h
-        removed = 0.5 * float(np.sum(self.node_mass * ((ux - vx_) ** 2 + (uy - vy_) ** 2)))
-        return theta, omega, removed
+        return vx_, vy_
 
     def kinetic_energy(self, vx: ArrayLike, vy: ArrayLike) -> FloatArray:
         """sum_j m_j |v_j|^2 / 2 over all N+1 nodes, for velocities (..., N+1)."""
@@ -226,7 +316,7 @@ class Chain:
         diag = im.copy()
         diag[:-1] += im[1:]
         off = -np.cos(dth) * im[1:]
-        rhs = self.h * om * om
+        rhs = self._hk * om * om  # type: ignore[attr-defined]
         rhs[-1] += c[-1] * a[0] + s[-1] * a[1]
         _, _, tension, info = dptsv(diag, off, rhs)
         if info != 0:
@@ -252,7 +342,7 @@ class Chain:
         ha[:-1] = tension[1:] * w
         ha[1:] -= tension[:-1] * w
         ha[-1] += c[-1] * a[1] - s[-1] * a[0]
-        return ha / self.h
+        return ha / self._hk  # type: ignore[attr-defined]
 
     @property
     def _inv_mass(self) -> FloatArray:
@@ -274,8 +364,9 @@ class ChainRun:
     kinetic : kinetic energy (nt,); work : work done by the tow since t[0] (nt,).
     min_tension, min_tension_time, min_tension_s : the least tension over every accepted
         step and frame, and where it occurred (compression if negative).
-    nfev, nsteps : right-hand-side evaluations and accepted steps of the integrator.
-    rtol, atol : the integrator's tolerances. wall_time : seconds spent integrating.
+    nfev, nsteps : right-hand-side evaluations (DOP853) or tridiagonal solves (RATTLE), and
+        accepted steps. rtol, atol : DOP853's tolerances, or RATTLE's courant and max_turn.
+    wall_time : seconds spent integrating. integrator : "rattle" or "dop853".
     """
 
     chain: Chain
@@ -297,6 +388,7 @@ class ChainRun:
     rtol: float
     atol: float
     wall_time: float
+    integrator: str = "dop853"
 
     @property
     def energy_residual(self) -> FloatArray:
@@ -373,40 +465,27 @@ def chain_rhs(chain: Chain, tow: TowMotion) -> Callable[[float, FloatArray], Flo
     return rhs
 
 
-def run_chain(
-    chain: Chain,
-    tow: TowMotion,
-    theta0: ArrayLike,
-    omega0: ArrayLike,
-    t0: float,
-    t1: float,
-    *,
-    t_eval: ArrayLike | None = None,
-    rtol: float = 1e-8,
-    atol: float = 1e-8,
-    max_step: float = math.inf,
-    progress: Callable[[float], None] | None = None,
-) -> ChainRun:
-    """Integrate the chain from the state (theta0, omega0) at t0 to t1 with DOP853.
+Integrator = Literal["rattle", "dop853"]
+INTEGRATORS = ("rattle", "dop853")
+DEFAULT_INTEGRATOR: Integrator = "rattle"
 
-    Parameters
-    ----------
-    tow : the towed end's motion, t -> (3, 2) array (position, velocity, acceleration).
-    theta0, omega0 : initial link angles and rates, (N,) each (see ``Chain.project``).
-    t_eval : frame times in [t0, t1], increasing; default 101 evenly spaced.
-    rtol, atol : DOP853's tolerances, for every state (angles, rates and the tow's work).
-    progress : called with the simulated time after every accepted step.
 
-    This is the loop ``scipy.integrate.solve_ivp(method="DOP853", t_eval=...)`` runs,
-    written out so that it can report progress, count steps, track the least tension at
-    every step and stop at the first non-finite state.
-    """
+def check_integrator(integrator: object) -> Integrator:
+    """``integrator`` if it is one of INTEGRATORS, else ParameterError."""
+    if integrator not in INTEGRATORS:
+        raise ParameterError(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
+    return integrator  # type: ignore[return-value]
+
+
+def _check_state(chain: Chain, theta0: ArrayLike, omega0: ArrayLike, t0: float, t1: float,
+                 t_eval: ArrayLike | None) -> tuple[float, float, FloatArray, FloatArray,
+                                                    FloatArray]:
+    """(t0, t1, theta0, omega0, frames) as checked copies (never alias the caller's)."""
     t0, t1 = float(t0), float(t1)
     if not (math.isfinite(t0) and math.isfinite(t1)) or t1 <= t0:
         raise DomainError(f"need finite t0 < t1, got t0 = {t0!r}, t1 = {t1!r}")
-    rtol, atol = check_tolerances(rtol, atol)
     n = chain.n
-    th0 = np.array(theta0, dtype=np.float64).reshape(-1)  # copies: never alias the caller's
+    th0 = np.array(theta0, dtype=np.float64).reshape(-1)
     om0 = np.array(omega0, dtype=np.float64).reshape(-1)
     if th0.shape != (n,) or om0.shape != (n,):
         raise ParameterError(f"theta0 and omega0 must have shape ({n},)")
@@ -417,8 +496,71 @@ def run_chain(
         t0 <= frames[0] and frames[-1] <= t1
     ):
         raise ParameterError("t_eval must be increasing times inside [t0, t1]")
+    return t0, t1, th0, om0, frames
 
-    rhs = chain_rhs(chain, tow)
+
+def run_chain(
+    chain: Chain,
+    tow: TowMotion,
+    theta0: ArrayLike,
+    omega0: ArrayLike,
+    t0: float,
+    t1: float,
+    *,
+    t_eval: ArrayLike | None = None,
+    integrator: Integrator = DEFAULT_INTEGRATOR,
+    rtol: float = 1e-8,
+    atol: float = 1e-8,
+    courant: float = DEFAULT_COURANT,
+    max_turn: float = DEFAULT_MAX_TURN,
+    max_step: float = math.inf,
+    progress: Callable[[float], None] | None = None,
+) -> ChainRun:
+    """Integrate the chain from the state (theta0, omega0) at t0 to t1.
+
+    Parameters
+    ----------
+    tow : the towed end's motion, t -> (3, 2) array (position, velocity, acceleration).
+    theta0, omega0 : initial link angles and rates, (N,) each (see ``Chain.project``).
+    t_eval : frame times in [t0, t1], increasing; default 101 evenly spaced.
+    integrator : "rattle" (default; module ``rattle``: steps of ``courant`` times the CFL
+        limit, no link turning more than ``max_turn`` rad per step, landing on the frames)
+        or "dop853" (scipy's, with tolerances ``rtol``, ``atol`` on every state).
+    max_step : the longest step either may take.
+    progress : called with the simulated time after every accepted step.
+    """
+    t0, t1, th0, om0, frames = _check_state(chain, theta0, omega0, t0, t1, t_eval)
+    rtol, atol = check_tolerances(rtol, atol)
+    if check_integrator(integrator) == "dop853":
+        states, stats = _run_dop853(chain, tow, th0, om0, t0, t1, frames, rtol, atol,
+                                    max_step, progress)
+        return _chain_run(chain, tow, frames, states, stats, rtol, atol, "dop853")
+    courant, max_turn = check_courant(courant), check_max_turn(max_turn)
+    if not float(max_step) > 0:
+        raise ParameterError(f"max_step must be positive, got {max_step!r}")
+    states, stats = _run_rattle(chain, tow, th0, om0, t0, frames, courant, max_turn,
+                                max_step, progress)
+    return _chain_run(chain, tow, frames, states, stats, courant, max_turn, "rattle")
+
+
+@dataclass(frozen=True)
+class _Stats:
+    """What an integrator reports besides the states: the least tension (value, time, s),
+    right-hand sides (or tridiagonal solves), steps, seconds."""
+
+    min_tension: tuple[float, float, float]
+    nfev: int
+    nsteps: int
+    wall_time: float
+
+
+def _run_dop853(chain: Chain, tow: TowMotion, th0: FloatArray, om0: FloatArray, t0: float,
+                t1: float, frames: FloatArray, rtol: float, atol: float, max_step: float,
+                progress: Callable[[float], None] | None) -> tuple[FloatArray, _Stats]:
+    """DOP853 on (theta, omega, W): the loop ``solve_ivp(method="DOP853", t_eval=...)``
+    runs, written out to report progress, count steps, track the least tension at every
+    step and stop at the first non-finite state. Returns the states (nt, 2N+1)."""
+    n = chain.n
     y0 = np.concatenate([th0, om0, [0.0]])
     # DOP853's own first step (Hairer's estimate from |y| and |f|) ignores how fast the
     # links turn: after a kinked start is projected, the link beside the kink spins at
@@ -427,42 +569,20 @@ def run_chain(
     # the controller grows it by up to 10x per step.
     w_max = float(np.max(np.abs(om0)))
     first_step = min(FIRST_TURN / w_max, t1 - t0, max_step) if w_max > 0 else None
-    solver = DOP853(rhs, t0, y0, t1, rtol=rtol, atol=atol, max_step=max_step,
-                    first_step=first_step)
+    solver = DOP853(chain_rhs(chain, tow), t0, y0, t1, rtol=rtol, atol=atol,
+                    max_step=max_step, first_step=first_step)
     states = np.empty((frames.size, 2 * n + 1))
     k = 0
     while k < frames.size and frames[k] == t0:
         states[k] = y0
         k += 1
-    tmin, tmin_t, tmin_s = math.inf, t0, 0.0
-
-    def track(t: float, y: FloatArray) -> None:
-        nonlocal tmin, tmin_t, tmin_s
-        tension = chain.tensions(y[:n], y[n:2 * n], _tow_array(tow, t)[2])
-        i = int(np.argmin(tension))
-        if tension[i] < tmin:
-            tmin, tmin_t, tmin_s = float(tension[i]), t, float(chain.s_link[i])
-
-    track(t0, y0)
+    low = _least_tension(chain, tow, t0, y0, (math.inf, t0, 0.0))
     start = time.perf_counter()
     nsteps = 0
     while solver.status == "running":
-        t_old = solver.t
-        # A trial step too long for the chain's fastest mode can still overflow (the
-        # right-hand side tolerates it, see chain_rhs); scipy's error estimate of such a
-        # step is then NaN, which numpy would report as "invalid value encountered in dot"
-        # before DOP853 rejects the step and shrinks it. Accepted states are checked below.
-        with np.errstate(over="ignore", invalid="ignore"):
-            message = solver.step()
-        if solver.status == "failed":
-            raise SimulationFailed(
-                f"the integrator stopped at t = {solver.t!r}: {message}", solver.t
-            )
-        if not np.all(np.isfinite(solver.y)):
-            raise SimulationFailed(f"the chain's state became non-finite at t = {solver.t!r}",
-                                   solver.t)
+        _dop853_step(solver)
         nsteps += 1
-        track(solver.t, solver.y)
+        low = _least_tension(chain, tow, solver.t, solver.y, low)
         j = k
         while j < frames.size and frames[j] <= solver.t:
             j += 1
@@ -473,16 +593,88 @@ def run_chain(
             k = j
         if progress is not None:
             progress(solver.t)
-        if solver.t == t_old:  # pragma: no cover - DOP853 reports this as "failed"
-            raise SimulationFailed(f"no progress at t = {solver.t!r}", solver.t)
-    wall = time.perf_counter() - start
+    return states, _Stats(low, int(solver.nfev), nsteps, time.perf_counter() - start)
 
+
+def _dop853_step(solver: DOP853) -> None:
+    """One accepted DOP853 step, or SimulationFailed."""
+    t_old = solver.t
+    # A trial step too long for the chain's fastest mode can still overflow (the
+    # right-hand side tolerates it, see chain_rhs); scipy's error estimate of such a
+    # step is then NaN, which numpy would report as "invalid value encountered in dot"
+    # before DOP853 rejects the step and shrinks it. Accepted states are checked below.
+    with np.errstate(over="ignore", invalid="ignore"):
+        message = solver.step()
+    if solver.status == "failed":
+        raise SimulationFailed(f"the integrator stopped at t = {solver.t!r}: {message}",
+                               solver.t)
+    if not np.all(np.isfinite(solver.y)):
+        raise SimulationFailed(f"the chain's state became non-finite at t = {solver.t!r}",
+                               solver.t)
+    if solver.t == t_old:  # pragma: no cover - DOP853 reports this as "failed"
+        raise SimulationFailed(f"no progress at t = {solver.t!r}", solver.t)
+
+
+def _least_tension(chain: Chain, tow: TowMotion, t: float, y: FloatArray,
+                   low: tuple[float, float, float]) -> tuple[float, float, float]:
+    n = chain.n
+    tension = chain.tensions(y[:n], y[n:2 * n], _tow_array(tow, t)[2])
+    i = int(np.argmin(tension))
+    if tension[i] < low[0]:
+        return float(tension[i]), t, float(chain.s_link[i])
+    return low
+
+
+def _run_rattle(chain: Chain, tow: TowMotion, th0: FloatArray, om0: FloatArray, t0: float,
+                frames: FloatArray, courant: float, max_turn: float, max_step: float,
+                progress: Callable[[float], None] | None) -> tuple[FloatArray, _Stats]:
+    """RATTLE (module ``rattle``) from the link-angle state; returns (theta, omega, W)
+    at the frames like ``_run_dop853``, W including the towed node's own kinetic energy."""
+    tw0 = _tow_array(tow, t0)
+    x, y = chain.positions(th0, tw0[0])
+    vx, vy = chain.velocities(th0, om0, tw0[1])
+    tension = chain.tensions(th0, om0, tw0[2])
+    geo = Geometry(chain.links, chain._inv_mass, chain.mu)
+    state = State(x, y, vx, vy, tension.copy(), tension.copy())
+
+    def tow_checked(t: float) -> FloatArray:
+        return _tow_array(tow, t)
+
+    try:
+        res = integrate(geo, tow_checked, state, frames, t0, courant=courant,
+                        max_turn=max_turn, max_step=max_step, progress=progress)
+    except StepFailed as e:
+        raise SimulationFailed(
+            f"RATTLE could not take a step: {e}; lower courant (now {courant!r}) or "
+            f"max_turn (now {max_turn!r}), or use integrator='dop853'", math.nan) from None
+    if not (np.all(np.isfinite(res.x)) and np.all(np.isfinite(res.vx))):
+        raise SimulationFailed("the chain's state became non-finite", math.nan)
+    theta = np.unwrap(np.arctan2(np.diff(res.y, axis=-1), np.diff(res.x, axis=-1)), axis=-1)
+    # link 0's angle as followed through every step (from th0[0]), the others relative to it
+    theta += (th0[0] - math.atan2(math.sin(th0[0]), math.cos(th0[0])) + res.angle
+              - theta[:, 0])[:, None]
+    c, s = np.cos(theta), np.sin(theta)
+    omega = (c * np.diff(res.vy, axis=-1) - s * np.diff(res.vx, axis=-1)) / chain.links
+    tows = np.array([_tow_array(tow, float(t)) for t in frames])
+    m_tow = float(chain.node_mass[-1])
+    own = 0.5 * m_tow * (np.sum(tows[:, 1] ** 2, axis=-1) - float(tw0[1] @ tw0[1]))
+    states = np.concatenate([theta, omega, (res.work + own)[:, None]], axis=-1)
+    v, tm, i = res.min_tension
+    low = (v, tm, float(chain.s_link[i]))
+    return states, _Stats(low, res.nsolves, res.nsteps, res.wall_time)
+
+
+def _chain_run(chain: Chain, tow: TowMotion, frames: FloatArray, states: FloatArray,
+               stats: _Stats, rtol: float, atol: float, integrator: Integrator) -> ChainRun:
+    """The ChainRun of states (nt, 2N+1) = (theta, omega, W) at the frames."""
+    n = chain.n
     theta, omega, work = states[:, :n], states[:, n:2 * n], states[:, 2 * n]
     tows = np.array([_tow_array(tow, float(t)) for t in frames])
     x, y = chain.positions(theta, tows[:, 0])
     vx, vy = chain.velocities(theta, omega, tows[:, 1])
     tension = np.array([chain.tensions(theta[i], omega[i], tows[i, 2])
                         for i in range(frames.size)])
+    tmin, tmin_t, tmin_s = stats.min_tension
     fi, li = (int(v) for v in np.unravel_index(int(np.argmin(tension)), tension.shape))
     if tension[fi, li] < tmin:
         tmin, tmin_t, tmin_s = float(tension[fi, li]), float(frames[fi]), float(chain.s_link[li])
@@ -490,5 +682,6 @@ def run_chain(
         chain=chain, t=frames, theta=theta.copy(), omega=omega.copy(), x=x, y=y, vx=vx, vy=vy,
         tension=tension, kinetic=chain.kinetic_energy(vx, vy), work=work.copy(),
         min_tension=tmin, min_tension_time=tmin_t, min_tension_s=tmin_s,
-        nfev=int(solver.nfev), nsteps=nsteps, rtol=rtol, atol=atol, wall_time=wall,
+        nfev=stats.nfev, nsteps=stats.nsteps, rtol=rtol, atol=atol,
+        wall_time=stats.wall_time, integrator=integrator,
     )

@@ -30,10 +30,23 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .chain import Chain, ChainRun, EndMass, SimulationFailed, check_tolerances, run_chain
+from .chain import (
+    DEFAULT_INTEGRATOR,
+    STARTS,
+    Chain,
+    ChainRun,
+    EndMass,
+    Integrator,
+    SimulationFailed,
+    StartModel,
+    check_integrator,
+    check_tolerances,
+    run_chain,
+)
 from .errors import DomainError, ParameterError
 from .params import StringParams
 from .pseudosolution import Pseudosolution, Scene
+from .rattle import DEFAULT_COURANT, DEFAULT_MAX_TURN, check_courant, check_max_turn
 
 FloatArray = NDArray[np.float64]
 
@@ -45,9 +58,13 @@ DEFAULT_N = 400
 DEFAULT_RTOL = 1e-8
 DEFAULT_ATOL = 1e-8
 DEFAULT_FRAMES = 101
+#: Uniform links by default (docs/simulation.md measures graded ones).
+DEFAULT_GRADING = 0.0
+DEFAULT_START: StartModel = "mass"
 
 __all__ = [
-    "DEFAULT_ATOL", "DEFAULT_FRAMES", "DEFAULT_N", "DEFAULT_RTOL", "DEFAULT_START_SPLICE",
+    "DEFAULT_ATOL", "DEFAULT_FRAMES", "DEFAULT_GRADING", "DEFAULT_INTEGRATOR",
+    "DEFAULT_START", "DEFAULT_N", "DEFAULT_RTOL", "DEFAULT_START_SPLICE",
     "DEFAULT_WINDOW_FRACTION",
     "PseudosolutionTow", "Simulation", "SimulationFailed", "check_time", "check_window",
     "default_window",
@@ -178,6 +195,7 @@ class Simulation:
         its towed end's tension does on it since t0 (nt,); equal changes mean it balances.
     projection_energy : kinetic energy the projection of the initial velocity onto the
         chain's constraints removed (``Chain.project``).
+    start : how the start was made consistent with rigid links ("mass" or "links").
     """
 
     kink: float
@@ -197,6 +215,7 @@ class Simulation:
     pseudo_kinetic: FloatArray
     pseudo_work: FloatArray
     projection_energy: float
+    start: str = "mass"
 
     @property
     def t(self) -> FloatArray:
@@ -287,44 +306,62 @@ def simulate_model(
     t0: float | None = None,
     t1: float | None = None,
     frames: int = DEFAULT_FRAMES,
+    integrator: Integrator = DEFAULT_INTEGRATOR,
+    grading: float = DEFAULT_GRADING,
+    start: StartModel = DEFAULT_START,
     rtol: float = DEFAULT_RTOL,
     atol: float = DEFAULT_ATOL,
+    courant: float = DEFAULT_COURANT,
+    max_turn: float = DEFAULT_MAX_TURN,
     end_mass: EndMass = "half",
     progress: Callable[[float], None] | None = None,
 ) -> Simulation:
     """Simulate an N-link chain towed by ``model``'s towed end from t0 to t1.
 
     ``t0``/``t1`` default to ``default_window(model)``; ``frames`` evenly spaced instants in
-    [t0, t1] (both included) are recorded. Raises ParameterError (n < 2, frames < 2, tolerances not
-    positive) or DomainError (t0, t1 not inside (-T, T), t1 <= t0) before any work, and
-    SimulationFailed if the integrator cannot go on.
+    [t0, t1] (both included) are recorded. ``integrator`` "rattle" (default; ``courant``,
+    ``max_turn``) or "dop853" (``rtol``, ``atol``); ``grading`` in [0, 1] (``Chain``);
+    ``start`` "mass" or "links" (``Chain.project``). Raises ParameterError or DomainError
+    before any work, and SimulationFailed if the integrator cannot go on.
     """
     p = model.params
-    chain = Chain(n, p.mu, p.length, end_mass)
+    chain = Chain(n, p.mu, p.length, end_mass, grading)
     d0, d1 = default_window(model)
     t0, t1 = check_window(model, d0 if t0 is None else t0, d1 if t1 is None else t1)
     if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 2:
         raise ParameterError(f"frames must be an integer of at least 2, got {frames!r}")
     rtol, atol = check_tolerances(rtol, atol)
+    check_integrator(integrator)
+    courant, max_turn = check_courant(courant), check_max_turn(max_turn)
+    if start not in STARTS:
+        raise ParameterError(f"start must be one of {STARTS}, got {start!r}")
     tow = PseudosolutionTow(model)
     times = np.linspace(t0, t1, int(frames))
 
-    start = model.evaluate(chain.s, t0, ("x", "y", "vx", "vy"))
-    theta0, omega0, removed = chain.project(start["x"], start["y"], start["vx"], start["vy"])
-    run = run_chain(chain, tow, theta0, omega0, t0, t1, t_eval=times, rtol=rtol, atol=atol,
+    f0 = model.evaluate(chain.s, t0, ("x", "y", "vx", "vy"))
+    theta0, omega0, removed = chain.project(f0["x"], f0["y"], f0["vx"], f0["vy"], start)
+    run = run_chain(chain, tow, theta0, omega0, t0, t1, t_eval=times, integrator=integrator,
+                    rtol=rtol, atol=atol, courant=courant, max_turn=max_turn,
                     progress=progress)
+    return _compare(model, run, times, removed, start)
 
+
+def _compare(model: Pseudosolution, run: ChainRun, times: FloatArray, removed: float,
+             start: str) -> Simulation:
+    """The Simulation: the chain's run beside the pseudosolution at the same material
+    points (the chain's nodes s_j and link midpoints) and frames."""
+    chain = run.chain
     ps = model.evaluate(chain.s[None, :], times[:, None], ("x", "y", "vx", "vy"))
     sig = model.evaluate(chain.s_link[None, :], times[:, None], ("sigma",))["sigma"]
     acc = model.evaluate(np.zeros_like(times), times, ("ax", "ay"))
     ke, _ = pseudo_energy(model, times)
     return Simulation(
-        kink=float(model.splice.kink), E=float(model.splice.E), params=p, scene=model.scene,
-        t0=t0, t1=t1, run=run, pseudo_x=ps["x"], pseudo_y=ps["y"],
-        pseudo_vx=ps["vx"], pseudo_vy=ps["vy"], pseudo_sigma=sig,
-        pseudo_free_end_acceleration=np.stack([acc["ax"], acc["ay"]], axis=-1),
+        kink=float(model.splice.kink), E=float(model.splice.E), params=model.params,
+        scene=model.scene, t0=float(times[0]), t1=float(times[-1]), run=run,
+        pseudo_x=ps["x"], pseudo_y=ps["y"], pseudo_vx=ps["vx"], pseudo_vy=ps["vy"],
+        pseudo_sigma=sig, pseudo_free_end_acceleration=np.stack([acc["ax"], acc["ay"]], -1),
         splice_point=model.splice_point(times), pseudo_kinetic=ke,
-        pseudo_work=_cumulative_work(model, times), projection_energy=removed,
+        pseudo_work=_cumulative_work(model, times), projection_energy=removed, start=start,
     )
 
 

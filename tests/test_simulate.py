@@ -22,6 +22,10 @@ from stringsplice.simulate import (
 
 EPS = float(np.finfo(np.float64).eps)
 
+#: Both integrators, each with options that make it tight on these small chains.
+TIGHT = {"dop853": {"integrator": "dop853", "rtol": 1e-11, "atol": 1e-12},
+         "rattle": {"integrator": "rattle", "courant": 0.05, "max_turn": 0.005}}
+
 
 def straight_pull(a: float, angle: float, x0: float = 1.0):
     """The towed end of a straight string pulled along itself at constant acceleration a."""
@@ -49,14 +53,19 @@ def circle(radius: float, rate: float):
 # --- exact problems ---------------------------------------------------------------------
 
 
+@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
+@pytest.mark.parametrize("grading", [0.0, 0.5])
 @pytest.mark.parametrize("end_mass", ["half", "full"])
-def test_straight_pull_tension_is_mu_a_s(end_mass: str) -> None:
+def test_straight_pull_tension_is_mu_a_s(end_mass: str, grading: float, integrator: str) -> None:
     a, angle, mu = 0.7, 0.3, 1.3
-    chain = Chain(16, mu=mu, length=2.0, end_mass=end_mass)
+    chain = Chain(16, mu=mu, length=2.0, end_mass=end_mass, grading=grading)
     run = run_chain(chain, straight_pull(a, angle), np.full(16, angle), np.zeros(16), 0.0, 1.0,
-                    t_eval=np.linspace(0, 1, 6), rtol=1e-10, atol=1e-12)
-    # half end masses: sigma = mu a s at every link midpoint, exactly; full: mu a (s + h/2)
-    expected = mu * a * (chain.s_link + (0.0 if end_mass == "half" else chain.h / 2))
+                    t_eval=np.linspace(0, 1, 6), integrator=integrator, rtol=1e-10,
+                    atol=1e-12)  # type: ignore[arg-type]
+    # trapezoidal node masses: sigma = mu a s at every link midpoint, exactly; full end
+    # masses add the extra mu h_0 / 2 at the free end: mu a (s + h_0/2)
+    h0 = chain.links[0]
+    expected = mu * a * (chain.s_link + (0.0 if end_mass == "half" else h0 / 2))
     np.testing.assert_allclose(run.tension, np.broadcast_to(expected, run.tension.shape),
                                rtol=1e-12, atol=0)
     np.testing.assert_allclose(run.theta, angle, rtol=0, atol=1e-13)
@@ -65,31 +74,53 @@ def test_straight_pull_tension_is_mu_a_s(end_mass: str) -> None:
     np.testing.assert_allclose(run.x, (xn[:, None] - (2.0 - chain.s)) * math.cos(angle),
                                atol=1e-12)
     assert run.min_tension > 0
-    # every node moves at a t: KE = M (a t)^2 / 2, M = mu L ("half") or mu L (N+1)/N
-    mass = mu * 2.0 * (1.0 if end_mass == "half" else 17 / 16)
+    # every node moves at a t: KE = M (a t)^2 / 2, M = mu L ("half") or mu (L + (h_0+h_-1)/2)
+    extra = 0.0 if end_mass == "half" else 0.5 * (h0 + chain.links[-1])
+    mass = mu * (2.0 + extra)
+    assert mass == pytest.approx(float(np.sum(chain.node_mass)), rel=1e-14)
     np.testing.assert_allclose(run.kinetic, 0.5 * mass * (a * run.t) ** 2, rtol=1e-12)
 
 
-def test_rigid_rotation_about_the_towed_end() -> None:
+@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
+def test_rigid_rotation_about_the_towed_end(integrator: str) -> None:
     """A straight chain spinning about its fixed towed end at omega: steady tension.
 
     With rho = L - s the distance from the pivot, the discrete chain's tension at link
     midpoints is exactly mu omega^2 ((L^2 - rho^2)/2 + h^2/8): the continuum's closed form
-    mu omega^2 (L^2 - rho^2)/2 plus the half-mass chain's O(h^2) offset.
+    mu omega^2 (L^2 - rho^2)/2 plus the half-mass chain's O(h^2) offset. RATTLE keeps the
+    chain straight and its rate exactly (the rotation is a relative equilibrium); its phase
+    error is O(dt^2).
     """
     n, w, mu, L = 24, 2.5, 0.8, 1.5
     chain = Chain(n, mu=mu, length=L)
     run = run_chain(chain, fixed, np.full(n, 0.4), np.full(n, w), 0.0, 2.0,
-                    t_eval=np.linspace(0, 2, 9), rtol=1e-11, atol=1e-12)
+                    t_eval=np.linspace(0, 2, 9), **TIGHT[integrator])  # type: ignore[arg-type]
     rho = L - chain.s_link
     continuum = mu * w**2 * (L**2 - rho**2) / 2
     discrete = continuum + mu * w**2 * chain.h**2 / 8
     np.testing.assert_allclose(run.tension, np.broadcast_to(discrete, run.tension.shape),
                                rtol=1e-9)
-    np.testing.assert_allclose(run.theta, 0.4 + w * run.t[:, None] + 0 * run.theta, atol=1e-9)
+    phase = 1e-9 if integrator == "dop853" else 2e-4
+    np.testing.assert_allclose(run.theta, 0.4 + w * run.t[:, None] + 0 * run.theta,
+                               atol=phase)
+    assert np.max(np.abs(np.diff(run.theta, axis=-1))) < 1e-9  # straight
     np.testing.assert_allclose(run.omega, w, atol=1e-9)
     assert np.max(np.abs(run.tension[0] - continuum)) == pytest.approx(
         mu * w**2 * chain.h**2 / 8, rel=1e-9)
+
+
+@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
+def test_rigid_rotation_of_a_graded_chain(integrator: str) -> None:
+    """The same spin on a graded chain: T_k = omega^2 sum_{j <= k} m_j rho_j (each node's
+    centripetal force, summed from the free end), with the trapezoidal masses."""
+    n, w, mu, L = 24, 2.5, 0.8, 1.5
+    chain = Chain(n, mu=mu, length=L, grading=0.6)
+    run = run_chain(chain, fixed, np.full(n, 0.4), np.full(n, w), 0.0, 1.0,
+                    t_eval=np.linspace(0, 1, 5), **TIGHT[integrator])  # type: ignore[arg-type]
+    expected = w**2 * np.cumsum(chain.node_mass[:-1] * (L - chain.s[:-1]))
+    np.testing.assert_allclose(run.tension, np.broadcast_to(expected, run.tension.shape),
+                               rtol=1e-9)
+    np.testing.assert_allclose(run.omega, w, atol=1e-9)
 
 
 def test_rotation_tension_converges_to_the_continuum_at_second_order() -> None:
@@ -104,18 +135,39 @@ def test_rotation_tension_converges_to_the_continuum_at_second_order() -> None:
     assert np.log2(errs[1] / errs[2]) == pytest.approx(2, abs=1e-9)
 
 
+@pytest.mark.parametrize("grading", [0.0, 0.5])
 @pytest.mark.parametrize("tol", [1e-6, 1e-10])
-def test_energy_balance_to_the_integrator_tolerance(tol: float) -> None:
+def test_energy_balance_to_the_integrator_tolerance(tol: float, grading: float) -> None:
     """KE(t) - KE(t0) = work done by the tow, on a chain whipped around by a circling tow."""
+    n = 20
+    chain = Chain(n, grading=grading)
+    rng = np.random.default_rng(5)
+    theta0 = 0.3 * rng.standard_normal(n).cumsum() / math.sqrt(n)
+    omega0 = rng.standard_normal(n)
+    run = run_chain(chain, circle(0.3, 4.0), theta0, omega0, 0.0, 1.5, integrator="dop853",
+                    rtol=tol, atol=tol)
+    scale = np.max(np.abs(run.kinetic)) + np.max(np.abs(run.work))
+    assert np.max(np.abs(run.work)) > 0.1 * scale  # the tow does real work here
+    assert np.max(np.abs(run.energy_residual)) < 100 * tol * scale
+
+
+def test_rattle_energy_balance_is_second_order_in_the_step() -> None:
+    """The same whipped chain with RATTLE: the balance error falls 4x per halved step
+    (courant and max_turn halved together)."""
     n = 20
     chain = Chain(n)
     rng = np.random.default_rng(5)
     theta0 = 0.3 * rng.standard_normal(n).cumsum() / math.sqrt(n)
     omega0 = rng.standard_normal(n)
-    run = run_chain(chain, circle(0.3, 4.0), theta0, omega0, 0.0, 1.5, rtol=tol, atol=tol)
-    scale = np.max(np.abs(run.kinetic)) + np.max(np.abs(run.work))
-    assert np.max(np.abs(run.work)) > 0.1 * scale  # the tow does real work here
-    assert np.max(np.abs(run.energy_residual)) < 100 * tol * scale
+    res = []
+    for c in (0.2, 0.1, 0.05):
+        run = run_chain(chain, circle(0.3, 4.0), theta0, omega0, 0.0, 1.5, courant=c,
+                        max_turn=c / 4)
+        assert np.max(np.abs(run.link_lengths - chain.links)) < 1e-14
+        res.append(run.relative_energy_residual)
+    orders = np.log2(np.array(res[:-1]) / res[1:])
+    assert np.all(np.abs(orders - 2) < 0.25), orders
+    assert res[0] < 1e-3
 
 
 def wobbling_tow(t: float) -> np.ndarray:
@@ -129,7 +181,9 @@ def wobbling_tow(t: float) -> np.ndarray:
 
 @pytest.mark.parametrize("end_mass", ["half", "full"])
 @pytest.mark.parametrize("tol", [1e-6, 1e-10])
-def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float) -> None:
+@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
+def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float,
+                                                  integrator: str) -> None:
     """The tow's power includes m_N a_N . v_N, the towed node's own kinetic energy change:
     with a . v != 0 at the towed end, leaving it out would break the balance by
     Delta(m_N |v_N|^2 / 2), here more than 1e3 tol of the kinetic energy."""
@@ -138,8 +192,13 @@ def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float) -> 
     rng = np.random.default_rng(6)
     theta0 = 0.4 * rng.standard_normal(n).cumsum() / math.sqrt(n)
     omega0 = 0.5 * rng.standard_normal(n)
+    # RATTLE's balance is second order in the step: courant sqrt(tol) stands for tol
+    opts = ({"integrator": "dop853", "rtol": tol, "atol": tol} if integrator == "dop853"
+            else {"courant": 50 * math.sqrt(tol), "max_turn": 12 * math.sqrt(tol)})
+    if integrator == "rattle" and tol < 1e-8:
+        pytest.skip("a step of 5e-4 of the CFL limit: too slow for the suite")
     run = run_chain(chain, wobbling_tow, theta0, omega0, 0.0, 2.0,
-                    t_eval=np.linspace(0, 2, 41), rtol=tol, atol=tol)
+                    t_eval=np.linspace(0, 2, 41), **opts)  # type: ignore[arg-type]
     v_tow = np.array([wobbling_tow(float(t))[1] for t in run.t])
     towed_ke = 0.5 * chain.node_mass[-1] * np.sum(v_tow**2, axis=1)
     ke_max = float(np.max(run.kinetic))
@@ -147,24 +206,32 @@ def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float) -> 
     assert run.relative_energy_residual == pytest.approx(
         float(np.max(np.abs(run.energy_residual))) / ke_max, rel=1e-15)
     assert run.relative_energy_residual < 100 * tol
+    if integrator == "rattle":  # and on a graded chain
+        graded = run_chain(Chain(n, mu=1.3, length=1.2, end_mass=end_mass, grading=0.5),
+                           wobbling_tow, theta0, omega0, 0.0, 2.0, **opts)  # type: ignore
+        assert graded.relative_energy_residual < 100 * tol
 
 
-def test_positions_and_velocities_are_rebuilt_from_the_towed_end() -> None:
+@pytest.mark.parametrize("grading", [0.0, 0.5])
+@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
+def test_positions_and_velocities_are_rebuilt_from_the_towed_end(integrator: str,
+                                                                 grading: float) -> None:
     """The reconstruction x_k = x_N - h sum_{i >= k} e_i and its time derivative: every
     chord has length h and the angle theta_k (to rounding), the last node is the towed
     end, and the node velocities are the time derivatives of the node positions (central
     differences of the dense output, to their O(dt^2))."""
     n = 40
-    chain = Chain(n, length=3.0)
+    chain = Chain(n, length=3.0, grading=grading)
     rng = np.random.default_rng(1)
     dt = 1e-5  # the random start whips: third derivatives ~ 1e4, dt^2 x_ttt / 6 ~ 1e-6
     centres = np.linspace(0.1, 0.9, 5)
     frames = np.sort(np.concatenate([centres - dt, centres, centres + dt]))
     tow = circle(0.5, 3.0)
     run = run_chain(chain, tow, rng.uniform(-3, 3, n), rng.standard_normal(n), 0.0, 1.0,
-                    t_eval=frames, rtol=1e-12, atol=1e-12)
+                    t_eval=frames, integrator=integrator, rtol=1e-12,
+                    atol=1e-12)  # type: ignore[arg-type]
     scale = max(np.max(np.abs(run.x)), np.max(np.abs(run.y)))
-    assert np.max(np.abs(run.link_lengths - chain.h)) <= 8 * EPS * scale
+    assert np.max(np.abs(run.link_lengths - chain.links)) <= 8 * EPS * scale
     chord = np.arctan2(np.diff(run.y, axis=-1), np.diff(run.x, axis=-1))
     wrapped = np.angle(np.exp(1j * (chord - run.theta)))
     assert np.max(np.abs(wrapped)) < 1e-12
@@ -206,9 +273,11 @@ def lagrange_reference(m: np.ndarray, x: np.ndarray, v: np.ndarray, a_tow: np.nd
     return -sol[2 * n:] * np.linalg.norm(d, axis=1), a
 
 
+@pytest.mark.parametrize("grading", [0.0, 1.0])
 @pytest.mark.parametrize("end_mass", ["half", "full"])
 @pytest.mark.parametrize("n", [2, 3, 5, 8, 13, 20])
-def test_right_hand_side_matches_a_full_coordinate_lagrange_chain(end_mass: str, n: int) -> None:
+def test_right_hand_side_matches_a_full_coordinate_lagrange_chain(end_mass: str, n: int,
+                                                                  grading: float) -> None:
     """chain_rhs (theta, omega, W) -> (omega, alpha, P) against the dense Lagrange-multiplier
     chain at random states: tensions, angular accelerations n_k . (a_{k+1} - a_k) / h, and the
     tow's power as the kinetic energy's rate sum_j m_j a_j . v_j over all N+1 nodes."""
@@ -216,7 +285,7 @@ def test_right_hand_side_matches_a_full_coordinate_lagrange_chain(end_mass: str,
     worst = 0.0
     for trial in range(10):
         chain = Chain(n, mu=rng.uniform(0.3, 3), length=rng.uniform(0.5, 3),
-                      end_mass=end_mass)  # type: ignore[arg-type]
+                      end_mass=end_mass, grading=grading if n >= 4 else 0.0)  # type: ignore
         theta = rng.uniform(-4, 4, n) if trial % 2 else np.cumsum(rng.normal(0, 0.5, n))
         omega = rng.normal(0, 3, n)
         tow = np.array([rng.normal(size=2), rng.normal(size=2), rng.normal(0, 5, size=2)])
@@ -225,7 +294,7 @@ def test_right_hand_side_matches_a_full_coordinate_lagrange_chain(end_mass: str,
         xs, vs = np.stack([x, y], -1), np.stack([vx, vy], -1)
         T_ref, a_ref = lagrange_reference(chain.node_mass, xs, vs, tow[2])
         nrm = np.stack([-np.sin(theta), np.cos(theta)], -1)
-        alpha_ref = np.sum(nrm * np.diff(a_ref, axis=0), axis=1) / chain.h
+        alpha_ref = np.sum(nrm * np.diff(a_ref, axis=0), axis=1) / chain.links
         power_ref = float(np.sum(chain.node_mass[:, None] * a_ref * vs))
 
         f = chain_rhs(chain, lambda t, tow=tow: tow)(0.0, np.concatenate([theta, omega, [0.0]]))
@@ -348,8 +417,10 @@ def test_the_bulk_balances_energy_exactly(kink: float) -> None:
         assert dke == pytest.approx(float(power[0] - flux), abs=1e-9)
 
 
+@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 @pytest.mark.parametrize("end_mass, order", [("half", 2.0), ("full", 1.0)])
-def test_end_masses_set_the_order_on_a_smooth_motion(end_mass: str, order: float) -> None:
+def test_end_masses_set_the_order_on_a_smooth_motion(end_mass: str, order: float,
+                                                     integrator: str) -> None:
     """A chain spinning about its towed end, which oscillates: half end masses converge at
     second order, full ones at first (docs/simulation.md has the longer table)."""
 
@@ -360,7 +431,8 @@ def test_end_masses_set_the_order_on_a_smooth_motion(end_mass: str, order: float
     X = {}
     for n in (25, 50, 100):
         run = run_chain(Chain(n, end_mass=end_mass), tow, np.zeros(n), np.full(n, 2.0),
-                        0.0, 1.0, t_eval=[0.5, 1.0], rtol=1e-12, atol=1e-12)
+                        0.0, 1.0, t_eval=[0.5, 1.0], rtol=1e-12, atol=1e-12,
+                        integrator=integrator, courant=0.1)  # type: ignore[arg-type]
         X[n] = np.stack([run.x[:, :: n // 25], run.y[:, :: n // 25]])
     d1 = np.max(np.abs(X[50] - X[25]))
     d2 = np.max(np.abs(X[100] - X[50]))
@@ -436,7 +508,8 @@ def test_progress_reports_increasing_times() -> None:
     assert seen and seen[-1] == -0.3 and np.all(np.diff(seen) > 0)
 
 
-def test_compression_between_frames_is_found() -> None:
+@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
+def test_compression_between_frames_is_found(integrator: str) -> None:
     """The least tension is tracked at every accepted step, not only at the frames: a
     straight chain pulled along itself at a(t) = cos(2 pi t) has sigma = mu a(t) s, positive
     at both frames t = 0, 1 and -mu s at t = 1/2, in the link at the towed end."""
@@ -449,14 +522,15 @@ def test_compression_between_frames_is_found() -> None:
                          [math.cos(w * t), 0.0]])
 
     run = run_chain(chain, tow, np.zeros(n), np.zeros(n), 0.0, 1.0, t_eval=[0.0, 1.0],
-                    rtol=1e-10, atol=1e-10, max_step=0.01)
+                    rtol=1e-10, atol=1e-10, max_step=0.01,
+                    integrator=integrator)  # type: ignore[arg-type]
     assert np.min(run.tension) > 0  # the frames see no compression
     assert run.min_tension == pytest.approx(-mu * chain.s_link[-1], rel=1e-3)
     assert run.min_tension_time == pytest.approx(0.5, abs=0.01)
     assert run.min_tension_s == chain.s_link[-1]
     # and at t0 itself when t0 is not a frame: from t = 1/2 on, a(t) > -1
     run = run_chain(chain, tow, np.zeros(n), np.zeros(n), 0.5, 1.0, t_eval=[1.0],
-                    rtol=1e-10, atol=1e-10)
+                    rtol=1e-10, atol=1e-10, integrator=integrator)  # type: ignore[arg-type]
     assert run.min_tension_time == 0.5
     assert run.min_tension == pytest.approx(-mu * chain.s_link[-1], rel=1e-12)
 
@@ -483,7 +557,8 @@ def test_a_fine_kinked_start_raises_no_floating_point_warnings(
     monkeypatch.setattr(chain_module, "DOP853", spy)
     ps = ss.Pseudosolution.from_kink(4 / 9)
     t0, _ = default_window(ps)
-    sim = simulate_model(ps, n=3200, t0=t0, t1=t0 + 0.004, frames=3, rtol=1e-10, atol=1e-10)
+    sim = simulate_model(ps, n=3200, t0=t0, t1=t0 + 0.004, frames=3, rtol=1e-10, atol=1e-10,
+                         integrator="dop853")
     chain = sim.run.chain
     f = ps.evaluate(chain.s, t0, ("x", "y", "vx", "vy"))
     _, omega0, _ = chain.project(f["x"], f["y"], f["vx"], f["vy"])

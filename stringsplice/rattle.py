@@ -1,0 +1,286 @@
+"""RATTLE for the chain in node coordinates: second order, time-reversible, O(N) per step.
+
+The chain of module ``chain`` written with its node positions q_j and velocities v_j
+(j = 0..N, node N the towed end, prescribed) and the holonomic constraints
+g_k = (|q_{k+1} - q_k|^2 - h_k^2)/2 = 0. One step of length dt (Andersen 1983; Hairer,
+Lubich & Wanner, Geometric Numerical Integration, VII.1.4):
+
+    q^{n+1} = q^n + dt v^n + dt^2/2 M^-1 G(q^n)^T lam,    g(q^{n+1}) = 0,
+    v^{n+1} = (q^{n+1} - q^n)/dt + dt/2 M^-1 G(q^{n+1})^T nu,  G(q^{n+1}) v^{n+1} = 0,
+
+with q_N, v_N the tow's at t + dt. The forces are the link tensions only, so
+G^T lam is T_k e_k on node k and -T_k e_k on node k+1 (eq. vectorwave, discretized).
+
+* Positions: N equations |D_k(lam)|^2 = h_k^2 whose Jacobian is tridiagonal (link k's new
+  chord D_k depends on lam_{k-1}, lam_k, lam_{k+1} only), solved by Newton with LAPACK's
+  dgtsv, O(N) per iteration, from the last step's multipliers: 2-3 iterations.
+* Velocities: the projection onto D_k . (v_{k+1} - v_k) = 0 in the mass metric, the SPD
+  tridiagonal system of ``Chain.project`` (dptsv).
+
+The scheme is symplectic and symmetric (reversible) for a symmetric tow, exact for
+inextensibility (to the Newton tolerance), and second order. Its step is set by the chain's
+own wave speed, not by an error estimate of an explicit method: the fastest wave crosses link
+k in h_k / sqrt(T_k/mu), and
+
+    dt = min(courant * min_k h_k / sqrt(max(T_k, 0)/mu), max_turn / max_k |omega_k|),
+
+shortened to land on the frame times. T is the last position stage's multiplier. The
+explicit kick-drift structure is stable for courant < 1 (the CFL limit of the leapfrog wave
+equation); DEFAULT_COURANT = 0.5 keeps a margin for tensions that grow within a step.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg.lapack import dgtsv, dptsv
+
+from .errors import ParameterError
+
+FloatArray = NDArray[np.float64]
+
+#: Fraction of the CFL limit h_k / sqrt(T_k / mu) a step may take.
+DEFAULT_COURANT = 0.5
+#: No link turns by more than this many radians in one step (the accuracy limit where
+#: the tension is low: near the free end, and after a kinked start).
+DEFAULT_MAX_TURN = 0.05
+EPS = float(np.finfo(np.float64).eps)
+#: Newton stops when every link's length error | |D_k| - h_k | is below CONSTRAINT_TOL h_k
+#: plus 8 eps max|q| (the rounding of a difference of positions of that size).
+CONSTRAINT_TOL = 1e3 * EPS
+#: Newton iterations allowed per step before the step is refused.
+MAX_NEWTON = 30
+
+
+class StepFailed(RuntimeError):
+    """Newton on the position constraints did not converge within MAX_NEWTON iterations."""
+
+
+def check_courant(courant: float) -> float:
+    """``courant`` in (0, 1], or ParameterError saying what to change."""
+    c = float(courant)
+    if not (0.0 < c <= 1.0):
+        raise ParameterError(
+            f"courant must be in (0, 1] (the leapfrog CFL limit is 1), got {courant!r}: "
+            f"use courant = {DEFAULT_COURANT} or less"
+        )
+    return c
+
+
+def check_max_turn(max_turn: float) -> float:
+    """``max_turn`` in (0, 1] radians, or ParameterError."""
+    c = float(max_turn)
+    if not (0.0 < c <= 1.0):
+        raise ParameterError(f"max_turn must be in (0, 1] rad, got {max_turn!r}")
+    return c
+
+
+@dataclass(frozen=True)
+class Geometry:
+    """What a RATTLE step needs of the chain: link lengths h_k (N,), inverse free-node
+    masses 1/m_j (N,) and the line density mu; the rest is derived once."""
+
+    hk: FloatArray
+    inv_mass: FloatArray
+    mu: float
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "h2", self.hk * self.hk)
+        # 1/m_k + 1/m_{k+1} on link k; the towed node N (prescribed) contributes nothing
+        object.__setattr__(self, "im_pair", self.inv_mass + np.append(self.inv_mass[1:], 0.0))
+
+    @property
+    def n(self) -> int:
+        return int(self.hk.size)
+
+
+@dataclass
+class State:
+    """Node positions and velocities (N+1,) each, and the last position multipliers."""
+
+    x: FloatArray
+    y: FloatArray
+    vx: FloatArray
+    vy: FloatArray
+    lam: FloatArray  # tensions T_k of the last position stage (N,)
+    nu: FloatArray  # tensions T_k of the last velocity stage (N,)
+
+
+def _kick(geo: Geometry, cx: FloatArray, cy: FloatArray, w: FloatArray) -> tuple[
+    FloatArray, FloatArray
+]:
+    """Node displacements (N+1,) of link impulses w_k along chords (cx, cy) (N,):
+    +w_k c_k on node k, -w_k c_k on node k+1, divided by the node masses; none at node N."""
+    fx, fy = w * cx, w * cy
+    dx, dy = np.zeros(geo.n + 1), np.zeros(geo.n + 1)
+    dx[:-1] = fx
+    dy[:-1] = fy
+    dx[1:-1] -= fx[:-1]
+    dy[1:-1] -= fy[:-1]
+    dx[:-1] *= geo.inv_mass
+    dy[:-1] *= geo.inv_mass
+    return dx, dy
+
+
+def solve_positions(geo: Geometry, px: FloatArray, py: FloatArray, dx: FloatArray,
+                    dy: FloatArray, w0: FloatArray
+                    ) -> tuple[FloatArray, FloatArray, FloatArray, int]:
+    """Positions q = p + kick(w) (N+1,) with every |q_{k+1} - q_k| = h_k, by Newton in w.
+
+    p: the unconstrained drift q^n + dt v^n (towed node: its new position); (dx, dy): the
+    old chords d_k (N,), along which the impulses act; w0: the first guess. The Jacobian of
+    r_k = (|D_k|^2 - h_k^2)/2 in w is tridiagonal: diagonal -(1/m_k + 1/m_{k+1}) D_k . d_k
+    (1/m_{N-1} only for the last link), D_k . d_{k+1}/m_{k+1} above, D_k . d_{k-1}/m_k below.
+    Returns (qx, qy, w, solves).
+    """
+    im, im_pair, h2 = geo.inv_mass[1:], geo.im_pair, geo.h2  # type: ignore[attr-defined]
+    w = w0.copy()
+    scale = 8.0 * EPS * float(max(np.max(np.abs(px)), np.max(np.abs(py))))
+    tol = 0.5 * (CONSTRAINT_TOL * geo.hk + scale) * geo.hk  # on r_k ~ h_k (|D_k| - h_k)
+    for it in range(MAX_NEWTON):
+        kx, ky = _kick(geo, dx, dy, w)
+        qx, qy = px + kx, py + ky
+        Dx, Dy = qx[1:] - qx[:-1], qy[1:] - qy[:-1]
+        r = 0.5 * (Dx * Dx + Dy * Dy - h2)
+        if np.all(np.abs(r) <= tol):  # False for NaN: a diverging step ends in StepFailed
+            return qx, qy, w, it
+        diag = -im_pair * (Dx * dx + Dy * dy)
+        upper = (Dx[:-1] * dx[1:] + Dy[:-1] * dy[1:]) * im
+        lower = (Dx[1:] * dx[:-1] + Dy[1:] * dy[:-1]) * im
+        _, _, _, step, info = dgtsv(lower, diag, upper, -r, overwrite_d=1, overwrite_b=1)
+        if info != 0:
+            break
+        w += step
+    raise StepFailed("Newton on the link lengths did not converge")
+
+
+def project_velocities(geo: Geometry, Dx: FloatArray, Dy: FloatArray, ux: FloatArray,
+                       uy: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+    """The mass-metric projection of u (N+1,) onto D_k . (v_{k+1} - v_k) = 0, node N kept:
+    v = u + kick(K) with A K = D_k . (u_{k+1} - u_k), A the SPD tension matrix
+    (1/m_k + 1/m_{k+1}) |D_k|^2 on the diagonal, -D_k . D_{k+1}/m_{k+1} beside it.
+    Returns (vx, vy, K)."""
+    im = geo.inv_mass
+    h2 = Dx * Dx + Dy * Dy
+    diag = im * h2
+    diag[:-1] += im[1:] * h2[:-1]
+    off = -(Dx[:-1] * Dx[1:] + Dy[:-1] * Dy[1:]) * im[1:]
+    stretch = Dx * (ux[1:] - ux[:-1]) + Dy * (uy[1:] - uy[:-1])
+    _, _, K, info = dptsv(diag, off, stretch, overwrite_d=1, overwrite_e=1, overwrite_b=1)
+    if info != 0 or not np.all(np.isfinite(K)):
+        raise StepFailed(f"the velocity projection failed (LAPACK dptsv info = {info})")
+    kx, ky = _kick(geo, Dx, Dy, K)
+    return ux + kx, uy + ky, K
+
+
+def rattle_step(geo: Geometry, st: State, dt: float, tow_new: FloatArray
+                ) -> tuple[State, int]:
+    """One RATTLE step of length dt; tow_new (3, 2) is the towed end at t + dt.
+
+    Multipliers are carried as tensions: the position stage's impulse on link k is
+    dt^2 T_k / (2 h_k) along d_k, the velocity stage's dt T_k / (2 h_k) along D_k."""
+    hk = geo.hk
+    dx, dy = st.x[1:] - st.x[:-1], st.y[1:] - st.y[:-1]
+    px, py = st.x + dt * st.vx, st.y + dt * st.vy
+    px[-1], py[-1] = tow_new[0]
+    scale = 0.5 * dt * dt / hk
+    qx, qy, w, solves = solve_positions(geo, px, py, dx, dy, st.lam * scale)
+    ux, uy = (qx - st.x) / dt, (qy - st.y) / dt
+    ux[-1], uy[-1] = tow_new[1]
+    vx, vy, K = project_velocities(geo, qx[1:] - qx[:-1], qy[1:] - qy[:-1], ux, uy)
+    return State(qx, qy, vx, vy, w / scale, K * (2.0 * hk / dt)), solves + 1
+
+
+def cfl_step(geo: Geometry, st: State, courant: float, max_turn: float) -> float:
+    """The step the wave speed and the links' turning rates allow (module docstring):
+    min_k h_k / sqrt(T_k/mu) = sqrt(mu / max_k (T_k / h_k^2)), and the fastest link's
+    rate |v_{k+1} - v_k| / h_k."""
+    h2 = geo.h2  # type: ignore[attr-defined]
+    wave = float(np.max(st.lam / h2))
+    dvx, dvy = st.vx[1:] - st.vx[:-1], st.vy[1:] - st.vy[:-1]
+    rate2 = float(np.max((dvx * dvx + dvy * dvy) / h2))
+    dt_wave = courant * math.sqrt(geo.mu / wave) if wave > 0 else math.inf
+    dt_turn = max_turn / math.sqrt(rate2) if rate2 > 0 else math.inf
+    return min(dt_wave, dt_turn)
+
+
+@dataclass(frozen=True)
+class RattleResult:
+    """Node states at the frames, (nt, N+1) each; the free link's angle, followed through
+    every step (nt,); the tow's work since t0 (nt,); the least tension seen at any step
+    (value, time, link index); steps, tridiagonal solves, seconds."""
+
+    x: FloatArray
+    angle: FloatArray
+    y: FloatArray
+    vx: FloatArray
+    vy: FloatArray
+    work: FloatArray
+    min_tension: tuple[float, float, int]
+    nsteps: int
+    nsolves: int
+    wall_time: float
+
+
+def _tow_power(st: State, tension: FloatArray, tow: FloatArray, hk: FloatArray) -> float:
+    """T_{N-1} e_{N-1} . v_N: the power of the tow's pull on the chain."""
+    ex = (st.x[-1] - st.x[-2]) / hk[-1]
+    ey = (st.y[-1] - st.y[-2]) / hk[-1]
+    return float(tension[-1] * (ex * tow[1, 0] + ey * tow[1, 1]))
+
+
+def _turn(old: State, new: State) -> float:
+    """The angle link 0 turned through in a step (|turn| < pi: steps turn it far less)."""
+    ax, ay = old.x[1] - old.x[0], old.y[1] - old.y[0]
+    bx, by = new.x[1] - new.x[0], new.y[1] - new.y[0]
+    return math.atan2(ax * by - ay * bx, ax * bx + ay * by)
+
+
+def integrate(geo: Geometry, tow: Callable[[float], FloatArray], st: State,
+              frames: FloatArray, t0: float, *, courant: float, max_turn: float,
+              max_step: float, progress: Callable[[float], None] | None = None
+              ) -> RattleResult:
+    """Step from t0 through every frame time (increasing, >= t0), landing on each."""
+    nt, n1 = frames.size, geo.n + 1
+    out = {k: np.empty((nt, n1)) for k in ("x", "y", "vx", "vy")}
+    work, angle = np.zeros(nt), np.zeros(nt)
+    t, W, k, nsteps, nsolves = t0, 0.0, 0, 0, 0
+    a0 = math.atan2(st.y[1] - st.y[0], st.x[1] - st.x[0])
+    tw = tow(t0)
+    low = (float(np.min(st.nu)), t0, int(np.argmin(st.nu)))
+    start = time.perf_counter()
+    while k < nt:
+        while k < nt and frames[k] <= t:
+            for name in out:
+                out[name][k] = getattr(st, name)
+            work[k], angle[k] = W, a0
+            k += 1
+        if k == nt:
+            break
+        dt = min(cfl_step(geo, st, courant, max_turn), max_step)
+        left = float(frames[k]) - t  # land on the frame in one or two equal steps
+        t_new = float(frames[k]) if dt >= left else (t + 0.5 * left if 2 * dt >= left
+                                                     else t + dt)
+        if t_new - t <= 4 * EPS * max(1.0, abs(t)):
+            raise StepFailed(f"the step shrank to {t_new - t!r}")
+        tw_new = tow(t_new)
+        new, solves = rattle_step(geo, st, t_new - t, tw_new)
+        # trapezoid of the tow's two kicks: the position stage's at q^n, the velocity's at q^n+1
+        W += 0.5 * (t_new - t) * (_tow_power(st, new.lam, tw, geo.hk)
+                                  + _tow_power(new, new.nu, tw_new, geo.hk))
+        nsteps += 1
+        nsolves += solves
+        a0 += _turn(st, new)
+        i = int(np.argmin(new.lam))  # the position stage's tensions act at q^n, time t
+        if new.lam[i] < low[0]:
+            low = (float(new.lam[i]), t, i)
+        st, t, tw = new, t_new, tw_new
+        if progress is not None:
+            progress(t)
+    return RattleResult(out["x"], angle, out["y"], out["vx"], out["vy"], work, low, nsteps,
+                        nsolves, time.perf_counter() - start)
