@@ -33,7 +33,7 @@ from .options import (
 )
 
 CONFIG_KEYS = ("kink", "scene", "mu", "mu_tilde", "length", "n", "t0", "t1", "rtol", "atol",
-               "frames", "end_mass")
+               "frames", "end_mass", "integrator", "grading", "start")
 #: What the summary reports, in order, with units.
 SUMMARY: tuple[tuple[str, str, str], ...] = (
     ("kink", "rad", "jump in tangent angle at the splice"),
@@ -42,10 +42,13 @@ SUMMARY: tuple[tuple[str, str, str], ...] = (
     ("n", "1", "links in the chain"),
     ("t0", "T", "start"),
     ("t1", "T", "end"),
-    ("rtol", "1", "integrator relative tolerance"),
-    ("atol", "1", "integrator absolute tolerance"),
+    ("integrator", "", "time stepper (rattle: CFL steps; dop853: adaptive)"),
+    ("grading", "1", "links ~ sqrt(s) for s < grading L (0: uniform)"),
+    ("start", "", "how the start's velocity was made consistent with rigid links"),
+    ("rtol", "1", "DOP853 relative tolerance"),
+    ("atol", "1", "DOP853 absolute tolerance"),
     ("nsteps", "1", "accepted steps"),
-    ("nfev", "1", "right-hand-side evaluations"),
+    ("nfev", "1", "right-hand-side evaluations (dop853) or tridiagonal solves (rattle)"),
     ("wall_time", "s", "integration time"),
     ("max_deviation", "1", "max over frames and s of |X_chain - X_pseudo| / L"),
     ("final_deviation", "1", "the same at t1"),
@@ -74,14 +77,26 @@ SUMMARY: tuple[tuple[str, str, str], ...] = (
 @length_opt
 @click.option("--n", "n", type=click.IntRange(min=2), default=400, show_default=True,
               help="Links in the chain (the cost of a run grows like N^2).")
+@click.option("--integrator", type=click.Choice(["rattle", "dop853"]), default="rattle",
+              show_default=True,
+              help="rattle: second order, time-reversible, steps set by the chain's wave "
+                   "speed (Courant 0.5); dop853: scipy's adaptive 8th order (--rtol, --atol).")
+@click.option("--grading", type=NUMBER, default=0.0, show_default=True,
+              help="Links shrink like sqrt(s) toward the free end over s < GRADING L, "
+                   "0 <= GRADING <= 1 (0: uniform links).")
+@click.option("--start", type=click.Choice(["mass", "links"]), default="mass",
+              show_default=True,
+              help="Make the start's velocity consistent with rigid links by impulsive "
+                   "tensions (mass: the mass-metric projection) or per link (links: keep "
+                   "each link's normal relative velocity).")
 @click.option("--t0", type=NUMBER, default=None,
               help="Start, inside (-T, T) [default: -0.846 T, when s_m = 0.8 L].")
 @click.option("--t1", type=NUMBER, default=None,
               help="End, t0 < t1 < T [default: +0.846 T].")
 @click.option("--rtol", type=POSITIVE, default=1e-8, show_default=True,
-              help="Relative tolerance of the DOP853 integrator (at least 100 eps).")
+              help="Relative tolerance of --integrator dop853 (at least 100 eps).")
 @click.option("--atol", type=POSITIVE, default=1e-8, show_default=True,
-              help="Absolute tolerance of the integrator.")
+              help="Absolute tolerance of --integrator dop853.")
 @click.option("--frames", type=click.IntRange(min=2), default=101, show_default=True,
               help="Instants evenly spaced over [t0, t1] at which the chain and the "
                    "pseudosolution are recorded and compared.")
@@ -109,7 +124,8 @@ def simulate(ctx: click.Context, **kwargs: Any) -> None:
     \b
     Examples:
       stringsplice simulate --kink 0
-      stringsplice simulate --kink 4/9 --n 800 --rtol 1e-10 --atol 1e-10 -o kinked-sim.h5
+      stringsplice simulate --kink 4/9 --n 800 --grading 0.5 -o kinked-sim.h5
+      stringsplice simulate --kink 4/9 --integrator dop853 --rtol 1e-10 --atol 1e-10
       stringsplice simulate --kink 0 --scene pull --t0 -0.5 --t1 0.5 --json
       stringsplice plot kinked-sim.h5 -o figures
     """
@@ -150,7 +166,8 @@ def simulate(ctx: click.Context, **kwargs: Any) -> None:
     with progress(t0, t1) as report:
         sim = simulate_model(model, n=o["n"], t0=t0, t1=t1, frames=o["frames"],
                              rtol=float(o["rtol"]), atol=float(o["atol"]),
-                             end_mass=o["end_mass"], progress=report)
+                             end_mass=o["end_mass"], integrator=o["integrator"],
+                             grading=float(o["grading"]), start=o["start"], progress=report)
     values = summary(sim, model)
     if o["output"] is not None:
         from stringsplice.simio import write_simulation
@@ -191,6 +208,7 @@ def summary(sim: Any, model: Any) -> dict[str, Any]:
         "scene": sim.scene.name, "mu": sim.params.mu, "mu_tilde": sim.params.mu_tilde,
         "length": sim.params.length, "frames": int(sim.t.size),
         "end_mass": r.chain.end_mass,
+        "integrator": r.integrator, "grading": r.chain.grading, "start": sim.start,
     }
 
 
@@ -214,7 +232,8 @@ def warning_lines(sim: Any) -> list[str]:
     rel = sim.relative_energy_residual
     if not rel <= ENERGY_WARN:
         lines.append(f"the chain's energy balance is off by {rel:.3g} of its largest kinetic "
-                     "energy: the integration is not accurate (tighten --rtol and --atol)")
+                     "energy: the integration is not accurate (use more links, or "
+                     "--integrator dop853 and tighten --rtol and --atol)")
     return lines
 
 

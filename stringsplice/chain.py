@@ -41,6 +41,7 @@ integrator's error (the rigid links do no net work).
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from collections.abc import Callable
@@ -60,6 +61,7 @@ from .rattle import (
     Geometry,
     State,
     StepFailed,
+    cfl_step,
     check_courant,
     check_max_turn,
     integrate,
@@ -73,6 +75,8 @@ STARTS = ("mass", "links")
 
 #: The integrator's first step turns no link by more than this (rad): see run_chain.
 FIRST_TURN = 0.1
+#: RATTLE refuses a run whose first step would need more steps than this for the window.
+MAX_RATTLE_STEPS = 10**8
 #: A graded chain (grading > 0) needs at least this many links in its graded zone.
 MIN_GRADED_LINKS = 4
 
@@ -365,8 +369,11 @@ class ChainRun:
     min_tension, min_tension_time, min_tension_s : the least tension over every accepted
         step and frame, and where it occurred (compression if negative).
     nfev, nsteps : right-hand-side evaluations (DOP853) or tridiagonal solves (RATTLE), and
-        accepted steps. rtol, atol : DOP853's tolerances, or RATTLE's courant and max_turn.
+        accepted steps. rtol, atol : DOP853's tolerances (unused by RATTLE).
     wall_time : seconds spent integrating. integrator : "rattle" or "dop853".
+    courant, max_turn : RATTLE's step limits (None for DOP853).
+    tip_max_speed, tip_max_time, tip_max_x, tip_max_y : the free end's greatest speed over
+        every accepted step and frame, when and where (the whip's crack).
     """
 
     chain: Chain
@@ -389,6 +396,12 @@ class ChainRun:
     atol: float
     wall_time: float
     integrator: str = "dop853"
+    courant: float | None = None
+    max_turn: float | None = None
+    tip_max_speed: float = math.nan
+    tip_max_time: float = math.nan
+    tip_max_x: float = math.nan
+    tip_max_y: float = math.nan
 
     @property
     def energy_residual(self) -> FloatArray:
@@ -534,21 +547,24 @@ def run_chain(
     if check_integrator(integrator) == "dop853":
         states, stats = _run_dop853(chain, tow, th0, om0, t0, t1, frames, rtol, atol,
                                     max_step, progress)
-        return _chain_run(chain, tow, frames, states, stats, rtol, atol, "dop853")
+        return _chain_run(chain, tow, frames, states, stats, (rtol, atol), "dop853")
     courant, max_turn = check_courant(courant), check_max_turn(max_turn)
     if not float(max_step) > 0:
         raise ParameterError(f"max_step must be positive, got {max_step!r}")
     states, stats = _run_rattle(chain, tow, th0, om0, t0, frames, courant, max_turn,
                                 max_step, progress)
-    return _chain_run(chain, tow, frames, states, stats, courant, max_turn, "rattle")
+    run = _chain_run(chain, tow, frames, states, stats, (rtol, atol), "rattle")
+    return dataclasses.replace(run, courant=courant, max_turn=max_turn)
 
 
 @dataclass(frozen=True)
 class _Stats:
     """What an integrator reports besides the states: the least tension (value, time, s),
-    right-hand sides (or tridiagonal solves), steps, seconds."""
+    the free end's greatest speed (speed, t, x, y), right-hand sides (or tridiagonal
+    solves), steps, seconds."""
 
     min_tension: tuple[float, float, float]
+    tip_max: tuple[float, float, float, float]
     nfev: int
     nsteps: int
     wall_time: float
@@ -577,12 +593,14 @@ def _run_dop853(chain: Chain, tow: TowMotion, th0: FloatArray, om0: FloatArray, 
         states[k] = y0
         k += 1
     low = _least_tension(chain, tow, t0, y0, (math.inf, t0, 0.0))
+    tip = _tip(chain, tow, t0, y0, (-1.0, t0, math.nan, math.nan))
     start = time.perf_counter()
     nsteps = 0
     while solver.status == "running":
         _dop853_step(solver)
         nsteps += 1
         low = _least_tension(chain, tow, solver.t, solver.y, low)
+        tip = _tip(chain, tow, solver.t, solver.y, tip)
         j = k
         while j < frames.size and frames[j] <= solver.t:
             j += 1
@@ -593,7 +611,7 @@ def _run_dop853(chain: Chain, tow: TowMotion, th0: FloatArray, om0: FloatArray, 
             k = j
         if progress is not None:
             progress(solver.t)
-    return states, _Stats(low, int(solver.nfev), nsteps, time.perf_counter() - start)
+    return states, _Stats(low, tip, int(solver.nfev), nsteps, time.perf_counter() - start)
 
 
 def _dop853_step(solver: DOP853) -> None:
@@ -613,6 +631,22 @@ def _dop853_step(solver: DOP853) -> None:
                                solver.t)
     if solver.t == t_old:  # pragma: no cover - DOP853 reports this as "failed"
         raise SimulationFailed(f"no progress at t = {solver.t!r}", solver.t)
+
+
+def _tip(chain: Chain, tow: TowMotion, t: float, y: FloatArray,
+         best: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
+    """(speed, t, x, y) of the free node if it is faster now than ``best``, else best:
+    v_0 = v_N - sum_i h_i omega_i n_i, x_0 = x_N - sum_i h_i e_i."""
+    n, hk = chain.n, chain._hk  # type: ignore[attr-defined]
+    th, om = y[:n], y[n:2 * n]
+    tw = _tow_array(tow, t)
+    c, s = np.cos(th), np.sin(th)
+    vx = tw[1, 0] + float(np.sum(hk * om * s))
+    vy = tw[1, 1] - float(np.sum(hk * om * c))
+    v = math.hypot(vx, vy)
+    if v <= best[0]:
+        return best
+    return v, t, float(tw[0, 0] - np.sum(hk * c)), float(tw[0, 1] - np.sum(hk * s))
 
 
 def _least_tension(chain: Chain, tow: TowMotion, t: float, y: FloatArray,
@@ -636,6 +670,15 @@ def _run_rattle(chain: Chain, tow: TowMotion, th0: FloatArray, om0: FloatArray, 
     tension = chain.tensions(th0, om0, tw0[2])
     geo = Geometry(chain.links, chain._inv_mass, chain.mu)
     state = State(x, y, vx, vy, tension.copy(), tension.copy())
+    dt0 = min(cfl_step(geo, state, courant, max_turn), max_step)
+    span = float(frames[-1]) - t0
+    if span > 0 and dt0 * MAX_RATTLE_STEPS < span:
+        raise ParameterError(
+            f"RATTLE's first step, {dt0:.3g}, would need more than {MAX_RATTLE_STEPS:.0e} "
+            f"steps for the {span:.3g} to go: the chain's waves (or its fastest link) are "
+            "too fast for this chain; use fewer links, a smaller grading, or "
+            "integrator='dop853'"
+        )
 
     def tow_checked(t: float) -> FloatArray:
         return _tow_array(tow, t)
@@ -661,11 +704,11 @@ def _run_rattle(chain: Chain, tow: TowMotion, th0: FloatArray, om0: FloatArray, 
     states = np.concatenate([theta, omega, (res.work + own)[:, None]], axis=-1)
     v, tm, i = res.min_tension
     low = (v, tm, float(chain.s_link[i]))
-    return states, _Stats(low, res.nsolves, res.nsteps, res.wall_time)
+    return states, _Stats(low, res.tip_max, res.nsolves, res.nsteps, res.wall_time)
 
 
 def _chain_run(chain: Chain, tow: TowMotion, frames: FloatArray, states: FloatArray,
-               stats: _Stats, rtol: float, atol: float, integrator: Integrator) -> ChainRun:
+               stats: _Stats, tols: tuple[float, float], integrator: Integrator) -> ChainRun:
     """The ChainRun of states (nt, 2N+1) = (theta, omega, W) at the frames."""
     n = chain.n
     theta, omega, work = states[:, :n], states[:, n:2 * n], states[:, 2 * n]
@@ -682,6 +725,7 @@ def _chain_run(chain: Chain, tow: TowMotion, frames: FloatArray, states: FloatAr
         chain=chain, t=frames, theta=theta.copy(), omega=omega.copy(), x=x, y=y, vx=vx, vy=vy,
         tension=tension, kinetic=chain.kinetic_energy(vx, vy), work=work.copy(),
         min_tension=tmin, min_tension_time=tmin_t, min_tension_s=tmin_s,
-        nfev=stats.nfev, nsteps=stats.nsteps, rtol=rtol, atol=atol,
-        wall_time=stats.wall_time, integrator=integrator,
+        nfev=stats.nfev, nsteps=stats.nsteps, rtol=tols[0], atol=tols[1],
+        wall_time=stats.wall_time, integrator=integrator, tip_max_speed=stats.tip_max[0],
+        tip_max_time=stats.tip_max[1], tip_max_x=stats.tip_max[2], tip_max_y=stats.tip_max[3],
     )

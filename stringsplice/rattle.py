@@ -213,7 +213,8 @@ def cfl_step(geo: Geometry, st: State, courant: float, max_turn: float) -> float
 class RattleResult:
     """Node states at the frames, (nt, N+1) each; the free link's angle, followed through
     every step (nt,); the tow's work since t0 (nt,); the least tension seen at any step
-    (value, time, link index); steps, tridiagonal solves, seconds."""
+    (value, time, link index); the free end's greatest speed at any step (speed, t, x, y);
+    steps, tridiagonal solves, seconds."""
 
     x: FloatArray
     angle: FloatArray
@@ -222,6 +223,7 @@ class RattleResult:
     vy: FloatArray
     work: FloatArray
     min_tension: tuple[float, float, int]
+    tip_max: tuple[float, float, float, float]
     nsteps: int
     nsolves: int
     wall_time: float
@@ -232,6 +234,13 @@ def _tow_power(st: State, tension: FloatArray, tow: FloatArray, hk: FloatArray) 
     ex = (st.x[-1] - st.x[-2]) / hk[-1]
     ey = (st.y[-1] - st.y[-2]) / hk[-1]
     return float(tension[-1] * (ex * tow[1, 0] + ey * tow[1, 1]))
+
+
+def tip_record(st: State, t: float, best: tuple[float, float, float, float]
+               ) -> tuple[float, float, float, float]:
+    """(speed, t, x, y) of the free node 0 if it is faster now than ``best``, else best."""
+    v = math.hypot(float(st.vx[0]), float(st.vy[0]))
+    return (v, t, float(st.x[0]), float(st.y[0])) if v > best[0] else best
 
 
 def _turn(old: State, new: State) -> float:
@@ -253,6 +262,7 @@ def integrate(geo: Geometry, tow: Callable[[float], FloatArray], st: State,
     a0 = math.atan2(st.y[1] - st.y[0], st.x[1] - st.x[0])
     tw = tow(t0)
     low = (float(np.min(st.nu)), t0, int(np.argmin(st.nu)))
+    tip = tip_record(st, t0, (-1.0, t0, math.nan, math.nan))
     start = time.perf_counter()
     while k < nt:
         while k < nt and frames[k] <= t:
@@ -280,7 +290,8 @@ def integrate(geo: Geometry, tow: Callable[[float], FloatArray], st: State,
         if new.lam[i] < low[0]:
             low = (float(new.lam[i]), t, i)
         st, t, tw = new, t_new, tw_new
+        tip = tip_record(st, t, tip)
         if progress is not None:
             progress(t)
-    return RattleResult(out["x"], angle, out["y"], out["vx"], out["vy"], work, low, nsteps,
+    return RattleResult(out["x"], angle, out["y"], out["vx"], out["vy"], work, low, tip, nsteps,
                         nsolves, time.perf_counter() - start)

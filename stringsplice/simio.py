@@ -5,7 +5,8 @@ Same root provenance, atomic write, dimension scales on every axis and ``units``
 ``xarray.open_dataset(path, engine="h5netcdf", group=...)`` read them. Layout:
 
 * root attributes: the provenance, the splice constants and string parameters (as in solve
-  files), the scene, and the run: ``n``, ``end_mass``, ``t0``, ``t1``, ``rtol``, ``atol``,
+  files), the scene, and the run: ``n``, ``end_mass``, ``integrator``, ``grading``,
+  ``start``, ``t0``, ``t1``, ``rtol``, ``atol``,
   ``frames``, ``min_tension`` (+ ``_t``, ``_s``), ``compression`` (int8), ``nsteps``,
   ``nfev``, ``wall_time``, ``projection_energy``, ``max_deviation``,
   ``max_energy_residual`` and ``max_relative_energy_residual`` (over the largest kinetic
@@ -114,6 +115,7 @@ def simulation_attrs(sim: Simulation, model: Pseudosolution) -> dict[str, Any]:
         "min_tension_s": r.min_tension_s, "compression": bool(sim.compression),
         "nsteps": r.nsteps, "nfev": r.nfev, "wall_time": r.wall_time,
         "projection_energy": sim.projection_energy,
+        "integrator": r.integrator, "grading": r.chain.grading, "start": sim.start,
         "max_deviation": float(np.max(sim.deviation)),
         "max_energy_residual": float(np.max(np.abs(sim.energy_residual))),
         "max_relative_energy_residual": sim.relative_energy_residual,

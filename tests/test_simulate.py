@@ -640,3 +640,116 @@ def test_a_tow_that_goes_non_finite_fails_with_the_time() -> None:
         run_chain(Chain(4), tow, np.zeros(4), np.ones(4), 0.0, 1.0)
     assert info.value.t > 0.5
     assert isinstance(info.value, RuntimeError) and isinstance(info.value, ss.StringspliceError)
+
+
+@pytest.mark.parametrize("integrator", ["euler", "RATTLE", "", None])
+def test_unknown_integrator(integrator: object) -> None:
+    with pytest.raises(ss.ParameterError, match="integrator must be one of"):
+        simulate(0.0, n=4, integrator=integrator)
+    with pytest.raises(ss.ParameterError, match="integrator must be one of"):
+        run_chain(Chain(3), fixed, np.zeros(3), np.zeros(3), 0, 1,
+                  integrator=integrator)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("grading", [-0.1, 1.01, math.nan, math.inf, "x", True])
+def test_grading_out_of_range(grading: object) -> None:
+    with pytest.raises(ss.ParameterError, match="grading must be"):
+        Chain(40, grading=grading)  # type: ignore[arg-type]
+
+
+@pytest.mark.parametrize("n, grading", [(4, 0.5), (5, 0.5), (20, 0.1), (2, 1.0)])
+def test_a_chain_too_short_for_its_grading(n: int, grading: float) -> None:
+    with pytest.raises(ss.ParameterError, match="too short for grading") as info:
+        Chain(n, grading=grading)
+    assert "\n" not in str(info.value)
+    need = int(str(info.value).split("use n >= ")[1].split()[0])
+    Chain(need, grading=grading)  # the n the message asks for is enough
+    with pytest.raises(ss.ParameterError, match="too short"):
+        Chain(need - 1, grading=grading)
+
+
+@pytest.mark.parametrize("courant", [0.0, -0.5, 1.5, math.nan])
+def test_a_courant_number_the_scheme_cannot_take(courant: float) -> None:
+    with pytest.raises(ss.ParameterError, match="courant must be in \\(0, 1\\]"):
+        run_chain(Chain(3), fixed, np.zeros(3), np.zeros(3), 0, 1, courant=courant)
+
+
+def test_a_step_too_small_for_the_window_says_what_to_change() -> None:
+    """A chain whose waves are so fast that RATTLE would need more than 1e8 steps."""
+    chain = Chain(10)
+    with pytest.raises(ss.ParameterError, match="use fewer links.*dop853") as info:
+        run_chain(chain, fixed, np.zeros(10), np.full(10, 1e9), 0.0, 1.0)
+    assert "\n" not in str(info.value)
+
+
+def test_rattle_refuses_a_step_newton_cannot_solve(monkeypatch: pytest.MonkeyPatch) -> None:
+    import stringsplice.rattle as rattle
+
+    monkeypatch.setattr(rattle, "MAX_NEWTON", 0)
+    with pytest.raises(SimulationFailed, match="lower courant .* or use integrator='dop853'"):
+        run_chain(Chain(6), circle(0.3, 4.0), np.zeros(6), np.ones(6), 0.0, 0.1)
+
+
+def test_unknown_start() -> None:
+    with pytest.raises(ss.ParameterError, match="start must be one of"):
+        simulate(0.0, n=4, start="energy")  # type: ignore[arg-type]
+
+
+def test_start_models_agree_on_a_rigid_motion_and_differ_on_a_stretching_one() -> None:
+    """Both starts keep a velocity field that keeps the links' lengths; for one that
+    stretches a link, "links" keeps every link's normal rate and so moves more energy
+    than the mass-metric projection, which is the nearest rigid-link velocity."""
+    n = 12
+    chain = Chain(n, grading=0.7)
+    theta = np.linspace(0.1, 1.0, n)
+    x, y = chain.positions(theta, np.array([0.2, -0.1]))
+    vx, vy = chain.velocities(theta, np.full(n, 0.7), np.array([0.3, 0.1]))
+    for start in ("mass", "links"):
+        th, om, removed = chain.project(x, y, vx, vy, start)  # type: ignore[arg-type]
+        np.testing.assert_allclose(om, 0.7, atol=1e-12)
+        assert removed == pytest.approx(0.0, abs=1e-28)
+    vx2 = vx.copy()
+    vx2[:5] -= 0.5
+    _, om_m, rm = chain.project(x, y, vx2, vy, "mass")
+    _, om_l, rl = chain.project(x, y, vx2, vy, "links")
+    c, s = np.cos(theta), np.sin(theta)
+    np.testing.assert_allclose(om_l, (-s * np.diff(vx2) + c * np.diff(vy)) / chain.links)
+    assert 0 < rm < rl
+    assert np.max(np.abs(om_m - om_l)) > 0.1
+
+
+@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
+def test_a_graded_chain_agrees_with_a_uniform_one_on_a_smooth_spin(integrator: str) -> None:
+    """The spinning chain with an oscillating towed end, uniform and graded: compared at
+    common material points s (interpolated along the chain), the two agree to their
+    O(h^2) discretization errors, which shrink 4x per doubling of N."""
+
+    def tow(t: float) -> np.ndarray:
+        return np.array([[0.05 * math.sin(2 * t), 0.0], [0.1 * math.cos(2 * t), 0.0],
+                         [-0.2 * math.sin(2 * t), 0.0]])
+
+    s_common = np.linspace(0, 1, 41)
+    gaps = []
+    for n in (40, 80):
+        runs = [run_chain(Chain(n, grading=g), tow, np.zeros(n), np.full(n, 2.0), 0.0, 1.0,
+                          t_eval=[1.0], **TIGHT[integrator])  # type: ignore[arg-type]
+                for g in (0.0, 0.8)]
+        X = [np.interp(s_common, r.chain.s, r.x[-1]) + 1j * np.interp(s_common, r.chain.s,
+                                                                      r.y[-1]) for r in runs]
+        gaps.append(float(np.max(np.abs(X[0] - X[1]))))
+    assert gaps[0] < 2e-3
+    assert 2.5 < gaps[0] / gaps[1] < 5.5, gaps
+
+
+@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
+def test_the_free_ends_greatest_speed_is_tracked_at_every_step(integrator: str) -> None:
+    """The straight pull: the free end moves at a t, fastest at t1, where it is at
+    x_N - L e; and never slower than at any frame."""
+    a, angle = 0.7, 0.3
+    run = run_chain(Chain(8, length=2.0), straight_pull(a, angle), np.full(8, angle),
+                    np.zeros(8), 0.0, 1.0, t_eval=[0.0, 0.5, 1.0],
+                    integrator=integrator)  # type: ignore[arg-type]
+    assert run.tip_max_speed == pytest.approx(a, rel=1e-12)
+    assert run.tip_max_time == 1.0
+    assert run.tip_max_x == pytest.approx((1.0 + 0.5 * a - 2.0) * math.cos(angle), rel=1e-12)
+    assert run.tip_max_y == pytest.approx((1.0 + 0.5 * a - 2.0) * math.sin(angle), rel=1e-12)

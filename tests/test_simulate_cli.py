@@ -122,6 +122,11 @@ def test_window_options(tmp_path: Path) -> None:
     (("--frames", "1"), "--frames"),
     (("--kink", "2"), "outside the valid range"),
     (("--rtol", "nan"), "not a finite number"),
+    (("--integrator", "euler"), "'--integrator'"),
+    (("--grading", "1.5"), "grading must be in [0, 1]"),
+    (("--grading", "nan"), "not a finite number"),
+    (("--grading", "0.5", "--n", "5"), "too short for grading 0.5"),
+    (("--start", "energy"), "'--start'"),
 ])
 def test_usage_errors_exit_2_on_one_line(args: tuple[str, ...], words: str) -> None:
     base = ["--kink", "0"] if "--kink" not in args else []
@@ -209,3 +214,29 @@ def test_plot_overlays_the_file_data(simfile: Path, tmp_path: Path) -> None:
     assert lines["E"].axes is not lines["deviation"].axes
     np.testing.assert_array_equal(lines["tension-0"].get_xydata()[:, 1],
                                   c.groups["links"]["tension"][0])
+
+
+@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
+def test_json_names_the_integrator_grading_and_start(integrator: str, tmp_path: Path) -> None:
+    path = tmp_path / "g.h5"
+    out = strict_json(invoke("simulate", "--kink", "0", *FAST, "--integrator", integrator,
+                             "--grading", "0.5", "--start", "links", "--json", "-o",
+                             path).stdout)
+    assert (out["integrator"], out["grading"], out["start"]) == (integrator, 0.5, "links")
+    for key in ("final_deviation", "max_deviation", "wall_time", "nfev", "nsteps"):
+        assert key in out
+    ps = ss.Pseudosolution.from_kink(0.0)
+    sim = simulate_model(ps, n=12, frames=5, rtol=1e-6, atol=1e-6, integrator=integrator,
+                         grading=0.5, start="links")  # type: ignore[arg-type]
+    assert out["max_deviation"] == pytest.approx(float(np.max(sim.deviation)), rel=1e-12)
+    import h5py
+
+    with h5py.File(path) as f:
+        assert (f.attrs["integrator"], f.attrs["grading"], f.attrs["start"]) == (
+            integrator, 0.5, "links")
+        np.testing.assert_array_equal(f["nodes"]["s"][()], sim.run.chain.s)
+
+
+def test_the_default_integrator_is_rattle() -> None:
+    out = strict_json(invoke("simulate", "--kink", "0", *FAST, "--json").output)
+    assert (out["integrator"], out["grading"], out["start"]) == ("rattle", 0.0, "mass")
