@@ -48,13 +48,15 @@ FloatArray = NDArray[np.float64]
 DEFAULT_COURANT = 0.5
 #: No link turns by more than this many radians in one step (the accuracy limit where
 #: the tension is low: near the free end, and after a kinked start).
-DEFAULT_MAX_TURN = 0.05
+DEFAULT_MAX_TURN = 0.2
 EPS = float(np.finfo(np.float64).eps)
 #: Newton stops when every link's length error | |D_k| - h_k | is below CONSTRAINT_TOL h_k
 #: plus 8 eps max|q| (the rounding of a difference of positions of that size).
 CONSTRAINT_TOL = 1e3 * EPS
-#: Newton iterations allowed per step before the step is refused.
-MAX_NEWTON = 30
+#: Newton iterations allowed per step before the step is halved ...
+MAX_NEWTON = 10
+#: ... at most this many times.
+MAX_HALVINGS = 8
 
 
 class StepFailed(RuntimeError):
@@ -91,6 +93,9 @@ class Geometry:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "h2", self.hk * self.hk)
+        # the turning limit counts a link shorter than a quarter of the mean as that long
+        hmin = np.maximum(self.hk, 0.25 * float(np.mean(self.hk)))
+        object.__setattr__(self, "turn2", hmin * hmin)
         # 1/m_k + 1/m_{k+1} on link k; the towed node N (prescribed) contributes nothing
         object.__setattr__(self, "im_pair", self.inv_mass + np.append(self.inv_mass[1:], 0.0))
 
@@ -199,11 +204,13 @@ def rattle_step(geo: Geometry, st: State, dt: float, tow_new: FloatArray
 def cfl_step(geo: Geometry, st: State, courant: float, max_turn: float) -> float:
     """The step the wave speed and the links' turning rates allow (module docstring):
     min_k h_k / sqrt(T_k/mu) = sqrt(mu / max_k (T_k / h_k^2)), and the fastest link's
-    rate |v_{k+1} - v_k| / h_k."""
+    rate |v_{k+1} - v_k| / max(h_k, hbar/4), hbar = L/N: a graded chain's shortest links,
+    of little mass, may turn by up to 4 max_turn per step (their Newton is the hardest;
+    ``integrate`` halves a step whose Newton fails)."""
     h2 = geo.h2  # type: ignore[attr-defined]
     wave = float(np.max(st.lam / h2))
     dvx, dvy = st.vx[1:] - st.vx[:-1], st.vy[1:] - st.vy[:-1]
-    rate2 = float(np.max((dvx * dvx + dvy * dvy) / h2))
+    rate2 = float(np.max((dvx * dvx + dvy * dvy) / geo.turn2))  # type: ignore[attr-defined]
     dt_wave = courant * math.sqrt(geo.mu / wave) if wave > 0 else math.inf
     dt_turn = max_turn / math.sqrt(rate2) if rate2 > 0 else math.inf
     return min(dt_wave, dt_turn)
@@ -234,6 +241,23 @@ def _tow_power(st: State, tension: FloatArray, tow: FloatArray, hk: FloatArray) 
     ex = (st.x[-1] - st.x[-2]) / hk[-1]
     ey = (st.y[-1] - st.y[-2]) / hk[-1]
     return float(tension[-1] * (ex * tow[1, 0] + ey * tow[1, 1]))
+
+
+def _try_step(geo: Geometry, st: State, t: float, t_new: float,
+              tow: Callable[[float], FloatArray]) -> tuple[State, int, float, FloatArray]:
+    """rattle_step to t_new; if Newton fails, halve the step (up to MAX_HALVINGS times).
+    Returns the new state, the solves it took (failed tries included), its time, its tow."""
+    solves = 0
+    for _ in range(MAX_HALVINGS + 1):
+        tw_new = tow(t_new)
+        try:
+            new, k = rattle_step(geo, st, t_new - t, tw_new)
+            return new, solves + k, t_new, tw_new
+        except StepFailed:
+            solves += MAX_NEWTON
+            t_new = t + 0.5 * (t_new - t)
+    raise StepFailed(f"Newton on the link lengths did not converge at t = {t!r}, even "
+                     f"with the step halved {MAX_HALVINGS} times")
 
 
 def tip_record(st: State, t: float, best: tuple[float, float, float, float]
@@ -278,8 +302,7 @@ def integrate(geo: Geometry, tow: Callable[[float], FloatArray], st: State,
                                                      else t + dt)
         if t_new - t <= 4 * EPS * max(1.0, abs(t)):
             raise StepFailed(f"the step shrank to {t_new - t!r}")
-        tw_new = tow(t_new)
-        new, solves = rattle_step(geo, st, t_new - t, tw_new)
+        new, solves, t_new, tw_new = _try_step(geo, st, t, t_new, tow)
         # trapezoid of the tow's two kicks: the position stage's at q^n, the velocity's at q^n+1
         W += 0.5 * (t_new - t) * (_tow_power(st, new.lam, tw, geo.hk)
                                   + _tow_power(new, new.nu, tw_new, geo.hk))

@@ -1,0 +1,77 @@
+"""One chain run of a Figure-2 scene, reduced to what the study compares."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from stringsplice.rattle import DEFAULT_COURANT, DEFAULT_MAX_TURN
+from stringsplice.simulate import simulate
+
+FloatArray = NDArray[np.float64]
+
+#: The Figure-2 scenes: kink 0 and kink 4/9, scene sym, mu_tilde = 16/9 (the defaults).
+SCENES = {"kink0": 0.0, "kink4/9": 4 / 9}
+
+
+@dataclass(frozen=True)
+class Setup:
+    """What a run is: scene, links, integrator, grading, start, and the step controls."""
+
+    scene: str
+    n: int
+    integrator: str = "rattle"
+    grading: float = 0.0
+    start: str = "mass"
+    courant: float = DEFAULT_COURANT
+    max_turn: float = DEFAULT_MAX_TURN
+    rtol: float = 1e-8
+
+    @property
+    def label(self) -> str:
+        g = "uniform" if self.grading == 0 else f"graded {self.grading:g}"
+        return f"{self.integrator} {g}"
+
+
+@dataclass(frozen=True)
+class Run:
+    """A run's cost, its node states at the frames, and its headline numbers."""
+
+    setup: Setup
+    wall_time: float
+    nsteps: int
+    nfev: int
+    t: FloatArray
+    s: FloatArray
+    x: FloatArray
+    y: FloatArray
+    tip_speed: FloatArray
+    max_deviation: float
+    final_deviation: float
+    deviation_t0: float
+    projection_energy: float
+    tip_max: tuple[float, float, float, float]
+
+    @property
+    def i0(self) -> int:
+        """The frame at t = 0 (the window is symmetric, 101 frames)."""
+        return int(np.argmin(np.abs(self.t)))
+
+
+def run(setup: Setup) -> Run:
+    """Simulate ``setup`` with 101 frames over the default window."""
+    sim = simulate(SCENES[setup.scene], n=setup.n, integrator=setup.integrator,
+                   grading=setup.grading, start=setup.start, courant=setup.courant,
+                   max_turn=setup.max_turn, rtol=setup.rtol, atol=setup.rtol)
+    r = sim.run
+    dev = sim.deviation
+    i0 = int(np.argmin(np.abs(sim.t)))
+    return Run(
+        setup=setup, wall_time=r.wall_time, nsteps=r.nsteps, nfev=r.nfev, t=sim.t,
+        s=r.chain.s, x=r.x, y=r.y, tip_speed=np.hypot(r.vx[:, 0], r.vy[:, 0]),
+        max_deviation=float(np.max(dev)), final_deviation=float(dev[-1]),
+        deviation_t0=float(dev[i0]), projection_energy=sim.projection_energy,
+        tip_max=(r.tip_max_speed, r.tip_max_time, r.tip_max_x, r.tip_max_y),
+    )
