@@ -1,42 +1,65 @@
-"""A chain of N rigid links: the inextensible string discretized in reduced coordinates.
+"""A chain of N rigid links: the inextensible string discretized, and its integrators.
 
-Nodes j = 0..N sit at arc length s_j = j h, h = L/N; node 0 is the free end, node N the towed
-end, whose motion is prescribed. Link k = 0..N-1 joins nodes k and k+1 and has the angle
-theta_k, unit vectors e_k = (cos theta_k, sin theta_k), n_k = (-sin theta_k, cos theta_k) and
-tension T_k (T > 0 pulls). The state is (theta, omega = dtheta/dt): positions are rebuilt from
-the towed end backwards, x_k = x_N - h sum_{i >= k} e_i, so every link has length h to
-rounding and inextensibility (eq. vectorconstraint) holds by construction.
+Nodes j = 0..N sit at arc lengths s_j (``graded_nodes``: s_j = j L/N for a uniform chain);
+node 0 is the free end, node N the towed end, whose motion is prescribed. Link k = 0..N-1
+joins nodes k and k+1, has length h_k = s_{k+1} - s_k, the angle theta_k, unit vectors
+e_k = (cos theta_k, sin theta_k), n_k = (-sin theta_k, cos theta_k) and tension T_k (T > 0
+pulls). The state is (theta, omega = dtheta/dt): positions are rebuilt from the towed end
+backwards, x_k = x_N - sum_{i >= k} h_i e_i, so every link keeps its length to rounding and
+inextensibility (eq. vectorconstraint) holds by construction.
 
-Node masses m_j: mu h at interior nodes and, by default ("half"), mu h / 2 at the two end
-nodes. That is the trapezoidal rule for the mass and kinetic energy integrals: the lumped
-chain then approximates eq. vectorwave to O(h^2), where full masses mu h at the ends (total
-mass mu L (N+1)/N) are only O(h). (The towed node's mass only enters the energy accounting.)
+Integrators (``run_chain(integrator=...)``):
+
+* "rattle" (default; module ``rattle``): RATTLE in node coordinates, the length constraints
+  solved by Newton on their tridiagonal Jacobian and the velocities projected by the same
+  SPD tridiagonal system as the tensions. Why: the chain is a wave equation whose fastest
+  wave crosses a link in h_k / sqrt(T_k/mu); any explicit method must resolve that, so the
+  step is O(h) and N steps of O(N) work are the floor. DOP853 pays that floor with 12
+  right-hand sides per step and an 8th-order error estimate that buys nothing once the
+  space error (first order here, the kink and the free end) dominates. RATTLE pays it with
+  2-3 tridiagonal solves per step, is second order, symplectic and time-reversible (as the
+  string is: t -> -t with the tow), conserves the link lengths exactly, and its step is the
+  CFL limit times a documented Courant number (0.5) rather than an error estimate.
+* "dop853": scipy's DOP853 on (theta, omega, W) with one tension solve per right-hand side,
+  kept for comparison (``rtol``, ``atol``).
+
+Grading: near the free end sigma ~ mu a s (the end piece's acceleration a), so waves slow
+down like sqrt(s); equal wave-crossing time per link asks h(s) ~ sqrt(s) there. A uniform
+chain's first link is crossed in sqrt(2 h / a), much longer than the towed end's links, so
+the tip is under-resolved at no saving; graded links put the resolution where the whip is
+at the cost of a factor (1 + g) in steps (the longest link is (L + g L)/N).
+
+Node masses m_j: mu (h_{j-1} + h_j)/2 at interior nodes and, by default ("half"), mu h_0/2
+and mu h_{N-1}/2 at the two end nodes. That is the trapezoidal rule for the mass and kinetic
+energy integrals: the lumped chain then approximates eq. vectorwave to O(h^2), where full
+masses mu h at the ends are only O(h). (The towed node's mass only enters the energy accounting.)
 
 Equations of motion (node j < N, T_{-1} = 0 beyond the free end):
 
     m_j a_j = T_j e_j - T_{j-1} e_{j-1},
 
-the discrete eq. vectorwave. Differentiating each link's constraint |x_{k+1} - x_k| = h twice,
-e_k . (a_{k+1} - a_k) = -h omega_k^2, gives for the tensions the tridiagonal system
+the discrete eq. vectorwave. Differentiating each link's constraint |x_{k+1} - x_k| = h_k
+twice, e_k . (a_{k+1} - a_k) = -h_k omega_k^2, gives for the tensions the tridiagonal system
 
     (1/m_k + 1/m_{k+1}) T_k - cos(theta_{k+1} - theta_k) T_{k+1} / m_{k+1}
-                            - cos(theta_k - theta_{k-1}) T_{k-1} / m_k = h omega_k^2,
+                            - cos(theta_k - theta_{k-1}) T_{k-1} / m_k = h_k omega_k^2,
 
 with, in the last row (k = N-1, the link at the towed end), only 1/m_{N-1} on the diagonal and
 e_{N-1} . a_N added to the right-hand side: the towed end's prescribed acceleration. The matrix
 is symmetric with positive diagonal, diagonally dominant and strictly so in the first row
 (the half-mass free end), hence positive definite: LAPACK's dptsv (L D L^T, no pivoting)
-solves it stably in O(N). The normal projection n_k . (a_{k+1} - a_k) = h alpha_k then gives
+solves it stably in O(N). The normal projection n_k . (a_{k+1} - a_k) = h_k alpha_k gives
 
-    h alpha_k = T_{k+1} sin(theta_{k+1} - theta_k) / m_{k+1}
+    h_k alpha_k = T_{k+1} sin(theta_{k+1} - theta_k) / m_{k+1}
                 - T_{k-1} sin(theta_k - theta_{k-1}) / m_k
 
 (for k = N-1 the first term is n_{N-1} . a_N). One right-hand side is a handful of
 length-N array operations and one tridiagonal solve: O(N).
 
-Energy: the tow does work on the chain at the rate P = (T_{N-1} e_{N-1} + m_N a_N) . v_N; the
-integrator carries W = int P dt as one more state, so KE(t) - KE(t0) - W(t) = 0 up to the
-integrator's error (the rigid links do no net work).
+Energy: the tow does work on the chain at the rate P = (T_{N-1} e_{N-1} + m_N a_N) . v_N;
+DOP853 carries W = int P dt as one more state, RATTLE sums the trapezoid of its two kicks on
+the towed end per step, so KE(t) - KE(t0) - W(t) = 0 up to the integrator's error (the
+rigid links do no net work): O(dt^2) for RATTLE.
 """
 
 from __future__ import annotations
@@ -669,7 +692,7 @@ def _run_rattle(chain: Chain, tow: TowMotion, th0: FloatArray, om0: FloatArray, 
     vx, vy = chain.velocities(th0, om0, tw0[1])
     tension = chain.tensions(th0, om0, tw0[2])
     geo = Geometry(chain.links, chain._inv_mass, chain.mu)
-    state = State(x, y, vx, vy, tension.copy(), tension.copy())
+    state = State(x + 1j * y, vx + 1j * vy, tension.copy(), tension.copy())
     dt0 = min(cfl_step(geo, state, courant, max_turn), max_step)
     span = float(frames[-1]) - t0
     if span > 0 and dt0 * MAX_RATTLE_STEPS < span:

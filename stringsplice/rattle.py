@@ -43,6 +43,7 @@ from scipy.linalg.lapack import dgtsv, dptsv
 from .errors import ParameterError
 
 FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complex128]
 
 #: Fraction of the CFL limit h_k / sqrt(T_k / mu) a step may take.
 DEFAULT_COURANT = 0.5
@@ -106,57 +107,70 @@ class Geometry:
 
 @dataclass
 class State:
-    """Node positions and velocities (N+1,) each, and the last position multipliers."""
+    """Node positions z = x + i y and velocities v (N+1,) each, complex (one array op per
+    vector op), and the last stages' multipliers as tensions."""
 
-    x: FloatArray
-    y: FloatArray
-    vx: FloatArray
-    vy: FloatArray
+    z: ComplexArray
+    v: ComplexArray
     lam: FloatArray  # tensions T_k of the last position stage (N,)
     nu: FloatArray  # tensions T_k of the last velocity stage (N,)
 
+    @property
+    def x(self) -> FloatArray:
+        return self.z.real
 
-def _kick(geo: Geometry, cx: FloatArray, cy: FloatArray, w: FloatArray) -> tuple[
-    FloatArray, FloatArray
-]:
-    """Node displacements (N+1,) of link impulses w_k along chords (cx, cy) (N,):
-    +w_k c_k on node k, -w_k c_k on node k+1, divided by the node masses; none at node N."""
-    fx, fy = w * cx, w * cy
-    dx, dy = np.zeros(geo.n + 1), np.zeros(geo.n + 1)
-    dx[:-1] = fx
-    dy[:-1] = fy
-    dx[1:-1] -= fx[:-1]
-    dy[1:-1] -= fy[:-1]
-    dx[:-1] *= geo.inv_mass
-    dy[:-1] *= geo.inv_mass
-    return dx, dy
+    @property
+    def y(self) -> FloatArray:
+        return self.z.imag
+
+    @property
+    def vx(self) -> FloatArray:
+        return self.v.real
+
+    @property
+    def vy(self) -> FloatArray:
+        return self.v.imag
 
 
-def solve_positions(geo: Geometry, px: FloatArray, py: FloatArray, dx: FloatArray,
-                    dy: FloatArray, w0: FloatArray
-                    ) -> tuple[FloatArray, FloatArray, FloatArray, int]:
+def _kick(geo: Geometry, c: ComplexArray, w: FloatArray) -> ComplexArray:
+    """Node displacements (N+1,) of link impulses w_k along chords c_k (N,): +w_k c_k on
+    node k, -w_k c_k on node k+1, divided by the node masses; none at node N."""
+    f = w * c
+    d = np.zeros(geo.n + 1, dtype=np.complex128)
+    d[:-1] = f
+    d[1:-1] -= f[:-1]
+    d[:-1] *= geo.inv_mass
+    return d
+
+
+def _dot(a: ComplexArray, b: ComplexArray) -> FloatArray:
+    """a . b for 2-vectors stored as complex numbers: Re(a conj(b))."""
+    return np.asarray(a.real * b.real + a.imag * b.imag, dtype=np.float64)
+
+
+def solve_positions(geo: Geometry, p: ComplexArray, d: ComplexArray, w0: FloatArray
+                    ) -> tuple[ComplexArray, FloatArray, int]:
     """Positions q = p + kick(w) (N+1,) with every |q_{k+1} - q_k| = h_k, by Newton in w.
 
-    p: the unconstrained drift q^n + dt v^n (towed node: its new position); (dx, dy): the
-    old chords d_k (N,), along which the impulses act; w0: the first guess. The Jacobian of
+    p: the unconstrained drift q^n + dt v^n (towed node: its new position); d: the old
+    chords d_k (N,), along which the impulses act; w0: the first guess. The Jacobian of
     r_k = (|D_k|^2 - h_k^2)/2 in w is tridiagonal: diagonal -(1/m_k + 1/m_{k+1}) D_k . d_k
     (1/m_{N-1} only for the last link), D_k . d_{k+1}/m_{k+1} above, D_k . d_{k-1}/m_k below.
-    Returns (qx, qy, w, solves).
+    Returns (q, w, solves).
     """
     im, im_pair, h2 = geo.inv_mass[1:], geo.im_pair, geo.h2  # type: ignore[attr-defined]
     w = w0.copy()
-    scale = 8.0 * EPS * float(max(np.max(np.abs(px)), np.max(np.abs(py))))
+    scale = 8.0 * EPS * float(np.max(np.abs(p)))
     tol = 0.5 * (CONSTRAINT_TOL * geo.hk + scale) * geo.hk  # on r_k ~ h_k (|D_k| - h_k)
     for it in range(MAX_NEWTON):
-        kx, ky = _kick(geo, dx, dy, w)
-        qx, qy = px + kx, py + ky
-        Dx, Dy = qx[1:] - qx[:-1], qy[1:] - qy[:-1]
-        r = 0.5 * (Dx * Dx + Dy * Dy - h2)
+        q = p + _kick(geo, d, w)
+        D = q[1:] - q[:-1]
+        r = 0.5 * (_dot(D, D) - h2)
         if np.all(np.abs(r) <= tol):  # False for NaN: a diverging step ends in StepFailed
-            return qx, qy, w, it
-        diag = -im_pair * (Dx * dx + Dy * dy)
-        upper = (Dx[:-1] * dx[1:] + Dy[:-1] * dy[1:]) * im
-        lower = (Dx[1:] * dx[:-1] + Dy[1:] * dy[:-1]) * im
+            return q, w, it
+        diag = -im_pair * _dot(D, d)
+        upper = _dot(D[:-1], d[1:]) * im
+        lower = _dot(D[1:], d[:-1]) * im
         _, _, _, step, info = dgtsv(lower, diag, upper, -r, overwrite_d=1, overwrite_b=1)
         if info != 0:
             break
@@ -164,23 +178,22 @@ def solve_positions(geo: Geometry, px: FloatArray, py: FloatArray, dx: FloatArra
     raise StepFailed("Newton on the link lengths did not converge")
 
 
-def project_velocities(geo: Geometry, Dx: FloatArray, Dy: FloatArray, ux: FloatArray,
-                       uy: FloatArray) -> tuple[FloatArray, FloatArray, FloatArray]:
+def project_velocities(geo: Geometry, D: ComplexArray, u: ComplexArray
+                       ) -> tuple[ComplexArray, FloatArray]:
     """The mass-metric projection of u (N+1,) onto D_k . (v_{k+1} - v_k) = 0, node N kept:
     v = u + kick(K) with A K = D_k . (u_{k+1} - u_k), A the SPD tension matrix
     (1/m_k + 1/m_{k+1}) |D_k|^2 on the diagonal, -D_k . D_{k+1}/m_{k+1} beside it.
-    Returns (vx, vy, K)."""
+    Returns (v, K)."""
     im = geo.inv_mass
-    h2 = Dx * Dx + Dy * Dy
+    h2 = _dot(D, D)
     diag = im * h2
     diag[:-1] += im[1:] * h2[:-1]
-    off = -(Dx[:-1] * Dx[1:] + Dy[:-1] * Dy[1:]) * im[1:]
-    stretch = Dx * (ux[1:] - ux[:-1]) + Dy * (uy[1:] - uy[:-1])
+    off = -_dot(D[:-1], D[1:]) * im[1:]
+    stretch = _dot(D, u[1:] - u[:-1])
     _, _, K, info = dptsv(diag, off, stretch, overwrite_d=1, overwrite_e=1, overwrite_b=1)
     if info != 0 or not np.all(np.isfinite(K)):
         raise StepFailed(f"the velocity projection failed (LAPACK dptsv info = {info})")
-    kx, ky = _kick(geo, Dx, Dy, K)
-    return ux + kx, uy + ky, K
+    return u + _kick(geo, D, K), K
 
 
 def rattle_step(geo: Geometry, st: State, dt: float, tow_new: FloatArray
@@ -188,17 +201,17 @@ def rattle_step(geo: Geometry, st: State, dt: float, tow_new: FloatArray
     """One RATTLE step of length dt; tow_new (3, 2) is the towed end at t + dt.
 
     Multipliers are carried as tensions: the position stage's impulse on link k is
-    dt^2 T_k / (2 h_k) along d_k, the velocity stage's dt T_k / (2 h_k) along D_k."""
+    dt^2 T_k / (2 h_k) along d_k, the velocity stage's dt T_k / (2 h_k) along D_k.
+    Also returns the tridiagonal solves it took."""
     hk = geo.hk
-    dx, dy = st.x[1:] - st.x[:-1], st.y[1:] - st.y[:-1]
-    px, py = st.x + dt * st.vx, st.y + dt * st.vy
-    px[-1], py[-1] = tow_new[0]
+    p = st.z + dt * st.v
+    p[-1] = complex(tow_new[0, 0], tow_new[0, 1])
     scale = 0.5 * dt * dt / hk
-    qx, qy, w, solves = solve_positions(geo, px, py, dx, dy, st.lam * scale)
-    ux, uy = (qx - st.x) / dt, (qy - st.y) / dt
-    ux[-1], uy[-1] = tow_new[1]
-    vx, vy, K = project_velocities(geo, qx[1:] - qx[:-1], qy[1:] - qy[:-1], ux, uy)
-    return State(qx, qy, vx, vy, w / scale, K * (2.0 * hk / dt)), solves + 1
+    q, w, solves = solve_positions(geo, p, st.z[1:] - st.z[:-1], st.lam * scale)
+    u = (q - st.z) / dt
+    u[-1] = complex(tow_new[1, 0], tow_new[1, 1])
+    v, K = project_velocities(geo, q[1:] - q[:-1], u)
+    return State(q, v, w / scale, K * (2.0 * hk / dt)), solves + 1
 
 
 def cfl_step(geo: Geometry, st: State, courant: float, max_turn: float) -> float:
@@ -209,8 +222,8 @@ def cfl_step(geo: Geometry, st: State, courant: float, max_turn: float) -> float
     ``integrate`` halves a step whose Newton fails)."""
     h2 = geo.h2  # type: ignore[attr-defined]
     wave = float(np.max(st.lam / h2))
-    dvx, dvy = st.vx[1:] - st.vx[:-1], st.vy[1:] - st.vy[:-1]
-    rate2 = float(np.max((dvx * dvx + dvy * dvy) / geo.turn2))  # type: ignore[attr-defined]
+    dv = st.v[1:] - st.v[:-1]
+    rate2 = float(np.max(_dot(dv, dv) / geo.turn2))  # type: ignore[attr-defined]
     dt_wave = courant * math.sqrt(geo.mu / wave) if wave > 0 else math.inf
     dt_turn = max_turn / math.sqrt(rate2) if rate2 > 0 else math.inf
     return min(dt_wave, dt_turn)

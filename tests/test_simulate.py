@@ -447,9 +447,10 @@ def test_default_window_is_where_the_splice_point_is_at_0_8_L() -> None:
         np.testing.assert_allclose(ps.splice_point([t0, t1]), DEFAULT_START_SPLICE, rtol=1e-14)
 
 
+@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 @pytest.mark.parametrize("kink", [0.0, 4 / 9])
-def test_simulation_of_a_scene(kink: float) -> None:
-    sim = simulate(kink, n=20, frames=5, rtol=1e-6, atol=1e-6)
+def test_simulation_of_a_scene(kink: float, integrator: str) -> None:
+    sim = simulate(kink, n=20, frames=5, rtol=1e-6, atol=1e-6, integrator=integrator)
     nt, n = 5, 20
     assert sim.run.x.shape == sim.pseudo_x.shape == (nt, n + 1)
     assert sim.run.tension.shape == sim.pseudo_sigma.shape == (nt, n)
@@ -459,7 +460,8 @@ def test_simulation_of_a_scene(kink: float) -> None:
     assert sim.free_end_distance[0] <= sim.deviation[0] + 1e-15
     np.testing.assert_array_equal(
         np.hypot(*(sim.free_end - sim.pseudo_free_end).T), sim.free_end_distance)
-    assert np.max(np.abs(sim.energy_residual)) < 1e-4
+    # DOP853 to its tolerance; RATTLE's O(dt^2) at its default step
+    assert np.max(np.abs(sim.energy_residual)) < (1e-4 if integrator == "dop853" else 5e-4)
     assert isinstance(sim.compression, bool)
     assert sim.E == pytest.approx(float(ss.solve(kink).E))
     # the free end's relative acceleration error, undefined only at t = 0 (A ~ |t|^(-2/3))

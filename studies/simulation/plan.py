@@ -8,7 +8,7 @@ from .runs import SCENES, Setup
 #: time error the agreement runs measure: far below the spatial error of N <= 3200).
 REF_N = 6400
 UNIFORM_NS = (100, 200, 400, 800, 1600, 3200)
-GRADED_NS = (100, 200, 400, 800)
+GRADED_NS = (100, 200, 400)
 DOP853_NS = (100, 200, 400, 800, 1600)
 DOP853_GRADED_NS = (100, 200)
 GRADING = 0.5

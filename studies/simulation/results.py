@@ -36,37 +36,51 @@ def work_precision(runs: dict[Setup, Run], scene: str) -> list[Point]:
 
 @dataclass(frozen=True)
 class Speed:
-    """DOP853 at N = 1600 (today's default tolerances) against the cheapest RATTLE run
-    at least as accurate, on both error measures."""
+    """DOP853 at N = 1600 (today's default run) against RATTLE at equal accuracy: the wall
+    time a RATTLE series (uniform or graded) needs to reach DOP853's error on both measures,
+    interpolated log-log between its bracketing chains; the best series wins. Also the
+    ratio at equal N = 1600, and the steps both take there."""
 
     dop853_wall: float
     dop853_error_window: float
     dop853_error_t0: float
     rattle_label: str
-    rattle_n: int
     rattle_wall: float
-    rattle_error_window: float
-    rattle_error_t0: float
     ratio: float
     rattle_1600_wall: float
+    rattle_1600_error_window: float
+    rattle_1600_error_t0: float
+    equal_n_ratio: float
     rattle_1600_steps: int
     dop853_1600_steps: int
 
 
+def _time_to(points: list[Point], attr: str, target: float) -> float:
+    """Wall time at which the series (sorted by N) reaches error ``target``, log-log
+    interpolated between the first chain at or below it and the one before; inf if none."""
+    pts = sorted(points, key=lambda p: p.n)
+    for a, b in zip(pts, pts[1:], strict=False):
+        ea, eb = getattr(a, attr), getattr(b, attr)
+        if eb <= target < ea:
+            f = math.log(ea / target) / math.log(ea / eb)
+            return math.exp(math.log(a.wall_time) + f * math.log(b.wall_time / a.wall_time))
+    first = pts[0]
+    return first.wall_time if getattr(first, attr) <= target else math.inf
+
+
 def speed(points: list[Point]) -> Speed:
     d = next(p for p in points if p.label == "dop853 uniform" and p.n == 1600)
-    good = [p for p in points if p.label.startswith("rattle")
-            and p.error_window <= d.error_window and p.error_t0 <= d.error_t0]
-    best = min(good, key=lambda p: p.wall_time) if good else None
+    best, best_wall = "none", math.inf
+    for label in ("rattle uniform", f"rattle graded {plan.GRADING:g}"):
+        series = [p for p in points if p.label == label]
+        wall = max(_time_to(series, "error_window", d.error_window),
+                   _time_to(series, "error_t0", d.error_t0))
+        if wall < best_wall:
+            best, best_wall = label, wall
     r16 = next(p for p in points if p.label == "rattle uniform" and p.n == 1600)
-    return Speed(
-        d.wall_time, d.error_window, d.error_t0,
-        best.label if best else "none", best.n if best else 0,
-        best.wall_time if best else math.nan, best.error_window if best else math.nan,
-        best.error_t0 if best else math.nan,
-        d.wall_time / best.wall_time if best else math.nan,
-        r16.wall_time, r16.nsteps, d.nsteps,
-    )
+    return Speed(d.wall_time, d.error_window, d.error_t0, best, best_wall,
+                 d.wall_time / best_wall, r16.wall_time, r16.error_window, r16.error_t0,
+                 d.wall_time / r16.wall_time, r16.nsteps, d.nsteps)
 
 
 @dataclass(frozen=True)
