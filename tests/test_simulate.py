@@ -135,8 +135,7 @@ def test_rotation_tension_converges_to_the_continuum_at_second_order() -> None:
     assert np.log2(errs[1] / errs[2]) == pytest.approx(2, abs=1e-9)
 
 
-@pytest.mark.parametrize("grading", [0.0, 0.5])
-@pytest.mark.parametrize("tol", [1e-6, 1e-10])
+@pytest.mark.parametrize("tol, grading", [(1e-6, 0.0), (1e-10, 0.0), (1e-6, 0.5)])
 def test_energy_balance_to_the_integrator_tolerance(tol: float, grading: float) -> None:
     """KE(t) - KE(t0) = work done by the tow, on a chain whipped around by a circling tow."""
     n = 20

@@ -18,6 +18,7 @@ from .figures import cost_figure, work_precision_figure
 from .measure import run_all
 from .results import (
     agreement,
+    comparison,
     convergence,
     cost,
     crack,
@@ -52,6 +53,7 @@ def scene_numbers(runs: dict[Setup, Run], scene: str) -> dict[str, Any]:
                                           for n in plan.GRADED_NS])),
         },
         "starts": [asdict(s) for s in starts(runs, scene)],
+        "comparison": asdict(comparison(runs, scene)),
     }
 
 

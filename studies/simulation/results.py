@@ -214,3 +214,31 @@ def starts(runs: dict[Setup, Run], scene: str) -> list[Starts]:
                           (a.tip_max[0], b.tip_max[0]), (a.tip_max[1], b.tip_max[1]),
                           (a.projection_energy, b.projection_energy)))
     return out
+
+
+@dataclass(frozen=True)
+class Comparison:
+    """The pseudosolution against the real string on the reference chain (N = REF_N) and
+    the next (N = 3200): deviations, E's analogue at t0, energies, least tension."""
+
+    n: int
+    deviation_t0: tuple[float, float]
+    max_deviation: tuple[float, float]
+    final_deviation: tuple[float, float]
+    free_end_acceleration_error_t0: tuple[float, float]
+    relative_energy_residual: float
+    pseudo_relative_energy_residual: float
+    min_tension: float
+    min_tension_time: float
+    min_tension_s: float
+
+
+def comparison(runs: dict[Setup, Run], scene: str) -> Comparison:
+    a, b = runs[plan.reference(scene)], runs[Setup(scene, plan.UNIFORM_NS[-1])]
+    ph = a.physics
+    return Comparison(
+        a.setup.n, (a.deviation_t0, b.deviation_t0), (a.max_deviation, b.max_deviation),
+        (a.final_deviation, b.final_deviation),
+        (ph.free_end_acceleration_error_t0, b.physics.free_end_acceleration_error_t0),
+        ph.relative_energy_residual, ph.pseudo_relative_energy_residual, ph.min_tension,
+        ph.min_tension_time, ph.min_tension_s)

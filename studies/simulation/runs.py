@@ -36,6 +36,20 @@ class Setup:
 
 
 @dataclass(frozen=True)
+class Physics:
+    """The comparison with the pseudosolution: the free end's relative acceleration error
+    at t0 (E's analogue), both energy balances over their largest kinetic energy, the least
+    tension (when, where)."""
+
+    free_end_acceleration_error_t0: float
+    relative_energy_residual: float
+    pseudo_relative_energy_residual: float
+    min_tension: float
+    min_tension_time: float
+    min_tension_s: float
+
+
+@dataclass(frozen=True)
 class Run:
     """A run's cost, its node states at the frames, and its headline numbers."""
 
@@ -53,6 +67,7 @@ class Run:
     deviation_t0: float
     projection_energy: float
     tip_max: tuple[float, float, float, float]
+    physics: Physics
 
     @property
     def i0(self) -> int:
@@ -74,4 +89,7 @@ def run(setup: Setup) -> Run:
         max_deviation=float(np.max(dev)), final_deviation=float(dev[-1]),
         deviation_t0=float(dev[i0]), projection_energy=sim.projection_energy,
         tip_max=(r.tip_max_speed, r.tip_max_time, r.tip_max_x, r.tip_max_y),
+        physics=Physics(float(sim.free_end_acceleration_error[0]),
+                        sim.relative_energy_residual, sim.pseudo_relative_energy_residual,
+                        r.min_tension, r.min_tension_time, r.min_tension_s),
     )
