@@ -24,7 +24,8 @@ k in h_k / sqrt(T_k/mu), and
 
     dt = min(courant * min_k h_k / sqrt(max(T_k, 0)/mu), max_turn / max_k |omega_k|),
 
-shortened to land on the frame times. T is the last position stage's multiplier. The
+shortened to land on the frame times. T is the larger of the last step's two multipliers
+(position and velocity stage, as tensions). The
 explicit kick-drift structure is stable for courant < 1 (the CFL limit of the leapfrog wave
 equation); DEFAULT_COURANT = 0.5 keeps a margin for tensions that grow within a step.
 """
@@ -216,12 +217,14 @@ def rattle_step(geo: Geometry, st: State, dt: float, tow_new: FloatArray
 
 def cfl_step(geo: Geometry, st: State, courant: float, max_turn: float) -> float:
     """The step the wave speed and the links' turning rates allow (module docstring):
-    min_k h_k / sqrt(T_k/mu) = sqrt(mu / max_k (T_k / h_k^2)), and the fastest link's
+    min_k h_k / sqrt(T_k/mu) = sqrt(mu / max_k (T_k / h_k^2)), T the larger of the last
+    step's position- and velocity-stage tensions, and the fastest link's
     rate |v_{k+1} - v_k| / max(h_k, hbar/4), hbar = L/N: a graded chain's shortest links,
     of little mass, may turn by up to 4 max_turn per step (their Newton is the hardest;
     ``integrate`` halves a step whose Newton fails)."""
     h2 = geo.h2  # type: ignore[attr-defined]
-    wave = float(np.max(st.lam / h2))
+    # the larger of the last step's two tensions: at the crack the tip's grows fast
+    wave = float(max(np.max(st.lam / h2), np.max(st.nu / h2)))
     dv = st.v[1:] - st.v[:-1]
     rate2 = float(np.max(_dot(dv, dv) / geo.turn2))  # type: ignore[attr-defined]
     dt_wave = courant * math.sqrt(geo.mu / wave) if wave > 0 else math.inf
