@@ -394,6 +394,7 @@ class ChainRun:
     nfev, nsteps : right-hand-side evaluations (DOP853) or tridiagonal solves (RATTLE), and
         accepted steps. rtol, atol : DOP853's tolerances (unused by RATTLE).
     wall_time : seconds spent integrating. integrator : "rattle" or "dop853".
+    cpu_time : the process's CPU seconds spent integrating (robust to other jobs' load).
     courant, max_turn : RATTLE's step limits (None for DOP853).
     tip_max_speed, tip_max_time, tip_max_x, tip_max_y : the free end's greatest speed over
         every accepted step and frame, when and where (the whip's crack).
@@ -419,6 +420,7 @@ class ChainRun:
     atol: float
     wall_time: float
     integrator: str = "dop853"
+    cpu_time: float = math.nan
     courant: float | None = None
     max_turn: float | None = None
     tip_max_speed: float = math.nan
@@ -591,6 +593,7 @@ class _Stats:
     nfev: int
     nsteps: int
     wall_time: float
+    cpu_time: float
 
 
 def _run_dop853(chain: Chain, tow: TowMotion, th0: FloatArray, om0: FloatArray, t0: float,
@@ -617,7 +620,7 @@ def _run_dop853(chain: Chain, tow: TowMotion, th0: FloatArray, om0: FloatArray, 
         k += 1
     low = _least_tension(chain, tow, t0, y0, (math.inf, t0, 0.0))
     tip = _tip(chain, tow, t0, y0, (-1.0, t0, math.nan, math.nan))
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     nsteps = 0
     while solver.status == "running":
         _dop853_step(solver)
@@ -634,7 +637,8 @@ def _run_dop853(chain: Chain, tow: TowMotion, th0: FloatArray, om0: FloatArray, 
             k = j
         if progress is not None:
             progress(solver.t)
-    return states, _Stats(low, tip, int(solver.nfev), nsteps, time.perf_counter() - start)
+    return states, _Stats(low, tip, int(solver.nfev), nsteps, time.perf_counter() - start,
+                          time.process_time() - cpu)
 
 
 def _dop853_step(solver: DOP853) -> None:
@@ -727,7 +731,8 @@ def _run_rattle(chain: Chain, tow: TowMotion, th0: FloatArray, om0: FloatArray, 
     states = np.concatenate([theta, omega, (res.work + own)[:, None]], axis=-1)
     v, tm, i = res.min_tension
     low = (v, tm, float(chain.s_link[i]))
-    return states, _Stats(low, res.tip_max, res.nsolves, res.nsteps, res.wall_time)
+    return states, _Stats(low, res.tip_max, res.nsolves, res.nsteps, res.wall_time,
+                          res.cpu_time)
 
 
 def _chain_run(chain: Chain, tow: TowMotion, frames: FloatArray, states: FloatArray,
@@ -749,6 +754,7 @@ def _chain_run(chain: Chain, tow: TowMotion, frames: FloatArray, states: FloatAr
         tension=tension, kinetic=chain.kinetic_energy(vx, vy), work=work.copy(),
         min_tension=tmin, min_tension_time=tmin_t, min_tension_s=tmin_s,
         nfev=stats.nfev, nsteps=stats.nsteps, rtol=tols[0], atol=tols[1],
-        wall_time=stats.wall_time, integrator=integrator, tip_max_speed=stats.tip_max[0],
+        wall_time=stats.wall_time, cpu_time=stats.cpu_time, integrator=integrator,
+        tip_max_speed=stats.tip_max[0],
         tip_max_time=stats.tip_max[1], tip_max_x=stats.tip_max[2], tip_max_y=stats.tip_max[3],
     )

@@ -237,7 +237,7 @@ class RattleResult:
     """Node states at the frames, (nt, N+1) each; the free link's angle, followed through
     every step (nt,); the tow's work since t0 (nt,); the least tension seen at any step
     (value, time, link index); the free end's greatest speed at any step (speed, t, x, y);
-    steps, tridiagonal solves, seconds."""
+    steps, tridiagonal solves, wall and CPU seconds."""
 
     x: FloatArray
     angle: FloatArray
@@ -250,6 +250,7 @@ class RattleResult:
     nsteps: int
     nsolves: int
     wall_time: float
+    cpu_time: float
 
 
 def _tow_power(st: State, tension: FloatArray, tow: FloatArray, hk: FloatArray) -> float:
@@ -303,7 +304,7 @@ def integrate(geo: Geometry, tow: Callable[[float], FloatArray], st: State,
     tw = tow(t0)
     low = (float(np.min(st.nu)), t0, int(np.argmin(st.nu)))
     tip = tip_record(st, t0, (-1.0, t0, math.nan, math.nan))
-    start = time.perf_counter()
+    start, cpu = time.perf_counter(), time.process_time()
     while k < nt:
         while k < nt and frames[k] <= t:
             for name in out:
@@ -333,4 +334,4 @@ def integrate(geo: Geometry, tow: Callable[[float], FloatArray], st: State,
         if progress is not None:
             progress(t)
     return RattleResult(out["x"], angle, out["y"], out["vx"], out["vy"], work, low, tip, nsteps,
-                        nsolves, time.perf_counter() - start)
+                        nsolves, time.perf_counter() - start, time.process_time() - cpu)

@@ -19,6 +19,7 @@ class Point:
     label: str
     n: int
     wall_time: float
+    cpu_time: float
     nsteps: int
     nfev: int
     error_window: float
@@ -30,7 +31,8 @@ def work_precision(runs: dict[Setup, Run], scene: str) -> list[Point]:
     out = []
     for s in plan.work_precision(scene):
         r, e = runs[s], errors(runs[s], ref)
-        out.append(Point(s.label, s.n, r.wall_time, r.nsteps, r.nfev, e.window, e.t0))
+        out.append(Point(s.label, s.n, r.wall_time, r.cpu_time, r.nsteps, r.nfev, e.window,
+                         e.t0))
     return out
 
 
@@ -53,9 +55,15 @@ class Speed:
     equal_n_ratio: float
     rattle_1600_steps: int
     dop853_1600_steps: int
+    dop853_cpu: float
+    rattle_cpu: float
+    cpu_ratio: float
+    rattle_1600_cpu: float
+    equal_n_cpu_ratio: float
 
 
-def _time_to(points: list[Point], attr: str, target: float) -> float:
+def _time_to(points: list[Point], attr: str, target: float, clock: str = "wall_time"
+             ) -> float:
     """Wall time at which the series (sorted by N) reaches error ``target``, log-log
     interpolated between the first chain at or below it and the one before; inf if none."""
     pts = sorted(points, key=lambda p: p.n)
@@ -63,24 +71,33 @@ def _time_to(points: list[Point], attr: str, target: float) -> float:
         ea, eb = getattr(a, attr), getattr(b, attr)
         if eb <= target < ea:
             f = math.log(ea / target) / math.log(ea / eb)
-            return math.exp(math.log(a.wall_time) + f * math.log(b.wall_time / a.wall_time))
+            ta, tb = getattr(a, clock), getattr(b, clock)
+            return math.exp(math.log(ta) + f * math.log(tb / ta))
     first = pts[0]
-    return first.wall_time if getattr(first, attr) <= target else math.inf
+    return getattr(first, clock) if getattr(first, attr) <= target else math.inf
+
+
+def _equal_accuracy(points: list[Point], d: Point, clock: str) -> tuple[str, float]:
+    """The RATTLE series (uniform or graded) and the time it needs to reach d's errors."""
+    best, best_time = "none", math.inf
+    for label in ("rattle uniform", f"rattle graded {plan.GRADING:g}"):
+        series = [p for p in points if p.label == label]
+        t = max(_time_to(series, "error_window", d.error_window, clock),
+                _time_to(series, "error_t0", d.error_t0, clock))
+        if t < best_time:
+            best, best_time = label, t
+    return best, best_time
 
 
 def speed(points: list[Point]) -> Speed:
     d = next(p for p in points if p.label == "dop853 uniform" and p.n == 1600)
-    best, best_wall = "none", math.inf
-    for label in ("rattle uniform", f"rattle graded {plan.GRADING:g}"):
-        series = [p for p in points if p.label == label]
-        wall = max(_time_to(series, "error_window", d.error_window),
-                   _time_to(series, "error_t0", d.error_t0))
-        if wall < best_wall:
-            best, best_wall = label, wall
+    best, best_wall = _equal_accuracy(points, d, "wall_time")
+    _, best_cpu = _equal_accuracy(points, d, "cpu_time")
     r16 = next(p for p in points if p.label == "rattle uniform" and p.n == 1600)
     return Speed(d.wall_time, d.error_window, d.error_t0, best, best_wall,
                  d.wall_time / best_wall, r16.wall_time, r16.error_window, r16.error_t0,
-                 d.wall_time / r16.wall_time, r16.nsteps, d.nsteps)
+                 d.wall_time / r16.wall_time, r16.nsteps, d.nsteps, d.cpu_time, best_cpu,
+                 d.cpu_time / best_cpu, r16.cpu_time, d.cpu_time / r16.cpu_time)
 
 
 @dataclass(frozen=True)
@@ -90,8 +107,10 @@ class Cost:
 
     ns: list[int]
     wall: list[float]
+    cpu: list[float]
     steps: list[int]
     wall_slope: float
+    cpu_slope: float
     steps_slope: float
 
 
@@ -100,10 +119,10 @@ def cost(runs: dict[Setup, Run], scene: str) -> Cost:
     have.append(plan.reference(scene))
     ns = [s.n for s in have]
     wall = [runs[s].wall_time for s in have]
+    cpu = [runs[s].cpu_time for s in have]
     steps = [runs[s].nsteps for s in have]
-    fit_w = np.polyfit(np.log(ns), np.log(wall), 1)[0]
-    fit_s = np.polyfit(np.log(ns), np.log(steps), 1)[0]
-    return Cost(ns, wall, steps, float(fit_w), float(fit_s))
+    fit = [float(np.polyfit(np.log(ns), np.log(v), 1)[0]) for v in (wall, cpu, steps)]
+    return Cost(ns, wall, cpu, steps, fit[0], fit[1], fit[2])
 
 
 @dataclass(frozen=True)

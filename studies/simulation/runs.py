@@ -55,6 +55,7 @@ class Run:
 
     setup: Setup
     wall_time: float
+    cpu_time: float
     nsteps: int
     nfev: int
     t: FloatArray
@@ -84,7 +85,8 @@ def run(setup: Setup) -> Run:
     dev = sim.deviation
     i0 = int(np.argmin(np.abs(sim.t)))
     return Run(
-        setup=setup, wall_time=r.wall_time, nsteps=r.nsteps, nfev=r.nfev, t=sim.t,
+        setup=setup, wall_time=r.wall_time, cpu_time=r.cpu_time, nsteps=r.nsteps,
+        nfev=r.nfev, t=sim.t,
         s=r.chain.s, x=r.x, y=r.y, tip_speed=np.hypot(r.vx[:, 0], r.vy[:, 0]),
         max_deviation=float(np.max(dev)), final_deviation=float(dev[-1]),
         deviation_t0=float(dev[i0]), projection_energy=sim.projection_energy,
