@@ -43,15 +43,27 @@ SUMMARY_TIMES = ("t0", "t1", "min_tension_t")
 @string_opts
 @click.option("--n", "n", type=click.IntRange(min=2), default=400, show_default=True,
               help="Links in the chain (the cost of a run grows like N^2).")
+@click.option("--integrator", type=click.Choice(["rattle", "dop853"]), default="rattle",
+              show_default=True,
+              help="rattle: second order, time-reversible, steps set by the chain's wave "
+                   "speed (Courant 0.5); dop853: scipy's adaptive 8th order (--rtol, --atol).")
+@click.option("--grading", type=NUMBER, default=0.0, show_default=True,
+              help="Links shrink like sqrt(s) toward the free end over s < GRADING L, "
+                   "0 <= GRADING <= 1 (0: uniform links).")
+@click.option("--start", type=click.Choice(["mass", "links"]), default="mass",
+              show_default=True,
+              help="Make the start's velocity consistent with rigid links by impulsive "
+                   "tensions (mass: the mass-metric projection) or per link (links: keep "
+                   "each link's normal relative velocity).")
 @click.option("--t0", type=NUMBER, default=None,
               help="Start, time unit tau, inside (-T_half, T_half) [default: -0.846 T_half, "
                    "when s_m = 0.8 L].")
 @click.option("--t1", type=NUMBER, default=None,
               help="End, t0 < t1 < T_half [default: +0.846 T_half].")
 @click.option("--rtol", type=POSITIVE, default=1e-8, show_default=True,
-              help="Relative tolerance of the DOP853 integrator (at least 100 eps).")
+              help="Relative tolerance of --integrator dop853 (at least 100 eps).")
 @click.option("--atol", type=POSITIVE, default=1e-8, show_default=True,
-              help="Absolute tolerance of the integrator.")
+              help="Absolute tolerance of --integrator dop853.")
 @click.option("--frames", type=click.IntRange(min=2), default=101, show_default=True,
               help="Instants evenly spaced over [t0, t1] at which the chain and the "
                    "pseudosolution are recorded and compared.")
@@ -68,7 +80,8 @@ SUMMARY_TIMES = ("t0", "t1", "min_tension_t")
 @handle_errors
 def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, mu: Numeral,
              mu_tilde: Numeral, length: Numeral, n: int, t0: Numeral | None,
-             t1: Numeral | None, rtol: Numeral, atol: Numeral, frames: int,
+             t1: Numeral | None, integrator: str, grading: Numeral, start: str,
+             rtol: Numeral, atol: Numeral, frames: int,
              times: tuple[float, ...] | None, end_mass: EndMass, as_json: bool,
              output: str | None, force: bool) -> None:
     """Integrate the string itself, as a chain of --n rigid links, and compare its motion
@@ -84,7 +97,8 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
     \b
     Examples:
       stringsplice simulate --kink 0
-      stringsplice simulate --kink 4/9 --n 800 --rtol 1e-10 --atol 1e-10 -o kinked-sim.h5
+      stringsplice simulate --kink 4/9 --n 800 --grading 0.5 -o kinked-sim.h5
+      stringsplice simulate --kink 4/9 --integrator dop853 --rtol 1e-10 --atol 1e-10
       stringsplice simulate --kink 0 --scene pull --t0 -0.5 --t1 0.5 --json
       stringsplice simulate --kink 0 --times -0.8,-0.4,0,0.4,0.8 -o five.h5
       stringsplice plot kinked-sim.h5 -o figures --animate
@@ -111,6 +125,7 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
     with progress(*window) as report:
         sim = simulate_model(ps, n=n, t0=window[0], t1=window[1], frames=frames, times=at,
                              rtol=float(rtol), atol=float(atol), end_mass=end_mass,
+                             integrator=integrator, grading=float(grading), start=start,
                              progress=report)
     emit(sim, ps, as_json, output, force)
 
@@ -190,6 +205,7 @@ def summary(sim: Any, model: Any) -> dict[str, Any]:
         "scene": sim.scene.name, "mu": sim.params.mu, "mu_tilde": sim.params.mu_tilde,
         "length": sim.params.length, "frames": int(sim.t.size),
         "end_mass": r.chain.end_mass,
+        "integrator": r.integrator, "grading": r.chain.grading, "start": sim.start,
     }
 
 
@@ -213,7 +229,8 @@ def warning_lines(sim: Any) -> list[str]:
     rel = sim.relative_energy_residual
     if not rel <= ENERGY_WARN:
         lines.append(f"the chain's energy balance is off by {rel:.3g} of its largest kinetic "
-                     "energy: the integration is not accurate (tighten --rtol and --atol)")
+                     "energy: the integration is not accurate (use more links, or "
+                     "--integrator dop853 and tighten --rtol and --atol)")
     return lines
 
 
