@@ -46,3 +46,9 @@ class ParameterError(ValueError, StringspliceError):
 class DomainError(ValueError, StringspliceError):
     """A point (s, t) where the requested solution does not exist (e.g. the bulk for
     s^(3/2) < t^2/mu_tilde), or a time outside a model's window."""
+
+
+class DataError(ValueError, StringspliceError):
+    """Someone's motion data that cannot be compared with a pseudosolution: missing or
+    mismatched arrays, non-monotone axes, NaN, points outside the model's domain, or a
+    string whose length is not the model's L. The message is one line naming the problem."""

@@ -4,7 +4,8 @@
   (light: no numpy, no h5py, so the command line can refuse a bad ``-o`` at once);
 * :mod:`.names` — the one table of names, meanings and units;
 * :mod:`.hdf5` — the writer core every file kind uses (:func:`~.hdf5.new_file`);
-* :mod:`.solve`, :mod:`.sweep`, :mod:`.simulate` — one module per kind of file;
+* :mod:`.solve`, :mod:`.sweep`, :mod:`.simulate`, :mod:`.compare` — one module per kind
+  of file; :mod:`.external` reads other people's motions (HDF5, CSV, xarray);
 * :mod:`.reader` — :func:`read` gives any of them back as :class:`Contents`.
 
 The layout is in docs/hdf5-format.md. The names below load on first use (PEP 562), so that
@@ -23,6 +24,7 @@ _LAZY = {
     "write_solve": "solve", "splice_attrs": "solve", "trajectory_times": "solve",
     "SweepWriter": "sweep", "SWEEP_COLUMNS": "sweep",
     "write_simulation": "simulate",
+    "write_compare": "compare", "read_motion": "external",
     "Contents": "reader", "MalformedFile": "reader", "NotAStringspliceFile": "reader",
     "read": "reader",
 }
@@ -35,6 +37,8 @@ if TYPE_CHECKING:
         check_output_dir,
         check_output_path,
     )
+    from .compare import write_compare
+    from .external import read_motion
     from .hdf5 import FORMAT, FORMAT_VERSION
     from .reader import Contents, MalformedFile, NotAStringspliceFile, read
     from .simulate import write_simulation
@@ -59,5 +63,5 @@ __all__ = [
     "FORMAT", "FORMAT_VERSION", "SWEEP_COLUMNS", "Contents", "MalformedFile",
     "NotAStringspliceFile", "OutputPathError", "OutputWriteError", "SweepWriter",
     "atomic_path", "check_output_dir", "check_output_path", "read", "splice_attrs",
-    "trajectory_times", "write_simulation", "write_solve",
+    "read_motion", "trajectory_times", "write_compare", "write_simulation", "write_solve",
 ]

@@ -82,3 +82,32 @@ SIM_INFO: dict[str, tuple[str, str]] = {
     "kinetic_pseudo": ("pseudosolution kinetic energy", "M L^2 T^-2"),
     "work_pseudo": ("work done by the pseudosolution's towed end since t0", "M L^2 T^-2"),
 }
+
+#: long_name and units of every dataset a compare file holds ("x" there is the data's).
+COMPARE_INFO: dict[str, tuple[str, str]] = {
+    "t": ("time", "T"),
+    "s": ("arc length from the free end", "L"),
+    "x": ("data position X", "L"),
+    "y": ("data position Y", "L"),
+    "x_pseudo": ("pseudosolution position X", "L"),
+    "y_pseudo": ("pseudosolution position Y", "L"),
+    "x_chain": ("chain position X, interpolated in s", "L"),
+    "y_chain": ("chain position Y, interpolated in s", "L"),
+    "sigma": ("data stress (tension)", "M L T^-2"),
+    "sigma_pseudo": ("pseudosolution stress (tension)", "M L T^-2"),
+    "deviation": ("max over s of |X - X_pseudo| / L", "1"),
+    "free_end_distance": ("|X(0, t) - X_pseudo(0, t)|", "L"),
+    "tension_error": ("max over s of |sigma - sigma_pseudo| / max over s of sigma_pseudo",
+                      "1"),
+    "length_error": ("(polygon length - arc-length span) / L", "1"),
+    "chain_deviation": ("max over s of |X_chain - X_pseudo| / L", "1"),
+    "data_chain_deviation": ("max over s of |X - X_chain| / L", "1"),
+    "ax_free": ("data free end acceleration d2X/dt2 (second difference)", "L T^-2"),
+    "ay_free": ("data free end acceleration d2Y/dt2 (second difference)", "L T^-2"),
+    "ax_free_pseudo": ("pseudosolution free end d2X/dt2 (same second difference)",
+                       "L T^-2"),
+    "ay_free_pseudo": ("pseudosolution free end d2Y/dt2 (same second difference)",
+                       "L T^-2"),
+    "free_end_acceleration_error": (
+        "|a(0, t) - a_pseudo(0, t)| / |a_pseudo(0, t)|, compare E", "1"),
+}
