@@ -60,15 +60,16 @@ def _read_hdf5(p: Path, group: str | None) -> Motion:
         if group is None and f.attrs.get("format") == "stringsplice" and \
                 f.attrs.get("kind") == "simulate":
             n, lk = f["nodes"], f["links"]
-            return Motion(*(_array(n, k, f"{p}:nodes") for k in NAMES),
-                          sigma=_array(lk, "tension", f"{p}:links"),
+            t, s, x, y = (_array(n, k, f"{p}:nodes") for k in NAMES)
+            return Motion(t, s, x, y, sigma=_array(lk, "tension", f"{p}:links"),
                           s_sigma=_array(lk, "s", f"{p}:links"), source=str(p))
         if group is not None and not isinstance(f.get(group), h5py.Group):
             raise DataError(f"{p}: no group {group!r}")
         g = f if group is None else f[group]
         where = f"{p}:{group}" if group else str(p)
         sigma = _array(g, "sigma", where) if "sigma" in g else None
-        return Motion(*(_array(g, k, where) for k in NAMES), sigma=sigma, source=str(p))
+        t, s, x, y = (_array(g, k, where) for k in NAMES)
+        return Motion(t, s, x, y, sigma=sigma, source=str(p))
 
 
 def _read_xarray(p: Path, group: str | None) -> Motion:
@@ -85,7 +86,8 @@ def _read_xarray(p: Path, group: str | None) -> Motion:
     with ds:
         where = f"{p}:{group}" if group else str(p)
         values = {k: _array(ds, k, where) for k in (*NAMES, "sigma") if k in ds or k in NAMES}
-    return Motion(*(values[k] for k in NAMES), sigma=values.get("sigma"), source=str(p))
+    return Motion(values["t"], values["s"], values["x"], values["y"],
+                  sigma=values.get("sigma"), source=str(p))
 
 
 def read_csv(p: Path) -> Motion:
