@@ -111,3 +111,15 @@ COMPARE_INFO: dict[str, tuple[str, str]] = {
     "free_end_acceleration_error": (
         "|a(0, t) - a_pseudo(0, t)| / |a_pseudo(0, t)|, compare E", "1"),
 }
+
+#: The columns ``sweep --simulate`` adds to a sweep: one chain simulation per kink.
+SIMULATED_SWEEP_INFO: dict[str, tuple[str, str]] = {
+    "deviation_at_zero": ("chain against pseudosolution at t = 0, max over s of |dX| / L",
+                          "1"),
+    "max_deviation": ("max over frames and s of |X_chain - X_pseudo| / L", "1"),
+    "free_end_acceleration_error": (
+        "median over t0 + 0.05 T <= t < 0 of |a_chain - a_pseudo| / |a_pseudo| at s = 0, "
+        "compare E", "1"),
+    "min_tension": ("least chain link tension (negative: compression)", "M L T^-2"),
+    "relative_energy_residual": ("chain max |KE - KE(t0) - work| / max KE", "1"),
+}

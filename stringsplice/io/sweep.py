@@ -14,6 +14,7 @@ import numpy as np
 from ..splice import Splice
 from .atomic import check_interrupted
 from .hdf5 import Output, describe, new_file, variable
+from .names import INFO, SIMULATED_SWEEP_INFO
 
 #: The columns of a sweep, besides ``kink``.
 SWEEP_COLUMNS = ("c", "d2", "phi_e", "E")
@@ -28,13 +29,17 @@ class SweepWriter:
             w.write(start, splice_chunk)   # kinks start, start+1, ...
 
     Group ``sweep``: ``kink`` (the dimension scale) and one dataset per column of
-    SWEEP_COLUMNS. The file appears at ``path`` only when the block ends without error.
+    SWEEP_COLUMNS, and one per name of ``extra`` (``sweep --simulate``'s columns, in
+    names.SIMULATED_SWEEP_INFO), written with :meth:`write_columns`. The file appears at
+    ``path`` only when the block ends without error.
     """
 
     def __init__(self, path: str | os.PathLike[str], num: int,
-                 attrs: Mapping[str, Any], force: bool = False) -> None:
+                 attrs: Mapping[str, Any], force: bool = False,
+                 extra: tuple[str, ...] = ()) -> None:
         self._cm = new_file(path, force, "sweep", attrs)
         self._num = int(num)
+        self._extra = tuple(extra)
         self.path = Path(path)
         self._cols: dict[str, h5py.Dataset] = {}
         self._out: Output | None = None
@@ -52,6 +57,9 @@ class SweepWriter:
             ks.make_scale("kink")
             self._cols = {"kink": ks,
                           **{n: variable(g, n, [ks], **opts) for n in SWEEP_COLUMNS}}
+            table = {**INFO, **SIMULATED_SWEEP_INFO}
+            self._cols.update({n: variable(g, n, [ks], table=table, **opts)
+                               for n in self._extra})
         except BaseException as e:
             self._cm.__exit__(type(e), e, e.__traceback__)
             raise
@@ -65,6 +73,15 @@ class SweepWriter:
         stop = start + int(np.size(flt.kink))
         for n in ("kink", *SWEEP_COLUMNS):
             self._cols[n][start:stop] = getattr(flt, n)
+
+    def write_columns(self, start: int, columns: Mapping[str, np.ndarray]) -> None:
+        """Write rows start, start+1, ... of the ``extra`` columns named in ``columns``."""
+        check_interrupted()
+        if self._out is not None:
+            self._out.check()
+        for n, v in columns.items():
+            v = np.asarray(v, dtype=np.float64)
+            self._cols[n][start:start + v.size] = v
 
     def __exit__(self, *exc: Any) -> bool | None:
         return self._cm.__exit__(*exc)

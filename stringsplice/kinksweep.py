@@ -1,0 +1,165 @@
+"""The true error against the kink: one chain simulation per kink, on any executor.
+
+For every kink of a grid, ``simulate_model`` runs the chain over the default window
+(-f T, f T) of that kink (module ``simulate``) and keeps a few numbers (:class:`KinkResult`):
+
+* ``deviation_at_zero`` = max_s |X_chain - X_ps| / L at t = 0, when the splice point
+  reaches the free end (the middle frame: the window is symmetric and ``frames`` odd);
+* ``max_deviation``, the same maximized over the window's frames;
+* ``free_end_acceleration_error``: the median, over the frames with t0 + 0.05 T <= t < 0
+  (after the start-up transient, before the end whips round; docs/simulation.md), of
+  |a_chain(0, t) - a_ps(0, t)| / |a_ps(0, t)|, the measured counterpart of E (eq. properr);
+* ``min_tension`` and ``relative_energy_residual`` as checks on the run.
+
+:func:`sweep_kinks` takes any ``concurrent.futures.Executor`` (a ProcessPoolExecutor, or
+dask's ``Client.get_executor()``: emcee's ``pool=`` convention) and yields results as they
+complete, at most ``in_flight`` tasks submitted ahead, so that memory is one task's frames
+per worker and a few numbers per kink, never all kinks' frames. A task that fails comes back
+as a :class:`KinkFailure` naming its kink; the others go on. Pure: no files, no dask import.
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Iterator
+from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .errors import ParameterError
+from .params import StringParams
+from .pseudosolution import Pseudosolution
+from .simulate import DEFAULT_ATOL, DEFAULT_FRAMES, DEFAULT_RTOL, simulate_model
+
+#: The start-up transient left out of the acceleration error, in units of T after t0.
+START_UP = 0.05
+#: The columns each kink adds to a sweep, in order.
+SIMULATED_COLUMNS = ("deviation_at_zero", "max_deviation", "free_end_acceleration_error",
+                     "min_tension", "relative_energy_residual")
+
+
+@dataclass(frozen=True)
+class SimulateOptions:
+    """Keyword arguments of ``simulate_model`` for every kink: the ones named here, and
+    ``extra`` ((name, value) pairs) passed through as they are, so options that
+    ``simulate_model`` gains (an integrator, a start model) need no change here."""
+
+    n: int = 100
+    frames: int = DEFAULT_FRAMES
+    rtol: float = DEFAULT_RTOL
+    atol: float = DEFAULT_ATOL
+    end_mass: str = "half"
+    extra: tuple[tuple[str, Any], ...] = ()
+
+    def __post_init__(self) -> None:
+        if isinstance(self.frames, bool) or not isinstance(self.frames, (int, np.integer)) \
+                or self.frames < 3 or self.frames % 2 == 0:
+            raise ParameterError(f"a simulated sweep needs an odd number of frames (>= 3), "
+                                 f"so that t = 0 is one; got {self.frames!r}")
+
+    def kwargs(self) -> dict[str, Any]:
+        return {"n": self.n, "frames": self.frames, "rtol": self.rtol, "atol": self.atol,
+                "end_mass": self.end_mass, **dict(self.extra)}
+
+
+@dataclass(frozen=True)
+class KinkTask:
+    """One kink of the grid: ``index`` in the grid, the kink, the string and the scene."""
+
+    index: int
+    kink: float
+    params: StringParams
+    scene: str
+    options: SimulateOptions = field(default_factory=SimulateOptions)
+
+
+@dataclass(frozen=True)
+class KinkResult:
+    """What a kink's simulation measured (module docstring); ``nsteps`` its cost."""
+
+    index: int
+    kink: float
+    E: float
+    deviation_at_zero: float
+    max_deviation: float
+    free_end_acceleration_error: float
+    min_tension: float
+    relative_energy_residual: float
+    nsteps: int
+
+    def row(self) -> dict[str, float]:
+        """The simulated columns (SIMULATED_COLUMNS) by name."""
+        return {n: getattr(self, n) for n in SIMULATED_COLUMNS}
+
+
+@dataclass(frozen=True)
+class KinkFailure:
+    """A kink whose simulation raised: its index, kink and the one-line error."""
+
+    index: int
+    kink: float
+    error: str
+
+
+def measure(task: KinkTask) -> KinkResult:
+    """Simulate one kink and reduce the run to a :class:`KinkResult` (module docstring)."""
+    model = Pseudosolution.from_kink(task.kink, task.params, task.scene)
+    sim = simulate_model(model, **task.options.kwargs())
+    t, T = sim.t, model.half_window
+    mid = t.size // 2
+    if abs(t[mid]) > 1e-9 * T:  # the window was not symmetric: no frame at t = 0
+        raise ParameterError(f"no frame at t = 0 (the middle frame is t = {t[mid]!r})")
+    err = sim.free_end_acceleration_error
+    keep = (t >= sim.t0 + START_UP * T) & (t < 0) & np.isfinite(err)
+    return KinkResult(
+        index=task.index, kink=sim.kink, E=sim.E,
+        deviation_at_zero=float(sim.deviation[mid]),
+        max_deviation=float(np.max(sim.deviation)),
+        free_end_acceleration_error=float(np.median(err[keep])) if keep.any() else np.nan,
+        min_tension=float(sim.min_tension),
+        relative_energy_residual=float(sim.relative_energy_residual),
+        nsteps=int(sim.run.nsteps),
+    )
+
+
+def run_task(task: KinkTask) -> KinkResult | KinkFailure:
+    """:func:`measure`, with any exception returned as a KinkFailure (a worker's task must
+    not take the sweep down; the parent reports it with its kink)."""
+    try:
+        return measure(task)
+    except Exception as e:  # noqa: BLE001 - reported to the user, with the kink
+        why = str(e).splitlines()[0] if str(e) else ""
+        return KinkFailure(task.index, task.kink, f"{type(e).__name__}: {why}")
+
+
+def sweep_kinks(tasks: Iterable[KinkTask], executor: Executor | None = None, *,
+                in_flight: int | None = None) -> Iterator[KinkResult | KinkFailure]:
+    """Run every task, yielding results in the order they complete.
+
+    ``executor=None`` runs them one after another in this process. Otherwise at most
+    ``in_flight`` tasks (default: twice the CPU count) are submitted ahead. Closing the
+    generator early (an interrupt) cancels the tasks not yet started.
+    """
+    if executor is None:
+        for task in tasks:
+            yield run_task(task)
+        return
+    limit = max(1, in_flight or 2 * (os.cpu_count() or 1))
+    pending: set[Future[KinkResult | KinkFailure]] = set()
+    queue = iter(tasks)
+    try:
+        while True:
+            for task in queue:
+                pending.add(executor.submit(run_task, task))
+                if len(pending) >= limit:
+                    break
+            if not pending:
+                return
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in sorted(done, key=lambda f: f.result().index):
+                yield fut.result()
+    finally:
+        for fut in pending:
+            fut.cancel()
