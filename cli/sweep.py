@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sys
 from collections.abc import Iterator
 from typing import Any
@@ -27,8 +28,10 @@ from .options import (
     precision_opt,
     where,
 )
+from .simsweep import CONFIG_KEYS as SIMULATE_KEYS
+from .simsweep import check_usage, simulate_options, simulated_sweep
 
-CONFIG_KEYS = ("from", "to", "num", "rtol", "precision", "digits")
+CONFIG_KEYS = ("from", "to", "num", "rtol", "precision", "digits", *SIMULATE_KEYS)
 #: Columns of the table, the CSV and the JSON rows, in this order.
 COLUMNS = ("kink", "c", "d2", "phi_e", "E")
 #: Kinks solved at a time: memory stays bounded and the progress bar can move.
@@ -54,6 +57,7 @@ MAX_NUM = 1_000_000_000
               help="Print one strict JSON object: the grid, the minimum and one row per kink.")
 @click.option("--csv", "as_csv", is_flag=True, default=False,
               help="Print CSV (header kink,c,d2,phi_e,E); the minimum goes to stderr.")
+@simulate_options
 @output_opt
 @force_opt
 @config_opt
@@ -76,11 +80,20 @@ def sweep(ctx: click.Context, **kwargs: Any) -> None:
       stringsplice sweep --num 1000000 -o sweep.h5
       stringsplice sweep --to 1.57 --num 1000 --csv > sweep.csv
       stringsplice sweep --config configs/sweep-E.toml -o sweep.h5
+      stringsplice sweep --simulate --from 0 --to 1.2 --num 25 --n 100 -o true-error.h5
+
+    With --simulate, every kink's chain is also simulated (module stringsplice.kinksweep)
+    in worker processes, one per core (--workers), or on a Dask cluster (--scheduler);
+    finished kinks are kept beside -o's file, so rerunning an interrupted sweep resumes.
     """
     config = kwargs.pop("config")
     o, typed, configured = apply_config(ctx, kwargs, CONFIG_KEYS, config)
     if o["as_json"] and o["as_csv"]:
         raise click.UsageError("--json and --csv are exclusive: choose one.")
+    check_usage(o, typed | configured)
+    if o["simulate"]:  # one BLAS thread per process, before numpy loads (cli/simulate.py)
+        for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+            os.environ.setdefault(var, "1")
     high = o["precision"] == "high"
     if "digits" in typed | configured and not high:
         raise click.UsageError(f"{where(ctx, 'digits', typed)} needs --precision high.")
@@ -123,6 +136,11 @@ def sweep(ctx: click.Context, **kwargs: Any) -> None:
         header["digits"] = o["digits"]
     if o["output"] is not None:
         header["output"] = o["output"]
+
+    if o["simulate"]:
+        attrs = {"command_line": command_line(), "precision": o["precision"],
+                 "kink_from": a, "kink_to": b, "num": n, **_minimum_attrs(minimum, None)}
+        return simulated_sweep(o, header, attrs, grid(a, b, n, 0, n))
 
     from stringsplice.io.atomic import check_interrupted
 

@@ -21,7 +21,7 @@ as a :class:`KinkFailure` naming its kink; the others go on. Pure: no files, no 
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Iterator
+from collections.abc import Generator, Iterable
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass, field
 from typing import Any
@@ -135,7 +135,7 @@ def run_task(task: KinkTask) -> KinkResult | KinkFailure:
 
 
 def sweep_kinks(tasks: Iterable[KinkTask], executor: Executor | None = None, *,
-                in_flight: int | None = None) -> Iterator[KinkResult | KinkFailure]:
+                in_flight: int | None = None) -> Generator[KinkResult | KinkFailure, None, None]:
     """Run every task, yielding results in the order they complete.
 
     ``executor=None`` runs them one after another in this process. Otherwise at most
