@@ -20,6 +20,7 @@ COMMANDS: dict[str, str] = {
     "sweep": "sweep:sweep",
     "plot": "plot:plot",
     "simulate": "simulate:simulate",
+    "compare": "compare:compare",
 }
 
 

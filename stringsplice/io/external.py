@@ -130,3 +130,25 @@ def read_csv(p: Path) -> Motion:
 
     sigma = grid(col["sigma"]) if "sigma" in col else None
     return Motion(t, s, grid(col["x"]), grid(col["y"]), sigma=sigma, source=str(p))
+
+
+def file_defaults(path: str | os.PathLike[str]) -> dict[str, Any]:
+    """The kink, scene and string of a stringsplice simulate file (its root attributes),
+    for ``compare`` to use unless told otherwise; {} for any other file."""
+    p = Path(path)
+    if p.suffix.lower() == ".csv" or p.is_dir() or not h5py.is_hdf5(p):
+        return {}
+    try:
+        with h5py.File(p, "r") as f:
+            a = f.attrs
+            if a.get("format") != "stringsplice" or a.get("kind") != "simulate":
+                return {}
+            out = {k: float(a[k]) for k in ("kink", "mu", "mu_tilde", "length") if k in a}
+            scene = a.get("scene")
+            if isinstance(scene, bytes):
+                scene = scene.decode()
+            if scene in ("sym", "pull", "none"):
+                out["scene"] = scene
+            return out
+    except (OSError, RuntimeError):
+        return {}  # read_motion reports the damage

@@ -15,7 +15,7 @@ from collections.abc import Callable
 from matplotlib.figure import Figure
 
 from ..io.reader import Contents
-from . import simulate, solve, sweep
+from . import compare, simulate, solve, sweep
 from .animate import GHOSTS, animate, can_animate
 from .solve import (
     arrow_positions,
@@ -33,6 +33,7 @@ RENDERERS: dict[str, Callable[[Contents], dict[str, Figure]]] = {
     "solve": solve.figures,
     "sweep": sweep.figures,
     "simulate": simulate.figures,
+    "compare": compare.figures,
 }
 
 __all__ = [

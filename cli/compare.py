@@ -1,0 +1,243 @@
+"""``stringsplice compare``: anyone's simulation of the string against the pseudosolution."""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import click
+
+from .options import (
+    POSITIVE,
+    apply_config,
+    check_output,
+    command_line,
+    config_opt,
+    dumps,
+    force_opt,
+    format_value,
+    handle_errors,
+    json_opt,
+    kink_opt,
+    length_opt,
+    mu_opt,
+    mu_tilde_opt,
+    output_opt,
+    scene_opt,
+    where,
+)
+
+CONFIG_KEYS = ("kink", "scene", "mu", "mu_tilde", "length", "group", "chain", "n", "rtol",
+               "atol", "end_mass")
+#: What the summary reports, in order, with units (the names simulate uses where they match).
+SUMMARY: tuple[tuple[str, str, str], ...] = (
+    ("kink", "rad", "jump in tangent angle at the splice"),
+    ("E", "1", "the pseudosolution's relative error (eq. properr)"),
+    ("frames", "1", "frames in the data"),
+    ("points", "1", "arc lengths s in the data"),
+    ("t0", "T", "first frame"),
+    ("t1", "T", "last frame"),
+    ("max_deviation", "1", "max over frames and s of |X - X_pseudo| / L"),
+    ("final_deviation", "1", "the same at the last frame"),
+    ("max_free_end_distance", "L", "max over frames of |X(0) - X_pseudo(0)| (needs s = 0)"),
+    ("max_free_end_acceleration_error", "1",
+     "max |a - a_pseudo| / |a_pseudo| at s = 0, second differences in t (compare E)"),
+    ("acceleration_frames", "1", "frames where that was compared"),
+    ("max_tension_error", "1", "max |sigma - sigma_pseudo| / max sigma_pseudo (needs sigma)"),
+    ("max_length_error", "1", "max |polygon length - arc span| / L (inextensibility)"),
+)
+CHAIN_SUMMARY: tuple[tuple[str, str, str], ...] = (
+    ("n", "1", "links in our chain (--chain)"),
+    ("chain_max_deviation", "1", "max over frames and s of |X_chain - X_pseudo| / L"),
+    ("chain_final_deviation", "1", "the same at the last frame"),
+    ("data_chain_max_deviation", "1", "max over frames and s of |X - X_chain| / L"),
+)
+#: At most this many frames in the printed per-frame table (evenly chosen).
+TABLE_FRAMES = 21
+#: The defaults a simulate file's own attributes replace (unless given).
+FROM_FILE = ("kink", "scene", "mu", "mu_tilde", "length")
+
+
+@click.command(short_help="Compare anyone's simulation of the string with the "
+                          "pseudosolution.")
+@click.argument("data", type=click.Path(exists=True))
+@click.option("--group", default=None,
+              help="HDF5 (or netCDF) group holding t, s, x, y [, sigma] (default: the root).")
+@kink_opt
+@scene_opt
+@mu_opt
+@mu_tilde_opt
+@length_opt
+@click.option("--chain", is_flag=True, default=False,
+              help="Also run our chain on the data's frames (evenly spaced) and compare all "
+                   "three motions.")
+@click.option("--n", "n", type=click.IntRange(min=2), default=400, show_default=True,
+              help="With --chain: links in the chain.")
+@click.option("--rtol", type=POSITIVE, default=1e-8, show_default=True,
+              help="With --chain: the integrator's relative tolerance.")
+@click.option("--atol", type=POSITIVE, default=1e-8, show_default=True,
+              help="With --chain: the integrator's absolute tolerance.")
+@click.option("--end-mass", type=click.Choice(["half", "full"]), default="half",
+              show_default=True, help="With --chain: mass of the end nodes.")
+@json_opt
+@output_opt
+@force_opt
+@config_opt
+@click.pass_context
+@handle_errors
+def compare(ctx: click.Context, **kwargs: Any) -> None:
+    """Compare the motion of the string in DATA with the pseudosolution of --kink at the
+    same (t, s) points: the deviation max_s |X - X_pseudo| / L against t, at the free end
+    too, the free end's acceleration error beside E, and the tension error if DATA holds
+    sigma (docs/compare.md).
+
+    DATA is HDF5 with datasets t (nt), s (ns), x, y (nt, ns) and optionally sigma (nt, ns)
+    at the root or in --group; a CSV with columns t,s,x,y[,sigma], one row per point; or
+    anything xarray opens with those names. A file written by `stringsplice simulate -o`
+    is read as its chain, with its kink, scene and string as the defaults.
+
+    \b
+    Examples:
+      stringsplice simulate --kink 4/9 --n 100 -o sim.h5 && stringsplice compare sim.h5
+      stringsplice compare theirs.h5 --group run3 --kink 0.3 --json
+      stringsplice compare theirs.csv --kink 0 --chain --n 200 -o cmp.h5
+      stringsplice plot cmp.h5 -o figures
+    """
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")  # as simulate: one BLAS thread for the chain
+    config = kwargs.pop("config")
+    o, typed, configured = apply_config(ctx, kwargs, CONFIG_KEYS, config)
+    chain_only = [k for k in ("n", "rtol", "atol", "end_mass") if k in typed | configured]
+    if chain_only and not o["chain"]:
+        raise click.UsageError(f"{where(ctx, chain_only[0], typed)} applies to --chain only.")
+    check_output(o["output"], o["force"])
+
+    from stringsplice.errors import DataError
+    from stringsplice.io.external import file_defaults, read_motion
+
+    for k, v in file_defaults(o["data"]).items():
+        if k not in typed | configured:
+            o[k] = v
+    if o["kink"] is None:
+        raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config); only "
+                               "a stringsplice simulate file carries its own.")
+    model = _model(ctx, o, typed)
+    try:
+        motion = read_motion(o["data"], o["group"])
+        result, chain = _compare(model, motion, o)
+    except DataError as e:
+        raise click.BadParameter(str(e), param_hint="'DATA'") from None
+    _report(result, chain, model, o)
+
+
+def _model(ctx: click.Context, o: dict[str, Any], typed: set[str]) -> Any:
+    from stringsplice.errors import KinkOutOfRange
+    from stringsplice.params import StringParams
+    from stringsplice.pseudosolution import Pseudosolution
+
+    params = StringParams(float(o["mu"]), float(o["mu_tilde"]), float(o["length"]))
+    try:
+        return Pseudosolution.from_kink(float(o["kink"]), params, o["scene"])
+    except KinkOutOfRange as e:
+        hint = where(ctx, "kink", typed) if "kink" in typed else "the file's 'kink'"
+        raise click.BadParameter(str(e), param_hint=hint) from None
+
+
+def _compare(model: Any, motion: Any, o: dict[str, Any]) -> tuple[Any, Any]:
+    """The comparison, and with --chain our chain's run on the same frames beside it."""
+    from stringsplice.compare import check_even_frames, compare_chain, compare_motion
+
+    result = compare_motion(model, motion)
+    if not o["chain"]:
+        return result, None
+    from stringsplice.simulate import simulate_model
+
+    check_even_frames(motion.t, model.half_window)
+    sim = simulate_model(model, n=o["n"], t0=float(motion.t[0]), t1=float(motion.t[-1]),
+                         frames=int(motion.t.size), rtol=float(o["rtol"]),
+                         atol=float(o["atol"]), end_mass=o["end_mass"])
+    run = sim.run
+    return result, compare_chain(motion, run.chain.s, run.x, run.y, sim.deviation,
+                                 model.params.length)
+
+
+def summary(result: Any, chain: Any, model: Any, o: dict[str, Any]) -> dict[str, Any]:
+    """The numbers the command prints and puts in --json: the summary, the string, and
+    per frame the deviation (max over s and at s = 0), tension and acceleration errors."""
+    from stringsplice.io.compare import compare_summary
+
+    def listed(v: Any) -> Any:
+        return None if v is None else [float(x) for x in v]
+
+    values = compare_summary(result, chain)
+    values.update(
+        data=o["data"], group=o["group"], scene=model.scene.name, mu=model.params.mu,
+        mu_tilde=model.params.mu_tilde, length=model.params.length,
+        half_window=model.half_window,
+        frames_t=listed(result.t), deviation=listed(result.deviation),
+        free_end_distance=listed(result.free_end_distance),
+        tension_error=listed(result.tension_error),
+        acceleration_t=listed(result.acceleration_t),
+        free_end_acceleration_error=listed(result.free_end_acceleration_error),
+    )
+    if chain is not None:
+        values.update(chain_deviation=listed(chain.deviation),
+                      data_chain_deviation=listed(chain.data_deviation))
+    return values
+
+
+def _report(result: Any, chain: Any, model: Any, o: dict[str, Any]) -> None:
+    values = summary(result, chain, model, o)
+    if o["output"] is not None:
+        from stringsplice.io.compare import write_compare
+
+        write_compare(o["output"], result, model, chain,
+                      attrs={"command_line": command_line()}, force=o["force"])
+        values["output"] = o["output"]
+    click.echo(dumps(values) if o["as_json"] else table(values))
+    if result.E > 1.0:
+        click.echo(f"warning: E = {result.E:.3g} > 1: the pseudosolution's end piece is "
+                   "wrong by more than its own acceleration at this kink", err=True)
+    if o["output"] is not None:
+        click.echo(f"wrote {o['output']}", err=True)
+
+
+def table(values: dict[str, Any]) -> str:
+    """The summary, then the deviation and the errors at (at most TABLE_FRAMES) frames."""
+    def shown(v: Any) -> str:
+        return "n/a" if v is None else format_value(v)
+
+    rows = [(n, shown(values.get(n)), u, m) for n, u, m in SUMMARY]
+    if "n" in values:
+        rows += [(n, format_value(values[n]), u, m) for n, u, m in CHAIN_SUMMARY]
+    w = [max(len(r[i]) for r in rows) for i in range(3)]
+    head = (f"{values['data']} against the pseudosolution, scene {values['scene']}, "
+            f"mu = {values['mu']!r}, mu_tilde = {values['mu_tilde']!r}, "
+            f"L = {values['length']!r}")
+    lines = [head, *(f"{n:<{w[0]}}  {v:<{w[1]}}  {u:<{w[2]}}  {m}" for n, v, u, m in rows)]
+    return "\n".join([*lines, "", *_frame_lines(values)])
+
+
+def _frame_lines(values: dict[str, Any]) -> list[str]:
+    """Per-frame table: t, the deviations and errors (blank where not compared)."""
+    t = values["frames_t"]
+    pick = sorted({round(i * (len(t) - 1) / (TABLE_FRAMES - 1)) for i in range(TABLE_FRAMES)}
+                  ) if len(t) > TABLE_FRAMES else list(range(len(t)))
+    acc = dict(zip(values["acceleration_t"], values["free_end_acceleration_error"],
+                   strict=True))
+    cols = [("t", t), ("deviation", values["deviation"]),
+            ("free_end_distance", values["free_end_distance"]),
+            ("accel_error", [acc.get(x) for x in t]),
+            ("tension_error", values["tension_error"])]
+    if "chain_deviation" in values:
+        cols += [("chain_deviation", values["chain_deviation"]),
+                 ("data_chain_deviation", values["data_chain_deviation"])]
+    cols = [(n, v) for n, v in cols if v is not None]
+    width = [max(len(n), 12) for n, _ in cols]
+    out = ["  ".join(f"{n:>{w}}" for (n, _), w in zip(cols, width, strict=True))]
+    for i in pick:
+        out.append("  ".join(f"{'' if v[i] is None else f'{v[i]:.6g}':>{w}}"
+                             for (_, v), w in zip(cols, width, strict=True)))
+    if len(pick) < len(t):
+        out.append(f"({len(pick)} of {len(t)} frames; --json or -o for all)")
+    return out

@@ -1,0 +1,81 @@
+"""The figure of a compare file (``stringsplice plot``): someone's motion against the
+pseudosolution (and our chain, if it ran).
+
+(a) the deviation max_s |X - X_pseudo| / L and the free end's distance against t (and the
+chain's, and the data against the chain); (b) the free end's acceleration error beside E
+(both ratios of accelerations); (c) the tension error (or, without sigma, the length
+error); (d) snapshots, the data (solid) over the pseudosolution (dashed). Lines carry gids
+and plot the file's arrays unchanged. Registered in ``plot.RENDERERS`` as kind "compare".
+"""
+
+from __future__ import annotations
+
+import matplotlib as mpl
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
+
+from ..io.reader import Contents
+from .style import CMAP, label, snapshot_indices, style, units
+
+
+def _deviations(ax: Axes, c: Contents) -> None:
+    fr = c.groups["frames"]
+    t = fr["t"]
+    ax.plot(t, fr["deviation"], color="C0", gid="deviation",
+            label=r"$\max_s |X - X_{pseudo}| / L$")
+    per_length = 1 / float(c.attrs["length"])
+    series = (("free_end_distance", "C1", "free-end distance / L", per_length),
+              ("chain_deviation", "C2", r"chain: $\max_s |X_{chain} - X_{pseudo}| / L$", 1.0),
+              ("data_chain_deviation", "C3", r"$\max_s |X - X_{chain}| / L$", 1.0))
+    for name, col, text, f in series:
+        if name in fr:
+            ax.plot(t, fr[name] * f, color=col, gid=name.replace("_", "-"), label=text,
+                    ls="--" if name.startswith("data_chain") else "-")
+
+
+def compare_figure(c: Contents) -> Figure:
+    """The four panels of the module docstring."""
+    fr, g, acc = c.groups["frames"], c.groups["nodes"], c.groups["acceleration"]
+    t, E = fr["t"], float(c.attrs["E"])
+    with style():
+        fig = Figure(figsize=(9.0, 6.6), layout="constrained")
+        (ax, bx), (cx, dx) = fig.subplots(2, 2)
+        _deviations(ax, c)
+        ax.set_title("(a) positions against the pseudosolution")
+        if acc["t"].size:
+            bx.semilogy(acc["t"], np.maximum(acc["free_end_acceleration_error"], 1e-300),
+                        color="C2", marker=".", gid="free-end-acceleration-error",
+                        label=r"$|a - a_{pseudo}| / |a_{pseudo}|$ at s = 0")
+        else:
+            bx.text(0.5, 0.5, "not compared: the data need s = 0 and 3 frames", ha="center",
+                    va="center", transform=bx.transAxes)
+        bx.axhline(E, color="C3", ls=":", lw=1.0, gid="E", label=f"E = {E:.3g}")
+        bx.set_title("(b) free-end acceleration error, and E")
+        name = "tension_error" if "tension_error" in fr else "length_error"
+        cx.plot(t, fr[name], color="C4", gid=name.replace("_", "-"))
+        cx.set_ylabel(f"{name.replace('_', ' ')} [{units(c, 'frames', name)}]")
+        cx.set_title("(c) " + ("tension error" if name == "tension_error" else
+                               "length error (no sigma in the data)"))
+        norm = mpl.colors.Normalize(float(t[0]), float(t[-1]) if t[-1] > t[0] else t[0] + 1)
+        for i in snapshot_indices(t.size, 9):
+            col = mpl.colormaps[CMAP](norm(t[i]))
+            dx.plot(g["x_pseudo"][i], g["y_pseudo"][i], color=col, ls="--", lw=0.9,
+                    gid=f"pseudo-snapshot-{i}")
+            dx.plot(g["x"][i], g["y"][i], color=col, lw=1.3, gid=f"data-snapshot-{i}")
+        dx.set_aspect("equal", adjustable="datalim")
+        dx.set_title("(d) data (solid), pseudosolution (dashed)")
+        for a in (ax, bx, cx):
+            a.set_xlabel(label("t", units(c, "frames", "t")))
+            if a.get_legend_handles_labels()[0]:
+                a.legend(loc="best", frameon=False)
+        for a in (ax, bx, cx, dx):
+            a.grid(True, lw=0.3, alpha=0.5)
+        fig.suptitle(f"{c.attrs['source']} against the pseudosolution: kink "
+                     f"{float(c.attrs['kink']):.4g} rad, E = {E:.3g}, scene {c.attrs['scene']}")
+    return fig
+
+
+def figures(c: Contents) -> dict[str, Figure]:
+    """{"compare": the figure}, if the file holds a comparison."""
+    return {"compare": compare_figure(c)} if "frames" in c and "nodes" in c else {}
