@@ -90,16 +90,23 @@ def check_motion(m: Motion) -> None:
 
 
 def check_domain(m: Motion, model: Model) -> None:
-    """Raise DataError unless every s is in [0, L], every t in (-T, T), and at every frame
-    the polygon through the points is as long as s[-1] - s[0] to LENGTH_TOLERANCE L."""
+    """Raise DataError unless every s is in [0, L] and t in (-T, T), and the data are a
+    string of length L: they reach the towed end (s[-1] >= L - max(LENGTH_TOLERANCE L,
+    the last spacing of s)), and at every frame the polygon through the points is as long
+    as the arc s[0]..s[-1] it samples, to LENGTH_TOLERANCE L (inextensibility)."""
     L, T = model.params.length, model.half_window
     for name, s in (("s", m.s), ("s of sigma", m.s_sigma)):
         if s is not None and (s[0] < -S_SLACK * L or s[-1] > L * (1 + S_SLACK)):
             raise DataError(f"{m.source}: {name} runs from {s[0]!r} to {s[-1]!r}, outside "
-                            f"[0, L] = [0, {L!r}]")
+                            f"[0, L] = [0, {L!r}]: is --length right?")
     if m.t[0] <= -T or m.t[-1] >= T:
         raise DataError(f"{m.source}: t runs from {m.t[0]!r} to {m.t[-1]!r}, outside the "
                         f"pseudosolution's open window (-T, T) = ({-T:.6g}, {T:.6g})")
+    gap = max(LENGTH_TOLERANCE * L, float(m.s[-1] - m.s[-2]) if m.s.size > 1 else 0.0)
+    if m.s[-1] < L - gap:
+        raise DataError(f"{m.source}: s ends at {m.s[-1]!r}, short of the towed end s = L "
+                        f"= {L!r}: the data are not a string of length L (is --length "
+                        "right?)")
     err = length_error(m, L)
     i = int(np.argmax(np.abs(err)))
     if abs(err[i]) > LENGTH_TOLERANCE:
@@ -107,7 +114,7 @@ def check_domain(m: Motion, model: Model) -> None:
         raise DataError(
             f"{m.source}: at t = {m.t[i]!r} the string from s = {m.s[0]!r} to {m.s[-1]!r} "
             f"is {got:.6g} long, not {m.s[-1] - m.s[0]:.6g} (tolerance "
-            f"{LENGTH_TOLERANCE:g} L, L = {L!r}): is --length right?")
+            f"{LENGTH_TOLERANCE:g} L): the data are not an inextensible string of length L")
 
 
 def length_error(m: Motion, length: float) -> FloatArray:
