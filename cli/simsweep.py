@@ -24,10 +24,22 @@ import click
 SPLICE_COLUMNS = ("kink", "c", "d2", "phi_e", "E")
 
 
-def _worker_init() -> None:
-    # Ctrl-C reaches the whole process group: the parent alone handles it (and stops the
-    # workers), so the workers do not each print a KeyboardInterrupt traceback
+def _worker_init(lifeline: Any) -> None:
+    """Ctrl-C reaches the whole process group: the parent alone handles it (and stops the
+    workers), so the workers do not each print a KeyboardInterrupt traceback. And a worker
+    ends itself when the sweep's process is gone (killed, say): ``lifeline`` is the read
+    end of a pipe whose write end only that process holds, so it reads EOF then. Without
+    this an orphaned worker (and the forkserver) would wait for tasks forever."""
+    import threading
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    def watch() -> None:
+        with contextlib.suppress(EOFError, OSError):
+            lifeline.recv()
+        os._exit(1)
+
+    threading.Thread(target=watch, name="stringsplice-lifeline", daemon=True).start()
 
 
 @contextlib.contextmanager
@@ -60,7 +72,9 @@ def executor(workers: int, scheduler: str | None) -> Iterator[Any]:
     # hold threads), with the simulation code imported once there
     ctx = multiprocessing.get_context("forkserver")
     ctx.set_forkserver_preload(["stringsplice.kinksweep"])
-    pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init)
+    lifeline, keep = ctx.Pipe(duplex=False)
+    pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init,
+                               initargs=(lifeline,))
     try:
         yield pool
     except BaseException:
@@ -68,6 +82,9 @@ def executor(workers: int, scheduler: str | None) -> Iterator[Any]:
         raise
     else:
         pool.shutdown(wait=True)
+    finally:
+        keep.close()  # the workers are done (or stopped): nothing to keep alive
+        lifeline.close()
 
 
 def _stop(pool: Any) -> None:
@@ -117,13 +134,16 @@ def run(tasks: list[Any], *, workers: int, scheduler: str | None, output: str | 
         force: bool, header: dict[str, Any]) -> tuple[dict[int, dict[str, Any]], list[Any]]:
     """Run the tasks not finished already (with -o: those not in the sidecar); return every
     finished row by grid index, and the failures."""
-    from stringsplice.io.partial import PartialSweep
+    from stringsplice.io.partial import PartialMismatch, PartialSweep
     from stringsplice.kinksweep import sweep_kinks
 
     with contextlib.ExitStack() as stack:
         partial = None
         if output is not None:
-            partial = stack.enter_context(PartialSweep(output, header, force))
+            try:
+                partial = stack.enter_context(PartialSweep(output, header, force))
+            except PartialMismatch as e:
+                raise click.BadParameter(str(e), param_hint="'-o' / '--output'") from None
         rows: dict[int, dict[str, Any]] = dict(partial.rows) if partial else {}
         todo = [t for t in tasks if t.index not in rows]
         report = Progress(len(tasks), len(tasks) - len(todo))

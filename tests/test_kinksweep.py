@@ -1,0 +1,190 @@
+"""`sweep --simulate`: identical numbers on 1 and 2 workers and on a local Dask cluster, a
+failing kink reported without losing the others, bounded submission, and resuming."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import time
+from concurrent.futures import Executor, Future, ThreadPoolExecutor
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+import pytest
+from cli_support import executable, files_in, invoke, strict_json
+
+import stringsplice as ss
+from stringsplice.kinksweep import (
+    SIMULATED_COLUMNS,
+    KinkFailure,
+    KinkResult,
+    KinkTask,
+    SimulateOptions,
+    measure,
+    sweep_kinks,
+)
+
+GRID = ("--from", "0", "--to", "1.2", "--num", "4")
+SIM = ("--simulate", "--n", "10", "--frames", "21", "--sim-rtol", "1e-5", "--sim-atol", "1e-5")
+
+
+def rows(*extra: Any) -> list[dict[str, Any]]:
+    return strict_json(invoke("sweep", *GRID, *SIM, "--json", *extra).stdout)["rows"]
+
+
+@pytest.fixture(scope="module")
+def serial() -> list[dict[str, Any]]:
+    return rows("--workers", "1")
+
+
+def test_one_and_two_workers_agree_bit_for_bit(serial: list[dict[str, Any]]) -> None:
+    assert rows("--workers", "2") == serial
+    assert [r["kink"] for r in serial] == np.linspace(0, 1.2, 4).tolist()
+    assert all(set(SIMULATED_COLUMNS) <= set(r) for r in serial)
+
+
+@pytest.mark.parametrize("processes", [False, pytest.param(True, marks=pytest.mark.slow)])
+def test_a_local_dask_cluster_agrees(serial: list[dict[str, Any]], processes: bool) -> None:
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(host="127.0.0.1", n_workers=2, threads_per_worker=1,
+                                  processes=processes, protocol="tcp://",
+                                  dashboard_address=None) as cluster:
+        got = rows("--scheduler", cluster.scheduler_address)
+    assert got == serial
+
+
+def test_the_numbers_are_the_simulation_s(serial: list[dict[str, Any]]) -> None:
+    # the row of kink 0.4, against a direct simulate_model run with the same options
+    from stringsplice.simulate import simulate_model
+
+    k = serial[1]["kink"]
+    sim = simulate_model(ss.Pseudosolution.from_kink(k), n=10, frames=21, rtol=1e-5,
+                         atol=1e-5)
+    assert sim.t[10] == 0.0 or abs(sim.t[10]) < 1e-15
+    assert serial[1]["deviation_at_zero"] == float(sim.deviation[10])
+    assert serial[1]["max_deviation"] == float(np.max(sim.deviation))
+    assert serial[1]["E"] == sim.E
+
+
+def test_a_failing_kink_is_reported_and_the_others_kept() -> None:
+    p = ss.StringParams()
+    good = SimulateOptions(n=8, frames=5, rtol=1e-4, atol=1e-4)
+    bad = SimulateOptions(n=1, frames=5)  # a chain of one link is refused
+    tasks = [KinkTask(0, 0.0, p, "sym", good), KinkTask(1, 0.2, p, "sym", bad),
+             KinkTask(2, 0.4, p, "sym", good)]
+    with ThreadPoolExecutor(2) as ex:
+        out = sorted(sweep_kinks(tasks, ex), key=lambda r: r.index)
+    assert [type(r) for r in out] == [KinkResult, KinkFailure, KinkResult]
+    assert isinstance(out[1], KinkFailure) and out[1].kink == 0.2
+    assert "ParameterError" in out[1].error
+    assert out[0] == measure(tasks[0])  # a thread pool changes nothing either
+
+
+class CountingExecutor(Executor):
+    """Runs each task at once, counting how many futures were ever outstanding."""
+
+    def __init__(self) -> None:
+        self.outstanding = self.most = 0
+
+    def submit(self, fn: Any, /, *args: Any, **kwargs: Any) -> Future[Any]:
+        fut: Future[Any] = Future()
+        self.outstanding += 1
+        self.most = max(self.most, self.outstanding)
+        fut.add_done_callback(lambda _: setattr(self, "outstanding", self.outstanding - 1))
+        fut.set_result(fn(*args, **kwargs))
+        return fut
+
+
+def test_submission_is_bounded() -> None:
+    p = ss.StringParams()
+    opts = SimulateOptions(n=4, frames=3, rtol=1e-3, atol=1e-3)
+    tasks = (KinkTask(i, 0.1 * i, p, "sym", opts) for i in range(7))
+    ex = CountingExecutor()
+    got = list(sweep_kinks(tasks, ex, in_flight=2))
+    assert len(got) == 7 and ex.most <= 2
+
+
+def test_options_need_simulate_and_odd_frames() -> None:
+    r = invoke("sweep", "--n", "10", ok=False)
+    assert r.exit_code == 2 and "--simulate only" in r.stderr
+    r = invoke("sweep", *GRID, *SIM[:-6], "--frames", "20", ok=False)
+    assert r.exit_code == 2 and "odd" in r.stderr
+
+
+RESUME = ("sweep", "--from", "0", "--to", "1.2", "--num", "6", "--simulate", "--n", "24",
+          "--frames", "11", "--sim-rtol", "1e-5", "--sim-atol", "1e-5", "--workers", "2")
+
+
+def _contents(path: Path) -> dict[str, Any]:
+    """Every dataset and attribute, but the creation time (and the history holding it)."""
+    out: dict[str, Any] = {}
+    with h5py.File(path) as f:
+        out.update({f"@{k}": v for k, v in f.attrs.items() if k not in ("created", "history")})
+        f.visititems(lambda n, o: out.__setitem__(n, o[()]) if isinstance(o, h5py.Dataset)
+                     else None)
+    return out
+
+
+def _same(a: dict[str, Any], b: dict[str, Any]) -> None:
+    assert a.keys() == b.keys()
+    for k in a:
+        np.testing.assert_array_equal(a[k], b[k], err_msg=k)
+
+
+@pytest.fixture(scope="module")
+def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
+    d = tmp_path_factory.mktemp("whole")
+    r = subprocess.run([executable(), *RESUME, "-o", "out.h5"], cwd=d, capture_output=True,
+                       text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert files_in(d) == ["out.h5"]  # the sidecar is gone
+    return _contents(d / "out.h5")
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, pytest.param(signal.SIGKILL,
+                                                               marks=pytest.mark.slow)])
+def test_an_interrupted_sweep_resumes_to_the_same_file(
+        tmp_path: Path, uninterrupted: dict[str, Any], sig: int) -> None:
+    side = tmp_path / ".out.h5.partial"
+    proc = subprocess.Popen([executable(), *RESUME, "-o", "out.h5"], cwd=tmp_path,
+                            stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 60
+    while not (side.exists() and side.read_text().count("\n") >= 3):  # header + 2 rows
+        assert proc.poll() is None and time.monotonic() < deadline, "finished too soon"
+        time.sleep(0.01)
+    proc.send_signal(sig)
+    _, err = proc.communicate(timeout=60)
+    assert proc.returncode != 0 and "Traceback" not in err, err
+    assert not (tmp_path / "out.h5").exists()
+    done = [json.loads(line) for line in side.read_text().splitlines()[1:]]
+    assert 2 <= len(done) < 6
+    r = subprocess.run([executable(), *RESUME, "-o", "out.h5"], cwd=tmp_path,
+                       capture_output=True, text=True, timeout=120)
+    assert r.returncode == 0, r.stderr
+    assert f"resuming, {len(done)} of 6 kinks already done" in r.stderr
+    assert files_in(tmp_path) == ["out.h5"]
+    _same(_contents(tmp_path / "out.h5"), uninterrupted)
+
+
+def test_a_torn_last_line_is_dropped_and_another_sweep_refused(tmp_path: Path) -> None:
+    from stringsplice.io.partial import PartialMismatch, PartialSweep
+
+    header = {"grid": [0, 1, 3]}
+    with PartialSweep(tmp_path / "o.h5", header) as p:
+        p.add({"index": 0, "value": 0.1})
+        p.add({"index": 1, "value": float("nan")})
+    side = tmp_path / ".o.h5.partial"
+    side.write_text(side.read_text() + '{"index": 2, "val')  # a kill mid-write
+    with PartialSweep(tmp_path / "o.h5", header) as p:
+        assert sorted(p.rows) == [0, 1] and p.rows[0]["value"] == 0.1
+        assert np.isnan(p.rows[1]["value"])
+    assert side.read_text().count("\n") == 3 and side.read_text().endswith("\n")
+    with pytest.raises(PartialMismatch, match="different sweep"):
+        with PartialSweep(tmp_path / "o.h5", {"grid": [0, 1, 4]}):
+            pass
+    r = invoke("sweep", *GRID, *SIM, "-o", tmp_path / "o.h5", ok=False)
+    assert r.exit_code == 2 and "different sweep" in r.stderr
