@@ -12,7 +12,6 @@ from cli_support import invoke, strict_json
 
 import stringsplice as ss
 from stringsplice.compare import Motion, compare_motion
-from stringsplice.errors import DataError
 
 FAST = ("--n", "12", "--frames", "9", "--rtol", "1e-6", "--atol", "1e-6")
 KINK = 0.3

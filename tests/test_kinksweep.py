@@ -4,7 +4,6 @@ failing kink reported without losing the others, bounded submission, and resumin
 from __future__ import annotations
 
 import json
-import os
 import signal
 import subprocess
 import time
