@@ -203,3 +203,19 @@ def test_usage() -> None:
     assert r.exit_code == 2 and "--kink" in r.stderr
     r = invoke("compare", __file__, "--kink", "0", "--n", "5", ok=False)
     assert r.exit_code == 2 and "--chain" in r.stderr
+
+
+def test_the_docs_script_makes_a_file_compare_reads(tmp_path: Path,
+                                                    monkeypatch: pytest.MonkeyPatch) -> None:
+    doc = (Path(__file__).resolve().parents[1] / "docs" / "compare.md").read_text()
+    script = doc.split("```python\n", 1)[1].split("```", 1)[0]
+    monkeypatch.chdir(tmp_path)
+    exec(compile(script, "docs/compare.md", "exec"), {})
+    got = strict_json(invoke("compare", tmp_path / "theirs.h5", "--group", "run1",
+                             "--kink", "0.3", "--json").stdout)
+    sim = ss.Pseudosolution.from_kink(0.3)
+    from stringsplice.simulate import simulate_model
+
+    run = simulate_model(sim, n=50, frames=41, rtol=1e-6, atol=1e-6)
+    assert abs(got["max_deviation"] - float(np.max(run.deviation))) <= 1e-12
+    assert got["frames"] == 41 and got["max_tension_error"] is not None

@@ -92,5 +92,8 @@ def sweep_figure(c: Contents) -> Figure:
 
 
 def figures(c: Contents) -> dict[str, Figure]:
-    """{"sweep": the figure}, if the file holds a sweep."""
-    return {"sweep": sweep_figure(c)} if "sweep" in c else {}
+    """{"sweep": the figure}, if the file holds a sweep (and "true-error", plot.kinks,
+    if it holds sweep --simulate's columns)."""
+    from . import kinks
+
+    return {"sweep": sweep_figure(c), **kinks.figures(c)} if "sweep" in c else {}

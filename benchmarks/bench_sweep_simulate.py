@@ -1,0 +1,54 @@
+"""Speed-up of ``sweep --simulate`` on 2 worker processes against 1, in one run.
+
+    python benchmarks/bench_sweep_simulate.py            # N = 100 (a few minutes)
+    python benchmarks/bench_sweep_simulate.py --n 200
+
+Runs ``stringsplice sweep --simulate --from 0 --to 1.2 --num 25 --n N --json`` with
+--workers 1 and --workers 2, alternately, ``--repeat`` times each, checks that the rows are
+identical, and prints the wall times, the speed-up (median of the pairs' ratios) and the
+load average, since other processes on the machine take cores from the workers.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import statistics
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+EXE = Path(sys.executable).parent / "stringsplice"
+
+
+def timed(n: int, workers: int) -> tuple[float, list[dict]]:
+    args = [str(EXE), "sweep", "--simulate", "--from", "0", "--to", "1.2", "--num", "25",
+            "--n", str(n), "--json", "--workers", str(workers)]
+    start = time.perf_counter()
+    r = subprocess.run(args, capture_output=True, text=True, check=True)
+    return time.perf_counter() - start, json.loads(r.stdout)["rows"]
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--n", type=int, default=100)
+    ap.add_argument("--repeat", type=int, default=1)
+    args = ap.parse_args()
+    ratios = []
+    for i in range(args.repeat):
+        load = os.getloadavg()[0]
+        t1, rows1 = timed(args.n, 1)
+        t2, rows2 = timed(args.n, 2)
+        assert rows1 == rows2, "1 and 2 workers disagree"
+        ratios.append(t1 / t2)
+        print(f"run {i + 1}: N = {args.n}, 25 kinks: --workers 1 {t1:.1f} s, --workers 2 "
+              f"{t2:.1f} s, speed-up {t1 / t2:.2f}x (load average before: {load:.2f}, "
+              f"after: {os.getloadavg()[0]:.2f}, on {os.cpu_count()} cores)")
+    print(f"speed-up, median of {len(ratios)}: {statistics.median(ratios):.2f}x; rows "
+          "identical")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,70 @@
+"""The true error against the kink (``sweep --simulate`` files, and docs/kinks.md).
+
+(a) the chain's deviation from the pseudosolution, max_s |X_chain - X_ps| / L, at t = 0
+and over the window; (b) the free end's acceleration error |a_chain - a_ps| / |a_ps| (the
+median over t0 + 0.05 T <= t < 0) beside E (eq. properr): both are relative errors of the
+end's acceleration. E's minimum and each curve's least grid kink are marked. Error bars,
+if given, are the difference from a coarser chain (docs/kinks.md).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from ..io.reader import Contents
+from .style import label, style
+
+PANELS = (("deviation_at_zero", "C0", "at t = 0"), ("max_deviation", "C1", "max over the window"))
+
+
+def true_error_figure(kink: np.ndarray, E: np.ndarray, cols: Mapping[str, np.ndarray],
+                      e_min: float | None = None,
+                      bars: Mapping[str, np.ndarray] | None = None,
+                      title: str = "") -> Figure:
+    """The two panels of the module docstring; ``bars`` by column name (or None)."""
+    bars = bars or {}
+    with style():
+        fig = Figure(figsize=(9.0, 3.8), layout="constrained")
+        ax, bx = fig.subplots(1, 2)
+        for name, col, text in PANELS:
+            ax.errorbar(kink, cols[name], yerr=bars.get(name), color=col, marker=".",
+                        capsize=2, lw=1.0, gid=name, label=text)
+        ax.set_ylabel(r"$\max_s |X_{chain} - X_{pseudo}| / L$")
+        ax.set_title("(a) the chain against the pseudosolution", loc="left")
+        name = "free_end_acceleration_error"
+        bx.errorbar(kink, cols[name], yerr=bars.get(name), color="C2", marker=".",
+                    capsize=2, lw=1.0, gid=name,
+                    label=r"$|a_{chain} - a_{pseudo}| / |a_{pseudo}|$ at $s = 0$")
+        bx.plot(kink, E, color="k", lw=1.2, gid="E", label="E (eq. properr)")
+        bx.set_yscale("log")
+        bx.set_title("(b) the free end's acceleration error, and E", loc="left")
+        for a, names in ((ax, [p[0] for p in PANELS]), (bx, [name])):
+            for n in names:
+                v = np.asarray(cols[n])
+                if np.isfinite(v).any():
+                    i = int(np.nanargmin(v))
+                    a.plot([kink[i]], [v[i]], "o", mfc="none", color="C3", ms=8,
+                           gid=f"{n}-least")
+            if e_min is not None and kink[0] <= e_min <= kink[-1]:
+                a.axvline(e_min, color="C3", ls="--", lw=0.8, gid="E-minimum")
+            a.set_xlabel(label("kink", "rad", "kink"))
+            a.grid(True, lw=0.3, alpha=0.5)
+            a.legend(loc="best", frameon=False)
+        if title:
+            fig.suptitle(title)
+    return fig
+
+
+def figures(c: Contents) -> dict[str, Figure]:
+    """{"true-error": the figure}, if the sweep file holds simulated columns."""
+    g = c.groups.get("sweep", {})
+    if "deviation_at_zero" not in g:
+        return {}
+    a = c.attrs
+    title = (f"True error against the kink: chains of N = {a.get('simulate_n')} links, "
+             f"scene {a.get('scene')}")
+    return {"true-error": true_error_figure(g["kink"], g["E"], g,
+                                            float(a["minimum_kink"]), title=title)}
