@@ -241,13 +241,15 @@ def options_of(o: dict[str, Any]) -> Any:
     gained that this command passes through by name)."""
     from stringsplice.kinksweep import SimulateOptions
 
-    extra = tuple((k, o[k]) for k in EXTRA_OPTIONS if o.get(k) is not None)
+    extra = tuple((k, float(o[k]) if k == "grading" else o[k]) for k in EXTRA_OPTIONS
+                  if o.get(k) is not None)
     return SimulateOptions(n=o["n"], frames=o["frames"], rtol=float(o["sim_rtol"]),
                            atol=float(o["sim_atol"]), end_mass=o["end_mass"], extra=extra)
 
 
-#: Options of simulate_model that this command passes through when given (issue 8's).
-EXTRA_OPTIONS: tuple[str, ...] = ()
+#: Options of simulate_model passed through by name when given (the integrator, the link
+#: grading and the start model, where simulate_model has them); absent: its own defaults.
+EXTRA_OPTIONS: tuple[str, ...] = ("integrator", "grading", "start")
 
 
 def identity(o: dict[str, Any], options: Any) -> dict[str, Any]:
@@ -301,15 +303,16 @@ def simulated_sweep(o: dict[str, Any], header: dict[str, Any], attrs: dict[str, 
 SIMULATE_ONLY = {"scene": "--scene", "mu": "--mu", "mu_tilde": "--mu-tilde",
                  "length": "--length", "n": "--n", "frames": "--frames",
                  "sim_rtol": "--sim-rtol", "sim_atol": "--sim-atol", "end_mass": "--end-mass",
-                 "workers": "--workers", "scheduler": "--scheduler"}
+                 "workers": "--workers", "scheduler": "--scheduler",
+                 "integrator": "--integrator", "grading": "--grading", "start": "--start"}
 CONFIG_KEYS = ("simulate", "scene", "mu", "mu_tilde", "length", "n", "frames", "sim_rtol",
-               "sim_atol", "end_mass", "workers")
+               "sim_atol", "end_mass", "workers", *EXTRA_OPTIONS)
 
 
 def simulate_options(f: Any) -> Any:
     """The options ``sweep`` gains for --simulate (the string's and simulate's, and where
     the kinks run)."""
-    from .options import POSITIVE, length_opt, mu_opt, mu_tilde_opt, scene_opt
+    from .options import NUMBER, POSITIVE, length_opt, mu_opt, mu_tilde_opt, scene_opt
 
     opts = [
         click.option("--simulate", is_flag=True, default=False,
@@ -328,6 +331,12 @@ def simulate_options(f: Any) -> Any:
                      help="With --simulate: the integrator's absolute tolerance."),
         click.option("--end-mass", type=click.Choice(["half", "full"]), default="half",
                      show_default=True, help="With --simulate: mass of the end nodes."),
+        click.option("--integrator", type=click.Choice(["rattle", "dop853"]), default=None,
+                     help="With --simulate: simulate's time stepper [default: simulate's]."),
+        click.option("--grading", type=NUMBER, default=None,
+                     help="With --simulate: simulate's link grading [default: simulate's]."),
+        click.option("--start", type=click.Choice(["mass", "links"]), default=None,
+                     help="With --simulate: simulate's start model [default: simulate's]."),
         click.option("--workers", type=click.IntRange(min=1), default=None,
                      show_default="one per core",
                      help="With --simulate: worker processes (1: in this process)."),
@@ -353,6 +362,17 @@ def check_usage(o: dict[str, Any], given: set[str]) -> None:
     if o["frames"] % 2 == 0:
         raise click.UsageError(f"--frames must be odd with --simulate (t = 0 is the middle "
                                f"frame), got {o['frames']}.")
+    extra = [k for k in EXTRA_OPTIONS if o.get(k) is not None]
+    if extra:
+        import inspect
+
+        from stringsplice.simulate import simulate_model
+
+        known = inspect.signature(simulate_model).parameters
+        missing = [SIMULATE_ONLY[k] for k in extra if k not in known]
+        if missing:
+            raise click.UsageError(f"{missing[0]}: this stringsplice's simulate has no such "
+                                   "option.")
     if o["workers"] is not None and o["scheduler"] is not None:
         raise click.UsageError("--workers and --scheduler are exclusive: the scheduler's "
                                "cluster decides how many workers run.")

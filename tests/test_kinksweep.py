@@ -187,3 +187,20 @@ def test_a_torn_last_line_is_dropped_and_another_sweep_refused(tmp_path: Path) -
             pass
     r = invoke("sweep", *GRID, *SIM, "-o", tmp_path / "o.h5", ok=False)
     assert r.exit_code == 2 and "different sweep" in r.stderr
+
+
+def test_simulate_options_pass_through_when_simulate_has_them() -> None:
+    import inspect
+
+    from stringsplice.simulate import simulate_model
+
+    args = ("sweep", "--from", "0.2", "--to", "0.2", "--num", "1", *SIM, "--workers", "1",
+            "--start", "links", "--json")
+    if "start" not in inspect.signature(simulate_model).parameters:
+        r = invoke(*args, ok=False)
+        assert r.exit_code == 2 and "--start" in r.stderr
+        return
+    got = strict_json(invoke(*args).stdout)["rows"][0]
+    want = measure(KinkTask(0, 0.2, ss.StringParams(), "sym", SimulateOptions(
+        n=10, frames=21, rtol=1e-5, atol=1e-5, extra=(("start", "links"),))))
+    assert got["deviation_at_zero"] == want.deviation_at_zero
