@@ -223,6 +223,16 @@ def write_file(output: str, table: list[dict[str, Any]], kinks: Any, attrs: dict
         sidecar_path(output).unlink()
 
 
+def summary_line(header: dict[str, Any]) -> str:
+    """One line: the grid, E's minimum, and where the true errors are least."""
+    g, m = header["grid"], header["minimum"]
+    parts = [f"{g['num']} kinks from {g['from']!r} to {g['to']!r}; E is least, "
+             f"{m['E']:.6g}, at kink {m['kink']:.6g}"]
+    parts += [f"{name} is least, {v['value']:.4g}, at grid kink {v['kink']:.6g}"
+              for name, v in header["least"].items()]
+    return "; ".join(parts)
+
+
 def least(table: list[dict[str, Any]]) -> dict[str, Any]:
     """For each simulated error, the grid kink where it is least (and the value)."""
     import math
@@ -292,6 +302,8 @@ def simulated_sweep(o: dict[str, Any], header: dict[str, Any], attrs: dict[str, 
         write_file(o["output"], table, kinks, file_attrs, o["force"])
     if o["output"] is None or how != "table":
         emit(table, header, how)
+    else:  # as the plain sweep: a summary line
+        click.echo(summary_line(header))
     if o["output"] is not None:
         click.echo(f"wrote {o['output']}", err=True)
     if failures:

@@ -204,3 +204,23 @@ def test_simulate_options_pass_through_when_simulate_has_them() -> None:
     want = measure(KinkTask(0, 0.2, ss.StringParams(), "sym", SimulateOptions(
         n=10, frames=21, rtol=1e-5, atol=1e-5, extra=(("start", "links"),))))
     assert got["deviation_at_zero"] == want.deviation_at_zero
+
+
+def test_the_file_holds_the_rows_and_plots_them(tmp_path: Path,
+                                                serial: list[dict[str, Any]]) -> None:
+    from stringsplice.io import read
+    from stringsplice.plot import RENDERERS
+
+    out = tmp_path / "true.h5"
+    r = invoke("sweep", *GRID, *SIM, "--workers", "1", "-o", out)
+    assert r.stdout.count("\n") == 1 and "deviation_at_zero is least" in r.stdout
+    c = read(out)
+    g = c.groups["sweep"]
+    for name in ("kink", "E", *SIMULATED_COLUMNS):
+        np.testing.assert_array_equal(g[name], [row[name] for row in serial], err_msg=name)
+    assert c.attrs["simulate_n"] == 10 and c.attrs["scene"] == "sym"
+    figs = RENDERERS["sweep"](c)
+    assert set(figs) == {"sweep", "true-error"}
+    lines = {ln.get_gid(): ln for ax in figs["true-error"].axes for ln in ax.lines}
+    np.testing.assert_array_equal(lines["E"].get_ydata(), g["E"])
+    assert files_in(tmp_path) == ["true.h5"]
