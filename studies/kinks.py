@@ -42,12 +42,17 @@ JSON_OUT = ROOT / "studies" / "kinks.json"
 DOC = ROOT / "docs" / "kinks.md"
 FIG = ROOT / "docs" / "img" / "kinks-true-error.png"
 MEASURES = ("deviation_at_zero", "max_deviation", "free_end_acceleration_error")
+#: 1 / (2^p - 1) for p = 0.5, the smallest convergence order docs/simulation.md observed:
+#: a bar |v_2N - v_N| times this bounds v_2N's error even at that order.
+CONSERVATIVE = 1.0 / (2.0**0.5 - 1.0)
 
 
-def run(n: int, kinks: list[float], workers: int) -> list[dict[str, Any]]:
+def run(n: int, kinks: list[float], workers: int,
+        extra: tuple[tuple[str, Any], ...] = ()) -> list[dict[str, Any]]:
     """One resolution: every kink's KinkResult as a dict, in grid order."""
     p = ss.StringParams()
-    tasks = [KinkTask(i, k, p, "sym", SimulateOptions(n=n)) for i, k in enumerate(kinks)]
+    opts = SimulateOptions(n=n, extra=extra)
+    tasks = [KinkTask(i, k, p, "sym", opts) for i, k in enumerate(kinks)]
     out: dict[int, dict[str, Any]] = {}
     with ProcessPoolExecutor(workers) as ex:
         for r in sweep_kinks(tasks, ex, in_flight=2 * workers):
@@ -58,14 +63,16 @@ def run(n: int, kinks: list[float], workers: int) -> list[dict[str, Any]]:
     return [out[i] for i in range(len(kinks))]
 
 
-def study(n: int, num: int, workers: int) -> dict[str, Any]:
+def study(n: int, num: int, workers: int,
+          extra: tuple[tuple[str, Any], ...] = ()) -> dict[str, Any]:
     kinks = np.linspace(0.0, 1.2, num).tolist()
     start = time.perf_counter()
-    coarse, fine = run(n, kinks, workers), run(2 * n, kinks, workers)
+    coarse, fine = run(n, kinks, workers, extra), run(2 * n, kinks, workers, extra)
     best = ss.error_minimum()
     return {
         "n": [n, 2 * n], "kinks": kinks, "workers": workers, "scene": "sym",
-        "options": SimulateOptions(n=2 * n).kwargs(), "columns": list(SIMULATED_COLUMNS),
+        "options": SimulateOptions(n=2 * n, extra=extra).kwargs(),
+        "columns": list(SIMULATED_COLUMNS),
         "coarse": coarse, "fine": fine, "E_minimum": {"kink": best.kink, "E": best.E},
         "wall_time": time.perf_counter() - start,
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python "
@@ -80,23 +87,26 @@ def analyse(d: dict[str, Any]) -> dict[str, Any]:
     k = np.array(d["kinks"])
     E = np.array([r["E"] for r in d["fine"]])
     near = int(np.argmin(np.abs(k - d["E_minimum"]["kink"])))
-    out: dict[str, Any] = {"near": near, "E_least": int(np.argmin(E))}
+    out: dict[str, Any] = {"near": near, "E_least": int(np.argmin(E)),
+                           "E_spread": float(E[0] - d["E_minimum"]["E"])}
     for m in MEASURES:
         v = np.array([r[m] for r in d["fine"]])
         bar = np.abs(v - np.array([r[m] for r in d["coarse"]]))
         i = int(np.argmin(v))
         gap = float(v[near] - v[i])
+        tie = (v - CONSERVATIVE * bar) <= v[i] + CONSERVATIVE * bar[i]
         out[m] = {"least": i, "kink": float(k[i]), "value": float(v[i]),
                   "bar": float(bar[i]), "at_E_min": float(v[near]),
                   "bar_at_E_min": float(bar[near]), "gap": gap,
-                  "resolved": bool(gap > bar[i] + bar[near]),
+                  "resolved": bool(gap > CONSERVATIVE * (bar[i] + bar[near])),
+                  "ties": [float(x) for x in k[tie]],
                   "rank": [int(j) for j in np.argsort(v, kind="stable")]}
     out["E_rank"] = [int(j) for j in np.argsort(E, kind="stable")]
     return out
 
 
 def _pm(v: float, bar: float) -> str:
-    return f"{v:.4f} ± {bar:.4f}"
+    return f"{v:.4f} ± {bar:.1g}"
 
 
 def render(d: dict[str, Any]) -> str:
@@ -133,7 +143,9 @@ def render(d: dict[str, Any]) -> str:
         f"{d['options']['frames']} frames, scene {d['scene']}, mu = 1, mu_tilde = 16/9, "
         f"L = 1; {len(k)} kinks from {k[0]:g} to {k[-1]:g} rad. Values are N = {n2}'s; "
         f"the bars are |v_{n2} - v_{n1}|, the error estimate of a first-order method "
-        "(docs/simulation.md: the chain converges at about first order in these scenes). "
+        "(docs/simulation.md: the chain converges at about first order in these scenes; a "
+        f"verdict below holds even with bars {CONSERVATIVE:.2f} times as large, the bound "
+        "for order 0.5, the slowest seen there). "
         f"{d['workers']} worker processes, {d['wall_time']:.0f} s; {d['machine']}.",
         "",
         "Reproduce: `python -m studies.kinks --n " + str(n1) + "` (or, for one "
@@ -149,13 +161,36 @@ def render(d: dict[str, Any]) -> str:
         r = a[m]
         verdict = ("more than the bars" if r["resolved"] else
                    "within the bars: not resolved at these N")
+        ties = ", ".join(f"{x:.3g}" for x in r["ties"])
         lines.append(
             f"* **{names[m]}** is least at kink {r['kink']:.3g} rad: "
-            f"{_pm(r['value'], r['bar'])}. At the grid kink nearest E's minimum "
+            f"{_pm(r['value'], r['bar'])} (indistinguishable from it within the "
+            f"conservative bars: kinks {ties}). At the grid kink nearest E's minimum "
             f"({k[a['near']]:.3g} rad) it is {_pm(r['at_E_min'], r['bar_at_E_min'])}, "
             f"{r['gap']:+.4f} from the least, {verdict}.")
+    lines += ["", _verdict(a, k, em["kink"])]
     lines += _ranking(a, k) + ["", *_table(d, a)]
     return "\n".join(lines) + "\n"
+
+
+def _verdict(a: dict[str, Any], k: list[float], e_kink: float) -> str:
+    """Is E's minimum also the real one? One paragraph, from the analysis."""
+    below = all(a[m]["kink"] < e_kink and a[m]["resolved"] for m in MEASURES)
+    if not below:
+        return ("E's minimum and the real error's least kink are not told apart by every "
+                "measure at these N (above).")
+    least = ", ".join(f"{a[m]['kink']:.3g}" for m in MEASURES)
+    ties = ", ".join(f"{max(a[m]['ties']):.3g}" for m in MEASURES)
+    return (f"**Is E's minimum near 1/3 rad also the real one? No.** By every measure the "
+            f"real error is least at the smallest kinks (the least grid kinks: {least}, in "
+            f"the order above; within the conservative bars, kinks up to {ties} tie with "
+            "them), continuous tangents (kink 0) among them, and at the kink nearest E's "
+            "minimum it is larger by more than the bars, even taken "
+            f"{CONSERVATIVE:.2f} times as large (the bound for convergence of order 0.5, "
+            "the slowest docs/simulation.md observed). While E falls by only "
+            f"{a['E_spread']:.4f} from kink 0 to its minimum, the real errors grow with the "
+            "kink: E's shallow minimum is not where the pseudosolution agrees best with the "
+            "string.")
 
 
 def _ranking(a: dict[str, Any], k: list[float]) -> list[str]:
@@ -170,7 +205,9 @@ def _ranking(a: dict[str, Any], k: list[float]) -> list[str]:
         "",
         "How the ranking changes between start models (`start=\"mass\"` against "
         "`start=\"links\"`, which arrive with the new integrator) is not measured here: "
-        "rerun this study with each start model once they are merged.",
+        "once they are merged, `python -m studies.kinks --start mass` and `--start links` "
+        "write studies/kinks-mass.json and kinks-links.json and print each one's five best "
+        "kinks.",
     ]
 
 
@@ -204,7 +241,18 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=len(os.sched_getaffinity(0)))
     ap.add_argument("--render", action="store_true",
                     help="only rewrite docs/kinks.md and the figure from the JSON")
+    ap.add_argument("--start", choices=["mass", "links"], default=None,
+                    help="simulate_model's start model (where it has one), into "
+                         "studies/kinks-START.json only: compare the rankings by hand")
     args = ap.parse_args()
+    if args.start is not None:  # a side run for the start-model question: JSON only
+        d = study(args.n, args.num, args.workers, (("start", args.start),))
+        out = JSON_OUT.with_name(f"kinks-{args.start}.json")
+        out.write_text(json.dumps(d, indent=1, sort_keys=True) + "\n")
+        print(f"wrote {out}; best kinks by deviation at t = 0: "
+              f"{[d['kinks'][j] for j in analyse(d)['deviation_at_zero']['rank'][:5]]}",
+              file=sys.stderr)
+        return
     if args.render:
         d = json.loads(JSON_OUT.read_text())
     else:
