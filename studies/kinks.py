@@ -180,11 +180,13 @@ def _verdict(a: dict[str, Any], k: list[float], e_kink: float) -> str:
         return ("E's minimum and the real error's least kink are not told apart by every "
                 "measure at these N (above).")
     least = ", ".join(f"{a[m]['kink']:.3g}" for m in MEASURES)
+    zero = sum(k[0] in a[m]["ties"] for m in MEASURES)
     ties = ", ".join(f"{max(a[m]['ties']):.3g}" for m in MEASURES)
     return (f"**Is E's minimum near 1/3 rad also the real one? No.** By every measure the "
             f"real error is least at the smallest kinks (the least grid kinks: {least}, in "
             f"the order above; within the conservative bars, kinks up to {ties} tie with "
-            "them), continuous tangents (kink 0) among them, and at the kink nearest E's "
+            f"them; continuous tangents, kink {k[0]:g}, are among them for {zero} of the "
+            f"{len(MEASURES)}), and at the kink nearest E's "
             "minimum it is larger by more than the bars, even taken "
             f"{CONSERVATIVE:.2f} times as large (the bound for convergence of order 0.5, "
             "the slowest docs/simulation.md observed). While E falls by only "
