@@ -130,8 +130,12 @@ def run_task(task: KinkTask) -> KinkResult | KinkFailure:
     try:
         return measure(task)
     except Exception as e:  # noqa: BLE001 - reported to the user, with the kink
-        why = str(e).splitlines()[0] if str(e) else ""
-        return KinkFailure(task.index, task.kink, f"{type(e).__name__}: {why}")
+        return _failure(task, e)
+
+
+def _failure(task: KinkTask, e: BaseException) -> KinkFailure:
+    why = str(e).splitlines()[0] if str(e) else ""
+    return KinkFailure(task.index, task.kink, f"{type(e).__name__}: {why}")
 
 
 def sweep_kinks(tasks: Iterable[KinkTask], executor: Executor | None = None, *,
@@ -139,27 +143,35 @@ def sweep_kinks(tasks: Iterable[KinkTask], executor: Executor | None = None, *,
     """Run every task, yielding results in the order they complete.
 
     ``executor=None`` runs them one after another in this process. Otherwise at most
-    ``in_flight`` tasks (default: twice the CPU count) are submitted ahead. Closing the
-    generator early (an interrupt) cancels the tasks not yet started.
+    ``in_flight`` tasks (default: twice the CPU count) are submitted ahead. A task whose
+    worker died (a broken process pool, a lost dask worker) comes back as a KinkFailure
+    too. Closing the generator early (an interrupt) cancels the tasks not yet started.
     """
     if executor is None:
         for task in tasks:
             yield run_task(task)
         return
     limit = max(1, in_flight or 2 * (os.cpu_count() or 1))
-    pending: set[Future[KinkResult | KinkFailure]] = set()
+    pending: dict[Future[KinkResult | KinkFailure], KinkTask] = {}
     queue = iter(tasks)
     try:
         while True:
             for task in queue:
-                pending.add(executor.submit(run_task, task))
+                try:
+                    pending[executor.submit(run_task, task)] = task
+                except Exception as e:  # noqa: BLE001 - e.g. a pool a dead worker broke
+                    yield _failure(task, e)
                 if len(pending) >= limit:
                     break
             if not pending:
                 return
-            done, pending = wait(pending, return_when=FIRST_COMPLETED)
-            for fut in sorted(done, key=lambda f: f.result().index):
-                yield fut.result()
+            done, _ = wait(pending, return_when=FIRST_COMPLETED)
+            for fut in sorted(done, key=lambda f: pending[f].index):
+                task = pending.pop(fut)
+                try:
+                    yield fut.result()
+                except Exception as e:  # noqa: BLE001 - the worker died, or dask failed
+                    yield _failure(task, e)
     finally:
         for fut in pending:
             fut.cancel()

@@ -224,3 +224,25 @@ def test_the_file_holds_the_rows_and_plots_them(tmp_path: Path,
     lines = {ln.get_gid(): ln for ax in figs["true-error"].axes for ln in ax.lines}
     np.testing.assert_array_equal(lines["E"].get_ydata(), g["E"])
     assert files_in(tmp_path) == ["true.h5"]
+
+
+class DyingExecutor(CountingExecutor):
+    """As CountingExecutor, but the task of kink 0.2 dies with its worker."""
+
+    def submit(self, fn: Any, /, *args: Any, **kwargs: Any) -> Future[Any]:
+        if args[0].kink == 0.2:
+            from concurrent.futures.process import BrokenProcessPool
+
+            fut: Future[Any] = Future()
+            fut.set_exception(BrokenProcessPool("a worker was killed"))
+            return fut
+        return super().submit(fn, *args, **kwargs)
+
+
+def test_a_worker_that_dies_fails_its_kink_only() -> None:
+    p = ss.StringParams()
+    opts = SimulateOptions(n=4, frames=3, rtol=1e-3, atol=1e-3)
+    tasks = [KinkTask(i, k, p, "sym", opts) for i, k in enumerate((0.0, 0.2, 0.4))]
+    out = sorted(sweep_kinks(tasks, DyingExecutor()), key=lambda r: r.index)
+    assert [type(r) for r in out] == [KinkResult, KinkFailure, KinkResult]
+    assert isinstance(out[1], KinkFailure) and "BrokenProcessPool" in out[1].error
