@@ -6,7 +6,9 @@
 Runs ``stringsplice sweep --simulate --from 0 --to 1.2 --num 25 --n N --json`` with
 --workers 1 and --workers 2, alternately, ``--repeat`` times each, checks that the rows are
 identical, and prints the wall times, the speed-up (median of the pairs' ratios) and the
-load average, since other processes on the machine take cores from the workers.
+load average, since other processes on the machine take cores from the workers. A control
+beside each pair, the same pure-Python busy loop on 1 process and on 2, shows what speed-up
+the machine itself offered at that moment: if it is near 1, another load had the cores.
 """
 
 from __future__ import annotations
@@ -31,6 +33,27 @@ def timed(n: int, workers: int) -> tuple[float, list[dict]]:
     return time.perf_counter() - start, json.loads(r.stdout)["rows"]
 
 
+def _burn(n: int) -> int:
+    total = 0
+    for i in range(n):
+        total += i * i
+    return total
+
+
+def control(n: int = 4_000_000) -> float:
+    """The machine's own 2-process speed-up on 4 equal busy loops."""
+    from concurrent.futures import ProcessPoolExecutor
+
+    start = time.perf_counter()
+    for _ in range(4):
+        _burn(n)
+    one = time.perf_counter() - start
+    start = time.perf_counter()
+    with ProcessPoolExecutor(2) as ex:
+        list(ex.map(_burn, [n] * 4))
+    return one / (time.perf_counter() - start)
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=100)
@@ -45,7 +68,8 @@ def main() -> None:
         ratios.append(t1 / t2)
         print(f"run {i + 1}: N = {args.n}, 25 kinks: --workers 1 {t1:.1f} s, --workers 2 "
               f"{t2:.1f} s, speed-up {t1 / t2:.2f}x (load average before: {load:.2f}, "
-              f"after: {os.getloadavg()[0]:.2f}, on {os.cpu_count()} cores)")
+              f"after: {os.getloadavg()[0]:.2f}, on {os.cpu_count()} cores; the machine's "
+              f"own 2-process speed-up just then: {control():.2f}x)", flush=True)
     print(f"speed-up, median of {len(ratios)}: {statistics.median(ratios):.2f}x; rows "
           "identical")
 
