@@ -7,28 +7,12 @@ from typing import Any
 
 import click
 
-from .options import (
-    POSITIVE,
-    apply_config,
-    check_output,
-    command_line,
-    config_opt,
-    dumps,
-    force_opt,
-    format_value,
-    handle_errors,
-    json_opt,
-    kink_opt,
-    length_opt,
-    mu_opt,
-    mu_tilde_opt,
-    output_opt,
-    scene_opt,
-    where,
-)
+from .config import config_opt, given, where
+from .errors import check_output, handle_errors
+from .options import force_opt, json_opt, kink_opt, output_opt, scene_opt, string_opts
+from .output import command_line, dumps, format_value
+from .types import POSITIVE, Numeral
 
-CONFIG_KEYS = ("kink", "scene", "mu", "mu_tilde", "length", "group", "chain", "n", "rtol",
-               "atol", "end_mass")
 #: What the summary reports, in order, with units (the names simulate uses where they match).
 SUMMARY: tuple[tuple[str, str, str], ...] = (
     ("kink", "rad", "jump in tangent angle at the splice"),
@@ -65,9 +49,7 @@ FROM_FILE = ("kink", "scene", "mu", "mu_tilde", "length")
               help="HDF5 (or netCDF) group holding t, s, x, y [, sigma] (default: the root).")
 @kink_opt
 @scene_opt
-@mu_opt
-@mu_tilde_opt
-@length_opt
+@string_opts
 @click.option("--chain", is_flag=True, default=False,
               help="Also run our chain on the data's frames (evenly spaced) and compare all "
                    "three motions.")
@@ -85,7 +67,10 @@ FROM_FILE = ("kink", "scene", "mu", "mu_tilde", "length")
 @config_opt
 @click.pass_context
 @handle_errors
-def compare(ctx: click.Context, **kwargs: Any) -> None:
+def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | None,
+            scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral, chain: bool, n: int,
+            rtol: Numeral, atol: Numeral, end_mass: str, as_json: bool, output: str | None,
+            force: bool) -> None:
     """Compare the motion of the string in DATA with the pseudosolution of --kink at the
     same (t, s) points: the deviation max_s |X - X_pseudo| / L against t, at the free end
     too, the free end's acceleration error beside E, and the tension error if DATA holds
@@ -105,32 +90,35 @@ def compare(ctx: click.Context, **kwargs: Any) -> None:
     """
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")  # as simulate: one BLAS thread for the chain
-    config = kwargs.pop("config")
-    o, typed, configured = apply_config(ctx, kwargs, CONFIG_KEYS, config)
-    chain_only = [k for k in ("n", "rtol", "atol", "end_mass") if k in typed | configured]
-    if chain_only and not o["chain"]:
-        raise click.UsageError(f"{where(ctx, chain_only[0], typed)} applies to --chain only.")
-    check_output(o["output"], o["force"])
+    chain_only = [k for k in ("n", "rtol", "atol", "end_mass") if given(ctx, k)]
+    if chain_only and not chain:
+        raise click.UsageError(f"{where(ctx, chain_only[0])} applies to --chain only.")
+    check_output(output, force)
+    o: dict[str, Any] = {
+        "data": data, "group": group, "kink": kink, "scene": scene, "mu": mu,
+        "mu_tilde": mu_tilde, "length": length, "chain": chain, "n": n, "rtol": rtol,
+        "atol": atol, "end_mass": end_mass, "as_json": as_json, "output": output,
+        "force": force}
 
     from stringsplice.errors import DataError
     from stringsplice.io.external import file_defaults, read_motion
 
-    for k, v in file_defaults(o["data"]).items():
-        if k not in typed | configured:
+    for k, v in file_defaults(data).items():
+        if not given(ctx, k):
             o[k] = v
     if o["kink"] is None:
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config); only "
                                "a stringsplice simulate file carries its own.")
-    model = _model(ctx, o, typed)
+    model = _model(ctx, o)
     try:
-        motion = read_motion(o["data"], o["group"])
-        result, chain = _compare(model, motion, o)
+        motion = read_motion(data, group)
+        result, ours = _compare(model, motion, o)
     except DataError as e:
         raise click.BadParameter(str(e), param_hint="'DATA'") from None
-    _report(result, chain, model, o)
+    _report(result, ours, model, o)
 
 
-def _model(ctx: click.Context, o: dict[str, Any], typed: set[str]) -> Any:
+def _model(ctx: click.Context, o: dict[str, Any]) -> Any:
     from stringsplice.errors import KinkOutOfRange
     from stringsplice.params import StringParams
     from stringsplice.pseudosolution import Pseudosolution
@@ -139,7 +127,7 @@ def _model(ctx: click.Context, o: dict[str, Any], typed: set[str]) -> Any:
     try:
         return Pseudosolution.from_kink(float(o["kink"]), params, o["scene"])
     except KinkOutOfRange as e:
-        hint = where(ctx, "kink", typed) if "kink" in typed else "the file's 'kink'"
+        hint = where(ctx, "kink") if given(ctx, "kink") else "the file's 'kink'"
         raise click.BadParameter(str(e), param_hint=hint) from None
 
 

@@ -189,7 +189,7 @@ def columns() -> tuple[str, ...]:
 
 def emit(table: list[dict[str, Any]], header: dict[str, Any], how: str) -> None:
     """Print the rows: "json" (one object, the header's keys and "rows"), "csv" or a table."""
-    from .options import dumps
+    from .output import dumps
 
     cols = columns()
     if how == "json":
@@ -270,20 +270,23 @@ def identity(o: dict[str, Any], options: Any) -> dict[str, Any]:
             "length": float(o["length"]), "simulate": options.kwargs()}
 
 
-def simulated_sweep(o: dict[str, Any], header: dict[str, Any], attrs: dict[str, Any],
-                    kinks: Any) -> None:
-    """The body of ``sweep --simulate`` after the grid and E's minimum are known:
-    ``header`` is the JSON header so far, ``attrs`` the file's root attributes so far."""
+def simulated_sweep(args: Any, sim: dict[str, Any], kinks: Any, header: dict[str, Any],
+                    minimum_attrs: dict[str, Any]) -> None:
+    """The body of ``sweep --simulate`` once the grid (``args``, cli.sweep.SweepArgs; the
+    kinks) and E's minimum are known: ``header`` is the plain sweep's JSON header,
+    ``minimum_attrs`` its file attributes for the minimum."""
     from stringsplice.kinksweep import KinkTask
     from stringsplice.params import StringParams
 
+    o = {**sim, "kink_from": args.kink_from, "kink_to": args.kink_to, "num": args.num,
+         "output": args.output, "force": args.force}
     options = options_of(o)
     params = StringParams(float(o["mu"]), float(o["mu_tilde"]), float(o["length"]))
     tasks = [KinkTask(i, k, params, o["scene"], options) for i, k in enumerate(kinks.tolist())]
     ident = identity(o, options)
-    workers = o["workers"] or default_workers()
-    rows, failures = run(tasks, workers=workers, scheduler=o["scheduler"],
-                         output=o["output"], force=o["force"], header=ident)
+    rows, failures = run(tasks, workers=o["workers"] or default_workers(),
+                         scheduler=o["scheduler"], output=o["output"], force=o["force"],
+                         header=ident)
     table = table_rows(kinks, rows)
     header = {**header, **{k: v for k, v in ident.items() if k != "grid"},
               "least": least(table), "failed": [f.kink for f in failures]}
@@ -294,12 +297,10 @@ def simulated_sweep(o: dict[str, Any], header: dict[str, Any], attrs: dict[str, 
             f"{len(failures)} of {len(tasks)} kinks failed (on stderr above); the "
             f"{len(rows)} finished are kept in {str(sidecar_path(o['output']))!r}: rerun "
             "the same command to retry the others")
-    how = "json" if o["as_json"] else "csv" if o["as_csv"] else "table"
     if o["output"] is not None:
-        file_attrs = {**attrs, "scene": o["scene"], "mu": float(o["mu"]),
-                      "mu_tilde": float(o["mu_tilde"]), "length": float(o["length"]),
-                      **{f"simulate_{k}": v for k, v in options.kwargs().items()}}
-        write_file(o["output"], table, kinks, file_attrs, o["force"])
+        write_file(o["output"], table, kinks, file_attrs(o, options, minimum_attrs),
+                   o["force"])
+    how = "json" if args.as_json else "csv" if args.as_csv else "table"
     if o["output"] is None or how != "table":
         emit(table, header, how)
     else:  # as the plain sweep: a summary line
@@ -309,6 +310,18 @@ def simulated_sweep(o: dict[str, Any], header: dict[str, Any], attrs: dict[str, 
     if failures:
         raise click.ClickException(f"{len(failures)} of {len(tasks)} kinks failed "
                                    "(on stderr above; their values are NaN)")
+
+
+def file_attrs(o: dict[str, Any], options: Any, minimum_attrs: dict[str, Any]
+               ) -> dict[str, Any]:
+    """The sweep file's root attributes: the plain sweep's, the string, simulate's options."""
+    from .output import command_line
+
+    return {"command_line": command_line(), "precision": "double",
+            "kink_from": o["kink_from"], "kink_to": o["kink_to"], "num": o["num"],
+            **minimum_attrs, "scene": o["scene"], "mu": float(o["mu"]),
+            "mu_tilde": float(o["mu_tilde"]), "length": float(o["length"]),
+            **{f"simulate_{k}": v for k, v in options.kwargs().items()}}
 
 
 #: Options that mean something only with --simulate (name -> flag, for the message).
@@ -324,7 +337,8 @@ CONFIG_KEYS = ("simulate", "scene", "mu", "mu_tilde", "length", "n", "frames", "
 def simulate_options(f: Any) -> Any:
     """The options ``sweep`` gains for --simulate (the string's and simulate's, and where
     the kinks run)."""
-    from .options import NUMBER, POSITIVE, length_opt, mu_opt, mu_tilde_opt, scene_opt
+    from .options import length_opt, mu_opt, mu_tilde_opt, scene_opt
+    from .types import NUMBER, POSITIVE
 
     opts = [
         click.option("--simulate", is_flag=True, default=False,
@@ -362,18 +376,31 @@ def simulate_options(f: Any) -> Any:
     return f
 
 
-def check_usage(o: dict[str, Any], given: set[str]) -> None:
-    """Refuse simulate's options without --simulate, and --simulate with what it cannot do."""
+def check_usage(ctx: click.Context, o: dict[str, Any], precision: str) -> None:
+    """Refuse simulate's options without --simulate, and --simulate with what it cannot
+    do; with --simulate, one BLAS thread per process (set before numpy loads)."""
+    from .config import given
+
     if not o["simulate"]:
-        stray = [flag for name, flag in SIMULATE_ONLY.items() if name in given]
+        stray = [flag for name, flag in SIMULATE_ONLY.items() if given(ctx, name)]
         if stray:
             raise click.UsageError(f"{stray[0]} applies to --simulate only.")
         return
-    if o["precision"] != "double":
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")  # the processes are the parallelism
+    if precision != "double":
         raise click.UsageError("--simulate runs in double precision: leave out --precision.")
     if o["frames"] % 2 == 0:
         raise click.UsageError(f"--frames must be odd with --simulate (t = 0 is the middle "
                                f"frame), got {o['frames']}.")
+    _check_extra(o)
+    if o["workers"] is not None and o["scheduler"] is not None:
+        raise click.UsageError("--workers and --scheduler are exclusive: the scheduler's "
+                               "cluster decides how many workers run.")
+
+
+def _check_extra(o: dict[str, Any]) -> None:
+    """A usage error for an option this stringsplice's simulate_model does not have."""
     extra = [k for k in EXTRA_OPTIONS if o.get(k) is not None]
     if extra:
         import inspect
@@ -385,6 +412,3 @@ def check_usage(o: dict[str, Any], given: set[str]) -> None:
         if missing:
             raise click.UsageError(f"{missing[0]}: this stringsplice's simulate has no such "
                                    "option.")
-    if o["workers"] is not None and o["scheduler"] is not None:
-        raise click.UsageError("--workers and --scheduler are exclusive: the scheduler's "
-                               "cluster decides how many workers run.")

@@ -246,3 +246,18 @@ def test_a_worker_that_dies_fails_its_kink_only() -> None:
     out = sorted(sweep_kinks(tasks, DyingExecutor()), key=lambda r: r.index)
     assert [type(r) for r in out] == [KinkResult, KinkFailure, KinkResult]
     assert isinstance(out[1], KinkFailure) and "BrokenProcessPool" in out[1].error
+
+
+def test_nothing_imports_dask_unless_asked() -> None:
+    import sys as _sys
+
+    code = ("import sys\n"
+            "from stringsplice.cli.main import cli\n"
+            "from click.testing import CliRunner\n"
+            "r = CliRunner().invoke(cli, ['sweep', '--simulate', '--num', '1', '--n', '4', "
+            "'--frames', '3', '--sim-rtol', '1e-3', '--sim-atol', '1e-3', '--workers', '1'])\n"
+            "assert r.exit_code == 0, r.output\n"
+            "assert not {'dask', 'distributed'} & set(sys.modules), 'dask imported'\n")
+    r = subprocess.run([_sys.executable, "-c", code], capture_output=True, text=True,
+                       timeout=120)
+    assert r.returncode == 0, r.stderr
