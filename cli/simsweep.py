@@ -145,7 +145,9 @@ def run(tasks: list[Any], *, workers: int, scheduler: str | None, output: str | 
             except PartialMismatch as e:
                 raise click.BadParameter(str(e), param_hint="'-o' / '--output'") from None
         rows: dict[int, dict[str, Any]] = dict(partial.rows) if partial else {}
-        todo = [t for t in tasks if t.index not in rows]
+        # the larger kinks first: their runs take longest (about twice the steps at 1.2
+        # rad as at 0), so starting them early leaves no long task alone at the end
+        todo = sorted((t for t in tasks if t.index not in rows), key=lambda t: -t.kink)
         report = Progress(len(tasks), len(tasks) - len(todo))
         pool = stack.enter_context(executor(min(workers, max(1, len(todo))), scheduler))
         failures = []
