@@ -52,6 +52,7 @@ def executor(workers: int, scheduler: str | None) -> Iterator[Any]:
         except ModuleNotFoundError:
             raise click.UsageError("--scheduler needs Dask: pip install "
                                    "'stringsplice[dask]'") from None
+        _check_address(scheduler)
         try:
             client = Client(scheduler, timeout=10, set_as_default=False)
         except (OSError, TimeoutError, ValueError) as e:
@@ -85,6 +86,20 @@ def executor(workers: int, scheduler: str | None) -> Iterator[Any]:
     finally:
         keep.close()  # the workers are done (or stopped): nothing to keep alive
         lifeline.close()
+
+
+def _check_address(address: str) -> None:
+    """A usage error for a scheduler address dask cannot parse (before a Client is made: a
+    half-made one hangs for 20 s at exit, closing itself)."""
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        scheme, location = parse_address(address)
+        if scheme in ("tcp", "tls"):
+            parse_host_port(location)
+    except ValueError as e:
+        raise click.BadParameter(f"{address!r} is not a scheduler address ({e}); write "
+                                 "tcp://HOST:PORT", param_hint="'--scheduler'") from None
 
 
 def _stop(pool: Any) -> None:

@@ -261,3 +261,10 @@ def test_nothing_imports_dask_unless_asked() -> None:
     r = subprocess.run([_sys.executable, "-c", code], capture_output=True, text=True,
                        timeout=120)
     assert r.returncode == 0, r.stderr
+
+
+def test_a_malformed_scheduler_address_is_a_usage_error() -> None:
+    pytest.importorskip("distributed")
+    r = invoke("sweep", *GRID, *SIM, "--scheduler", "nonsense", ok=False)
+    assert r.exit_code == 2 and "tcp://HOST:PORT" in r.stderr
+    assert r.stderr.count("\n") == 1
