@@ -52,7 +52,6 @@ def executor(workers: int, scheduler: str | None) -> Iterator[Any]:
         except ModuleNotFoundError:
             raise click.UsageError("--scheduler needs Dask: pip install "
                                    "'stringsplice[dask]'") from None
-        _check_address(scheduler)
         try:
             client = Client(scheduler, timeout=10, set_as_default=False)
         except (OSError, TimeoutError, ValueError) as e:
@@ -91,7 +90,11 @@ def executor(workers: int, scheduler: str | None) -> Iterator[Any]:
 def _check_address(address: str) -> None:
     """A usage error for a scheduler address dask cannot parse (before a Client is made: a
     half-made one hangs for 20 s at exit, closing itself)."""
-    from distributed.comm.addressing import parse_address, parse_host_port
+    try:
+        from distributed.comm.addressing import parse_address, parse_host_port
+    except ModuleNotFoundError:
+        raise click.UsageError("--scheduler needs Dask: pip install "
+                               "'stringsplice[dask]'") from None
 
     try:
         scheme, location = parse_address(address)
@@ -414,6 +417,8 @@ def check_usage(ctx: click.Context, o: dict[str, Any], precision: str) -> None:
     if o["workers"] is not None and o["scheduler"] is not None:
         raise click.UsageError("--workers and --scheduler are exclusive: the scheduler's "
                                "cluster decides how many workers run.")
+    if o["scheduler"] is not None:
+        _check_address(o["scheduler"])
 
 
 def _check_extra(o: dict[str, Any]) -> None:

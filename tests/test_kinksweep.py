@@ -263,8 +263,10 @@ def test_nothing_imports_dask_unless_asked() -> None:
     assert r.returncode == 0, r.stderr
 
 
-def test_a_malformed_scheduler_address_is_a_usage_error() -> None:
+def test_a_malformed_scheduler_address_is_a_usage_error(tmp_path: Path) -> None:
     pytest.importorskip("distributed")
-    r = invoke("sweep", *GRID, *SIM, "--scheduler", "nonsense", ok=False)
+    r = invoke("sweep", *GRID, *SIM, "--scheduler", "nonsense", "-o", tmp_path / "o.h5",
+               ok=False)
     assert r.exit_code == 2 and "tcp://HOST:PORT" in r.stderr
     assert r.stderr.count("\n") == 1
+    assert files_in(tmp_path) == []  # refused before any sidecar
