@@ -152,7 +152,7 @@ def run(tasks: list[Any], *, workers: int, scheduler: str | None, output: str | 
         force: bool, header: dict[str, Any]) -> tuple[dict[int, dict[str, Any]], list[Any]]:
     """Run the tasks not finished already (with -o: those not in the sidecar); return every
     finished row by grid index, and the failures."""
-    from stringsplice.io.partial import PartialMismatch, PartialSweep
+    from stringsplice.io.partial import PartialBusy, PartialMismatch, PartialSweep
     from stringsplice.kinksweep import sweep_kinks
 
     with contextlib.ExitStack() as stack:
@@ -162,6 +162,8 @@ def run(tasks: list[Any], *, workers: int, scheduler: str | None, output: str | 
                 partial = stack.enter_context(PartialSweep(output, header, force))
             except PartialMismatch as e:
                 raise click.BadParameter(str(e), param_hint="'-o' / '--output'") from None
+            except PartialBusy as e:
+                raise click.ClickException(str(e)) from None
         rows: dict[int, dict[str, Any]] = dict(partial.rows) if partial else {}
         # the larger kinks first: their runs take longest (about twice the steps at 1.2
         # rad as at 0), so starting them early leaves no long task alone at the end
@@ -231,7 +233,7 @@ def write_file(output: str, table: list[dict[str, Any]], kinks: Any, attrs: dict
     sidecar goes."""
     import numpy as np
 
-    from stringsplice.io.partial import sidecar_path
+    from stringsplice.io.partial import discard
     from stringsplice.io.sweep import SweepWriter
     from stringsplice.kinksweep import SIMULATED_COLUMNS
     from stringsplice.splice import solve
@@ -239,8 +241,7 @@ def write_file(output: str, table: list[dict[str, Any]], kinks: Any, attrs: dict
     with SweepWriter(output, len(table), attrs, force=force, extra=SIMULATED_COLUMNS) as w:
         w.write(0, solve(kinks))
         w.write_columns(0, {n: np.array([r[n] for r in table]) for n in SIMULATED_COLUMNS})
-    with contextlib.suppress(FileNotFoundError):
-        sidecar_path(output).unlink()
+    discard(output)
 
 
 def summary_line(header: dict[str, Any]) -> str:

@@ -185,6 +185,12 @@ def test_a_torn_last_line_is_dropped_and_another_sweep_refused(tmp_path: Path) -
     with pytest.raises(PartialMismatch, match="different sweep"):
         with PartialSweep(tmp_path / "o.h5", {"grid": [0, 1, 4]}):
             pass
+    from stringsplice.io.partial import PartialBusy
+
+    with PartialSweep(tmp_path / "o.h5", header):  # a second sweep of the same output
+        with pytest.raises(PartialBusy, match="another sweep"):
+            with PartialSweep(tmp_path / "o.h5", header):
+                pass
     r = invoke("sweep", *GRID, *SIM, "-o", tmp_path / "o.h5", ok=False)
     assert r.exit_code == 2 and "different sweep" in r.stderr
 

@@ -7,7 +7,9 @@ line is a header naming the sweep (grid, string, scene, simulate options). A rer
 same output and the same header reads the rows back, skips those kinks, and appends the
 rest; a different header is refused (another sweep's rows must never mix in). When every
 kink is done the output is written whole, atomically (``new_file``), and only then is the
-sidecar removed. A line cut short by a kill is dropped on reading, and the sidecar is
+sidecar removed (:func:`discard`). While a sweep runs it holds an exclusive lock (flock) on
+``DIR/.FILE.partial.lock``, so a second sweep with the same output is refused, not mixed
+in. A line cut short by a kill is dropped on reading, and the sidecar is
 rewritten without it (a temporary file, fsynced, ``os.replace``: the conventions of
 :mod:`.atomic`) before anything is appended. Floats are written as repr (they round-trip
 exactly), NaN as null.
@@ -32,10 +34,27 @@ class PartialMismatch(OutputPathError):
     """The sidecar holds rows of a different sweep (other grid, string or options)."""
 
 
+class PartialBusy(OutputPathError):
+    """Another sweep with the same output is running (it holds the sidecar's lock)."""
+
+
 def sidecar_path(target: str | os.PathLike[str]) -> Path:
     """``DIR/.NAME.partial`` for the output ``DIR/NAME``."""
     p = Path(target)
     return p.parent / f".{p.name}{SUFFIX}"
+
+
+def lock_path(target: str | os.PathLike[str]) -> Path:
+    """``DIR/.NAME.partial.lock``: held (flock) by the sweep writing ``DIR/NAME``."""
+    side = sidecar_path(target)
+    return side.with_name(side.name + ".lock")
+
+
+def discard(target: str | os.PathLike[str]) -> None:
+    """Remove the sidecar and its lock file (once the output is in place)."""
+    for p in (sidecar_path(target), lock_path(target)):
+        with contextlib.suppress(FileNotFoundError):
+            p.unlink()
 
 
 def _encode(row: dict[str, Any]) -> str:
@@ -66,11 +85,35 @@ class PartialSweep:
 
     def __enter__(self) -> PartialSweep:
         check_output_path(self.target, self.force)
-        if self.path.exists() and not self.force:
-            self.rows = self._read()
-        self._rewrite()  # header and good rows only: a torn last line is gone
-        self._f = open(self.path, "a", encoding="utf-8")  # noqa: SIM115 (closed in __exit__)
+        self._lock()
+        try:
+            if self.path.exists() and not self.force:
+                self.rows = self._read()
+            self._rewrite()  # header and good rows only: a torn last line is gone
+            self._f = open(self.path, "a", encoding="utf-8")  # noqa: SIM115 (in _close)
+        except BaseException:
+            self._unlock()
+            raise
         return self
+
+    def _lock(self) -> None:
+        """Hold ``DIR/.FILE.partial.lock`` (flock, exclusive): one sweep per output at a
+        time; the lock goes with the process, however it ends (the file stays, hidden,
+        until :func:`discard`)."""
+        import fcntl
+
+        self._lockf = open(lock_path(self.target), "a")  # noqa: SIM115 (in _unlock)
+        try:
+            fcntl.flock(self._lockf.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            self._lockf.close()
+            raise PartialBusy(f"another sweep is writing {str(self.target)!r} (its finished "
+                              f"kinks go to {str(self.path)!r}); wait for it") from None
+
+    def _unlock(self) -> None:
+        lockf = getattr(self, "_lockf", None)
+        if lockf is not None and not lockf.closed:
+            lockf.close()  # closing releases the flock
 
     def _read(self) -> dict[int, dict[str, Any]]:
         with open(self.path, encoding="utf-8") as f:
@@ -114,16 +157,12 @@ class PartialSweep:
         os.fsync(self._f.fileno())
         self.rows[int(row["index"])] = _decode(json.loads(_encode(row)))
 
-    def remove(self) -> None:
-        """Delete the sidecar (after the output is in place)."""
-        self._close()
-        with contextlib.suppress(FileNotFoundError):
-            self.path.unlink()
 
     def _close(self) -> None:
         if self._f is not None:
             self._f.close()
             self._f = None
+        self._unlock()
 
     def __exit__(self, *exc: Any) -> None:
         self._close()
