@@ -22,6 +22,7 @@ COMMANDS: dict[str, str] = {
     "sweep": "sweep:sweep",
     "plot": "plot:plot",
     "simulate": "simulate:simulate",
+    "compare": "compare:compare",
 }
 
 

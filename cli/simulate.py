@@ -26,7 +26,7 @@ from .output import command_line, dumps, format_value, table
 from .types import NUMBER, POSITIVE, Numeral
 
 if TYPE_CHECKING:
-    from stringsplice.chain import EndMass
+    from stringsplice.chain import EndMass, Integrator, StartModel
 
 #: Times in the summary, shown also as t / T_half (the one convention for time).
 SUMMARY_TIMES = ("t0", "t1", "min_tension_t")
@@ -80,7 +80,8 @@ SUMMARY_TIMES = ("t0", "t1", "min_tension_t")
 @handle_errors
 def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, mu: Numeral,
              mu_tilde: Numeral, length: Numeral, n: int, t0: Numeral | None,
-             t1: Numeral | None, integrator: str, grading: Numeral, start: str,
+             t1: Numeral | None, integrator: Integrator, grading: Numeral,
+             start: StartModel,
              rtol: Numeral, atol: Numeral, frames: int,
              times: tuple[float, ...] | None, end_mass: EndMass, as_json: bool,
              output: str | None, force: bool) -> None:

@@ -17,6 +17,7 @@ from .config import config_opt, where
 from .errors import check_kink, check_output, handle_errors, needs
 from .options import digits_opt, force_opt, output_opt, precision_opt
 from .output import columns, command_line, format_value, json_rows, stream_json
+from .simsweep import check_usage, simulate_options, simulated_sweep
 from .types import NUMBER, POSITIVE, Numeral
 
 if TYPE_CHECKING:
@@ -74,6 +75,7 @@ class SweepArgs:
               help="Print one strict JSON object: the grid, the minimum and one row per kink.")
 @click.option("--csv", "as_csv", is_flag=True, default=False,
               help="Print CSV (header kink,c,d2,phi_e,E); the minimum goes to stderr.")
+@simulate_options
 @output_opt
 @force_opt
 @config_opt
@@ -81,7 +83,11 @@ class SweepArgs:
 @handle_errors
 def sweep(ctx: click.Context, kink_from: Numeral, kink_to: Numeral, num: int,
           rtol: Numeral | None, precision: Precision, digits: int, as_json: bool, as_csv: bool,
-          output: str | None, force: bool) -> None:
+          simulate: bool, scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral,
+          n: int, frames: int, sim_rtol: Numeral, sim_atol: Numeral, end_mass: str,
+          integrator: str | None, grading: Numeral | None, start: str | None,
+          workers: int | None, scheduler: str | None, output: str | None,
+          force: bool) -> None:
     """Solve every kink of an evenly spaced grid from --from to --to (inclusive) for c, d^2,
     phi_e and E, and locate the kink where E is least (by root-finding dE/dkink = 0, not
     the best grid point) to --rtol.
@@ -98,11 +104,25 @@ def sweep(ctx: click.Context, kink_from: Numeral, kink_to: Numeral, num: int,
       stringsplice sweep --num 1000000 -o sweep.h5
       stringsplice sweep --to 1.57 --num 1000 --csv > sweep.csv
       stringsplice sweep --config configs/sweep-E.toml -o sweep.h5
+      stringsplice sweep --simulate --from 0 --to 1.2 --num 25 --n 100 -o true-error.h5
+
+    With --simulate, every kink's chain is also simulated (stringsplice.kinksweep) in
+    worker processes, one per core (--workers), or on a Dask cluster (--scheduler);
+    finished kinks are kept beside -o's file, so rerunning an interrupted sweep resumes.
     """
     args = SweepArgs(kink_from, kink_to, num, rtol, precision, digits, as_json, as_csv,
                      output, force)
+    sim = {"simulate": simulate, "scene": scene, "mu": mu, "mu_tilde": mu_tilde,
+           "length": length, "n": n, "frames": frames, "sim_rtol": sim_rtol,
+           "sim_atol": sim_atol, "end_mass": end_mass, "integrator": integrator,
+           "grading": grading, "start": start, "workers": workers, "scheduler": scheduler}
+    check_usage(ctx, sim, precision)  # --simulate's options (cli/simsweep.py)
     validate(ctx, args)
     minimum = locate_minimum(ctx, args)
+    if simulate:
+        kinks = grid(args.kink_from, args.kink_to, args.num, 0, args.num)
+        return simulated_sweep(args, sim, kinks, _header(args, minimum),
+                               _minimum_attrs(minimum, None))
     emit(args, minimum, solve_chunks(args))
 
 

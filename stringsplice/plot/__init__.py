@@ -17,7 +17,7 @@ from collections.abc import Callable
 from matplotlib.figure import Figure
 
 from ..io.reader import Contents
-from . import simulate, solve, sweep
+from . import compare, simulate, solve, sweep
 from .animate import (
     GHOSTS,
     MOVIE_FORMATS,
@@ -47,6 +47,7 @@ RENDERERS: dict[str, Callable[[Contents], dict[str, Figure]]] = {
     "solve": solve.figures,
     "sweep": sweep.figures,
     "simulate": simulate.figures,
+    "compare": compare.figures,
 }
 
 __all__ = [
