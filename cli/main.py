@@ -9,10 +9,21 @@ To add a command, add one line to COMMANDS: ``"name": "module:function"``.
 
 from __future__ import annotations
 
+import contextlib
 import importlib
+import io
+import os
+import sys
 from typing import Any
 
-import click
+if os.path.basename(sys.argv[0] if sys.argv else "") == "stringsplice":
+    # the executable: take over SIGINT and SIGTERM before the slow imports (click), so
+    # that even an early Ctrl-C ends in "Aborted!" rather than a traceback
+    from stringsplice.io.atomic import install_signal_handlers as _install
+
+    _install()
+
+import click  # noqa: E402
 
 #: name -> "module of stringsplice.cli:click command". One line per command.
 COMMANDS: dict[str, str] = {
@@ -47,9 +58,6 @@ def _one_line(e: click.UsageError) -> UsageErrorLine:
 def silence_stdout() -> None:
     """After a broken pipe: point stdout at the null device, so that the interpreter's
     final flush of what is still buffered fails neither loudly nor with exit 120."""
-    import os
-    import sys
-
     try:
         fd = sys.stdout.fileno()
     except (AttributeError, OSError, ValueError):  # not a real file (CliRunner)
@@ -138,29 +146,93 @@ def cli() -> None:
     """
 
 
+class _Lost(io.RawIOBase):
+    """Where text for a closed stream goes: nowhere, but counted."""
+
+    def __init__(self) -> None:
+        super().__init__()
+        self.count = 0
+
+    def writable(self) -> bool:
+        return True
+
+    def write(self, data: Any) -> int:
+        n = len(memoryview(data).cast("B"))
+        self.count += n
+        return n
+
+
+#: stdout's and stderr's stand-ins when they were closed at start (``>&-``, ``2>&-``).
+LOST: dict[str, _Lost] = {}
+
+
+def guard_streams() -> None:
+    """Make closed standard streams harmless: a closed file descriptor 0, 1 or 2 gets
+    the null device (otherwise the next file opened, an HDF5 output, would take its
+    number, and a message would land in it), and a closed stdout or stderr becomes a
+    stream that drops (and counts) what is written to it. Errors never go to stdout."""
+    for fd, name in ((0, "stdin"), (1, "stdout"), (2, "stderr")):
+        try:
+            os.fstat(fd)
+            continue
+        except OSError:
+            pass
+        null = os.open(os.devnull, os.O_RDONLY if fd == 0 else os.O_WRONLY)
+        if null != fd:
+            os.dup2(null, fd)
+            os.close(null)
+        if fd:
+            LOST[name] = _Lost()
+            setattr(sys, name, io.TextIOWrapper(LOST[name], encoding="utf-8",  # type: ignore[arg-type]
+                                                errors="replace", write_through=True))
+
+
+def _exit_code(code: Any) -> Any:
+    """The final exit code: flush stdout (a closed pipe is 141, unless the command's files
+    are in place), then a lost interrupt, then output lost to a closed stdout."""
+    from stringsplice.io.atomic import interrupt_exit_code, written
+
+    try:
+        sys.stdout.flush()  # here, not at interpreter exit, so a closed pipe is caught
+    except (BrokenPipeError, OSError, ValueError) as e:
+        silence_stdout()
+        if code in (0, None) and not written():
+            code = BROKEN_PIPE_EXIT if isinstance(e, BrokenPipeError) else 1
+    if code == BROKEN_PIPE_EXIT and written():
+        code = 0  # the files are the product; only the report was lost (docs/cli.md)
+    lost = interrupt_exit_code()
+    if lost is not None and code in (0, None):
+        # the interrupt's exception was lost and nothing raised it again: still report it
+        if lost == 1:
+            _say("Aborted!")
+        code = lost
+    out = LOST.get("stdout")
+    if out is not None and out.count and code in (0, None) and not written():
+        _say("Error: stdout is closed: the output could not be written")
+        code = 1
+    return code
+
+
+def _say(line: str) -> None:
+    with contextlib.suppress(OSError, ValueError):
+        print(line, file=sys.stderr, flush=True)
+
+
 def main() -> None:
     """Entry point of the ``stringsplice`` executable."""
-    import sys
-
-    from stringsplice.io.atomic import install_signal_handlers, interrupt_exit_code
+    from stringsplice.io.atomic import install_signal_handlers, quiet_interrupts
 
     # SIGINT and SIGTERM unwind (temporary files are removed on the way out) and are also
-    # remembered, so one whose exception h5py's callbacks swallowed still stops the write
+    # remembered; inside h5py they only set the flag (stringsplice/io/atomic.py)
     install_signal_handlers()
+    guard_streams()
     try:
         cli(prog_name="stringsplice")
         code: Any = 0
     except SystemExit as e:
         code = e.code
-    try:
-        sys.stdout.flush()  # here, not at interpreter exit, so a closed pipe is caught
-    except BrokenPipeError:
-        silence_stdout()
-        code = BROKEN_PIPE_EXIT
-    lost = interrupt_exit_code()
-    if lost is not None and code in (0, None):
-        # the interrupt's exception was lost and nothing raised it again: still report it
-        if lost == 1:
-            click.echo("Aborted!", err=True)
-        code = lost
+    quiet_interrupts()  # from here on a signal only sets the flag: no traceback mid-exit
+    code = _exit_code(code)
+    with contextlib.suppress(OSError, ValueError):
+        sys.stderr.flush()
     sys.exit(code)

@@ -371,8 +371,9 @@ def _hand_made(path: Path, kind: str, attrs: dict[str, object],
     return path
 
 
-SOLVE_ATTRS = {"kink": 0.0, "c": 0.0, "d2": 2.4, "E": 1 / 6, "half_window": 4 / 3,
-               "scene": "sym"}
+SOLVE_ATTRS = {"kink": 0.0, "c": 0.0, "d2": 2.4, "phi_e": -1.0, "phi_b": -1.0, "E": 1 / 6,
+               "phase_shift": -2.0, "accel_prefactor": 0.7, "half_window": 4 / 3,
+               "mu": 1.0, "mu_tilde": 16 / 9, "length": 1.0, "scene": "sym"}
 XY = {"t": np.linspace(-1, 1, 3), "s": np.linspace(0, 1, 4), "x": np.zeros((3, 4)),
       "y": np.zeros((3, 4))}
 
@@ -385,7 +386,7 @@ XY = {"t": np.linspace(-1, 1, 3), "s": np.linspace(0, 1, 4), "x": np.zeros((3, 4
     ("solve", SOLVE_ATTRS, {"snapshots": {**XY, "sigma": np.zeros((3, 4))}},
      "missing dataset 'snapshots/s_m'"),
     ("solve", SOLVE_ATTRS, {"splice": {"t": np.linspace(-1, 1, 5)}},
-     "missing dataset 'splice/x'"),
+     "missing dataset 'splice/s_m'"),  # the layout's order: t, s_m, x, y
     ("sweep", {}, {"sweep": {"kink": np.linspace(0, 1, 3), "E": np.ones(3)}},
      "missing root attribute 'minimum_kink'"),
 ])

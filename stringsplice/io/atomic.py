@@ -1,28 +1,35 @@
-"""Output paths: the checks made before any work, and atomic replacement.
+"""Output paths: the checks made before any work, atomic claiming and replacement, and
+interrupts.
 
 Light on purpose (no numpy, no h5py): the command line refuses a bad ``-o`` at once.
-``atomic_path`` yields a temporary path in the target directory and moves it into place
-(fsync, ``os.replace``) only if the block succeeds; any exception, KeyboardInterrupt
-included, removes it and leaves an existing file untouched.
+``atomic_path`` yields a temporary path in the target directory, named
+``.NAME.~PID-TOKEN.tmp`` (NAME cut to 64 characters), and puts it in place only if the
+block succeeds: without ``force`` by a hard link (``os.link`` fails if the name is taken,
+so of many concurrent writers exactly one wins and the rest are refused), with ``force``
+by ``os.replace`` (the last writer wins; every file stays whole). Any exception,
+KeyboardInterrupt included, removes the temporary file and leaves an existing file
+untouched. A temporary file of this naming whose process is gone (``kill -9``, a power
+cut) is removed by the next write into that directory.
 
-Interrupts are also remembered, not only raised. A signal handler's exception can be lost:
-Python runs the handler wherever the main thread happens to be, and when that is a
-callback whose exceptions Python discards (h5py closes objects in weakref callbacks and
-``__dealloc__``), the KeyboardInterrupt or SystemExit vanishes and the write would go on
-and replace the file. :func:`install_signal_handlers` (the ``stringsplice`` executable
-calls it) makes SIGINT and SIGTERM also set a flag; :func:`check_interrupted`, called by
-``atomic_path`` before ``os.replace`` and by the writers between chunks, raises the
-interrupt again, so a swallowed one still leaves no file.
+Interrupts. SIGINT and SIGTERM set a flag (:func:`install_signal_handlers`); outside
+h5py they also raise at once, but inside :func:`deferred` (the HDF5 writers and the
+reader hold it while h5py objects live) they only set the flag, and the code raises it
+at safe points, between chunks and before the file is moved into place
+(:func:`check_interrupted`). An exception raised inside HDF5's callbacks or h5py's
+deallocators is lost or, worse, leaves HDF5 half torn down: freed later it segfaulted
+(exit 139) after Ctrl-C.
 """
 
 from __future__ import annotations
 
 import contextlib
+import errno
 import os
+import re
+import secrets
 import signal
 import stat
 import sys
-import tempfile
 from collections.abc import Iterator
 from pathlib import Path
 from types import FrameType
@@ -31,13 +38,17 @@ from typing import Any
 from ..errors import StringspliceError
 
 __all__ = ["OutputPathError", "OutputWriteError", "atomic_path", "check_interrupted",
-           "check_output_dir", "check_output_path", "install_signal_handlers",
-           "interrupt_exit_code"]
+           "check_output_dir", "check_output_path", "deferred", "install_signal_handlers",
+           "interrupt_exit_code", "quiet_interrupts", "remove_stale_temporaries", "written"]
 
 # ---------------------------------------------------------------------------- interrupts
 
 #: Signals received since start (or since clear_interrupts): the first one decides.
 _RECEIVED: list[int] = []
+#: Depth of :func:`deferred` blocks: while > 0 a signal only sets the flag.
+_DEFER = [0]
+#: Files put in place by :func:`atomic_path` in this process, in order.
+_WRITTEN: list[Path] = []
 
 
 def _interrupt(signum: int) -> BaseException:
@@ -49,10 +60,30 @@ def _interrupt(signum: int) -> BaseException:
 
 
 def on_signal(signum: int, frame: FrameType | None) -> None:
-    """Signal handler: remember the signal, then unwind as Ctrl-C does (so temporary files
-    are removed on the way out). If the exception is discarded, the flag remains."""
+    """Signal handler: remember the signal; unless inside :func:`deferred`, also unwind
+    as Ctrl-C does (so temporary files are removed on the way out)."""
     _RECEIVED.append(signum)
-    raise _interrupt(signum)
+    if _DEFER[0] == 0 and len(_RECEIVED) == 1:  # a second one: the first is unwinding
+        raise _interrupt(signum)
+
+
+def quiet_interrupts() -> None:
+    """From now on a signal only sets the flag (the command has finished; what is left is
+    reporting, which a traceback must not interrupt)."""
+    _DEFER[0] += 1
+
+
+@contextlib.contextmanager
+def deferred() -> Iterator[None]:
+    """A block in which SIGINT and SIGTERM only set the flag (h5py objects are alive: an
+    exception raised inside their callbacks can crash HDF5). The block calls
+    :func:`check_interrupted` at safe points; leaving it normally raises a pending one."""
+    _DEFER[0] += 1
+    try:
+        yield
+    finally:
+        _DEFER[0] -= 1
+    check_interrupted()
 
 
 def check_interrupted() -> None:
@@ -74,6 +105,11 @@ def clear_interrupts() -> None:
     _RECEIVED.clear()
 
 
+def written() -> list[Path]:
+    """The files :func:`atomic_path` has put in place in this process."""
+    return list(_WRITTEN)
+
+
 def _quiet_lost_interrupts(hook: Any) -> Any:
     def unraisable(info: Any) -> None:
         # an interrupt raised inside a callback whose exceptions Python discards: the flag
@@ -87,9 +123,9 @@ def _quiet_lost_interrupts(hook: Any) -> Any:
 
 
 def install_signal_handlers() -> None:
-    """SIGINT and SIGTERM set the flag and raise (KeyboardInterrupt, SystemExit(143)); an
-    interrupt lost in a discarded callback prints nothing there and is raised again at the
-    next :func:`check_interrupted`."""
+    """SIGINT and SIGTERM set the flag and, outside :func:`deferred`, raise
+    (KeyboardInterrupt, SystemExit(143)); an interrupt lost in a discarded callback prints
+    nothing there and is raised again at the next :func:`check_interrupted`."""
     signal.signal(signal.SIGINT, on_signal)
     signal.signal(signal.SIGTERM, on_signal)
     if not getattr(sys.unraisablehook, "stringsplice", False):
@@ -131,13 +167,15 @@ def _refuse_special(p: Path) -> bool:
     """
     try:
         st = os.lstat(p)
-    except FileNotFoundError:
-        return False
-    except OSError:  # e.g. a parent that is not a directory: reported by the caller
+    except OSError:  # missing, or a parent that is not a directory: reported by the caller
         return False
     if stat.S_ISLNK(st.st_mode):
+        try:
+            to = f" (to {os.readlink(p)!r})"
+        except OSError:
+            to = ""
         raise OutputPathError(
-            f"{str(p)!r} is a symbolic link (to {os.readlink(p)!r}); stringsplice replaces "
+            f"{str(p)!r} is a symbolic link{to}; stringsplice replaces "
             "only regular files: give the path of the file itself"
         )
     if stat.S_ISDIR(st.st_mode):
@@ -148,20 +186,37 @@ def _refuse_special(p: Path) -> bool:
     return True
 
 
+def _name_max(parent: Path) -> int:
+    try:
+        return int(os.pathconf(parent, "PC_NAME_MAX"))
+    except (OSError, ValueError, AttributeError):
+        return 255
+
+
 def check_output_path(path: str | os.PathLike[str], force: bool = False) -> Path:
     """Raise :class:`OutputPathError` unless ``path`` can be written (or replaced, with
     ``force``; only a regular file is ever replaced, never a symbolic link, a FIFO or a
     device). Returns it as a Path."""
     p = Path(path)
     parent = p.parent if str(p.parent) else Path(".")
+    if not p.name or p.name in (".", ".."):
+        raise OutputPathError(f"{str(p)!r} is not a file name")
     exists = _refuse_special(p)
     if not parent.is_dir():
         raise OutputPathError(f"directory {str(parent)!r} does not exist")
     if not os.access(parent, os.W_OK | os.X_OK):
         raise OutputPathError(f"directory {str(parent)!r} cannot be written")
+    limit = _name_max(parent)
+    if len(os.fsencode(p.name)) > limit:
+        raise OutputPathError(f"file name {_cut(p.name)!r} is longer than the "
+                              f"{limit} bytes its file system allows")
     if exists and not force:
         raise OutputPathError(f"{str(p)!r} exists; pass --force to replace it")
     return p
+
+
+def _cut(text: str, n: int = 60) -> str:
+    return text if len(text) <= n else text[:n] + "..."
 
 
 def check_output_dir(path: str | os.PathLike[str]) -> Path:
@@ -175,43 +230,148 @@ def check_output_dir(path: str | os.PathLike[str]) -> Path:
     return p
 
 
+# ---------------------------------------------------------------------------- temporaries
+
+#: Our temporary names: ``.NAME.~PID-TOKEN.tmp`` plus an optional extension (".gif").
+_TEMP = re.compile(r"^\..*\.~(?P<pid>[0-9]+)-[0-9a-f]{12}\.tmp(\.[A-Za-z0-9]+)?$")
+
+
+def _temp_name(target: Path, suffix: str) -> str:
+    return f".{target.name[:64]}.~{os.getpid()}-{secrets.token_hex(6)}{suffix}"
+
+
+def _alive(pid: int) -> bool:
+    if pid == os.getpid():
+        return True
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OverflowError, OSError):
+        return True  # someone else's live process (or unknowable): leave it
+    return True
+
+
+def remove_stale_temporaries(directory: str | os.PathLike[str]) -> list[Path]:
+    """Remove the temporary files of our naming in ``directory`` whose writing process no
+    longer runs (killed with SIGKILL, a crash); return what was removed. Files of live
+    processes, and anything not ours, are left alone."""
+    removed: list[Path] = []
+    try:
+        entries = list(os.scandir(directory))
+    except OSError:
+        return removed
+    for entry in entries:
+        m = _TEMP.match(entry.name)
+        if m is None or _alive(int(m["pid"])):
+            continue
+        with contextlib.suppress(OSError):
+            if entry.is_file(follow_symlinks=False) and entry.stat(
+                    follow_symlinks=False).st_uid == os.getuid():
+                os.unlink(entry.path)
+                removed.append(Path(entry.path))
+    return removed
+
+
+def _create_temp(target: Path, suffix: str) -> Path:
+    for _ in range(100):
+        tmp = target.parent / _temp_name(target, suffix)
+        try:
+            fd = os.open(tmp, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600)
+        except FileExistsError:
+            continue
+        os.close(fd)
+        return tmp
+    raise OSError(errno.EEXIST, "no free temporary name")  # pragma: no cover
+
+
+def _claim(tmp: Path, target: Path) -> None:
+    """Put ``tmp`` at ``target`` only if the name is free: a hard link, atomic."""
+    try:
+        os.link(tmp, target)
+    except FileExistsError:
+        raise OutputPathError(
+            f"{str(target)!r} appeared while this command was writing it (another "
+            "process?); it was left as it is: pass --force to replace it") from None
+    except OSError as e:
+        if e.errno not in (errno.EPERM, errno.ENOTSUP, errno.EOPNOTSUPP, errno.EMLINK):
+            raise
+        # no hard links here (some FUSE or FAT file systems): claim the name exclusively
+        try:
+            os.close(os.open(target, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o600))
+        except FileExistsError:
+            raise OutputPathError(
+                f"{str(target)!r} appeared while this command was writing it; it was "
+                "left as it is: pass --force to replace it") from None
+        os.replace(tmp, target)
+        return
+    os.unlink(tmp)
+
+
 @contextlib.contextmanager
 def atomic_path(path: str | os.PathLike[str], force: bool = False,
                 suffix: str = ".tmp") -> Iterator[Path]:
-    """Yield a temporary path next to ``path``; move it into place if the block succeeds.
+    """Yield a temporary path next to ``path``; put it in place if the block succeeds.
 
-    ``suffix`` ends the temporary name (some writers pick the format from it: ".tmp.gif").
-
-    The temporary file is fsynced before ``os.replace`` and the directory after it. An
+    ``suffix`` ends the temporary name and must start with ".tmp" (some writers pick the
+    format from it: ".tmp.gif"). The file is fsynced, then claimed atomically: without
+    ``force`` a hard link that fails if ``path`` exists (concurrent writers: exactly one
+    wins, the others raise :class:`OutputPathError`), with ``force`` ``os.replace``. An
     OSError in the block (or in the fsync or the rename) becomes :class:`OutputWriteError`
     naming ``path``. On any exception, KeyboardInterrupt included, the temporary file is
     removed and nothing at ``path`` changes; so too after an interrupt whose exception was
     lost inside the block (:func:`check_interrupted`).
     """
     target = check_output_path(path, force)
-    fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=suffix)
-    os.close(fd)
-    tmp = Path(tmp_name)
+    remove_stale_temporaries(target.parent)
+    try:
+        tmp = _create_temp(target, suffix)
+    except OSError as e:
+        raise OutputWriteError(target, e) from e
     try:
         yield tmp
-        check_interrupted()  # an interrupt lost inside the block still stops the replace
-        with open(tmp, "rb+") as f:
-            os.fsync(f.fileno())
-        # mkstemp makes the file 0600; give it the mode a plain open() would have
-        os.chmod(tmp, 0o666 & ~_umask())
-        # what is at the target may have changed while we were writing
-        if _refuse_special(target) and not force:
-            raise OutputPathError(f"{str(target)!r} exists; pass --force to replace it")
-        check_interrupted()
-        os.replace(tmp, target)
+        with deferred():
+            _commit(tmp, target, force)
     except BaseException as e:
-        with contextlib.suppress(FileNotFoundError):
-            tmp.unlink()
+        with deferred_quiet():
+            with contextlib.suppress(FileNotFoundError):
+                tmp.unlink()
         if isinstance(e, OSError) and not isinstance(e, OutputWriteError):
             # a full disk while writing, fsyncing or renaming: one line naming the target
             raise OutputWriteError(target, e) from e
         raise
+    _WRITTEN.append(target)
     _fsync_dir(target.parent)
+
+
+def _commit(tmp: Path, target: Path, force: bool) -> None:
+    check_interrupted()  # an interrupt lost inside the block still stops the commit
+    with open(tmp, "rb+") as f:
+        os.fsync(f.fileno())
+    # the temporary file is 0600; give it the mode a plain open() would have
+    os.chmod(tmp, 0o666 & ~_umask())
+    # what is at the target may have changed while we were writing
+    exists = _refuse_special(target)
+    check_interrupted()
+    if force:
+        os.replace(tmp, target)
+    elif exists:
+        raise OutputPathError(
+            f"{str(target)!r} appeared while this command was writing it (another "
+            "process?); it was left as it is: pass --force to replace it")
+    else:
+        _claim(tmp, target)
+
+
+@contextlib.contextmanager
+def deferred_quiet() -> Iterator[None]:
+    """Like :func:`deferred`, but never raises on leaving (for clean-up on the way out of
+    an exception, which a second Ctrl-C must not cut short)."""
+    _DEFER[0] += 1
+    try:
+        yield
+    finally:
+        _DEFER[0] -= 1
 
 
 def _umask() -> int:

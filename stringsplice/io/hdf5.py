@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from .._version import __version__
-from .atomic import OutputWriteError, atomic_path
+from .atomic import OutputWriteError, atomic_path, deferred
 from .names import INFO
 
 FloatArray = NDArray[np.float64]
@@ -147,7 +147,10 @@ def new_file(path: str | os.PathLike[str], force: bool, kind: str,
              attrs: Mapping[str, Any]) -> Iterator[Output]:
     """Create the file (a temporary one, moved into place if the block succeeds) with its
     provenance and ``attrs``; a write failure anywhere raises OutputWriteError."""
-    with atomic_path(path, force) as tmp:
+    # deferred: h5py objects live in this block and HDF5 calls back into Sink, so an
+    # interrupt only sets the flag here and the writers raise it between chunks (raised
+    # inside a Sink call, it failed HDF5's write and freeing the file later segfaulted)
+    with atomic_path(path, force) as tmp, deferred():
         sink = Sink(tmp, path)
         try:
             # track_order: dense attribute storage, so long attributes (command lines) fit.

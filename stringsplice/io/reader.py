@@ -13,6 +13,7 @@ import h5py
 import numpy as np
 
 from ..errors import StringspliceError
+from .atomic import check_interrupted, deferred
 from .hdf5 import FORMAT, FORMAT_VERSION
 
 
@@ -56,11 +57,131 @@ class Contents:
 
 
 def _plain(v: Any) -> Any:
-    if isinstance(v, bytes):
-        return v.decode()
     if isinstance(v, np.generic):
-        return v.item()
+        v = v.item()
+    if isinstance(v, bytes):
+        return v.decode(errors="replace")
     return v
+
+
+# ---------------------------------------------------------------------------- the layout
+
+#: Root attributes each kind needs, by type: "number" (a finite int or float), "int",
+#: "str" (docs/hdf5-format.md; the plots read these).
+_SPLICE = ("kink", "c", "d2", "phi_e", "phi_b", "E", "phase_shift", "accel_prefactor",
+           "half_window", "mu", "mu_tilde", "length")
+ROOT: dict[str, dict[str, str]] = {
+    "solve": {**dict.fromkeys(_SPLICE, "number"), "scene": "str"},
+    "sweep": {**{f"minimum_{k}": "number" for k in ("kink", "E", "c", "d2", "phi_e",
+                                                     "rtol")},
+              "minimum_in_range": "int", "kink_from": "number", "kink_to": "number",
+              "num": "int"},
+    "simulate": {**dict.fromkeys(_SPLICE, "number"), "scene": "str", "n": "int"},
+}
+#: Per kind: group -> (required?, {dataset: its dimensions}); each dimension is the 1-D
+#: dataset (dimension scale) of that name in the group. Optional datasets end in "?".
+_FIELDS = {f"{n}?": ("t", "s") for n in ("sigma", "kappa", "phi", "vx", "vy", "ax", "ay")}
+GROUPS: dict[str, dict[str, tuple[bool, dict[str, tuple[str, ...]]]]] = {
+    "solve": {
+        "snapshots": (False, {"t": ("t",), "s": ("s",), "s_m": ("t",), "x?": ("t", "s"),
+                              "y?": ("t", "s"), **_FIELDS}),
+        "splice": (False, {"t": ("t",), "s_m": ("t",), "x": ("t",), "y": ("t",)}),
+    },
+    "sweep": {"sweep": (True, {n: ("kink",) for n in ("kink", "c", "d2", "phi_e", "E")})},
+    "simulate": {
+        "nodes": (True, {"t": ("t",), "s": ("s",), **{n: ("t", "s") for n in (
+            "x", "y", "vx", "vy", "x_pseudo", "y_pseudo", "vx_pseudo", "vy_pseudo")}}),
+        "links": (True, {"t": ("t",), "s": ("s",), **{n: ("t", "s") for n in (
+            "tension", "sigma_pseudo", "theta")}}),
+        "frames": (True, {"t": ("t",), **{n: ("t",) for n in (
+            "x_free", "y_free", "x_free_pseudo", "y_free_pseudo", "free_end_acceleration_error",
+            "s_m", "deviation", "free_end_distance", "kinetic", "work", "kinetic_pseudo",
+            "work_pseudo", "ax_free", "ay_free", "ax_free_pseudo", "ay_free_pseudo",
+            "min_tension", "energy_residual")}}),
+    },
+}
+#: At most this many values are read (2 GB of float64): a larger file is refused, not
+#: read until memory runs out.
+MAX_VALUES = 250_000_000
+
+
+def _short(v: Any) -> str:
+    text = repr(v)
+    return text if len(text) <= 40 and "\n" not in text else f"a {type(v).__name__}"
+
+
+def _malformed(p: Path, what: str) -> MalformedFile:
+    return MalformedFile(f"malformed stringsplice file {str(p)!r}: {what}")
+
+
+def _check_attr(p: Path, attrs: Mapping[str, Any], name: str, kind: str) -> None:
+    if name not in attrs:
+        raise _malformed(p, f"missing root attribute {name!r}")
+    v = attrs[name]
+    ok = {"number": isinstance(v, (int, float)) and not isinstance(v, bool)
+                    and bool(np.isfinite(v)),
+          "int": isinstance(v, int) and not isinstance(v, bool),
+          "str": isinstance(v, str)}[kind]
+    if not ok:
+        want = {"number": "a finite number", "int": "an integer", "str": "a string"}[kind]
+        shown = _short(v)
+        raise _malformed(p, f"root attribute {name!r} must be {want}, not {shown}")
+
+
+def _check_group(p: Path, f: h5py.File, gname: str,
+                 spec: dict[str, tuple[str, ...]]) -> dict[str, int]:
+    """Check one group's datasets against ``spec``; return its dimension sizes."""
+    g = f[gname]
+    if not isinstance(g, h5py.Group):
+        raise _malformed(p, f"{gname!r} is not a group")
+    sizes: dict[str, int] = {}
+    for key, dims in sorted(spec.items(), key=lambda kv: len(kv[1])):  # the scales first
+        name = key.rstrip("?")
+        where = f"dataset '{gname}/{name}'"
+        if name not in g:
+            if key.endswith("?"):
+                continue
+            raise _malformed(p, f"missing {where}")
+        ds = g[name]
+        if not isinstance(ds, h5py.Dataset):
+            raise _malformed(p, f"{where} is not a dataset")
+        if ds.dtype.kind != "f":
+            raise _malformed(p, f"{where} holds {ds.dtype} values, not floating point")
+        if len(ds.shape) == 1 and dims == (name,):
+            if ds.shape[0] < 1:
+                raise _malformed(p, f"{where} is empty")
+            sizes[name] = ds.shape[0]
+        want = tuple(sizes.get(d, -1) for d in dims)
+        if ds.shape != want:
+            raise _malformed(p, f"{where} has shape {ds.shape}, not {want} ({', '.join(dims)})")
+    return sizes
+
+
+def check_layout(p: Path, f: h5py.File, kind: str, attrs: Mapping[str, Any]) -> None:
+    """Check the file against its kind's layout before reading any data: root attribute
+    types, required groups and datasets, dtypes and shapes, the total size; raise
+    :class:`MalformedFile` naming the first member that is wrong."""
+    for name, want in ROOT.get(kind, {}).items():
+        _check_attr(p, attrs, name, want)
+    sizes: dict[str, dict[str, int]] = {}
+    for gname, (required, spec) in GROUPS.get(kind, {}).items():
+        if gname not in f:
+            if required:
+                raise _malformed(p, f"missing group {gname!r}")
+            continue
+        sizes[gname] = _check_group(p, f, gname, spec)
+    if kind == "solve" and "snapshots" in f:
+        g = f["snapshots"]
+        if ("x" in g) != ("y" in g):
+            raise _malformed(p, "dataset 'snapshots/x' or 'snapshots/y' without the other")
+    if kind == "simulate" and len({s["t"] for s in sizes.values()}) > 1:
+        raise _malformed(p, "groups 'nodes', 'links' and 'frames' have different t")
+    total = sum(ds.size for g in f.values() if isinstance(g, h5py.Group)
+                for ds in g.values() if isinstance(ds, h5py.Dataset))
+    if total > MAX_VALUES:
+        raise NotAStringspliceFile(
+            f"{str(p)!r} holds {total:.3g} values, more than the {MAX_VALUES:.3g} (2 GB) "
+            "that are read at once")
 
 
 def read(path: str | os.PathLike[str]) -> Contents:
@@ -74,8 +195,12 @@ def read(path: str | os.PathLike[str]) -> Contents:
     if p.is_dir() or not h5py.is_hdf5(p):
         raise NotAStringspliceFile(f"{str(p)!r} is not an HDF5 file")
     try:
-        return _read(p)
-    except (OSError, RuntimeError) as e:  # h5py's errors for a truncated or damaged file
+        with deferred():  # h5py objects live here: an interrupt is raised between datasets
+            return _read(p)
+    except NotAStringspliceFile:
+        raise
+    except (OSError, RuntimeError, ValueError, TypeError, KeyError) as e:
+        # h5py's errors for a truncated or damaged file
         why = str(e).splitlines()[0] if str(e) else type(e).__name__
         raise NotAStringspliceFile(f"{str(p)!r} is a damaged HDF5 file ({why})") from None
 
@@ -83,7 +208,7 @@ def read(path: str | os.PathLike[str]) -> Contents:
 def _read(p: Path) -> Contents:
     with h5py.File(p, "r") as f:
         attrs = {k: _plain(v) for k, v in f.attrs.items()}
-        if attrs.get("format") != FORMAT:
+        if not isinstance(attrs.get("format"), str) or attrs["format"] != FORMAT:
             raise NotAStringspliceFile(
                 f"{str(p)!r} is an HDF5 file that stringsplice did not write "
                 "(no format = 'stringsplice' attribute)"
@@ -91,12 +216,16 @@ def _read(p: Path) -> Contents:
         kind = attrs.get("kind")
         version = attrs.get("format_version")
         if not isinstance(kind, str) or not kind:  # other kinds may come from newer commands
-            raise NotAStringspliceFile(f"{str(p)!r} has no valid 'kind' attribute")
-        if not isinstance(version, int) or version > FORMAT_VERSION:
+            raise _malformed(p, f"root attribute 'kind' must be a string, not {_short(kind)}")
+        if not isinstance(version, int) or isinstance(version, bool):
+            raise _malformed(p, "root attribute 'format_version' must be an integer, not "
+                                f"{_short(version)}")
+        if version > FORMAT_VERSION:
             raise NotAStringspliceFile(
-                f"{str(p)!r} has format_version {version!r}; this stringsplice reads "
+                f"{str(p)!r} has format_version {_short(version)}; this stringsplice reads "
                 f"up to {FORMAT_VERSION}"
             )
+        check_layout(p, f, kind, attrs)
         out = Contents(path=p, kind=str(kind), attrs=_Required(attrs, p, "root attribute"),
                        groups=_Required({}, p, "group"), info=_Required({}, p, "group"))
         for gname, g in f.items():
@@ -106,9 +235,11 @@ def _read(p: Path) -> Contents:
             out.info[gname] = _Required({}, p, f"dataset '{gname}/")
             for dname, ds in g.items():
                 if isinstance(ds, h5py.Dataset):
+                    check_interrupted()
                     out.groups[gname][dname] = ds[()]
                     out.info[gname][dname] = {
                         k: _plain(v) for k, v in ds.attrs.items()
                         if k in ("units", "long_name", "description")
+                        and isinstance(_plain(v), str)
                     }
     return out

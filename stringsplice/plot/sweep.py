@@ -66,6 +66,10 @@ def sweep_figure(c: Contents) -> Figure:
                 axes[0].yaxis.set_minor_formatter(mpl.ticker.NullFormatter())
             # more (near pi/2, E grows without bound): matplotlib's own decade ticks, since
             # subs over many decades leave LogLocator no ticks at all
+        if np.all(E > 0) and E.max() > 10 * E.min() and k[0] < FLAT_KINK < k[-1]:
+            # only where its line is drawn: placed in data coordinates outside a narrow
+            # range (a sweep near pi/2) it lay 10^9 pixels away and broke the layout
+            # and FreeType's rasterizer
             axes[0].annotate(r"$\pi/2 - 1$", xy=(FLAT_KINK, 1.0),
                              xycoords=("data", "axes fraction"), xytext=(3, -11),
                              textcoords="offset points", color="0.4")
