@@ -17,11 +17,13 @@ import sys
 from typing import Any
 
 if os.path.basename(sys.argv[0] if sys.argv else "") == "stringsplice":
-    # the executable: take over SIGINT and SIGTERM before the slow imports (click), so
-    # that even an early Ctrl-C ends in "Aborted!" rather than a traceback
-    from stringsplice.io.atomic import install_signal_handlers as _install
+    # the executable: take over SIGINT and SIGTERM before the slow imports (click), and
+    # only note them until main() runs, so an early Ctrl-C is "Aborted!", not a traceback
+    from stringsplice.io import atomic as _atomic
 
-    _install()
+    _atomic.install_signal_handlers()
+    _atomic.quiet_interrupts()
+    _IMPORTING = True
 
 import click  # noqa: E402
 
@@ -220,15 +222,24 @@ def _say(line: str) -> None:
 
 def main() -> None:
     """Entry point of the ``stringsplice`` executable."""
-    from stringsplice.io.atomic import install_signal_handlers, quiet_interrupts
+    from stringsplice.io.atomic import (
+        install_signal_handlers,
+        interrupt_exit_code,
+        loud_interrupts,
+        quiet_interrupts,
+    )
 
     # SIGINT and SIGTERM unwind (temporary files are removed on the way out) and are also
     # remembered; inside h5py they only set the flag (stringsplice/io/atomic.py)
     install_signal_handlers()
     guard_streams()
+    code: Any = 0
     try:
-        cli(prog_name="stringsplice")
-        code: Any = 0
+        if globals().get("_IMPORTING"):  # signals were only noted while click imported
+            globals()["_IMPORTING"] = False
+            loud_interrupts()
+        if interrupt_exit_code() is None:
+            cli(prog_name="stringsplice")
     except SystemExit as e:
         code = e.code
     quiet_interrupts()  # from here on a signal only sets the flag: no traceback mid-exit

@@ -76,7 +76,8 @@ def curvature(s: ArrayLike, t: ArrayLike, w: ArrayLike) -> FloatArray:
     s, t, w = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (s, t, w)))
     out = np.where(t == 0, 0.0, np.copysign(np.inf, t))
     ok = (w > 0) & (s > 0) & (t != 0)
-    out[ok] = (t[ok] / w[ok]) / (2 * s[ok])
+    with np.errstate(over="ignore"):  # beside the singularity (a tiny kink): inf, as at it
+        out[ok] = (t[ok] / w[ok]) / (2 * s[ok])
     return out
 
 
@@ -96,7 +97,8 @@ def acceleration(
     """
     s, phi, w = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (s, phi, w)))
     mag = np.full(s.shape, np.inf)
-    np.divide(params.speed_coefficient / 3.0 * s**0.25, w, out=mag, where=w > 0)
+    with np.errstate(over="ignore"):  # beside the singularity (a tiny kink): inf, as at it
+        np.divide(params.speed_coefficient / 3.0 * s**0.25, w, out=mag, where=w > 0)
     ax, ay = np.cos(phi / 2), -np.sin(phi / 2)
     # inf * 0 would be NaN: a zero direction component stays zero.
     out_x, out_y = np.zeros(s.shape), np.zeros(s.shape)

@@ -24,6 +24,7 @@ _LAZY = {
     "SweepWriter": "sweep", "SWEEP_COLUMNS": "sweep",
     "write_simulation": "simulate",
     "Contents": "reader", "MalformedFile": "reader", "NotAStringspliceFile": "reader",
+    "shapes": "reader",
     "read": "reader",
 }
 
@@ -36,7 +37,7 @@ if TYPE_CHECKING:
         check_output_path,
     )
     from .hdf5 import FORMAT, FORMAT_VERSION
-    from .reader import Contents, MalformedFile, NotAStringspliceFile, read
+    from .reader import Contents, MalformedFile, NotAStringspliceFile, read, shapes
     from .simulate import write_simulation
     from .solve import splice_attrs, trajectory_times, write_solve
     from .sweep import SWEEP_COLUMNS, SweepWriter
@@ -58,6 +59,6 @@ def __dir__() -> list[str]:
 __all__ = [
     "FORMAT", "FORMAT_VERSION", "SWEEP_COLUMNS", "Contents", "MalformedFile",
     "NotAStringspliceFile", "OutputPathError", "OutputWriteError", "SweepWriter",
-    "atomic_path", "check_output_dir", "check_output_path", "read", "splice_attrs",
+    "atomic_path", "check_output_dir", "check_output_path", "read", "shapes", "splice_attrs",
     "trajectory_times", "write_simulation", "write_solve",
 ]

@@ -26,7 +26,6 @@ import contextlib
 import errno
 import os
 import re
-import secrets
 import signal
 import stat
 import sys
@@ -39,7 +38,8 @@ from ..errors import StringspliceError
 
 __all__ = ["OutputPathError", "OutputWriteError", "atomic_path", "check_interrupted",
            "check_output_dir", "check_output_path", "deferred", "install_signal_handlers",
-           "interrupt_exit_code", "quiet_interrupts", "remove_stale_temporaries", "written"]
+           "interrupt_exit_code", "loud_interrupts", "quiet_interrupts",
+           "remove_stale_temporaries", "written"]
 
 # ---------------------------------------------------------------------------- interrupts
 
@@ -68,9 +68,15 @@ def on_signal(signum: int, frame: FrameType | None) -> None:
 
 
 def quiet_interrupts() -> None:
-    """From now on a signal only sets the flag (the command has finished; what is left is
-    reporting, which a traceback must not interrupt)."""
+    """From now on a signal only sets the flag (while the executable imports click, and
+    once the command has finished: what is left is reporting, which a traceback must not
+    cut short). :func:`loud_interrupts` undoes one call."""
     _DEFER[0] += 1
+
+
+def loud_interrupts() -> None:
+    """Undo one :func:`quiet_interrupts`."""
+    _DEFER[0] = max(0, _DEFER[0] - 1)
 
 
 @contextlib.contextmanager
@@ -237,7 +243,7 @@ _TEMP = re.compile(r"^\..*\.~(?P<pid>[0-9]+)-[0-9a-f]{12}\.tmp(\.[A-Za-z0-9]+)?$
 
 
 def _temp_name(target: Path, suffix: str) -> str:
-    return f".{target.name[:64]}.~{os.getpid()}-{secrets.token_hex(6)}{suffix}"
+    return f".{target.name[:64]}.~{os.getpid()}-{os.urandom(6).hex()}{suffix}"
 
 
 def _alive(pid: int) -> bool:

@@ -147,7 +147,9 @@ def _check_group(p: Path, f: h5py.File, gname: str,
             raise _malformed(p, f"{where} is not a dataset")
         if ds.dtype.kind != "f":
             raise _malformed(p, f"{where} holds {ds.dtype} values, not floating point")
-        if len(ds.shape) == 1 and dims == (name,):
+        if dims == (name,):
+            if len(ds.shape) != 1:
+                raise _malformed(p, f"{where} has shape {ds.shape}: a dimension scale is 1-D")
             if ds.shape[0] < 1:
                 raise _malformed(p, f"{where} is empty")
             sizes[name] = ds.shape[0]
@@ -189,11 +191,7 @@ def read(path: str | os.PathLike[str]) -> Contents:
     :class:`NotAStringspliceFile` if it is not HDF5, is damaged (truncated) or stringsplice
     did not write it. A group, dataset or root attribute looked up in the result but
     missing from the file raises :class:`MalformedFile` naming it."""
-    p = Path(path)
-    if not p.exists():
-        raise FileNotFoundError(f"{str(p)!r} does not exist")
-    if p.is_dir() or not h5py.is_hdf5(p):
-        raise NotAStringspliceFile(f"{str(p)!r} is not an HDF5 file")
+    p = _existing(path)
     try:
         with deferred():  # h5py objects live here: an interrupt is raised between datasets
             return _read(p)
@@ -205,27 +203,59 @@ def read(path: str | os.PathLike[str]) -> Contents:
         raise NotAStringspliceFile(f"{str(p)!r} is a damaged HDF5 file ({why})") from None
 
 
+def shapes(path: str | os.PathLike[str]) -> tuple[str, dict[str, dict[str, tuple[int, ...]]]]:
+    """The kind and the datasets' shapes (``{group: {name: shape}}``) of a stringsplice
+    file, its layout checked as by :func:`read` but no data read: for bounds that must be
+    checked before the work (``plot --animate`` draws one GIF frame per snapshot)."""
+    p = _existing(path)
+    try:
+        with deferred(), h5py.File(p, "r") as f:
+            attrs, kind = _header(p, f)
+            return kind, {g: {n: d.shape for n, d in grp.items() if isinstance(d, h5py.Dataset)}
+                          for g, grp in f.items() if isinstance(grp, h5py.Group)}
+    except NotAStringspliceFile:
+        raise
+    except (OSError, RuntimeError, ValueError, TypeError, KeyError) as e:
+        why = str(e).splitlines()[0] if str(e) else type(e).__name__
+        raise NotAStringspliceFile(f"{str(p)!r} is a damaged HDF5 file ({why})") from None
+
+
+def _existing(path: str | os.PathLike[str]) -> Path:
+    p = Path(path)
+    if not p.exists():
+        raise FileNotFoundError(f"{str(p)!r} does not exist")
+    if p.is_dir() or not h5py.is_hdf5(p):
+        raise NotAStringspliceFile(f"{str(p)!r} is not an HDF5 file")
+    return p
+
+
+def _header(p: Path, f: h5py.File) -> tuple[dict[str, Any], str]:
+    """The root attributes and the kind, the format and the layout checked."""
+    attrs = {k: _plain(v) for k, v in f.attrs.items()}
+    if not isinstance(attrs.get("format"), str) or attrs["format"] != FORMAT:
+        raise NotAStringspliceFile(
+            f"{str(p)!r} is an HDF5 file that stringsplice did not write "
+            "(no format = 'stringsplice' attribute)"
+        )
+    kind = attrs.get("kind")
+    version = attrs.get("format_version")
+    if not isinstance(kind, str) or not kind:  # other kinds may come from newer commands
+        raise _malformed(p, f"root attribute 'kind' must be a string, not {_short(kind)}")
+    if not isinstance(version, int) or isinstance(version, bool):
+        raise _malformed(p, "root attribute 'format_version' must be an integer, not "
+                            f"{_short(version)}")
+    if version > FORMAT_VERSION:
+        raise NotAStringspliceFile(
+            f"{str(p)!r} has format_version {_short(version)}; this stringsplice reads "
+            f"up to {FORMAT_VERSION}"
+        )
+    check_layout(p, f, kind, attrs)
+    return attrs, kind
+
+
 def _read(p: Path) -> Contents:
     with h5py.File(p, "r") as f:
-        attrs = {k: _plain(v) for k, v in f.attrs.items()}
-        if not isinstance(attrs.get("format"), str) or attrs["format"] != FORMAT:
-            raise NotAStringspliceFile(
-                f"{str(p)!r} is an HDF5 file that stringsplice did not write "
-                "(no format = 'stringsplice' attribute)"
-            )
-        kind = attrs.get("kind")
-        version = attrs.get("format_version")
-        if not isinstance(kind, str) or not kind:  # other kinds may come from newer commands
-            raise _malformed(p, f"root attribute 'kind' must be a string, not {_short(kind)}")
-        if not isinstance(version, int) or isinstance(version, bool):
-            raise _malformed(p, "root attribute 'format_version' must be an integer, not "
-                                f"{_short(version)}")
-        if version > FORMAT_VERSION:
-            raise NotAStringspliceFile(
-                f"{str(p)!r} has format_version {_short(version)}; this stringsplice reads "
-                f"up to {FORMAT_VERSION}"
-            )
-        check_layout(p, f, kind, attrs)
+        attrs, kind = _header(p, f)
         out = Contents(path=p, kind=str(kind), attrs=_Required(attrs, p, "root attribute"),
                        groups=_Required({}, p, "group"), info=_Required({}, p, "group"))
         for gname, g in f.items():
