@@ -124,8 +124,11 @@ def main() -> None:
         n = int(sys.argv[2])
         repeat = int(sys.argv[3]) if len(sys.argv) > 3 else 1
         camp = signals(n, repeat=repeat)
-        bad = [r for r in camp.runs if "Traceback" in r.stderr or r.code == 139
-               or r.files != ["sw.h5"]]
+        startup = [r for r in camp.runs if r.code == -signal.SIGINT and "stringsplice"
+                   not in r.stderr or "init_import_site" in r.stderr]
+        bad = [r for r in camp.runs if r not in startup and (
+            "Traceback" in r.stderr or r.code == 139 or r.files != ["sw.h5"])]
+        print(f"signal while Python itself started (its default action): {len(startup)}")
         print(f"{n} SIGINTs (x{repeat}): exit codes {camp.codes()}; bad runs {len(bad)}")
         for r in bad[:10]:
             print(r)

@@ -1,0 +1,55 @@
+"""Signals at random times, and repeated: never a segfault (exit 139), never a traceback,
+never a partial or lost file. The old file survives any interrupted --force write."""
+
+from __future__ import annotations
+
+import random
+import signal
+from pathlib import Path
+
+import pytest
+from faults import signal_run
+
+
+def during_startup(run: object, sig: int) -> bool:
+    """The signal came while Python itself was starting, before stringsplice's code ran:
+    Python's default action (killed by the signal; a KeyboardInterrupt traceback from its
+    own site import)."""
+    code, err = run.code, run.stderr  # type: ignore[attr-defined]
+    return code == -sig and "stringsplice" not in err or "init_import_site" in err
+
+
+def check(run: object, sig: int = signal.SIGINT) -> None:
+    code, err, files = run.code, run.stderr, run.files  # type: ignore[attr-defined]
+    assert code != 139 and code != -signal.SIGSEGV, run
+    assert files == ["sw.h5"], run  # no temporary file left, the file never lost
+    if during_startup(run, sig):
+        return
+    assert "Traceback" not in err and "Exception ignored" not in err, run
+    assert files == ["sw.h5"], run  # no temporary file left, the file never lost
+    if code != 0:
+        assert code == (1 if sig == signal.SIGINT else 143), run
+        assert err.strip() in ("Aborted!", ""), run
+
+
+def test_random_time_interrupts(tmp_path: Path) -> None:
+    rng = random.Random(1)
+    for _ in range(6):
+        run = signal_run(tmp_path, rng.uniform(0.3, 1.5), num=2_000_000)
+        check(run)
+        if run.code != 0:
+            assert (tmp_path / "sw.h5").read_bytes() == b"old"
+
+
+@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+def test_repeated_signals(tmp_path: Path, sig: int) -> None:
+    for delay in (0.0, 0.6, 1.0):
+        run = signal_run(tmp_path, delay, sig=sig, num=2_000_000, repeat=5)
+        check(run, sig)
+
+
+@pytest.mark.slow
+def test_random_time_interrupts_long(tmp_path: Path) -> None:
+    rng = random.Random(2)
+    for _ in range(300):
+        check(signal_run(tmp_path, rng.uniform(0.0, 2.5)))
