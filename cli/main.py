@@ -53,8 +53,38 @@ class UsageErrorLine(click.ClickException):
     exit_code = 2
 
 
+#: The longest value a message echoes whole; longer ones are cut (a 52 MB config value
+#: was once printed as one line).
+ECHO_MAX = 60
+
+
+def tidy(message: str) -> str:
+    """An error message as printed: its first line, numpy scalars as plain numbers (no
+    ``np.float64(...)``), and any quoted value or run of digits longer than ECHO_MAX cut
+    to its start and its length."""
+    import re
+
+    lines = message.splitlines()
+    line = lines[0] if lines else message
+    line = re.sub(r"np\.(?:float|int|uint|bool)\w*\(([^()]*)\)", r"\1", line)
+
+    def cut(m: re.Match[str]) -> str:
+        q, body = m.group(1), m.group(2)
+        return f"{q}{body[:ECHO_MAX]}...{q} ({len(body)} characters)"
+
+    line = re.sub(r"(['\"])([^'\"]{%d,})\1" % (ECHO_MAX + 20), cut, line)
+    return re.sub(r"[0-9]{%d,}" % (ECHO_MAX + 20),
+                  lambda m: f"{m.group(0)[:20]}...({len(m.group(0))} digits)", line)
+
+
 def _one_line(e: click.UsageError) -> UsageErrorLine:
-    return UsageErrorLine(e.format_message())
+    return UsageErrorLine(tidy(e.format_message()))
+
+
+def _tidied(e: click.ClickException) -> click.ClickException:
+    out = click.ClickException(tidy(e.format_message()))
+    out.exit_code = e.exit_code
+    return out
 
 
 def silence_stdout() -> None:
@@ -105,6 +135,10 @@ class LazyGroup(click.Group):
             raise
         except click.UsageError as e:
             raise _one_line(e) from None
+        except UsageErrorLine:
+            raise
+        except click.ClickException as e:
+            raise _tidied(e) from None
         except BrokenPipeError:
             silence_stdout()
             raise click.exceptions.Exit(BROKEN_PIPE_EXIT) from None

@@ -1,0 +1,97 @@
+"""Every input bounded before any work: the cases that once ran until memory or patience
+ran out are refused at once (well under a second of work past start-up), in one line that
+names the option or key and the bound."""
+
+from __future__ import annotations
+
+import shutil
+import time
+from pathlib import Path
+
+import h5py
+import numpy as np
+import pytest
+from cli_support import files_in, invoke, run_exe
+
+#: Start-up (Python, click, numpy) is about 0.3 s here; a refusal must come right after.
+LIMIT_S = 2.0
+
+
+def refused(args: list[str], cwd: Path, *words: str, code: int = 2) -> str:
+    start = time.perf_counter()
+    r = run_exe(*args, cwd=cwd, timeout=30)
+    elapsed = time.perf_counter() - start
+    assert r.returncode == code, (args, r.stderr)
+    assert elapsed < LIMIT_S, (args, elapsed)
+    lines = r.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("Error: "), r.stderr
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+    assert r.stdout == ""
+    return lines[0]
+
+
+@pytest.mark.parametrize("args,words", [
+    (["simulate", "--kink", "0", "--frames", "1000000000"], ["'--frames'", "10^5"]),
+    (["simulate", "--kink", "0", "--atol", "1e-300"], ["'--atol'", "1e-14"]),
+    (["simulate", "--kink", "0", "--rtol", "1e-300"], ["'--rtol'", "100 eps"]),
+    (["simulate", "--kink", "0", "--n", "1000000"], ["'--n'", "10^4"]),
+    (["simulate", "--kink", "0", "--n", "10000", "--frames", "10000"],
+     ["frames", "10^7"]),
+    (["simulate", "--kink", "0", "--length", "1e-300"], ["'--length'", "1e-6"]),
+    (["sweep", "--precision", "high", "--num", "1000000000"], ["'--num'", "10^6"]),
+])
+def test_unbounded_options_are_refused(tmp_path: Path, args: list[str],
+                                       words: list[str]) -> None:
+    refused(args, tmp_path, *words)
+    assert files_in(tmp_path) == []
+
+
+def test_config_files_are_bounded(tmp_path: Path) -> None:
+    refused(["solve", "--config", "/dev/zero"], tmp_path, "/dev/zero", "not a regular file")
+    big = tmp_path / "big.toml"
+    big.write_text('kink = "' + "1" * (2 << 20) + '"\n')
+    refused(["solve", "--config", str(big)], tmp_path, "big.toml", "1 MiB")
+    # a long value under the size limit is echoed cut, not whole
+    long = tmp_path / "long.toml"
+    long.write_text('kink = "' + "x" * 100_000 + '"\n')
+    line = refused(["solve", "--config", str(long)], tmp_path, "config key 'kink'")
+    assert len(line) < 300
+
+
+def _long_solve_file(src: Path, path: Path, frames: int) -> None:
+    """A legal solve file of ``frames`` snapshots at 2 points (as `solve --frames N
+    --points 2` writes, without the minute that takes)."""
+    shutil.copyfile(src, path)
+    with h5py.File(path, "r+") as f:
+        g = f["snapshots"]
+        T = float(f.attrs["half_window"])
+        t = np.linspace(-T, T, frames)
+        for name in list(g):
+            del g[name]
+        g["t"], g["s"] = t, np.array([0.0, 1.0])
+        g["s_m"] = np.ones(frames)
+        g["x"], g["y"] = np.zeros((frames, 2)), np.zeros((frames, 2))
+        f.attrs["frames"] = frames
+
+
+def test_animate_is_bounded(tmp_path: Path) -> None:
+    src = tmp_path / "s.h5"
+    invoke("solve", "--kink", "0.3", "--frames", "3", "--points", "2", "--fields",
+           "snapshots,splice", "-o", src)
+    big = tmp_path / "big.h5"
+    _long_solve_file(src, big, 100_000)
+    refused(["plot", str(big), "--animate", "-o", str(tmp_path)], tmp_path, "--animate",
+            "1000", "100000")
+    assert files_in(tmp_path) == ["big.h5", "s.h5"]
+
+
+def test_a_tiny_kink_is_written(tmp_path: Path) -> None:
+    # it solves (c = 7.4e-324) and its fields hold inf beside the singularity, as at kink 0
+    r = invoke("solve", "--kink", "5e-324", "--fields", "all", "-o", tmp_path / "t.h5")
+    assert r.stderr == f"wrote {tmp_path / 't.h5'}\n"
+
+
+def test_parameters_not_given_are_not_blamed_on_a_config(tmp_path: Path) -> None:
+    r = invoke("solve", "--kink", "0", "--length", "5e-324", "-o", tmp_path / "t.h5", ok=False)
+    assert r.exit_code == 2 and "config key" not in r.stderr and "'--length'" in r.stderr
