@@ -53,15 +53,16 @@ class UsageErrorLine(click.ClickException):
     exit_code = 2
 
 
-#: The longest value a message echoes whole; longer ones are cut (a 52 MB config value
-#: was once printed as one line).
+#: A quoted value longer than ECHO_CUT (longer than any file name) is cut to ECHO_MAX
+#: characters and its length (a 52 MB config value was once printed as one line).
 ECHO_MAX = 60
+ECHO_CUT = 256
 
 
 def tidy(message: str) -> str:
     """An error message as printed: its first line, numpy scalars as plain numbers (no
-    ``np.float64(...)``), and any quoted value or run of digits longer than ECHO_MAX cut
-    to its start and its length."""
+    ``np.float64(...)``), and a quoted value longer than ECHO_CUT or a run of more than
+    ECHO_MAX + 20 digits cut to its start and its length."""
     import re
 
     lines = message.splitlines()
@@ -72,7 +73,7 @@ def tidy(message: str) -> str:
         q, body = m.group(1), m.group(2)
         return f"{q}{body[:ECHO_MAX]}...{q} ({len(body)} characters)"
 
-    line = re.sub(r"(['\"])([^'\"]{%d,})\1" % (ECHO_MAX + 20), cut, line)
+    line = re.sub(r"(['\"])([^'\"]{%d,})\1" % ECHO_CUT, cut, line)
     return re.sub(r"[0-9]{%d,}" % (ECHO_MAX + 20),
                   lambda m: f"{m.group(0)[:20]}...({len(m.group(0))} digits)", line)
 
