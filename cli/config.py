@@ -52,10 +52,13 @@ def given(ctx: click.Context, name: str) -> bool:
 
 
 def where(ctx: click.Context, name: str) -> str:
-    """How a message names option ``name``: its flag if typed, else its config key."""
+    """How a message names option ``name``: its config key if the config file set it,
+    else its flag (typed, or its default: never a config key when no file gave it)."""
     param = next(p for p in ctx.command.params if p.name == name)
     key = config_key(param)
-    return f"'--{key.replace('_', '-')}'" if typed(ctx, name) else f"config key {key!r}"
+    if ctx.get_parameter_source(name) is ParameterSource.DEFAULT_MAP:
+        return f"config key {key!r}"
+    return f"'--{key.replace('_', '-')}'"
 
 
 def _toml_type_ok(param: click.Parameter, value: Any) -> bool:
@@ -88,6 +91,32 @@ def _type_name(param: click.Parameter) -> str:
     return t.name
 
 
+#: The largest config file read (the paper's scenes take a few hundred bytes).
+CONFIG_MAX_BYTES = 1 << 20
+
+
+def _config_bytes(path: str) -> bytes:
+    """The file's bytes, if it is a regular file of at most CONFIG_MAX_BYTES: /dev/zero or
+    a FIFO would be read until memory ran out (and a read in C never sees SIGTERM)."""
+    import os
+    import stat
+
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    try:
+        st = os.fstat(fd)
+        if not stat.S_ISREG(st.st_mode):
+            raise click.UsageError(f"config {path}: not a regular file")
+        if st.st_size > CONFIG_MAX_BYTES:
+            raise click.UsageError(f"config {path}: {st.st_size / (1 << 20):.3g} MiB, more "
+                                   "than the 1 MiB a config file may hold")
+        data = os.read(fd, CONFIG_MAX_BYTES + 1)
+    finally:
+        os.close(fd)
+    if len(data) > CONFIG_MAX_BYTES:  # it grew while we looked
+        raise click.UsageError(f"config {path}: more than the 1 MiB a config file may hold")
+    return data
+
+
 def load_toml(path: str) -> dict[str, Any]:
     """The TOML file at ``path``, or a one-line click.UsageError saying what is wrong."""
     try:
@@ -96,8 +125,8 @@ def load_toml(path: str) -> dict[str, Any]:
         import tomli as tomllib  # type: ignore[no-redef]
 
     try:
-        with open(path, "rb") as f:
-            return tomllib.load(f)
+        text = _config_bytes(path).decode("utf-8")
+        return tomllib.loads(text)
     except OSError as e:
         raise click.UsageError(f"config {path}: {e.strerror}") from None
     except tomllib.TOMLDecodeError as e:
@@ -107,6 +136,12 @@ def load_toml(path: str) -> dict[str, Any]:
             f"config {path}: not UTF-8 text (byte 0x{e.object[e.start]:02x} at offset "
             f"{e.start}); TOML files must be UTF-8"
         ) from None
+
+
+def _shown(value: Any) -> str:
+    """A value as an error message echoes it: cut after 60 characters."""
+    text = repr(value)
+    return text if len(text) <= 60 else f"{text[:60]}... ({len(text)} characters)"
 
 
 def check_config(ctx: click.Context, path: str, data: dict[str, Any]) -> dict[str, Any]:
@@ -127,7 +162,8 @@ def check_config(ctx: click.Context, path: str, data: dict[str, Any]) -> dict[st
             raise click.UsageError(f"config {path}: key {key!r} is given twice")
         if not _toml_type_ok(param, value):
             raise click.UsageError(
-                f"config {path}: key {key!r} must be {_type_name(param)}, got {value!r}"
+                f"config {path}: key {key!r} must be {_type_name(param)}, got "
+                f"{_shown(value)}"
             )
         try:  # here, to name the key; click converts the raw value again, as if typed
             param.type.convert(value, param, ctx)

@@ -75,8 +75,8 @@ def tidy(message: str) -> str:
         q, body = m.group(1), m.group(2)
         return f"{q}{body[:ECHO_MAX]}...{q} ({len(body)} characters)"
 
-    line = re.sub(r"(['\"])([^'\"]{%d,})\1" % ECHO_CUT, cut, line)
-    return re.sub(r"[0-9]{%d,}" % (ECHO_MAX + 20),
+    line = re.sub(rf"(['\"])([^'\"]{{{ECHO_CUT},}})\1", cut, line)
+    return re.sub(rf"[0-9]{{{ECHO_MAX + 20},}}",
                   lambda m: f"{m.group(0)[:20]}...({len(m.group(0))} digits)", line)
 
 
@@ -86,7 +86,7 @@ def _one_line(e: click.UsageError) -> UsageErrorLine:
 
 def _tidied(e: click.ClickException) -> click.ClickException:
     out = click.ClickException(tidy(e.format_message()))
-    out.exit_code = e.exit_code
+    out.exit_code = e.exit_code  # type: ignore[misc]
     return out
 
 

@@ -57,11 +57,31 @@ def plot(ctx: click.Context, file: str, outdir: str, fmt: str, animate: bool, dp
         raise click.BadParameter(str(e), param_hint="'-o' / '--output'") from None
     from stringsplice.io import read
 
+    if animate:
+        check_animate(file)
     contents = read(file)
     figures = render(file, contents, animate)
     targets = plan(file, directory, figures, fmt, animate, force)
     gif_dpi = dpi if typed(ctx, "dpi") else 100  # a GIF's frames are large at 150 dpi
     emit(contents, figures, targets, fmt, dpi, gif_dpi, fps, force)
+
+
+#: GIF frames at most: each is kept in memory until the GIF is written (0.5 MB at 100 dpi)
+#: and costs about 35 ms, so 1000 frames take about 35 s and 0.5 GB.
+MAX_GIF_FRAMES = 1000
+
+
+def check_animate(file: str) -> None:
+    """Refuse --animate, before reading any data, for a file with more snapshots than
+    MAX_GIF_FRAMES (one GIF frame per snapshot)."""
+    from stringsplice.io import shapes
+
+    kind, found = shapes(file)
+    nt = found.get("snapshots", {}).get("t", (0,))[0]
+    if kind == "solve" and nt > MAX_GIF_FRAMES:
+        raise click.UsageError(
+            f"--animate draws one GIF frame per snapshot and {file} holds {nt}, more than "
+            f"{MAX_GIF_FRAMES} (about 35 s and 0.5 GB): write fewer with solve --frames")
 
 
 def render(file: str, contents: Any, animate: bool) -> dict[str, Any]:

@@ -57,15 +57,15 @@ SUMMARY: tuple[tuple[str, str, str], ...] = (
 @scene_opt
 @string_opts
 @click.option("--n", "n", type=click.IntRange(min=2), default=400, show_default=True,
-              help="Links in the chain (the cost of a run grows like N^2).")
+              help="Links in the chain, at most 10^4 (the cost of a run grows like N^2).")
 @click.option("--t0", type=NUMBER, default=None,
               help="Start, inside (-T, T) [default: -0.846 T, when s_m = 0.8 L].")
 @click.option("--t1", type=NUMBER, default=None,
               help="End, t0 < t1 < T [default: +0.846 T].")
 @click.option("--rtol", type=POSITIVE, default=1e-8, show_default=True,
-              help="Relative tolerance of the DOP853 integrator (at least 100 eps).")
+              help="Relative tolerance of the DOP853 integrator, in [100 eps, 0.1].")
 @click.option("--atol", type=POSITIVE, default=1e-8, show_default=True,
-              help="Absolute tolerance of the integrator.")
+              help="Absolute tolerance of the integrator, in [1e-14, 0.1].")
 @click.option("--frames", type=click.IntRange(min=2), default=101, show_default=True,
               help="Instants evenly spaced over [t0, t1] at which the chain and the "
                    "pseudosolution are recorded and compared.")
@@ -107,15 +107,73 @@ def simulate(ctx: click.Context, kink: Numeral | None, scene: str, mu: Numeral,
         os.environ.setdefault(var, "1")
     if kink is None:
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config).")
+    check_bounds(ctx, n, frames, rtol, atol, {"mu": mu, "mu_tilde": mu_tilde,
+                                               "length": length})
     check_output(output, force)
     model, window = validate(ctx, kink, scene, (mu, mu_tilde, length), t0, t1)
     from stringsplice.simulate import simulate_model
 
-    with progress(*window) as report:
+    with progress(*window) as report, _numerics_refused():
         sim = simulate_model(model, n=n, t0=window[0], t1=window[1], frames=frames,
                              rtol=float(rtol), atol=float(atol), end_mass=end_mass,
                              progress=report)
     emit(sim, model, as_json, output, force)
+
+
+#: Bounds, checked before any work. A run costs O(N^2) (steps grow like N, each costs N):
+#: N = 400 takes a few seconds, 10^4 about 600 times that.
+MAX_N = 10_000
+#: The frames are recorded whole: 11 (t, s) arrays of frames x (N + 1) float64.
+MAX_FRAMES = 100_000
+MAX_VALUES = 10_000_000
+#: DOP853's cost grows like tol^(-1/8) down to here; scipy raises rtol to 100 eps anyway.
+RTOL_MIN, ATOL_MIN, TOL_MAX = 100 * 2.220446049250313e-16, 1e-14, 0.1
+#: The tolerances are absolute in the units of L and T: the string's scales stay near 1.
+SCALE_MIN, SCALE_MAX = 1e-6, 1e6
+
+
+def check_bounds(ctx: click.Context, n: int, frames: int, rtol: float, atol: float,
+                 scales: dict[str, float]) -> None:
+    """Refuse, before any work, counts, tolerances and scales beyond their bounds."""
+    def bad(name: str, why: str) -> click.BadParameter:
+        return click.BadParameter(why, param_hint=where(ctx, name))
+
+    if n > MAX_N:
+        raise bad("n", f"{n} links is more than 10^4: a run costs O(N^2) (N = 400 takes a "
+                       "few seconds, 10^4 about 600 times that)")
+    if frames > MAX_FRAMES:
+        raise bad("frames", f"{frames} is more than 10^5 frames (each is recorded whole)")
+    if frames * (n + 1) > MAX_VALUES:
+        raise click.UsageError(
+            f"{where(ctx, 'frames')} x ({where(ctx, 'n')} + 1) = {frames * (n + 1):.3g} "
+            "values per recorded field, more than 10^7 (11 such fields are kept in memory "
+            "and written): ask for fewer frames or links")
+    for name, value, lo in (("rtol", rtol, RTOL_MIN), ("atol", atol, ATOL_MIN)):
+        if not lo <= value <= TOL_MAX:
+            floor = "100 eps" if name == "rtol" else "1e-14"
+            raise bad(name, f"{float(value):.3g} is outside [{floor}, {TOL_MAX:g}] (below, "
+                            "the integrator's steps shrink without end)")
+    for name, value in scales.items():
+        if not SCALE_MIN <= value <= SCALE_MAX:
+            raise bad(name, f"{float(value):.3g} is outside [1e-6, 1e6]: the integrator's "
+                            "tolerances are absolute, in units where the string's scales "
+                            "are near 1")
+
+
+@contextmanager
+def _numerics_refused() -> Iterator[None]:
+    """A numerical warning or division by zero (parameters at the edge of float64) is a
+    one-line error, not a traceback or a RuntimeWarning on stderr."""
+    import warnings
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", RuntimeWarning)
+        try:
+            yield
+        except (RuntimeWarning, ArithmeticError) as e:
+            raise click.ClickException(
+                f"the simulation failed numerically ({str(e) or type(e).__name__}): "
+                "parameters too extreme for float64") from None
 
 
 def validate(ctx: click.Context, kink: Numeral, scene: str,

@@ -177,7 +177,10 @@ def _check_fits_float64(ctx: click.Context, a: SolveArgs, sp: Any) -> None:
 def too_extreme(ctx: click.Context, a: SolveArgs, why: str) -> click.UsageError:
     """The one-line error for parameters float64 cannot take, naming the options set."""
     chosen = [n for n in PARAMETERS if given(ctx, n)]
-    named = [f"{where(ctx, n)} = {getattr(a, n).text}" for n in chosen or PARAMETERS]
+    named = [f"{where(ctx, n)} = {getattr(a, n).text}" for n in chosen]
+    if not chosen:  # none given: the kink (with the defaults) is what was asked for
+        named = [f"{where(ctx, 'kink')} = {getattr(a.kink, 'text', a.kink)} with the default "
+                 "mu, mu_tilde and length"]
     return click.UsageError(f"{', '.join(named)}: too extreme: {why}")
 
 

@@ -29,6 +29,8 @@ CHUNK = {"double": 100_000, "high": 1_000}
 KINK_TO_DEFAULT = 1.5
 #: At most this many kinks: 40 GB of HDF5 and about 20 minutes here (10^6 take 0.5 s).
 MAX_NUM = 1_000_000_000
+#: In high precision (mpmath, 1000 kinks a chunk, about 3000 kinks a second at 40 digits).
+MAX_NUM_HIGH = 1_000_000
 
 Chunks = Iterator[tuple[int, Any]]
 
@@ -118,6 +120,11 @@ def validate(ctx: click.Context, a: SweepArgs) -> None:
     if a.kink_from > a.kink_to:
         raise click.UsageError(
             f"--from ({a.kink_from!r}) must not exceed --to ({a.kink_to!r}).")
+    if a.high and a.num > MAX_NUM_HIGH:
+        raise click.BadParameter(
+            f"{a.num} kinks in --precision high is more than 10^6 (about 6 minutes at 40 "
+            "digits here, 3000 kinks a second; more digits cost more)",
+            param_hint=where(ctx, "num"))
     check_output(a.output, a.force)
 
 

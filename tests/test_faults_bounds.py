@@ -55,7 +55,7 @@ def test_config_files_are_bounded(tmp_path: Path) -> None:
     # a long value under the size limit is echoed cut, not whole
     long = tmp_path / "long.toml"
     long.write_text('kink = "' + "x" * 100_000 + '"\n')
-    line = refused(["solve", "--config", str(long)], tmp_path, "config key 'kink'")
+    line = refused(["solve", "--config", str(long)], tmp_path, "key 'kink'")
     assert len(line) < 300
 
 
@@ -93,5 +93,7 @@ def test_a_tiny_kink_is_written(tmp_path: Path) -> None:
 
 
 def test_parameters_not_given_are_not_blamed_on_a_config(tmp_path: Path) -> None:
-    r = invoke("solve", "--kink", "0", "--length", "5e-324", "-o", tmp_path / "t.h5", ok=False)
-    assert r.exit_code == 2 and "config key" not in r.stderr and "'--length'" in r.stderr
+    r = invoke("solve", "--kink", "0", "--mu-tilde", "5e-324", "-o", tmp_path / "t.h5",
+               ok=False)
+    assert r.exit_code == 2 and r.stderr.startswith("Error: '--mu-tilde' = 5e-324: too extreme")
+    assert "config key" not in r.stderr

@@ -18,13 +18,16 @@ NUMBERS = ["0", "-0", "1", "-1", "4/9", "1/0", "0/0", "1e-320", "5e-324", "1e-30
            "1e-10", "1e308", "1.7976931348623157e308", "nan", "inf", "-inf", "1.5707963",
            "1.5707963267948966", "1.5707963267948963", "0.44", "1e5", "", " ", "0x10", "1_0",
            "abc", "9" * 400, "1" + "0" * 400 + "/3"]
-COUNTS = ["0", "1", "2", "3", "-1", "11", "2.5", "1e3", "100001", "1000000", "1000000000",
-          "10000000000", "abc", "9" * 400]
+#: Counts: bad ones, small ones, and ones just past a bound (a valid huge count is a long
+#: run, not a fault: the bounds tests check those are refused or stated).
+COUNTS = ["0", "1", "2", "3", "-1", "11", "2.5", "1e3", "100001", "1000001", "10000000000",
+          "abc", "9" * 400]
+SWEEP_COUNTS = [c for c in COUNTS if c not in ("100001", "1000001")]
 SOLVE = {"--kink": NUMBERS, "--mu": NUMBERS, "--mu-tilde": NUMBERS, "--length": NUMBERS,
          "--frames": COUNTS[:9], "--points": COUNTS[:9], "--scene": ["sym", "pull", "x"],
          "--precision": ["double", "high"], "--digits": ["15", "14", "40", "100000", "x"],
          "--fields": ["all", "x", "splice", "", "nonsense"]}
-SWEEP = {"--from": NUMBERS, "--to": NUMBERS, "--num": COUNTS, "--rtol": NUMBERS,
+SWEEP = {"--from": NUMBERS, "--to": NUMBERS, "--num": SWEEP_COUNTS, "--rtol": NUMBERS,
          "--precision": ["double", "high"], "--digits": ["15", "14", "40", "x"]}
 SIMULATE = {"--kink": NUMBERS, "--n": ["0", "1", "2", "3", "10", "-5", "1000000", "x"],
             "--frames": ["0", "1", "2", "5", "1000000000", "-1"],
@@ -85,7 +88,7 @@ def check_outcome(args: list[str], directory: Path) -> None:
 
 
 @pytest.mark.parametrize("command", sorted(COMMANDS))
-@settings(max_examples=60, deadline=None,
+@settings(max_examples=150, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(data=st.data())
 def test_inputs_campaign(tmp_path: Path, command: str, data: st.DataObject) -> None:
@@ -94,7 +97,7 @@ def test_inputs_campaign(tmp_path: Path, command: str, data: st.DataObject) -> N
 
 @pytest.mark.slow
 @pytest.mark.parametrize("command", sorted(COMMANDS))
-@settings(max_examples=600, deadline=None,
+@settings(max_examples=2000, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(data=st.data())
 def test_inputs_campaign_long(tmp_path: Path, command: str, data: st.DataObject) -> None:
