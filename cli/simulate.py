@@ -150,7 +150,7 @@ def check_bounds(ctx: click.Context, n: int, frames: int, rtol: float, atol: flo
             "and written): ask for fewer frames or links")
     for name, value, lo in (("rtol", rtol, RTOL_MIN), ("atol", atol, ATOL_MIN)):
         if not lo <= value <= TOL_MAX:
-            floor = "100 eps" if name == "rtol" else "1e-14"
+            floor = "100*eps" if name == "rtol" else "1e-14"
             raise bad(name, f"{float(value):.3g} is outside [{floor}, {TOL_MAX:g}] (below, "
                             "the integrator's steps shrink without end)")
     for name, value in scales.items():

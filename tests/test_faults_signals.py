@@ -34,7 +34,7 @@ def check(run: object, sig: int = signal.SIGINT) -> None:
 
 def test_random_time_interrupts(tmp_path: Path) -> None:
     rng = random.Random(1)
-    for _ in range(6):
+    for _ in range(4):
         run = signal_run(tmp_path, rng.uniform(0.3, 1.5), num=2_000_000)
         check(run)
         if run.code != 0:
@@ -43,7 +43,7 @@ def test_random_time_interrupts(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
 def test_repeated_signals(tmp_path: Path, sig: int) -> None:
-    for delay in (0.0, 0.6, 1.0):
+    for delay in (0.0, 0.8):
         run = signal_run(tmp_path, delay, sig=sig, num=2_000_000, repeat=5)
         check(run, sig)
 

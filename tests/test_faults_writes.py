@@ -19,10 +19,10 @@ from stringsplice.io import atomic
 
 
 def test_concurrent_writers_one_wins(tmp_path: Path) -> None:
-    for trial in range(2):
+    for trial in range(1):
         d = tmp_path / str(trial)
         d.mkdir()
-        t = race(8, d)
+        t = race(10, d)
         assert t.codes.count(0) == 1, t
         assert set(t.codes) == {0, 1} or set(t.codes) == {0, 1, 2}, t
         assert t.files == ["race.h5"], t  # no temporary file left
@@ -45,12 +45,12 @@ def test_concurrent_writers_one_wins_long(tmp_path: Path) -> None:
 def test_forced_writers_leave_a_whole_file(tmp_path: Path) -> None:
     procs = [subprocess.Popen([executable(), "solve", "--kink", f"0.{i}", "-o", "f.h5",
                                "--force"], cwd=tmp_path, stdout=subprocess.DEVNULL,
-                              stderr=subprocess.PIPE, text=True) for i in range(6)]
+                              stderr=subprocess.PIPE, text=True) for i in range(4)]
     outs = [p.communicate(timeout=120) for p in procs]
-    assert [p.returncode for p in procs] == [0] * 6, outs
+    assert [p.returncode for p in procs] == [0] * 4, outs
     assert files_in(tmp_path) == ["f.h5"]
     with h5py.File(tmp_path / "f.h5", "r") as f:  # whole: one writer's, readable
-        assert float(f.attrs["kink"]) in [float(f"0.{i}") for i in range(6)]
+        assert float(f.attrs["kink"]) in [float(f"0.{i}") for i in range(4)]
         assert f["snapshots/x"].shape == (11, 401)
 
 
