@@ -124,8 +124,9 @@ def main() -> None:
         n = int(sys.argv[2])
         repeat = int(sys.argv[3]) if len(sys.argv) > 3 else 1
         camp = signals(n, repeat=repeat)
-        startup = [r for r in camp.runs if r.code == -signal.SIGINT and "stringsplice"
-                   not in r.stderr or "init_import_site" in r.stderr]
+        # before our handler was installed (Python starting): Python's default action
+        startup = [r for r in camp.runs if (r.code == -signal.SIGINT or "init_import_site"
+                   in r.stderr) and "on_signal" not in r.stderr]
         bad = [r for r in camp.runs if r not in startup and (
             "Traceback" in r.stderr or r.code == 139 or r.files != ["sw.h5"])]
         print(f"signal while Python itself started (its default action): {len(startup)}")

@@ -12,11 +12,11 @@ from faults import signal_run
 
 
 def during_startup(run: object, sig: int) -> bool:
-    """The signal came while Python itself was starting, before stringsplice's code ran:
-    Python's default action (killed by the signal; a KeyboardInterrupt traceback from its
-    own site import)."""
+    """The signal came before stringsplice's handler was installed (Python starting, the
+    entry script's first imports): Python's default action, killed by the signal or a
+    KeyboardInterrupt raised by Python's own handler, never by ours (``on_signal``)."""
     code, err = run.code, run.stderr  # type: ignore[attr-defined]
-    return code == -sig and "stringsplice" not in err or "init_import_site" in err
+    return (code == -sig or "init_import_site" in err) and "on_signal" not in err
 
 
 def check(run: object, sig: int = signal.SIGINT) -> None:
