@@ -107,8 +107,32 @@ def signals(n: int, seed: int = 0, span: float = 2.5, repeat: int = 1) -> Signal
     return camp
 
 
+#: The cases that once ran until memory or patience ran out.
+UNBOUNDED = [
+    ["solve", "--config", "/dev/zero"],
+    ["simulate", "--kink", "0", "--frames", "1000000000"],
+    ["simulate", "--kink", "0", "--atol", "1e-300"],
+    ["simulate", "--kink", "0", "--n", "1000000"],
+    ["sweep", "--precision", "high", "--num", "1000000000"],
+]
+
+
+def bounds() -> None:
+    """Time each unbounded case's refusal, start-up included."""
+    with tempfile.TemporaryDirectory() as d:
+        for args in UNBOUNDED:
+            start = time.perf_counter()
+            r = subprocess.run([executable(), *args], cwd=d, capture_output=True, text=True,
+                               timeout=60)
+            print(f"{time.perf_counter() - start:5.2f} s  exit {r.returncode}  "
+                  f"{' '.join(args)}: {r.stderr.strip()[:150]}")
+
+
 def main() -> None:
     what = sys.argv[1]
+    if what == "bounds":
+        bounds()
+        return
     if what == "race":
         writers, trials = int(sys.argv[2]), int(sys.argv[3])
         wins = []
