@@ -101,6 +101,9 @@ def plot(ctx: click.Context, files: tuple[str, ...], outdir: str, fmt: str,
     directory = _validate(ctx, files, composed, layout, animate, movie, outdir)
     from stringsplice.io import read
 
+    if animate:
+        for f in files:
+            check_animate(f)
     if layout is not None:
         composed, contents = _read_layout(layout, composed)
     else:
@@ -109,6 +112,26 @@ def plot(ctx: click.Context, files: tuple[str, ...], outdir: str, fmt: str,
     targets = plan(directory, contents, figures, fmt, animate, movie, only, force)
     gif_dpi = dpi if typed(ctx, "dpi") else 100  # an animation's frames are large at 150
     emit(contents, figures, targets, fmt, dpi, gif_dpi, fps, force)
+
+
+#: GIF frames at most: each is kept in memory until the GIF is written (0.5 MB at 100 dpi)
+#: and costs about 35 ms, so 1000 frames take about 35 s and 0.5 GB.
+MAX_GIF_FRAMES = 1000
+
+
+def check_animate(file: str) -> None:
+    """Refuse --animate, before reading any data, for a file with more frames than
+    MAX_GIF_FRAMES (one GIF frame per snapshot, or per simulate frame)."""
+    from stringsplice.io import shapes
+
+    kind, found = shapes(file)
+    group = {"solve": "snapshots", "simulate": "nodes"}.get(kind)
+    nt = found.get(group, {}).get("t", (0,))[0] if group else 0
+    if nt > MAX_GIF_FRAMES:
+        fix = "solve --frames" if kind == "solve" else "simulate --frames or --times"
+        raise click.UsageError(
+            f"--animate draws one GIF frame per snapshot and {file} holds {nt}, more than "
+            f"{MAX_GIF_FRAMES} (about 35 s and 0.5 GB): write fewer with {fix}")
 
 
 def _validate(ctx: click.Context, files: tuple[str, ...], composed: tuple[str, ...] | None,

@@ -26,6 +26,7 @@ _LAZY = {
     "write_simulation": "simulate",
     "write_compare": "compare", "read_motion": "external",
     "Contents": "reader", "MalformedFile": "reader", "NotAStringspliceFile": "reader",
+    "shapes": "reader",
     "read": "reader",
 }
 
@@ -40,7 +41,7 @@ if TYPE_CHECKING:
     from .compare import write_compare
     from .external import read_motion
     from .hdf5 import FORMAT, FORMAT_VERSION
-    from .reader import Contents, MalformedFile, NotAStringspliceFile, read
+    from .reader import Contents, MalformedFile, NotAStringspliceFile, read, shapes
     from .simulate import write_simulation
     from .solve import splice_attrs, trajectory_times, write_solve
     from .sweep import SWEEP_COLUMNS, SweepWriter
@@ -62,6 +63,6 @@ def __dir__() -> list[str]:
 __all__ = [
     "FORMAT", "FORMAT_VERSION", "SWEEP_COLUMNS", "Contents", "MalformedFile",
     "NotAStringspliceFile", "OutputPathError", "OutputWriteError", "SweepWriter",
-    "atomic_path", "check_output_dir", "check_output_path", "read", "splice_attrs",
-    "read_motion", "trajectory_times", "write_compare", "write_simulation", "write_solve",
+    "atomic_path", "check_output_dir", "check_output_path", "read", "read_motion", "shapes",
+    "splice_attrs", "trajectory_times", "write_compare", "write_simulation", "write_solve",
 ]

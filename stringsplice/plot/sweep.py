@@ -100,5 +100,10 @@ def _log_axis(ax: Any, E: Any) -> None:
         ax.yaxis.set_minor_formatter(mpl.ticker.NullFormatter())
     # more (near pi/2, E grows without bound): matplotlib's own decade ticks, since
     # subs over many decades leave LogLocator no ticks at all
-    ax.annotate(r"$\pi/2 - 1$", xy=(FLAT_KINK, 1.0), xycoords=("data", "axes fraction"),
-                xytext=(3, -11), textcoords="offset points", color="0.4")
+    lo, hi = ax.get_xlim()
+    if lo < FLAT_KINK < hi:
+        # only where its line is drawn: placed in data coordinates outside a narrow range
+        # (a sweep near pi/2) it lay 10^9 pixels away and broke the layout and FreeType's
+        # rasterizer ("raster overflow")
+        ax.annotate(r"$\pi/2 - 1$", xy=(FLAT_KINK, 1.0), xycoords=("data", "axes fraction"),
+                    xytext=(3, -11), textcoords="offset points", color="0.4")
