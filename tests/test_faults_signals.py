@@ -32,13 +32,24 @@ def check(run: object, sig: int = signal.SIGINT) -> None:
         assert err.strip() in ("Aborted!", ""), run
 
 
+def old_or_whole(path: Path, num: int) -> None:
+    """An interrupted --force write leaves the old file, or (a signal after the new file
+    was put in place, docs/cli.md "Signals") the complete new one, never anything else."""
+    if path.read_bytes() == b"old":
+        return
+    from stringsplice.io import read
+
+    c = read(path)
+    assert c.kind == "sweep" and c.groups["sweep"]["E"].size == num
+
+
 def test_random_time_interrupts(tmp_path: Path) -> None:
     rng = random.Random(1)
     for _ in range(4):
         run = signal_run(tmp_path, rng.uniform(0.3, 1.5), num=2_000_000)
         check(run)
         if run.code != 0:
-            assert (tmp_path / "sw.h5").read_bytes() == b"old"
+            old_or_whole(tmp_path / "sw.h5", 2_000_000)
 
 
 @pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
