@@ -35,7 +35,7 @@ from __future__ import annotations
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
@@ -92,14 +92,27 @@ class Geometry:
     hk: FloatArray
     inv_mass: FloatArray
     mu: float
+    h2: FloatArray = field(init=False, repr=False)  # h_k^2
+    inv_h: FloatArray = field(init=False, repr=False)  # 1/h_k
+    inv_h2: FloatArray = field(init=False, repr=False)  # 1/h_k^2
+    #: 1/max(h_k, hbar/4)^2: the turning limit counts a link shorter than a quarter of the
+    #: mean as that long
+    inv_turn2: FloatArray = field(init=False, repr=False)
+    #: 1/m_k + 1/m_{k+1} on link k; the towed node N (prescribed) contributes nothing
+    im_pair: FloatArray = field(init=False, repr=False)
+    #: the velocity projection's diagonal (1/m_k + 1/m_{k+1}) h_k^2 and the mass factor
+    #: -1/m_{k+1} of its off-diagonal
+    proj_diag: FloatArray = field(init=False, repr=False)
+    neg_im_next: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "h2", self.hk * self.hk)
-        # the turning limit counts a link shorter than a quarter of the mean as that long
         hmin = np.maximum(self.hk, 0.25 * float(np.mean(self.hk)))
-        object.__setattr__(self, "turn2", hmin * hmin)
-        # 1/m_k + 1/m_{k+1} on link k; the towed node N (prescribed) contributes nothing
-        object.__setattr__(self, "im_pair", self.inv_mass + np.append(self.inv_mass[1:], 0.0))
+        im_pair = self.inv_mass + np.append(self.inv_mass[1:], 0.0)
+        h2 = self.hk * self.hk
+        for name, value in (("h2", h2), ("inv_h", 1.0 / self.hk), ("inv_h2", 1.0 / h2),
+                            ("inv_turn2", 1.0 / (hmin * hmin)), ("im_pair", im_pair),
+                            ("proj_diag", im_pair * h2), ("neg_im_next", -self.inv_mass[1:])):
+            object.__setattr__(self, name, value)
 
     @property
     def n(self) -> int:
@@ -149,33 +162,57 @@ def _dot(a: ComplexArray, b: ComplexArray) -> FloatArray:
     return np.asarray(a.real * b.real + a.imag * b.imag, dtype=np.float64)
 
 
+def _square(a: ComplexArray) -> FloatArray:
+    """|a|^2 elementwise, two real operations."""
+    s = np.square(a.real)
+    s += np.square(a.imag)
+    return s
+
+
 def solve_positions(geo: Geometry, p: ComplexArray, d: ComplexArray, w0: FloatArray
                     ) -> tuple[ComplexArray, FloatArray, int]:
     """Positions q = p + kick(w) (N+1,) with every |q_{k+1} - q_k| = h_k, by Newton in w.
 
     p: the unconstrained drift q^n + dt v^n (towed node: its new position); d: the old
-    chords d_k (N,), along which the impulses act; w0: the first guess. The Jacobian of
-    r_k = (|D_k|^2 - h_k^2)/2 in w is tridiagonal: diagonal -(1/m_k + 1/m_{k+1}) D_k . d_k
-    (1/m_{N-1} only for the last link), D_k . d_{k+1}/m_{k+1} above, D_k . d_{k-1}/m_k below.
-    Returns (q, w, solves).
+    chords d_k (N,), along which the impulses act; w0: the first guess. The new chords are
+    linear in w, D = P + A w with P the chords of p and A tridiagonal (complex):
+    -(1/m_k + 1/m_{k+1}) d_k on the diagonal (1/m_N = 0), d_{k+1}/m_{k+1} above,
+    d_{k-1}/m_k below; the Jacobian of r_k = (|D_k|^2 - h_k^2)/2 in w is D_k . A_kj, also
+    tridiagonal (dgtsv). Returns (q, w, solves).
     """
-    im, im_pair, h2 = geo.inv_mass[1:], geo.im_pair, geo.h2  # type: ignore[attr-defined]
+    im, h2 = geo.inv_mass, geo.h2
+    a0 = -geo.im_pair * d
+    aup = im[1:] * d[1:]
+    alo = im[1:] * d[:-1]
+    c0, cup, clo = a0.conj(), aup.conj(), alo.conj()
     w = w0.copy()
+    P = p[1:] - p[:-1]
+    D = a0 * w
+    D += P
+    D[:-1] += aup * w[1:]
+    D[1:] += alo * w[:-1]
     scale = 8.0 * EPS * float(np.max(np.abs(p)))
     tol = 0.5 * (CONSTRAINT_TOL * geo.hk + scale) * geo.hk  # on r_k ~ h_k (|D_k| - h_k)
     for it in range(MAX_NEWTON):
-        q = p + _kick(geo, d, w)
-        D = q[1:] - q[:-1]
-        r = 0.5 * (_dot(D, D) - h2)
+        r = _square(D)
+        r -= h2
+        r *= 0.5
         if np.all(np.abs(r) <= tol):  # False for NaN: a diverging step ends in StepFailed
+            f = w * d  # q = p + kick(w): node j moves by (f_j - f_{j-1}) / m_j
+            q = p.copy()
+            q[:-1] += f * im
+            q[1:-1] -= f[:-1] * im[1:]
             return q, w, it
-        diag = -im_pair * _dot(D, d)
-        upper = _dot(D[:-1], d[1:]) * im
-        lower = _dot(D[1:], d[:-1]) * im
-        _, _, _, step, info = dgtsv(lower, diag, upper, -r, overwrite_d=1, overwrite_b=1)
+        diag = (D * c0).real
+        upper = (D[:-1] * cup).real
+        lower = (D[1:] * clo).real
+        _, _, _, step, info = dgtsv(lower, diag, upper, r, overwrite_d=1, overwrite_b=1)
         if info != 0:
             break
-        w += step
+        w -= step
+        D -= a0 * step
+        D[:-1] -= aup * step[1:]
+        D[1:] -= alo * step[:-1]
     raise StepFailed("Newton on the link lengths did not converge")
 
 
@@ -184,17 +221,19 @@ def project_velocities(geo: Geometry, D: ComplexArray, u: ComplexArray
     """The mass-metric projection of u (N+1,) onto D_k . (v_{k+1} - v_k) = 0, node N kept:
     v = u + kick(K) with A K = D_k . (u_{k+1} - u_k), A the SPD tension matrix
     (1/m_k + 1/m_{k+1}) |D_k|^2 on the diagonal, -D_k . D_{k+1}/m_{k+1} beside it.
-    Returns (v, K)."""
+    |D_k|^2 = h_k^2 to the Newton tolerance, so the diagonal is the chain's own (derived
+    once). u is updated in place. Returns (v, K)."""
     im = geo.inv_mass
-    h2 = _dot(D, D)
-    diag = im * h2
-    diag[:-1] += im[1:] * h2[:-1]
-    off = -_dot(D[:-1], D[1:]) * im[1:]
-    stretch = _dot(D, u[1:] - u[:-1])
-    _, _, K, info = dptsv(diag, off, stretch, overwrite_d=1, overwrite_e=1, overwrite_b=1)
+    off = (D[:-1] * D[1:].conj()).real
+    off *= geo.neg_im_next
+    stretch = (D.conj() * (u[1:] - u[:-1])).real
+    _, _, K, info = dptsv(geo.proj_diag, off, stretch, overwrite_e=1)
     if info != 0 or not np.all(np.isfinite(K)):
         raise StepFailed(f"the velocity projection failed (LAPACK dptsv info = {info})")
-    return u + _kick(geo, D, K), K
+    f = K * D
+    u[:-1] += f * im
+    u[1:-1] -= f[:-1] * im[1:]
+    return u, K
 
 
 def rattle_step(geo: Geometry, st: State, dt: float, tow_new: FloatArray
@@ -205,14 +244,18 @@ def rattle_step(geo: Geometry, st: State, dt: float, tow_new: FloatArray
     dt^2 T_k / (2 h_k) along d_k, the velocity stage's dt T_k / (2 h_k) along D_k.
     Also returns the tridiagonal solves it took."""
     hk = geo.hk
-    p = st.z + dt * st.v
+    p = st.v * dt
+    p += st.z
     p[-1] = complex(tow_new[0, 0], tow_new[0, 1])
-    scale = 0.5 * dt * dt / hk
+    scale = (0.5 * dt * dt) * geo.inv_h
     q, w, solves = solve_positions(geo, p, st.z[1:] - st.z[:-1], st.lam * scale)
-    u = (q - st.z) / dt
+    u = q - st.z
+    u *= 1.0 / dt
     u[-1] = complex(tow_new[1, 0], tow_new[1, 1])
     v, K = project_velocities(geo, q[1:] - q[:-1], u)
-    return State(q, v, w / scale, K * (2.0 * hk / dt)), solves + 1
+    w /= scale
+    K *= (2.0 / dt) * hk
+    return State(q, v, w, K), solves + 1
 
 
 def cfl_step(geo: Geometry, st: State, courant: float, max_turn: float) -> float:
@@ -222,11 +265,9 @@ def cfl_step(geo: Geometry, st: State, courant: float, max_turn: float) -> float
     rate |v_{k+1} - v_k| / max(h_k, hbar/4), hbar = L/N: a graded chain's shortest links,
     of little mass, may turn by up to 4 max_turn per step (their Newton is the hardest;
     ``integrate`` halves a step whose Newton fails)."""
-    h2 = geo.h2  # type: ignore[attr-defined]
     # the larger of the last step's two tensions: at the crack the tip's grows fast
-    wave = float(max(np.max(st.lam / h2), np.max(st.nu / h2)))
-    dv = st.v[1:] - st.v[:-1]
-    rate2 = float(np.max(_dot(dv, dv) / geo.turn2))  # type: ignore[attr-defined]
+    wave = float((np.maximum(st.lam, st.nu) * geo.inv_h2).max())
+    rate2 = float((_square(st.v[1:] - st.v[:-1]) * geo.inv_turn2).max())
     dt_wave = courant * math.sqrt(geo.mu / wave) if wave > 0 else math.inf
     dt_turn = max_turn / math.sqrt(rate2) if rate2 > 0 else math.inf
     return min(dt_wave, dt_turn)
@@ -335,3 +376,4 @@ def integrate(geo: Geometry, tow: Callable[[float], FloatArray], st: State,
             progress(t)
     return RattleResult(out["x"], angle, out["y"], out["vx"], out["vy"], work, low, tip, nsteps,
                         nsolves, time.perf_counter() - start, time.process_time() - cpu)
+
