@@ -7,7 +7,7 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import click
 
@@ -26,7 +26,7 @@ from .output import command_line, dumps, format_value, table
 from .types import NUMBER, POSITIVE, Numeral
 
 if TYPE_CHECKING:
-    from stringsplice.chain import EndMass
+    from stringsplice.chain import EndMass, Integrator, StartModel
 
 #: Times in the summary, shown also as t / T_half (the one convention for time).
 SUMMARY_TIMES = ("t0", "t1", "min_tension_t")
@@ -125,7 +125,8 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
     with progress(*window) as report:
         sim = simulate_model(ps, n=n, t0=window[0], t1=window[1], frames=frames, times=at,
                              rtol=float(rtol), atol=float(atol), end_mass=end_mass,
-                             integrator=integrator, grading=float(grading), start=start,
+                             integrator=cast("Integrator", integrator), grading=float(grading),
+                             start=cast("StartModel", start),
                              progress=report)
     emit(sim, ps, as_json, output, force)
 

@@ -103,18 +103,12 @@ def test_the_names_table_covers_the_engine() -> None:
     assert all(isinstance(u, str) and u for _, u in INFO.values())
 
 
-#: Not measured: issue 8 splits stringsplice/chain.py's run_chain and stringsplice/simulate.py.
-LONG_FUNCTIONS_EXEMPT = {"stringsplice/chain.py", "stringsplice/simulate.py"}
-
-
 def _function_lengths() -> list[tuple[int, str]]:
     """(lines from `def` to the last line, "path:name") for every function and method in
     stringsplice/ and cli/ (docstrings included, decorators not)."""
     out = []
     for path, _ in MODULES.values():
         rel = path.relative_to(ROOT).as_posix()
-        if rel in LONG_FUNCTIONS_EXEMPT:
-            continue
         for node in ast.walk(ast.parse(path.read_text())):
             if isinstance(node, (ast.FunctionDef, ast.AsyncFunctionDef)):
                 assert node.end_lineno is not None

@@ -179,8 +179,10 @@ def wobbling_tow(t: float) -> np.ndarray:
 
 
 @pytest.mark.parametrize("end_mass", ["half", "full"])
-@pytest.mark.parametrize("tol", [1e-6, 1e-10])
-@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
+@pytest.mark.parametrize(("integrator", "tol"), [
+    ("rattle", 1e-6), ("dop853", 1e-6), ("dop853", 1e-10),
+    # a step of 5e-4 of the CFL limit: too slow for the default suite
+    pytest.param("rattle", 1e-10, marks=pytest.mark.slow)])
 def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float,
                                                   integrator: str) -> None:
     """The tow's power includes m_N a_N . v_N, the towed node's own kinetic energy change:
@@ -194,8 +196,6 @@ def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float,
     # RATTLE's balance is second order in the step: courant sqrt(tol) stands for tol
     opts = ({"integrator": "dop853", "rtol": tol, "atol": tol} if integrator == "dop853"
             else {"courant": 50 * math.sqrt(tol), "max_turn": 12 * math.sqrt(tol)})
-    if integrator == "rattle" and tol < 1e-8:
-        pytest.skip("a step of 5e-4 of the CFL limit: too slow for the suite")
     run = run_chain(chain, wobbling_tow, theta0, omega0, 0.0, 2.0,
                     t_eval=np.linspace(0, 2, 41), **opts)  # type: ignore[arg-type]
     v_tow = np.array([wobbling_tow(float(t))[1] for t in run.t])
