@@ -27,7 +27,10 @@ k in h_k / sqrt(T_k/mu), and
 shortened to land on the frame times. T is the larger of the last step's two multipliers
 (position and velocity stage, as tensions). The
 explicit kick-drift structure is stable for courant < 1 (the CFL limit of the leapfrog wave
-equation); DEFAULT_COURANT = 0.5 keeps a margin for tensions that grow within a step.
+equation); DEFAULT_COURANT = 0.5 keeps a margin for tensions that grow within a step. Measured
+on the Figure-2 scenes at N = 1600 (docs/simulation.md, "Step limits"): 0.7 takes 28% fewer
+steps but is less accurate after the crack, and from 0.8 Newton fails often enough that the
+halved steps cost more than the longer ones save.
 """
 
 from __future__ import annotations
@@ -49,8 +52,10 @@ ComplexArray = NDArray[np.complex128]
 #: Fraction of the CFL limit h_k / sqrt(T_k / mu) a step may take.
 DEFAULT_COURANT = 0.5
 #: No link turns by more than this many radians in one step (the accuracy limit where
-#: the tension is low: near the free end, and after a kinked start).
-DEFAULT_MAX_TURN = 0.2
+#: the tension is low: near the free end, and after a kinked start). 0.1 rather than 0.2:
+#: the limit binds in a few percent of the steps, around the crack, where it is what sets
+#: the time error (kink 4/9, N = 1600: 4% more steps, 28% less error over the window).
+DEFAULT_MAX_TURN = 0.1
 EPS = float(np.finfo(np.float64).eps)
 #: Newton stops when every link's length error | |D_k| - h_k | is below CONSTRAINT_TOL h_k
 #: plus 8 eps max|q| (the rounding of a difference of positions of that size).

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from stringsplice.rattle import DEFAULT_COURANT, DEFAULT_MAX_TURN
+
 from .runs import SCENES, Setup
 
 #: The continuum reference: the finest uniform chain, RATTLE at its default step (whose
@@ -31,7 +33,8 @@ def work_precision(scene: str) -> list[Setup]:
 
 def agreement(scene: str) -> list[Setup]:
     """RATTLE at the default and half the default step, DOP853 at its default and tight."""
-    return [Setup(scene, AGREE_N), Setup(scene, AGREE_N, courant=0.25, max_turn=0.1),
+    return [Setup(scene, AGREE_N), Setup(scene, AGREE_N, courant=DEFAULT_COURANT / 2,
+                                        max_turn=DEFAULT_MAX_TURN / 2),
             Setup(scene, AGREE_N, integrator="dop853"),
             Setup(scene, AGREE_N, integrator="dop853", rtol=1e-11)]
 
