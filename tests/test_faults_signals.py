@@ -29,7 +29,9 @@ def check(run: object, sig: int = signal.SIGINT) -> None:
     assert files == ["sw.h5"], run  # no temporary file left, the file never lost
     if code != 0:
         assert code == (1 if sig == signal.SIGINT else 143), run
-        assert err.strip() in ("Aborted!", ""), run
+        # "wrote sw.h5" first when the signal came after the file was in place
+        lines = [ln for ln in err.splitlines() if ln.strip()]
+        assert lines in ([], ["Aborted!"], ["wrote sw.h5"], ["wrote sw.h5", "Aborted!"]), run
 
 
 def old_or_whole(path: Path, num: int) -> None:
