@@ -25,7 +25,7 @@ from .options import (
     times_opt,
 )
 from .output import command_line, dumps, format_value, table
-from .types import DEFAULT_FIELDS, NUMBER, POSITIVE, FieldList, Numeral, written
+from .types import DEFAULT_FIELDS, NUMBER, POSITIVE, FieldList, Numeral, PrecisionArgs, written
 
 if TYPE_CHECKING:
     from stringsplice.splice import Precision
@@ -51,7 +51,7 @@ MAX_VALUES = 1_000_000_000
 
 
 @dataclass(frozen=True)
-class SolveArgs:
+class SolveArgs(PrecisionArgs):
     """The command's options, checked (see :func:`validate`)."""
 
     kink: Numeral
@@ -71,15 +71,6 @@ class SolveArgs:
     c2: float | None = None
     phi_b: float | None = None
     times: tuple[float, ...] | None = None
-
-    @property
-    def high(self) -> bool:
-        return self.precision == "high"
-
-    @property
-    def shown_digits(self) -> int | None:
-        """Digits of the printed values: None (repr of float64) unless --precision high."""
-        return self.digits if self.high else None
 
 
 @click.command(short_help="Solve the splice for one kink; optionally write the scene.")

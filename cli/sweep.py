@@ -18,7 +18,7 @@ from .errors import check_kink, check_output, handle_errors, needs
 from .options import digits_opt, force_opt, output_opt, precision_opt
 from .output import columns, command_line, format_value, json_rows, stream_json
 from .simsweep import check_usage, simulate_options, simulated_sweep
-from .types import NUMBER, POSITIVE, Numeral
+from .types import NUMBER, POSITIVE, Numeral, PrecisionArgs
 
 if TYPE_CHECKING:
     from stringsplice.splice import Precision
@@ -37,7 +37,7 @@ Chunks = Iterator[tuple[int, Any]]
 
 
 @dataclass(frozen=True)
-class SweepArgs:
+class SweepArgs(PrecisionArgs):
     """The command's options, checked (see :func:`validate`)."""
 
     kink_from: Numeral
@@ -50,15 +50,6 @@ class SweepArgs:
     as_csv: bool
     output: str | None
     force: bool
-
-    @property
-    def high(self) -> bool:
-        return self.precision == "high"
-
-    @property
-    def shown_digits(self) -> int | None:
-        """Digits of the printed values: None (repr of float64) unless --precision high."""
-        return self.digits if self.high else None
 
 
 @click.command(short_help="Solve a grid of kinks and locate the minimum of E.")

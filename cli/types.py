@@ -156,3 +156,19 @@ class FieldList(click.ParamType):
             self.fail("name at least one field", param, ctx)
         return tuple(n for n in (*FIELD_NAMES, "splice") if n in chosen)
 
+
+class PrecisionArgs:
+    """What solve's and sweep's argument records share: ``precision`` and ``digits`` (the
+    dataclasses that inherit this declare them), and what follows from them."""
+
+    precision: str
+    digits: int
+
+    @property
+    def high(self) -> bool:
+        return self.precision == "high"
+
+    @property
+    def shown_digits(self) -> int | None:
+        """Digits of the printed values: None (repr of float64) unless --precision high."""
+        return self.digits if self.high else None
