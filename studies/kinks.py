@@ -1,14 +1,18 @@
 """Which kink is really best? The true error of the pseudosolution against the kink.
 
-    python -m studies.kinks                      # N = 100 and 200, 25 kinks, 2 workers
-    python -m studies.kinks --n 400 --workers 8  # N = 400 and 800
+    python -m studies.kinks                      # N = 100 and 200, 25 kinks, both starts
+    python -m studies.kinks --n 400 --workers 2  # N = 400 and 800 (about 5 min here)
+    python -m studies.kinks --start mass         # one start model only
 
-For every kink of the grid (0 to 1.2 rad), the chain is simulated at N and 2N links
-(``stringsplice.kinksweep``, the same as ``stringsplice sweep --simulate``) and the three
-true errors are recorded beside E (eq. properr). The chain converges at about first order
-(docs/simulation.md), so |v_2N - v_N| estimates the error of v_2N: the bars. Writes
-studies/kinks.json, docs/img/kinks-true-error.png and docs/kinks.md (generated from the
-JSON by :func:`render`; tests/test_kinks_study.py checks that the page is the JSON's).
+For every kink of the grid (0 to 1.2 rad) and every start model (``start="mass"``, the
+mass-metric projection, and ``"links"``, per-link normal projection), the chain is
+simulated at N and 2N links with the RATTLE integrator (``stringsplice.kinksweep``, the
+same as ``stringsplice sweep --simulate``) and the three true errors are recorded beside E
+(eq. properr); :func:`compare` measures how the kinks' ranking changes between the starts.
+The chain converges at about first order (docs/simulation.md), so |v_2N - v_N| estimates
+the error of v_2N: the bars. Writes studies/kinks.json, docs/img/kinks-true-error.png and
+docs/kinks.md (generated from the JSON by :func:`render`; tests/test_kinks_study.py checks
+that the page is the JSON's).
 """
 
 from __future__ import annotations
@@ -36,6 +40,8 @@ from stringsplice.kinksweep import (  # noqa: E402
     SimulateOptions,
     sweep_kinks,
 )
+from stringsplice.rattle import DEFAULT_COURANT, DEFAULT_MAX_TURN  # noqa: E402
+from stringsplice.simulate import DEFAULT_GRADING, DEFAULT_INTEGRATOR  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 JSON_OUT = ROOT / "studies" / "kinks.json"
@@ -45,6 +51,8 @@ MEASURES = ("deviation_at_zero", "max_deviation", "free_end_acceleration_error")
 #: 1 / (2^p - 1) for p = 0.5, the smallest convergence order docs/simulation.md observed:
 #: a bar |v_2N - v_N| times this bounds v_2N's error even at that order.
 CONSERVATIVE = 1.0 / (2.0**0.5 - 1.0)
+INTEGRATOR = DEFAULT_INTEGRATOR  # "rattle"
+STARTS = ("mass", "links")
 
 
 def run(n: int, kinks: list[float], workers: int,
@@ -63,35 +71,47 @@ def run(n: int, kinks: list[float], workers: int,
     return [out[i] for i in range(len(kinks))]
 
 
-def study(n: int, num: int, workers: int,
-          extra: tuple[tuple[str, Any], ...] = ()) -> dict[str, Any]:
+def study(n: int, num: int, workers: int, starts: list[str]) -> dict[str, Any]:
+    """Every start model at N and 2N, with the (default) RATTLE integrator, named outright
+    so the JSON records it."""
     kinks = np.linspace(0.0, 1.2, num).tolist()
-    start = time.perf_counter()
-    coarse, fine = run(n, kinks, workers, extra), run(2 * n, kinks, workers, extra)
+    t = time.perf_counter()
+    runs = {}
+    for s in starts:
+        extra = _extra(s)
+        runs[s] = {"coarse": run(n, kinks, workers, extra),
+                   "fine": run(2 * n, kinks, workers, extra)}
     best = ss.error_minimum()
     return {
         "n": [n, 2 * n], "kinks": kinks, "workers": workers, "scene": "sym",
-        "options": SimulateOptions(n=2 * n, extra=extra).kwargs(),
-        "columns": list(SIMULATED_COLUMNS),
-        "coarse": coarse, "fine": fine, "E_minimum": {"kink": best.kink, "E": best.E},
-        "wall_time": time.perf_counter() - start,
+        "integrator": INTEGRATOR, "starts": list(starts),
+        "options": SimulateOptions(n=2 * n, extra=_extra(starts[0])[:-1]).kwargs(),
+        "columns": list(SIMULATED_COLUMNS), "runs": runs,
+        "E_minimum": {"kink": best.kink, "E": best.E},
+        "wall_time": time.perf_counter() - t,
         "machine": f"{platform.machine()}, {os.cpu_count()} cores, Python "
                    f"{platform.python_version()}, numpy {np.__version__}, "
                    f"{time.strftime('%Y-%m-%d')}",
     }
 
 
-def analyse(d: dict[str, Any]) -> dict[str, Any]:
-    """From the JSON: per measure the least kink (fine chain, with its bar) and the value
-    at the grid kink nearest E's minimum, and whether the two differ beyond the bars."""
+def _extra(start: str) -> tuple[tuple[str, Any], ...]:
+    return (("integrator", INTEGRATOR), ("courant", DEFAULT_COURANT),
+            ("max_turn", DEFAULT_MAX_TURN), ("grading", DEFAULT_GRADING), ("start", start))
+
+
+def analyse(d: dict[str, Any], start: str) -> dict[str, Any]:
+    """One start model's run, from the JSON: per measure the least kink (fine chain, with its
+    bar) and the value at the grid kink nearest E's minimum, and whether the two differ
+    beyond the bars."""
     k = np.array(d["kinks"])
-    E = np.array([r["E"] for r in d["fine"]])
+    run_ = d["runs"][start]
+    E = np.array([r["E"] for r in run_["fine"]])
     near = int(np.argmin(np.abs(k - d["E_minimum"]["kink"])))
     out: dict[str, Any] = {"near": near, "E_least": int(np.argmin(E)),
                            "E_spread": float(E[0] - d["E_minimum"]["E"])}
     for m in MEASURES:
-        v = np.array([r[m] for r in d["fine"]])
-        bar = np.abs(v - np.array([r[m] for r in d["coarse"]]))
+        v, bar = values(d, start, m)
         i = int(np.argmin(v))
         gap = float(v[near] - v[i])
         tie = (v - CONSERVATIVE * bar) <= v[i] + CONSERVATIVE * bar[i]
@@ -105,20 +125,64 @@ def analyse(d: dict[str, Any]) -> dict[str, Any]:
     return out
 
 
+def values(d: dict[str, Any], start: str, m: str) -> tuple[np.ndarray, np.ndarray]:
+    """A measure's fine-chain values over the grid and their bars |v_2N - v_N|."""
+    run_ = d["runs"][start]
+    v = np.array([r[m] for r in run_["fine"]])
+    return v, np.abs(v - np.array([r[m] for r in run_["coarse"]]))
+
+
+def compare(d: dict[str, Any], a: str, b: str) -> dict[str, Any]:
+    """How the ranking of the kinks changes from start model ``a`` to ``b``, per measure:
+    Spearman's rank correlation of the fine values, and the pairs of kinks whose order is
+    resolved (beyond the conservative bars) under both and opposite (swaps)."""
+    out: dict[str, Any] = {}
+    for m in MEASURES:
+        (va, ba), (vb, bb) = values(d, a, m), values(d, b, m)
+        ra, rb = _ranks(va), _ranks(vb)
+        below_a = (va + CONSERVATIVE * ba)[:, None] < (va - CONSERVATIVE * ba)[None, :]
+        below_b = (vb + CONSERVATIVE * bb)[:, None] < (vb - CONSERVATIVE * bb)[None, :]
+        swaps = np.argwhere(below_a & below_b.T)  # i below j under a, j below i under b
+        out[m] = {"spearman": float(np.corrcoef(ra, rb)[0, 1]),
+                  "swaps": [[int(i), int(j)] for i, j in swaps],
+                  "rank_a": ra.astype(int).tolist(), "rank_b": rb.astype(int).tolist()}
+    return out
+
+
+def _ranks(v: np.ndarray) -> np.ndarray:
+    """0 for the least; the grid has no exact ties among measured floats (stable order)."""
+    r = np.empty(v.size)
+    r[np.argsort(v, kind="stable")] = np.arange(v.size)
+    return r
+
+
 def _pm(v: float, bar: float) -> str:
     return f"{v:.4f} ± {bar:.1g}"
 
 
+NAMES = {"deviation_at_zero": "deviation at t = 0",
+         "max_deviation": "deviation, max over the window",
+         "free_end_acceleration_error": "free-end acceleration error"}
+START_TEXT = {"mass": "the mass-metric projection: impulsive tensions, the default",
+              "links": "each link's own normal projection"}
+
+
 def render(d: dict[str, Any]) -> str:
     """docs/kinks.md, from the study's JSON alone."""
-    a = analyse(d)
+    lines = _intro(d) + ["", "## The answer", ""]
+    for s in d["starts"]:
+        lines += [f"### start = \"{s}\" ({START_TEXT[s]})", "", *_answers(d, s), ""]
+    lines += _ranking(d)
+    for s in d["starts"]:
+        lines += ["", f"### All kinks, start = \"{s}\"", "", *_table(d, s)]
+    return "\n".join(lines) + "\n"
+
+
+def _intro(d: dict[str, Any]) -> list[str]:
     n1, n2 = d["n"]
-    k = d["kinks"]
-    em = d["E_minimum"]
-    names = {"deviation_at_zero": "deviation at t = 0",
-             "max_deviation": "deviation, max over the window",
-             "free_end_acceleration_error": "free-end acceleration error"}
-    lines = [
+    k, em, o = d["kinks"], d["E_minimum"], d["options"]
+    starts = " and ".join(f'`start="{s}"`' for s in d["starts"])
+    return [
         "# Which kink is really best?",
         "",
         "*Generated by `python -m studies.kinks` from studies/kinks.json; do not edit by "
@@ -126,10 +190,12 @@ def render(d: dict[str, Any]) -> str:
         "",
         "E (eq. properr) measures how wrong the pseudosolution's end piece is, and is least, "
         f"{em['E']:.6f}, at kink {em['kink']:.6f} rad (the paper's \"about 1/3 radian\"). "
-        "Is the real error least there too? For every kink of an evenly spaced grid the "
-        "chain (the real string, `stringsplice simulate`) runs over that kink's default "
-        "window at two resolutions, and three true errors are recorded "
-        "(`stringsplice sweep --simulate`, module `stringsplice.kinksweep`):",
+        "Is the real error least there too, and does the answer depend on how the chain is "
+        "started? For every kink of an evenly spaced grid the chain (the real string, "
+        "`stringsplice simulate`) runs over that kink's default window at two resolutions, "
+        f"from each of the start models {starts} (docs/simulation.md, \"The start\"), and "
+        "three true errors are recorded (`stringsplice sweep --simulate`, module "
+        "`stringsplice.kinksweep`):",
         "",
         "* `deviation_at_zero`: max_s |X_chain - X_pseudo| / L at t = 0, when the splice "
         "point reaches the free end;",
@@ -139,38 +205,42 @@ def render(d: dict[str, Any]) -> str:
         "are relative errors of the end's acceleration; the start-up transient and the "
         "whip after t = 0 are left out, docs/simulation.md).",
         "",
-        f"Chains of N = {n1} and {n2} links, rtol = atol = {d['options']['rtol']:g}, "
-        f"{d['options']['frames']} frames, scene {d['scene']}, mu = 1, mu_tilde = 16/9, "
-        f"L = 1; {len(k)} kinks from {k[0]:g} to {k[-1]:g} rad. Values are N = {n2}'s; "
-        f"the bars are |v_{n2} - v_{n1}|, the error estimate of a first-order method "
+        f"Chains of N = {n1} and {n2} uniform links (grading {o['grading']:g}), integrator "
+        f"{d['integrator']} (courant {o['courant']:g}, max_turn {o['max_turn']:g}), "
+        f"{o['frames']} frames, scene {d['scene']}, mu = 1, mu_tilde = 16/9, L = 1; "
+        f"{len(k)} kinks from {k[0]:g} to {k[-1]:g} rad. Values are N = {n2}'s; the bars "
+        f"are |v_{n2} - v_{n1}|, the error estimate of a first-order method "
         "(docs/simulation.md: the chain converges at about first order in these scenes; a "
         f"verdict below holds even with bars {CONSERVATIVE:.2f} times as large, the bound "
         "for order 0.5, the slowest seen there). "
-        f"{d['workers']} worker processes, {d['wall_time']:.0f} s; {d['machine']}.",
+        f"{d['workers']} worker processes, {d['wall_time']:.0f} s for all "
+        f"{2 * len(d['starts']) * len(k)} runs; {d['machine']}.",
         "",
-        "Reproduce: `python -m studies.kinks --n " + str(n1) + "` (or, for one "
-        "resolution, `stringsplice sweep --simulate --from 0 --to 1.2 --num "
-        f"{len(k)} --n {n2} -o true-error.h5 && stringsplice plot true-error.h5`).",
+        f"Reproduce: `python -m studies.kinks --n {n1} --start {','.join(d['starts'])}` "
+        "(or, for one resolution and the default start, `stringsplice sweep --simulate "
+        f"--from 0 --to 1.2 --num {len(k)} --n {n2} -o true-error.h5 && stringsplice plot "
+        "true-error.h5`).",
         "",
-        "![true error against the kink](img/kinks-true-error.png)",
-        "",
-        "## The answer",
-        "",
+        "![true error against the kink, both start models](img/kinks-true-error.png)",
     ]
+
+
+def _answers(d: dict[str, Any], start: str) -> list[str]:
+    a = analyse(d, start)
+    k = d["kinks"]
+    lines = []
     for m in MEASURES:
         r = a[m]
         verdict = ("more than the bars" if r["resolved"] else
                    "within the bars: not resolved at these N")
         ties = ", ".join(f"{x:.3g}" for x in r["ties"])
         lines.append(
-            f"* **{names[m]}** is least at kink {r['kink']:.3g} rad: "
+            f"* **{NAMES[m]}** is least at kink {r['kink']:.3g} rad: "
             f"{_pm(r['value'], r['bar'])} (indistinguishable from it within the "
             f"conservative bars: kinks {ties}). At the grid kink nearest E's minimum "
             f"({k[a['near']]:.3g} rad) it is {_pm(r['at_E_min'], r['bar_at_E_min'])}, "
             f"{r['gap']:+.4f} from the least, {verdict}.")
-    lines += ["", _verdict(a, k, em["kink"])]
-    lines += _ranking(a, k) + ["", *_table(d, a)]
-    return "\n".join(lines) + "\n"
+    return lines + ["", _verdict(a, k, d["E_minimum"]["kink"])]
 
 
 def _verdict(a: dict[str, Any], k: list[float], e_kink: float) -> str:
@@ -188,52 +258,65 @@ def _verdict(a: dict[str, Any], k: list[float], e_kink: float) -> str:
             f"them; continuous tangents, kink {k[0]:g}, are among them for {zero} of the "
             f"{len(MEASURES)}), and at the kink nearest E's "
             "minimum it is larger by more than the bars, even taken "
-            f"{CONSERVATIVE:.2f} times as large (the bound for convergence of order 0.5, "
-            "the slowest docs/simulation.md observed). While E falls by only "
+            f"{CONSERVATIVE:.2f} times as large. While E falls by only "
             f"{a['E_spread']:.4f} from kink 0 to its minimum, the real errors grow with the "
             "kink: E's shallow minimum is not where the pseudosolution agrees best with the "
             "string.")
 
 
-def _ranking(a: dict[str, Any], k: list[float]) -> list[str]:
+def _ranking(d: dict[str, Any]) -> list[str]:
+    k, starts = d["kinks"], d["starts"]
+
     def top(rank: list[int]) -> str:
         return ", ".join(f"{k[j]:.3g}" for j in rank[:5])
 
-    return [
-        "",
-        f"The five best kinks by E: {top(a['E_rank'])}; by the deviation at t = 0: "
-        f"{top(a['deviation_at_zero']['rank'])}; by the free-end acceleration error: "
-        f"{top(a['free_end_acceleration_error']['rank'])}.",
-        "",
-        "How the ranking changes between start models (`start=\"mass\"` against "
-        "`start=\"links\"`, which arrive with the new integrator) is not measured here: "
-        "once they are merged, `python -m studies.kinks --start mass` and `--start links` "
-        "write studies/kinks-mass.json and kinks-links.json and print each one's five best "
-        "kinks.",
-    ]
+    first = analyse(d, starts[0])
+    lines = ["## How the ranking changes between start models", "",
+             "The five best kinks, best first:", "", f"* by E: {top(first['E_rank'])};"]
+    for s in starts:
+        a = analyse(d, s)
+        lines.append(f"* start \"{s}\", by " + "; by ".join(
+            f"{NAMES[m]}: {top(a[m]['rank'])}" for m in MEASURES) + ".")
+    if len(starts) < 2:
+        return lines + ["", "Only one start model was run: no comparison."]
+    a, b = starts[0], starts[1]
+    lines += ["", f"Spearman's rank correlation of the {len(k)} kinks' true errors between "
+              f"start \"{a}\" and \"{b}\", and the pairs of kinks that swap places beyond "
+              f"the conservative bars ({CONSERVATIVE:.2f} |v_{d['n'][1]} - v_{d['n'][0]}|: "
+              f"kink x below kink y under \"{a}\", above it under \"{b}\", both resolved):",
+              ""]
+    for m, c in compare(d, a, b).items():
+        sw = c["swaps"]
+        shown = ", ".join(f"{k[i]:.3g} < {k[j]:.3g}" for i, j in sw[:8])
+        more = f" and {len(sw) - 8} more" if len(sw) > 8 else ""
+        lines.append(f"* **{NAMES[m]}**: rho = {c['spearman']:.4f}; "
+                     + (f"{len(sw)} swaps ({shown}{more})." if sw else
+                        "no swap beyond the bars."))
+    return lines
 
 
-def _table(d: dict[str, Any], a: dict[str, Any]) -> list[str]:
+def _table(d: dict[str, Any], start: str) -> list[str]:
     head = ["| kink | E | " + " | ".join(MEASURES) + " |",
             "|---|---|" + "---|" * len(MEASURES)]
     rows = []
-    for c, f in zip(d["coarse"], d["fine"], strict=True):
+    run_ = d["runs"][start]
+    for c, f in zip(run_["coarse"], run_["fine"], strict=True):
         vals = " | ".join(_pm(f[m], abs(f[m] - c[m])) for m in MEASURES)
         rows.append(f"| {f['kink']:.3f} | {f['E']:.4f} | {vals} |")
     return head + rows
 
 
 def figure(d: dict[str, Any]) -> Any:
-    from stringsplice.plot.kinks import true_error_figure
+    from stringsplice.plot.kinks import start_models_figure
 
     k = np.array(d["kinks"])
-    fine = {m: np.array([r[m] for r in d["fine"]]) for m in MEASURES}
-    bars = {m: np.abs(fine[m] - np.array([r[m] for r in d["coarse"]])) for m in MEASURES}
-    E = np.array([r["E"] for r in d["fine"]])
+    runs = {s: ({m: values(d, s, m)[0] for m in MEASURES},
+                {m: values(d, s, m)[1] for m in MEASURES}) for s in d["starts"]}
+    E = np.array([r["E"] for r in d["runs"][d["starts"][0]]["fine"]])
     n1, n2 = d["n"]
-    return true_error_figure(k, E, fine, d["E_minimum"]["kink"], bars,
-                             title=f"True error against the kink: N = {n2} (bars: "
-                                   f"|N = {n2} - N = {n1}|)")
+    return start_models_figure(k, E, runs, d["E_minimum"]["kink"],
+                               title=f"True error against the kink: N = {n2}, "
+                                     f"{d['integrator']} (bars: |N = {n2} - N = {n1}|)")
 
 
 def main() -> None:
@@ -243,22 +326,17 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=len(os.sched_getaffinity(0)))
     ap.add_argument("--render", action="store_true",
                     help="only rewrite docs/kinks.md and the figure from the JSON")
-    ap.add_argument("--start", choices=["mass", "links"], default=None,
-                    help="simulate_model's start model (where it has one), into "
-                         "studies/kinks-START.json only: compare the rankings by hand")
+    ap.add_argument("--start", default=",".join(STARTS),
+                    help="simulate_model's start models, comma-separated (default: "
+                         "mass,links)")
     args = ap.parse_args()
-    if args.start is not None:  # a side run for the start-model question: JSON only
-        d = study(args.n, args.num, args.workers, (("start", args.start),))
-        out = JSON_OUT.with_name(f"kinks-{args.start}.json")
-        out.write_text(json.dumps(d, indent=1, sort_keys=True) + "\n")
-        print(f"wrote {out}; best kinks by deviation at t = 0: "
-              f"{[d['kinks'][j] for j in analyse(d)['deviation_at_zero']['rank'][:5]]}",
-              file=sys.stderr)
-        return
+    starts = [x for x in args.start.split(",") if x]
+    if not starts or set(starts) - set(STARTS):
+        ap.error(f"--start: comma-separated among {', '.join(STARTS)}; got {args.start!r}")
     if args.render:
         d = json.loads(JSON_OUT.read_text())
     else:
-        d = study(args.n, args.num, args.workers)
+        d = study(args.n, args.num, args.workers, starts)
         JSON_OUT.write_text(json.dumps(d, indent=1, sort_keys=True) + "\n")
     from stringsplice.plot import save
 

@@ -8,6 +8,7 @@ import sys
 from pathlib import Path
 
 import numpy as np
+import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(ROOT))
@@ -15,18 +16,52 @@ sys.path.insert(0, str(ROOT))
 from studies import kinks  # noqa: E402
 
 
-def test_the_page_is_the_json_s() -> None:
-    d = json.loads(kinks.JSON_OUT.read_text())
+@pytest.fixture(scope="module")
+def d() -> dict:
+    return json.loads(kinks.JSON_OUT.read_text())
+
+
+def test_the_page_is_the_json_s(d: dict) -> None:
     assert kinks.DOC.read_text() == kinks.render(d)
     assert kinks.FIG.stat().st_size > 10_000
 
 
-def test_the_answer_is_the_least_of_the_fine_chain() -> None:
-    d = json.loads(kinks.JSON_OUT.read_text())
-    a = kinks.analyse(d)
-    for m in kinks.MEASURES:
-        v = [r[m] for r in d["fine"]]
-        assert a[m]["value"] == min(v) and d["kinks"][a[m]["least"]] == a[m]["kink"]
-        assert a[m]["bar"] == abs(v[a[m]["least"]] - d["coarse"][a[m]["least"]][m])
-    assert d["n"][1] == 2 * d["n"][0]
+def test_the_json_records_the_integrator_n_and_start_models(d: dict) -> None:
+    assert d["integrator"] == "rattle" == d["options"]["integrator"]
+    assert set(d["starts"]) == {"mass", "links"} == set(d["runs"])
+    assert d["n"][1] == 2 * d["n"][0] == 2 * 400 and d["options"]["n"] == d["n"][1]
     assert np.allclose(d["kinks"], np.linspace(0, 1.2, len(d["kinks"])))
+    for r in d["runs"].values():
+        assert len(r["coarse"]) == len(r["fine"]) == len(d["kinks"])
+
+
+def test_the_answer_is_the_least_of_the_fine_chain(d: dict) -> None:
+    for s in d["starts"]:
+        a = kinks.analyse(d, s)
+        fine, coarse = d["runs"][s]["fine"], d["runs"][s]["coarse"]
+        for m in kinks.MEASURES:
+            v = [r[m] for r in fine]
+            assert a[m]["value"] == min(v) and d["kinks"][a[m]["least"]] == a[m]["kink"]
+            assert a[m]["bar"] == abs(v[a[m]["least"]] - coarse[a[m]["least"]][m])
+
+
+def test_rank_correlation_and_swaps_against_their_definitions(d: dict) -> None:
+    """Spearman's rho by the textbook formula 1 - 6 sum(d^2) / (n (n^2 - 1)) (no ties), and
+    the swaps by a loop over every pair of kinks."""
+    c = kinks.compare(d, "mass", "links")
+    n = len(d["kinks"])
+    for m in kinks.MEASURES:
+        va = np.array([r[m] for r in d["runs"]["mass"]["fine"]])
+        vb = np.array([r[m] for r in d["runs"]["links"]["fine"]])
+        assert len(set(va)) == len(set(vb)) == n  # no ties: the formula holds
+        ra = [sorted(va).index(x) for x in va]
+        rb = [sorted(vb).index(x) for x in vb]
+        rho = 1 - 6 * sum((x - y) ** 2 for x, y in zip(ra, rb, strict=True)) / (n * (n * n - 1))
+        assert c[m]["spearman"] == pytest.approx(rho, abs=1e-12)
+        fa = [abs(r[m] - q[m]) * kinks.CONSERVATIVE for r, q in
+              zip(d["runs"]["mass"]["fine"], d["runs"]["mass"]["coarse"], strict=True)]
+        fb = [abs(r[m] - q[m]) * kinks.CONSERVATIVE for r, q in
+              zip(d["runs"]["links"]["fine"], d["runs"]["links"]["coarse"], strict=True)]
+        want = {(i, j) for i in range(n) for j in range(n)
+                if va[i] + fa[i] < va[j] - fa[j] and vb[j] + fb[j] < vb[i] - fb[i]}
+        assert {(i, j) for i, j in c[m]["swaps"]} == want

@@ -58,6 +58,46 @@ def true_error_figure(kink: np.ndarray, E: np.ndarray, cols: Mapping[str, np.nda
     return fig
 
 
+STYLES = ({"ls": "-", "marker": "."}, {"ls": "--", "marker": "x"})
+
+
+def start_models_figure(kink: np.ndarray, E: np.ndarray,
+                        runs: Mapping[str, tuple[Mapping[str, np.ndarray],
+                                                 Mapping[str, np.ndarray]]],
+                        e_min: float | None = None, title: str = "") -> Figure:
+    """The two panels of the module docstring for several start models at once: ``runs``
+    maps a start model to its (columns, bars); each start model has its line style."""
+    with style():
+        fig = Figure(figsize=(10.0, 4.2), layout="constrained")
+        ax, bx = fig.subplots(1, 2)
+        curves = [*((ax, n, c, t) for n, c, t in PANELS),
+                  (bx, "free_end_acceleration_error", "C2", "acceleration error")]
+        for (start, (cols, bars)), st in zip(runs.items(), STYLES, strict=False):
+            for a, name, col, text in curves:
+                v = np.asarray(cols[name])
+                a.errorbar(kink, v, yerr=bars.get(name), color=col, capsize=2, lw=1.0,
+                           ms=4, gid=f"{name}-{start}", label=f"{text}, start={start}", **st)
+                if np.isfinite(v).any():
+                    i = int(np.nanargmin(v))
+                    a.plot([kink[i]], [v[i]], "o", mfc="none", color="C3", ms=8,
+                           gid=f"{name}-{start}-least")
+        bx.plot(kink, E, color="k", lw=1.2, gid="E", label="E (eq. properr)")
+        bx.set_yscale("log")
+        ax.set_ylabel(r"$\max_s |X_{chain} - X_{pseudo}| / L$")
+        ax.set_title("(a) the chain against the pseudosolution", loc="left")
+        bx.set_ylabel(r"$|a_{chain} - a_{pseudo}| / |a_{pseudo}|$ at $s = 0$; E")
+        bx.set_title("(b) the free end's acceleration error, and E", loc="left")
+        for a in (ax, bx):
+            if e_min is not None and kink[0] <= e_min <= kink[-1]:
+                a.axvline(e_min, color="C3", ls="--", lw=0.8, gid="E-minimum")
+            a.set_xlabel(label("kink", "rad", "kink"))
+            a.grid(True, lw=0.3, alpha=0.5)
+            a.legend(loc="best", frameon=False, fontsize="small")
+        if title:
+            fig.suptitle(title)
+    return fig
+
+
 def figures(c: Contents) -> dict[str, Figure]:
     """{"true-error": the figure}, if the sweep file holds simulated columns."""
     g = c.groups.get("sweep", {})
