@@ -144,9 +144,17 @@ def compare(d: dict[str, Any], a: str, b: str) -> dict[str, Any]:
         below_b = (vb + CONSERVATIVE * bb)[:, None] < (vb - CONSERVATIVE * bb)[None, :]
         swaps = np.argwhere(below_a & below_b.T)  # i below j under a, j below i under b
         out[m] = {"spearman": float(np.corrcoef(ra, rb)[0, 1]),
+                  "drops_a": drops(va, ba), "drops_b": drops(vb, bb),
                   "swaps": [[int(i), int(j)] for i, j in swaps],
                   "rank_a": ra.astype(int).tolist(), "rank_b": rb.astype(int).tolist()}
     return out
+
+
+def drops(v: np.ndarray, bar: np.ndarray) -> list[int]:
+    """The grid steps i -> i + 1 where the error falls by more than the conservative bars:
+    where it is not monotone in the kink (the indices i)."""
+    fall = (v[:-1] - CONSERVATIVE * bar[:-1]) > (v[1:] + CONSERVATIVE * bar[1:])
+    return [int(i) for i in np.flatnonzero(fall)]
 
 
 def _ranks(v: np.ndarray) -> np.ndarray:
@@ -253,9 +261,9 @@ def _verdict(a: dict[str, Any], k: list[float], e_kink: float) -> str:
     zero = sum(k[0] in a[m]["ties"] for m in MEASURES)
     ties = ", ".join(f"{max(a[m]['ties']):.3g}" for m in MEASURES)
     return (f"**Is E's minimum near 1/3 rad also the real one? No.** By every measure the "
-            f"real error is least at the smallest kinks (the least grid kinks: {least}, in "
-            f"the order above; within the conservative bars, kinks up to {ties} tie with "
-            f"them; continuous tangents, kink {k[0]:g}, are among them for {zero} of the "
+            f"real error is least at small kinks, below E's minimum (the least grid kinks: "
+            f"{least}, in the order above; within the conservative bars, kinks up to {ties} tie "
+            f"with them; continuous tangents, kink {k[0]:g}, are among them for {zero} of the "
             f"{len(MEASURES)}), and at the kink nearest E's "
             "minimum it is larger by more than the bars, even taken "
             f"{CONSERVATIVE:.2f} times as large. While E falls by only "
@@ -290,9 +298,21 @@ def _ranking(d: dict[str, Any]) -> list[str]:
         shown = ", ".join(f"{k[i]:.3g} < {k[j]:.3g}" for i, j in sw[:8])
         more = f" and {len(sw) - 8} more" if len(sw) > 8 else ""
         lines.append(f"* **{NAMES[m]}**: rho = {c['spearman']:.4f}; "
-                     + (f"{len(sw)} swaps ({shown}{more})." if sw else
-                        "no swap beyond the bars."))
-    return lines
+                     + (f"{len(sw)} swaps ({shown}{more})" if sw else
+                        "no swap beyond the bars") + "; " + _drops(k, c, a, b) + ".")
+    return lines + ["", "Were both start models' errors increasing in the kink, their "
+                    "rankings would be the same: a swap can only happen where one of them "
+                    "falls from a grid kink to the next, and the falls beyond the bars are "
+                    "counted above (those at the least kinks are the minimum itself)."]
+
+
+def _drops(k: list[float], c: dict[str, Any], a: str, b: str) -> str:
+    def one(s: str, idx: list[int]) -> str:
+        where = ", ".join(f"{k[i]:.3g} to {k[i + 1]:.3g}" for i in idx)
+        return f"{len(idx)} under \"{s}\"" + (f" ({where})" if idx else "")
+
+    return ("the error falls with the kink beyond the bars at "
+            f"{one(a, c['drops_a'])} and {one(b, c['drops_b'])}")
 
 
 def _table(d: dict[str, Any], start: str) -> list[str]:
