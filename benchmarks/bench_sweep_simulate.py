@@ -1,7 +1,10 @@
 """Speed-up of ``sweep --simulate`` on 2 worker processes against 1, in one run.
 
-    python benchmarks/bench_sweep_simulate.py            # N = 100 (a few minutes)
-    python benchmarks/bench_sweep_simulate.py --n 200
+    python benchmarks/bench_sweep_simulate.py            # N = 400 (about 2 minutes)
+    python benchmarks/bench_sweep_simulate.py --n 400 --repeat 2
+
+The chains run with simulate's default integrator, RATTLE (a few seconds per kink at
+N = 400, so the pool's start-up of a second or two does not dominate).
 
 Runs ``stringsplice sweep --simulate --from 0 --to 1.2 --num 25 --n N --json`` with
 --workers 1 and --workers 2, alternately, ``--repeat`` times each, checks that the rows are
@@ -56,10 +59,11 @@ def control(n: int = 4_000_000) -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, default=100)
+    ap.add_argument("--n", type=int, default=400)
     ap.add_argument("--repeat", type=int, default=1)
     args = ap.parse_args()
     ratios = []
+    print(f"load average (1, 5, 15 min) at the start: {_loads()}", flush=True)
     for i in range(args.repeat):
         load = os.getloadavg()[0]
         t1, rows1 = timed(args.n, 1)
@@ -71,7 +75,11 @@ def main() -> None:
               f"after: {os.getloadavg()[0]:.2f}, on {os.cpu_count()} cores; the machine's "
               f"own 2-process speed-up just then: {control():.2f}x)", flush=True)
     print(f"speed-up, median of {len(ratios)}: {statistics.median(ratios):.2f}x; rows "
-          "identical")
+          f"identical; load average (1, 5, 15 min) at the end: {_loads()}")
+
+
+def _loads() -> str:
+    return ", ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 if __name__ == "__main__":
