@@ -1,7 +1,7 @@
 """Which kink is really best? The true error of the pseudosolution against the kink.
 
     python -m studies.kinks                      # N = 100 and 200, 25 kinks, both starts
-    python -m studies.kinks --n 400 --workers 2  # N = 400 and 800 (about 5 min here)
+    python -m studies.kinks --n 800 --workers 2  # N = 800 and 1600 (about 5 min here)
     python -m studies.kinks --start mass         # one start model only
 
 For every kink of the grid (0 to 1.2 rad) and every start model (``start="mass"``, the

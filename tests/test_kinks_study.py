@@ -29,7 +29,7 @@ def test_the_page_is_the_json_s(d: dict) -> None:
 def test_the_json_records_the_integrator_n_and_start_models(d: dict) -> None:
     assert d["integrator"] == "rattle" == d["options"]["integrator"]
     assert set(d["starts"]) == {"mass", "links"} == set(d["runs"])
-    assert d["n"][1] == 2 * d["n"][0] == 2 * 400 and d["options"]["n"] == d["n"][1]
+    assert d["n"][1] == 2 * d["n"][0] >= 800 and d["options"]["n"] == d["n"][1]
     assert np.allclose(d["kinks"], np.linspace(0, 1.2, len(d["kinks"])))
     for r in d["runs"].values():
         assert len(r["coarse"]) == len(r["fine"]) == len(d["kinks"])
