@@ -95,6 +95,31 @@ def study(n: int, num: int, workers: int, starts: list[str]) -> dict[str, Any]:
     }
 
 
+#: The kink nudge of the rounding check: far below anything physical, but it moves the
+#: splice point (a chain node at t0 for every N that is a multiple of 5) across that node.
+NUDGE = 1e-9
+
+
+def nudge(d: dict[str, Any], workers: int) -> None:
+    """Add to ``d``, per start model, the coarse chain at every kink -/+ NUDGE ("minus",
+    "plus"): how much the result depends on which side of the velocity's jump at the
+    kink the splice node's velocity is taken from."""
+    for s in d["starts"]:
+        for name, sign in (("minus", -1.0), ("plus", 1.0)):
+            kinks = [max(k + sign * NUDGE, 0.0) for k in d["kinks"]]  # kink 0: no minus
+            d["runs"][s][name] = run(d["n"][0], kinks, workers, _extra(s))
+    d["nudge"] = NUDGE
+
+
+def sensitivity(d: dict[str, Any], start: str, m: str) -> np.ndarray | None:
+    """max over -/+ NUDGE of |v(kink +- NUDGE) - v(kink)| on the coarse chain, per kink."""
+    r = d["runs"][start]
+    if "minus" not in r:
+        return None
+    v = np.array([x[m] for x in r["coarse"]])
+    return np.maximum(*(np.abs(np.array([x[m] for x in r[k]]) - v) for k in ("minus", "plus")))
+
+
 def _extra(start: str) -> tuple[tuple[str, Any], ...]:
     return (("integrator", INTEGRATOR), ("courant", DEFAULT_COURANT),
             ("max_turn", DEFAULT_MAX_TURN), ("grading", DEFAULT_GRADING), ("start", start))
@@ -121,6 +146,11 @@ def analyse(d: dict[str, Any], start: str) -> dict[str, Any]:
                   "resolved": bool(gap > CONSERVATIVE * (bar[i] + bar[near])),
                   "ties": [float(x) for x in k[tie]],
                   "rank": [int(j) for j in np.argsort(v, kind="stable")]}
+        sens = sensitivity(d, start, m)
+        if sens is not None:  # the rounding check's changes added to the bars
+            out[m]["rounding"] = [float(sens[i]), float(sens[near])]
+            out[m]["robust"] = bool(gap > CONSERVATIVE * (bar[i] + bar[near])
+                                    + sens[i] + sens[near])
     out["E_rank"] = [int(j) for j in np.argsort(E, kind="stable")]
     return out
 
@@ -222,9 +252,13 @@ def _intro(d: dict[str, Any]) -> list[str]:
         f"verdict below holds even with bars {CONSERVATIVE:.2f} times as large, the bound "
         "for order 0.5, the slowest seen there). "
         f"{d['workers']} worker processes, {d['wall_time']:.0f} s for all "
-        f"{2 * len(d['starts']) * len(k)} runs; {d['machine']}.",
+        f"{2 * len(d['starts']) * len(k)} runs"
+        + (f", and {d['nudge_wall_time']:.0f} s for the rounding check's "
+           f"{4 * len(d['starts']) * len(k) // 2} (every kink -/+ {d['nudge']:g} rad at "
+           f"N = {n1})" if "nudge" in d else "") + f"; {d['machine']}.",
         "",
-        f"Reproduce: `python -m studies.kinks --n {n1} --start {','.join(d['starts'])}` "
+        f"Reproduce: `python -m studies.kinks --n {n1} --start {','.join(d['starts'])}`"
+        + (" then `python -m studies.kinks --nudge`" if "nudge" in d else "") + " "
         "(or, for one resolution and the default start, `stringsplice sweep --simulate "
         f"--from 0 --to 1.2 --num {len(k)} --n {n2} -o true-error.h5 && stringsplice plot "
         "true-error.h5`).",
@@ -247,8 +281,43 @@ def _answers(d: dict[str, Any], start: str) -> list[str]:
             f"{_pm(r['value'], r['bar'])} (indistinguishable from it within the "
             f"conservative bars: kinks {ties}). At the grid kink nearest E's minimum "
             f"({k[a['near']]:.3g} rad) it is {_pm(r['at_E_min'], r['bar_at_E_min'])}, "
-            f"{r['gap']:+.4f} from the least, {verdict}.")
-    return lines + ["", _verdict(a, k, d["E_minimum"]["kink"])]
+            f"{r['gap']:+.4f} from the least, {verdict}" + _robust(r) + ".")
+    return lines + [*_rounding(d, start), "", _verdict(a, k, d["E_minimum"]["kink"])]
+
+
+def sensitive(d: dict[str, Any], start: str, m: str) -> list[int]:
+    """The kinks whose value moves by more than the conservative bar when nudged."""
+    sens = sensitivity(d, start, m)
+    if sens is None:
+        return []
+    return [int(i) for i in np.flatnonzero(sens > CONSERVATIVE * values(d, start, m)[1])]
+
+
+def _rounding(d: dict[str, Any], start: str) -> list[str]:
+    """The rounding check's line (``nudge``), if the JSON has it."""
+    if sensitivity(d, start, MEASURES[0]) is None:
+        return []
+    k, parts = d["kinks"], []
+    for m in MEASURES:
+        sens = sensitivity(d, start, m)
+        assert sens is not None
+        i, bad = int(np.argmax(sens)), sensitive(d, start, m)
+        parts.append(f"{NAMES[m]} by up to {sens[i]:.2g} (kink {k[i]:.3g}), beyond the "
+                     f"conservative bar at {len(bad)} kinks"
+                     + (f" ({', '.join(f'{k[j]:.3g}' for j in bad)})" if bad else ""))
+    return [f"* *Rounding check*: nudging every kink by -/+ {d['nudge']:g} rad (N = "
+            f"{d['n'][0]}) moves the {'; the '.join(parts)}. Where it does, the value "
+            "depends (most likely) on which side of the velocity's jump at the kink the "
+            "splice node (at s = 0.8 L at t0 for every N that is a multiple of 5) takes its "
+            "velocity from, which the bars |v_2N - v_N| cannot see."]
+
+
+def _robust(r: dict[str, Any]) -> str:
+    if "rounding" not in r:
+        return ""
+    x, y = r["rounding"]
+    return (f"; with the rounding check's changes ({x:.2g} there, {y:.2g} at E's) added to "
+            "the bars, " + ("still more" if r["robust"] else "no longer resolved"))
 
 
 def _verdict(a: dict[str, Any], k: list[float], e_kink: float) -> str:
@@ -260,7 +329,9 @@ def _verdict(a: dict[str, Any], k: list[float], e_kink: float) -> str:
     least = ", ".join(f"{a[m]['kink']:.3g}" for m in MEASURES)
     zero = sum(k[0] in a[m]["ties"] for m in MEASURES)
     ties = ", ".join(f"{max(a[m]['ties']):.3g}" for m in MEASURES)
-    return (f"**Is E's minimum near 1/3 rad also the real one? No.** By every measure the "
+    weak = any(not a[m].get("robust", True) for m in MEASURES)
+    head = "No within the bars; not by every measure with the rounding check" if weak else "No"
+    return (f"**Is E's minimum near 1/3 rad also the real one? {head}.** By every measure the "
             f"real error is least at small kinks, below E's minimum (the least grid kinks: "
             f"{least}, in the order above; within the conservative bars, kinks up to {ties} tie "
             f"with them; continuous tangents, kink {k[0]:g}, are among them for {zero} of the "
@@ -269,7 +340,15 @@ def _verdict(a: dict[str, Any], k: list[float], e_kink: float) -> str:
             f"{CONSERVATIVE:.2f} times as large. While E falls by only "
             f"{a['E_spread']:.4f} from kink 0 to its minimum, the real errors grow with the "
             "kink: E's shallow minimum is not where the pseudosolution agrees best with the "
-            "string.")
+            "string." + _caveat(a))
+
+
+def _caveat(a: dict[str, Any]) -> str:
+    weak = [NAMES[m] for m in MEASURES if not a[m].get("robust", True)]
+    if not weak:
+        return ""
+    return (f" With the rounding check's changes added, though, the {' and the '.join(weak)}"
+            " no longer tell the kink nearest E's minimum from the least.")
 
 
 def _ranking(d: dict[str, Any]) -> list[str]:
@@ -297,9 +376,13 @@ def _ranking(d: dict[str, Any]) -> list[str]:
         sw = c["swaps"]
         shown = ", ".join(f"{k[i]:.3g} < {k[j]:.3g}" for i, j in sw[:8])
         more = f" and {len(sw) - 8} more" if len(sw) > 8 else ""
+        bad = set(sensitive(d, a, m)) | set(sensitive(d, b, m))
+        shaky = sum(i in bad or j in bad for i, j in sw)
         lines.append(f"* **{NAMES[m]}**: rho = {c['spearman']:.4f}; "
                      + (f"{len(sw)} swaps ({shown}{more})" if sw else
-                        "no swap beyond the bars") + "; " + _drops(k, c, a, b) + ".")
+                        "no swap beyond the bars") + "; " + _drops(k, c, a, b)
+                     + (f"; {shaky} of the swaps involve a kink that fails the rounding "
+                        "check" if "nudge" in d else "") + ".")
     return lines + ["", "Were both start models' errors increasing in the kink, their "
                     "rankings would be the same: a swap can only happen where one of them "
                     "falls from a grid kink to the next, and the falls beyond the bars are "
@@ -346,6 +429,8 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=len(os.sched_getaffinity(0)))
     ap.add_argument("--render", action="store_true",
                     help="only rewrite docs/kinks.md and the figure from the JSON")
+    ap.add_argument("--nudge", action="store_true",
+                    help="add the rounding check (every kink -/+ 1e-9 at N) to the JSON")
     ap.add_argument("--start", default=",".join(STARTS),
                     help="simulate_model's start models, comma-separated (default: "
                          "mass,links)")
@@ -353,8 +438,13 @@ def main() -> None:
     starts = [x for x in args.start.split(",") if x]
     if not starts or set(starts) - set(STARTS):
         ap.error(f"--start: comma-separated among {', '.join(STARTS)}; got {args.start!r}")
-    if args.render:
+    if args.render or args.nudge:
         d = json.loads(JSON_OUT.read_text())
+        if args.nudge:
+            t = time.perf_counter()
+            nudge(d, args.workers)
+            d["nudge_wall_time"] = time.perf_counter() - t
+            JSON_OUT.write_text(json.dumps(d, indent=1, sort_keys=True) + "\n")
     else:
         d = study(args.n, args.num, args.workers, starts)
         JSON_OUT.write_text(json.dumps(d, indent=1, sort_keys=True) + "\n")

@@ -65,3 +65,33 @@ def test_rank_correlation_and_swaps_against_their_definitions(d: dict) -> None:
         want = {(i, j) for i in range(n) for j in range(n)
                 if va[i] + fa[i] < va[j] - fa[j] and vb[j] + fb[j] < vb[i] - fb[i]}
         assert {(i, j) for i, j in c[m]["swaps"]} == want
+
+
+def test_the_rounding_check_is_the_largest_change_under_the_nudge(d: dict) -> None:
+    """Every kink nudged by -/+ d["nudge"] (kink 0 only up) on the coarse chain."""
+    assert 0 < d["nudge"] < 1e-6
+    for s in d["starts"]:
+        r = d["runs"][s]
+        assert [x["kink"] for x in r["plus"]] == pytest.approx(
+            [k + d["nudge"] for k in d["kinks"]], abs=1e-15)
+        for m in kinks.MEASURES:
+            want = [max(abs(p[m] - c[m]), abs(q[m] - c[m]))
+                    for c, p, q in zip(r["coarse"], r["plus"], r["minus"], strict=True)]
+            sens = kinks.sensitivity(d, s, m)
+            assert sens is not None and sens.tolist() == want
+
+
+def test_the_figure_draws_both_start_models_fine_values(d: dict) -> None:
+    fig = kinks.figure(d)
+    lines: dict = {}
+    for ax in fig.axes:  # the first line of a gid is the data (errorbar's caps follow)
+        for ln in ax.lines:
+            lines.setdefault(ln.get_gid(), ln)
+    for s in d["starts"]:
+        for m in kinks.MEASURES:
+            y = np.asarray(lines[f"{m}-{s}"].get_ydata())
+            assert y.tolist() == [r[m] for r in d["runs"][s]["fine"]]
+            least = lines[f"{m}-{s}-least"]
+            assert np.asarray(least.get_ydata())[0] == min(y)
+    assert np.asarray(lines["E"].get_ydata()).tolist() == [
+        r["E"] for r in d["runs"][d["starts"][0]]["fine"]]
