@@ -173,8 +173,16 @@ def compare(d: dict[str, Any], a: str, b: str) -> dict[str, Any]:
         below_a = (va + CONSERVATIVE * ba)[:, None] < (va - CONSERVATIVE * ba)[None, :]
         below_b = (vb + CONSERVATIVE * bb)[:, None] < (vb - CONSERVATIVE * bb)[None, :]
         swaps = np.argwhere(below_a & below_b.T)  # i below j under a, j below i under b
+        sa, sb = sensitivity(d, a, m), sensitivity(d, b, m)
+        if sa is not None and sb is not None:  # the rounding check's changes on the bars
+            wa, wb = CONSERVATIVE * ba + sa, CONSERVATIVE * bb + sb
+            both = ((va + wa)[:, None] < (va - wa)[None, :]) & \
+                ((vb + wb)[:, None] < (vb - wb)[None, :]).T
+            robust: list[list[int]] | None = [[int(i), int(j)] for i, j in np.argwhere(both)]
+        else:
+            robust = None
         out[m] = {"spearman": float(np.corrcoef(ra, rb)[0, 1]),
-                  "drops_a": drops(va, ba), "drops_b": drops(vb, bb),
+                  "drops_a": drops(va, ba), "drops_b": drops(vb, bb), "robust": robust,
                   "swaps": [[int(i), int(j)] for i, j in swaps],
                   "rank_a": ra.astype(int).tolist(), "rank_b": rb.astype(int).tolist()}
     return out
@@ -382,11 +390,20 @@ def _ranking(d: dict[str, Any]) -> list[str]:
                      + (f"{len(sw)} swaps ({shown}{more})" if sw else
                         "no swap beyond the bars") + "; " + _drops(k, c, a, b)
                      + (f"; {shaky} of the swaps involve a kink that fails the rounding "
-                        "check" if "nudge" in d else "") + ".")
+                        "check" + _robust_swaps(k, c["robust"]) if "nudge" in d else "")
+                     + ".")
     return lines + ["", "Were both start models' errors increasing in the kink, their "
                     "rankings would be the same: a swap can only happen where one of them "
                     "falls from a grid kink to the next, and the falls beyond the bars are "
                     "counted above (those at the least kinks are the minimum itself)."]
+
+
+def _robust_swaps(k: list[float], robust: list[list[int]] | None) -> str:
+    if robust is None:
+        return ""
+    shown = ", ".join(f"{k[i]:.3g} < {k[j]:.3g}" for i, j in robust)
+    return (f", and {len(robust)} remain with its changes added to the bars"
+            + (f" ({shown})" if robust else ""))
 
 
 def _drops(k: list[float], c: dict[str, Any], a: str, b: str) -> str:

@@ -47,7 +47,8 @@ def test_the_answer_is_the_least_of_the_fine_chain(d: dict) -> None:
 
 def test_rank_correlation_and_swaps_against_their_definitions(d: dict) -> None:
     """Spearman's rho by the textbook formula 1 - 6 sum(d^2) / (n (n^2 - 1)) (no ties), and
-    the swaps by a loop over every pair of kinks."""
+    the swaps (also with the rounding check's changes on the bars) by a loop over every
+    pair of kinks."""
     c = kinks.compare(d, "mass", "links")
     n = len(d["kinks"])
     for m in kinks.MEASURES:
@@ -65,6 +66,13 @@ def test_rank_correlation_and_swaps_against_their_definitions(d: dict) -> None:
         want = {(i, j) for i in range(n) for j in range(n)
                 if va[i] + fa[i] < va[j] - fa[j] and vb[j] + fb[j] < vb[i] - fb[i]}
         assert {(i, j) for i, j in c[m]["swaps"]} == want
+        sa, sb = kinks.sensitivity(d, "mass", m), kinks.sensitivity(d, "links", m)
+        assert sa is not None and sb is not None
+        ga, gb = [f + x for f, x in zip(fa, sa, strict=True)], [
+            f + x for f, x in zip(fb, sb, strict=True)]
+        robust = {(i, j) for i in range(n) for j in range(n)
+                  if va[i] + ga[i] < va[j] - ga[j] and vb[j] + gb[j] < vb[i] - gb[i]}
+        assert {(i, j) for i, j in c[m]["robust"]} == robust <= want
 
 
 def test_the_rounding_check_is_the_largest_change_under_the_nudge(d: dict) -> None:
