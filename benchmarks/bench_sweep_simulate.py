@@ -1,10 +1,11 @@
 """Speed-up of ``sweep --simulate`` on 2 worker processes against 1, in one run.
 
-    python benchmarks/bench_sweep_simulate.py            # N = 400 (about 2 minutes)
+    python benchmarks/bench_sweep_simulate.py            # N = 1600 (about 3 minutes)
     python benchmarks/bench_sweep_simulate.py --n 400 --repeat 2
 
-The chains run with simulate's default integrator, RATTLE (a few seconds per kink at
-N = 400, so the pool's start-up of a second or two does not dominate).
+The chains run with simulate's default integrator, RATTLE: about 0.5 s a kink at N = 400,
+where the pool's start-up of 1 to 3 s weighs on the 2-worker time; about 3 s at the
+default N = 1600.
 
 Runs ``stringsplice sweep --simulate --from 0 --to 1.2 --num 25 --n N --json`` with
 --workers 1 and --workers 2, alternately, ``--repeat`` times each, checks that the rows are
@@ -59,7 +60,7 @@ def control(n: int = 4_000_000) -> float:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, default=400)
+    ap.add_argument("--n", type=int, default=1600)
     ap.add_argument("--repeat", type=int, default=1)
     args = ap.parse_args()
     ratios = []
