@@ -147,11 +147,7 @@ def snapshots_figure(c: Contents) -> Figure:
             axes[1].set_xlabel(label("x", ux))
         if zoom:
             _zoom_panel(axes[1], axes[2], c, norm, t[idx], zoom, "(c)")
-        for a in axes:
-            a.set_aspect("equal", adjustable="box")
-            a.grid(True, lw=0.3, alpha=0.5)
-        time_colorbar(fig, list(axes))
-        fig.suptitle(f"{model_text(c)}:{gap}{params_text(c)}")
+        _finish_shapes(fig, axes, f"{model_text(c)}:{gap}{params_text(c)}")
     return fig
 
 
@@ -177,12 +173,18 @@ def trajectory_figure(c: Contents) -> Figure:
         ax.set_ylabel(label("y", units(c, "splice", "y")))
         if zoom:
             _zoom_panel(ax, axes[1], c, norm, np.array([]), zoom, "(b)")
-        for a in axes:
-            a.set_aspect("equal", adjustable="box")
-            a.grid(True, lw=0.3, alpha=0.5)
-        time_colorbar(fig, list(axes))
-        fig.suptitle(f"{model_text(c)}: {params_text(c)}")
+        _finish_shapes(fig, axes, f"{model_text(c)}: {params_text(c)}")
     return fig
+
+
+def _finish_shapes(fig: Figure, axes: Any, title: str) -> None:
+    """Equal aspect and a light grid on every shape panel, the colour bar of t/T_half
+    beside them, and the title."""
+    for a in axes:
+        a.set_aspect("equal", adjustable="box")
+        a.grid(True, lw=0.3, alpha=0.5)
+    time_colorbar(fig, list(axes))
+    fig.suptitle(title)
 
 
 def time_norm(c: Contents) -> Any:
