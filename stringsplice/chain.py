@@ -69,11 +69,10 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Literal
+from typing import TYPE_CHECKING, Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
-from scipy.integrate import DOP853
 from scipy.linalg.lapack import dptsv
 
 from .errors import DomainError, ParameterError, StringspliceError
@@ -89,6 +88,9 @@ from .rattle import (
     check_max_turn,
     integrate,
 )
+
+if TYPE_CHECKING:
+    from scipy.integrate import DOP853
 
 FloatArray = NDArray[np.float64]
 EndMass = Literal["half", "full"]
@@ -462,7 +464,7 @@ def _tow_array(tow: TowMotion, t: float) -> FloatArray:
             f"the towed-end motion must return an array of shape (3, 2) "
             f"(position, velocity, acceleration), got shape {arr.shape}"
         )
-    if not np.all(np.isfinite(arr)):
+    if not np.isfinite(arr).all():
         raise SimulationFailed(f"the towed end's motion is not finite at t = {t!r}", t)
     return arr
 
@@ -611,6 +613,10 @@ def _run_dop853(chain: Chain, tow: TowMotion, th0: FloatArray, om0: FloatArray, 
     # the controller grows it by up to 10x per step.
     w_max = float(np.max(np.abs(om0)))
     first_step = min(FIRST_TURN / w_max, t1 - t0, max_step) if w_max > 0 else None
+    # imported here: scipy.integrate takes 0.7 s to import (scipy.special, sparse, optimize),
+    # a third of a RATTLE run's start-up, and only this integrator uses it
+    from scipy.integrate import DOP853
+
     solver = DOP853(chain_rhs(chain, tow), t0, y0, t1, rtol=rtol, atol=atol,
                     max_step=max_step, first_step=first_step)
     states = np.empty((frames.size, 2 * n + 1))

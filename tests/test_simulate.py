@@ -548,17 +548,19 @@ def test_a_fine_kinked_start_raises_no_floating_point_warnings(
     overflowed into "invalid value" warnings. The first step now turns no link by more than
     FIRST_TURN rad; and a trial step that does overflow (first_turn = 2.7, close to
     DOP853's own choice, overflows on x86-64) is rejected silently."""
+    import scipy.integrate
+
     import stringsplice.chain as chain_module
 
     monkeypatch.setattr(chain_module, "FIRST_TURN", first_turn)
     seen: dict[str, object] = {}
-    real = chain_module.DOP853
+    real = scipy.integrate.DOP853  # chain imports it when the integrator is chosen
 
     def spy(*args: object, **kwargs: object) -> object:
         seen.update(kwargs)
         return real(*args, **kwargs)
 
-    monkeypatch.setattr(chain_module, "DOP853", spy)
+    monkeypatch.setattr(scipy.integrate, "DOP853", spy)
     ps = ss.Pseudosolution.from_kink(4 / 9)
     t0, _ = default_window(ps)
     sim = simulate_model(ps, n=3200, t0=t0, t1=t0 + 0.004, frames=3, rtol=1e-10, atol=1e-10,
