@@ -12,10 +12,13 @@ with q_N, v_N the tow's at t + dt. The forces are the link tensions only, so
 G^T lam is T_k e_k on node k and -T_k e_k on node k+1 (eq. vectorwave, discretized).
 
 * Positions: N equations |D_k(lam)|^2 = h_k^2 whose Jacobian is tridiagonal (link k's new
-  chord D_k depends on lam_{k-1}, lam_k, lam_{k+1} only), solved by Newton with LAPACK's
-  dgtsv, O(N) per iteration, from the last step's multipliers: 2-3 iterations.
+  chord D_k depends on lam_{k-1}, lam_k, lam_{k+1} only), solved by Newton, O(N) per
+  iteration, from the last step's multipliers: 1-3 iterations.
 * Velocities: the projection onto D_k . (v_{k+1} - v_k) = 0 in the mass metric, the SPD
-  tridiagonal system of ``Chain.project`` (dptsv).
+  tridiagonal system of ``Chain.project``.
+
+The step's arithmetic is compiled (module ``rattle_step``, numba); this module is the
+driver: step sizes, landing on the frames, halving a step that fails, bookkeeping.
 
 The scheme is symplectic and symmetric (reversible) for a symmetric tow, exact for
 inextensibility (to the Newton tolerance), and second order. Its step is set by the chain's
@@ -42,8 +45,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg.lapack import dgtsv, dptsv
 
+from . import rattle_step as kernel
 from .errors import ParameterError
 
 FloatArray = NDArray[np.float64]
@@ -56,9 +59,10 @@ DEFAULT_COURANT = 0.5
 #: the limit binds in a few percent of the steps, around the crack, where it is what sets
 #: the time error (kink 4/9, N = 1600: 4% more steps, 28% less error over the window).
 DEFAULT_MAX_TURN = 0.1
-EPS = float(np.finfo(np.float64).eps)
-#: Newton stops when every link's length error | |D_k| - h_k | is below CONSTRAINT_TOL h_k
-#: plus 8 eps max|q| (the rounding of a difference of positions of that size).
+EPS = kernel.EPS
+#: Newton stops when every link's length error | |D_k| - h_k | is below about
+#: (CONSTRAINT_TOL h_k + 8 eps M) / 2, M = L + the towed end's largest coordinate, a bound on
+#: every node's (the rounding of a difference of positions of that size).
 CONSTRAINT_TOL = 1e3 * EPS
 #: Newton iterations allowed per step before the step is halved ...
 MAX_NEWTON = 10
@@ -92,32 +96,34 @@ def check_max_turn(max_turn: float) -> float:
 @dataclass(frozen=True)
 class Geometry:
     """What a RATTLE step needs of the chain: link lengths h_k (N,), inverse free-node
-    masses 1/m_j (N,) and the line density mu; the rest is derived once."""
+    masses 1/m_j (N,) and the line density mu; ``packed`` is what the compiled step reads,
+    one row per ``rattle_step`` name (HK, H2, ...), derived once."""
 
     hk: FloatArray
     inv_mass: FloatArray
     mu: float
-    h2: FloatArray = field(init=False, repr=False)  # h_k^2
-    inv_h: FloatArray = field(init=False, repr=False)  # 1/h_k
-    inv_h2: FloatArray = field(init=False, repr=False)  # 1/h_k^2
-    #: 1/max(h_k, hbar/4)^2: the turning limit counts a link shorter than a quarter of the
-    #: mean as that long
-    inv_turn2: FloatArray = field(init=False, repr=False)
-    #: 1/m_k + 1/m_{k+1} on link k; the towed node N (prescribed) contributes nothing
-    im_pair: FloatArray = field(init=False, repr=False)
-    #: the velocity projection's diagonal (1/m_k + 1/m_{k+1}) h_k^2 and the mass factor
-    #: -1/m_{k+1} of its off-diagonal
-    proj_diag: FloatArray = field(init=False, repr=False)
-    neg_im_next: FloatArray = field(init=False, repr=False)
+    packed: FloatArray = field(init=False, repr=False)
+    #: the tridiagonal bands' mass factors (5, N), ``rattle_step.mass_factors``
+    bands: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
-        hmin = np.maximum(self.hk, 0.25 * float(np.mean(self.hk)))
-        im_pair = self.inv_mass + np.append(self.inv_mass[1:], 0.0)
-        h2 = self.hk * self.hk
-        for name, value in (("h2", h2), ("inv_h", 1.0 / self.hk), ("inv_h2", 1.0 / h2),
-                            ("inv_turn2", 1.0 / (hmin * hmin)), ("im_pair", im_pair),
-                            ("proj_diag", im_pair * h2), ("neg_im_next", -self.inv_mass[1:])):
-            object.__setattr__(self, name, value)
+        hk = np.asarray(self.hk, dtype=np.float64)
+        im = np.asarray(self.inv_mass, dtype=np.float64)
+        hmin = np.maximum(hk, 0.25 * float(np.mean(hk)))
+        im_pair = im + np.append(im[1:], 0.0)  # the towed node N contributes nothing
+        h2 = hk * hk
+        g = np.empty((8, hk.size))
+        g[kernel.HK], g[kernel.H2], g[kernel.INV_H], g[kernel.INV_MASS] = hk, h2, 1 / hk, im
+        g[kernel.TOL_H2] = CONSTRAINT_TOL * h2
+        g[kernel.PROJ_DIAG] = im_pair * h2  # the velocity projection's diagonal
+        g[kernel.INV_H2] = 1.0 / h2
+        # the turning limit counts a link shorter than a quarter of the mean as that long
+        g[kernel.INV_TURN2] = 1.0 / (hmin * hmin)
+        g.setflags(write=False)
+        object.__setattr__(self, "packed", g)
+        bands = kernel.mass_factors(im)
+        bands.setflags(write=False)
+        object.__setattr__(self, "bands", bands)
 
     @property
     def n(self) -> int:
@@ -126,13 +132,19 @@ class Geometry:
 
 @dataclass
 class State:
-    """Node positions z = x + i y and velocities v (N+1,) each, complex (one array op per
-    vector op), and the last stages' multipliers as tensions."""
+    """Node positions z = x + i y and velocities v (N+1,) each, complex, and the last
+    stages' multipliers as tensions."""
 
     z: ComplexArray
     v: ComplexArray
     lam: FloatArray  # tensions T_k of the last position stage (N,)
     nu: FloatArray  # tensions T_k of the last velocity stage (N,)
+
+    @classmethod
+    def empty(cls, n: int) -> State:
+        """Buffers for a chain of n links."""
+        return cls(np.empty(n + 1, np.complex128), np.empty(n + 1, np.complex128),
+                   np.empty(n), np.empty(n))
 
     @property
     def x(self) -> FloatArray:
@@ -151,116 +163,35 @@ class State:
         return self.v.imag
 
 
-def _kick(geo: Geometry, c: ComplexArray, w: FloatArray) -> ComplexArray:
-    """Node displacements (N+1,) of link impulses w_k along chords c_k (N,): +w_k c_k on
-    node k, -w_k c_k on node k+1, divided by the node masses; none at node N."""
-    f = w * c
-    d = np.zeros(geo.n + 1, dtype=np.complex128)
-    d[:-1] = f
-    d[1:-1] -= f[:-1]
-    d[:-1] *= geo.inv_mass
-    return d
+class Stepper:
+    """The compiled step with its work arrays, allocated once per chain."""
+
+    def __init__(self, geo: Geometry) -> None:
+        self.geo = geo
+        self.work = np.empty((7, geo.n))
+        self.chords = np.empty((2, geo.n), np.complex128)
+        self.out = np.empty(kernel.OUT_SIZE)
+        self.length = float(np.sum(geo.hk))
+
+    def __call__(self, st: State, dt: float, tow_new: FloatArray, v_tow_old: complex,
+                 new: State) -> int:
+        """One step of length dt from st into new; tow_new (3, 2) is the towed end at
+        t + dt, v_tow_old its velocity at t. Returns the tridiagonal solves, or -1 if the
+        step failed (Newton did not converge, or a solve was not finite). ``out`` then holds
+        the step's summary (rattle_step.WAVE ...)."""
+        return int(kernel.step(
+            st.z, st.v, st.lam, dt, complex(tow_new[0, 0], tow_new[0, 1]),
+            complex(tow_new[1, 0], tow_new[1, 1]), v_tow_old, self.geo.packed, self.geo.bands,
+            self.work, self.chords, new.z, new.v, new.lam, new.nu, MAX_NEWTON, self.length,
+            self.out))
 
 
-def _dot(a: ComplexArray, b: ComplexArray) -> FloatArray:
-    """a . b for 2-vectors stored as complex numbers: Re(a conj(b))."""
-    return np.asarray(a.real * b.real + a.imag * b.imag, dtype=np.float64)
-
-
-def _square(a: ComplexArray) -> FloatArray:
-    """|a|^2 elementwise, two real operations."""
-    s = np.square(a.real)
-    s += np.square(a.imag)
-    return s
-
-
-def solve_positions(geo: Geometry, p: ComplexArray, d: ComplexArray, w0: FloatArray
-                    ) -> tuple[ComplexArray, FloatArray, int]:
-    """Positions q = p + kick(w) (N+1,) with every |q_{k+1} - q_k| = h_k, by Newton in w.
-
-    p: the unconstrained drift q^n + dt v^n (towed node: its new position); d: the old
-    chords d_k (N,), along which the impulses act; w0: the first guess. The new chords are
-    linear in w, D = P + A w with P the chords of p and A tridiagonal (complex):
-    -(1/m_k + 1/m_{k+1}) d_k on the diagonal (1/m_N = 0), d_{k+1}/m_{k+1} above,
-    d_{k-1}/m_k below; the Jacobian of r_k = (|D_k|^2 - h_k^2)/2 in w is D_k . A_kj, also
-    tridiagonal (dgtsv). Returns (q, w, solves).
-    """
-    im, h2 = geo.inv_mass, geo.h2
-    a0 = -geo.im_pair * d
-    aup = im[1:] * d[1:]
-    alo = im[1:] * d[:-1]
-    c0, cup, clo = a0.conj(), aup.conj(), alo.conj()
-    w = w0.copy()
-    P = p[1:] - p[:-1]
-    D = a0 * w
-    D += P
-    D[:-1] += aup * w[1:]
-    D[1:] += alo * w[:-1]
-    scale = 8.0 * EPS * float(np.max(np.abs(p)))
-    tol = 0.5 * (CONSTRAINT_TOL * geo.hk + scale) * geo.hk  # on r_k ~ h_k (|D_k| - h_k)
-    for it in range(MAX_NEWTON):
-        r = _square(D)
-        r -= h2
-        r *= 0.5
-        if np.all(np.abs(r) <= tol):  # False for NaN: a diverging step ends in StepFailed
-            f = w * d  # q = p + kick(w): node j moves by (f_j - f_{j-1}) / m_j
-            q = p.copy()
-            q[:-1] += f * im
-            q[1:-1] -= f[:-1] * im[1:]
-            return q, w, it
-        diag = (D * c0).real
-        upper = (D[:-1] * cup).real
-        lower = (D[1:] * clo).real
-        _, _, _, step, info = dgtsv(lower, diag, upper, r, overwrite_d=1, overwrite_b=1)
-        if info != 0:
-            break
-        w -= step
-        D -= a0 * step
-        D[:-1] -= aup * step[1:]
-        D[1:] -= alo * step[:-1]
-    raise StepFailed("Newton on the link lengths did not converge")
-
-
-def project_velocities(geo: Geometry, D: ComplexArray, u: ComplexArray
-                       ) -> tuple[ComplexArray, FloatArray]:
-    """The mass-metric projection of u (N+1,) onto D_k . (v_{k+1} - v_k) = 0, node N kept:
-    v = u + kick(K) with A K = D_k . (u_{k+1} - u_k), A the SPD tension matrix
-    (1/m_k + 1/m_{k+1}) |D_k|^2 on the diagonal, -D_k . D_{k+1}/m_{k+1} beside it.
-    |D_k|^2 = h_k^2 to the Newton tolerance, so the diagonal is the chain's own (derived
-    once). u is updated in place. Returns (v, K)."""
-    im = geo.inv_mass
-    off = (D[:-1] * D[1:].conj()).real
-    off *= geo.neg_im_next
-    stretch = (D.conj() * (u[1:] - u[:-1])).real
-    _, _, K, info = dptsv(geo.proj_diag, off, stretch, overwrite_e=1)
-    if info != 0 or not np.all(np.isfinite(K)):
-        raise StepFailed(f"the velocity projection failed (LAPACK dptsv info = {info})")
-    f = K * D
-    u[:-1] += f * im
-    u[1:-1] -= f[:-1] * im[1:]
-    return u, K
-
-
-def rattle_step(geo: Geometry, st: State, dt: float, tow_new: FloatArray
-                ) -> tuple[State, int]:
-    """One RATTLE step of length dt; tow_new (3, 2) is the towed end at t + dt.
-
-    Multipliers are carried as tensions: the position stage's impulse on link k is
-    dt^2 T_k / (2 h_k) along d_k, the velocity stage's dt T_k / (2 h_k) along D_k.
-    Also returns the tridiagonal solves it took."""
-    hk = geo.hk
-    p = st.v * dt
-    p += st.z
-    p[-1] = complex(tow_new[0, 0], tow_new[0, 1])
-    scale = (0.5 * dt * dt) * geo.inv_h
-    q, w, solves = solve_positions(geo, p, st.z[1:] - st.z[:-1], st.lam * scale)
-    u = q - st.z
-    u *= 1.0 / dt
-    u[-1] = complex(tow_new[1, 0], tow_new[1, 1])
-    v, K = project_velocities(geo, q[1:] - q[:-1], u)
-    w /= scale
-    K *= (2.0 / dt) * hk
-    return State(q, v, w, K), solves + 1
+def _limits(geo: Geometry, wave: float, rate2: float, courant: float, max_turn: float
+            ) -> float:
+    """min(courant sqrt(mu / wave), max_turn / sqrt(rate2)), either term dropped at 0."""
+    dt_wave = courant * math.sqrt(geo.mu / wave) if wave > 0 else math.inf
+    dt_turn = max_turn / math.sqrt(rate2) if rate2 > 0 else math.inf
+    return min(dt_wave, dt_turn)
 
 
 def cfl_step(geo: Geometry, st: State, courant: float, max_turn: float) -> float:
@@ -269,13 +200,13 @@ def cfl_step(geo: Geometry, st: State, courant: float, max_turn: float) -> float
     step's position- and velocity-stage tensions, and the fastest link's
     rate |v_{k+1} - v_k| / max(h_k, hbar/4), hbar = L/N: a graded chain's shortest links,
     of little mass, may turn by up to 4 max_turn per step (their Newton is the hardest;
-    ``integrate`` halves a step whose Newton fails)."""
-    # the larger of the last step's two tensions: at the crack the tip's grows fast
-    wave = float((np.maximum(st.lam, st.nu) * geo.inv_h2).max())
-    rate2 = float((_square(st.v[1:] - st.v[:-1]) * geo.inv_turn2).max())
-    dt_wave = courant * math.sqrt(geo.mu / wave) if wave > 0 else math.inf
-    dt_turn = max_turn / math.sqrt(rate2) if rate2 > 0 else math.inf
-    return min(dt_wave, dt_turn)
+    ``integrate`` halves a step whose Newton fails). The compiled step returns the same two
+    maxima for the state it makes."""
+    g = geo.packed
+    wave = float((np.maximum(st.lam, st.nu) * g[kernel.INV_H2]).max())
+    dv = np.diff(st.v)
+    rate2 = float(((dv.real**2 + dv.imag**2) * g[kernel.INV_TURN2]).max())
+    return _limits(geo, wave, rate2, courant, max_turn)
 
 
 @dataclass(frozen=True)
@@ -299,86 +230,85 @@ class RattleResult:
     cpu_time: float
 
 
-def _tow_power(st: State, tension: FloatArray, tow: FloatArray, hk: FloatArray) -> float:
-    """T_{N-1} e_{N-1} . v_N: the power of the tow's pull on the chain."""
-    ex = (st.x[-1] - st.x[-2]) / hk[-1]
-    ey = (st.y[-1] - st.y[-2]) / hk[-1]
-    return float(tension[-1] * (ex * tow[1, 0] + ey * tow[1, 1]))
+def _next_time(t: float, dt: float, frame: float) -> float:
+    """t + dt, or the frame time if within one step, in two equal steps if within two."""
+    left = frame - t
+    t_new = frame if dt >= left else (t + 0.5 * left if 2 * dt >= left else t + dt)
+    if t_new - t <= 4 * EPS * max(1.0, abs(t)):
+        raise StepFailed(f"the step shrank to {t_new - t!r}")
+    return t_new
 
 
-def _try_step(geo: Geometry, st: State, t: float, t_new: float,
-              tow: Callable[[float], FloatArray]) -> tuple[State, int, float, FloatArray]:
-    """rattle_step to t_new; if Newton fails, halve the step (up to MAX_HALVINGS times).
-    Returns the new state, the solves it took (failed tries included), its time, its tow."""
-    solves = 0
-    for _ in range(MAX_HALVINGS + 1):
-        tw_new = tow(t_new)
-        try:
-            new, k = rattle_step(geo, st, t_new - t, tw_new)
-            return new, solves + k, t_new, tw_new
-        except StepFailed:
-            solves += MAX_NEWTON
-            t_new = t + 0.5 * (t_new - t)
-    raise StepFailed(f"Newton on the link lengths did not converge at t = {t!r}, even "
-                     f"with the step halved {MAX_HALVINGS} times")
+class _Record:
+    """The frames and the running extremes of one integration."""
 
+    def __init__(self, nt: int, n1: int, st: State, t0: float) -> None:
+        self.z = np.empty((nt, n1), np.complex128)
+        self.v = np.empty((nt, n1), np.complex128)
+        self.work, self.angle = np.zeros(nt), np.zeros(nt)
+        self.low = (float(np.min(st.nu)), t0, int(np.argmin(st.nu)))
+        z0, v0 = complex(st.z[0]), complex(st.v[0])
+        self.tip = (abs(v0), t0, z0.real, z0.imag)
 
-def tip_record(st: State, t: float, best: tuple[float, float, float, float]
-               ) -> tuple[float, float, float, float]:
-    """(speed, t, x, y) of the free node 0 if it is faster now than ``best``, else best."""
-    v = math.hypot(float(st.vx[0]), float(st.vy[0]))
-    return (v, t, float(st.x[0]), float(st.y[0])) if v > best[0] else best
+    def frame(self, k: int, st: State, work: float, angle: float) -> None:
+        self.z[k], self.v[k], self.work[k], self.angle[k] = st.z, st.v, work, angle
 
-
-def _turn(old: State, new: State) -> float:
-    """The angle link 0 turned through in a step (|turn| < pi: steps turn it far less)."""
-    ax, ay = old.x[1] - old.x[0], old.y[1] - old.y[0]
-    bx, by = new.x[1] - new.x[0], new.y[1] - new.y[0]
-    return math.atan2(ax * by - ay * bx, ax * bx + ay * by)
+    def extremes(self, out: FloatArray, st: State, t_old: float, t: float) -> None:
+        """The step's least position-stage tension (acting at q^n, time t_old) and the
+        free end's speed at its end, against the running extremes."""
+        if out[kernel.LAM_MIN] < self.low[0]:
+            self.low = (float(out[kernel.LAM_MIN]), t_old, int(out[kernel.LAM_ARGMIN]))
+        if out[kernel.TIP_SPEED] > self.tip[0]:
+            z0 = complex(st.z[0])
+            self.tip = (float(out[kernel.TIP_SPEED]), t, z0.real, z0.imag)
 
 
 def integrate(geo: Geometry, tow: Callable[[float], FloatArray], st: State,
               frames: FloatArray, t0: float, *, courant: float, max_turn: float,
               max_step: float, progress: Callable[[float], None] | None = None
               ) -> RattleResult:
-    """Step from t0 through every frame time (increasing, >= t0), landing on each."""
-    nt, n1 = frames.size, geo.n + 1
-    out = {k: np.empty((nt, n1)) for k in ("x", "y", "vx", "vy")}
-    work, angle = np.zeros(nt), np.zeros(nt)
+    """Step from t0 through every frame time (increasing, >= t0), landing on each. A step
+    whose Newton fails is halved, up to MAX_HALVINGS times (its solves still counted)."""
+    nt = frames.size
+    stepper = Stepper(geo)
+    out = stepper.out  # the step's summary, refilled by every step
+    st = State(st.z.copy(), st.v.copy(), st.lam.copy(), st.nu.copy())
+    new = State.empty(geo.n)
+    rec = _Record(nt, geo.n + 1, st, t0)
     t, W, k, nsteps, nsolves = t0, 0.0, 0, 0, 0
-    a0 = math.atan2(st.y[1] - st.y[0], st.x[1] - st.x[0])
+    angle = math.atan2(st.y[1] - st.y[0], st.x[1] - st.x[0])
     tw = tow(t0)
-    low = (float(np.min(st.nu)), t0, int(np.argmin(st.nu)))
-    tip = tip_record(st, t0, (-1.0, t0, math.nan, math.nan))
+    dt_next = cfl_step(geo, st, courant, max_turn)
     start, cpu = time.perf_counter(), time.process_time()
-    while k < nt:
+    while True:
         while k < nt and frames[k] <= t:
-            for name in out:
-                out[name][k] = getattr(st, name)
-            work[k], angle[k] = W, a0
+            rec.frame(k, st, W, angle)
             k += 1
         if k == nt:
             break
-        dt = min(cfl_step(geo, st, courant, max_turn), max_step)
-        left = float(frames[k]) - t  # land on the frame in one or two equal steps
-        t_new = float(frames[k]) if dt >= left else (t + 0.5 * left if 2 * dt >= left
-                                                     else t + dt)
-        if t_new - t <= 4 * EPS * max(1.0, abs(t)):
-            raise StepFailed(f"the step shrank to {t_new - t!r}")
-        new, solves, t_new, tw_new = _try_step(geo, st, t, t_new, tow)
+        t_new = _next_time(t, min(dt_next, max_step), float(frames[k]))
+        v_old = complex(tw[1, 0], tw[1, 1])
+        for _ in range(MAX_HALVINGS + 1):
+            tw_new = tow(t_new)
+            solves = stepper(st, t_new - t, tw_new, v_old, new)
+            if solves >= 0:
+                break
+            nsolves += MAX_NEWTON
+            t_new = t + 0.5 * (t_new - t)
+        else:
+            raise StepFailed(f"Newton on the link lengths did not converge at t = {t!r}, "
+                             f"even with the step halved {MAX_HALVINGS} times")
         # trapezoid of the tow's two kicks: the position stage's at q^n, the velocity's at q^n+1
-        W += 0.5 * (t_new - t) * (_tow_power(st, new.lam, tw, geo.hk)
-                                  + _tow_power(new, new.nu, tw_new, geo.hk))
+        W += 0.5 * (t_new - t) * (out[kernel.POWER_OLD] + out[kernel.POWER_NEW])
+        angle += out[kernel.TURN0]
         nsteps += 1
         nsolves += solves
-        a0 += _turn(st, new)
-        i = int(np.argmin(new.lam))  # the position stage's tensions act at q^n, time t
-        if new.lam[i] < low[0]:
-            low = (float(new.lam[i]), t, i)
-        st, t, tw = new, t_new, tw_new
-        tip = tip_record(st, t, tip)
+        st, new = new, st
+        rec.extremes(out, st, t, t_new)
+        dt_next = _limits(geo, out[kernel.WAVE], out[kernel.RATE2], courant, max_turn)
+        t, tw = t_new, tw_new
         if progress is not None:
             progress(t)
-    return RattleResult(out["x"], angle, out["y"], out["vx"], out["vy"], work, low, tip, nsteps,
-                        nsolves, time.perf_counter() - start, time.process_time() - cpu)
-
+    return RattleResult(rec.z.real.copy(), rec.angle, rec.z.imag.copy(), rec.v.real.copy(),
+                        rec.v.imag.copy(), rec.work, rec.low, rec.tip, nsteps, nsolves,
+                        time.perf_counter() - start, time.process_time() - cpu)

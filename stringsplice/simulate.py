@@ -115,12 +115,15 @@ class PseudosolutionTow:
     #: sqrt(mu_tilde) L^(3/4) and V0 = (8 / (3 sqrt(mu_tilde))) L^(1/4), derived once
     _r: float = field(init=False, repr=False, compare=False)
     _v: float = field(init=False, repr=False, compare=False)
+    #: the model's half window T, where s = L leaves the bulk
+    _T: float = field(init=False, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         p = self.model.params
         L = p.length
         object.__setattr__(self, "_r", math.sqrt(p.mu_tilde) * L**0.75)
         object.__setattr__(self, "_v", p.speed_coefficient * L**0.25)
+        object.__setattr__(self, "_T", float(self.model.half_window))
 
     def __call__(self, t: float) -> FloatArray:
         # bulk.root/angle/position/velocity/acceleration at s = L, written with scalar math:
@@ -129,7 +132,7 @@ class PseudosolutionTow:
         t = float(t)
         L, r, v = m.params.length, self._r, self._v
         at = abs(t)
-        if at >= m.half_window:
+        if at >= self._T:
             raise DomainError(f"the towed end is on the bulk only for |t| < T, got t = {t!r}")
         w = math.sqrt((r - at) * (r + at))
         phi = -(2.0 / 3.0) * math.atan2(t, w)

@@ -1,0 +1,278 @@
+"""One RATTLE step of the chain, compiled (numba): the arithmetic of module ``rattle``.
+
+Why compiled: a step is a handful of passes over the N links and two tridiagonal solves
+(a Newton solve per iteration for the lengths, one for the velocities). Written with
+numpy, each pass is a separate call with its own overhead: about 80 calls, 0.25 ms a step
+at N = 1600, of which the LAPACK solves were a third. Compiled, the passes are loops and
+the step is about 25 us (docs/simulation.md, "Where the time goes").
+
+Notation as in ``rattle``: nodes j = 0..N (node N the towed end, prescribed), links
+k = 0..N-1 with chords d_k = z_{k+1} - z_k stored as complex numbers, 1/m_j the inverse
+masses of the free nodes (N,). An impulse w_k along d_k moves node k by +w_k d_k / m_k
+and node k+1 by -w_k d_k / m_{k+1} ("kick"), none at node N.
+
+Tridiagonal systems are solved by elimination from both ends toward the middle (a
+twisted factorization, "burn at both ends"): the two recursions are independent, so the
+processor overlaps their dependent divisions, which is what bounds a one-way Thomas sweep.
+There is no pivoting. The velocity system is symmetric positive definite. The Newton
+Jacobian G(D) M^-1 G(d)^T is that matrix at chords that moved by one step's turn, a small
+perturbation of it. Elimination without pivoting is stable for both. A pivot that is not
+finite makes the step fail, and the driver halves it.
+
+Every function takes and fills preallocated arrays; nothing here allocates.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+# error_model="numpy": a zero pivot gives inf or NaN (caught as a failed step) rather than
+# raising ZeroDivisionError from compiled code
+
+EPS = float(np.finfo(np.float64).eps)
+
+#: rows of the geometry array G (8, N) that ``rattle.Geometry`` packs for the kernel
+HK, H2, INV_H, INV_MASS, TOL_H2, PROJ_DIAG, INV_H2, INV_TURN2 = range(8)
+#: rows of the real work array (7, N): the three bands, the right side, the solution and
+#: the two recursions' coefficients
+BAND_A, BAND_B, BAND_C, RHS, SOL, CF, RF = range(7)
+#: what ``step`` writes to ``out``: the largest T_k / h_k^2 and |v_{k+1} - v_k|^2 /
+#: max(h_k, hbar/4)^2 (the next step's limits), the least position-stage tension and its
+#: link, link 0's turn, the tow's power at the step's two ends, the free node's speed
+WAVE, RATE2, LAM_MIN, LAM_ARGMIN, TURN0, POWER_OLD, POWER_NEW, TIP_SPEED = range(8)
+OUT_SIZE = 8
+
+
+def mass_factors(inv_mass):
+    """The bands' mass factors (4, N), from 1/m_j of the free nodes (N,): Newton's
+    2/m_k (below, row k), -2 (1/m_k + 1/m_{k+1}) (diagonal), 2/m_{k+1} (above), and the
+    velocity projection's -1/m_{k+1} (above row k, below row k+1); 1/m_N = 0."""
+    im = np.asarray(inv_mass, dtype=np.float64)
+    nxt = np.append(im[1:], 0.0)
+    return np.stack([2.0 * im, -2.0 * (im + nxt), 2.0 * nxt, -nxt])
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def solve_tridiagonal(a, b, c, r, x, cf, rf):
+    """x (n,) with a_k x_{k-1} + b_k x_k + c_k x_{k+1} = r_k (a_0, c_{n-1} ignored),
+    eliminating from row 0 down and from row n-1 up to the middle row m = n // 2.
+    cf, rf: work (n,). Returns False if the solution is not finite."""
+    n = b.size
+    m = n // 2
+    ct = rt = cb = rb = 0.0
+    for i in range(m):
+        # rows above m: x_i = rf_i - cf_i x_{i+1}
+        ai = a[i] if i > 0 else 0.0
+        inv = 1.0 / (b[i] - ai * ct)
+        ct = c[i] * inv
+        rt = (r[i] - ai * rt) * inv
+        cf[i] = ct
+        rf[i] = rt
+        # rows below m: x_j = rf_j - cf_j x_{j-1}
+        j = n - 1 - i
+        if j > m:
+            cj = c[j] if j < n - 1 else 0.0
+            inv = 1.0 / (b[j] - cj * cb)
+            cb = a[j] * inv
+            rb = (r[j] - cj * rb) * inv
+            cf[j] = cb
+            rf[j] = rb
+    am = a[m] if m > 0 else 0.0
+    cm = c[m] if m < n - 1 else 0.0
+    xm = (r[m] - am * rt - cm * rb) / (b[m] - am * ct - cm * cb)
+    x[m] = xm
+    up = down = xm
+    total = xm
+    for i in range(1, max(m, n - 1 - m) + 1):
+        if m - i >= 0:
+            up = rf[m - i] - cf[m - i] * up
+            x[m - i] = up
+            total += up
+        if m + i < n:
+            down = rf[m + i] - cf[m + i] * down
+            x[m + i] = down
+            total += down
+    return math.isfinite(total)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _kick(q, w, d, im, sign):
+    """q += sign kick(w along d), in place; q (N+1,), w, d, im (N,). Node k receives
+    (f_k - f_{k-1}) / m_k, f_k = sign w_k d_k (f_{-1} = 0): one pass, no node written
+    twice, so the loop vectorizes."""
+    f_prev = 0j
+    for k in range(w.size):
+        s, dk = sign * w[k], d[k]
+        f = complex(s * dk.real, s * dk.imag)
+        g = im[k]
+        e = f - f_prev
+        q[k] += complex(e.real * g, e.imag * g)
+        f_prev = f
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _drift(z, v, lam, dt, z_tow, G, q, w, d):
+    """q = z + dt v (node N: the tow's new position), d the old chords, w the first guess
+    of the impulses from the last step's tensions, dt^2 T_k / (2 h_k)."""
+    n = lam.size
+    half = 0.5 * dt * dt
+    inv_h = G[INV_H]
+    for j in range(n):
+        zj, vj = z[j], v[j]
+        q[j] = complex(zj.real + dt * vj.real, zj.imag + dt * vj.imag)
+    q[n] = z_tow
+    for j in range(n):
+        d[j] = z[j + 1] - z[j]
+    for j in range(n):
+        w[j] = lam[j] * half * inv_h[j]
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _residual(q, D, r, G, scale):
+    """D the chords of q, r_k = |D_k|^2 - h_k^2; True if every
+    |r_k| <= CONSTRAINT_TOL h_k^2 + scale h_k (a length error of about half that / h_k)."""
+    h2, tol_h2, hk = G[H2], G[TOL_H2], G[HK]
+    bad = 0
+    for k in range(r.size):
+        Dk = q[k + 1] - q[k]
+        D[k] = Dk
+        rk = Dk.real * Dk.real + Dk.imag * Dk.imag - h2[k]
+        r[k] = rk
+        bad += not abs(rk) <= tol_h2[k] + scale * hk[k]  # counts NaN
+    return bad == 0
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _jacobian(D, d, X, im2):
+    """The Newton Jacobian of r in w, 2 D_k . A_kj, into the bands of X:
+    2 (D_k . d_{k-1}) / m_k below, -2 (1/m_k + 1/m_{k+1}) D_k . d_k on the diagonal
+    (1/m_N = 0), 2 (D_k . d_{k+1}) / m_{k+1} above. im2: ``mass_factors``. (D = P + A w
+    with A as in the numpy reference, tests/rattle_reference.py.)"""
+    n = D.size
+    lower, diag, upper = X[BAND_A], X[BAND_B], X[BAND_C]
+    f_lo, f_di, f_up = im2[0], im2[1], im2[2]
+    for k in range(n):
+        x, y = D[k], d[k]
+        diag[k] = f_di[k] * (x.real * y.real + x.imag * y.imag)
+    for k in range(n - 1):
+        x, y = D[k], d[k + 1]
+        upper[k] = f_up[k] * (x.real * y.real + x.imag * y.imag)
+    for k in range(1, n):
+        x, y = D[k], d[k - 1]
+        lower[k] = f_lo[k] * (x.real * y.real + x.imag * y.imag)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _positions(z, v, lam, dt, z_tow, G, X, C, q, w, max_newton, length, im2):
+    """The position stage: q = drift + kick(w) with every |q_{k+1} - q_k| = h_k, by Newton
+    in the impulses w from the last step's tensions; at least one Newton step. C[0] holds
+    the old chords, C[1] the new. Returns the Newton solves, or -1 if Newton failed."""
+    d, D = C[0], C[1]
+    _drift(z, v, lam, dt, z_tow, G, q, w, d)
+    # the rounding of a difference of positions: every node lies within the chain's length
+    # of the towed end (and within a step of that), so |coordinates| <= |tow's| + L
+    scale = 8.0 * EPS * (max(abs(z_tow.real), abs(z_tow.imag)) + length)
+    _kick(q, w, d, G[INV_MASS], 1.0)
+    _residual(q, D, X[RHS], G, scale)
+    for it in range(max_newton):
+        _jacobian(D, d, X, im2)
+        if not solve_tridiagonal(X[BAND_A], X[BAND_B], X[BAND_C], X[RHS], X[SOL], X[CF],
+                                 X[RF]):
+            return -1
+        delta = X[SOL]
+        for k in range(w.size):
+            w[k] -= delta[k]
+        _kick(q, delta, d, G[INV_MASS], -1.0)
+        if _residual(q, D, X[RHS], G, scale):
+            return it + 1
+    return -1
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _velocities(z, q, dt, v_tow, G, X, D, u, K, im2):
+    """The velocity stage: u = (q - z)/dt (node N: the tow's new velocity), projected in
+    the mass metric onto D_k . (u_{k+1} - u_k) = 0: u += kick(K along D) with
+    A K = D_k . (u_{k+1} - u_k), A = (1/m_k + 1/m_{k+1}) h_k^2 on the diagonal,
+    -(D_k . D_{k+1}) / m_{k+1} beside it. Returns False if the solve failed."""
+    n = K.size
+    idt = 1.0 / dt
+    for j in range(n):
+        du = q[j] - z[j]
+        u[j] = complex(du.real * idt, du.imag * idt)
+    u[n] = v_tow
+    rhs = X[RHS]
+    for k in range(n):
+        Dk, du = D[k], u[k + 1] - u[k]
+        rhs[k] = Dk.real * du.real + Dk.imag * du.imag
+    upper, lower, f_up = X[BAND_C], X[BAND_A], im2[3]
+    for k in range(n - 1):  # -(D_k . D_{k+1}) / m_{k+1}, above row k and below row k+1
+        x, y = D[k], D[k + 1]
+        off = f_up[k] * (x.real * y.real + x.imag * y.imag)
+        upper[k] = off
+        lower[k + 1] = off
+    if not solve_tridiagonal(X[BAND_A], G[PROJ_DIAG], X[BAND_C], rhs, K, X[CF], X[RF]):
+        return False
+    _kick(u, K, D, G[INV_MASS], 1.0)
+    return True
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def _summary(dt, v_tow_old, v_tow, G, C, u, w, K, out):
+    """Impulses to tensions in place (w -> T of the position stage, K -> of the velocity
+    stage), and ``out`` (the module's WAVE ... TIP_SPEED)."""
+    n = w.size
+    to_lam = 2.0 / (dt * dt)
+    to_nu = 2.0 / dt
+    wave = rate2 = 0.0
+    lmin = math.inf
+    imin = 0
+    total = 0.0  # NaN-aware: max() and < pass a NaN by
+    for k in range(n):
+        hk = G[HK, k]
+        lk = w[k] * to_lam * hk
+        nk = K[k] * to_nu * hk
+        w[k] = lk
+        K[k] = nk
+        total += lk + nk
+        wave = max(wave, max(lk, nk) * G[INV_H2, k])
+        dv = u[k + 1] - u[k]
+        rate2 = max(rate2, (dv.real * dv.real + dv.imag * dv.imag) * G[INV_TURN2, k])
+        if lk < lmin:
+            lmin = lk
+            imin = k
+    d, D = C[0], C[1]
+    out[WAVE] = wave
+    out[RATE2] = rate2
+    out[LAM_MIN] = lmin
+    out[LAM_ARGMIN] = imin
+    a, b = d[0], D[0]
+    out[TURN0] = math.atan2(a.real * b.imag - a.imag * b.real, a.real * b.real + a.imag * b.imag)
+    e_old, e_new = d[n - 1], D[n - 1]
+    ih = G[INV_H, n - 1]
+    out[POWER_OLD] = w[n - 1] * ih * (e_old.real * v_tow_old.real + e_old.imag * v_tow_old.imag)
+    out[POWER_NEW] = K[n - 1] * ih * (e_new.real * v_tow.real + e_new.imag * v_tow.imag)
+    out[TIP_SPEED] = abs(u[0])
+    return math.isfinite(total + wave + rate2)
+
+
+@njit(cache=True, nogil=True, error_model="numpy")
+def step(z, v, lam, dt, z_tow, v_tow, v_tow_old, G, im2, X, C, q, u, w, K, max_newton,
+         length, out):
+    """One RATTLE step of length dt from (z, v) with the last position-stage tensions lam,
+    into (q, u) and the new tensions (w: position stage, K: velocity stage).
+
+    z_tow, v_tow: the towed end at t + dt; v_tow_old: its velocity at t. G (8, N): the
+    geometry; im2 (4, N): the bands' ``mass_factors``; length: the chain's. X (7, N) and
+    C (2, N): work. Returns the tridiagonal solves taken, or -1 if the step failed (the
+    driver halves it)."""
+    solves = _positions(z, v, lam, dt, z_tow, G, X, C, q, w, max_newton, length, im2)
+    if solves < 0:
+        return -1
+    if not _velocities(z, q, dt, v_tow, G, X, C[1], u, K, im2):
+        return -1
+    if not _summary(dt, v_tow_old, v_tow, G, C, u, w, K, out):
+        return -1
+    return solves + 1
