@@ -530,7 +530,7 @@ def test_executable_writes_and_plots(tmp_path: Path) -> None:
     assert sorted(p.stdout.split()) == ["k-snapshots.png", "k-stress-curvature.png"]
 
 
-HEAVY = ("numpy", "h5py", "matplotlib", "scipy", "mpmath")
+HEAVY = ("numpy", "h5py", "matplotlib", "scipy", "mpmath", "numba")
 
 
 @pytest.mark.parametrize("args,allowed", [
