@@ -310,7 +310,8 @@ def simulated_sweep(args: Any, sim: dict[str, Any], kinks: Any, header: dict[str
                          header=ident)
     table = table_rows(kinks, rows)
     header = {**header, **{k: v for k, v in ident.items() if k != "grid"},
-              "least": least(table), "failed": [f.kink for f in failures]}
+              "simulate": options.described(), "least": least(table),
+              "failed": [f.kink for f in failures]}
     if failures and o["output"] is not None:
         from stringsplice.io.partial import sidecar_path
 
@@ -342,7 +343,7 @@ def file_attrs(o: dict[str, Any], options: Any, minimum_attrs: dict[str, Any]
             "kink_from": o["kink_from"], "kink_to": o["kink_to"], "num": o["num"],
             **minimum_attrs, "scene": o["scene"], "mu": float(o["mu"]),
             "mu_tilde": float(o["mu_tilde"]), "length": float(o["length"]),
-            **{f"simulate_{k}": v for k, v in options.kwargs().items()}}
+            **{f"simulate_{k}": v for k, v in options.described().items()}}
 
 
 #: Options that mean something only with --simulate (name -> flag, for the message).

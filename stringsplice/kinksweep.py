@@ -31,7 +31,15 @@ import numpy as np
 from .errors import ParameterError
 from .params import StringParams
 from .pseudosolution import Pseudosolution
-from .simulate import DEFAULT_ATOL, DEFAULT_FRAMES, DEFAULT_RTOL, simulate_model
+from .simulate import (
+    DEFAULT_ATOL,
+    DEFAULT_FRAMES,
+    DEFAULT_GRADING,
+    DEFAULT_INTEGRATOR,
+    DEFAULT_RTOL,
+    DEFAULT_START,
+    simulate_model,
+)
 
 #: The start-up transient left out of the acceleration error, in units of T after t0.
 START_UP = 0.05
@@ -62,6 +70,12 @@ class SimulateOptions:
     def kwargs(self) -> dict[str, Any]:
         return {"n": self.n, "frames": self.frames, "rtol": self.rtol, "atol": self.atol,
                 "end_mass": self.end_mass, **dict(self.extra)}
+
+    def described(self) -> dict[str, Any]:
+        """``kwargs()`` with simulate_model's own defaults filled in for the integrator, the
+        grading and the start model: what the sweep ran, for its JSON and its file."""
+        return {"integrator": DEFAULT_INTEGRATOR, "grading": DEFAULT_GRADING,
+                "start": DEFAULT_START, **self.kwargs()}
 
 
 @dataclass(frozen=True)

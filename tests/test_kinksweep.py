@@ -207,7 +207,11 @@ def test_simulate_options_pass_through_when_simulate_has_them() -> None:
         r = invoke(*args, ok=False)
         assert r.exit_code == 2 and "--start" in r.stderr
         return
-    got = strict_json(invoke(*args).stdout)["rows"][0]
+    out = strict_json(invoke(*args).stdout)
+    assert out["simulate"] == {"n": 10, "frames": 21, "rtol": 1e-5, "atol": 1e-5,
+                               "end_mass": "half", "integrator": "rattle", "grading": 0.0,
+                               "start": "links"}  # the given start, the default rest
+    got = out["rows"][0]
     want = measure(KinkTask(0, 0.2, ss.StringParams(), "sym", SimulateOptions(
         n=10, frames=21, rtol=1e-5, atol=1e-5, extra=(("start", "links"),))))
     assert got["deviation_at_zero"] == want.deviation_at_zero
@@ -226,6 +230,9 @@ def test_the_file_holds_the_rows_and_plots_them(tmp_path: Path,
     for name in ("kink", "E", *SIMULATED_COLUMNS):
         np.testing.assert_array_equal(g[name], [row[name] for row in serial], err_msg=name)
     assert c.attrs["simulate_n"] == 10 and c.attrs["scene"] == "sym"
+    # the defaults simulate chose are named too
+    assert (c.attrs["simulate_integrator"], c.attrs["simulate_grading"],
+            c.attrs["simulate_start"]) == ("rattle", 0.0, "mass")
     figs = RENDERERS["sweep"](c)
     assert set(figs) == {"sweep", "true-error"}
     lines = {ln.get_gid(): ln for ax in figs["true-error"].axes for ln in ax.lines}
