@@ -1,11 +1,11 @@
 """Speed-up of ``sweep --simulate`` on 2 worker processes against 1, in one run.
 
-    python benchmarks/bench_sweep_simulate.py            # N = 1600 (about 3 minutes)
-    python benchmarks/bench_sweep_simulate.py --n 400 --repeat 2
+    python benchmarks/bench_sweep_simulate.py            # N = 1600 (about 30 s)
+    python benchmarks/bench_sweep_simulate.py --n 3200 --repeat 2   # about 3 minutes
 
-The chains run with simulate's default integrator, RATTLE: about 0.5 s a kink at N = 400,
-where the pool's start-up of 1 to 3 s weighs on the 2-worker time; about 3 s at the
-default N = 1600.
+The chains run with simulate's default integrator, RATTLE, whose step is compiled: about
+0.6 s a kink at N = 1600, where the pool's start-up of 1 to 3 s weighs on the 2-worker
+time, and about 2 s at N = 3200.
 
 Runs ``stringsplice sweep --simulate --from 0 --to 1.2 --num 25 --n N --json`` with
 --workers 1 and --workers 2, alternately, ``--repeat`` times each, checks that the rows are

@@ -17,9 +17,10 @@ Integrators (``run_chain(integrator=...)``):
   step is O(h) and N steps of O(N) work are the floor. DOP853 pays that floor with 12
   right-hand sides per step and an 8th-order error estimate that buys nothing once the
   space error (first order here, the kink and the free end) dominates. RATTLE pays it with
-  2-3 tridiagonal solves per step, is second order, symplectic and time-reversible (as the
-  string is: t -> -t with the tow), conserves the link lengths exactly, and its step is the
-  CFL limit times a documented Courant number (0.5) rather than an error estimate.
+  2-4 tridiagonal solves per step (compiled, module ``rattle_step``), is second order,
+  symplectic and time-reversible (as the string is: t -> -t with the tow), conserves the link
+  lengths exactly, and its step is the CFL limit times a documented Courant number (0.5)
+  rather than an error estimate.
 * "dop853": scipy's DOP853 on (theta, omega, W) with one tension solve per right-hand side,
   kept for comparison (``rtol``, ``atol``).
 

@@ -279,6 +279,10 @@ def integrate(geo: Geometry, tow: Callable[[float], FloatArray], st: State,
     angle = math.atan2(st.y[1] - st.y[0], st.x[1] - st.x[0])
     tw = tow(t0)
     dt_next = cfl_step(geo, st, courant, max_turn)
+    # a first call loads the compiled step from numba's cache (0.1-0.3 s), or compiles it
+    # once after installing (about 4 s): made here, its result discarded, so that
+    # wall_time and cpu_time are the integration's own
+    stepper(st, min(dt_next, max_step), tw, complex(tw[1, 0], tw[1, 1]), new)
     start, cpu = time.perf_counter(), time.process_time()
     while True:
         while k < nt and frames[k] <= t:
