@@ -25,12 +25,45 @@ Every function takes and fills preallocated arrays; nothing here allocates.
 from __future__ import annotations
 
 import math
+import os
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
 
 import numpy as np
-from numba import njit
+from numba import config, njit
 
-# error_model="numpy": a zero pivot gives inf or NaN (caught as a failed step) rather than
-# raising ZeroDivisionError from compiled code
+
+def cache_dir() -> str:
+    """Where the compiled step is cached: NUMBA_CACHE_DIR if set, else the user's cache
+    directory ($XDG_CACHE_HOME or ~/.cache), under stringsplice/numba."""
+    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
+    return _setting() or str(Path(base) / "stringsplice" / "numba")
+
+
+def _setting() -> str:
+    # numba.config's settings are set at import from the environment, unknown to mypy
+    return str(getattr(config, "CACHE_DIR", ""))
+
+
+def compiled(fn: Callable[..., Any]) -> Any:
+    """``njit``, cached in ``cache_dir()`` rather than beside this module.
+
+    numba's default cache is the package's own __pycache__. pip does not know those files,
+    so ``pip uninstall`` leaves the folder behind, and an editable install of stringsplice
+    in the same environment then imports that empty folder as a namespace package. numba
+    chooses the cache's place when it decorates a function, from ``config.CACHE_DIR``, so
+    the setting is made for these functions only and restored: other numba users in the
+    process are not affected. If the directory cannot be made, numba falls back to its
+    own places. error_model="numpy": a zero pivot gives inf or NaN, caught as a failed
+    step, rather than raising ZeroDivisionError from compiled code."""
+    old = _setting()
+    config.CACHE_DIR = cache_dir()  # type: ignore[attr-defined]
+    try:
+        return njit(cache=True, nogil=True, error_model="numpy")(fn)
+    finally:
+        config.CACHE_DIR = old  # type: ignore[attr-defined]
+
 
 EPS = float(np.finfo(np.float64).eps)
 
@@ -55,7 +88,7 @@ def mass_factors(inv_mass):
     return np.stack([2.0 * im, -2.0 * (im + nxt), 2.0 * nxt, -nxt])
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@compiled
 def solve_tridiagonal(a, b, c, r, x, cf, rf):
     """x (n,) with a_k x_{k-1} + b_k x_k + c_k x_{k+1} = r_k (a_0, c_{n-1} ignored),
     eliminating from row 0 down and from row n-1 up to the middle row m = n // 2.
@@ -98,7 +131,7 @@ def solve_tridiagonal(a, b, c, r, x, cf, rf):
     return math.isfinite(total)
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@compiled
 def _kick(q, w, d, im, sign):
     """q += sign kick(w along d), in place; q (N+1,), w, d, im (N,). Node k receives
     (f_k - f_{k-1}) / m_k, f_k = sign w_k d_k (f_{-1} = 0): one pass, no node written
@@ -113,7 +146,7 @@ def _kick(q, w, d, im, sign):
         f_prev = f
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@compiled
 def _drift(z, v, lam, dt, z_tow, G, q, w, d):
     """q = z + dt v (node N: the tow's new position), d the old chords, w the first guess
     of the impulses from the last step's tensions, dt^2 T_k / (2 h_k)."""
@@ -130,7 +163,7 @@ def _drift(z, v, lam, dt, z_tow, G, q, w, d):
         w[j] = lam[j] * half * inv_h[j]
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@compiled
 def _residual(q, D, r, G, scale):
     """D the chords of q, r_k = |D_k|^2 - h_k^2; True if every
     |r_k| <= CONSTRAINT_TOL h_k^2 + scale h_k (a length error of about half that / h_k)."""
@@ -145,7 +178,7 @@ def _residual(q, D, r, G, scale):
     return bad == 0
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@compiled
 def _jacobian(D, d, X, im2):
     """The Newton Jacobian of r in w, 2 D_k . A_kj, into the bands of X:
     2 (D_k . d_{k-1}) / m_k below, -2 (1/m_k + 1/m_{k+1}) D_k . d_k on the diagonal
@@ -165,7 +198,7 @@ def _jacobian(D, d, X, im2):
         lower[k] = f_lo[k] * (x.real * y.real + x.imag * y.imag)
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@compiled
 def _positions(z, v, lam, dt, z_tow, G, X, C, q, w, max_newton, length, im2):
     """The position stage: q = drift + kick(w) with every |q_{k+1} - q_k| = h_k, by Newton
     in the impulses w from the last step's tensions; at least one Newton step. C[0] holds
@@ -191,7 +224,7 @@ def _positions(z, v, lam, dt, z_tow, G, X, C, q, w, max_newton, length, im2):
     return -1
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@compiled
 def _velocities(z, q, dt, v_tow, G, X, D, u, K, im2):
     """The velocity stage: u = (q - z)/dt (node N: the tow's new velocity), projected in
     the mass metric onto D_k . (u_{k+1} - u_k) = 0: u += kick(K along D) with
@@ -219,7 +252,7 @@ def _velocities(z, q, dt, v_tow, G, X, D, u, K, im2):
     return True
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@compiled
 def _summary(dt, v_tow_old, v_tow, G, C, u, w, K, out):
     """Impulses to tensions in place (w -> T of the position stage, K -> of the velocity
     stage), and ``out`` (the module's WAVE ... TIP_SPEED)."""
@@ -258,7 +291,7 @@ def _summary(dt, v_tow_old, v_tow, G, C, u, w, K, out):
     return math.isfinite(total + wave + rate2)
 
 
-@njit(cache=True, nogil=True, error_model="numpy")
+@compiled
 def step(z, v, lam, dt, z_tow, v_tow, v_tow_old, G, im2, X, C, q, u, w, K, max_newton,
          length, out):
     """One RATTLE step of length dt from (z, v) with the last position-stage tensions lam,

@@ -5,6 +5,10 @@ numpy/LAPACK step of tests/rattle_reference.py on random chains, uniform and gra
 from __future__ import annotations
 
 import math
+import os
+import subprocess
+import sys
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -145,3 +149,30 @@ def test_a_step_whose_newton_cannot_converge_reports_failure() -> None:
     st, tow, _ = _random_state(chain, np.random.default_rng(3))
     new = State.empty(50)
     assert Stepper(geo)(st, 1e3, tow, 0j, new) == -1
+
+
+def _python(code: str, env: dict[str, str], cwd: Path) -> str:
+    out = subprocess.run([sys.executable, "-c", code], env=env, cwd=cwd, capture_output=True,
+                         text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    return out.stdout.strip()
+
+
+def test_the_compiled_step_is_cached_outside_the_package(tmp_path: Path) -> None:
+    """Not in the package's __pycache__, whose files pip does not know: after an uninstall
+    that folder stays and shadows an editable install as an empty namespace package (it did
+    in CI). In $XDG_CACHE_HOME/stringsplice/numba instead, or NUMBA_CACHE_DIR if set."""
+    env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
+    env["XDG_CACHE_HOME"] = str(tmp_path / "xdg")
+    package = Path(kernel.__file__).parent / "__pycache__"
+    before = set(package.glob("rattle_step*.nb*")) if package.exists() else set()
+    run = ("from stringsplice.simulate import simulate\n"
+           "print(simulate(0.0, n=8, frames=3).run.nsteps)")
+    assert int(_python(run, env, tmp_path)) > 0
+    cached = list((tmp_path / "xdg" / "stringsplice" / "numba").rglob("rattle_step.step-*.nbi"))
+    assert len(cached) == 1, cached
+    after = set(package.glob("rattle_step*.nb*")) if package.exists() else set()
+    assert after == before
+    env["NUMBA_CACHE_DIR"] = str(tmp_path / "mine")
+    where = "from stringsplice.rattle_step import cache_dir\nprint(cache_dir())"
+    assert _python(where, env, tmp_path) == str(tmp_path / "mine")
