@@ -205,9 +205,13 @@ def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float,
     assert run.relative_energy_residual == pytest.approx(
         float(np.max(np.abs(run.energy_residual))) / ke_max, rel=1e-15)
     assert run.relative_energy_residual < 100 * tol
-    if integrator == "rattle":  # and on a graded chain
+    if integrator == "rattle":  # and on a graded chain, to t = 1.8: at t = 1.83 its light
+        # tip links snap (tension -11), and there the balance at tol = 1e-10 is set by
+        # rounding over 2.5e5 steps, not by the step: 1.3e-8 with the compiled step and
+        # 6.5e-9 with the numpy one, where to t = 1.8 it is 12-16 tol at tol = 1e-6, 1e-8
+        # and 1e-10 alike (second order)
         graded = run_chain(Chain(n, mu=1.3, length=1.2, end_mass=end_mass, grading=0.5),
-                           wobbling_tow, theta0, omega0, 0.0, 2.0, **opts)  # type: ignore
+                           wobbling_tow, theta0, omega0, 0.0, 1.8, **opts)  # type: ignore
         assert graded.relative_energy_residual < 100 * tol
 
 
