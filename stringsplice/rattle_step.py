@@ -1,10 +1,11 @@
 """One RATTLE step of the chain, compiled (numba): the arithmetic of module ``rattle``.
 
-Why compiled: a step is a handful of passes over the N links and two tridiagonal solves
-(a Newton solve per iteration for the lengths, one for the velocities). Written with
-numpy, each pass is a separate call with its own overhead: about 80 calls, 0.25 ms a step
-at N = 1600, of which the LAPACK solves were a third. Compiled, the passes are loops and
-the step is about 25 us (docs/simulation.md, "Where the time goes").
+Why compiled: a step is about a dozen passes over the N links and two to four tridiagonal
+solves (one per Newton iteration for the lengths, one for the velocities). Written with
+numpy, each pass was a separate call with its own overhead: about 80 calls, 0.25-0.3 ms a
+step at N = 1600, of which the LAPACK solves were a third. Compiled, the passes are loops
+and the step is 40-55 us (docs/simulation.md, "Step limits and where the time goes";
+benchmarks/bench_rattle_step.py).
 
 Notation as in ``rattle``: nodes j = 0..N (node N the towed end, prescribed), links
 k = 0..N-1 with chords d_k = z_{k+1} - z_k stored as complex numbers, 1/m_j the inverse
@@ -19,7 +20,7 @@ Jacobian G(D) M^-1 G(d)^T is that matrix at chords that moved by one step's turn
 perturbation of it. Elimination without pivoting is stable for both. A pivot that is not
 finite makes the step fail, and the driver halves it.
 
-Every function takes and fills preallocated arrays; nothing here allocates.
+The compiled functions take and fill preallocated arrays; none of them allocates.
 """
 
 from __future__ import annotations
