@@ -68,7 +68,7 @@ __all__ = [
     "DEFAULT_WINDOW_FRACTION",
     "PseudosolutionTow", "Simulation", "SimulationFailed", "check_time", "check_window",
     "default_window",
-    "pseudo_energy", "simulate", "simulate_model",
+    "pseudo_energy", "simulate", "simulate_model", "start_data", "SPLICE_NODE_TOL",
 ]
 
 
@@ -305,6 +305,33 @@ class Simulation:
                      / np.max(self.pseudo_kinetic))
 
 
+#: A node closer to the splice point than this (times L) sits on it: further than the few
+#: ulps by which s_m(t0) misses its exact value, nearer than any link's length.
+SPLICE_NODE_TOL = 64 * float(np.finfo(np.float64).eps)
+
+
+def start_data(model: Pseudosolution, s: FloatArray, t0: float) -> dict[str, FloatArray]:
+    """The pseudosolution's x, y, vx, vy at the nodes s at t0, the chain's starting data.
+
+    The velocity jumps at the splice point (by (1 - cos kink) ds_m/dt along the tangent and
+    more across it). A node that sits on s_m(t0), to within SPLICE_NODE_TOL L, takes the
+    mean of the end piece's and the bulk's velocities there. Which side it took before
+    depended on the last bits of s_m(t0). The default window puts s_m(t0) = 0.8 L on a node
+    whenever N is a multiple of 5, and there kink 0.9 and the float below it started
+    differently (docs/simulation.md, "The start").
+    """
+    f0 = model.evaluate(s, t0, ("x", "y", "vx", "vy"))
+    sm = float(model.splice_point(t0))
+    on = np.abs(s - sm) <= SPLICE_NODE_TOL * model.params.length
+    if t0 != 0 and on.any():
+        sj = s[on]
+        end = model.evaluate(sj, t0, ("vx", "vy"), piece="end")
+        bulk = model.evaluate(sj, t0, ("vx", "vy"), piece="bulk")
+        for name in ("vx", "vy"):
+            f0[name][on] = 0.5 * (end[name] + bulk[name])
+    return f0
+
+
 def simulate_model(
     model: Pseudosolution,
     *,
@@ -352,7 +379,7 @@ def simulate_model(
     tow = PseudosolutionTow(model)
     times = _recorded(t0, t1, frames, times)
 
-    f0 = model.evaluate(chain.s, t0, ("x", "y", "vx", "vy"))
+    f0 = start_data(model, chain.s, t0)
     theta0, omega0, removed = chain.project(f0["x"], f0["y"], f0["vx"], f0["vy"], start)
     run = run_chain(chain, tow, theta0, omega0, t0, t1, t_eval=times, integrator=integrator,
                     rtol=rtol, atol=atol, courant=courant, max_turn=max_turn,

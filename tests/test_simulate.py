@@ -18,6 +18,7 @@ from stringsplice.simulate import (
     pseudo_energy,
     simulate,
     simulate_model,
+    start_data,
 )
 
 EPS = float(np.finfo(np.float64).eps)
@@ -488,16 +489,20 @@ def test_simulation_of_a_scene(kink: float, integrator: str) -> None:
 
 
 def test_a_kinked_start_loses_energy_of_order_h_to_the_projection() -> None:
-    """The link across the kink stretches at O(1) speed; projecting that out costs O(h).
+    """The links beside the kink stretch at O(1) speed; projecting that out costs O(h).
 
     At the default t0, s_m = 0.8 L is a node of every chain here, so the ratio is clean.
+    That node takes the mean of the two sides' velocities (``start_data``), so the link
+    before it stretches as fast as the one after it shortens: the projection's impulses
+    stay local, and it removes 19x less than with one side's velocity at the node, as
+    before (1.7e-5 against 3.2e-4 at N = 100), still 41x more than for continuous tangents.
     """
     ps = ss.Pseudosolution.from_kink(4 / 9)
     t0, _ = default_window(ps)
     removed = []
     for n in (100, 200, 400, 800):
         chain = Chain(n)
-        f = ps.evaluate(chain.s, t0, ("x", "y", "vx", "vy"))
+        f = start_data(ps, chain.s, t0)  # as simulate starts: the splice node at the mean
         removed.append(chain.project(f["x"], f["y"], f["vx"], f["vy"])[2])
     ratios = np.array(removed[:-1]) / removed[1:]
     assert np.all((ratios > 1.9) & (ratios < 2.05)), ratios  # first order, approaching 2
@@ -505,7 +510,7 @@ def test_a_kinked_start_loses_energy_of_order_h_to_the_projection() -> None:
     ps0 = ss.Pseudosolution.from_kink(0.0)
     chain = Chain(100)
     f = ps0.evaluate(chain.s, default_window(ps0)[0], ("x", "y", "vx", "vy"))
-    assert chain.project(f["x"], f["y"], f["vx"], f["vy"])[2] < 1e-2 * removed[0]
+    assert chain.project(f["x"], f["y"], f["vx"], f["vy"])[2] < 0.05 * removed[0]
 
 
 def test_progress_reports_increasing_times() -> None:
@@ -570,7 +575,7 @@ def test_a_fine_kinked_start_raises_no_floating_point_warnings(
     sim = simulate_model(ps, n=3200, t0=t0, t1=t0 + 0.004, frames=3, rtol=1e-10, atol=1e-10,
                          integrator="dop853")
     chain = sim.run.chain
-    f = ps.evaluate(chain.s, t0, ("x", "y", "vx", "vy"))
+    f = start_data(ps, chain.s, t0)
     _, omega0, _ = chain.project(f["x"], f["y"], f["vx"], f["vy"])
     w_max = float(np.max(np.abs(omega0)))
     assert w_max * chain.h > 0.1  # the fast link this is about
@@ -763,3 +768,31 @@ def test_the_free_ends_greatest_speed_is_tracked_at_every_step(integrator: str) 
     assert run.tip_max_time == 1.0
     assert run.tip_max_x == pytest.approx((1.0 + 0.5 * a - 2.0) * math.cos(angle), rel=1e-12)
     assert run.tip_max_y == pytest.approx((1.0 + 0.5 * a - 2.0) * math.sin(angle), rel=1e-12)
+
+
+@pytest.mark.parametrize("start", ["mass", "links"])
+def test_a_node_on_the_splice_point_starts_the_same_for_the_kink_and_the_float_below(
+        start: str) -> None:
+    """The default window puts s_m(t0) = 0.8 L on node 16 of 20. The velocity jumps there,
+    and before, which side the node took depended on the last bits of s_m(t0): kink 0.9
+    and the float below it gave deviations at t = 0 of 0.527 and 0.467 under "links" at
+    N = 800. Now the node takes the mean of the two sides, and the two kinks start alike."""
+    runs = []
+    for kink in (0.9, float(np.nextafter(0.9, 0.0))):
+        ps = ss.Pseudosolution.from_kink(kink)
+        t0, _ = default_window(ps)
+        chain = Chain(20)
+        f0 = start_data(ps, chain.s, t0)
+        # the mean of the two pieces' velocities at the node, each evaluated on its own
+        sm = float(ps.splice_point(t0))
+        assert abs(chain.s[16] - sm) < 1e-15
+        end = ps.evaluate(chain.s[16], t0, ("vx",), piece="end")["vx"]
+        bulk = ps.evaluate(chain.s[16], t0, ("vx",), piece="bulk")["vx"]
+        assert abs(float(end - bulk)) > 0.1  # a real jump
+        assert f0["vx"][16] == pytest.approx(0.5 * float(end + bulk), rel=1e-14)
+        plain = ps.evaluate(np.delete(chain.s, 16), t0, ("vx",))["vx"]
+        np.testing.assert_array_equal(np.delete(f0["vx"], 16), plain)  # the others as sampled
+        runs.append(simulate_model(ps, n=20, frames=3, start=start))  # type: ignore[arg-type]
+    a, b = runs
+    np.testing.assert_allclose(a.run.omega[0], b.run.omega[0], rtol=0, atol=1e-9)
+    assert a.deviation[1] == pytest.approx(b.deviation[1], abs=1e-9)
