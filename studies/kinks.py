@@ -314,10 +314,12 @@ def _rounding(d: dict[str, Any], start: str) -> list[str]:
                      f"conservative bar at {len(bad)} kinks"
                      + (f" ({', '.join(f'{k[j]:.3g}' for j in bad)})" if bad else ""))
     return [f"* *Rounding check*: nudging every kink by -/+ {d['nudge']:g} rad (N = "
-            f"{d['n'][0]}) moves the {'; the '.join(parts)}. Where it does, the value "
-            "depends (most likely) on which side of the velocity's jump at the kink the "
-            "splice node (at s = 0.8 L at t0 for every N that is a multiple of 5) takes its "
-            "velocity from, which the bars |v_2N - v_N| cannot see."]
+            f"{d['n'][0]}) moves the {'; the '.join(parts)}. The bars |v_2N - v_N| cannot "
+            "see such changes. The splice node (at s = 0.8 L at t0 for every N that is a "
+            "multiple of 5) used to take its velocity from one side of the jump or the "
+            "other with the kink's last bits, and that moved the deviation at t = 0 by up "
+            "to 0.12. It now takes the mean of the two (docs/simulation.md, \"The start\"). "
+            "What remains is not explained here."]
 
 
 def _robust(r: dict[str, Any]) -> str:
