@@ -135,7 +135,7 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
 
 
 #: Bounds, checked before any work. A run costs O(N^2) (steps grow like N, each costs N):
-#: N = 1600 takes about 1.5 s, start-up included, 10^4 about 15 s (RATTLE; DOP853 about
+#: N = 1600 takes about 1.5 s, start-up included, 10^4 about 15 s (RATTLE; DOP853 30 to
 #: 50 times longer).
 MAX_N = 10_000
 #: The frames are recorded whole: 11 (t, s) arrays of frames x (N + 1) float64.
@@ -155,7 +155,7 @@ def check_bounds(ctx: click.Context, n: int, frames: int, rtol: float, atol: flo
 
     if n > MAX_N:
         raise bad("n", f"{n} links is more than 10^4: a run costs O(N^2) (N = 1600 takes "
-                       "about 1.5 s, 10^4 about 15 s, dop853 50 times longer)")
+                       "about 1.5 s, 10^4 about 15 s, dop853 30-50 times longer)")
     if frames > MAX_FRAMES:
         raise bad("frames", f"{frames} is more than 10^5 frames (each is recorded whole)")
     if frames * (n + 1) > MAX_VALUES:
