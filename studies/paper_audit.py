@@ -8,10 +8,11 @@ tests/reference/mp_paper.py (mpmath root-finding on the paper's printed equation
 
 from __future__ import annotations
 
+import importlib.util
 import json
 import math
-import sys
 from pathlib import Path
+from types import ModuleType
 
 import mpmath
 import numpy as np
@@ -19,8 +20,19 @@ import numpy as np
 import stringsplice as ss
 from stringsplice import residuals
 
-sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests" / "reference"))
-import mp_paper  # noqa: E402
+
+def _reference() -> ModuleType:
+    """tests/reference/mp_paper.py, loaded from its path: it is not installed, and no
+    sys.path entry is added for it."""
+    path = Path(__file__).resolve().parents[1] / "tests" / "reference" / "mp_paper.py"
+    spec = importlib.util.spec_from_file_location("mp_paper", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+mp_paper = _reference()
 
 
 def line(label: str, value: object) -> None:
