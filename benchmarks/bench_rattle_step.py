@@ -7,10 +7,11 @@ For each scene it runs ``simulate`` (the default RATTLE run) ``--repeat`` times 
 the fastest. Each call of the compiled step is timed, and the rest of the run is the
 driver's (the tow, the frames, the bookkeeping). Then it takes the state in the middle of
 the run and times one step from it two ways: the compiled step (``stringsplice.rattle``)
-and the numpy/LAPACK step it replaced (tests/rattle_reference.py). Their ratio, measured in
-the same process a few milliseconds apart, is the number to read; the absolute times move
-with the machine's load. Quoted in docs/simulation.md ("Step limits and where the time
-goes").
+and the numpy/LAPACK step it replaced (tests/rattle_reference.py). Last, one tridiagonal
+solve of size N: the kernel's two-ended elimination against LAPACK's dgtsv. The ratios,
+measured in the same process a few milliseconds apart, are the numbers to read; the
+absolute times move with the machine's load. Quoted in docs/simulation.md ("Step limits
+and where the time goes").
 """
 
 from __future__ import annotations
@@ -27,8 +28,9 @@ from typing import Any
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import numpy as np  # noqa: E402
+from scipy.linalg.lapack import dgtsv  # noqa: E402
 
-from stringsplice import rattle  # noqa: E402
+from stringsplice import rattle, rattle_step  # noqa: E402
 from stringsplice.simulate import simulate  # noqa: E402
 
 REFERENCE = Path(__file__).resolve().parents[1] / "tests" / "rattle_reference.py"
@@ -96,6 +98,23 @@ def scene(kink: float, n: int, repeat: int, ref: Any) -> None:
           f"numpy/LAPACK {numpy_step * 1e6:.1f} us: {numpy_step / compiled:.1f}x")
 
 
+def solves(n: int) -> None:
+    """One diagonally dominant tridiagonal system of size n, solved both ways."""
+    rng = np.random.default_rng(0)
+    a, c = -rng.random(n), -rng.random(n)
+    b, r = 2.5 + rng.random(n), rng.random(n)
+    x, cf, rf = np.empty(n), np.empty(n), np.empty(n)
+    number = max(200, 2_000_000 // n)
+
+    def best(f: Any) -> float:
+        return min(timeit.repeat(f, number=number, repeat=5)) / number
+
+    two_ended = best(lambda: rattle_step.solve_tridiagonal(a, b, c, r, x, cf, rf))
+    lapack = best(lambda: dgtsv(a[1:], b, c[:-1], r))
+    print(f"one tridiagonal solve, N = {n}: two-ended {two_ended * 1e6:.1f} us, LAPACK "
+          f"dgtsv {lapack * 1e6:.1f} us: {lapack / two_ended:.1f}x")
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1600)
@@ -106,6 +125,7 @@ def main() -> None:
     ref = reference_step()
     for kink in (0.0, 4 / 9):
         scene(kink, args.n, args.repeat, ref)
+    solves(args.n)
     print(f"load average at the end: {os.getloadavg()[0]:.2f}")
 
 

@@ -158,6 +158,7 @@ def _python(code: str, env: dict[str, str], cwd: Path) -> str:
     return out.stdout.strip()
 
 
+@pytest.mark.slow  # compiles the step afresh in a subprocess (5-8 s); .ci/run runs it
 def test_the_compiled_step_is_cached_outside_the_package(tmp_path: Path) -> None:
     """Not in the package's __pycache__, whose files pip does not know: after an uninstall
     that folder stays and shadows an editable install as an empty namespace package (it did
