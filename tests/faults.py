@@ -74,6 +74,20 @@ class SignalCampaign:
         return out
 
 
+#: Python's own start-up stages, each of which a KeyboardInterrupt can fail fatally
+#: ("Fatal Python error: init_import_site: ...", "... init_sys_streams: ...")
+PYTHON_STARTUP = "Fatal Python error: init_"
+
+
+def during_startup(run: object, sig: int) -> bool:
+    """The signal came before stringsplice's handler was installed (Python starting, the
+    entry script's first imports): Python's default action, killed by the signal or a
+    KeyboardInterrupt raised while Python itself initializes, never by our handler
+    (``on_signal``)."""
+    code, err = run.code, run.stderr  # type: ignore[attr-defined]
+    return (code == -sig or PYTHON_STARTUP in err) and "on_signal" not in err
+
+
 def signal_run(directory: Path, delay: float, sig: int = signal.SIGINT,
                num: int = 5_000_000, repeat: int = 1) -> SignalRun:
     """``sweep --num NUM -o sw.h5 --force`` over an existing sw.h5, ``sig`` sent after
@@ -149,8 +163,7 @@ def main() -> None:
         repeat = int(sys.argv[3]) if len(sys.argv) > 3 else 1
         camp = signals(n, repeat=repeat)
         # before our handler was installed (Python starting): Python's default action
-        startup = [r for r in camp.runs if (r.code == -signal.SIGINT or "init_import_site"
-                   in r.stderr) and "on_signal" not in r.stderr]
+        startup = [r for r in camp.runs if during_startup(r, signal.SIGINT)]
         bad = [r for r in camp.runs if r not in startup and (
             "Traceback" in r.stderr or r.code == 139 or r.files != ["sw.h5"])]
         print(f"signal while Python itself started (its default action): {len(startup)}")

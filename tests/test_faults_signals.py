@@ -8,15 +8,7 @@ import signal
 from pathlib import Path
 
 import pytest
-from faults import signal_run
-
-
-def during_startup(run: object, sig: int) -> bool:
-    """The signal came before stringsplice's handler was installed (Python starting, the
-    entry script's first imports): Python's default action, killed by the signal or a
-    KeyboardInterrupt raised by Python's own handler, never by ours (``on_signal``)."""
-    code, err = run.code, run.stderr  # type: ignore[attr-defined]
-    return (code == -sig or "init_import_site" in err) and "on_signal" not in err
+from faults import during_startup, signal_run
 
 
 def check(run: object, sig: int = signal.SIGINT) -> None:
