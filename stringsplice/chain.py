@@ -123,6 +123,9 @@ class SimulationFailed(RuntimeError, StringspliceError):
         self.t = t
         super().__init__(message)
 
+    def __reduce__(self) -> tuple[type, tuple[str, float]]:
+        return (type(self), (str(self.args[0]), self.t))  # picklable, e.g. from a worker
+
 
 def check_grading(grading: object) -> float:
     """``grading`` as a float in [0, 1], or ParameterError."""

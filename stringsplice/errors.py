@@ -53,6 +53,10 @@ class KinkOutOfRange(ValueError, StringspliceError):
             self.reason = "too large"
         super().__init__(self.message())
 
+    def __reduce__(self) -> tuple[type, tuple[float | str]]:
+        # rebuilt from the kink, not from the message (args), across processes
+        return (type(self), (self.kink,))
+
     def message(self, shown: str | None = None) -> str:
         """The message, naming the kink as ``shown`` (default: its repr), e.g. as typed."""
         shown = repr(self.kink) if shown is None else shown

@@ -70,6 +70,23 @@ def test_the_numbers_are_the_simulation_s(serial: list[dict[str, Any]]) -> None:
     assert serial[1]["E"] == sim.E
 
 
+def test_errors_from_a_worker_arrive_whole() -> None:
+    # a process pool pickles a worker's exception; rebuilt from its message (args), a
+    # KinkOutOfRange named its own message as the kink and SimulationFailed could not be
+    # rebuilt at all (missing t)
+    import pickle
+
+    from stringsplice.chain import SimulationFailed
+
+    e = ss.KinkOutOfRange(-1e-9)
+    back = pickle.loads(pickle.dumps(e))
+    assert type(back) is ss.KinkOutOfRange and back.kink == -1e-9
+    assert str(back) == str(e) and back.reason == "negative"
+    f = pickle.loads(pickle.dumps(SimulationFailed("the chain's state became non-finite", 0.25)))
+    assert type(f) is SimulationFailed and f.t == 0.25
+    assert str(f) == "the chain's state became non-finite"
+
+
 def test_a_failing_kink_is_reported_and_the_others_kept() -> None:
     p = ss.StringParams()
     good = SimulateOptions(n=8, frames=5, rtol=1e-4, atol=1e-4)
