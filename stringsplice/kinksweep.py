@@ -5,10 +5,13 @@ For every kink of a grid, ``simulate_model`` runs the chain over the default win
 
 * ``deviation_at_zero`` = max_s |X_chain - X_ps| / L at t = 0, when the splice point
   reaches the free end (the middle frame: the window is symmetric and ``frames`` odd);
-* ``max_deviation``, the same maximized over the window's frames;
-* ``free_end_acceleration_error``: the median, over the frames with t0 + 0.05 T <= t < 0
-  (after the start-up transient, before the end whips round; docs/simulation.md), of
-  |a_chain(0, t) - a_ps(0, t)| / |a_ps(0, t)|, the measured counterpart of E (eq. properr);
+* ``max_deviation``, the same maximized over the window's frames (reached at
+  ``max_deviation_time``, in units of T: after t = 0 in every run seen, when the end has
+  whipped round and the chain's motion magnifies rounding; docs/kinks.md);
+* ``free_end_acceleration_error``: the median, over the frames from t0 + 0.05 T to the one
+  before the middle (t = 0; after the start-up transient, before the end whips round;
+  docs/simulation.md), of |a_chain(0, t) - a_ps(0, t)| / |a_ps(0, t)|, the measured
+  counterpart of E (eq. properr);
 * ``min_tension`` and ``relative_energy_residual`` as checks on the run.
 
 :func:`sweep_kinks` takes any ``concurrent.futures.Executor`` (a ProcessPoolExecutor, or
@@ -91,7 +94,8 @@ class KinkTask:
 
 @dataclass(frozen=True)
 class KinkResult:
-    """What a kink's simulation measured (module docstring); ``nsteps`` its cost."""
+    """What a kink's simulation measured (module docstring); ``nsteps`` its cost.
+    ``max_deviation_time`` and ``nsteps`` are diagnostics, not sweep columns."""
 
     index: int
     kink: float
@@ -102,6 +106,7 @@ class KinkResult:
     min_tension: float
     relative_energy_residual: float
     nsteps: int
+    max_deviation_time: float
 
     def row(self) -> dict[str, float]:
         """The simulated columns (SIMULATED_COLUMNS) by name."""
@@ -126,7 +131,10 @@ def measure(task: KinkTask) -> KinkResult:
     if abs(t[mid]) > 1e-9 * T:  # the window was not symmetric: no frame at t = 0
         raise ParameterError(f"no frame at t = 0 (the middle frame is t = {t[mid]!r})")
     err = sim.free_end_acceleration_error
-    keep = (t >= sim.t0 + START_UP * T) & (t < 0) & np.isfinite(err)
+    # frames before the middle one by index, not by t < 0: linspace puts the middle frame at
+    # 0 or at -5.6e-17 by the last bits of t0, and the pseudosolution's acceleration is
+    # infinite there (error 1 or NaN), which moved the median by up to 0.1 (docs/kinks.md)
+    keep = (t >= sim.t0 + START_UP * T) & (np.arange(t.size) < mid) & np.isfinite(err)
     return KinkResult(
         index=task.index, kink=sim.kink, E=sim.E,
         deviation_at_zero=float(sim.deviation[mid]),
@@ -135,6 +143,7 @@ def measure(task: KinkTask) -> KinkResult:
         min_tension=float(sim.min_tension),
         relative_energy_residual=float(sim.relative_energy_residual),
         nsteps=int(sim.run.nsteps),
+        max_deviation_time=float(t[np.argmax(sim.deviation)] / T),
     )
 
 

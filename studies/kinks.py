@@ -66,7 +66,8 @@ def run(n: int, kinks: list[float], workers: int,
         for r in sweep_kinks(tasks, ex, in_flight=2 * workers):
             if hasattr(r, "error"):
                 sys.exit(f"kink {r.kink}: {r.error}")
-            out[r.index] = {**r.row(), "kink": r.kink, "E": r.E, "nsteps": r.nsteps}
+            out[r.index] = {**r.row(), "kink": r.kink, "E": r.E, "nsteps": r.nsteps,
+                            "max_deviation_time": r.max_deviation_time}
             print(f"N = {n}: {len(out)}/{len(kinks)} kink {r.kink:.3f}", file=sys.stderr)
     return [out[i] for i in range(len(kinks))]
 
@@ -319,7 +320,26 @@ def _rounding(d: dict[str, Any], start: str) -> list[str]:
             "multiple of 5) used to take its velocity from one side of the jump or the "
             "other with the kink's last bits, and that moved the deviation at t = 0 by up "
             "to 0.12. It now takes the mean of the two (docs/simulation.md, \"The start\"). "
-            "What remains is not explained here."]
+            + _after_zero(d, start)]
+
+
+def _after_zero(d: dict[str, Any], start: str) -> str:
+    """Why the max over the window still moves: where it is reached, from the JSON."""
+    times = [x["max_deviation_time"] for r in d["runs"][start].values() for x in r]
+    at_zero = sensitivity(d, start, MEASURES[0])
+    assert at_zero is not None
+    where = (f"after t = 0 in every run here (t/T from {min(times):.2f} to "
+             f"{max(times):.2f})" if min(times) > 0 else
+             f"at t/T from {min(times):.2f} to {max(times):.2f}")
+    return (f"The max over the window is reached {where}, after the free end has whipped "
+            "round, where the chain's motion magnifies rounding (docs/simulation.md, the "
+            f"crack); before that, at t = 0, the nudge moves the deviation by at most "
+            f"{float(np.max(at_zero)):.2g}. The acceleration error's median is over the "
+            "frames before the middle one, by index. Until 2026-12-15 they were chosen by "
+            "t < 0, which took the middle frame too whenever linspace put it at -5.6e-17 "
+            "rather than 0, where the pseudosolution's acceleration is all but infinite "
+            "(error 1); the nudge then moved the median by up to 0.097 under mass and "
+            "0.0054 under links (kink 1.05, N = 800).")
 
 
 def _robust(r: dict[str, Any]) -> str:
