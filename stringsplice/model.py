@@ -20,6 +20,15 @@ PIECES = ("bulk", "end", "end-exact")
 DEFAULT_NAMES = ("x", "y", "phi", "sigma", "kappa")
 
 
+def evenly_spaced(t0: float, t1: float, n: int) -> FloatArray:
+    """``numpy.linspace(t0, t1, n)``, with t = 0 exact: a value within 4 eps (t1 - t0) of
+    0 is 0. linspace leaves 1e-16 there for about one kink in ten, and at t = 0 the splice
+    point reaches the free end (fields and accelerations singular, s_m = 0)."""
+    t = np.linspace(t0, t1, n)
+    t[np.abs(t) <= 4 * np.finfo(np.float64).eps * (t1 - t0)] = 0.0
+    return t
+
+
 class Model(ABC):
     """A spliced motion of the string: a bulk piece s_m(t) <= s <= L and an end piece
     0 <= s < s_m(t), defined for -T <= t <= T (``half_window``)."""
@@ -110,12 +119,12 @@ class Model(ABC):
             raise ParameterError(f"frames must be an integer of at least 1, got {frames!r}")
         T = self.half_window
         n = int(frames)
-        t = np.linspace(-T, T, n) if n > 1 else np.zeros(1)
+        t = evenly_spaced(-T, T, n) if n > 1 else np.zeros(1)
         if self.singular_at_zero and n % 2 == 1:
             if n == 1:
                 raise ParameterError("frames = 1 asks only for t = 0, where this model is "
                                      "singular: ask for at least 2")
-            t = np.delete(t, n // 2)  # linspace's middle value is 0 only to rounding
+            t = np.delete(t, n // 2)
         return t
 
     def times_at(self, fractions: ArrayLike) -> FloatArray:

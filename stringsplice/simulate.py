@@ -44,6 +44,7 @@ from .chain import (
     run_chain,
 )
 from .errors import DomainError, ParameterError
+from .model import evenly_spaced
 from .params import StringParams
 from .pseudosolution import Pseudosolution, Scene
 from .rattle import DEFAULT_COURANT, DEFAULT_MAX_TURN, check_courant, check_max_turn
@@ -407,9 +408,11 @@ def _compare(model: Pseudosolution, run: ChainRun, times: FloatArray, removed: f
 
 
 def _recorded(t0: float, t1: float, frames: int, times: ArrayLike | None) -> FloatArray:
-    """The recorded instants: ``frames`` evenly spaced over [t0, t1], or ``times``."""
+    """The recorded instants: ``frames`` evenly spaced over [t0, t1] (``evenly_spaced``:
+    t = 0 exact, where the free end's acceleration error is NaN, not 1 beside it), or
+    ``times``."""
     if times is None:
-        return np.linspace(t0, t1, int(frames))
+        return evenly_spaced(t0, t1, int(frames))
     at = np.array(times, dtype=np.float64).reshape(-1)
     if at.size < 1 or not np.all(np.isfinite(at)) or np.any(np.diff(at) <= 0):
         raise ParameterError("times must be finite and increasing")

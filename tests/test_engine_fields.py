@@ -234,6 +234,17 @@ def test_window_and_figure_times():
         assert t[0] == -ps.half_window and t[-1] == ps.half_window and len(t) == 11
 
 
+def test_an_odd_number_of_snapshots_has_t_equals_0_exactly():
+    """linspace(-T, T, 11) puts the middle instant at 2.2e-16 for kink 0.075 (s_m = 9e-22
+    there; s_m = 0 only at t = 0); every other instant is linspace's."""
+    ps = ss.Pseudosolution.from_kink(0.075)
+    T = ps.half_window
+    assert np.linspace(-T, T, 11)[5] != 0.0
+    t = ps.snapshot_times(11)
+    assert t[5] == 0.0 and float(ps.splice_point(t[5])) == 0.0
+    np.testing.assert_array_equal(np.delete(t, 5), np.delete(np.linspace(-T, T, 11), 5))
+
+
 def test_acceleration_prefactor():
     """|mu d^2X^e/dt^2| = A(t) = (4/9) mu d^2 (c^2+1)^(2/3) (mu~ t)^(-2/3)."""
     p = StringParams(mu=2.0, mu_tilde=3.0, length=1.5)

@@ -71,26 +71,28 @@ def test_the_numbers_are_the_simulation_s(serial: list[dict[str, Any]]) -> None:
 
 
 def test_the_acceleration_median_never_takes_the_middle_frame() -> None:
-    # linspace puts the middle frame of 1.05 - 1e-9 rad's window at -5.6e-17, not 0, where
-    # the pseudosolution's acceleration is all but infinite (error 1); selecting t < 0 took
-    # that frame for this kink and not for 1.05, and the median jumped by 0.1 (N = 800)
+    # raw linspace puts the middle frame of 1.05 - 1e-9 rad's window at -5.6e-17, not 0,
+    # where the pseudosolution's acceleration is all but infinite (error 1); selecting by
+    # t < 0 took that frame for this kink and not for 1.05, and the median jumped by 0.1
+    # at N = 800. simulate's own frames now put it at 0; here the instants are given raw.
     from stringsplice.kinksweep import START_UP
-    from stringsplice.simulate import simulate_model
+    from stringsplice.simulate import default_window, simulate_model
 
-    opts = SimulateOptions(n=20, frames=101)
-    for k in (1.05 - 1e-9, 1.05):
-        model = ss.Pseudosolution.from_kink(k)
-        sim = simulate_model(model, n=20, frames=101)
-        t, err = sim.t, sim.free_end_acceleration_error
-        if k < 1.05:
-            assert -1e-15 < t[50] < 0 and err[50] > 0.99  # what the old selection took
-        first = int(np.argmax(t >= sim.t0 + START_UP * model.half_window))
-        assert 0 < first < 10 and np.all(np.isfinite(err[first:50]))
-        got = measure(KinkTask(0, k, ss.StringParams(), "sym", opts))
-        assert got.free_end_acceleration_error == float(np.median(err[first:50]))
-        j = int(np.argmax(sim.deviation))
-        assert got.max_deviation == sim.deviation[j]
-        assert got.max_deviation_time == t[j] / model.half_window
+    k = 1.05 - 1e-9
+    model = ss.Pseudosolution.from_kink(k)
+    raw = np.linspace(*default_window(model), 101)
+    assert -1e-15 < raw[50] < 0
+    sim = simulate_model(model, n=20, times=raw)
+    t, err = sim.t, sim.free_end_acceleration_error
+    assert t[50] == raw[50] and err[50] > 0.99  # what the old selection took
+    first = int(np.argmax(t >= sim.t0 + START_UP * model.half_window))
+    assert 0 < first < 10 and np.all(np.isfinite(err[first:50]))
+    opts = SimulateOptions(n=20, frames=101, extra=(("times", tuple(raw)),))
+    got = measure(KinkTask(0, k, ss.StringParams(), "sym", opts))
+    assert got.free_end_acceleration_error == float(np.median(err[first:50]))
+    j = int(np.argmax(sim.deviation))
+    assert got.max_deviation == sim.deviation[j]
+    assert got.max_deviation_time == t[j] / model.half_window
 
 
 def test_errors_from_a_worker_arrive_whole() -> None:

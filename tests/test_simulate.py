@@ -451,6 +451,18 @@ def test_default_window_is_where_the_splice_point_is_at_0_8_L() -> None:
         np.testing.assert_allclose(ps.splice_point([t0, t1]), DEFAULT_START_SPLICE, rtol=1e-14)
 
 
+def test_an_odd_number_of_frames_has_t_equals_0_exactly() -> None:
+    # raw linspace leaves -5.6e-17 in the middle of this kink's default window (about one
+    # in nine): a frame beside t = 0, with error 1 where t = 0's is NaN (infinite a_ps)
+    ps = ss.Pseudosolution.from_kink(1.05 - 1e-9)
+    t0, t1 = default_window(ps)
+    assert np.linspace(t0, t1, 101)[50] != 0.0
+    sim = simulate_model(ps, n=10, frames=101)
+    assert sim.t[50] == 0.0 and math.isnan(sim.free_end_acceleration_error[50])
+    np.testing.assert_array_equal(np.delete(sim.t, 50), np.delete(np.linspace(t0, t1, 101), 50))
+    assert np.all(sim.t[~np.isnan(sim.free_end_acceleration_error)] != 0.0)
+
+
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 @pytest.mark.parametrize("kink", [0.0, 4 / 9])
 def test_simulation_of_a_scene(kink: float, integrator: str) -> None:
