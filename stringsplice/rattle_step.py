@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 import os
+import tempfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -36,10 +37,27 @@ from numba import config, njit
 
 
 def cache_dir() -> str:
-    """Where the compiled step is cached: NUMBA_CACHE_DIR if set, else the user's cache
-    directory ($XDG_CACHE_HOME or ~/.cache), under stringsplice/numba."""
-    base = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return _setting() or str(Path(base) / "stringsplice" / "numba")
+    """Where the compiled step is cached: the first of NUMBA_CACHE_DIR (if set), the user's
+    cache directory ($XDG_CACHE_HOME or ~/.cache) under stringsplice/numba, and
+    stringsplice-numba-UID in the temporary directory that can be made and written; "" if
+    none can, and the step is then compiled in every process instead."""
+    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+    user = getattr(os, "getuid", lambda: "user")()
+    places = [Path(_setting())] if _setting() else []
+    places.append(base / "stringsplice" / "numba")
+    try:
+        places.append(Path(tempfile.gettempdir()) / f"stringsplice-numba-{user}")
+    except OSError:  # no usable temporary directory at all
+        pass
+    return next((str(p) for p in places if _writable(p)), "")
+
+
+def _writable(where: Path) -> bool:
+    try:
+        where.mkdir(parents=True, exist_ok=True)
+    except OSError:
+        return False
+    return os.access(where, os.W_OK | os.X_OK)
 
 
 def _setting() -> str:
@@ -55,13 +73,14 @@ def compiled(fn: Callable[..., Any]) -> Any:
     in the same environment then imports that empty folder as a namespace package. numba
     chooses the cache's place when it decorates a function, from ``config.CACHE_DIR``, so
     the setting is made for these functions only and restored: other numba users in the
-    process are not affected. If the directory cannot be made, numba falls back to its
-    own places. error_model="numpy": a zero pivot gives inf or NaN, caught as a failed
-    step, rather than raising ZeroDivisionError from compiled code."""
-    old = _setting()
-    config.CACHE_DIR = cache_dir()  # type: ignore[attr-defined]
+    process are not affected. Given a directory it cannot make, numba would fall back to
+    the package's __pycache__ after all, so ``cache_dir`` tries its places first and, if
+    none works, the step is not cached. error_model="numpy": a zero pivot gives inf or
+    NaN, caught as a failed step, rather than raising ZeroDivisionError from compiled code."""
+    old, where = _setting(), cache_dir()
+    config.CACHE_DIR = where  # type: ignore[attr-defined]
     try:
-        return njit(cache=True, nogil=True, error_model="numpy")(fn)
+        return njit(cache=bool(where), nogil=True, error_model="numpy")(fn)
     finally:
         config.CACHE_DIR = old  # type: ignore[attr-defined]
 

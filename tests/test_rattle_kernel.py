@@ -162,7 +162,8 @@ def _python(code: str, env: dict[str, str], cwd: Path) -> str:
 def test_the_compiled_step_is_cached_outside_the_package(tmp_path: Path) -> None:
     """Not in the package's __pycache__, whose files pip does not know: after an uninstall
     that folder stays and shadows an editable install as an empty namespace package (it did
-    in CI). In $XDG_CACHE_HOME/stringsplice/numba instead, or NUMBA_CACHE_DIR if set."""
+    in CI). In $XDG_CACHE_HOME/stringsplice/numba instead, or NUMBA_CACHE_DIR if set, or the
+    temporary directory if the first cannot be made."""
     env = {k: v for k, v in os.environ.items() if k != "NUMBA_CACHE_DIR"}
     env["XDG_CACHE_HOME"] = str(tmp_path / "xdg")
     package = Path(kernel.__file__).parent / "__pycache__"
@@ -174,6 +175,37 @@ def test_the_compiled_step_is_cached_outside_the_package(tmp_path: Path) -> None
     assert len(cached) == 1, cached
     after = set(package.glob("rattle_step*.nb*")) if package.exists() else set()
     assert after == before
+    # a cache directory that cannot be made: the temporary directory, still not the package
+    env["XDG_CACHE_HOME"] = "/dev/null/cache"
+    env["TMPDIR"] = str(tmp_path / "tmp")
+    (tmp_path / "tmp").mkdir()
+    assert int(_python(run, env, tmp_path)) > 0
+    assert len(list((tmp_path / "tmp").glob("stringsplice-numba-*/*/rattle_step.step-*.nbi"))) == 1
+    after = set(package.glob("rattle_step*.nb*")) if package.exists() else set()
+    assert after == before
     env["NUMBA_CACHE_DIR"] = str(tmp_path / "mine")
     where = "from stringsplice.rattle_step import cache_dir\nprint(cache_dir())"
     assert _python(where, env, tmp_path) == str(tmp_path / "mine")
+
+
+def test_no_usable_cache_directory_means_no_cache(monkeypatch: pytest.MonkeyPatch,
+                                                  tmp_path: Path) -> None:
+    """Given a directory it cannot make, numba falls back to the module's own __pycache__
+    (the site-packages folder pip leaves behind): ``compiled`` must not cache at all then."""
+    import importlib.util
+    import tempfile
+
+    monkeypatch.setenv("XDG_CACHE_HOME", "/dev/null/cache")  # cannot be made, even by root
+    monkeypatch.setattr(tempfile, "tempdir", "/dev/null/tmp")
+    monkeypatch.setattr(kernel.config, "CACHE_DIR", "")
+    assert kernel.cache_dir() == ""
+    src = tmp_path / "twice.py"
+    src.write_text("from stringsplice.rattle_step import compiled\n\n"
+                   "@compiled\ndef twice(x):\n    return 2.0 * x\n")
+    spec = importlib.util.spec_from_file_location("twice", src)
+    assert spec is not None and spec.loader is not None
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    assert mod.twice(1.5) == 3.0
+    assert not list(tmp_path.rglob("*.nb[ic]"))
+    assert kernel.config.CACHE_DIR == ""  # restored
