@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import math
 import os
+import stat
 import tempfile
 from collections.abc import Callable
 from pathlib import Path
@@ -38,26 +39,41 @@ from numba import config, njit
 
 def cache_dir() -> str:
     """Where the compiled step is cached: the first of NUMBA_CACHE_DIR (if set), the user's
-    cache directory ($XDG_CACHE_HOME or ~/.cache) under stringsplice/numba, and
-    stringsplice-numba-UID in the temporary directory that can be made and written; "" if
-    none can, and the step is then compiled in every process instead."""
-    base = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
-    user = getattr(os, "getuid", lambda: "user")()
-    places = [Path(_setting())] if _setting() else []
-    places.append(base / "stringsplice" / "numba")
+    cache directory ($XDG_CACHE_HOME or ~/.cache) under stringsplice/numba, and a private
+    stringsplice-numba-UID in the temporary directory that can be made and written (as
+    numba tests it, with a file); "" if none can, and the step is then compiled in every
+    process instead."""
+    places = [(Path(_setting()), False)] if _setting() else []
     try:
-        places.append(Path(tempfile.gettempdir()) / f"stringsplice-numba-{user}")
+        home = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
+        places.append((home / "stringsplice" / "numba", False))
+    except RuntimeError:  # no home directory to be found
+        pass
+    uid = getattr(os, "getuid", None)
+    try:
+        tmp = Path(tempfile.gettempdir()) / f"stringsplice-numba-{uid() if uid else 'user'}"
+        places.append((tmp, True))
     except OSError:  # no usable temporary directory at all
         pass
-    return next((str(p) for p in places if _writable(p)), "")
+    return next((str(p) for p, private in places if _usable(p, private)), "")
 
 
-def _writable(where: Path) -> bool:
+def _usable(where: Path, private: bool) -> bool:
+    """Can ``where`` be made and a file written in it? A ``private`` one (in a shared
+    temporary directory, under a name others can guess) must also be a real directory of
+    ours that nobody else can write: numba loads pickles from its cache."""
     try:
-        where.mkdir(parents=True, exist_ok=True)
+        where.mkdir(mode=0o700 if private else 0o777, parents=True, exist_ok=True)
+        if private:
+            st = os.lstat(where)
+            uid = getattr(os, "getuid", None)
+            if not stat.S_ISDIR(st.st_mode) or st.st_mode & 0o022 \
+                    or (uid is not None and st.st_uid != uid()):
+                return False
+        with tempfile.TemporaryFile(dir=where):
+            return True
     except OSError:
         return False
-    return os.access(where, os.W_OK | os.X_OK)
 
 
 def _setting() -> str:

@@ -209,3 +209,22 @@ def test_no_usable_cache_directory_means_no_cache(monkeypatch: pytest.MonkeyPatc
     assert mod.twice(1.5) == 3.0
     assert not list(tmp_path.rglob("*.nb[ic]"))
     assert kernel.config.CACHE_DIR == ""  # restored
+
+
+def test_the_temporary_cache_must_be_private(monkeypatch: pytest.MonkeyPatch,
+                                             tmp_path: Path) -> None:
+    """Its name is guessable in a shared directory, and numba loads pickles from it: one
+    that others can write, or a symbolic link, is not used."""
+    import tempfile
+
+    monkeypatch.setenv("XDG_CACHE_HOME", "/dev/null/cache")
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    monkeypatch.setattr(kernel.config, "CACHE_DIR", "")
+    mine = tmp_path / f"stringsplice-numba-{os.getuid()}"
+    assert kernel.cache_dir() == str(mine) and mine.stat().st_mode & 0o777 == 0o700
+    mine.chmod(0o777)
+    assert kernel.cache_dir() == ""
+    mine.rmdir()
+    (tmp_path / "elsewhere").mkdir(mode=0o700)
+    mine.symlink_to(tmp_path / "elsewhere")
+    assert kernel.cache_dir() == ""
