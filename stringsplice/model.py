@@ -21,11 +21,13 @@ DEFAULT_NAMES = ("x", "y", "phi", "sigma", "kappa")
 
 
 def evenly_spaced(t0: float, t1: float, n: int) -> FloatArray:
-    """``numpy.linspace(t0, t1, n)``, with t = 0 exact: a value within 4 eps (t1 - t0) of
-    0 is 0. linspace leaves 1e-16 there for about one kink in ten, and at t = 0 the splice
-    point reaches the free end (fields and accelerations singular, s_m = 0)."""
+    """``numpy.linspace(t0, t1, n)``, with t = 0 exact: an inner value within
+    4 eps |t1 - t0| of 0 is 0 (the ends stay t0 and t1). For about one kink in eight,
+    linspace leaves a few 1e-17 to 1e-16 in the middle of the window [-T, T], and t = 0 is
+    where the splice point reaches the free end (s_m = 0, the end's acceleration infinite)."""
     t = np.linspace(t0, t1, n)
-    t[np.abs(t) <= 4 * np.finfo(np.float64).eps * (t1 - t0)] = 0.0
+    inner = t[1:-1]  # a view
+    inner[np.abs(inner) <= 4 * np.finfo(np.float64).eps * abs(t1 - t0)] = 0.0
     return t
 
 

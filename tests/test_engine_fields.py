@@ -245,6 +245,17 @@ def test_an_odd_number_of_snapshots_has_t_equals_0_exactly():
     np.testing.assert_array_equal(np.delete(t, 5), np.delete(np.linspace(-T, T, 11), 5))
 
 
+def test_evenly_spaced_snaps_only_inner_instants_to_0():
+    from stringsplice.model import evenly_spaced
+
+    t = evenly_spaced(-1e-18, 1.0, 3)  # an end within the tolerance stays where it was
+    assert t[0] == -1e-18 and t[1] == 0.5 and t[2] == 1.0
+    raw = np.linspace(0.21, -0.21, 11)  # decreasing: the tolerance is |t1 - t0|
+    assert raw[5] != 0.0
+    t = evenly_spaced(0.21, -0.21, 11)
+    assert t[5] == 0.0 and np.array_equal(np.delete(t, 5), np.delete(raw, 5))
+
+
 def test_acceleration_prefactor():
     """|mu d^2X^e/dt^2| = A(t) = (4/9) mu d^2 (c^2+1)^(2/3) (mu~ t)^(-2/3)."""
     p = StringParams(mu=2.0, mu_tilde=3.0, length=1.5)
