@@ -123,8 +123,8 @@ class SimulationFailed(RuntimeError, StringspliceError):
         self.t = t
         super().__init__(message)
 
-    def __reduce__(self) -> tuple[type, tuple[str, float]]:
-        return (type(self), (str(self.args[0]), self.t))  # picklable, e.g. from a worker
+    def __reduce__(self) -> tuple[type, tuple[str, float], dict[str, object]]:
+        return (type(self), (str(self.args[0]), self.t), self.__dict__)  # e.g. from a worker
 
 
 def check_grading(grading: object) -> float:

@@ -53,9 +53,9 @@ class KinkOutOfRange(ValueError, StringspliceError):
             self.reason = "too large"
         super().__init__(self.message())
 
-    def __reduce__(self) -> tuple[type, tuple[float | str]]:
+    def __reduce__(self) -> tuple[type, tuple[float | str], dict[str, object]]:
         # rebuilt from the kink, not from the message (args), across processes
-        return (type(self), (self.kink,))
+        return (type(self), (self.kink,), self.__dict__)
 
     def message(self, shown: str | None = None) -> str:
         """The message, naming the kink as ``shown`` (default: its repr), e.g. as typed."""

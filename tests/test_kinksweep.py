@@ -104,9 +104,11 @@ def test_errors_from_a_worker_arrive_whole() -> None:
     from stringsplice.chain import SimulationFailed
 
     e = ss.KinkOutOfRange(-1e-9)
+    e.where = "kink 3 of 25"  # type: ignore[attr-defined]  # set later: comes along too
     back = pickle.loads(pickle.dumps(e))
     assert type(back) is ss.KinkOutOfRange and back.kink == -1e-9
     assert str(back) == str(e) and back.reason == "negative"
+    assert back.where == "kink 3 of 25"  # type: ignore[attr-defined]
     f = pickle.loads(pickle.dumps(SimulationFailed("the chain's state became non-finite", 0.25)))
     assert type(f) is SimulationFailed and f.t == 0.25
     assert str(f) == "the chain's state became non-finite"
