@@ -23,6 +23,7 @@ as a :class:`KinkFailure` naming its kink; the others go on. Pure: no files, no 
 
 from __future__ import annotations
 
+import math
 import os
 from collections.abc import Generator, Iterable
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
@@ -131,19 +132,22 @@ def measure(task: KinkTask) -> KinkResult:
     if abs(t[mid]) > 1e-9 * T:  # the window was not symmetric: no frame at t = 0
         raise ParameterError(f"no frame at t = 0 (the middle frame is t = {t[mid]!r})")
     err = sim.free_end_acceleration_error
-    # frames before the middle one by index, not by t < 0: linspace puts the middle frame at
-    # 0 or at -5.6e-17 by the last bits of t0, and the pseudosolution's acceleration is
+    # frames before the middle one by index, not by t < 0: raw linspace puts the middle
+    # frame at 0 or a few 1e-17 below by the last bits of t0 (simulate's own frames now
+    # snap it to 0; given times need not), and the pseudosolution's acceleration is
     # infinite there (error 1 or NaN), which moved the median by up to 0.1 (docs/kinks.md)
     keep = (t >= sim.t0 + START_UP * T) & (np.arange(t.size) < mid) & np.isfinite(err)
+    dev = sim.deviation
+    worst = float(np.max(dev))
     return KinkResult(
         index=task.index, kink=sim.kink, E=sim.E,
-        deviation_at_zero=float(sim.deviation[mid]),
-        max_deviation=float(np.max(sim.deviation)),
+        deviation_at_zero=float(dev[mid]),
+        max_deviation=worst,
         free_end_acceleration_error=float(np.median(err[keep])) if keep.any() else np.nan,
         min_tension=float(sim.min_tension),
         relative_energy_residual=float(sim.relative_energy_residual),
         nsteps=int(sim.run.nsteps),
-        max_deviation_time=float(t[np.argmax(sim.deviation)] / T),
+        max_deviation_time=float(t[np.argmax(dev)] / T) if math.isfinite(worst) else math.nan,
     )
 
 

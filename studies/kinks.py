@@ -247,7 +247,8 @@ def _intro(d: dict[str, Any]) -> list[str]:
         "* `deviation_at_zero`: max_s |X_chain - X_pseudo| / L at t = 0, when the splice "
         "point reaches the free end;",
         "* `max_deviation`: the same, maximized over the window;",
-        "* `free_end_acceleration_error`: the median over t0 + 0.05 T <= t < 0 of "
+        "* `free_end_acceleration_error`: the median over the frames t0 + 0.05 T <= t < 0 "
+        "(those before the middle one) of "
         "|a_chain - a_pseudo| / |a_pseudo| at s = 0, the measured counterpart of E (both "
         "are relative errors of the end's acceleration; the start-up transient and the "
         "whip after t = 0 are left out, docs/simulation.md).",
@@ -328,18 +329,19 @@ def _after_zero(d: dict[str, Any], start: str) -> str:
     times = [x["max_deviation_time"] for r in d["runs"][start].values() for x in r]
     at_zero = sensitivity(d, start, MEASURES[0])
     assert at_zero is not None
-    where = (f"after t = 0 in every run here (t/T from {min(times):.2f} to "
-             f"{max(times):.2f})" if min(times) > 0 else
-             f"at t/T from {min(times):.2f} to {max(times):.2f}")
-    return (f"The max over the window is reached {where}, after the free end has whipped "
-            "round, where the chain's motion magnifies rounding (docs/simulation.md, the "
-            f"crack); before that, at t = 0, the nudge moves the deviation by at most "
-            f"{float(np.max(at_zero)):.2g}. The acceleration error's median is over the "
-            "frames before the middle one, by index. Until 2026-12-15 they were chosen by "
-            "t < 0, which took the middle frame too whenever linspace put it at -5.6e-17 "
-            "rather than 0, where the pseudosolution's acceleration is all but infinite "
-            "(error 1); the nudge then moved the median by up to 0.097 under mass and "
-            "0.0054 under links (kink 1.05, N = 800).")
+    span = f"t/T from {min(times):.2f} to {max(times):.2f}"
+    why = (f"The max over the window is reached after t = 0 in every run here ({span}), "
+           "after the free end has whipped round, where the chain's motion magnifies "
+           "rounding (docs/simulation.md, the crack); before that, at t = 0, the nudge "
+           f"moves the deviation by at most {float(np.max(at_zero)):.2g}." if min(times) > 0
+           else f"The max over the window is reached at {span}, not always after the "
+           "crack: what moves it is not explained here.")
+    return (why + " The acceleration error's median is over the frames before the middle "
+            "one, by index. Before commit fc82767 they were chosen by t < 0, which took the "
+            "middle frame too whenever linspace put it a few 1e-17 below 0, where the "
+            "pseudosolution's acceleration is all but infinite (error 1); the nudge then "
+            "moved the median by up to 0.097 under mass and 0.0054 under links (kink 1.05, "
+            "N = 800; docs/kinks.md at that commit's parent).")
 
 
 def _robust(r: dict[str, Any]) -> str:

@@ -162,8 +162,8 @@ SIMULATED_SWEEP_INFO: dict[str, tuple[str, str]] = {
                           "1"),
     "max_deviation": ("max over frames and s of |X_chain - X_pseudo| / L", "1"),
     "free_end_acceleration_error": (
-        "median over t0 + 0.05 T <= t < 0 of |a_chain - a_pseudo| / |a_pseudo| at s = 0, "
-        "compare E", "1"),
+        "median over the frames t0 + 0.05 T <= t < 0 (before the middle one) of "
+        "|a_chain - a_pseudo| / |a_pseudo| at s = 0, compare E", "1"),
     "min_tension": ("least chain link tension (negative: compression)", "M L T^-2"),
     "relative_energy_residual": ("chain max |KE - KE(t0) - work| / max KE", "1"),
 }

@@ -2,7 +2,7 @@
 
 (a) the chain's deviation from the pseudosolution, max_s |X_chain - X_ps| / L, at t = 0
 and over the window; (b) the free end's acceleration error |a_chain - a_ps| / |a_ps| (the
-median over t0 + 0.05 T <= t < 0) beside E (eq. properr): both are relative errors of the
+median over the frames t0 + 0.05 T <= t < 0) beside E (eq. properr): both are relative errors of the
 end's acceleration. E's minimum and each curve's least grid kink are marked. Error bars,
 if given, are the difference from a coarser chain (docs/kinks.md).
 """
