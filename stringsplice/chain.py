@@ -77,6 +77,7 @@ from numpy.typing import ArrayLike, NDArray
 from scipy.linalg.lapack import dptsv
 
 from .errors import DomainError, ParameterError, StringspliceError
+from .model import evenly_spaced
 from .params import positive
 from .rattle import (
     DEFAULT_COURANT,
@@ -535,7 +536,7 @@ def _check_state(chain: Chain, theta0: ArrayLike, omega0: ArrayLike, t0: float, 
         raise ParameterError(f"theta0 and omega0 must have shape ({n},)")
     if not (np.all(np.isfinite(th0)) and np.all(np.isfinite(om0))):
         raise ParameterError("theta0 and omega0 must be finite")
-    frames = np.linspace(t0, t1, 101) if t_eval is None else np.array(t_eval, dtype=np.float64)
+    frames = evenly_spaced(t0, t1, 101) if t_eval is None else np.array(t_eval, dtype=np.float64)
     if frames.ndim != 1 or frames.size == 0 or np.any(np.diff(frames) <= 0) or not (
         t0 <= frames[0] and frames[-1] <= t1
     ):

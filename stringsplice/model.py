@@ -22,9 +22,10 @@ DEFAULT_NAMES = ("x", "y", "phi", "sigma", "kappa")
 
 def evenly_spaced(t0: float, t1: float, n: int) -> FloatArray:
     """``numpy.linspace(t0, t1, n)``, with t = 0 exact: an inner value within
-    4 eps |t1 - t0| of 0 is 0 (the ends stay t0 and t1). For about one kink in eight,
-    linspace leaves a few 1e-17 to 1e-16 in the middle of the window [-T, T], and t = 0 is
-    where the splice point reaches the free end (s_m = 0, the end's acceleration infinite)."""
+    4 eps |t1 - t0| of 0 is 0 (the ends stay t0 and t1). For many kinks linspace leaves a
+    few 1e-17 to 1e-16 in the middle of the window [-T, T] (-5.6e-17 for 1.05 - 1e-9 rad),
+    and t = 0 is where the splice point reaches the free end (s_m = 0, the end's
+    acceleration infinite)."""
     t = np.linspace(t0, t1, n)
     inner = t[1:-1]  # a view
     inner[np.abs(inner) <= 4 * np.finfo(np.float64).eps * abs(t1 - t0)] = 0.0

@@ -453,8 +453,8 @@ def test_default_window_is_where_the_splice_point_is_at_0_8_L() -> None:
 
 def test_an_odd_number_of_frames_has_t_equals_0_exactly() -> None:
     # raw linspace leaves -5.6e-17 in the middle of this kink's default window (a few 1e-17
-    # to 1e-16 for about one kink in eight): a frame beside t = 0, with error 1 where
-    # t = 0's is NaN (infinite a_ps)
+    # to 1e-16 for many kinks): a frame beside t = 0, with error 1 where t = 0's is NaN
+    # (infinite a_ps)
     ps = ss.Pseudosolution.from_kink(1.05 - 1e-9)
     t0, t1 = default_window(ps)
     assert np.linspace(t0, t1, 101)[50] != 0.0
