@@ -103,7 +103,7 @@ class Geometry:
     inv_mass: FloatArray
     mu: float
     packed: FloatArray = field(init=False, repr=False)
-    #: the tridiagonal bands' mass factors (5, N), ``rattle_step.mass_factors``
+    #: the tridiagonal bands' mass factors (4, N), ``rattle_step.mass_factors``
     bands: FloatArray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
