@@ -1,18 +1,23 @@
-"""Capture what the commands print and write for the configs/ scenes, as a fingerprint.
+"""Capture what the commands print and write for the configs/ scenes, as values.
 
-``python tests/golden/capture.py > tests/golden/outputs.json`` writes the reference that
-tests/test_golden.py compares against. Every dataset is fingerprinted by the SHA-256 of its
-raw bytes (with dtype and shape), every attribute by its repr, and the stdout of the table
-and --json runs is kept whole. Provenance that changes from run to run (creation time,
-command line, history) is left out. Regenerate only on a deliberate change of output, and
-say so in the commit message.
+``python tests/golden/capture.py`` writes the reference that tests/test_golden.py compares
+against, in two files beside this one:
+
+* ``outputs.json``: per run, every HDF5 member's attributes (each as its repr, prefixed with
+  its numpy dtype) and each dataset's dtype and shape;
+* ``values.npz``: every dataset's values (``"<stem>:<member>"``) and the whole stdout of the
+  table and ``--json`` runs (``"<stem>:table"``, ``"<stem>:json"``), as numpy arrays.
+
+Values are kept, not hashes of their bytes, so the test can compare floats with tolerances
+that say what they guard (the last bits of sin, cos, power and cbrt differ between CPUs and
+library builds). Provenance that changes from run to run (creation time, command line,
+history) is left out. Regenerate only on a deliberate change of output, and say so in the
+commit message.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
-import sys
 import tempfile
 from collections.abc import Mapping
 from pathlib import Path
@@ -23,7 +28,8 @@ import numpy as np
 from click.testing import CliRunner
 from stringsplice.cli.main import cli
 
-ROOT = Path(__file__).resolve().parents[2]
+HERE = Path(__file__).resolve().parent
+ROOT = HERE.parents[1]
 CONFIGS = ROOT / "configs"
 VOLATILE = {"created", "command_line", "history", "DIMENSION_LIST", "REFERENCE_LIST"}
 RUNS = {
@@ -42,31 +48,27 @@ def _attr(value: Any) -> str:
     return repr(value)
 
 
-def _text(out: str) -> str:
-    """Short output whole (so a failing diff is readable), long output by its hash."""
-    return out if len(out) <= 8000 else "sha256:" + hashlib.sha256(out.encode()).hexdigest()
-
-
-def fingerprint(path: Path) -> dict[str, Any]:
-    """Datasets by hash of their bytes, attributes by repr, of one HDF5 file."""
-    out: dict[str, Any] = {}
+def read_file(path: Path, stem: str) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """One HDF5 file's members (attributes by repr, dtype, shape) and dataset values."""
+    members: dict[str, Any] = {}
+    values: dict[str, np.ndarray] = {}
 
     def attrs(obj: Any) -> dict[str, str]:
         return {k: _attr(obj.attrs[k]) for k in sorted(obj.attrs) if k not in VOLATILE}
 
     with h5py.File(path, "r") as f:
-        out["/"] = {"attrs": attrs(f)}
+        members["/"] = {"attrs": attrs(f)}
 
         def visit(name: str, obj: Any) -> None:
             entry: dict[str, Any] = {"attrs": attrs(obj)}
             if isinstance(obj, h5py.Dataset):
-                data = np.ascontiguousarray(obj[()])
-                entry.update(dtype=str(data.dtype), shape=list(data.shape),
-                             sha256=hashlib.sha256(data.tobytes()).hexdigest())
-            out[name] = entry
+                data = np.asarray(obj[()])
+                entry.update(dtype=str(data.dtype), shape=list(data.shape))
+                values[f"{stem}:{name}"] = data
+            members[name] = entry
 
         f.visititems(visit)
-    return out
+    return members, values
 
 
 def write(stem: str, h5: Path) -> None:
@@ -77,27 +79,34 @@ def write(stem: str, h5: Path) -> None:
         raise SystemExit(f"{command} {stem}: exit {r.exit_code}: {r.output}")
 
 
-def capture(files: Mapping[str, Path] | None = None) -> dict[str, Any]:
-    """Each run's table, JSON and file; ``files`` (stem -> path) are files :func:`write`
-    already made (tests share them), else they are written here."""
+def capture(
+    files: Mapping[str, Path] | None = None,
+) -> tuple[dict[str, Any], dict[str, np.ndarray]]:
+    """Each run's members (for outputs.json) and values (for values.npz, printed text
+    included); ``files`` (stem -> path) are files :func:`write` already made (tests share
+    them), else they are written here."""
     runner = CliRunner()
-    result: dict[str, Any] = {}
+    meta: dict[str, Any] = {}
+    values: dict[str, np.ndarray] = {}
     with tempfile.TemporaryDirectory() as tmp:
         for stem, command in RUNS.items():
             cfg = str(CONFIGS / f"{stem}.toml")
-            table = runner.invoke(cli, [command, "--config", cfg])
-            js = runner.invoke(cli, [command, "--config", cfg, "--json"])
-            for r in (table, js):
+            for kind, extra in (("table", []), ("json", ["--json"])):
+                r = runner.invoke(cli, [command, "--config", cfg, *extra])
                 if r.exit_code != 0:
                     raise SystemExit(f"{command} {stem}: exit {r.exit_code}: {r.output}")
+                values[f"{stem}:{kind}"] = np.array(r.stdout)
             h5 = files[stem] if files is not None else Path(tmp) / f"{stem}.h5"
             if files is None:
                 write(stem, h5)
-            result[stem] = {"table": _text(table.stdout), "json": _text(js.stdout),
-                            "file": fingerprint(h5)}
-    return result
+            meta[stem], file_values = read_file(h5, stem)
+            values.update(file_values)
+    return meta, values
 
 
 if __name__ == "__main__":
-    json.dump(capture(), sys.stdout, indent=1, sort_keys=True)
-    sys.stdout.write("\n")
+    meta, values = capture()
+    with open(HERE / "outputs.json", "w") as f:
+        json.dump(meta, f, indent=1, sort_keys=True)
+        f.write("\n")
+    np.savez_compressed(HERE / "values.npz", **values)
