@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+import stencils  # tests/stencils.py: what a finite difference can reach
 from hypothesis import given
 from hypothesis import strategies as st
 
@@ -132,10 +133,16 @@ def test_splice_checks(kink, frac):
     assert residuals.continuity(ps, t) <= 1e-14
     # the unsubtracted end solution satisfies eq. jump to rounding (jumpx, jumpy hold)
     assert residuals.jump_residual(ps, t, end="end-exact").relative <= 1e-12
-    # the end piece's string residual is E: that is what E measures (eq. properr)
+    # the end piece's string residual is E: that is what E measures (eq. properr), to the
+    # stencils' own error (tests/stencils.py; rounding dominates at small |t|, as |t|^(-1/3))
     er = residuals.string_residual(ps, sm / 2, t, "end")
-    assert float(er.relative) == pytest.approx(float(ps.splice.E), rel=1e-5)
-    assert abs(residuals.stretch_residual(ps, sm / 2, t, "end")) < 1e-9
+    error = stencils.string_residual_error(ps, sm / 2, t, "end", residuals.FD_STEP)
+    assert abs(float(er.relative) - float(ps.splice.E)) <= float(error)
+    # |dX/ds| - 1 on the straight end piece: rounding only, at h = step s_m/2
+    p = ps.evaluate(sm / 2, t, ("x", "y"), piece="end")
+    dx = stencils.ULPS * stencils.EPS * (math.hypot(float(p["x"]), float(p["y"])) + sm / 2)
+    assert abs(residuals.stretch_residual(ps, sm / 2, t, "end")) <= float(
+        stencils.first_difference_rounding(dx, residuals.FD_STEP * sm / 2))
 
 
 def test_pseudosolution_violates_the_jump_condition():
@@ -147,20 +154,43 @@ def test_pseudosolution_violates_the_jump_condition():
     np.testing.assert_allclose(residuals.jump_residual(ps, t).relative, 0.4, rtol=1e-13)
 
 
+def _bulk_steps(ps, s, t, step):
+    """The steps residuals.string_residual takes in the bulk (its docstring): step times the
+    distance to the splice point in s, and to the instant it passes s or the window's edge."""
+    hs = step * (s - ps.splice_point(t))
+    ht = step * np.minimum(np.abs(ps.splice_time(s) - np.abs(t)), ps.half_window - np.abs(t))
+    return hs, ht
+
+
 @pytest.mark.parametrize("kink", [0.0, 4 / 9, 1.2])
 def test_bulk_string_equation_and_stretch(kink):
+    """Eq. vectorwave and |dX/ds| = 1 hold in the bulk, to the stencils' own error at the step
+    used (tests/stencils.py): truncation 8 step^4, plus the rounding of mu d^2X/dt^2 and of
+    d/ds(sigma dX/ds), relative to the stress force; and of |dX/ds| for the stretch."""
     ps = ss.Pseudosolution.from_kink(kink)
-    T = ps.half_window
+    T, mt, step = ps.half_window, ps.params.mu_tilde, residuals.FD_STEP
     t = np.array([-0.8, -0.3, -1e-6, 0.0, 0.2, 0.7]) * T
     sm = ps.splice_point(t)
     for s in (sm + 0.3 * (1 - sm), sm + 0.9 * (1 - sm)):
+        hs, ht = _bulk_steps(ps, s, t, step)
         r = residuals.string_residual(ps, s, t, "bulk")
-        assert np.all(r.relative < 1e-6)  # 4th-order differences: truncation, not rounding
-        assert np.all(np.abs(residuals.stretch_residual(ps, s, t, "bulk")) < 1e-10)
+        sigma = ps.params.stress_coefficient * np.sqrt(s)
+        dx = stencils.ULPS * stencils.EPS * stencils.bulk_position_rounding(s, t, mt)
+        dflux = stencils.ULPS * stencils.EPS * sigma * (1 + stencils.bulk_angle_rounding(s, t, mt))
+        rounding = (ps.params.mu * stencils.second_difference_rounding(dx, ht)
+                    + stencils.first_difference_rounding(dflux, hs)) / r.scale
+        assert np.all(r.relative <= stencils.truncation(step) + rounding)
+        stretch = residuals.stretch_residual(ps, s, t, "bulk")
+        assert np.all(np.abs(stretch) <= stencils.truncation(step)
+                      + stencils.first_difference_rounding(dx, hs))
 
 
 @pytest.mark.parametrize("kink", [0.0, 4 / 9])
 def test_velocity_and_acceleration_fields_match_differences_of_position(kink):
+    """dX/dt and d^2X/dt^2 at fixed s against 4th-order differences of position at h = 1e-4 T,
+    to the stencils' own error (tests/stencils.py): the rounding of positions (ULPS ulps of
+    |X| + s) over h and h^2, plus truncation 8 (h/d)^4 relative, d the distance in t to the
+    instant the splice point passes s (the fields are analytic elsewhere)."""
     ps = ss.Pseudosolution.from_kink(kink, scene="pull")
     T = ps.half_window
     s = np.array([0.05, 0.3, 0.7, 1.0])
@@ -168,12 +198,17 @@ def test_velocity_and_acceleration_fields_match_differences_of_position(kink):
     h = 1e-4 * T
     names = ("x", "y", "vx", "vy", "ax", "ay")
     at = {d: ps.evaluate(s, t + d * h, names) for d in (-2, -1, 0, 1, 2)}
+    d = np.abs(ps.splice_time(s) - np.abs(t))
     for p, v, a in (("x", "vx", "ax"), ("y", "vy", "ay")):
+        dx = stencils.ULPS * stencils.EPS * (np.hypot(at[0]["x"], at[0]["y"]) + s)
         dv = (at[-2][p] - 8 * at[-1][p] + 8 * at[1][p] - at[2][p]) / (12 * h)
         da = (-at[-2][p] + 16 * at[-1][p] - 30 * at[0][p] + 16 * at[1][p] - at[2][p]) / (
             12 * h * h)
-        np.testing.assert_allclose(at[0][v], dv, rtol=1e-8, atol=1e-9)
-        np.testing.assert_allclose(at[0][a], da, rtol=1e-5, atol=1e-5)
+        trunc = stencils.truncation(float(np.max(h / d)))
+        assert np.all(np.abs(at[0][v] - dv) <= stencils.first_difference_rounding(dx, h)
+                      + trunc * np.abs(dv))
+        assert np.all(np.abs(at[0][a] - da) <= stencils.second_difference_rounding(dx, h)
+                      + trunc * np.abs(da))
 
 
 def test_scenes():

@@ -6,9 +6,29 @@ import math
 
 import numpy as np
 import pytest
+import stencils  # tests/stencils.py: what a finite difference can reach
 
 import stringsplice as ss
 from stringsplice import residuals
+
+
+def _stencil_error(m, s, t, piece):
+    """What string_residual's stencils reach at (s, t) (tests/stencils.py): the rounding of
+    positions and of sigma (ULPS ulps of |X| + s and of sigma) over its steps, plus the
+    truncation 8 (h_t/d)^4, d the distance in t to the nearest singularity, here including
+    t = 0, where A ~ |t|^(-3/2); relative to the stress force."""
+    step, T = residuals.FD_STEP, m.half_window
+    sm = m.splice_point(t)
+    hs = step * (s - sm) if piece == "bulk" else step * np.minimum(s, sm - s)
+    d = np.minimum(np.abs(m.splice_time(s) - np.abs(t)), T - np.abs(t))
+    p = m.evaluate(s, t, ("x", "y", "sigma"), piece=piece)
+    dx = stencils.ULPS * stencils.EPS * (np.hypot(p["x"], p["y"]) + s)
+    dsigma = stencils.ULPS * stencils.EPS * p["sigma"]
+    r = residuals.string_residual(m, s, t, piece)
+    rounding = (m.params.mu * stencils.second_difference_rounding(dx, step * d)
+                + stencils.first_difference_rounding(dsigma, hs)) / r.scale
+    truncation = 8 * (step * d / np.minimum(d, np.abs(t))) ** 4
+    return r.relative, rounding + truncation
 
 
 @pytest.mark.parametrize("kink", [0.0, 0.7, 2.5, -1.0])
@@ -18,9 +38,14 @@ def test_exact(kink):
     t = np.array([-0.9, -0.2, 0.05, 0.6]) * T
     sm = m.splice_point(t)
     assert np.all(residuals.jump_residual(m, t).relative < 1e-14)
-    assert np.all(residuals.string_residual(m, sm / 2, t, "end").relative < 1e-7)
-    assert np.all(residuals.string_residual(m, (sm + 1) / 2, t, "bulk").relative < 1e-7)
-    assert np.all(np.abs(residuals.stretch_residual(m, sm / 2, t, "end")) < 1e-10)
+    for piece, s in (("end", sm / 2), ("bulk", (sm + 1) / 2)):
+        residual, error = _stencil_error(m, s, t, piece)
+        assert np.all(residual <= error), piece
+    # |dX/ds| - 1 on a straight piece: rounding only (X is linear in s), at h = step s_m/2
+    p = m.evaluate(sm / 2, t, ("x", "y"), piece="end")
+    dx = stencils.ULPS * stencils.EPS * (np.hypot(p["x"], p["y"]) + sm / 2)
+    assert np.all(np.abs(residuals.stretch_residual(m, sm / 2, t, "end"))
+                  <= stencils.first_difference_rounding(dx, residuals.FD_STEP * sm / 2))
 
 
 def test_scalings():
