@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 import stencils  # tests/stencils.py: what a finite difference can reach
-from hypothesis import given
+from hypothesis import example, given
 from hypothesis import strategies as st
 
 import stringsplice as ss
@@ -125,12 +125,17 @@ def test_mirror_symmetry(kink):
 
 
 @given(kink=st.floats(0, 1.55), frac=st.floats(-0.9, 0.9).filter(lambda f: abs(f) > 1e-9))
+@example(kink=0.3123269969643607, frac=1e-06)  # continuity 4.2e-14 broke a bound of 1e-14
+@example(kink=0.5, frac=1.0000001e-09)  # the end piece's rounding is largest at tiny |t|
 def test_splice_checks(kink, frac):
     ps = ss.Pseudosolution.from_kink(kink)
     t = frac * ps.half_window
     sm = float(ps.splice_point(t))
-    # position is continuous at the splice, to rounding
-    assert residuals.continuity(ps, t) <= 1e-14
+    # position is continuous at the splice, to rounding: of the position itself, |X| + s_m
+    # (the scene's V t is much larger than s_m ~ |t|^(4/3) at small |t|), relative to s_m
+    p = ps.evaluate(sm, t, ("x", "y"), piece="bulk")
+    rounding = stencils.EPS * (math.hypot(float(p["x"]), float(p["y"])) + sm) / sm
+    assert residuals.continuity(ps, t) <= 8 * rounding
     # the unsubtracted end solution satisfies eq. jump to rounding (jumpx, jumpy hold)
     assert residuals.jump_residual(ps, t, end="end-exact").relative <= 1e-12
     # the end piece's string residual is E: that is what E measures (eq. properr), to the
