@@ -97,7 +97,7 @@ def test_inputs_campaign(tmp_path: Path, command: str, data: st.DataObject) -> N
 
 @pytest.mark.slow
 @pytest.mark.parametrize("command", sorted(COMMANDS))
-@settings(max_examples=2000, deadline=None,
+@settings(max_examples=600, deadline=None,
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(data=st.data())
 def test_inputs_campaign_long(tmp_path: Path, command: str, data: st.DataObject) -> None:

@@ -39,7 +39,7 @@ def old_or_whole(path: Path, num: int) -> None:
 
 def test_random_time_interrupts(tmp_path: Path) -> None:
     rng = random.Random(1)
-    for _ in range(4):
+    for _ in range(2):  # 300 in the slow stage
         run = signal_run(tmp_path, rng.uniform(0.3, 1.5), num=2_000_000)
         check(run)
         if run.code != 0:

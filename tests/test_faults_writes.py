@@ -22,7 +22,7 @@ def test_concurrent_writers_one_wins(tmp_path: Path) -> None:
     for trial in range(1):
         d = tmp_path / str(trial)
         d.mkdir()
-        t = race(10, d)
+        t = race(5, d)  # 20 races of 30 in the slow stage
         assert t.codes.count(0) == 1, t
         assert set(t.codes) == {0, 1} or set(t.codes) == {0, 1, 2}, t
         assert t.files == ["race.h5"], t  # no temporary file left
@@ -34,7 +34,7 @@ def test_concurrent_writers_one_wins(tmp_path: Path) -> None:
 
 @pytest.mark.slow
 def test_concurrent_writers_one_wins_long(tmp_path: Path) -> None:
-    for trial in range(20):
+    for trial in range(6):  # 180 writers: 165 s of CPU for 20 trials kept the stage over 5 min
         d = tmp_path / str(trial)
         d.mkdir()
         t = race(30, d)

@@ -247,9 +247,11 @@ def test_sweep_title_counts_kinks(tmp_path: Path) -> None:
 
 @pytest.mark.parametrize("fmt", ["png", "pdf", "svg"])
 def test_plot_command_formats(tmp_path: Path, solve_file: Path, fmt: str) -> None:
-    out = invoke("plot", solve_file, "-o", tmp_path, "--format", fmt).stdout.split()
-    assert sorted(Path(p).name for p in out) == [f"k-snapshots.{fmt}",
-                                                  f"k-stress-curvature.{fmt}"]
+    # both figures in PNG; the vector formats' properties on one (drawing is the cost)
+    only = [] if fmt == "png" else ["--only", "snapshots"]
+    out = invoke("plot", solve_file, "-o", tmp_path, "--format", fmt, *only).stdout.split()
+    names = ["snapshots"] if only else ["snapshots", "stress-curvature"]
+    assert sorted(Path(p).name for p in out) == [f"k-{n}.{fmt}" for n in names]
     data = (tmp_path / f"k-snapshots.{fmt}").read_bytes()
     if fmt == "png":
         fig = ssplot.snapshots_figure(ssio.read(solve_file))
@@ -263,7 +265,7 @@ def test_plot_command_formats(tmp_path: Path, solve_file: Path, fmt: str) -> Non
     # reproducible bytes: the same figure twice is the same file
     again = tmp_path / "again"
     again.mkdir()
-    invoke("plot", solve_file, "-o", again, "--format", fmt)
+    invoke("plot", solve_file, "-o", again, "--format", fmt, "--only", "snapshots")
     assert (again / f"k-snapshots.{fmt}").read_bytes() == data
 
 
