@@ -78,7 +78,7 @@ def scene(kink: float, n: int, repeat: int, ref: Any) -> None:
     wall, spy, run = best
     steps = run.nsteps
     print(f"kink {kink:.4g}, N = {n}: {wall:.3f} s integrating, {steps} steps, "
-          f"{run.nfev / steps:.2f} tridiagonal solves a step; per step "
+          f"{run.nsolves / steps:.2f} tridiagonal solves a step; per step "
           f"{wall / steps * 1e6:.1f} us = compiled step {spy.seconds / spy.calls * 1e6:.1f} us"
           f" + driver {(wall - spy.seconds) / steps * 1e6:.1f} us")
     if spy.kept is None:

@@ -7,11 +7,20 @@ from typing import Any
 
 import click
 
+from .chainopts import check_counts, check_scales, refuse_foreign, simulate_options
 from .config import config_opt, given, where
 from .errors import check_output, handle_errors
-from .options import force_opt, json_opt, kink_opt, output_opt, scene_opt, string_opts
+from .options import (
+    chain_options,
+    force_opt,
+    json_opt,
+    kink_opt,
+    output_opt,
+    scene_opt,
+    string_opts,
+)
 from .output import command_line, dumps, format_value
-from .types import POSITIVE, Numeral
+from .types import Numeral
 
 #: What the summary reports, in order, with units (the names simulate uses where they match).
 SUMMARY: tuple[tuple[str, str, str], ...] = (
@@ -53,14 +62,7 @@ FROM_FILE = ("kink", "scene", "mu", "mu_tilde", "length")
 @click.option("--chain", is_flag=True, default=False,
               help="Also run our chain on the data's frames (evenly spaced) and compare all "
                    "three motions.")
-@click.option("--n", "n", type=click.IntRange(min=2), default=400, show_default=True,
-              help="With --chain: links in the chain.")
-@click.option("--rtol", type=POSITIVE, default=1e-8, show_default=True,
-              help="With --chain: the integrator's relative tolerance.")
-@click.option("--atol", type=POSITIVE, default=1e-8, show_default=True,
-              help="With --chain: the integrator's absolute tolerance.")
-@click.option("--end-mass", type=click.Choice(["half", "full"]), default="half",
-              show_default=True, help="With --chain: mass of the end nodes.")
+@chain_options("With --chain: ")
 @json_opt
 @output_opt
 @force_opt
@@ -68,9 +70,10 @@ FROM_FILE = ("kink", "scene", "mu", "mu_tilde", "length")
 @click.pass_context
 @handle_errors
 def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | None,
-            scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral, chain: bool, n: int,
-            rtol: Numeral, atol: Numeral, end_mass: str, as_json: bool, output: str | None,
-            force: bool) -> None:
+            scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral, chain: bool,
+            n: int, integrator: str, courant: Numeral, max_turn: Numeral, rtol: Numeral,
+            atol: Numeral, grading: Numeral, start: str, end_mass: str, as_json: bool,
+            output: str | None, force: bool) -> None:
     """Compare the motion of the string in DATA with the pseudosolution of --kink at the
     same (t, s) points: the deviation max_s |X - X_pseudo| / L against t, at the free end
     too, the free end's acceleration error beside E, and the tension error if DATA holds
@@ -90,15 +93,20 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
     """
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")  # as simulate: one BLAS thread for the chain
-    chain_only = [k for k in ("n", "rtol", "atol", "end_mass") if given(ctx, k)]
+    chain_opts: dict[str, Any] = {"n": n, "integrator": integrator, "courant": courant,
+                  "max_turn": max_turn, "rtol": rtol, "atol": atol, "grading": grading,
+                  "start": start, "end_mass": end_mass}
+    chain_only = [k for k in chain_opts if given(ctx, k)]
     if chain_only and not chain:
         raise click.UsageError(f"{where(ctx, chain_only[0])} applies to --chain only.")
+    if chain:
+        refuse_foreign(ctx, chain_opts["integrator"])
+        check_counts(ctx, chain_opts["n"], None)
     check_output(output, force)
     o: dict[str, Any] = {
         "data": data, "group": group, "kink": kink, "scene": scene, "mu": mu,
-        "mu_tilde": mu_tilde, "length": length, "chain": chain, "n": n, "rtol": rtol,
-        "atol": atol, "end_mass": end_mass, "as_json": as_json, "output": output,
-        "force": force}
+        "mu_tilde": mu_tilde, "length": length, "chain": chain, "chain_opts": chain_opts,
+        "as_json": as_json, "output": output, "force": force}
 
     from stringsplice.errors import DataError
     from stringsplice.io.external import file_defaults, read_motion
@@ -110,8 +118,13 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config); only "
                                "a stringsplice simulate file carries its own.")
     model = _model(ctx, o)
+    if chain:
+        check_scales(ctx, {k: float(o[k]) for k in ("mu", "mu_tilde", "length")})
+        o["options"] = simulate_options(ctx, chain_opts, 2)
     try:
         motion = read_motion(data, group)
+        if chain:
+            check_counts(ctx, chain_opts["n"], int(motion.t.size), None)
         result, ours = _compare(model, motion, o)
     except DataError as e:
         raise click.BadParameter(str(e), param_hint="'DATA'") from None
@@ -138,12 +151,14 @@ def _compare(model: Any, motion: Any, o: dict[str, Any]) -> tuple[Any, Any]:
     result = compare_motion(model, motion)
     if not o["chain"]:
         return result, None
+    import dataclasses
+
     from stringsplice.simulate import simulate_model
 
     check_even_frames(motion.t, model.half_window)
-    sim = simulate_model(model, n=o["n"], t0=float(motion.t[0]), t1=float(motion.t[-1]),
-                         frames=int(motion.t.size), rtol=float(o["rtol"]),
-                         atol=float(o["atol"]), end_mass=o["end_mass"])
+    opts = o["options"] = dataclasses.replace(o["options"], frames=int(motion.t.size))
+    sim = simulate_model(model, **opts.kwargs(), t0=float(motion.t[0]),
+                         t1=float(motion.t[-1]))
     run = sim.run
     return result, compare_chain(motion, run.chain.s, run.x, run.y, sim.deviation,
                                  model.params.length)
@@ -171,7 +186,14 @@ def summary(result: Any, chain: Any, model: Any, o: dict[str, Any]) -> dict[str,
     if chain is not None:
         values.update(chain_deviation=listed(chain.deviation),
                       data_chain_deviation=listed(chain.data_deviation))
+        values.update(chain_settings(o))
     return values
+
+
+def chain_settings(o: dict[str, Any]) -> dict[str, Any]:
+    """With --chain, the chain's options as they ran (``SimulateOptions.described``), each
+    as ``chain_<name>``: in --json and the file's root attributes."""
+    return {f"chain_{k}": v for k, v in o["options"].described().items()}
 
 
 def _report(result: Any, chain: Any, model: Any, o: dict[str, Any]) -> None:
@@ -179,8 +201,9 @@ def _report(result: Any, chain: Any, model: Any, o: dict[str, Any]) -> None:
     if o["output"] is not None:
         from stringsplice.io.compare import write_compare
 
+        extra = chain_settings(o) if chain is not None else {}
         write_compare(o["output"], result, model, chain,
-                      attrs={"command_line": command_line()}, force=o["force"])
+                      attrs={"command_line": command_line(), **extra}, force=o["force"])
         values["output"] = o["output"]
     click.echo(dumps(values) if o["as_json"] else table(values))
     if result.E > 1.0:

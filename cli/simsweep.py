@@ -267,20 +267,14 @@ def least(table: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def options_of(o: dict[str, Any]) -> Any:
-    """The SimulateOptions the command's options give (``extra``: options simulate_model
-    gained that this command passes through by name)."""
-    from stringsplice.kinksweep import SimulateOptions
+def options_of(ctx: click.Context, o: dict[str, Any]) -> Any:
+    """The SimulateOptions the chain's options give (``chainopts.simulate_options``, every
+    value checked with its option named) and the string, checked before any kink runs."""
+    from .chainopts import check_counts, check_scales, simulate_options
 
-    extra = tuple((k, float(o[k]) if k == "grading" else o[k]) for k in EXTRA_OPTIONS
-                  if o.get(k) is not None)
-    return SimulateOptions(n=o["n"], frames=o["frames"], rtol=float(o["sim_rtol"]),
-                           atol=float(o["sim_atol"]), end_mass=o["end_mass"], extra=extra)
-
-
-#: Options of simulate_model passed through by name when given (the integrator, the link
-#: grading and the start model, where simulate_model has them); absent: its own defaults.
-EXTRA_OPTIONS: tuple[str, ...] = ("integrator", "grading", "start")
+    check_counts(ctx, o["chain"]["n"], o["frames"])
+    check_scales(ctx, {k: float(o[k]) for k in ("mu", "mu_tilde", "length")})
+    return simulate_options(ctx, o["chain"], o["frames"], sweep=True)
 
 
 def identity(o: dict[str, Any], options: Any) -> dict[str, Any]:
@@ -288,20 +282,19 @@ def identity(o: dict[str, Any], options: Any) -> dict[str, Any]:
     return {"grid": {"from": float(o["kink_from"]), "to": float(o["kink_to"]),
                      "num": o["num"]},
             "scene": o["scene"], "mu": float(o["mu"]), "mu_tilde": float(o["mu_tilde"]),
-            "length": float(o["length"]), "simulate": options.kwargs()}
+            "length": float(o["length"]), "simulate": options.described()}
 
 
 def simulated_sweep(args: Any, sim: dict[str, Any], kinks: Any, header: dict[str, Any],
-                    minimum_attrs: dict[str, Any]) -> None:
+                    minimum_attrs: dict[str, Any], options: Any) -> None:
     """The body of ``sweep --simulate`` once the grid (``args``, cli.sweep.SweepArgs; the
-    kinks) and E's minimum are known: ``header`` is the plain sweep's JSON header,
-    ``minimum_attrs`` its file attributes for the minimum."""
+    kinks), E's minimum and the chain's options (``options_of``) are known: ``header`` is
+    the plain sweep's JSON header, ``minimum_attrs`` its file attributes for the minimum."""
     from stringsplice.kinksweep import KinkTask
     from stringsplice.params import StringParams
 
     o = {**sim, "kink_from": args.kink_from, "kink_to": args.kink_to, "num": args.num,
          "output": args.output, "force": args.force}
-    options = options_of(o)
     params = StringParams(float(o["mu"]), float(o["mu_tilde"]), float(o["length"]))
     tasks = [KinkTask(i, k, params, o["scene"], options) for i, k in enumerate(kinks.tolist())]
     ident = identity(o, options)
@@ -346,21 +339,15 @@ def file_attrs(o: dict[str, Any], options: Any, minimum_attrs: dict[str, Any]
             **{f"simulate_{k}": v for k, v in options.described().items()}}
 
 
-#: Options that mean something only with --simulate (name -> flag, for the message).
-SIMULATE_ONLY = {"scene": "--scene", "mu": "--mu", "mu_tilde": "--mu-tilde",
-                 "length": "--length", "n": "--n", "frames": "--frames",
-                 "sim_rtol": "--sim-rtol", "sim_atol": "--sim-atol", "end_mass": "--end-mass",
-                 "workers": "--workers", "scheduler": "--scheduler",
-                 "integrator": "--integrator", "grading": "--grading", "start": "--start"}
-CONFIG_KEYS = ("simulate", "scene", "mu", "mu_tilde", "length", "n", "frames", "sim_rtol",
-               "sim_atol", "end_mass", "workers", *EXTRA_OPTIONS)
+#: Options that mean something only with --simulate, besides the chain's (by name).
+SIMULATE_ONLY = ("scene", "mu", "mu_tilde", "length", "frames", "workers", "scheduler")
 
 
 def simulate_options(f: Any) -> Any:
-    """The options ``sweep`` gains for --simulate (the string's and simulate's, and where
-    the kinks run)."""
-    from .options import length_opt, mu_opt, mu_tilde_opt, scene_opt
-    from .types import NUMBER, POSITIVE
+    """The options ``sweep`` gains for --simulate: the string's, the chain's (the same as
+    simulate's, dop853's tolerances as --sim-rtol, --sim-atol: --rtol is E's minimum's),
+    and where the kinks run."""
+    from .options import chain_options, length_opt, mu_opt, mu_tilde_opt, scene_opt
 
     opts = [
         click.option("--simulate", is_flag=True, default=False,
@@ -368,23 +355,10 @@ def simulate_options(f: Any) -> Any:
                           "(deviation at t = 0, over the window, free-end acceleration "
                           "error) beside E; see docs/kinks.md."),
         scene_opt, mu_opt, mu_tilde_opt, length_opt,
-        click.option("--n", "n", type=click.IntRange(min=2), default=100, show_default=True,
-                     help="With --simulate: links in each chain."),
+        chain_options("With --simulate: ", sweep=True),
         click.option("--frames", type=click.IntRange(min=3), default=101, show_default=True,
                      help="With --simulate: frames over each kink's window (odd, so that "
                           "t = 0 is one)."),
-        click.option("--sim-rtol", type=POSITIVE, default=1e-8, show_default=True,
-                     help="With --simulate: the integrator's relative tolerance."),
-        click.option("--sim-atol", type=POSITIVE, default=1e-8, show_default=True,
-                     help="With --simulate: the integrator's absolute tolerance."),
-        click.option("--end-mass", type=click.Choice(["half", "full"]), default="half",
-                     show_default=True, help="With --simulate: mass of the end nodes."),
-        click.option("--integrator", type=click.Choice(["rattle", "dop853"]), default=None,
-                     help="With --simulate: simulate's time stepper [default: simulate's]."),
-        click.option("--grading", type=NUMBER, default=None,
-                     help="With --simulate: simulate's link grading [default: simulate's]."),
-        click.option("--start", type=click.Choice(["mass", "links"]), default=None,
-                     help="With --simulate: simulate's start model [default: simulate's]."),
         click.option("--workers", type=click.IntRange(min=1), default=None,
                      show_default="one per core",
                      help="With --simulate: worker processes (1: in this process)."),
@@ -401,12 +375,13 @@ def simulate_options(f: Any) -> Any:
 def check_usage(ctx: click.Context, o: dict[str, Any], precision: str) -> None:
     """Refuse simulate's options without --simulate, and --simulate with what it cannot
     do; with --simulate, one BLAS thread per process (set before numpy loads)."""
-    from .config import given
+    from .chainopts import refuse_foreign
+    from .config import given, where
 
     if not o["simulate"]:
-        stray = [flag for name, flag in SIMULATE_ONLY.items() if given(ctx, name)]
+        stray = [name for name in (*SIMULATE_ONLY, *o["chain"]) if given(ctx, name)]
         if stray:
-            raise click.UsageError(f"{stray[0]} applies to --simulate only.")
+            raise click.UsageError(f"{where(ctx, stray[0])} applies to --simulate only.")
         return
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")  # the processes are the parallelism
@@ -415,24 +390,9 @@ def check_usage(ctx: click.Context, o: dict[str, Any], precision: str) -> None:
     if o["frames"] % 2 == 0:
         raise click.UsageError(f"--frames must be odd with --simulate (t = 0 is the middle "
                                f"frame), got {o['frames']}.")
-    _check_extra(o)
+    refuse_foreign(ctx, o["chain"]["integrator"], sweep=True)
     if o["workers"] is not None and o["scheduler"] is not None:
         raise click.UsageError("--workers and --scheduler are exclusive: the scheduler's "
                                "cluster decides how many workers run.")
     if o["scheduler"] is not None:
         _check_address(o["scheduler"])
-
-
-def _check_extra(o: dict[str, Any]) -> None:
-    """A usage error for an option this stringsplice's simulate_model does not have."""
-    extra = [k for k in EXTRA_OPTIONS if o.get(k) is not None]
-    if extra:
-        import inspect
-
-        from stringsplice.simulate import simulate_model
-
-        known = inspect.signature(simulate_model).parameters
-        missing = [SIMULATE_ONLY[k] for k in extra if k not in known]
-        if missing:
-            raise click.UsageError(f"{missing[0]}: this stringsplice's simulate has no such "
-                                   "option.")

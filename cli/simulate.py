@@ -7,13 +7,15 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from typing import TYPE_CHECKING, Any, cast
+from typing import Any
 
 import click
 
+from .chainopts import check_counts, check_scales, refuse_foreign, simulate_options
 from .config import config_opt, given, where
 from .errors import check_output, handle_errors
 from .options import (
+    chain_options,
     force_opt,
     json_opt,
     kink_opt,
@@ -23,10 +25,7 @@ from .options import (
     times_opt,
 )
 from .output import command_line, dumps, format_value, table
-from .types import NUMBER, POSITIVE, Numeral
-
-if TYPE_CHECKING:
-    from stringsplice.chain import EndMass, Integrator, StartModel
+from .types import NUMBER, Numeral
 
 #: Times in the summary, shown also as t / T_half (the one convention for time).
 SUMMARY_TIMES = ("t0", "t1", "min_tension_t")
@@ -41,37 +40,16 @@ SUMMARY_TIMES = ("t0", "t1", "min_tension_t")
 @kink_opt
 @scene_opt
 @string_opts
-@click.option("--n", "n", type=click.IntRange(min=2), default=400, show_default=True,
-              help="Links in the chain, at most 10^4 (the cost of a run grows like N^2).")
-@click.option("--integrator", type=click.Choice(["rattle", "dop853"]), default="rattle",
-              show_default=True,
-              help="rattle: second order, time-reversible, steps set by the chain's wave "
-                   "speed (Courant 0.5); dop853: scipy's adaptive 8th order (--rtol, --atol).")
-@click.option("--grading", type=NUMBER, default=0.0, show_default=True,
-              help="Links shrink like sqrt(s) toward the free end over s < GRADING L, "
-                   "0 <= GRADING <= 1 (0: uniform links).")
-@click.option("--start", type=click.Choice(["mass", "links"]), default="mass",
-              show_default=True,
-              help="Make the start's velocity consistent with rigid links by impulsive "
-                   "tensions (mass: the mass-metric projection) or per link (links: keep "
-                   "each link's normal relative velocity).")
+@chain_options()
 @click.option("--t0", type=NUMBER, default=None,
               help="Start, time unit tau, inside (-T_half, T_half) [default: -0.846 T_half, "
                    "when s_m = 0.8 L].")
 @click.option("--t1", type=NUMBER, default=None,
               help="End, t0 < t1 < T_half [default: +0.846 T_half].")
-@click.option("--rtol", type=POSITIVE, default=1e-8, show_default=True,
-              help="Relative tolerance of --integrator dop853, in [100 eps, 0.1].")
-@click.option("--atol", type=POSITIVE, default=1e-8, show_default=True,
-              help="Absolute tolerance of --integrator dop853, in [1e-14, 0.1].")
 @click.option("--frames", type=click.IntRange(min=2), default=101, show_default=True,
               help="Instants evenly spaced over [t0, t1] at which the chain and the "
                    "pseudosolution are recorded and compared.")
 @times_opt
-@click.option("--end-mass", type=click.Choice(["half", "full"]), default="half",
-              show_default=True,
-              help="Mass of the end nodes: half (mu L / 2N, second order) or full (mu L / N, "
-                   "first order).")
 @json_opt
 @output_opt
 @force_opt
@@ -79,11 +57,10 @@ SUMMARY_TIMES = ("t0", "t1", "min_tension_t")
 @click.pass_context
 @handle_errors
 def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, mu: Numeral,
-             mu_tilde: Numeral, length: Numeral, n: int, t0: Numeral | None,
-             t1: Numeral | None, integrator: Integrator, grading: Numeral,
-             start: StartModel,
-             rtol: Numeral, atol: Numeral, frames: int,
-             times: tuple[float, ...] | None, end_mass: EndMass, as_json: bool,
+             mu_tilde: Numeral, length: Numeral, t0: Numeral | None, t1: Numeral | None,
+             frames: int, times: tuple[float, ...] | None, n: int, integrator: str,
+             courant: Numeral, max_turn: Numeral, rtol: Numeral, atol: Numeral,
+             grading: Numeral, start: str, end_mass: str, as_json: bool,
              output: str | None, force: bool) -> None:
     """Integrate the string itself, as a chain of --n rigid links, and compare its motion
     with the pseudosolution of KINK.
@@ -119,60 +96,21 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
     if given(ctx, "frames") and given(ctx, "times"):
         raise click.UsageError(f"give {where(ctx, 'frames')} or {where(ctx, 'times')}, "
                                "not both.")
-    check_bounds(ctx, n, frames, rtol, atol, {"mu": mu, "mu_tilde": mu_tilde,
-                                               "length": length})
+    chain = {"n": n, "integrator": integrator, "courant": courant, "max_turn": max_turn,
+             "rtol": rtol, "atol": atol, "grading": grading, "start": start,
+             "end_mass": end_mass}
+    refuse_foreign(ctx, integrator)
+    check_counts(ctx, n, frames)
+    check_scales(ctx, {"mu": mu, "mu_tilde": mu_tilde, "length": length})
+    opts = simulate_options(ctx, chain, frames)
     check_output(output, force)
     ps, window, at = validate(ctx, kink, scene, (mu, mu_tilde, length), t0, t1, times)
     from stringsplice.simulate import simulate_model
 
     with progress(*window) as report, _numerics_refused():
-        sim = simulate_model(ps, n=n, t0=window[0], t1=window[1], frames=frames, times=at,
-                             rtol=float(rtol), atol=float(atol), end_mass=end_mass,
-                             integrator=cast("Integrator", integrator), grading=float(grading),
-                             start=cast("StartModel", start),
-                             progress=report)
+        sim = simulate_model(ps, **{**opts.kwargs(), "times": at}, t0=window[0],
+                             t1=window[1], progress=report)
     emit(sim, ps, as_json, output, force)
-
-
-#: Bounds, checked before any work. A run costs O(N^2) (steps grow like N, each costs N):
-#: N = 1600 takes about 1.5 s, start-up included, 10^4 about 15 s (RATTLE; DOP853 30 to
-#: 50 times longer).
-MAX_N = 10_000
-#: The frames are recorded whole: 11 (t, s) arrays of frames x (N + 1) float64.
-MAX_FRAMES = 100_000
-MAX_VALUES = 10_000_000
-#: DOP853's cost grows like tol^(-1/8) down to here; scipy raises rtol to 100 eps anyway.
-RTOL_MIN, ATOL_MIN, TOL_MAX = 100 * 2.220446049250313e-16, 1e-14, 0.1
-#: The tolerances are absolute in the units of L and T: the string's scales stay near 1.
-SCALE_MIN, SCALE_MAX = 1e-6, 1e6
-
-
-def check_bounds(ctx: click.Context, n: int, frames: int, rtol: float, atol: float,
-                 scales: dict[str, float]) -> None:
-    """Refuse, before any work, counts, tolerances and scales beyond their bounds."""
-    def bad(name: str, why: str) -> click.BadParameter:
-        return click.BadParameter(why, param_hint=where(ctx, name))
-
-    if n > MAX_N:
-        raise bad("n", f"{n} links is more than 10^4: a run costs O(N^2) (N = 1600 takes "
-                       "about 1.5 s, 10^4 about 15 s, dop853 30-50 times longer)")
-    if frames > MAX_FRAMES:
-        raise bad("frames", f"{frames} is more than 10^5 frames (each is recorded whole)")
-    if frames * (n + 1) > MAX_VALUES:
-        raise click.UsageError(
-            f"{where(ctx, 'frames')} x ({where(ctx, 'n')} + 1) = {frames * (n + 1):.3g} "
-            "values per recorded field, more than 10^7 (11 such fields are kept in memory "
-            "and written): ask for fewer frames or links")
-    for name, value, lo in (("rtol", rtol, RTOL_MIN), ("atol", atol, ATOL_MIN)):
-        if not lo <= value <= TOL_MAX:
-            floor = "100*eps" if name == "rtol" else "1e-14"
-            raise bad(name, f"{float(value):.3g} is outside [{floor}, {TOL_MAX:g}] (below, "
-                            "the integrator's steps shrink without end)")
-    for name, value in scales.items():
-        if not SCALE_MIN <= value <= SCALE_MAX:
-            raise bad(name, f"{float(value):.3g} is outside [1e-6, 1e6]: the integrator's "
-                            "tolerances are absolute, in units where the string's scales "
-                            "are near 1")
 
 
 @contextmanager
@@ -244,30 +182,11 @@ def emit(sim: Any, model: Any, as_json: bool, output: str | None, force: bool) -
 
 
 def summary(sim: Any, model: Any) -> dict[str, Any]:
-    """The numbers the command prints (and puts in --json)."""
-    import numpy as np
+    """The numbers the command prints (and puts in --json): the run's summary, built once
+    in the library (``stringsplice.simulate.run_summary``; the file's attributes too)."""
+    from stringsplice.simulate import run_summary
 
-    r = sim.run
-    return {
-        "kink": sim.kink, "E": sim.E, "half_window": model.half_window, "n": sim.n,
-        "t0": sim.t0, "t1": sim.t1, "rtol": r.rtol, "atol": r.atol, "nsteps": r.nsteps,
-        "nfev": r.nfev, "wall_time": r.wall_time,
-        "max_deviation": float(np.max(sim.deviation)),
-        "final_deviation": float(sim.deviation[-1]),
-        "max_free_end_distance": float(np.max(sim.free_end_distance)),
-        "free_end_acceleration_error_t0": float(sim.free_end_acceleration_error[0]),
-        "min_tension": r.min_tension, "min_tension_t": r.min_tension_time,
-        "min_tension_s": r.min_tension_s, "compression": bool(sim.compression),
-        "max_energy_residual": float(np.max(np.abs(sim.energy_residual))),
-        "max_relative_energy_residual": sim.relative_energy_residual,
-        "max_pseudo_energy_residual": float(np.max(np.abs(sim.pseudo_energy_residual))),
-        "max_relative_pseudo_energy_residual": sim.pseudo_relative_energy_residual,
-        "projection_energy": sim.projection_energy,
-        "scene": sim.scene.name, "mu": sim.params.mu, "mu_tilde": sim.params.mu_tilde,
-        "length": sim.params.length, "frames": int(sim.t.size),
-        "end_mass": r.chain.end_mass,
-        "integrator": r.integrator, "grading": r.chain.grading, "start": sim.start,
-    }
+    return run_summary(sim, model)
 
 
 #: Above this E the pseudosolution's end piece is off by more than its own acceleration.
@@ -304,6 +223,8 @@ def _table_rows(values: dict[str, Any]) -> tuple[str, list[tuple[str, str, str, 
     T = float(values["half_window"])
     rows = []
     for n, (meaning, units) in SUMMARY_INFO.items():
+        if n not in values:  # another integrator's setting
+            continue
         if n in SUMMARY_TIMES:
             meaning += f" (t / T_half = {float(values[n]) / T:.4g})"
         rows.append((n, format_value(values[n]), units, meaning))

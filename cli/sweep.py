@@ -17,7 +17,7 @@ from .config import config_opt, where
 from .errors import check_kink, check_output, handle_errors, needs
 from .options import digits_opt, force_opt, output_opt, precision_opt
 from .output import columns, command_line, format_value, json_rows, stream_json
-from .simsweep import check_usage, simulate_options, simulated_sweep
+from .simsweep import check_usage, options_of, simulate_options, simulated_sweep
 from .types import NUMBER, POSITIVE, Numeral, PrecisionArgs
 
 if TYPE_CHECKING:
@@ -77,8 +77,8 @@ class SweepArgs(PrecisionArgs):
 def sweep(ctx: click.Context, kink_from: Numeral, kink_to: Numeral, num: int,
           rtol: Numeral | None, precision: Precision, digits: int, as_json: bool, as_csv: bool,
           simulate: bool, scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral,
-          n: int, frames: int, sim_rtol: Numeral, sim_atol: Numeral, end_mass: str,
-          integrator: str | None, grading: Numeral | None, start: str | None,
+          n: int, integrator: str, courant: Numeral, max_turn: Numeral, sim_rtol: Numeral,
+          sim_atol: Numeral, grading: Numeral, start: str, end_mass: str, frames: int,
           workers: int | None, scheduler: str | None, output: str | None,
           force: bool) -> None:
     """Solve every kink of an evenly spaced grid from --from to --to (inclusive) for c, d^2,
@@ -106,16 +106,18 @@ def sweep(ctx: click.Context, kink_from: Numeral, kink_to: Numeral, num: int,
     args = SweepArgs(kink_from, kink_to, num, rtol, precision, digits, as_json, as_csv,
                      output, force)
     sim = {"simulate": simulate, "scene": scene, "mu": mu, "mu_tilde": mu_tilde,
-           "length": length, "n": n, "frames": frames, "sim_rtol": sim_rtol,
-           "sim_atol": sim_atol, "end_mass": end_mass, "integrator": integrator,
-           "grading": grading, "start": start, "workers": workers, "scheduler": scheduler}
+           "length": length, "frames": frames, "workers": workers, "scheduler": scheduler,
+           "chain": {"n": n, "integrator": integrator, "courant": courant,
+                     "max_turn": max_turn, "sim_rtol": sim_rtol, "sim_atol": sim_atol,
+                     "grading": grading, "start": start, "end_mass": end_mass}}
     check_usage(ctx, sim, precision)  # --simulate's options (cli/simsweep.py)
     validate(ctx, args)
+    options = options_of(ctx, sim) if simulate else None  # before any work, too
     minimum = locate_minimum(ctx, args)
     if simulate:
         kinks = grid(args.kink_from, args.kink_to, args.num, 0, args.num)
         return simulated_sweep(args, sim, kinks, _header(args, minimum),
-                               _minimum_attrs(minimum, None))
+                               _minimum_attrs(minimum, None), options)
     emit(args, minimum, solve_chunks(args))
 
 
@@ -212,49 +214,11 @@ def _header(a: SweepArgs, minimum: dict[str, Any]) -> dict[str, Any]:
 
 
 def grid(a: float, b: float, n: int, i: int, j: int) -> Any:
-    """Elements i..j-1 of the grid of n kinks from a to b: each the float64 nearest the exact
-    a + k (b - a)/(n - 1), with a and b as written (so 0.33 is 0.33, where
-    ``numpy.linspace(0, 1.5, 151)`` gives 0.32999999999999996 and start + k * step gives
-    0.35000000000000003). Exact endpoints (decimals, fractions) make every grid value one
-    correctly rounded division of two integers; an endpoint with pi falls back to numpy's
-    arithmetic (start + k * step, the last point b)."""
-    import numpy as np
+    """Elements i..j-1 of the grid of n kinks from a to b, as written
+    (``stringsplice.grid.kink_grid``: each the float64 nearest the exact value)."""
+    from stringsplice.grid import kink_grid
 
-    if n == 1:
-        return np.full(j - i, float(a))
-    exact = _exact_grid(a, b, n, i, j)
-    if exact is not None:
-        return exact
-    step = (b - a) / (n - 1)
-    out = np.arange(i, j, dtype=np.float64) * step + a
-    if j == n:
-        out[-1] = b
-    return out
-
-
-def _exact_grid(a: float, b: float, n: int, i: int, j: int) -> Any:
-    """N_k / D with N_k = p_a (n-1) + k (p_b - p_a), D = q (n-1) over a common denominator
-    q: exact integers below 2^53, so numpy's float division rounds each value once. None if
-    an endpoint is not rational as written."""
-    import math
-
-    import numpy as np
-
-    from stringsplice.numerals import fraction
-
-    fa, fb = (fraction(getattr(v, "text", repr(float(v)))) for v in (a, b))
-    if fa is None or fb is None:
-        return None
-    q = math.lcm(fa.denominator, fb.denominator)
-    pa, pb = fa.numerator * (q // fa.denominator), fb.numerator * (q // fb.denominator)
-    den = q * (n - 1)
-    top = max(abs(pa) * (n - 1), abs(pb) * (n - 1)) + abs(pb - pa) * n
-    if max(top, den) < 2**53:
-        k = np.arange(i, j, dtype=np.int64)
-        return (pa * (n - 1) + k * (pb - pa)).astype(np.float64) / float(den)
-    # larger integers: Python's int / int, also correctly rounded (slower, ~0.3 us each)
-    return np.array([(pa * (n - 1) + k * (pb - pa)) / den for k in range(i, j)],
-                    dtype=np.float64)
+    return kink_grid(a, b, n, i, j)
 
 
 def _stderr_is_tty() -> bool:

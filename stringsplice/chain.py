@@ -8,9 +8,9 @@ pulls). The state is (theta, omega = dtheta/dt): positions are rebuilt from the 
 backwards, x_k = x_N - sum_{i >= k} h_i e_i, so every link keeps its length to rounding and
 inextensibility (eq. vectorconstraint) holds by construction.
 
-Integrators (``run_chain(integrator=...)``):
+Integrators (module ``integrators``: ``run_chain(..., integrator=Rattle())``):
 
-* "rattle" (default; module ``rattle``): RATTLE in node coordinates, the length constraints
+* ``Rattle`` (default; module ``rattle``): RATTLE in node coordinates, the length constraints
   solved by Newton on their tridiagonal Jacobian and the velocities projected by the same
   SPD tridiagonal system as the tensions. Why: the chain is a wave equation whose fastest
   wave crosses a link in h_k / sqrt(T_k/mu); any explicit method must resolve that, so the
@@ -21,7 +21,7 @@ Integrators (``run_chain(integrator=...)``):
   symplectic and time-reversible (as the string is: t -> -t with the tow), conserves the link
   lengths exactly, and its step is the CFL limit times a documented Courant number (0.5)
   rather than an error estimate.
-* "dop853": scipy's DOP853 on (theta, omega, W) with one tension solve per right-hand side,
+* ``DOP853``: scipy's DOP853 on (theta, omega, W) with one tension solve per right-hand side,
   kept for comparison (``rtol``, ``atol``).
 
 Grading: near the free end sigma ~ mu a s (the end piece's acceleration a), so waves slow
@@ -65,34 +65,17 @@ rigid links do no net work): O(dt^2) for RATTLE.
 
 from __future__ import annotations
 
-import dataclasses
 import math
-import time
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import Literal
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg.lapack import dptsv
 
-from .errors import DomainError, ParameterError, StringspliceError
-from .model import evenly_spaced
+from .errors import ParameterError, StringspliceError
 from .params import positive
-from .rattle import (
-    DEFAULT_COURANT,
-    DEFAULT_MAX_TURN,
-    Geometry,
-    State,
-    StepFailed,
-    cfl_step,
-    check_courant,
-    check_max_turn,
-    integrate,
-)
-
-if TYPE_CHECKING:
-    from scipy.integrate import DOP853
 
 FloatArray = NDArray[np.float64]
 EndMass = Literal["half", "full"]
@@ -100,10 +83,8 @@ END_MASSES = ("half", "full")
 StartModel = Literal["mass", "links"]
 STARTS = ("mass", "links")
 
-#: The integrator's first step turns no link by more than this (rad): see run_chain.
+#: DOP853's first step turns no link by more than this (rad): see integrators.DOP853.
 FIRST_TURN = 0.1
-#: RATTLE refuses a run whose first step would need more steps than this for the window.
-MAX_RATTLE_STEPS = 10**8
 #: A graded chain (grading > 0) needs at least this many links in its graded zone.
 MIN_GRADED_LINKS = 4
 
@@ -384,85 +365,8 @@ class Chain:
         return 1.0 / self.node_mass[:-1]
 
 
-@dataclass(frozen=True)
-class ChainRun:
-    """The chain's motion at the frame times.
-
-    Attributes
-    ----------
-    chain : the discretization.
-    t : frame times (nt,).
-    theta, omega : link angles and rates (nt, N).
-    x, y, vx, vy : node positions and velocities (nt, N+1), node 0 the free end.
-    tension : link tensions (nt, N), at arc lengths ``chain.s_link``.
-    kinetic : kinetic energy (nt,); work : work done by the tow since t[0] (nt,).
-    min_tension, min_tension_time, min_tension_s : the least tension over every accepted
-        step and frame, and where it occurred (compression if negative).
-    nfev, nsteps : right-hand-side evaluations (DOP853) or tridiagonal solves (RATTLE), and
-        accepted steps. rtol, atol : DOP853's tolerances (unused by RATTLE).
-    wall_time : seconds spent integrating. integrator : "rattle" or "dop853".
-    cpu_time : the process's CPU seconds spent integrating (robust to other jobs' load).
-    courant, max_turn : RATTLE's step limits (None for DOP853).
-    tip_max_speed, tip_max_time, tip_max_x, tip_max_y : the free end's greatest speed over
-        every accepted step and frame, when and where (the whip's crack).
-    """
-
-    chain: Chain
-    t: FloatArray
-    theta: FloatArray
-    omega: FloatArray
-    x: FloatArray
-    y: FloatArray
-    vx: FloatArray
-    vy: FloatArray
-    tension: FloatArray
-    kinetic: FloatArray
-    work: FloatArray
-    min_tension: float
-    min_tension_time: float
-    min_tension_s: float
-    nfev: int
-    nsteps: int
-    rtol: float
-    atol: float
-    wall_time: float
-    integrator: str = "dop853"
-    cpu_time: float = math.nan
-    courant: float | None = None
-    max_turn: float | None = None
-    tip_max_speed: float = math.nan
-    tip_max_time: float = math.nan
-    tip_max_x: float = math.nan
-    tip_max_y: float = math.nan
-
-    @property
-    def energy_residual(self) -> FloatArray:
-        """KE(t) - KE(t0) - W(t) (nt,): zero for an exact integration."""
-        return self.kinetic - self.kinetic[0] - self.work
-
-    @property
-    def relative_energy_residual(self) -> float:
-        """max |KE(t) - KE(t0) - W(t)| / max KE over the frames: the energy balance as a
-        fraction of the chain's kinetic energy (0 for a chain that never moves)."""
-        res = float(np.max(np.abs(self.energy_residual)))
-        scale = float(np.max(self.kinetic))
-        if res == 0.0:
-            return 0.0
-        return res / scale if scale > 0 else math.inf
-
-    @property
-    def free_end_acceleration(self) -> FloatArray:
-        """The free node's acceleration a_0 = T_0 e_0 / m_0 at each frame, (nt, 2)."""
-        a = self.tension[:, 0] / self.chain.node_mass[0]
-        return np.stack([a * np.cos(self.theta[:, 0]), a * np.sin(self.theta[:, 0])], axis=-1)
-
-    @property
-    def link_lengths(self) -> FloatArray:
-        """|x_{k+1} - x_k| at every frame (nt, N): h to rounding."""
-        return np.hypot(np.diff(self.x, axis=-1), np.diff(self.y, axis=-1))
-
-
-def _tow_array(tow: TowMotion, t: float) -> FloatArray:
+def tow_array(tow: TowMotion, t: float) -> FloatArray:
+    """``tow(t)`` as a checked (3, 2) array: position, velocity, acceleration."""
     arr = np.asarray(tow(t), dtype=np.float64)
     if arr.shape != (3, 2):
         raise ParameterError(
@@ -472,15 +376,6 @@ def _tow_array(tow: TowMotion, t: float) -> FloatArray:
     if not np.isfinite(arr).all():
         raise SimulationFailed(f"the towed end's motion is not finite at t = {t!r}", t)
     return arr
-
-
-def check_tolerances(rtol: float, atol: float) -> tuple[float, float]:
-    """Both tolerances positive and finite, rtol at least scipy's floor (100 eps)."""
-    rtol, atol = positive("rtol", rtol), positive("atol", atol)
-    floor = 100 * np.finfo(np.float64).eps  # scipy's RK solvers raise rtol to this anyway
-    if rtol < floor:
-        raise ParameterError(f"rtol must be at least 100*eps = {floor!r}, got {rtol!r}")
-    return rtol, atol
 
 
 def chain_rhs(chain: Chain, tow: TowMotion) -> Callable[[float, FloatArray], FloatArray]:
@@ -493,7 +388,7 @@ def chain_rhs(chain: Chain, tow: TowMotion) -> Callable[[float, FloatArray], Flo
 
     def rhs(t: float, y: FloatArray) -> FloatArray:
         th, om = y[:n], y[n:2 * n]
-        tw = _tow_array(tow, t)
+        tw = tow_array(tow, t)
         out = np.empty(2 * n + 1)
         # A trial stage of a step too long for the chain's fastest mode can overflow; its
         # error estimate is then not finite and DOP853 rejects the step and shrinks it.
@@ -508,264 +403,3 @@ def chain_rhs(chain: Chain, tow: TowMotion) -> Callable[[float, FloatArray], Flo
         return out
 
     return rhs
-
-
-Integrator = Literal["rattle", "dop853"]
-INTEGRATORS = ("rattle", "dop853")
-DEFAULT_INTEGRATOR: Integrator = "rattle"
-
-
-def check_integrator(integrator: object) -> Integrator:
-    """``integrator`` if it is one of INTEGRATORS, else ParameterError."""
-    if integrator not in INTEGRATORS:
-        raise ParameterError(f"integrator must be one of {INTEGRATORS}, got {integrator!r}")
-    return integrator  # type: ignore[return-value]
-
-
-def _check_state(chain: Chain, theta0: ArrayLike, omega0: ArrayLike, t0: float, t1: float,
-                 t_eval: ArrayLike | None) -> tuple[float, float, FloatArray, FloatArray,
-                                                    FloatArray]:
-    """(t0, t1, theta0, omega0, frames) as checked copies (never alias the caller's)."""
-    t0, t1 = float(t0), float(t1)
-    if not (math.isfinite(t0) and math.isfinite(t1)) or t1 <= t0:
-        raise DomainError(f"need finite t0 < t1, got t0 = {t0!r}, t1 = {t1!r}")
-    n = chain.n
-    th0 = np.array(theta0, dtype=np.float64).reshape(-1)
-    om0 = np.array(omega0, dtype=np.float64).reshape(-1)
-    if th0.shape != (n,) or om0.shape != (n,):
-        raise ParameterError(f"theta0 and omega0 must have shape ({n},)")
-    if not (np.all(np.isfinite(th0)) and np.all(np.isfinite(om0))):
-        raise ParameterError("theta0 and omega0 must be finite")
-    frames = evenly_spaced(t0, t1, 101) if t_eval is None else np.array(t_eval, dtype=np.float64)
-    if frames.ndim != 1 or frames.size == 0 or np.any(np.diff(frames) <= 0) or not (
-        t0 <= frames[0] and frames[-1] <= t1
-    ):
-        raise ParameterError("t_eval must be increasing times inside [t0, t1]")
-    return t0, t1, th0, om0, frames
-
-
-def run_chain(
-    chain: Chain,
-    tow: TowMotion,
-    theta0: ArrayLike,
-    omega0: ArrayLike,
-    t0: float,
-    t1: float,
-    *,
-    t_eval: ArrayLike | None = None,
-    integrator: Integrator = DEFAULT_INTEGRATOR,
-    rtol: float = 1e-8,
-    atol: float = 1e-8,
-    courant: float = DEFAULT_COURANT,
-    max_turn: float = DEFAULT_MAX_TURN,
-    max_step: float = math.inf,
-    progress: Callable[[float], None] | None = None,
-) -> ChainRun:
-    """Integrate the chain from the state (theta0, omega0) at t0 to t1.
-
-    Parameters
-    ----------
-    tow : the towed end's motion, t -> (3, 2) array (position, velocity, acceleration).
-    theta0, omega0 : initial link angles and rates, (N,) each (see ``Chain.project``).
-    t_eval : frame times in [t0, t1], increasing; default 101 evenly spaced.
-    integrator : "rattle" (default; module ``rattle``: steps of ``courant`` times the CFL
-        limit, no link turning more than ``max_turn`` rad per step, landing on the frames)
-        or "dop853" (scipy's, with tolerances ``rtol``, ``atol`` on every state).
-    max_step : the longest step either may take.
-    progress : called with the simulated time after every accepted step.
-    """
-    t0, t1, th0, om0, frames = _check_state(chain, theta0, omega0, t0, t1, t_eval)
-    rtol, atol = check_tolerances(rtol, atol)
-    if check_integrator(integrator) == "dop853":
-        states, stats = _run_dop853(chain, tow, th0, om0, t0, t1, frames, rtol, atol,
-                                    max_step, progress)
-        return _chain_run(chain, tow, frames, states, stats, (rtol, atol), "dop853")
-    courant, max_turn = check_courant(courant), check_max_turn(max_turn)
-    if not float(max_step) > 0:
-        raise ParameterError(f"max_step must be positive, got {max_step!r}")
-    states, stats = _run_rattle(chain, tow, th0, om0, t0, frames, courant, max_turn,
-                                max_step, progress)
-    run = _chain_run(chain, tow, frames, states, stats, (rtol, atol), "rattle")
-    return dataclasses.replace(run, courant=courant, max_turn=max_turn)
-
-
-@dataclass(frozen=True)
-class _Stats:
-    """What an integrator reports besides the states: the least tension (value, time, s),
-    the free end's greatest speed (speed, t, x, y), right-hand sides (or tridiagonal
-    solves), steps, seconds."""
-
-    min_tension: tuple[float, float, float]
-    tip_max: tuple[float, float, float, float]
-    nfev: int
-    nsteps: int
-    wall_time: float
-    cpu_time: float
-
-
-def _run_dop853(chain: Chain, tow: TowMotion, th0: FloatArray, om0: FloatArray, t0: float,
-                t1: float, frames: FloatArray, rtol: float, atol: float, max_step: float,
-                progress: Callable[[float], None] | None) -> tuple[FloatArray, _Stats]:
-    """DOP853 on (theta, omega, W): the loop ``solve_ivp(method="DOP853", t_eval=...)``
-    runs, written out to report progress, count steps, track the least tension at every
-    step and stop at the first non-finite state. Returns the states (nt, 2N+1)."""
-    n = chain.n
-    y0 = np.concatenate([th0, om0, [0.0]])
-    # DOP853's own first step (Hairer's estimate from |y| and |f|) ignores how fast the
-    # links turn: after a kinked start is projected, the link beside the kink spins at
-    # |omega| ~ 1/h (842 at N = 3200), and that first trial step turned it by 2.7 rad and
-    # overflowed. Start instead with a step that turns no link by more than FIRST_TURN rad;
-    # the controller grows it by up to 10x per step.
-    w_max = float(np.max(np.abs(om0)))
-    first_step = min(FIRST_TURN / w_max, t1 - t0, max_step) if w_max > 0 else None
-    # imported here: scipy.integrate takes 0.7 s to import (scipy.special, sparse, optimize),
-    # a third of a RATTLE run's start-up, and only this integrator uses it
-    from scipy.integrate import DOP853
-
-    solver = DOP853(chain_rhs(chain, tow), t0, y0, t1, rtol=rtol, atol=atol,
-                    max_step=max_step, first_step=first_step)
-    states = np.empty((frames.size, 2 * n + 1))
-    k = 0
-    while k < frames.size and frames[k] == t0:
-        states[k] = y0
-        k += 1
-    low = _least_tension(chain, tow, t0, y0, (math.inf, t0, 0.0))
-    tip = _tip(chain, tow, t0, y0, (-1.0, t0, math.nan, math.nan))
-    start, cpu = time.perf_counter(), time.process_time()
-    nsteps = 0
-    while solver.status == "running":
-        _dop853_step(solver)
-        nsteps += 1
-        low = _least_tension(chain, tow, solver.t, solver.y, low)
-        tip = _tip(chain, tow, solver.t, solver.y, tip)
-        j = k
-        while j < frames.size and frames[j] <= solver.t:
-            j += 1
-        if j > k:
-            dense = solver.dense_output()
-            for i in range(k, j):
-                states[i] = dense(frames[i])
-            k = j
-        if progress is not None:
-            progress(solver.t)
-    return states, _Stats(low, tip, int(solver.nfev), nsteps, time.perf_counter() - start,
-                          time.process_time() - cpu)
-
-
-def _dop853_step(solver: DOP853) -> None:
-    """One accepted DOP853 step, or SimulationFailed."""
-    t_old = solver.t
-    # A trial step too long for the chain's fastest mode can still overflow (the
-    # right-hand side tolerates it, see chain_rhs); scipy's error estimate of such a
-    # step is then NaN, which numpy would report as "invalid value encountered in dot"
-    # before DOP853 rejects the step and shrinks it. Accepted states are checked below.
-    with np.errstate(over="ignore", invalid="ignore"):
-        message = solver.step()
-    if solver.status == "failed":
-        raise SimulationFailed(f"the integrator stopped at t = {solver.t!r}: {message}",
-                               solver.t)
-    if not np.all(np.isfinite(solver.y)):
-        raise SimulationFailed(f"the chain's state became non-finite at t = {solver.t!r}",
-                               solver.t)
-    if solver.t == t_old:  # pragma: no cover - DOP853 reports this as "failed"
-        raise SimulationFailed(f"no progress at t = {solver.t!r}", solver.t)
-
-
-def _tip(chain: Chain, tow: TowMotion, t: float, y: FloatArray,
-         best: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
-    """(speed, t, x, y) of the free node if it is faster now than ``best``, else best:
-    v_0 = v_N - sum_i h_i omega_i n_i, x_0 = x_N - sum_i h_i e_i."""
-    n, hk = chain.n, chain._hk  # type: ignore[attr-defined]
-    th, om = y[:n], y[n:2 * n]
-    tw = _tow_array(tow, t)
-    c, s = np.cos(th), np.sin(th)
-    vx = tw[1, 0] + float(np.sum(hk * om * s))
-    vy = tw[1, 1] - float(np.sum(hk * om * c))
-    v = math.hypot(vx, vy)
-    if v <= best[0]:
-        return best
-    return v, t, float(tw[0, 0] - np.sum(hk * c)), float(tw[0, 1] - np.sum(hk * s))
-
-
-def _least_tension(chain: Chain, tow: TowMotion, t: float, y: FloatArray,
-                   low: tuple[float, float, float]) -> tuple[float, float, float]:
-    n = chain.n
-    tension = chain.tensions(y[:n], y[n:2 * n], _tow_array(tow, t)[2])
-    i = int(np.argmin(tension))
-    if tension[i] < low[0]:
-        return float(tension[i]), t, float(chain.s_link[i])
-    return low
-
-
-def _run_rattle(chain: Chain, tow: TowMotion, th0: FloatArray, om0: FloatArray, t0: float,
-                frames: FloatArray, courant: float, max_turn: float, max_step: float,
-                progress: Callable[[float], None] | None) -> tuple[FloatArray, _Stats]:
-    """RATTLE (module ``rattle``) from the link-angle state; returns (theta, omega, W)
-    at the frames like ``_run_dop853``, W including the towed node's own kinetic energy."""
-    tw0 = _tow_array(tow, t0)
-    x, y = chain.positions(th0, tw0[0])
-    vx, vy = chain.velocities(th0, om0, tw0[1])
-    tension = chain.tensions(th0, om0, tw0[2])
-    geo = Geometry(chain.links, chain._inv_mass, chain.mu)
-    state = State(x + 1j * y, vx + 1j * vy, tension.copy(), tension.copy())
-    dt0 = min(cfl_step(geo, state, courant, max_turn), max_step)
-    span = float(frames[-1]) - t0
-    if span > 0 and dt0 * MAX_RATTLE_STEPS < span:
-        raise ParameterError(
-            f"RATTLE's first step, {dt0:.3g}, would need more than {MAX_RATTLE_STEPS:.0e} "
-            f"steps for the {span:.3g} to go: the chain's waves (or its fastest link) are "
-            "too fast for this chain; use fewer links, a smaller grading, or "
-            "integrator='dop853'"
-        )
-
-    def tow_checked(t: float) -> FloatArray:
-        return _tow_array(tow, t)
-
-    try:
-        res = integrate(geo, tow_checked, state, frames, t0, courant=courant,
-                        max_turn=max_turn, max_step=max_step, progress=progress)
-    except StepFailed as e:
-        raise SimulationFailed(
-            f"RATTLE could not take a step: {e}; lower courant (now {courant!r}) or "
-            f"max_turn (now {max_turn!r}), or use integrator='dop853'", math.nan) from None
-    if not (np.all(np.isfinite(res.x)) and np.all(np.isfinite(res.vx))):
-        raise SimulationFailed("the chain's state became non-finite", math.nan)
-    theta = np.unwrap(np.arctan2(np.diff(res.y, axis=-1), np.diff(res.x, axis=-1)), axis=-1)
-    # link 0's angle as followed through every step (from th0[0]), the others relative to it
-    theta += (th0[0] - math.atan2(math.sin(th0[0]), math.cos(th0[0])) + res.angle
-              - theta[:, 0])[:, None]
-    c, s = np.cos(theta), np.sin(theta)
-    omega = (c * np.diff(res.vy, axis=-1) - s * np.diff(res.vx, axis=-1)) / chain.links
-    tows = np.array([_tow_array(tow, float(t)) for t in frames])
-    m_tow = float(chain.node_mass[-1])
-    own = 0.5 * m_tow * (np.sum(tows[:, 1] ** 2, axis=-1) - float(tw0[1] @ tw0[1]))
-    states = np.concatenate([theta, omega, (res.work + own)[:, None]], axis=-1)
-    v, tm, i = res.min_tension
-    low = (v, tm, float(chain.s_link[i]))
-    return states, _Stats(low, res.tip_max, res.nsolves, res.nsteps, res.wall_time,
-                          res.cpu_time)
-
-
-def _chain_run(chain: Chain, tow: TowMotion, frames: FloatArray, states: FloatArray,
-               stats: _Stats, tols: tuple[float, float], integrator: Integrator) -> ChainRun:
-    """The ChainRun of states (nt, 2N+1) = (theta, omega, W) at the frames."""
-    n = chain.n
-    theta, omega, work = states[:, :n], states[:, n:2 * n], states[:, 2 * n]
-    tows = np.array([_tow_array(tow, float(t)) for t in frames])
-    x, y = chain.positions(theta, tows[:, 0])
-    vx, vy = chain.velocities(theta, omega, tows[:, 1])
-    tension = np.array([chain.tensions(theta[i], omega[i], tows[i, 2])
-                        for i in range(frames.size)])
-    tmin, tmin_t, tmin_s = stats.min_tension
-    fi, li = (int(v) for v in np.unravel_index(int(np.argmin(tension)), tension.shape))
-    if tension[fi, li] < tmin:
-        tmin, tmin_t, tmin_s = float(tension[fi, li]), float(frames[fi]), float(chain.s_link[li])
-    return ChainRun(
-        chain=chain, t=frames, theta=theta.copy(), omega=omega.copy(), x=x, y=y, vx=vx, vy=vy,
-        tension=tension, kinetic=chain.kinetic_energy(vx, vy), work=work.copy(),
-        min_tension=tmin, min_tension_time=tmin_t, min_tension_s=tmin_s,
-        nfev=stats.nfev, nsteps=stats.nsteps, rtol=tols[0], atol=tols[1],
-        wall_time=stats.wall_time, cpu_time=stats.cpu_time, integrator=integrator,
-        tip_max_speed=stats.tip_max[0],
-        tip_max_time=stats.tip_max[1], tip_max_x=stats.tip_max[2], tip_max_y=stats.tip_max[3],
-    )

@@ -28,22 +28,13 @@ import os
 from collections.abc import Generator, Iterable
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass, field
-from typing import Any
 
 import numpy as np
 
 from .errors import ParameterError
 from .params import StringParams
 from .pseudosolution import Pseudosolution
-from .simulate import (
-    DEFAULT_ATOL,
-    DEFAULT_FRAMES,
-    DEFAULT_GRADING,
-    DEFAULT_INTEGRATOR,
-    DEFAULT_RTOL,
-    DEFAULT_START,
-    simulate_model,
-)
+from .simulate import SimulateOptions, simulate_model
 
 #: The start-up transient left out of the acceleration error, in units of T after t0.
 START_UP = 0.05
@@ -52,34 +43,14 @@ SIMULATED_COLUMNS = ("deviation_at_zero", "max_deviation", "free_end_acceleratio
                      "min_tension", "relative_energy_residual")
 
 
-@dataclass(frozen=True)
-class SimulateOptions:
-    """Keyword arguments of ``simulate_model`` for every kink: the ones named here, and
-    ``extra`` ((name, value) pairs) passed through as they are, so options that
-    ``simulate_model`` gains (an integrator, a start model) need no change here."""
-
-    n: int = 100
-    frames: int = DEFAULT_FRAMES
-    rtol: float = DEFAULT_RTOL
-    atol: float = DEFAULT_ATOL
-    end_mass: str = "half"
-    extra: tuple[tuple[str, Any], ...] = ()
-
-    def __post_init__(self) -> None:
-        if isinstance(self.frames, bool) or not isinstance(self.frames, (int, np.integer)) \
-                or self.frames < 3 or self.frames % 2 == 0:
-            raise ParameterError(f"a simulated sweep needs an odd number of frames (>= 3), "
-                                 f"so that t = 0 is one; got {self.frames!r}")
-
-    def kwargs(self) -> dict[str, Any]:
-        return {"n": self.n, "frames": self.frames, "rtol": self.rtol, "atol": self.atol,
-                "end_mass": self.end_mass, **dict(self.extra)}
-
-    def described(self) -> dict[str, Any]:
-        """``kwargs()`` with simulate_model's own defaults filled in for the integrator, the
-        grading and the start model: what the sweep ran, for its JSON and its file."""
-        return {"integrator": DEFAULT_INTEGRATOR, "grading": DEFAULT_GRADING,
-                "start": DEFAULT_START, **self.kwargs()}
+def check_sweep_options(options: SimulateOptions) -> SimulateOptions:
+    """``options`` if its frames (or ``times``) are an odd number, >= 3, so that the
+    middle one is t = 0 in the symmetric default window, else ParameterError."""
+    count = options.frames if options.times is None else len(options.times)
+    if count < 3 or count % 2 == 0:
+        raise ParameterError(f"a simulated sweep needs an odd number of frames (>= 3), "
+                             f"so that t = 0 is one; got {count!r}")
+    return options
 
 
 @dataclass(frozen=True)
@@ -91,6 +62,9 @@ class KinkTask:
     params: StringParams
     scene: str
     options: SimulateOptions = field(default_factory=SimulateOptions)
+
+    def __post_init__(self) -> None:
+        check_sweep_options(self.options)
 
 
 @dataclass(frozen=True)

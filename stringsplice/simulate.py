@@ -26,28 +26,26 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .chain import (
+from .chain import STARTS, Chain, EndMass, SimulationFailed, StartModel
+from .errors import DomainError, ParameterError
+from .integrators import (
     DEFAULT_INTEGRATOR,
-    STARTS,
-    Chain,
     ChainRun,
-    EndMass,
     Integrator,
-    SimulationFailed,
-    StartModel,
-    check_integrator,
-    check_tolerances,
+    as_integrator,
+    described,
+    integrator_named,
+    owner,
     run_chain,
 )
-from .errors import DomainError, ParameterError
 from .model import evenly_spaced
 from .params import StringParams
 from .pseudosolution import Pseudosolution, Scene
-from .rattle import DEFAULT_COURANT, DEFAULT_MAX_TURN, check_courant, check_max_turn
 
 FloatArray = NDArray[np.float64]
 
@@ -55,22 +53,73 @@ FloatArray = NDArray[np.float64]
 DEFAULT_START_SPLICE = 0.8
 #: ... that is, (t0, t1) = (-f T, f T), f = 0.8^(3/4) (s_m = L |t/T|^(4/3), eq. sm).
 DEFAULT_WINDOW_FRACTION = DEFAULT_START_SPLICE**0.75
+#: Links in the chain, for every command and the library alike.
 DEFAULT_N = 400
-DEFAULT_RTOL = 1e-8
-DEFAULT_ATOL = 1e-8
 DEFAULT_FRAMES = 101
 #: Uniform links by default (docs/simulation.md measures graded ones).
 DEFAULT_GRADING = 0.0
 DEFAULT_START: StartModel = "mass"
+DEFAULT_END_MASS: EndMass = "half"
 
 __all__ = [
-    "DEFAULT_ATOL", "DEFAULT_FRAMES", "DEFAULT_GRADING", "DEFAULT_INTEGRATOR",
-    "DEFAULT_START", "DEFAULT_N", "DEFAULT_RTOL", "DEFAULT_START_SPLICE",
+    "DEFAULT_END_MASS", "DEFAULT_FRAMES", "DEFAULT_GRADING", "DEFAULT_INTEGRATOR",
+    "DEFAULT_START", "DEFAULT_N", "DEFAULT_START_SPLICE",
     "DEFAULT_WINDOW_FRACTION",
-    "PseudosolutionTow", "Simulation", "SimulationFailed", "check_time", "check_window",
-    "default_window",
-    "pseudo_energy", "simulate", "simulate_model", "start_data", "SPLICE_NODE_TOL",
+    "PseudosolutionTow", "Simulation", "SimulateOptions", "SimulationFailed", "check_time",
+    "check_window", "default_window",
+    "pseudo_energy", "run_summary", "simulate", "simulate_model", "start_data", "SPLICE_NODE_TOL",
 ]
+
+
+def check_frames(frames: object) -> int:
+    """``frames`` as an int of at least 2, or ParameterError."""
+    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 2:
+        raise ParameterError(f"frames must be an integer of at least 2, got {frames!r}")
+    return int(frames)
+
+
+@dataclass(frozen=True)
+class SimulateOptions:
+    """The chain's settings, said once: what ``simulate_model`` takes besides the model
+    and the window, checked when made (``Chain`` checks n, end_mass and grading).
+
+    ``n`` links, ``frames`` recorded instants (or the increasing instants ``times``), the
+    ``integrator`` with its settings (``Rattle()``, ``DOP853(rtol, atol)``), ``grading``,
+    ``start`` ("mass" or "links") and ``end_mass`` ("half" or "full").
+    """
+
+    n: int = DEFAULT_N
+    frames: int = DEFAULT_FRAMES
+    integrator: Integrator = DEFAULT_INTEGRATOR
+    grading: float = DEFAULT_GRADING
+    start: StartModel = DEFAULT_START
+    end_mass: EndMass = DEFAULT_END_MASS
+    times: tuple[float, ...] | None = None
+
+    def __post_init__(self) -> None:
+        chain = Chain(self.n, 1.0, 1.0, self.end_mass, self.grading)
+        object.__setattr__(self, "n", chain.n)
+        object.__setattr__(self, "grading", chain.grading)
+        object.__setattr__(self, "frames", check_frames(self.frames))
+        object.__setattr__(self, "integrator", as_integrator(self.integrator))
+        if self.start not in STARTS:
+            raise ParameterError(f"start must be one of {STARTS}, got {self.start!r}")
+
+    def kwargs(self) -> dict[str, Any]:
+        """The keyword arguments of ``simulate_model``."""
+        return {"n": self.n, "frames": self.frames, "integrator": self.integrator,
+                "grading": self.grading, "start": self.start, "end_mass": self.end_mass,
+                "times": self.times}
+
+    def described(self) -> dict[str, Any]:
+        """The settings as plain values, for JSON and file attributes: the integrator as
+        its name and its own settings only (``integrators.described``)."""
+        out: dict[str, Any] = {"n": self.n, "frames": self.frames,
+                               **described(self.integrator), "grading": self.grading,
+                               "start": self.start, "end_mass": self.end_mass}
+        if self.times is not None:
+            out["times"] = list(self.times)
+        return out
 
 
 def default_window(model: Pseudosolution) -> tuple[float, float]:
@@ -306,6 +355,32 @@ class Simulation:
                      / np.max(self.pseudo_kinetic))
 
 
+def run_summary(sim: Simulation, model: Pseudosolution) -> dict[str, Any]:
+    """The run's numbers by name, built once for ``simulate``'s table and JSON and the
+    file's root attributes (meanings and units: ``io.names.SUMMARY_INFO``): the
+    integrator as its name and its own settings only (``integrators.described``)."""
+    r = sim.run
+    return {
+        "kink": sim.kink, "E": sim.E, "half_window": float(model.half_window), "n": sim.n,
+        "t0": sim.t0, "t1": sim.t1, **described(r.integrator), "nsteps": r.nsteps,
+        "nsolves": r.nsolves, "wall_time": r.wall_time,
+        "max_deviation": float(np.max(sim.deviation)),
+        "final_deviation": float(sim.deviation[-1]),
+        "max_free_end_distance": float(np.max(sim.free_end_distance)),
+        "free_end_acceleration_error_t0": float(sim.free_end_acceleration_error[0]),
+        "min_tension": r.min_tension, "min_tension_t": r.min_tension_time,
+        "min_tension_s": r.min_tension_s, "compression": bool(sim.compression),
+        "max_energy_residual": float(np.max(np.abs(sim.energy_residual))),
+        "max_relative_energy_residual": sim.relative_energy_residual,
+        "max_pseudo_energy_residual": float(np.max(np.abs(sim.pseudo_energy_residual))),
+        "max_relative_pseudo_energy_residual": sim.pseudo_relative_energy_residual,
+        "projection_energy": sim.projection_energy,
+        "scene": sim.scene.name, "mu": sim.params.mu, "mu_tilde": sim.params.mu_tilde,
+        "length": sim.params.length, "frames": int(sim.t.size),
+        "end_mass": r.chain.end_mass, "grading": r.chain.grading, "start": sim.start,
+    }
+
+
 #: A node closer to the splice point than this (times L) sits on it: further than the few
 #: ulps by which s_m(t0) misses its exact value, nearer than any link's length.
 SPLICE_NODE_TOL = 64 * float(np.finfo(np.float64).eps)
@@ -340,14 +415,10 @@ def simulate_model(
     t0: float | None = None,
     t1: float | None = None,
     frames: int = DEFAULT_FRAMES,
-    integrator: Integrator = DEFAULT_INTEGRATOR,
+    integrator: Integrator | str = DEFAULT_INTEGRATOR,
     grading: float = DEFAULT_GRADING,
     start: StartModel = DEFAULT_START,
-    rtol: float = DEFAULT_RTOL,
-    atol: float = DEFAULT_ATOL,
-    courant: float = DEFAULT_COURANT,
-    max_turn: float = DEFAULT_MAX_TURN,
-    end_mass: EndMass = "half",
+    end_mass: EndMass = DEFAULT_END_MASS,
     progress: Callable[[float], None] | None = None,
     times: ArrayLike | None = None,
 ) -> Simulation:
@@ -355,10 +426,11 @@ def simulate_model(
 
     ``t0``/``t1`` default to ``default_window(model)``; ``frames`` evenly spaced instants in
     [t0, t1] (both included) are recorded, or the increasing instants ``times`` (inside
-    [t0, t1]; then ``frames`` is ignored). ``integrator`` "rattle" (default; ``courant``,
-    ``max_turn``) or "dop853" (``rtol``, ``atol``); ``grading`` in [0, 1] (``Chain``);
-    ``start`` "mass" or "links" (``Chain.project``). Raises ParameterError or DomainError
-    before any work, and SimulationFailed if the integrator cannot go on.
+    [t0, t1]; then ``frames`` is ignored). ``integrator`` ``Rattle()`` (default) or
+    ``DOP853(rtol, atol)`` (module ``integrators``; a name gives its defaults);
+    ``grading`` in [0, 1] (``Chain``); ``start`` "mass" or "links" (``Chain.project``).
+    ``SimulateOptions(...).kwargs()`` gives these, checked. Raises ParameterError or
+    DomainError before any work, and SimulationFailed if the integrator cannot go on.
     """
     if not isinstance(model, Pseudosolution):  # e.g. Appendix B's StraightSplice
         raise ParameterError(
@@ -370,11 +442,8 @@ def simulate_model(
     chain = Chain(n, p.mu, p.length, end_mass, grading)
     d0, d1 = default_window(model)
     t0, t1 = check_window(model, d0 if t0 is None else t0, d1 if t1 is None else t1)
-    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 2:
-        raise ParameterError(f"frames must be an integer of at least 2, got {frames!r}")
-    rtol, atol = check_tolerances(rtol, atol)
-    check_integrator(integrator)
-    courant, max_turn = check_courant(courant), check_max_turn(max_turn)
+    check_frames(frames)
+    integrator = as_integrator(integrator)
     if start not in STARTS:
         raise ParameterError(f"start must be one of {STARTS}, got {start!r}")
     tow = PseudosolutionTow(model)
@@ -383,7 +452,6 @@ def simulate_model(
     f0 = start_data(model, chain.s, t0)
     theta0, omega0, removed = chain.project(f0["x"], f0["y"], f0["vx"], f0["vy"], start)
     run = run_chain(chain, tow, theta0, omega0, t0, t1, t_eval=times, integrator=integrator,
-                    rtol=rtol, atol=atol, courant=courant, max_turn=max_turn,
                     progress=progress)
     return _compare(model, run, times, removed, start)
 
@@ -425,10 +493,23 @@ def simulate(
     kink: float = 0.0,
     params: StringParams | None = None,
     scene: str | tuple[float, float] = "sym",
-    **options: object,
+    options: SimulateOptions | None = None,
+    **settings: Any,
 ) -> Simulation:
-    """``simulate_model(Pseudosolution.from_kink(kink, params, scene), **options)``.
+    """``simulate_model(Pseudosolution.from_kink(kink, params, scene), ...)`` with
+    ``options`` (default ``SimulateOptions(**settings)``: n, frames, integrator, grading,
+    start, end_mass, times), checked before any work.
 
-    >>> sim = simulate(0.0, n=40, frames=5, rtol=1e-6, atol=1e-6)  # doctest: +SKIP
+    >>> sim = simulate(0.0, n=40, frames=5, integrator=DOP853(1e-6, 1e-6))  # doctest: +SKIP
     """
-    return simulate_model(Pseudosolution.from_kink(kink, params, scene), **options)  # type: ignore[arg-type]
+    if options is None:
+        stray = [k for k in settings if owner(k) is not None]
+        if stray:
+            raise ParameterError(
+                f"{stray[0]} is a setting of the {owner(stray[0])} integrator: pass "
+                f"integrator={type(integrator_named(owner(stray[0]) or '')).__name__}"
+                f"({stray[0]}=...)")
+        options = SimulateOptions(**settings)
+    elif settings:
+        raise ParameterError("give options or keyword settings, not both")
+    return simulate_model(Pseudosolution.from_kink(kink, params, scene), **options.kwargs())

@@ -34,6 +34,8 @@ from typing import Any  # noqa: E402
 import numpy as np  # noqa: E402
 
 import stringsplice as ss  # noqa: E402
+from stringsplice.grid import kink_grid  # noqa: E402
+from stringsplice.integrators import DEFAULT_INTEGRATOR, Rattle  # noqa: E402
 from stringsplice.kinksweep import (  # noqa: E402
     SIMULATED_COLUMNS,
     KinkTask,
@@ -41,7 +43,7 @@ from stringsplice.kinksweep import (  # noqa: E402
     sweep_kinks,
 )
 from stringsplice.rattle import DEFAULT_COURANT, DEFAULT_MAX_TURN  # noqa: E402
-from stringsplice.simulate import DEFAULT_GRADING, DEFAULT_INTEGRATOR  # noqa: E402
+from stringsplice.simulate import DEFAULT_GRADING  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[1]
 JSON_OUT = ROOT / "studies" / "kinks.json"
@@ -51,15 +53,15 @@ MEASURES = ("deviation_at_zero", "max_deviation", "free_end_acceleration_error")
 #: 1 / (2^p - 1) for p = 0.5, the smallest convergence order docs/simulation.md observed:
 #: a bar |v_2N - v_N| times this bounds v_2N's error even at that order.
 CONSERVATIVE = 1.0 / (2.0**0.5 - 1.0)
-INTEGRATOR = DEFAULT_INTEGRATOR  # "rattle"
+INTEGRATOR = DEFAULT_INTEGRATOR.name  # "rattle"
 STARTS = ("mass", "links")
 
 
 def run(n: int, kinks: list[float], workers: int,
-        extra: tuple[tuple[str, Any], ...] = ()) -> list[dict[str, Any]]:
+        extra: dict[str, Any] | None = None) -> list[dict[str, Any]]:
     """One resolution: every kink's KinkResult as a dict, in grid order."""
     p = ss.StringParams()
-    opts = SimulateOptions(n=n, extra=extra)
+    opts = SimulateOptions(n=n, **(extra or {}))
     tasks = [KinkTask(i, k, p, "sym", opts) for i, k in enumerate(kinks)]
     out: dict[int, dict[str, Any]] = {}
     with ProcessPoolExecutor(workers) as ex:
@@ -75,7 +77,7 @@ def run(n: int, kinks: list[float], workers: int,
 def study(n: int, num: int, workers: int, starts: list[str]) -> dict[str, Any]:
     """Every start model at N and 2N, with the (default) RATTLE integrator, named outright
     so the JSON records it."""
-    kinks = np.linspace(0.0, 1.2, num).tolist()
+    kinks = kink_grid(0.0, 1.2, num).tolist()  # sweep's grid (the library's), not linspace
     t = time.perf_counter()
     runs = {}
     for s in starts:
@@ -86,7 +88,7 @@ def study(n: int, num: int, workers: int, starts: list[str]) -> dict[str, Any]:
     return {
         "n": [n, 2 * n], "kinks": kinks, "workers": workers, "scene": "sym",
         "integrator": INTEGRATOR, "starts": list(starts),
-        "options": SimulateOptions(n=2 * n, extra=_extra(starts[0])[:-1]).kwargs(),
+        "options": SimulateOptions(n=2 * n, **_extra(starts[0])).described(),
         "columns": list(SIMULATED_COLUMNS), "runs": runs,
         "E_minimum": {"kink": best.kink, "E": best.E},
         "wall_time": time.perf_counter() - t,
@@ -121,9 +123,10 @@ def sensitivity(d: dict[str, Any], start: str, m: str) -> np.ndarray | None:
     return np.maximum(*(np.abs(np.array([x[m] for x in r[k]]) - v) for k in ("minus", "plus")))
 
 
-def _extra(start: str) -> tuple[tuple[str, Any], ...]:
-    return (("integrator", INTEGRATOR), ("courant", DEFAULT_COURANT),
-            ("max_turn", DEFAULT_MAX_TURN), ("grading", DEFAULT_GRADING), ("start", start))
+def _extra(start: str) -> dict[str, Any]:
+    """Every setting named outright (the defaults as they are now), and the start model."""
+    return {"integrator": Rattle(DEFAULT_COURANT, DEFAULT_MAX_TURN),
+            "grading": DEFAULT_GRADING, "start": start}
 
 
 def analyse(d: dict[str, Any], start: str) -> dict[str, Any]:

@@ -13,7 +13,7 @@ from cli_support import invoke, strict_json
 import stringsplice as ss
 from stringsplice.compare import Motion, compare_motion
 
-FAST = ("--n", "12", "--frames", "9", "--rtol", "1e-6", "--atol", "1e-6")
+FAST = ("--n", "12", "--frames", "9")
 KINK = 0.3
 
 
@@ -57,8 +57,7 @@ def test_simulate_output_gives_back_its_deviation(simfile: tuple[Path, dict]) ->
 
 def test_the_chain_on_the_same_frames_is_the_simulate_run(simfile: tuple[Path, dict]) -> None:
     path, sim = simfile
-    got = strict_json(invoke("compare", path, "--chain", "--n", "12", "--rtol", "1e-6",
-                             "--atol", "1e-6", "--json").stdout)
+    got = strict_json(invoke("compare", path, "--chain", "--n", "12", "--json").stdout)
     assert got["data_chain_max_deviation"] == 0.0  # the same run, bit for bit
     assert got["chain_max_deviation"] == got["max_deviation"]
 
@@ -216,6 +215,6 @@ def test_the_docs_script_makes_a_file_compare_reads(tmp_path: Path,
     sim = ss.Pseudosolution.from_kink(0.3)
     from stringsplice.simulate import simulate_model
 
-    run = simulate_model(sim, n=50, frames=41, rtol=1e-6, atol=1e-6)
+    run = simulate_model(sim, n=50, frames=41)
     assert abs(got["max_deviation"] - float(np.max(run.deviation))) <= 1e-12
     assert got["frames"] == 41 and got["max_tension_error"] is not None

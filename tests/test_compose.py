@@ -108,7 +108,7 @@ def test_times_are_fractions_of_the_half_window(tmp_path: Path) -> None:
 
 def test_simulate_times_and_animation(tmp_path: Path) -> None:
     sim = tmp_path / "sim.h5"
-    invoke("simulate", "--kink", "0", "--n", "10", "--rtol", "1e-6", "--atol", "1e-6",
+    invoke("simulate", "--kink", "0", "--n", "10",
            "--times", "-0.6,-0.5,-0.4,-0.3", "-o", sim)
     c = ssio.read(sim)
     np.testing.assert_allclose(c.groups["nodes"]["t"] / c.attrs["half_window"],

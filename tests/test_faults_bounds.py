@@ -33,8 +33,10 @@ def refused(args: list[str], cwd: Path, *words: str, code: int = 2) -> str:
 
 @pytest.mark.parametrize("args,words", [
     (["simulate", "--kink", "0", "--frames", "1000000000"], ["'--frames'", "10^5"]),
-    (["simulate", "--kink", "0", "--atol", "1e-300"], ["'--atol'", "1e-14"]),
-    (["simulate", "--kink", "0", "--rtol", "1e-300"], ["'--rtol'", "100*eps"]),
+    (["simulate", "--kink", "0", "--integrator", "dop853", "--atol", "1e-300"],
+     ["'--atol'", "1e-14"]),
+    (["simulate", "--kink", "0", "--integrator", "dop853", "--rtol", "1e-300"],
+     ["'--rtol'", "100*eps"]),
     (["simulate", "--kink", "0", "--n", "1000000"], ["'--n'", "10^4"]),
     (["simulate", "--kink", "0", "--n", "10000", "--frames", "10000"],
      ["frames", "10^7"]),

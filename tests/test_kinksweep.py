@@ -28,7 +28,7 @@ from stringsplice.kinksweep import (
 )
 
 GRID = ("--from", "0", "--to", "1.2", "--num", "4")
-SIM = ("--simulate", "--n", "10", "--frames", "21", "--sim-rtol", "1e-5", "--sim-atol", "1e-5")
+SIM = ("--simulate", "--n", "10", "--frames", "21")
 
 
 def rows(*extra: Any) -> list[dict[str, Any]]:
@@ -62,8 +62,7 @@ def test_the_numbers_are_the_simulation_s(serial: list[dict[str, Any]]) -> None:
     from stringsplice.simulate import simulate_model
 
     k = serial[1]["kink"]
-    sim = simulate_model(ss.Pseudosolution.from_kink(k), n=10, frames=21, rtol=1e-5,
-                         atol=1e-5)
+    sim = simulate_model(ss.Pseudosolution.from_kink(k), n=10, frames=21)
     assert sim.t[10] == 0.0 or abs(sim.t[10]) < 1e-15
     assert serial[1]["deviation_at_zero"] == float(sim.deviation[10])
     assert serial[1]["max_deviation"] == float(np.max(sim.deviation))
@@ -87,7 +86,7 @@ def test_the_acceleration_median_never_takes_the_middle_frame() -> None:
     assert t[50] == raw[50] and err[50] > 0.99  # what the old selection took
     first = int(np.argmax(t >= sim.t0 + START_UP * model.half_window))
     assert 0 < first < 10 and np.all(np.isfinite(err[first:50]))
-    opts = SimulateOptions(n=20, frames=101, extra=(("times", tuple(raw)),))
+    opts = SimulateOptions(n=20, frames=101, times=tuple(raw))
     got = measure(KinkTask(0, k, ss.StringParams(), "sym", opts))
     assert got.free_end_acceleration_error == float(np.median(err[first:50]))
     j = int(np.argmax(sim.deviation))
@@ -116,15 +115,17 @@ def test_errors_from_a_worker_arrive_whole() -> None:
 
 def test_a_failing_kink_is_reported_and_the_others_kept() -> None:
     p = ss.StringParams()
-    good = SimulateOptions(n=8, frames=5, rtol=1e-4, atol=1e-4)
-    bad = SimulateOptions(n=1, frames=5)  # a chain of one link is refused
-    tasks = [KinkTask(0, 0.0, p, "sym", good), KinkTask(1, 0.2, p, "sym", bad),
+    good = SimulateOptions(n=8, frames=5)
+    tasks = [KinkTask(0, 0.0, p, "sym", good), KinkTask(1, 0.2, p, "sym", good),
              KinkTask(2, 0.4, p, "sym", good)]
+    # a chain whose waves are too fast for its window at kink 0.2 only: a huge mu_tilde
+    # there (the options themselves are checked when made, so a bad one never reaches it)
+    tasks[1] = KinkTask(1, 0.2, ss.StringParams(mu_tilde=1e-300), "sym", good)
     with ThreadPoolExecutor(2) as ex:
         out = sorted(sweep_kinks(tasks, ex), key=lambda r: r.index)
     assert [type(r) for r in out] == [KinkResult, KinkFailure, KinkResult]
     assert isinstance(out[1], KinkFailure) and out[1].kink == 0.2
-    assert "ParameterError" in out[1].error
+    assert out[1].error.startswith("SimulationFailed: ")
     assert out[0] == measure(tasks[0])  # a thread pool changes nothing either
 
 
@@ -145,7 +146,7 @@ class CountingExecutor(Executor):
 
 def test_submission_is_bounded() -> None:
     p = ss.StringParams()
-    opts = SimulateOptions(n=4, frames=3, rtol=1e-3, atol=1e-3)
+    opts = SimulateOptions(n=4, frames=3)
     tasks = (KinkTask(i, 0.1 * i, p, "sym", opts) for i in range(7))
     ex = CountingExecutor()
     got = list(sweep_kinks(tasks, ex, in_flight=2))
@@ -155,12 +156,12 @@ def test_submission_is_bounded() -> None:
 def test_options_need_simulate_and_odd_frames() -> None:
     r = invoke("sweep", "--n", "10", ok=False)
     assert r.exit_code == 2 and "--simulate only" in r.stderr
-    r = invoke("sweep", *GRID, *SIM[:-6], "--frames", "20", ok=False)
+    r = invoke("sweep", *GRID, *SIM[:-2], "--frames", "20", ok=False)
     assert r.exit_code == 2 and "odd" in r.stderr
 
 
 RESUME = ("sweep", "--from", "0", "--to", "1.2", "--num", "6", "--simulate", "--n", "24",
-          "--frames", "11", "--sim-rtol", "1e-5", "--sim-atol", "1e-5", "--workers", "2")
+          "--frames", "11", "--workers", "2")
 
 
 def _contents(path: Path) -> dict[str, Any]:
@@ -240,25 +241,22 @@ def test_a_torn_last_line_is_dropped_and_another_sweep_refused(tmp_path: Path) -
     assert r.exit_code == 2 and "different sweep" in r.stderr
 
 
-def test_simulate_options_pass_through_when_simulate_has_them() -> None:
-    import inspect
-
-    from stringsplice.simulate import simulate_model
-
+def test_simulate_options_are_typed_and_recorded_as_they_ran() -> None:
     args = ("sweep", "--from", "0.2", "--to", "0.2", "--num", "1", *SIM, "--workers", "1",
             "--start", "links", "--json")
-    if "start" not in inspect.signature(simulate_model).parameters:
-        r = invoke(*args, ok=False)
-        assert r.exit_code == 2 and "--start" in r.stderr
-        return
     out = strict_json(invoke(*args).stdout)
-    assert out["simulate"] == {"n": 10, "frames": 21, "rtol": 1e-5, "atol": 1e-5,
-                               "end_mass": "half", "integrator": "rattle", "grading": 0.0,
-                               "start": "links"}  # the given start, the default rest
+    assert out["simulate"] == {"n": 10, "frames": 21, "end_mass": "half",
+                               "integrator": "rattle", "courant": 0.5, "max_turn": 0.1,
+                               "grading": 0.0, "start": "links"}  # the given start, the rest
     got = out["rows"][0]
     want = measure(KinkTask(0, 0.2, ss.StringParams(), "sym", SimulateOptions(
-        n=10, frames=21, rtol=1e-5, atol=1e-5, extra=(("start", "links"),))))
+        n=10, frames=21, start="links")))
     assert got["deviation_at_zero"] == want.deviation_at_zero
+    out = strict_json(invoke(*args[:-1], "--integrator", "dop853", "--sim-rtol", "1e-5",
+                             "--sim-atol", "1e-6", "--json").stdout)
+    assert (out["simulate"]["integrator"], out["simulate"]["rtol"],
+            out["simulate"]["atol"]) == ("dop853", 1e-5, 1e-6)
+    assert "courant" not in out["simulate"]
 
 
 def test_the_file_holds_the_rows_and_plots_them(tmp_path: Path,
@@ -299,7 +297,7 @@ class DyingExecutor(CountingExecutor):
 
 def test_a_worker_that_dies_fails_its_kink_only() -> None:
     p = ss.StringParams()
-    opts = SimulateOptions(n=4, frames=3, rtol=1e-3, atol=1e-3)
+    opts = SimulateOptions(n=4, frames=3)
     tasks = [KinkTask(i, k, p, "sym", opts) for i, k in enumerate((0.0, 0.2, 0.4))]
     out = sorted(sweep_kinks(tasks, DyingExecutor()), key=lambda r: r.index)
     assert [type(r) for r in out] == [KinkResult, KinkFailure, KinkResult]
@@ -313,7 +311,7 @@ def test_nothing_imports_dask_unless_asked() -> None:
             "from stringsplice.cli.main import cli\n"
             "from click.testing import CliRunner\n"
             "r = CliRunner().invoke(cli, ['sweep', '--simulate', '--num', '1', '--n', '4', "
-            "'--frames', '3', '--sim-rtol', '1e-3', '--sim-atol', '1e-3', '--workers', '1'])\n"
+            "'--frames', '3', '--workers', '1'])\n"
             "assert r.exit_code == 0, r.output\n"
             "assert not {'dask', 'distributed'} & set(sys.modules), 'dask imported'\n")
     r = subprocess.run([_sys.executable, "-c", code], capture_output=True, text=True,

@@ -163,3 +163,29 @@ def test_commands_take_explicit_parameters() -> None:
         assert inspect.Parameter.VAR_KEYWORD not in kinds, name
         exposed = {p.name for p in command.params if p.expose_value}
         assert exposed <= set(sig.parameters), (name, exposed - set(sig.parameters))
+
+
+def test_the_chain_options_are_the_integrator_registry() -> None:
+    """The command line's --integrator choices, each integrator's settings and their
+    defaults, and the chain's other defaults are copies (--help imports no numpy): each
+    equals the engine's (issue 18)."""
+    from stringsplice.cli import options
+
+    from stringsplice.chain import END_MASSES, STARTS
+    from stringsplice.integrators import DEFAULT_INTEGRATOR, INTEGRATORS
+    from stringsplice.simulate import (
+        DEFAULT_END_MASS,
+        DEFAULT_GRADING,
+        DEFAULT_N,
+        DEFAULT_START,
+    )
+
+    assert options.INTEGRATOR_SETTINGS == {name: cls().settings()
+                                           for name, cls in INTEGRATORS.items()}
+    assert all(cls.name == name for name, cls in INTEGRATORS.items())
+    assert options.CHAIN_DEFAULTS == {"n": DEFAULT_N, "integrator": DEFAULT_INTEGRATOR.name,
+                                      "grading": DEFAULT_GRADING, "start": DEFAULT_START,
+                                      "end_mass": DEFAULT_END_MASS}
+    assert (options.STARTS, options.END_MASSES) == (STARTS, END_MASSES)
+    assert set(options.SETTING_HELP) == {k for s in options.INTEGRATOR_SETTINGS.values()
+                                         for k in s}

@@ -9,7 +9,8 @@ import pytest
 from scipy.integrate import quad
 
 import stringsplice as ss
-from stringsplice.chain import FIRST_TURN, Chain, SimulationFailed, chain_rhs, run_chain
+from stringsplice.chain import FIRST_TURN, Chain, SimulationFailed, chain_rhs
+from stringsplice.integrators import DOP853, Rattle, integrator_named, run_chain
 from stringsplice.simulate import (
     DEFAULT_START_SPLICE,
     PseudosolutionTow,
@@ -24,8 +25,15 @@ from stringsplice.simulate import (
 EPS = float(np.finfo(np.float64).eps)
 
 #: Both integrators, each with options that make it tight on these small chains.
-TIGHT = {"dop853": {"integrator": "dop853", "rtol": 1e-11, "atol": 1e-12},
-         "rattle": {"integrator": "rattle", "courant": 0.05, "max_turn": 0.005}}
+TIGHT = {"dop853": {"integrator": DOP853(rtol=1e-11, atol=1e-12)},
+         "rattle": {"integrator": Rattle(courant=0.05, max_turn=0.005)}}
+
+
+def own(name: str, **settings: float) -> object:
+    """The integrator ``name`` with those of ``settings`` that are its own (these tests
+    give both integrators one set of settings)."""
+    keep = {"rattle": ("courant", "max_turn"), "dop853": ("rtol", "atol")}[name]
+    return integrator_named(name, **{k: v for k, v in settings.items() if k in keep})
 
 
 def straight_pull(a: float, angle: float, x0: float = 1.0):
@@ -61,8 +69,8 @@ def test_straight_pull_tension_is_mu_a_s(end_mass: str, grading: float, integrat
     a, angle, mu = 0.7, 0.3, 1.3
     chain = Chain(16, mu=mu, length=2.0, end_mass=end_mass, grading=grading)
     run = run_chain(chain, straight_pull(a, angle), np.full(16, angle), np.zeros(16), 0.0, 1.0,
-                    t_eval=np.linspace(0, 1, 6), integrator=integrator, rtol=1e-10,
-                    atol=1e-12)  # type: ignore[arg-type]
+                    t_eval=np.linspace(0, 1, 6),
+                    integrator=own(integrator, rtol=1e-10, atol=1e-12))  # type: ignore[arg-type]
     # trapezoidal node masses: sigma = mu a s at every link midpoint, exactly; full end
     # masses add the extra mu h_0 / 2 at the free end: mu a (s + h_0/2)
     h0 = chain.links[0]
@@ -144,8 +152,7 @@ def test_energy_balance_to_the_integrator_tolerance(tol: float, grading: float) 
     rng = np.random.default_rng(5)
     theta0 = 0.3 * rng.standard_normal(n).cumsum() / math.sqrt(n)
     omega0 = rng.standard_normal(n)
-    run = run_chain(chain, circle(0.3, 4.0), theta0, omega0, 0.0, 1.5, integrator="dop853",
-                    rtol=tol, atol=tol)
+    run = run_chain(chain, circle(0.3, 4.0), theta0, omega0, 0.0, 1.5, integrator=DOP853(tol, tol))
     scale = np.max(np.abs(run.kinetic)) + np.max(np.abs(run.work))
     assert np.max(np.abs(run.work)) > 0.1 * scale  # the tow does real work here
     assert np.max(np.abs(run.energy_residual)) < 100 * tol * scale
@@ -161,8 +168,8 @@ def test_rattle_energy_balance_is_second_order_in_the_step() -> None:
     omega0 = rng.standard_normal(n)
     res = []
     for c in (0.2, 0.1, 0.05):
-        run = run_chain(chain, circle(0.3, 4.0), theta0, omega0, 0.0, 1.5, courant=c,
-                        max_turn=c / 4)
+        run = run_chain(chain, circle(0.3, 4.0), theta0, omega0, 0.0, 1.5,
+                        integrator=Rattle(c, c / 4))
         assert np.max(np.abs(run.link_lengths - chain.links)) < 1e-14
         res.append(run.relative_energy_residual)
     orders = np.log2(np.array(res[:-1]) / res[1:])
@@ -195,8 +202,8 @@ def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float,
     theta0 = 0.4 * rng.standard_normal(n).cumsum() / math.sqrt(n)
     omega0 = 0.5 * rng.standard_normal(n)
     # RATTLE's balance is second order in the step: courant sqrt(tol) stands for tol
-    opts = ({"integrator": "dop853", "rtol": tol, "atol": tol} if integrator == "dop853"
-            else {"courant": 50 * math.sqrt(tol), "max_turn": 12 * math.sqrt(tol)})
+    opts = {"integrator": DOP853(tol, tol) if integrator == "dop853"
+            else Rattle(50 * math.sqrt(tol), 12 * math.sqrt(tol))}
     run = run_chain(chain, wobbling_tow, theta0, omega0, 0.0, 2.0,
                     t_eval=np.linspace(0, 2, 41), **opts)  # type: ignore[arg-type]
     v_tow = np.array([wobbling_tow(float(t))[1] for t in run.t])
@@ -232,8 +239,8 @@ def test_positions_and_velocities_are_rebuilt_from_the_towed_end(integrator: str
     frames = np.sort(np.concatenate([centres - dt, centres, centres + dt]))
     tow = circle(0.5, 3.0)
     run = run_chain(chain, tow, rng.uniform(-3, 3, n), rng.standard_normal(n), 0.0, 1.0,
-                    t_eval=frames, integrator=integrator, rtol=1e-12,
-                    atol=1e-12)  # type: ignore[arg-type]
+                    t_eval=frames,
+                    integrator=own(integrator, rtol=1e-12, atol=1e-12))  # type: ignore[arg-type]
     scale = max(np.max(np.abs(run.x)), np.max(np.abs(run.y)))
     assert np.max(np.abs(run.link_lengths - chain.links)) <= 8 * EPS * scale
     chord = np.arctan2(np.diff(run.y, axis=-1), np.diff(run.x, axis=-1))
@@ -435,8 +442,8 @@ def test_end_masses_set_the_order_on_a_smooth_motion(end_mass: str, order: float
     X = {}
     for n in (25, 50, 100):
         run = run_chain(Chain(n, end_mass=end_mass), tow, np.zeros(n), np.full(n, 2.0),
-                        0.0, 1.0, t_eval=[0.5, 1.0], rtol=1e-12, atol=1e-12,
-                        integrator=integrator, courant=0.1)  # type: ignore[arg-type]
+                        0.0, 1.0, t_eval=[0.5, 1.0],
+                        integrator=own(integrator, rtol=1e-12, atol=1e-12, courant=0.1))  # type: ignore[arg-type]
         X[n] = np.stack([run.x[:, :: n // 25], run.y[:, :: n // 25]])
     d1 = np.max(np.abs(X[50] - X[25]))
     d2 = np.max(np.abs(X[100] - X[50]))
@@ -467,7 +474,7 @@ def test_an_odd_number_of_frames_has_t_equals_0_exactly() -> None:
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 @pytest.mark.parametrize("kink", [0.0, 4 / 9])
 def test_simulation_of_a_scene(kink: float, integrator: str) -> None:
-    sim = simulate(kink, n=20, frames=5, rtol=1e-6, atol=1e-6, integrator=integrator)
+    sim = simulate(kink, n=20, frames=5, integrator=own(integrator, rtol=1e-6, atol=1e-6))
     nt, n = 5, 20
     assert sim.run.x.shape == sim.pseudo_x.shape == (nt, n + 1)
     assert sim.run.tension.shape == sim.pseudo_sigma.shape == (nt, n)
@@ -529,7 +536,7 @@ def test_a_kinked_start_loses_energy_of_order_h_to_the_projection() -> None:
 def test_progress_reports_increasing_times() -> None:
     seen: list[float] = []
     ps = ss.Pseudosolution.from_kink(0.3)
-    simulate_model(ps, n=10, t0=-0.5, t1=-0.3, frames=3, rtol=1e-5, atol=1e-5,
+    simulate_model(ps, n=10, t0=-0.5, t1=-0.3, frames=3, integrator=DOP853(1e-5, 1e-5),
                    progress=seen.append)
     assert seen and seen[-1] == -0.3 and np.all(np.diff(seen) > 0)
 
@@ -548,15 +555,15 @@ def test_compression_between_frames_is_found(integrator: str) -> None:
                          [math.cos(w * t), 0.0]])
 
     run = run_chain(chain, tow, np.zeros(n), np.zeros(n), 0.0, 1.0, t_eval=[0.0, 1.0],
-                    rtol=1e-10, atol=1e-10, max_step=0.01,
-                    integrator=integrator)  # type: ignore[arg-type]
+                    max_step=0.01,
+                    integrator=own(integrator, rtol=1e-10, atol=1e-10))  # type: ignore[arg-type]
     assert np.min(run.tension) > 0  # the frames see no compression
     assert run.min_tension == pytest.approx(-mu * chain.s_link[-1], rel=1e-3)
     assert run.min_tension_time == pytest.approx(0.5, abs=0.01)
     assert run.min_tension_s == chain.s_link[-1]
     # and at t0 itself when t0 is not a frame: from t = 1/2 on, a(t) > -1
     run = run_chain(chain, tow, np.zeros(n), np.zeros(n), 0.5, 1.0, t_eval=[1.0],
-                    rtol=1e-10, atol=1e-10, integrator=integrator)  # type: ignore[arg-type]
+                    integrator=own(integrator, rtol=1e-10, atol=1e-10))  # type: ignore[arg-type]
     assert run.min_tension_time == 0.5
     assert run.min_tension == pytest.approx(-mu * chain.s_link[-1], rel=1e-12)
 
@@ -572,9 +579,9 @@ def test_a_fine_kinked_start_raises_no_floating_point_warnings(
     DOP853's own choice, overflows on x86-64) is rejected silently."""
     import scipy.integrate
 
-    import stringsplice.chain as chain_module
+    import stringsplice.integrators as integrators_module
 
-    monkeypatch.setattr(chain_module, "FIRST_TURN", first_turn)
+    monkeypatch.setattr(integrators_module, "FIRST_TURN", first_turn)
     seen: dict[str, object] = {}
     real = scipy.integrate.DOP853  # chain imports it when the integrator is chosen
 
@@ -585,8 +592,8 @@ def test_a_fine_kinked_start_raises_no_floating_point_warnings(
     monkeypatch.setattr(scipy.integrate, "DOP853", spy)
     ps = ss.Pseudosolution.from_kink(4 / 9)
     t0, _ = default_window(ps)
-    sim = simulate_model(ps, n=3200, t0=t0, t1=t0 + 0.004, frames=3, rtol=1e-10, atol=1e-10,
-                         integrator="dop853")
+    sim = simulate_model(ps, n=3200, t0=t0, t1=t0 + 0.004, frames=3,
+                         integrator=DOP853(1e-10, 1e-10))
     chain = sim.run.chain
     f = start_data(ps, chain.s, t0)
     _, omega0, _ = chain.project(f["x"], f["y"], f["vx"], f["vy"])
@@ -630,14 +637,23 @@ def test_bad_window(t0: float, t1: float) -> None:
 @pytest.mark.parametrize("value", [0.0, -1e-8, math.nan, math.inf])
 def test_bad_tolerances(name: str, value: float) -> None:
     with pytest.raises(ss.ParameterError, match=name):
-        simulate(0.0, n=4, **{name: value})
-    with pytest.raises(ss.ParameterError, match=name):
-        run_chain(Chain(3), fixed, np.zeros(3), np.zeros(3), 0, 1, **{name: value})
+        DOP853(**{name: value})
 
 
 def test_rtol_below_the_integrators_floor_is_refused() -> None:
     with pytest.raises(ss.ParameterError, match="100\\*eps"):
-        simulate(0.0, n=4, rtol=1e-16)
+        simulate(0.0, n=4, integrator=DOP853(rtol=1e-16))
+
+
+@pytest.mark.parametrize("name", ["rtol", "atol", "courant", "max_turn"])
+def test_a_setting_of_another_integrator_is_refused(name: str) -> None:
+    """Issue 18: simulate(rtol=...) meant nothing under rattle; the settings are the
+    integrator's own, and one of another integrator is refused, naming its owner."""
+    other = "dop853" if name in ("courant", "max_turn") else "rattle"
+    with pytest.raises(ss.ParameterError, match=f"{name} is a setting of "):
+        simulate(0.0, n=4, **{name: 0.1})
+    with pytest.raises(ss.ParameterError, match=f"{name} is a setting of .*, not of {other}"):
+        integrator_named(other, **{name: 0.1})
 
 
 @pytest.mark.parametrize("frames", [1, 0, 2.0, True])
@@ -699,7 +715,8 @@ def test_a_chain_too_short_for_its_grading(n: int, grading: float) -> None:
 @pytest.mark.parametrize("courant", [0.0, -0.5, 1.5, math.nan])
 def test_a_courant_number_the_scheme_cannot_take(courant: float) -> None:
     with pytest.raises(ss.ParameterError, match="courant must be in \\(0, 1\\]"):
-        run_chain(Chain(3), fixed, np.zeros(3), np.zeros(3), 0, 1, courant=courant)
+        run_chain(Chain(3), fixed, np.zeros(3), np.zeros(3), 0, 1,
+                  integrator=Rattle(courant=courant))
 
 
 def test_a_step_too_small_for_the_window_says_what_to_change() -> None:
@@ -714,7 +731,7 @@ def test_rattle_refuses_a_step_newton_cannot_solve(monkeypatch: pytest.MonkeyPat
     import stringsplice.rattle as rattle
 
     monkeypatch.setattr(rattle, "MAX_NEWTON", 0)
-    with pytest.raises(SimulationFailed, match="lower courant .* or use integrator='dop853'"):
+    with pytest.raises(SimulationFailed, match="lower courant .* or use the dop853 integrator"):
         run_chain(Chain(6), circle(0.3, 4.0), np.zeros(6), np.ones(6), 0.0, 0.1)
 
 

@@ -13,7 +13,7 @@ from stringsplice.cli import simulate as simulate_cli
 import stringsplice as ss
 from stringsplice.simulate import simulate_model
 
-FAST = ("--n", "12", "--frames", "5", "--rtol", "1e-6", "--atol", "1e-6")
+FAST = ("--n", "12", "--frames", "5")
 
 
 @pytest.fixture(scope="module")
@@ -34,7 +34,7 @@ def test_file_holds_the_in_memory_run(simfile: Path) -> None:
     c = read(simfile)
     assert c.kind == "simulate"
     ps = ss.Pseudosolution.from_kink(4 / 9)
-    sim = simulate_model(ps, n=12, frames=5, rtol=1e-6, atol=1e-6)
+    sim = simulate_model(ps, n=12, frames=5)
     nodes, links, frames = c.groups["nodes"], c.groups["links"], c.groups["frames"]
     for name, want in (("x", sim.run.x), ("y", sim.run.y), ("vx", sim.run.vx),
                        ("x_pseudo", sim.pseudo_x), ("vy_pseudo", sim.pseudo_vy)):
@@ -77,7 +77,7 @@ def test_xarray_reads_every_group(simfile: Path) -> None:
 def test_json_summary_is_strict_and_agrees_with_the_engine() -> None:
     out = strict_json(invoke("simulate", "--kink", "0", *FAST, "--json").output)
     ps = ss.Pseudosolution.from_kink(0.0)
-    sim = simulate_model(ps, n=12, frames=5, rtol=1e-6, atol=1e-6)
+    sim = simulate_model(ps, n=12, frames=5)
     assert out["max_deviation"] == float(np.max(sim.deviation))
     assert out["n"] == 12 and out["t0"] == sim.t0 and out["E"] == sim.E
     assert out["compression"] is bool(sim.compression)  # a JSON true/false, the engine's
@@ -117,12 +117,20 @@ def test_window_options(tmp_path: Path) -> None:
     (("--t0", "4/3"), "outside the open window"),
     (("--t1", "-2"), "outside the open window"),
     (("--t0", "0.2", "--t1", "0.1"), "later than t0"),
-    (("--rtol", "0"), "not positive"),
-    (("--atol", "-1e-9"), "not positive"),
-    (("--rtol", "1e-17"), "100*eps"),
+    (("--integrator", "dop853", "--rtol", "0"), "not positive"),
+    (("--integrator", "dop853", "--atol", "-1e-9"), "not positive"),
+    (("--integrator", "dop853", "--rtol", "1e-17"), "100*eps"),
+    (("--rtol", "1e-3"), "'--rtol' is a setting of the dop853 integrator, not of rattle"),
+    (("--atol", "1e-3"), "'--atol' is a setting of the dop853 integrator, not of rattle"),
+    (("--integrator", "dop853", "--courant", "0.3"),
+     "'--courant' is a setting of the rattle integrator, not of dop853"),
+    (("--integrator", "dop853", "--max-turn", "0.3"),
+     "'--max-turn' is a setting of the rattle integrator, not of dop853"),
+    (("--courant", "1.5"), "courant must be in (0, 1]"),
+    (("--max-turn", "2"), "max_turn must be in (0, 1]"),
     (("--frames", "1"), "--frames"),
     (("--kink", "2"), "outside the valid range"),
-    (("--rtol", "nan"), "not a finite number"),
+    (("--integrator", "dop853", "--rtol", "nan"), "not a finite number"),
     (("--integrator", "euler"), "'--integrator'"),
     (("--grading", "1.5"), "grading must be in [0, 1]"),
     (("--grading", "nan"), "not a finite number"),
@@ -217,24 +225,38 @@ def test_plot_overlays_the_file_data(simfile: Path, tmp_path: Path) -> None:
                                   c.groups["links"]["tension"][0])
 
 
+#: Each integrator's settings on the command line, and what ran (issue 18).
+SETTINGS = {"rattle": (("--courant", "0.4", "--max-turn", "0.05"),
+                       {"courant": 0.4, "max_turn": 0.05}),
+            "dop853": (("--rtol", "1e-6", "--atol", "1e-7"), {"rtol": 1e-6, "atol": 1e-7})}
+
+
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 def test_json_names_the_integrator_grading_and_start(integrator: str, tmp_path: Path) -> None:
+    from stringsplice.integrators import integrator_named
+
     path = tmp_path / "g.h5"
+    flags, settings = SETTINGS[integrator]
     out = strict_json(invoke("simulate", "--kink", "0", *FAST, "--integrator", integrator,
-                             "--grading", "0.5", "--start", "links", "--json", "-o",
+                             *flags, "--grading", "0.5", "--start", "links", "--json", "-o",
                              path).stdout)
     assert (out["integrator"], out["grading"], out["start"]) == (integrator, 0.5, "links")
-    for key in ("final_deviation", "max_deviation", "wall_time", "nfev", "nsteps"):
+    for key in ("final_deviation", "max_deviation", "wall_time", "nsolves", "nsteps"):
         assert key in out
+    other = {"rattle": ("rtol", "atol"), "dop853": ("courant", "max_turn")}[integrator]
+    assert {k: out[k] for k in settings} == settings and not set(other) & set(out)
     ps = ss.Pseudosolution.from_kink(0.0)
-    sim = simulate_model(ps, n=12, frames=5, rtol=1e-6, atol=1e-6, integrator=integrator,
-                         grading=0.5, start="links")  # type: ignore[arg-type]
+    sim = simulate_model(ps, n=12, frames=5, integrator=integrator_named(integrator, **settings),
+                         grading=0.5, start="links")
     assert out["max_deviation"] == pytest.approx(float(np.max(sim.deviation)), rel=1e-12)
     import h5py
 
     with h5py.File(path) as f:
         assert (f.attrs["integrator"], f.attrs["grading"], f.attrs["start"]) == (
             integrator, 0.5, "links")
+        # the file records exactly the settings used: rattle's two, and no rtol/atol
+        assert {k: float(f.attrs[k]) for k in settings} == settings
+        assert not set(other) & set(f.attrs)
         np.testing.assert_array_equal(f["nodes"]["s"][()], sim.run.chain.s)
 
 

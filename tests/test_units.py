@@ -56,8 +56,8 @@ def _files(tmp: Path) -> list[Path]:
         "straight": ("solve", "--model", "straight", "--kink", "0.5", "--frames", "4",
                      "--points", "10", "--fields", "all"),
         "sweep": ("sweep", "--from", "0", "--to", "1", "--num", "11"),
-        "simulate": ("simulate", "--kink", "0", "--n", "10", "--frames", "3", "--rtol",
-                     "1e-6", "--atol", "1e-6", "--t0", "-0.5", "--t1", "-0.4"),
+        "simulate": ("simulate", "--kink", "0", "--n", "10", "--frames", "3",
+                     "--t0", "-0.5", "--t1", "-0.4"),
     }.items():
         path = tmp / f"{name}.h5"
         invoke(*args, "-o", path)

@@ -29,17 +29,18 @@ import numpy as np
 from ..compare import ChainComparison, Comparison
 from ..pseudosolution import Pseudosolution
 from .hdf5 import new_file, scale, variable
+from .memory import Group, in_memory
 from .names import COMPARE_INFO
+from .reader import Contents
 from .solve import splice_attrs
 
 
-def _group(f: h5py.File, name: str, axes: Mapping[str, np.ndarray],
-           data: Mapping[str, np.ndarray | None], description: str) -> None:
+def _group(f: h5py.File, name: str, group: Group) -> None:
     g = f.create_group(name)
-    g.attrs["description"] = description
+    g.attrs["description"] = group.description
     scales = [scale(g, k, np.asarray(v, dtype=np.float64), COMPARE_INFO)
-              for k, v in axes.items()]
-    for k, v in data.items():
+              for k, v in group.axes.items()]
+    for k, v in group.data.items():
         if v is not None:
             variable(g, k, scales, np.asarray(v, dtype=np.float64), COMPARE_INFO)
 
@@ -64,37 +65,62 @@ def compare_summary(c: Comparison, chain: ChainComparison | None) -> dict[str, A
     return out
 
 
+def compare_groups(c: Comparison, chain: ChainComparison | None = None) -> dict[str, Group]:
+    """The file's groups (module docstring), as written and as ``compare_contents``
+    gives them in memory."""
+    m, ch = c.motion, chain
+    a, ap = c.free_end_acceleration, c.pseudo_free_end_acceleration
+    groups = {
+        "nodes": Group("the data, the pseudosolution (and the chain) at the data's points",
+                       {"t": m.t, "s": m.s}, {
+            "x": m.x, "y": m.y, "x_pseudo": c.pseudo_x, "y_pseudo": c.pseudo_y,
+            "x_chain": None if ch is None else ch.x, "y_chain": None if ch is None else ch.y}),
+        "frames": Group("one value per frame", {"t": m.t}, {
+            "deviation": c.deviation, "length_error": c.length_error,
+            "free_end_distance": c.free_end_distance, "tension_error": c.tension_error,
+            "chain_deviation": None if ch is None else ch.deviation,
+            "data_chain_deviation": None if ch is None else ch.data_deviation}),
+        "acceleration": Group(
+            "the free end's acceleration, second differences in t, where compared",
+            {"t": c.acceleration_t}, {
+                "ax_free": a[:, 0], "ay_free": a[:, 1], "ax_free_pseudo": ap[:, 0],
+                "ay_free_pseudo": ap[:, 1],
+                "free_end_acceleration_error": c.free_end_acceleration_error}),
+    }
+    if m.sigma is not None:
+        groups["sigma"] = Group("the data's stress beside the pseudosolution's",
+                                {"t": m.t, "s": m.s if m.s_sigma is None else m.s_sigma},
+                                {"sigma": m.sigma, "sigma_pseudo": c.pseudo_sigma})
+    return groups
+
+
+def _root(c: Comparison, model: Pseudosolution, chain: ChainComparison | None
+          ) -> dict[str, Any]:
+    summary = {k: v for k, v in compare_summary(c, chain).items() if v is not None}
+    return {**splice_attrs(model.splice), "scene": model.scene.name,
+            "scene_vx": model.scene.vx, "scene_vy": model.scene.vy, "source": c.motion.source,
+            **summary}
+
+
+def _title(c: Comparison) -> str:
+    return f"stringsplice comparison of {c.motion.source} with kink {c.kink!r}"
+
+
+def compare_contents(c: Comparison, model: Pseudosolution,
+                     chain: ChainComparison | None = None) -> Contents:
+    """What ``io.read`` gives for the file ``write_compare`` would write, built in memory,
+    for the plots."""
+    return in_memory("compare", {"title": _title(c), **_root(c, model, chain)},
+                     compare_groups(c, chain), COMPARE_INFO)
+
+
 def write_compare(path: str | os.PathLike[str], c: Comparison, model: Pseudosolution,
                   chain: ChainComparison | None = None, *,
                   attrs: Mapping[str, Any] | None = None, force: bool = False) -> Path:
     """Write the comparison to ``path`` atomically (layout above). Returns the path."""
-    m = c.motion
-    summary = {k: v for k, v in compare_summary(c, chain).items() if v is not None}
-    root = {**splice_attrs(model.splice), "scene": model.scene.name,
-            "scene_vx": model.scene.vx, "scene_vy": model.scene.vy, "source": m.source,
-            **summary, **(attrs or {})}
-    ch = chain
-    with new_file(path, force, "compare", root) as out:
+    with new_file(path, force, "compare", {**_root(c, model, chain), **(attrs or {})}) as out:
         f = out.file
-        f.attrs["title"] = f"stringsplice comparison of {m.source} with kink {c.kink!r}"
-        _group(f, "nodes", {"t": m.t, "s": m.s}, {
-            "x": m.x, "y": m.y, "x_pseudo": c.pseudo_x, "y_pseudo": c.pseudo_y,
-            "x_chain": None if ch is None else ch.x, "y_chain": None if ch is None else ch.y,
-        }, "the data, the pseudosolution (and the chain) at the data's points")
-        _group(f, "frames", {"t": m.t}, {
-            "deviation": c.deviation, "length_error": c.length_error,
-            "free_end_distance": c.free_end_distance, "tension_error": c.tension_error,
-            "chain_deviation": None if ch is None else ch.deviation,
-            "data_chain_deviation": None if ch is None else ch.data_deviation,
-        }, "one value per frame")
-        a, ap = c.free_end_acceleration, c.pseudo_free_end_acceleration
-        _group(f, "acceleration", {"t": c.acceleration_t}, {
-            "ax_free": a[:, 0], "ay_free": a[:, 1], "ax_free_pseudo": ap[:, 0],
-            "ay_free_pseudo": ap[:, 1],
-            "free_end_acceleration_error": c.free_end_acceleration_error,
-        }, "the free end's acceleration, second differences in t, where compared")
-        if m.sigma is not None:
-            _group(f, "sigma", {"t": m.t, "s": m.s if m.s_sigma is None else m.s_sigma},
-                   {"sigma": m.sigma, "sigma_pseudo": c.pseudo_sigma},
-                   "the data's stress beside the pseudosolution's")
+        f.attrs["title"] = _title(c)
+        for name, group in compare_groups(c, chain).items():
+            _group(f, name, group)
     return Path(path)

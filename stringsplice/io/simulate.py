@@ -6,13 +6,17 @@ Same root provenance, atomic write, dimension scales on every axis and ``units``
 ``xarray.open_dataset(path, engine="h5netcdf", group=...)`` read them. Layout:
 
 * root attributes: the provenance, the splice constants and string parameters (as in solve
-  files), the scene, and the run: ``n``, ``end_mass``, ``integrator``, ``grading``,
-  ``start``, ``t0``, ``t1``, ``rtol``, ``atol``,
-  ``frames``, ``min_tension`` (+ ``_t``, ``_s``), ``compression`` (int8), ``nsteps``,
-  ``nfev``, ``wall_time``, ``projection_energy``, ``max_deviation``,
+  files), the scene, and the run's summary (``simulate.run_summary``, what ``stringsplice
+  simulate`` prints): ``n``, ``end_mass``, ``grading``, ``start``, ``t0``, ``t1``,
+  ``frames``, ``integrator`` and exactly its settings (rattle: ``courant``, ``max_turn``;
+  dop853: ``rtol``, ``atol``), ``min_tension`` (+ ``_t``, ``_s``), ``compression`` (int8),
+  ``nsteps``, ``nsolves`` (tridiagonal solves), ``wall_time``, ``projection_energy``,
+  ``max_deviation``, ``final_deviation``, ``max_free_end_distance``,
   ``max_energy_residual`` and ``max_relative_energy_residual`` (over the largest kinetic
-  energy; ``max_relative_pseudo_energy_residual`` for the pseudosolution),
-  ``free_end_acceleration_error_t0``;
+  energy; ``max_pseudo_energy_residual`` and ``max_relative_pseudo_energy_residual`` for
+  the pseudosolution), ``free_end_acceleration_error_t0``. Files written before these
+  layouts had ``rtol``, ``atol`` under either integrator and ``nfev`` for ``nsolves``;
+  they still read (``recorded_integrator`` gives rattle's defaults, which they ran);
 * group ``nodes`` (dims t, s; s = the nodes j L / N): ``x``, ``y``, ``vx``, ``vy`` of the
   chain and ``x_pseudo``, ``y_pseudo``, ``vx_pseudo``, ``vy_pseudo``;
 * group ``links`` (dims t, s; s = the link midpoints): ``tension`` of the chain beside the
@@ -35,10 +39,13 @@ from typing import Any
 import h5py
 import numpy as np
 
+from ..integrators import Integrator, recorded
 from ..pseudosolution import Pseudosolution
-from ..simulate import Simulation
+from ..simulate import Simulation, run_summary
 from .hdf5 import new_file, scale, variable
+from .memory import Group, in_memory
 from .names import SIM_INFO
+from .reader import Contents
 from .solve import splice_attrs
 
 GROUP_DESCRIPTIONS = {
@@ -64,64 +71,74 @@ def _dataset(g: h5py.Group, name: str, values: np.ndarray,
 
 
 def simulation_attrs(sim: Simulation, model: Pseudosolution) -> dict[str, Any]:
-    """Root attributes describing the run (besides the provenance)."""
+    """Root attributes describing the run (besides the provenance): the splice, the scene
+    and the run's summary (``simulate.run_summary``, the numbers ``simulate`` prints), the
+    integrator with exactly its own settings."""
+    return {**splice_attrs(model.splice), "scene_vx": sim.scene.vx,
+            "scene_vy": sim.scene.vy, **run_summary(sim, model)}
+
+
+def recorded_integrator(attrs: Mapping[str, Any]) -> Integrator:
+    """The integrator a simulate file's root attributes describe (``integrators.recorded``:
+    files from before settings were recorded give the defaults they ran with)."""
+    return recorded(attrs)
+
+
+def simulation_groups(sim: Simulation) -> dict[str, Group]:
+    """The file's groups (module docstring), as written and as ``simulation_contents``
+    gives them in memory."""
     r = sim.run
     return {
-        **splice_attrs(model.splice),
-        "scene": sim.scene.name, "scene_vx": sim.scene.vx, "scene_vy": sim.scene.vy,
-        "n": sim.n, "end_mass": r.chain.end_mass, "t0": sim.t0, "t1": sim.t1,
-        "rtol": r.rtol, "atol": r.atol, "frames": int(sim.t.size),
-        "min_tension": r.min_tension, "min_tension_t": r.min_tension_time,
-        "min_tension_s": r.min_tension_s, "compression": bool(sim.compression),
-        "nsteps": r.nsteps, "nfev": r.nfev, "wall_time": r.wall_time,
-        "projection_energy": sim.projection_energy,
-        "integrator": r.integrator, "grading": r.chain.grading, "start": sim.start,
-        "max_deviation": float(np.max(sim.deviation)),
-        "max_energy_residual": float(np.max(np.abs(sim.energy_residual))),
-        "max_relative_energy_residual": sim.relative_energy_residual,
-        "max_relative_pseudo_energy_residual": sim.pseudo_relative_energy_residual,
-        "free_end_acceleration_error_t0": float(sim.free_end_acceleration_error[0]),
+        "nodes": Group(GROUP_DESCRIPTIONS["nodes"], {"t": sim.t, "s": r.chain.s}, {
+            "x": r.x, "y": r.y, "vx": r.vx, "vy": r.vy, "x_pseudo": sim.pseudo_x,
+            "y_pseudo": sim.pseudo_y, "vx_pseudo": sim.pseudo_vx, "vy_pseudo": sim.pseudo_vy}),
+        "links": Group(GROUP_DESCRIPTIONS["links"], {"t": sim.t, "s": r.chain.s_link}, {
+            "tension": r.tension, "sigma_pseudo": sim.pseudo_sigma, "theta": r.theta}),
+        "frames": Group(GROUP_DESCRIPTIONS["frames"], {"t": sim.t}, {
+            "x_free": r.x[:, 0], "y_free": r.y[:, 0],
+            "x_free_pseudo": sim.pseudo_x[:, 0], "y_free_pseudo": sim.pseudo_y[:, 0],
+            "ax_free": sim.free_end_acceleration[:, 0],
+            "ay_free": sim.free_end_acceleration[:, 1],
+            "ax_free_pseudo": sim.pseudo_free_end_acceleration[:, 0],
+            "ay_free_pseudo": sim.pseudo_free_end_acceleration[:, 1],
+            "free_end_acceleration_error": sim.free_end_acceleration_error,
+            "s_m": sim.splice_point, "deviation": sim.deviation,
+            "free_end_distance": sim.free_end_distance,
+            "min_tension": np.min(r.tension, axis=1), "kinetic": r.kinetic,
+            "work": r.work, "energy_residual": sim.energy_residual,
+            "kinetic_pseudo": sim.pseudo_kinetic, "work_pseudo": sim.pseudo_work}),
     }
+
+
+def _title(sim: Simulation) -> str:
+    return (f"stringsplice chain simulation, kink {sim.kink!r}, scene {sim.scene.name}, "
+            f"N = {sim.n}")
+
+
+def simulation_contents(sim: Simulation, model: Pseudosolution | None = None) -> Contents:
+    """What ``io.read`` gives for the file ``write_simulation`` would write, built in
+    memory, for the plots (``model``: the pseudosolution simulated, rebuilt from ``sim``
+    if not given)."""
+    if model is None:
+        sc = sim.scene
+        model = Pseudosolution.from_kink(sim.kink, sim.params,
+                                         (sc.vx, sc.vy) if sc.name == "custom" else sc.name)
+    attrs = {"title": _title(sim), **simulation_attrs(sim, model)}
+    return in_memory("simulate", attrs, simulation_groups(sim), SIM_INFO)
 
 
 def write_simulation(path: str | os.PathLike[str], sim: Simulation, model: Pseudosolution,
                      *, attrs: Mapping[str, Any] | None = None, force: bool = False) -> Path:
     """Write ``sim`` (a simulation of ``model``) to ``path`` atomically. Returns the path."""
-    r = sim.run
     root = {**simulation_attrs(sim, model), **(attrs or {})}
     with new_file(path, force, "simulate", root) as out:
         f = out.file
-        f.attrs["title"] = (f"stringsplice chain simulation, kink {sim.kink!r}, "
-                            f"scene {sim.scene.name}, N = {sim.n}")
-        g = f.create_group("nodes")
-        g.attrs["description"] = GROUP_DESCRIPTIONS["nodes"]
-        ts, ss = _scale(g, "t", sim.t), _scale(g, "s", r.chain.s)
-        for name, v in (("x", r.x), ("y", r.y), ("vx", r.vx), ("vy", r.vy),
-                        ("x_pseudo", sim.pseudo_x), ("y_pseudo", sim.pseudo_y),
-                        ("vx_pseudo", sim.pseudo_vx), ("vy_pseudo", sim.pseudo_vy)):
-            _dataset(g, name, v, (ts, ss))
-        g = f.create_group("links")
-        g.attrs["description"] = GROUP_DESCRIPTIONS["links"]
-        ts, ss = _scale(g, "t", sim.t), _scale(g, "s", r.chain.s_link)
-        for name, v in (("tension", r.tension), ("sigma_pseudo", sim.pseudo_sigma),
-                        ("theta", r.theta)):
-            _dataset(g, name, v, (ts, ss))
-        g = f.create_group("frames")
-        g.attrs["description"] = GROUP_DESCRIPTIONS["frames"]
-        ts = _scale(g, "t", sim.t)
-        for name, v in (
-            ("x_free", r.x[:, 0]), ("y_free", r.y[:, 0]),
-            ("x_free_pseudo", sim.pseudo_x[:, 0]), ("y_free_pseudo", sim.pseudo_y[:, 0]),
-            ("ax_free", sim.free_end_acceleration[:, 0]),
-            ("ay_free", sim.free_end_acceleration[:, 1]),
-            ("ax_free_pseudo", sim.pseudo_free_end_acceleration[:, 0]),
-            ("ay_free_pseudo", sim.pseudo_free_end_acceleration[:, 1]),
-            ("free_end_acceleration_error", sim.free_end_acceleration_error),
-            ("s_m", sim.splice_point), ("deviation", sim.deviation),
-            ("free_end_distance", sim.free_end_distance),
-            ("min_tension", np.min(r.tension, axis=1)), ("kinetic", r.kinetic),
-            ("work", r.work), ("energy_residual", sim.energy_residual),
-            ("kinetic_pseudo", sim.pseudo_kinetic), ("work_pseudo", sim.pseudo_work),
-        ):
-            _dataset(g, name, v, (ts,))
+        f.attrs["title"] = _title(sim)
+        for name, group in simulation_groups(sim).items():
+            g = f.create_group(name)
+            g.attrs["description"] = group.description
+            scales = tuple(_scale(g, k, np.asarray(v)) for k, v in group.axes.items())
+            for k, v in group.data.items():
+                values = np.asarray(v)
+                _dataset(g, k, values, scales[:values.ndim])
     return Path(path)

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from stringsplice.integrators import DOP853, Rattle
 from stringsplice.rattle import DEFAULT_COURANT, DEFAULT_MAX_TURN
 from stringsplice.simulate import simulate
 
@@ -78,15 +79,16 @@ class Run:
 
 def run(setup: Setup) -> Run:
     """Simulate ``setup`` with 101 frames over the default window."""
-    sim = simulate(SCENES[setup.scene], n=setup.n, integrator=setup.integrator,
-                   grading=setup.grading, start=setup.start, courant=setup.courant,
-                   max_turn=setup.max_turn, rtol=setup.rtol, atol=setup.rtol)
+    integrator = (Rattle(setup.courant, setup.max_turn) if setup.integrator == "rattle"
+                  else DOP853(setup.rtol, setup.rtol))
+    sim = simulate(SCENES[setup.scene], n=setup.n, integrator=integrator,
+                   grading=setup.grading, start=setup.start)
     r = sim.run
     dev = sim.deviation
     i0 = int(np.argmin(np.abs(sim.t)))
     return Run(
         setup=setup, wall_time=r.wall_time, cpu_time=r.cpu_time, nsteps=r.nsteps,
-        nfev=r.nfev, t=sim.t,
+        nfev=r.nsolves, t=sim.t,
         s=r.chain.s, x=r.x, y=r.y, tip_speed=np.hypot(r.vx[:, 0], r.vy[:, 0]),
         max_deviation=float(np.max(dev)), final_deviation=float(dev[-1]),
         deviation_t0=float(dev[i0]), projection_energy=sim.projection_energy,

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import json
 import subprocess
-import sys
 from pathlib import Path
 
 #: The commands, as argument lists after ``stringsplice``: small N, so the test is quick.

@@ -1,0 +1,503 @@
+"""The chain's integrators, as a family (emcee's ``moves/``): one frozen class each.
+
+An integrator is a frozen dataclass whose fields are its settings, with a class attribute
+``name`` and a method ``run`` that takes the chain from a state at t0 through the frames
+(:class:`Integrator`, the protocol). ``run_chain(..., integrator=Rattle())`` takes any of
+them, and its :class:`ChainRun` keeps the object, so what a file or a table records
+(``described``: the name and ``settings()``) is what ran.
+
+* :class:`Rattle` (the default; module ``rattle``): RATTLE in node coordinates, steps of
+  ``courant`` times the chain's CFL limit, no link turning by more than ``max_turn`` rad a
+  step (module ``chain``'s docstring says why it is the default).
+* :class:`DOP853`: scipy's adaptive 8th-order Runge-Kutta on (theta, omega, W) with
+  tolerances ``rtol``, ``atol``, one tension solve per right-hand side; kept for comparison.
+
+``INTEGRATORS`` maps each name to its class; the command line's ``--integrator`` choices and
+each integrator's options are checked against it (tests/test_layout.py). Adding an
+integrator is one class here and one line in ``INTEGRATORS`` (docs/architecture.md).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any, ClassVar, Protocol
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .chain import FIRST_TURN, Chain, SimulationFailed, TowMotion, chain_rhs, tow_array
+from .errors import DomainError, ParameterError
+from .model import evenly_spaced
+from .params import positive
+from .rattle import (
+    DEFAULT_COURANT,
+    DEFAULT_MAX_TURN,
+    Geometry,
+    State,
+    StepFailed,
+    cfl_step,
+    check_courant,
+    check_max_turn,
+    integrate,
+)
+
+if TYPE_CHECKING:
+    from scipy.integrate import DOP853 as ScipyDOP853
+
+FloatArray = NDArray[np.float64]
+Progress = Callable[[float], None] | None
+
+#: RATTLE refuses a run whose first step would need more steps than this for the window.
+MAX_RATTLE_STEPS = 10**8
+#: DOP853's default tolerances.
+DEFAULT_RTOL = 1e-8
+DEFAULT_ATOL = 1e-8
+
+
+@dataclass(frozen=True)
+class RunStats:
+    """What an integrator reports besides the states: the least tension (value, time, s),
+    the free end's greatest speed (speed, t, x, y), the tridiagonal solves (DOP853: one per
+    right-hand side; RATTLE: its Newton and projection solves), accepted steps, seconds."""
+
+    min_tension: tuple[float, float, float]
+    tip_max: tuple[float, float, float, float]
+    nsolves: int
+    nsteps: int
+    wall_time: float
+    cpu_time: float
+
+
+class Integrator(Protocol):
+    """What ``run_chain`` calls: a frozen dataclass whose fields are its settings."""
+
+    #: The registry's key (``INTEGRATORS``), recorded in files as ``integrator``.
+    name: ClassVar[str]
+
+    def settings(self) -> dict[str, float]:
+        """The settings by name, as files, tables and JSON record them."""
+        ...
+
+    def run(self, chain: Chain, tow: TowMotion, theta0: FloatArray, omega0: FloatArray,
+            t0: float, t1: float, frames: FloatArray, max_step: float,
+            progress: Progress) -> tuple[FloatArray, RunStats]:
+        """The states (theta, omega, W) at the frames, (nt, 2N+1), W the tow's work since
+        t0 (the towed node's kinetic energy included), and the run's statistics."""
+        ...
+
+
+def _settings(obj: object) -> dict[str, float]:
+    return {f.name: float(getattr(obj, f.name)) for f in dataclasses.fields(obj)}  # type: ignore[arg-type]
+
+
+@dataclass(frozen=True)
+class Rattle:
+    """RATTLE (module ``rattle``): steps of ``courant`` (0, 1] times the CFL limit
+    h_k / sqrt(T_k / mu), no link turning by more than ``max_turn`` (0, 1] rad a step,
+    landing on the frames. Second order, symplectic, time-reversible, exact link lengths."""
+
+    name: ClassVar[str] = "rattle"
+    courant: float = DEFAULT_COURANT
+    max_turn: float = DEFAULT_MAX_TURN
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "courant", check_courant(self.courant))
+        object.__setattr__(self, "max_turn", check_max_turn(self.max_turn))
+
+    def settings(self) -> dict[str, float]:
+        return _settings(self)
+
+    def run(self, chain: Chain, tow: TowMotion, theta0: FloatArray, omega0: FloatArray,
+            t0: float, t1: float, frames: FloatArray, max_step: float,
+            progress: Progress) -> tuple[FloatArray, RunStats]:
+        tw0 = tow_array(tow, t0)
+        geo = Geometry(chain.links, chain._inv_mass, chain.mu)
+        state = _rattle_state(chain, theta0, omega0, tw0)
+        dt0 = min(cfl_step(geo, state, self.courant, self.max_turn), max_step)
+        span = float(frames[-1]) - t0
+        if span > 0 and dt0 * MAX_RATTLE_STEPS < span:
+            raise ParameterError(
+                f"RATTLE's first step, {dt0:.3g}, would need more than {MAX_RATTLE_STEPS:.0e} "
+                f"steps for the {span:.3g} to go: the chain's waves (or its fastest link) are "
+                "too fast for this chain; use fewer links, a smaller grading, or the dop853 "
+                "integrator"
+            )
+
+        def tow_checked(t: float) -> FloatArray:
+            return tow_array(tow, t)
+
+        try:
+            res = integrate(geo, tow_checked, state, frames, t0, courant=self.courant,
+                            max_turn=self.max_turn, max_step=max_step, progress=progress)
+        except StepFailed as e:
+            raise SimulationFailed(
+                f"RATTLE could not take a step: {e}; lower courant (now {self.courant!r}) or "
+                f"max_turn (now {self.max_turn!r}), or use the dop853 integrator",
+                math.nan) from None
+        if not (np.all(np.isfinite(res.x)) and np.all(np.isfinite(res.vx))):
+            raise SimulationFailed("the chain's state became non-finite", math.nan)
+        theta = np.unwrap(np.arctan2(np.diff(res.y, axis=-1), np.diff(res.x, axis=-1)),
+                          axis=-1)
+        # link 0's angle as followed through every step (from theta0[0]), the others
+        # relative to it
+        theta += (theta0[0] - math.atan2(math.sin(theta0[0]), math.cos(theta0[0]))
+                  + res.angle - theta[:, 0])[:, None]
+        c, s = np.cos(theta), np.sin(theta)
+        omega = (c * np.diff(res.vy, axis=-1) - s * np.diff(res.vx, axis=-1)) / chain.links
+        tows = np.array([tow_array(tow, float(t)) for t in frames])
+        m_tow = float(chain.node_mass[-1])
+        own = 0.5 * m_tow * (np.sum(tows[:, 1] ** 2, axis=-1) - float(tw0[1] @ tw0[1]))
+        states = np.concatenate([theta, omega, (res.work + own)[:, None]], axis=-1)
+        v, tm, i = res.min_tension
+        low = (v, tm, float(chain.s_link[i]))
+        return states, RunStats(low, res.tip_max, res.nsolves, res.nsteps, res.wall_time,
+                                res.cpu_time)
+
+
+def _rattle_state(chain: Chain, theta0: FloatArray, omega0: FloatArray,
+                  tw0: FloatArray) -> State:
+    """RATTLE's node state (positions, velocities, both multipliers) from link angles."""
+    x, y = chain.positions(theta0, tw0[0])
+    vx, vy = chain.velocities(theta0, omega0, tw0[1])
+    tension = chain.tensions(theta0, omega0, tw0[2])
+    return State(x + 1j * y, vx + 1j * vy, tension.copy(), tension.copy())
+
+
+def check_tolerances(rtol: float, atol: float) -> tuple[float, float]:
+    """Both tolerances positive and finite, rtol at least scipy's floor (100 eps)."""
+    rtol, atol = positive("rtol", rtol), positive("atol", atol)
+    floor = 100 * np.finfo(np.float64).eps  # scipy's RK solvers raise rtol to this anyway
+    if rtol < floor:
+        raise ParameterError(f"rtol must be at least 100*eps = {floor!r}, got {rtol!r}")
+    return rtol, atol
+
+
+@dataclass(frozen=True)
+class DOP853:
+    """scipy's DOP853 on (theta, omega, W), tolerances ``rtol`` (>= 100 eps) and ``atol``
+    on every state, one tension solve per right-hand side (``chain.chain_rhs``)."""
+
+    name: ClassVar[str] = "dop853"
+    rtol: float = DEFAULT_RTOL
+    atol: float = DEFAULT_ATOL
+
+    def __post_init__(self) -> None:
+        rtol, atol = check_tolerances(self.rtol, self.atol)
+        object.__setattr__(self, "rtol", rtol)
+        object.__setattr__(self, "atol", atol)
+
+    def settings(self) -> dict[str, float]:
+        return _settings(self)
+
+    def run(self, chain: Chain, tow: TowMotion, theta0: FloatArray, omega0: FloatArray,
+            t0: float, t1: float, frames: FloatArray, max_step: float,
+            progress: Progress) -> tuple[FloatArray, RunStats]:
+        """The loop ``solve_ivp(method="DOP853", t_eval=...)`` runs, written out to report
+        progress, count steps, track the least tension at every step and stop at the
+        first non-finite state."""
+        solver = self._solver(chain, tow, theta0, omega0, t0, t1, max_step)
+        y0 = solver.y.copy()
+        states = np.empty((frames.size, 2 * chain.n + 1))
+        k = 0
+        while k < frames.size and frames[k] == t0:
+            states[k] = y0
+            k += 1
+        low = _least_tension(chain, tow, t0, y0, (math.inf, t0, 0.0))
+        tip = _tip(chain, tow, t0, y0, (-1.0, t0, math.nan, math.nan))
+        start, cpu = time.perf_counter(), time.process_time()
+        nsteps = 0
+        while solver.status == "running":
+            _dop853_step(solver)
+            nsteps += 1
+            low = _least_tension(chain, tow, solver.t, solver.y, low)
+            tip = _tip(chain, tow, solver.t, solver.y, tip)
+            j = k
+            while j < frames.size and frames[j] <= solver.t:
+                j += 1
+            if j > k:
+                dense = solver.dense_output()
+                for i in range(k, j):
+                    states[i] = dense(frames[i])
+                k = j
+            if progress is not None:
+                progress(solver.t)
+        return states, RunStats(low, tip, int(solver.nfev), nsteps,
+                                time.perf_counter() - start, time.process_time() - cpu)
+
+    def _solver(self, chain: Chain, tow: TowMotion, theta0: FloatArray, omega0: FloatArray,
+                t0: float, t1: float, max_step: float) -> ScipyDOP853:
+        y0 = np.concatenate([theta0, omega0, [0.0]])
+        # DOP853's own first step (Hairer's estimate from |y| and |f|) ignores how fast the
+        # links turn: after a kinked start is projected, the link beside the kink spins at
+        # |omega| ~ 1/h (842 at N = 3200), and that first trial step turned it by 2.7 rad
+        # and overflowed. Start instead with a step that turns no link by more than
+        # FIRST_TURN rad; the controller grows it by up to 10x per step.
+        w_max = float(np.max(np.abs(omega0)))
+        first_step = min(FIRST_TURN / w_max, t1 - t0, max_step) if w_max > 0 else None
+        # imported here: scipy.integrate takes 0.7 s to import (scipy.special, sparse,
+        # optimize), a third of a RATTLE run's start-up, and only this integrator uses it
+        from scipy.integrate import DOP853 as ScipyDOP853
+
+        return ScipyDOP853(chain_rhs(chain, tow), t0, y0, t1, rtol=self.rtol, atol=self.atol,
+                           max_step=max_step, first_step=first_step)
+
+
+def _dop853_step(solver: ScipyDOP853) -> None:
+    """One accepted DOP853 step, or SimulationFailed."""
+    t_old = solver.t
+    # A trial step too long for the chain's fastest mode can still overflow (the
+    # right-hand side tolerates it, see chain_rhs); scipy's error estimate of such a
+    # step is then NaN, which numpy would report as "invalid value encountered in dot"
+    # before DOP853 rejects the step and shrinks it. Accepted states are checked below.
+    with np.errstate(over="ignore", invalid="ignore"):
+        message = solver.step()
+    if solver.status == "failed":
+        raise SimulationFailed(f"the integrator stopped at t = {solver.t!r}: {message}",
+                               solver.t)
+    if not np.all(np.isfinite(solver.y)):
+        raise SimulationFailed(f"the chain's state became non-finite at t = {solver.t!r}",
+                               solver.t)
+    if solver.t == t_old:  # pragma: no cover - DOP853 reports this as "failed"
+        raise SimulationFailed(f"no progress at t = {solver.t!r}", solver.t)
+
+
+def _tip(chain: Chain, tow: TowMotion, t: float, y: FloatArray,
+         best: tuple[float, float, float, float]) -> tuple[float, float, float, float]:
+    """(speed, t, x, y) of the free node if it is faster now than ``best``, else best:
+    v_0 = v_N - sum_i h_i omega_i n_i, x_0 = x_N - sum_i h_i e_i."""
+    n, hk = chain.n, chain._hk  # type: ignore[attr-defined]
+    th, om = y[:n], y[n:2 * n]
+    tw = tow_array(tow, t)
+    c, s = np.cos(th), np.sin(th)
+    vx = tw[1, 0] + float(np.sum(hk * om * s))
+    vy = tw[1, 1] - float(np.sum(hk * om * c))
+    v = math.hypot(vx, vy)
+    if v <= best[0]:
+        return best
+    return v, t, float(tw[0, 0] - np.sum(hk * c)), float(tw[0, 1] - np.sum(hk * s))
+
+
+def _least_tension(chain: Chain, tow: TowMotion, t: float, y: FloatArray,
+                   low: tuple[float, float, float]) -> tuple[float, float, float]:
+    n = chain.n
+    tension = chain.tensions(y[:n], y[n:2 * n], tow_array(tow, t)[2])
+    i = int(np.argmin(tension))
+    if tension[i] < low[0]:
+        return float(tension[i]), t, float(chain.s_link[i])
+    return low
+
+
+#: Every integrator by name: adding one is its class and one line here.
+INTEGRATORS: dict[str, type[Integrator]] = {
+    Rattle.name: Rattle,
+    DOP853.name: DOP853,
+}
+DEFAULT_INTEGRATOR: Integrator = Rattle()
+
+
+def owner(setting: str) -> str | None:
+    """The name of the integrator that has ``setting`` (None if none has)."""
+    return next((name for name, cls in INTEGRATORS.items()
+                 if setting in {f.name for f in dataclasses.fields(cls)}),  # type: ignore[arg-type]
+                None)
+
+
+def integrator_named(name: str, **settings: float) -> Integrator:
+    """The integrator ``name`` with ``settings`` (the others at their defaults), or
+    ParameterError for an unknown name or a setting of another integrator."""
+    if name not in INTEGRATORS:
+        raise ParameterError(f"integrator must be one of {tuple(INTEGRATORS)}, got {name!r}")
+    cls = INTEGRATORS[name]
+    own = {f.name for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
+    for k in settings:
+        if k not in own:
+            other = owner(k)
+            where = f"a setting of {other}" if other else "no integrator's setting"
+            raise ParameterError(f"{k} is {where}, not of {name}")
+    return cls(**settings)
+
+
+def described(integrator: Integrator) -> dict[str, Any]:
+    """``{"integrator": name, **settings}``: what files, tables and JSON record of it."""
+    return {"integrator": integrator.name, **integrator.settings()}
+
+
+def recorded(values: Mapping[str, Any]) -> Integrator:
+    """The integrator a file's attributes (or a summary) describe (``described``): its
+    name and those of its settings present. A file written before the settings were
+    recorded gives the defaults for the ones it lacks (rattle's courant and max_turn,
+    which no command could change then); another integrator's settings (rtol and atol,
+    which such files held under rattle too) are ignored."""
+    name = str(values.get("integrator", DEFAULT_INTEGRATOR.name))
+    if name not in INTEGRATORS:
+        raise ParameterError(f"integrator must be one of {tuple(INTEGRATORS)}, got {name!r}")
+    own = [f.name for f in dataclasses.fields(INTEGRATORS[name])]  # type: ignore[arg-type]
+    return integrator_named(name, **{k: float(values[k]) for k in own if k in values})
+
+
+def as_integrator(integrator: Integrator | str) -> Integrator:
+    """An integrator object, or a registered name for that integrator's defaults."""
+    if isinstance(integrator, str):
+        return integrator_named(integrator)
+    if not (callable(getattr(integrator, "run", None))
+            and callable(getattr(integrator, "settings", None))):
+        raise ParameterError(f"integrator must be one of {tuple(INTEGRATORS)} or an object "
+                             f"like stringsplice.integrators.Rattle(), got {integrator!r}")
+    return integrator
+
+
+@dataclass(frozen=True)
+class ChainRun:
+    """The chain's motion at the frame times.
+
+    Attributes
+    ----------
+    chain : the discretization.
+    t : frame times (nt,).
+    theta, omega : link angles and rates (nt, N).
+    x, y, vx, vy : node positions and velocities (nt, N+1), node 0 the free end.
+    tension : link tensions (nt, N), at arc lengths ``chain.s_link``.
+    kinetic : kinetic energy (nt,); work : work done by the tow since t[0] (nt,).
+    min_tension, min_tension_time, min_tension_s : the least tension over every accepted
+        step and frame, and where it occurred (compression if negative).
+    nsolves, nsteps : tridiagonal solves in the steps (DOP853: one per right-hand side),
+        and accepted steps.
+    wall_time : seconds spent integrating.
+    integrator : the integrator that ran, with its settings (``Rattle``, ``DOP853``).
+    cpu_time : the process's CPU seconds spent integrating (robust to other jobs' load).
+    tip_max_speed, tip_max_time, tip_max_x, tip_max_y : the free end's greatest speed over
+        every accepted step and frame, when and where (the whip's crack).
+    """
+
+    chain: Chain
+    t: FloatArray
+    theta: FloatArray
+    omega: FloatArray
+    x: FloatArray
+    y: FloatArray
+    vx: FloatArray
+    vy: FloatArray
+    tension: FloatArray
+    kinetic: FloatArray
+    work: FloatArray
+    min_tension: float
+    min_tension_time: float
+    min_tension_s: float
+    nsolves: int
+    nsteps: int
+    wall_time: float
+    integrator: Integrator
+    cpu_time: float = math.nan
+    tip_max_speed: float = math.nan
+    tip_max_time: float = math.nan
+    tip_max_x: float = math.nan
+    tip_max_y: float = math.nan
+
+    @property
+    def energy_residual(self) -> FloatArray:
+        """KE(t) - KE(t0) - W(t) (nt,): zero for an exact integration."""
+        return self.kinetic - self.kinetic[0] - self.work
+
+    @property
+    def relative_energy_residual(self) -> float:
+        """max |KE(t) - KE(t0) - W(t)| / max KE over the frames: the energy balance as a
+        fraction of the chain's kinetic energy (0 for a chain that never moves)."""
+        res = float(np.max(np.abs(self.energy_residual)))
+        scale = float(np.max(self.kinetic))
+        if res == 0.0:
+            return 0.0
+        return res / scale if scale > 0 else math.inf
+
+    @property
+    def free_end_acceleration(self) -> FloatArray:
+        """The free node's acceleration a_0 = T_0 e_0 / m_0 at each frame, (nt, 2)."""
+        a = self.tension[:, 0] / self.chain.node_mass[0]
+        return np.stack([a * np.cos(self.theta[:, 0]), a * np.sin(self.theta[:, 0])], axis=-1)
+
+    @property
+    def link_lengths(self) -> FloatArray:
+        """|x_{k+1} - x_k| at every frame (nt, N): h to rounding."""
+        return np.hypot(np.diff(self.x, axis=-1), np.diff(self.y, axis=-1))
+
+
+def _check_state(chain: Chain, theta0: ArrayLike, omega0: ArrayLike, t0: float, t1: float,
+                 t_eval: ArrayLike | None) -> tuple[float, float, FloatArray, FloatArray,
+                                                    FloatArray]:
+    """(t0, t1, theta0, omega0, frames) as checked copies (never alias the caller's)."""
+    t0, t1 = float(t0), float(t1)
+    if not (math.isfinite(t0) and math.isfinite(t1)) or t1 <= t0:
+        raise DomainError(f"need finite t0 < t1, got t0 = {t0!r}, t1 = {t1!r}")
+    n = chain.n
+    th0 = np.array(theta0, dtype=np.float64).reshape(-1)
+    om0 = np.array(omega0, dtype=np.float64).reshape(-1)
+    if th0.shape != (n,) or om0.shape != (n,):
+        raise ParameterError(f"theta0 and omega0 must have shape ({n},)")
+    if not (np.all(np.isfinite(th0)) and np.all(np.isfinite(om0))):
+        raise ParameterError("theta0 and omega0 must be finite")
+    frames = evenly_spaced(t0, t1, 101) if t_eval is None else np.array(t_eval, dtype=np.float64)
+    if frames.ndim != 1 or frames.size == 0 or np.any(np.diff(frames) <= 0) or not (
+        t0 <= frames[0] and frames[-1] <= t1
+    ):
+        raise ParameterError("t_eval must be increasing times inside [t0, t1]")
+    return t0, t1, th0, om0, frames
+
+
+def run_chain(
+    chain: Chain,
+    tow: TowMotion,
+    theta0: ArrayLike,
+    omega0: ArrayLike,
+    t0: float,
+    t1: float,
+    *,
+    t_eval: ArrayLike | None = None,
+    integrator: Integrator | str = DEFAULT_INTEGRATOR,
+    max_step: float = math.inf,
+    progress: Progress = None,
+) -> ChainRun:
+    """Integrate the chain from the state (theta0, omega0) at t0 to t1.
+
+    Parameters
+    ----------
+    tow : the towed end's motion, t -> (3, 2) array (position, velocity, acceleration).
+    theta0, omega0 : initial link angles and rates, (N,) each (see ``Chain.project``).
+    t_eval : frame times in [t0, t1], increasing; default 101 evenly spaced.
+    integrator : ``Rattle()`` (default) or ``DOP853()``, with their settings (or the name
+        of one, for its defaults); the run keeps it.
+    max_step : the longest step it may take.
+    progress : called with the simulated time after every accepted step.
+    """
+    t0, t1, th0, om0, frames = _check_state(chain, theta0, omega0, t0, t1, t_eval)
+    integrator = as_integrator(integrator)
+    if not float(max_step) > 0:
+        raise ParameterError(f"max_step must be positive, got {max_step!r}")
+    states, stats = integrator.run(chain, tow, th0, om0, t0, t1, frames, max_step, progress)
+    return _chain_run(chain, tow, frames, states, stats, integrator)
+
+
+def _chain_run(chain: Chain, tow: TowMotion, frames: FloatArray, states: FloatArray,
+               stats: RunStats, integrator: Integrator) -> ChainRun:
+    """The ChainRun of states (nt, 2N+1) = (theta, omega, W) at the frames."""
+    n = chain.n
+    theta, omega, work = states[:, :n], states[:, n:2 * n], states[:, 2 * n]
+    tows = np.array([tow_array(tow, float(t)) for t in frames])
+    x, y = chain.positions(theta, tows[:, 0])
+    vx, vy = chain.velocities(theta, omega, tows[:, 1])
+    tension = np.array([chain.tensions(theta[i], omega[i], tows[i, 2])
+                        for i in range(frames.size)])
+    tmin, tmin_t, tmin_s = stats.min_tension
+    fi, li = (int(v) for v in np.unravel_index(int(np.argmin(tension)), tension.shape))
+    if tension[fi, li] < tmin:
+        tmin, tmin_t, tmin_s = float(tension[fi, li]), float(frames[fi]), float(chain.s_link[li])
+    return ChainRun(
+        chain=chain, t=frames, theta=theta.copy(), omega=omega.copy(), x=x, y=y, vx=vx, vy=vy,
+        tension=tension, kinetic=chain.kinetic_energy(vx, vy), work=work.copy(),
+        min_tension=tmin, min_tension_time=tmin_t, min_tension_s=tmin_s,
+        nsolves=stats.nsolves, nsteps=stats.nsteps, wall_time=stats.wall_time,
+        integrator=integrator, cpu_time=stats.cpu_time, tip_max_speed=stats.tip_max[0],
+        tip_max_time=stats.tip_max[1], tip_max_x=stats.tip_max[2], tip_max_y=stats.tip_max[3],
+    )
