@@ -77,9 +77,10 @@ def check_scales(ctx: click.Context, scales: Mapping[str, float]) -> None:
                 param_hint=where(ctx, name))
 
 
-def integrator_of(ctx: click.Context, values: Mapping[str, Any], sweep: bool = False) -> Any:
-    """The library's integrator object for --integrator and its settings, each setting
-    checked with its option named (the tolerances' bounds before anything is imported)."""
+def check_settings(ctx: click.Context, values: Mapping[str, Any],
+                   sweep: bool = False) -> dict[str, float]:
+    """--integrator's own settings by name, another integrator's refused and the
+    tolerances' bounds checked (pure Python: before numpy is imported)."""
     name = str(values["integrator"])
     refuse_foreign(ctx, name, sweep)
     settings = {k: float(values[_param(k, sweep)]) for k in INTEGRATOR_SETTINGS[name]}
@@ -88,9 +89,17 @@ def integrator_of(ctx: click.Context, values: Mapping[str, Any], sweep: bool = F
             raise click.BadParameter(
                 f"{v:.3g} is outside [{TOLERANCE_BOUNDS[k][1]}, {TOL_MAX:g}] (below, the "
                 "integrator's steps shrink without end)", param_hint=where(ctx, _param(k, sweep)))
+    return settings
+
+
+def integrator_of(ctx: click.Context, values: Mapping[str, Any], sweep: bool = False) -> Any:
+    """The library's integrator object for --integrator and its settings, each setting
+    checked with its option named."""
+    settings = check_settings(ctx, values, sweep)
     from stringsplice.errors import ParameterError
     from stringsplice.integrators import integrator_named
 
+    name = str(values["integrator"])
     for k, v in settings.items():
         try:
             integrator_named(name, **{k: v})
@@ -103,6 +112,7 @@ def simulate_options(ctx: click.Context, values: Mapping[str, Any], frames: int,
                      sweep: bool = False, times: Any = None) -> Any:
     """``stringsplice.simulate.SimulateOptions`` from the chain's options (``values``: the
     command's parameters by name), every one checked with its option named."""
+    check_settings(ctx, values, sweep)
     from stringsplice.chain import check_grading
     from stringsplice.errors import ParameterError
     from stringsplice.simulate import SimulateOptions

@@ -162,3 +162,24 @@ def test_old_files_still_read_and_give_their_integrator(tmp_path: Path) -> None:
     assert recorded_integrator({"integrator": "dop853", "rtol": 1e-6, "atol": 1e-7}) == \
         DOP853(1e-6, 1e-7)
     assert strict_json(invoke("compare", path, "--json").stdout)["kink"] == 0.0
+
+
+def test_refusals_import_nothing_heavy(tmp_path: Path) -> None:
+    """The chain options' refusals are pure Python, before numpy (as simulate's bounds
+    were): quick, whatever the load."""
+    import subprocess
+    import sys
+
+    cases = [["simulate", "--kink", "0", "--rtol", "1e-3"],
+             ["simulate", "--kink", "0", "--integrator", "dop853", "--rtol", "1e-300"],
+             ["sweep", "--simulate", "--num", "2", "--n", "1000000"],
+             ["sweep", "--simulate", "--num", "2", "--integrator", "dop853", "--sim-rtol",
+              "1e-300"]]
+    code = ("import sys\nfrom click.testing import CliRunner\n"
+            "from stringsplice.cli.main import cli\n"
+            f"codes = [CliRunner().invoke(cli, a).exit_code for a in {cases!r}]\n"
+            "print(codes, [m for m in ('numpy', 'scipy', 'numba', 'h5py') "
+            "if m in sys.modules])\n")
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=60)
+    assert out.stdout.strip() == "[2, 2, 2, 2] []", out.stderr
