@@ -190,7 +190,10 @@ def compute(ctx: click.Context, a: SolveArgs) -> Any:
     kink: Any = a.kink
     exact: dict[str, str] | None = None
     if a.high:
-        kink = a.kink.decimal(a.digits)  # all the digits the user wrote, not float64's
+        # the text as written ("4/9"), which the engine reads at its working precision:
+        # all the digits the user wrote, not float64's (a decimal expansion of it at
+        # --digits 990 was longer than numerals.MAX_LENGTH and refused as no number)
+        kink = written(a.kink)
         # the parameters as written too ("16/9", not its float64), for T and P
         exact = {n: written(getattr(a, n)) for n in PARAMETERS}
     try:

@@ -12,7 +12,7 @@ from typing import Any
 
 import click
 
-from .config import where
+from .config import given, where
 from .output import command_line, dumps, format_value, table
 
 #: The values printed, in order (names and units from stringsplice.io.names).
@@ -31,7 +31,41 @@ def build(ctx: click.Context, a: Any) -> Any:
     c2 = 1.0 if a.c2 is None else float(a.c2)
     phi_b = 0.0 if a.phi_b is None else float(a.phi_b)
     params = StringParams(mu=a.mu, length=a.length)
-    return StraightSplice(c2=c2, phi_b=phi_b, kink=float(a.kink), params=params)
+    from stringsplice.errors import ParameterError
+
+    try:
+        return StraightSplice(c2=c2, phi_b=phi_b, kink=float(a.kink), params=params)
+    except ParameterError as e:
+        raise extreme(ctx, a, ("c2", "mu", "length"), str(e)) from None
+
+
+def extreme(ctx: click.Context, a: Any, names: tuple[str, ...], why: str) -> click.UsageError:
+    """The one-line usage error for values float64 cannot take, naming those given."""
+    def shown(v: Any) -> str:
+        if isinstance(v, tuple):  # --times
+            return ",".join(format(x, "g") for x in v)
+        return str(getattr(v, "text", v))
+
+    named = [f"{where(ctx, n)} = {shown(getattr(a, n))}" for n in names if given(ctx, n)]
+    return click.UsageError(f"{', '.join(named) or 'the defaults'}: too extreme: {why}")
+
+
+def check_finite(ctx: click.Context, m: Any, a: Any, t: Any) -> None:
+    """Refuse, before writing, instants whose fields float64 cannot hold: the largest
+    values are at s = L and the smallest |t| (sigma ~ s |t|^(-3/2), a ~ |t|^(-3/2),
+    v ~ |t|^(-1/2)), finite in the model but beyond float64 for tiny |t| or extreme c2."""
+    import numpy as np
+
+    tmin = float(np.min(np.abs(t)))
+    with np.errstate(all="ignore"):
+        f = m.evaluate(np.array([m.params.length]), np.array([tmin]),
+                       tuple(n for n in a.fields if n != "splice"))
+    bad = sorted(n for n, v in f.items() if not np.all(np.isfinite(v)))
+    if bad:
+        when = "times" if a.times is not None else "frames"
+        raise extreme(ctx, a, (when, "c2", "mu", "length"),
+                      f"{', '.join(bad)} at s = L, |t| = {tmin:.3g} would not fit "
+                      "float64 (the motion is singular at t = 0)")
 
 
 def emit_straight(ctx: click.Context, a: Any) -> None:
@@ -43,6 +77,7 @@ def emit_straight(ctx: click.Context, a: Any) -> None:
     }
     if a.output is not None:
         t = instants(ctx, m, a)
+        check_finite(ctx, m, a, t)
         _write(m, a, t)
         values.update(output=a.output, points=a.points, fields=list(a.fields),
                       frames=int(t.size))

@@ -35,13 +35,6 @@ class Numeral(float):
         self.text = text
         return self
 
-    def decimal(self, digits: int) -> str:
-        """The number as a decimal string good to about ``digits`` + 10 digits: a written
-        decimal as it is, an expression (4/9, pi/2 - 1) evaluated at that precision."""
-        from stringsplice.numerals import decimal
-
-        return decimal(self.text, digits)
-
 
 def written(value: float) -> str:
     """A number as the user wrote it (a Numeral's text), else its repr."""

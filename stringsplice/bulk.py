@@ -68,16 +68,20 @@ def stress(s: ArrayLike, params: StringParams) -> FloatArray:
     return params.stress_coefficient * np.sqrt(np.asarray(s, dtype=np.float64))
 
 
-def curvature(s: ArrayLike, t: ArrayLike, w: ArrayLike) -> FloatArray:
+def curvature(s: ArrayLike, t: ArrayLike, w: ArrayLike, length: float = 1.0) -> FloatArray:
     """kappa^b = (t/w)/(2 s); 0 where t = 0; +-inf where w = 0 with t != 0 (s = s_c).
 
-    t/w = tan(theta) is formed first, so nothing underflows for tiny t and s.
+    t/w = tan(theta) is formed first, so nothing underflows for tiny t and s. kappa L =
+    (t/w)/(2 s/L) is formed next, its overflow ignored (beside the singularity, a tiny kink:
+    inf, as at it); the division by L that follows overflows only when the string's scale
+    1/L does not fit float64, and that overflow is the caller's to see (the CLI refuses it).
     """
     s, t, w = np.broadcast_arrays(*(np.asarray(v, dtype=np.float64) for v in (s, t, w)))
     out = np.where(t == 0, 0.0, np.copysign(np.inf, t))
     ok = (w > 0) & (s > 0) & (t != 0)
-    with np.errstate(over="ignore"):  # beside the singularity (a tiny kink): inf, as at it
-        out[ok] = (t[ok] / w[ok]) / (2 * s[ok])
+    with np.errstate(over="ignore"):
+        scaled = (t[ok] / w[ok]) / (2 * (s[ok] / length))
+    out[ok] = scaled / length
     return out
 
 

@@ -75,6 +75,12 @@ def check_kink_value(kink: float) -> float:
     return float(kink)
 
 
+class NumeralError(ValueError, StringspliceError):
+    """Text that stringsplice.numerals cannot read as a finite number: bad syntax, a
+    division by zero, nesting deeper than its bound, or a value (or a part of one) beyond
+    the magnitude it evaluates. The message is one line and quotes the text (cut)."""
+
+
 class ParameterError(ValueError, StringspliceError):
     """A physical parameter (mu, mu_tilde, length, ...) that is not positive and finite."""
 

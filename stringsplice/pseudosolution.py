@@ -36,7 +36,7 @@ BULK_FIELDS: tuple[tuple[tuple[str, ...], Callable[..., tuple[Any, ...]]], ...] 
     (("x", "y"), lambda s, t, w, phi, p: bulk.position(s, phi)),
     (("phi",), lambda s, t, w, phi, p: (phi,)),
     (("sigma",), lambda s, t, w, phi, p: (bulk.stress(s, p),)),
-    (("kappa",), lambda s, t, w, phi, p: (bulk.curvature(s, t, w),)),
+    (("kappa",), lambda s, t, w, phi, p: (bulk.curvature(s, t, w, p.length),)),
     (("vx", "vy"), lambda s, t, w, phi, p: bulk.velocity(s, phi, p)),
     (("ax", "ay"), lambda s, t, w, phi, p: bulk.acceleration(s, phi, w, p)),
 )

@@ -63,6 +63,13 @@ mu_tilde=1.7777777777777777, length=1.0))
             raise ParameterError(f"c2 must be positive, got {c2!r}")
         self.c2, self.phi_b, self.kink = float(c2), float(phi_b), float(kink)
         self._k = self.c2 / self.params.mu  # s_m = k |t|^(1/2)
+        # T = (L/k)^2 in logarithms first: a float ** 2 beyond float64 raises OverflowError
+        log_t = 2 * (math.log(self.params.length) - math.log(self.c2) + math.log(self.params.mu))
+        if not (math.isfinite(self._k) and self._k > 0 and -708 < log_t < 709):
+            raise ParameterError(
+                f"the window T = (mu L / c2)^2 = 10^{log_t / math.log(10):.4g} (c2 = {self.c2!r}, mu = "
+                f"{self.params.mu!r}, L = {self.params.length!r}) is not a positive finite "
+                "float64")
 
     def __repr__(self) -> str:
         return (f"StraightSplice(c2={self.c2!r}, phi_b={self.phi_b!r}, kink={self.kink!r}, "
@@ -119,9 +126,13 @@ mu_tilde=1.7777777777777777, length=1.0))
             sigma = 0.25 * self.c2 * (s / at) / np.sqrt(at)
             acc = 0.25 * self.c2 / at / np.sqrt(at) / self.params.mu
         vel = -self.splice_speed(t)  # dD/dt
+        # inf * 0 would be NaN: a zero direction component stays zero (as bulk.acceleration)
+        ax, ay = np.zeros(np.broadcast(acc, ex).shape), np.zeros(np.broadcast(acc, ey).shape)
+        np.multiply(acc, ex, out=ax, where=ex != 0)
+        np.multiply(acc, ey, out=ay, where=ey != 0)
         vals = {
             "x": (s - sm) * ex, "y": (s - sm) * ey, "phi": phi,
             "sigma": sigma, "kappa": np.zeros(s.shape),
-            "vx": vel * ex, "vy": vel * ey, "ax": acc * ex, "ay": acc * ey,
+            "vx": vel * ex, "vy": vel * ey, "ax": ax, "ay": ay,
         }
         return {n: np.asarray(vals[n], dtype=np.float64) for n in names}
