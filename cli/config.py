@@ -71,7 +71,7 @@ def _toml_type_ok(param: click.Parameter, value: Any) -> bool:
         return isinstance(value, (int, float, str))
     if isinstance(t, (click.IntRange, click.types.IntParamType)):
         return isinstance(value, int)
-    if isinstance(t, click.Choice):
+    if isinstance(t, (click.Choice, click.types.StringParamType, click.Path)):
         return isinstance(value, str)
     if isinstance(t, FieldList):
         return isinstance(value, (str, list))
@@ -94,6 +94,8 @@ def _type_name(param: click.Parameter) -> str:
         return "a list of field names"
     if isinstance(t, TimeList):
         return "a list of times, fractions of the half window (e.g. [-1, -0.5, 0.2])"
+    if isinstance(t, (click.types.StringParamType, click.Path)):
+        return "a string (in quotes)"
     return t.name
 
 
@@ -132,6 +134,7 @@ def load_toml(path: str) -> dict[str, Any]:
 
     try:
         text = _config_bytes(path).decode("utf-8")
+        text = text.removeprefix("\ufeff")  # a BOM (some editors write one): not TOML's
         return tomllib.loads(text)
     except OSError as e:
         raise click.UsageError(f"config {path}: {e.strerror}") from None

@@ -130,13 +130,15 @@ class Progress:
             click.echo(f"sweep: resuming, {resumed} of {total} kinks already done", err=True)
 
     def __call__(self, result: Any) -> None:
+        from stringsplice.errors import plain
+
         self.done += 1
         head = f"sweep: {self.done}/{self.total} kinks, {time.perf_counter() - self.start:.1f} s"
         if hasattr(result, "error"):
-            click.echo(f"{head}; error: kink {result.kink!r} (index {result.index}): "
+            click.echo(f"{head}; error: kink {plain(result.kink)} (index {result.index}): "
                        f"{result.error}", err=True)
         else:
-            click.echo(f"{head}; kink {result.kink!r}: deviation at t = 0 "
+            click.echo(f"{head}; kink {plain(result.kink)}: deviation at t = 0 "
                        f"{result.deviation_at_zero:.4g}, max {result.max_deviation:.4g}, "
                        f"free-end acceleration error {result.free_end_acceleration_error:.4g}"
                        f" (E = {result.E:.4g})", err=True)
@@ -246,8 +248,10 @@ def write_file(output: str, table: list[dict[str, Any]], kinks: Any, attrs: dict
 
 def summary_line(header: dict[str, Any]) -> str:
     """One line: the grid, E's minimum, and where the true errors are least."""
+    from stringsplice.errors import plain
+
     g, m = header["grid"], header["minimum"]
-    parts = [f"{g['num']} kinks from {g['from']!r} to {g['to']!r}; E is least, "
+    parts = [f"{g['num']} kinks from {plain(g['from'])} to {plain(g['to'])}; E is least, "
              f"{m['E']:.6g}, at kink {m['kink']:.6g}"]
     parts += [f"{name} is least, {v['value']:.4g}, at grid kink {v['kink']:.6g}"
               for name, v in header["least"].items()]

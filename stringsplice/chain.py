@@ -76,7 +76,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg.lapack import dptsv
 
-from .errors import DomainError, ParameterError, StringspliceError
+from .errors import DomainError, ParameterError, StringspliceError, plain
 from .model import evenly_spaced
 from .params import positive
 from .rattle import (
@@ -133,11 +133,11 @@ def check_grading(grading: object) -> float:
     try:
         g = float(grading)  # type: ignore[arg-type]
     except (TypeError, ValueError):
-        raise ParameterError(f"grading must be a number in [0, 1], got {grading!r}") from None
+        raise ParameterError(f"grading must be a number in [0, 1], got {plain(grading)}") from None
     if isinstance(grading, bool) or not 0.0 <= g <= 1.0:
         raise ParameterError(
             f"grading must be in [0, 1] (0: uniform links; g: links ~ sqrt(s) for s < g L), "
-            f"got {grading!r}"
+            f"got {plain(grading)}"
         )
     return g
 
@@ -184,7 +184,7 @@ class Chain:
 
     def __post_init__(self) -> None:
         if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)) or self.n < 2:
-            raise ParameterError(f"the chain needs at least 2 links, got n = {self.n!r}")
+            raise ParameterError(f"the chain needs at least 2 links, got n = {plain(self.n)}")
         object.__setattr__(self, "n", int(self.n))
         object.__setattr__(self, "mu", positive("mu", self.mu))
         object.__setattr__(self, "length", positive("length", self.length))
@@ -197,8 +197,8 @@ class Chain:
         if g > 0 and self.n * 2 * g / (1 + g) < MIN_GRADED_LINKS:
             need = math.ceil(MIN_GRADED_LINKS * (1 + g) / (2 * g))
             raise ParameterError(
-                f"a chain of {self.n} links is too short for grading {g!r}: its graded zone "
-                f"s < {g!r} L would hold fewer than {MIN_GRADED_LINKS} links; use n >= {need} "
+                f"a chain of {self.n} links is too short for grading {plain(g)}: its graded zone "
+                f"s < {plain(g)} L would hold fewer than {MIN_GRADED_LINKS} links; use n >= {need} "
                 "or a larger grading (0 for a uniform chain)"
             )
         s = graded_nodes(self.n, self.length, g)
@@ -470,7 +470,7 @@ def _tow_array(tow: TowMotion, t: float) -> FloatArray:
             f"(position, velocity, acceleration), got shape {arr.shape}"
         )
     if not np.isfinite(arr).all():
-        raise SimulationFailed(f"the towed end's motion is not finite at t = {t!r}", t)
+        raise SimulationFailed(f"the towed end's motion is not finite at t = {plain(t)}", t)
     return arr
 
 
@@ -479,7 +479,7 @@ def check_tolerances(rtol: float, atol: float) -> tuple[float, float]:
     rtol, atol = positive("rtol", rtol), positive("atol", atol)
     floor = 100 * np.finfo(np.float64).eps  # scipy's RK solvers raise rtol to this anyway
     if rtol < floor:
-        raise ParameterError(f"rtol must be at least 100*eps = {floor!r}, got {rtol!r}")
+        raise ParameterError(f"rtol must be at least 100*eps = {plain(floor)}, got {plain(rtol)}")
     return rtol, atol
 
 
@@ -528,7 +528,7 @@ def _check_state(chain: Chain, theta0: ArrayLike, omega0: ArrayLike, t0: float, 
     """(t0, t1, theta0, omega0, frames) as checked copies (never alias the caller's)."""
     t0, t1 = float(t0), float(t1)
     if not (math.isfinite(t0) and math.isfinite(t1)) or t1 <= t0:
-        raise DomainError(f"need finite t0 < t1, got t0 = {t0!r}, t1 = {t1!r}")
+        raise DomainError(f"need finite t0 < t1, got t0 = {plain(t0)}, t1 = {plain(t1)}")
     n = chain.n
     th0 = np.array(theta0, dtype=np.float64).reshape(-1)
     om0 = np.array(omega0, dtype=np.float64).reshape(-1)
@@ -582,7 +582,7 @@ def run_chain(
         return _chain_run(chain, tow, frames, states, stats, (rtol, atol), "dop853")
     courant, max_turn = check_courant(courant), check_max_turn(max_turn)
     if not float(max_step) > 0:
-        raise ParameterError(f"max_step must be positive, got {max_step!r}")
+        raise ParameterError(f"max_step must be positive, got {plain(max_step)}")
     states, stats = _run_rattle(chain, tow, th0, om0, t0, frames, courant, max_turn,
                                 max_step, progress)
     run = _chain_run(chain, tow, frames, states, stats, (rtol, atol), "rattle")
@@ -662,13 +662,13 @@ def _dop853_step(solver: DOP853) -> None:
     with np.errstate(over="ignore", invalid="ignore"):
         message = solver.step()
     if solver.status == "failed":
-        raise SimulationFailed(f"the integrator stopped at t = {solver.t!r}: {message}",
+        raise SimulationFailed(f"the integrator stopped at t = {plain(solver.t)}: {message}",
                                solver.t)
     if not np.all(np.isfinite(solver.y)):
-        raise SimulationFailed(f"the chain's state became non-finite at t = {solver.t!r}",
+        raise SimulationFailed(f"the chain's state became non-finite at t = {plain(solver.t)}",
                                solver.t)
     if solver.t == t_old:  # pragma: no cover - DOP853 reports this as "failed"
-        raise SimulationFailed(f"no progress at t = {solver.t!r}", solver.t)
+        raise SimulationFailed(f"no progress at t = {plain(solver.t)}", solver.t)
 
 
 def _tip(chain: Chain, tow: TowMotion, t: float, y: FloatArray,
@@ -726,8 +726,8 @@ def _run_rattle(chain: Chain, tow: TowMotion, th0: FloatArray, om0: FloatArray, 
                         max_turn=max_turn, max_step=max_step, progress=progress)
     except StepFailed as e:
         raise SimulationFailed(
-            f"RATTLE could not take a step: {e}; lower courant (now {courant!r}) or "
-            f"max_turn (now {max_turn!r}), or use integrator='dop853'", math.nan) from None
+            f"RATTLE could not take a step: {e}; lower courant (now {plain(courant)}) or "
+            f"max_turn (now {plain(max_turn)}), or use integrator='dop853'", math.nan) from None
     if not (np.all(np.isfinite(res.x)) and np.all(np.isfinite(res.vx))):
         raise SimulationFailed("the chain's state became non-finite", math.nan)
     theta = np.unwrap(np.arctan2(np.diff(res.y, axis=-1), np.diff(res.x, axis=-1)), axis=-1)

@@ -23,7 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
-from .errors import DataError
+from .errors import DataError, plain
 from .model import Model
 from .pseudosolution import Pseudosolution
 
@@ -64,7 +64,7 @@ def _axis(m: Motion, name: str, a: FloatArray) -> None:
     if a.size > 1 and not np.all(np.diff(a) > 0):
         i = int(np.argmin(np.diff(a) > 0))
         raise DataError(f"{m.source}: {name} must increase strictly, but {name}[{i}] = "
-                        f"{a[i]!r} >= {name}[{i + 1}] = {a[i + 1]!r}")
+                        f"{plain(a[i])} >= {name}[{i + 1}] = {plain(a[i + 1])}")
 
 
 def check_motion(m: Motion) -> None:
@@ -85,8 +85,8 @@ def check_motion(m: Motion) -> None:
                             f"= {want}")
         if not np.all(np.isfinite(v)):
             i, j = (int(k[0]) for k in np.nonzero(~np.isfinite(v)))
-            raise DataError(f"{m.source}: {name} is NaN or infinite at t = {m.t[i]!r}, "
-                            f"s = {s[j]!r}")
+            raise DataError(f"{m.source}: {name} is NaN or infinite at t = {plain(m.t[i])}, "
+                            f"s = {plain(s[j])}")
 
 
 def check_domain(m: Motion, model: Model) -> None:
@@ -97,22 +97,23 @@ def check_domain(m: Motion, model: Model) -> None:
     L, T = model.params.length, model.half_window
     for name, s in (("s", m.s), ("s of sigma", m.s_sigma)):
         if s is not None and (s[0] < -S_SLACK * L or s[-1] > L * (1 + S_SLACK)):
-            raise DataError(f"{m.source}: {name} runs from {s[0]!r} to {s[-1]!r}, outside "
-                            f"[0, L] = [0, {L!r}]: is --length right?")
+            raise DataError(f"{m.source}: {name} runs from {plain(s[0])} to {plain(s[-1])}, "
+                            f"outside [0, L] = [0, {plain(L)}]: is --length right?")
     if m.t[0] <= -T or m.t[-1] >= T:
-        raise DataError(f"{m.source}: t runs from {m.t[0]!r} to {m.t[-1]!r}, outside the "
+        raise DataError(f"{m.source}: t runs from {plain(m.t[0])} to {plain(m.t[-1])}, outside the "
                         f"pseudosolution's open window (-T, T) = ({-T:.6g}, {T:.6g})")
     gap = max(LENGTH_TOLERANCE * L, float(m.s[-1] - m.s[-2]) if m.s.size > 1 else 0.0)
     if m.s[-1] < L - gap:
-        raise DataError(f"{m.source}: s ends at {m.s[-1]!r}, short of the towed end s = L "
-                        f"= {L!r}: the data are not a string of length L (is --length "
+        raise DataError(f"{m.source}: s ends at {plain(m.s[-1])}, short of the towed end s = L "
+                        f"= {plain(L)}: the data are not a string of length L (is --length "
                         "right?)")
     err = length_error(m, L)
     i = int(np.argmax(np.abs(err)))
     if abs(err[i]) > LENGTH_TOLERANCE:
         got = float(np.sum(np.hypot(np.diff(m.x[i]), np.diff(m.y[i]))))
         raise DataError(
-            f"{m.source}: at t = {m.t[i]!r} the string from s = {m.s[0]!r} to {m.s[-1]!r} "
+            f"{m.source}: at t = {plain(m.t[i])} the string from s = {plain(m.s[0])} to "
+            f"{plain(m.s[-1])} "
             f"is {got:.6g} long, not {m.s[-1] - m.s[0]:.6g} (tolerance "
             f"{LENGTH_TOLERANCE:g} L): the data are not an inextensible string of length L")
 

@@ -25,6 +25,16 @@ KINK_REASONS = {
 }
 
 
+def plain(x: object) -> str:
+    """A number as messages write it: ``0.1``, not ``np.float64(0.1)`` (numpy 2's repr of its
+    scalars); an int as an int, anything else (an mpf, a string) as str."""
+    if isinstance(x, bool) or not isinstance(x, (int, float)) and not hasattr(x, "dtype"):
+        return str(x)
+    if isinstance(x, int) or getattr(getattr(x, "dtype", None), "kind", "") in ("i", "u"):
+        return str(int(x))  # type: ignore[call-overload]
+    return repr(float(x))  # type: ignore[arg-type]
+
+
 class StringspliceError(Exception):
     """Root of every error stringsplice raises on purpose."""
 

@@ -32,7 +32,7 @@ from typing import Any
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ParameterError, plain
 from .params import StringParams
 from .pseudosolution import Pseudosolution
 from .simulate import (
@@ -69,7 +69,7 @@ class SimulateOptions:
         if isinstance(self.frames, bool) or not isinstance(self.frames, (int, np.integer)) \
                 or self.frames < 3 or self.frames % 2 == 0:
             raise ParameterError(f"a simulated sweep needs an odd number of frames (>= 3), "
-                                 f"so that t = 0 is one; got {self.frames!r}")
+                                 f"so that t = 0 is one; got {plain(self.frames)}")
 
     def kwargs(self) -> dict[str, Any]:
         return {"n": self.n, "frames": self.frames, "rtol": self.rtol, "atol": self.atol,
@@ -130,7 +130,7 @@ def measure(task: KinkTask) -> KinkResult:
     t, T = sim.t, model.half_window
     mid = t.size // 2
     if abs(t[mid]) > 1e-9 * T:  # the window was not symmetric: no frame at t = 0
-        raise ParameterError(f"no frame at t = 0 (the middle frame is t = {t[mid]!r})")
+        raise ParameterError(f"no frame at t = 0 (the middle frame is t = {plain(t[mid])})")
     err = sim.free_end_acceleration_error
     # frames before the middle one by index, not by t < 0: raw linspace puts the middle
     # frame at 0 or a few 1e-17 below by the last bits of t0 (simulate's own frames now

@@ -8,7 +8,7 @@ from typing import Any, Literal
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import DomainError, ParameterError
+from .errors import DomainError, ParameterError, plain
 from .fields import Fields, check_names, grid_axis
 from .params import StringParams
 
@@ -71,13 +71,14 @@ class Model(ABC):
         T = self.half_window
         if np.any(np.abs(t) > T):
             raise DomainError(
-                f"t must lie in the window [-T, T] = [{-T!r}, {T!r}] (T: s_m reaches s = L)"
+                f"t must lie in the window [-T, T] = [{plain(-T)}, {plain(T)}] (T: s_m reaches "
+                "s = L)"
             )
 
     def check_arclength(self, s: FloatArray) -> None:
         L = self.params.length
         if np.any((s < 0) | (s > L)):
-            raise DomainError(f"s must lie in [0, L] = [0, {L!r}]")
+            raise DomainError(f"s must lie in [0, L] = [0, {plain(L)}]")
 
     def evaluate(
         self,
@@ -119,7 +120,7 @@ class Model(ABC):
         (``singular_at_zero``) leaves out the middle instant of an odd ``frames``, the one
         meant to be t = 0: it then gives frames - 1 instants, and frames = 1 is refused."""
         if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 1:
-            raise ParameterError(f"frames must be an integer of at least 1, got {frames!r}")
+            raise ParameterError(f"frames must be an integer of at least 1, got {plain(frames)}")
         T = self.half_window
         n = int(frames)
         t = evenly_spaced(-T, T, n) if n > 1 else np.zeros(1)

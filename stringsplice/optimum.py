@@ -31,6 +31,9 @@ EPS = float(np.finfo(np.float64).eps)
 #: The default relative tolerance of the minimum's root finder (the tightest scipy's brentq
 #: accepts; ours reaches it too).
 DEFAULT_RTOL = 4 * EPS
+#: The loosest tolerance taken: beyond it the kink has fewer than 3 digits (and an rtol of 1
+#: or more would accept the first bracket, [0.5, 1] in sin(alpha), as the minimum).
+MAX_RTOL = 1e-3
 
 
 def _h(sa: Any, sqrt: Any) -> Any:
@@ -116,9 +119,10 @@ def error_minimum(
     ``precision="high"`` finds the root with mpmath at ``digits`` significant digits.
     """
     if precision == "double":
-        if not (math.isfinite(rtol) and rtol >= DEFAULT_RTOL):
+        if not (math.isfinite(rtol) and DEFAULT_RTOL <= rtol <= MAX_RTOL):
             raise ParameterError(
-                f"rtol must be a finite number >= 4*eps = {DEFAULT_RTOL!r}, got {rtol!r}"
+                f"rtol must be a number from 4*eps = {DEFAULT_RTOL!r} to {MAX_RTOL:g} (a "
+                f"looser one locates the kink to fewer than 3 digits), got {float(rtol)!r}"
             )
         sa, iterations, calls, converged = _illinois(lambda x: _h(x, math.sqrt), 0.5, 1.0,
                                                      rtol)

@@ -47,7 +47,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import rattle_step as kernel
-from .errors import ParameterError
+from .errors import ParameterError, plain
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -79,7 +79,7 @@ def check_courant(courant: float) -> float:
     c = float(courant)
     if not (0.0 < c <= 1.0):
         raise ParameterError(
-            f"courant must be in (0, 1] (the leapfrog CFL limit is 1), got {courant!r}: "
+            f"courant must be in (0, 1] (the leapfrog CFL limit is 1), got {plain(courant)}: "
             f"use courant = {DEFAULT_COURANT} or less"
         )
     return c
@@ -89,7 +89,7 @@ def check_max_turn(max_turn: float) -> float:
     """``max_turn`` in (0, 1] radians, or ParameterError."""
     c = float(max_turn)
     if not (0.0 < c <= 1.0):
-        raise ParameterError(f"max_turn must be in (0, 1] rad, got {max_turn!r}")
+        raise ParameterError(f"max_turn must be in (0, 1] rad, got {plain(max_turn)}")
     return c
 
 
@@ -235,7 +235,7 @@ def _next_time(t: float, dt: float, frame: float) -> float:
     left = frame - t
     t_new = frame if dt >= left else (t + 0.5 * left if 2 * dt >= left else t + dt)
     if t_new - t <= 4 * EPS * max(1.0, abs(t)):
-        raise StepFailed(f"the step shrank to {t_new - t!r}")
+        raise StepFailed(f"the step shrank to {plain(t_new - t)}")
     return t_new
 
 
@@ -300,7 +300,7 @@ def integrate(geo: Geometry, tow: Callable[[float], FloatArray], st: State,
             nsolves += MAX_NEWTON
             t_new = t + 0.5 * (t_new - t)
         else:
-            raise StepFailed(f"Newton on the link lengths did not converge at t = {t!r}, "
+            raise StepFailed(f"Newton on the link lengths did not converge at t = {plain(t)}, "
                              f"even with the step halved {MAX_HALVINGS} times")
         # trapezoid of the tow's two kicks: the position stage's at q^n, the velocity's at q^n+1
         W += 0.5 * (t_new - t) * (out[kernel.POWER_OLD] + out[kernel.POWER_NEW])

@@ -43,7 +43,7 @@ from .chain import (
     check_tolerances,
     run_chain,
 )
-from .errors import DomainError, ParameterError
+from .errors import DomainError, ParameterError, plain
 from .model import evenly_spaced
 from .params import StringParams
 from .pseudosolution import Pseudosolution, Scene
@@ -98,7 +98,7 @@ def check_window(model: Pseudosolution, t0: float, t1: float) -> tuple[float, fl
     """Return (t0, t1) as floats, or raise DomainError unless -T < t0 < t1 < T."""
     t0, t1 = check_time(model, "t0", t0), check_time(model, "t1", t1)
     if t1 <= t0:
-        raise DomainError(f"t1 must be later than t0, got t0 = {t0!r}, t1 = {t1!r}")
+        raise DomainError(f"t1 must be later than t0, got t0 = {plain(t0)}, t1 = {plain(t1)}")
     return t0, t1
 
 
@@ -134,7 +134,7 @@ class PseudosolutionTow:
         L, r, v = m.params.length, self._r, self._v
         at = abs(t)
         if at >= self._T:
-            raise DomainError(f"the towed end is on the bulk only for |t| < T, got t = {t!r}")
+            raise DomainError(f"the towed end is on the bulk only for |t| < T, got t = {plain(t)}")
         w = math.sqrt((r - at) * (r + at))
         phi = -(2.0 / 3.0) * math.atan2(t, w)
         ch, sh = math.cos(0.5 * phi), math.sin(0.5 * phi)
@@ -371,7 +371,7 @@ def simulate_model(
     d0, d1 = default_window(model)
     t0, t1 = check_window(model, d0 if t0 is None else t0, d1 if t1 is None else t1)
     if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 2:
-        raise ParameterError(f"frames must be an integer of at least 2, got {frames!r}")
+        raise ParameterError(f"frames must be an integer of at least 2, got {plain(frames)}")
     rtol, atol = check_tolerances(rtol, atol)
     check_integrator(integrator)
     courant, max_turn = check_courant(courant), check_max_turn(max_turn)
@@ -417,7 +417,7 @@ def _recorded(t0: float, t1: float, frames: int, times: ArrayLike | None) -> Flo
     if at.size < 1 or not np.all(np.isfinite(at)) or np.any(np.diff(at) <= 0):
         raise ParameterError("times must be finite and increasing")
     if at[0] < t0 or at[-1] > t1:
-        raise DomainError(f"times must lie in [t0, t1] = [{t0!r}, {t1!r}]")
+        raise DomainError(f"times must lie in [t0, t1] = [{plain(t0)}, {plain(t1)}]")
     return at
 
 

@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from . import numerals
-from .errors import KINK_RANGE, KinkOutOfRange, ParameterError
+from .errors import KINK_RANGE, KinkOutOfRange, ParameterError, plain
 from .params import StringParams
 
 Precision = Literal["double", "high"]
@@ -285,7 +285,7 @@ def _solve_high(kink: Any, params: StringParams, digits: int,
     import mpmath
 
     if not (isinstance(digits, int) and 15 <= digits <= 10000):
-        raise ParameterError(f"digits must be an integer from 15 to 10000, got {digits!r}")
+        raise ParameterError(f"digits must be an integer from 15 to 10000, got {plain(digits)}")
     unknown = set(exact) - {"mu", "mu_tilde", "length"}
     if unknown:
         raise ParameterError(f"unknown exact parameter(s): {', '.join(sorted(unknown))}")

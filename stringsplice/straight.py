@@ -22,7 +22,7 @@ import math
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .errors import DomainError, ParameterError
+from .errors import DomainError, ParameterError, plain
 from .model import Model, Piece
 from .params import StringParams
 
@@ -60,16 +60,16 @@ mu_tilde=1.7777777777777777, length=1.0))
             if not math.isfinite(v):
                 raise ParameterError(f"{name} must be finite, got {v!r}")
         if c2 <= 0:
-            raise ParameterError(f"c2 must be positive, got {c2!r}")
+            raise ParameterError(f"c2 must be positive, got {plain(c2)}")
         self.c2, self.phi_b, self.kink = float(c2), float(phi_b), float(kink)
         self._k = self.c2 / self.params.mu  # s_m = k |t|^(1/2)
         # T = (L/k)^2 in logarithms first: a float ** 2 beyond float64 raises OverflowError
         log_t = 2 * (math.log(self.params.length) - math.log(self.c2) + math.log(self.params.mu))
         if not (math.isfinite(self._k) and self._k > 0 and -708 < log_t < 709):
             raise ParameterError(
-                f"the window T = (mu L / c2)^2 = 10^{log_t / math.log(10):.4g} (c2 = {self.c2!r}, mu = "
-                f"{self.params.mu!r}, L = {self.params.length!r}) is not a positive finite "
-                "float64")
+                f"the window T = (mu L / c2)^2 = 10^{log_t / math.log(10):.4g} (c2 = "
+                f"{self.c2!r}, mu = {self.params.mu!r}, L = {self.params.length!r}) is not a "
+                "positive finite float64")
 
     def __repr__(self) -> str:
         return (f"StraightSplice(c2={self.c2!r}, phi_b={self.phi_b!r}, kink={self.kink!r}, "

@@ -203,6 +203,10 @@ def check_output_path(path: str | os.PathLike[str], force: bool = False) -> Path
     """Raise :class:`OutputPathError` unless ``path`` can be written (or replaced, with
     ``force``; only a regular file is ever replaced, never a symbolic link, a FIFO or a
     device). Returns it as a Path."""
+    raw = os.fspath(path)
+    if isinstance(raw, str) and raw.endswith(("/", os.sep)):  # Path() would drop it
+        raise OutputPathError(f"{_cut(raw)!r} ends in '/', a directory; give a file name "
+                              "(e.g. DIR/out.h5)")
     p = Path(path)
     parent = p.parent if str(p.parent) else Path(".")
     if not p.name or p.name in (".", ".."):

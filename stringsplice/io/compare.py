@@ -27,6 +27,7 @@ import h5py
 import numpy as np
 
 from ..compare import ChainComparison, Comparison
+from ..errors import plain
 from ..pseudosolution import Pseudosolution
 from .hdf5 import new_file, scale, variable
 from .names import COMPARE_INFO
@@ -76,7 +77,7 @@ def write_compare(path: str | os.PathLike[str], c: Comparison, model: Pseudosolu
     ch = chain
     with new_file(path, force, "compare", root) as out:
         f = out.file
-        f.attrs["title"] = f"stringsplice comparison of {m.source} with kink {c.kink!r}"
+        f.attrs["title"] = f"stringsplice comparison of {m.source} with kink {plain(c.kink)}"
         _group(f, "nodes", {"t": m.t, "s": m.s}, {
             "x": m.x, "y": m.y, "x_pseudo": c.pseudo_x, "y_pseudo": c.pseudo_y,
             "x_chain": None if ch is None else ch.x, "y_chain": None if ch is None else ch.y,

@@ -39,9 +39,18 @@ class PartialBusy(OutputPathError):
 
 
 def sidecar_path(target: str | os.PathLike[str]) -> Path:
-    """``DIR/.NAME.partial`` for the output ``DIR/NAME``."""
+    """``DIR/.NAME.partial`` for the output ``DIR/NAME``; for a NAME so long that the lock's
+    name (``.NAME.partial.lock``) would pass the 255 bytes file systems allow, NAME is cut
+    to 100 characters and followed by ``~`` and 16 hex digits of its SHA-256 (the same
+    name on every run, so a rerun still finds it)."""
+    import hashlib
+
     p = Path(target)
-    return p.parent / f".{p.name}{SUFFIX}"
+    name = p.name
+    if len(os.fsencode(f".{name}{SUFFIX}.lock")) > 255:
+        digest = hashlib.sha256(os.fsencode(name)).hexdigest()[:16]
+        name = f"{name[:100]}~{digest}"
+    return p.parent / f".{name}{SUFFIX}"
 
 
 def lock_path(target: str | os.PathLike[str]) -> Path:

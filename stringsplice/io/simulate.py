@@ -35,6 +35,7 @@ from typing import Any
 import h5py
 import numpy as np
 
+from ..errors import plain
 from ..pseudosolution import Pseudosolution
 from ..simulate import Simulation
 from .hdf5 import new_file, scale, variable
@@ -91,7 +92,7 @@ def write_simulation(path: str | os.PathLike[str], sim: Simulation, model: Pseud
     root = {**simulation_attrs(sim, model), **(attrs or {})}
     with new_file(path, force, "simulate", root) as out:
         f = out.file
-        f.attrs["title"] = (f"stringsplice chain simulation, kink {sim.kink!r}, "
+        f.attrs["title"] = (f"stringsplice chain simulation, kink {plain(sim.kink)}, "
                             f"scene {sim.scene.name}, N = {sim.n}")
         g = f.create_group("nodes")
         g.attrs["description"] = GROUP_DESCRIPTIONS["nodes"]

@@ -10,6 +10,7 @@ from typing import Any
 
 import numpy as np
 
+from ..errors import plain
 from ..model import Model
 from ..pseudosolution import Pseudosolution
 from ..splice import SPLICE_VALUES, Splice
@@ -105,10 +106,10 @@ def write_solve(
     }
     with new_file(path, force, "solve", root) as out:
         f = out.file
-        f.attrs["title"] = (f"stringsplice pseudosolution, kink {root['kink']!r}, "
+        f.attrs["title"] = (f"stringsplice pseudosolution, kink {plain(root['kink'])}, "
                             f"scene {root['scene']}" if root["model"] == "pseudosolution"
                             else f"stringsplice straight splice (Appendix B), c2 "
-                            f"{root['c2']!r}, kink {root['kink']!r}")
+                            f"{plain(root['c2'])}, kink {plain(root['kink'])}")
         if names:
             _write_snapshots(out, ps, t, s, names)
         if splice_trajectory:
