@@ -222,10 +222,16 @@ def render(contents: list[Any], composed: tuple[str, ...] | None,
     composed ones (index -1). A file lacking Figure 1's instant is warned about."""
     from stringsplice.plot import RENDERERS, can_animate, compose, has_figure1_instant
     from stringsplice.plot import missing_instant_message as missing
+    from stringsplice.plot.compose import COMPOSED, off_scene
 
     out: dict[tuple[int, str], Any] = {}
     if composed:
         for name in composed:
+            for c in off_scene(name, contents):
+                want = " or ".join(repr(s) for s in COMPOSED[name][2])
+                click.echo(f"warning: {name} is drawn from the {want} scene and {c.path} is "
+                           f"{c.attrs.get('scene')!r}: drawn as it is, not the paper's "
+                           f"{name}", err=True)
             out[(-1, name)] = compose(name, contents)
         return out
     for k, c in enumerate(contents):
@@ -268,12 +274,25 @@ def plan(directory: Path, contents: list[Any], figures: dict[tuple[int, str], An
                 f"nothing called {sorted(unknown)[0]!r} to write; this run writes "
                 f"{', '.join(sorted({n for _, n in targets}))}", param_hint="'--only'")
         targets = {key: p for key, p in targets.items() if key[1] in wanted}
+    _refuse_collisions(contents, targets)
     for target in targets.values():
         try:
             check_output_path(target, force)
         except OutputPathError as e:
             raise click.BadParameter(str(e), param_hint="'-o' / '--output'") from None
     return targets
+
+
+def _refuse_collisions(contents: list[Any], targets: dict[tuple[int, str], Path]) -> None:
+    """Two inputs of the same stem would write the same figure: refused before any is
+    written (the second save would find the first's file and fail half-way)."""
+    seen: dict[Path, int] = {}
+    for (k, _), path in targets.items():
+        if path in seen and seen[path] != k:
+            raise click.UsageError(
+                f"{contents[seen[path]].path} and {contents[k].path} would both be drawn as "
+                f"{path}: plot files of different names, or each into its own directory (-o)")
+        seen[path] = k
 
 
 def emit(contents: list[Any], figures: dict[tuple[int, str], Any],

@@ -154,11 +154,23 @@ COMPOSED: dict[str, tuple[Callable[[Sequence[Contents]], Figure], int, tuple[str
 }
 
 
+def inputs(name: str, files: Sequence[Contents]) -> list[Contents]:
+    """The files figure ``name`` is drawn from, in the order given: all of them if they are
+    as many as it takes, else those of its scenes (Figures 1 and 2 the symmetric ones,
+    Figure 3 the pulled one), so that one list of inputs makes all three figures."""
+    _, count, scenes = COMPOSED[name]
+    if len(files) == count:
+        return list(files)
+    return [c for c in files if c.kind == "solve" and c.attrs.get("scene") in scenes]
+
+
+def off_scene(name: str, files: Sequence[Contents]) -> list[Contents]:
+    """The files figure ``name`` would draw that are not of its scenes (a ``sym`` file as
+    Figure 3, the pulled scene's): drawn as they are, but the figure is not the paper's."""
+    scenes = COMPOSED[name][2]
+    return [c for c in inputs(name, files) if c.attrs.get("scene") not in scenes]
+
+
 def compose(name: str, files: Sequence[Contents]) -> Figure:
-    """Figure ``name`` from ``files``, in the order given: all of them if they are as many
-    as it takes, else those of its scenes (Figures 1 and 2 the symmetric ones, Figure 3 the
-    pulled one), so that one list of inputs makes all three figures."""
-    function, count, scenes = COMPOSED[name]
-    if len(files) != count:
-        files = [c for c in files if c.kind == "solve" and c.attrs.get("scene") in scenes]
-    return function(files)
+    """Figure ``name`` from :func:`inputs` ``(name, files)``."""
+    return COMPOSED[name][0](inputs(name, files))
