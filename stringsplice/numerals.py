@@ -212,7 +212,7 @@ def _exact(node: Node) -> Any:
         return None if v is None else -v
     if kind == "^":
         a, b = _exact(node[1]), _exact(node[2])
-        return None if a is None or b is None else _exact_pow(a, b)
+        return None if a is None or b is None else _within(_exact_pow(a, b))
     total: Any = Fraction(0) if kind == "sum" else Fraction(1)
     for op, child in node[1]:
         v = _exact(child)
@@ -220,9 +220,19 @@ def _exact(node: Node) -> Any:
             return None
         if op == "/" and v == 0:
             raise ZeroDivisionError
-        total = (total + v if op == "+" else total - v if op == "-"
-                 else total * v if op == "*" else total / v)
+        total = _within(total + v if op == "+" else total - v if op == "-"
+                        else total * v if op == "*" else total / v)
+        if total is None:
+            return None
     return total
+
+
+def _within(q: Any) -> Any:
+    """``q``, or None (for mpmath, which refuses it) if it is beyond 10^(+-MAX_MAGNITUDE)."""
+    if q is None or q == 0:
+        return q
+    log2 = q.numerator.bit_length() - q.denominator.bit_length()
+    return q if abs(log2) <= (MAX_MAGNITUDE + 1) * _LOG2_10 else None
 
 
 def _mp_pow(a: Any, b: Any, mp: Any, text: str) -> Any:

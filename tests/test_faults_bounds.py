@@ -97,3 +97,82 @@ def test_parameters_not_given_are_not_blamed_on_a_config(tmp_path: Path) -> None
                ok=False)
     assert r.exit_code == 2 and r.stderr.startswith("Error: '--mu-tilde' = 5e-324: too extreme")
     assert "config key" not in r.stderr
+
+
+# ------------------------------------------------ no non-finite numbers where finite ones are due
+
+
+@pytest.mark.parametrize("args,words", [
+    # kappa ~ 1/L: the string's scale does not fit float64 (it wrote inf into kappa)
+    (["solve", "--kink", "0.3", "--length", "1e-308", "--fields", "curvature"],
+     ["'--length' = 1e-308", "too extreme", "overflow float64"]),
+    # sigma ~ |t|^(-3/2) at t = 1e-300 T (it wrote inf sigma and NaN a_y, with a warning)
+    (["solve", "--model", "straight", "--kink", "0.3", "--times", "1e-300"],
+     ["'--times' = 1e-300", "too extreme", "sigma"]),
+    (["solve", "--model", "straight", "--kink", "0.3", "--times", "1e-300,0.5", "--fields",
+      "acceleration"], ["'--times' = 1e-300,0.5", "ax at s = L"]),
+])
+def test_non_finite_output_is_refused_before_writing(tmp_path: Path, args: list[str],
+                                                     words: list[str]) -> None:
+    r = invoke(*args, "-o", tmp_path / "out.h5", ok=False)
+    assert r.exit_code == 2, r.stderr
+    lines = r.stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("Error: "), r.stderr
+    for w in words:
+        assert w in lines[0], (w, lines[0])
+    assert files_in(tmp_path) == []
+
+
+@pytest.mark.parametrize("option,value", [("--c2", "1e-300"), ("--c2", "1e300"),
+                                          ("--length", "1e300"), ("--mu", "1e300")])
+def test_appendix_b_extremes_are_usage_errors(tmp_path: Path, option: str, value: str) -> None:
+    # T = (mu L / c2)^2 raised OverflowError (a traceback) or came out 0
+    for out in ([], ["-o", tmp_path / "s.h5"]):
+        r = invoke("solve", "--model", "straight", "--kink", "0.3", option, value, "--json",
+                   *out, ok=False)
+        assert r.exit_code == 2, r.stderr
+        assert r.stderr.startswith(f"Error: '{option}' = {value}: too extreme: the window T")
+        assert r.stdout == "" and files_in(tmp_path) == []
+
+
+def test_appendix_b_engine_at_its_extremes() -> None:
+    import stringsplice as ss
+
+    with pytest.raises(ss.ParameterError, match="window T"):
+        ss.StraightSplice(c2=1e-300)
+    m = ss.StraightSplice(c2=1.0, kink=0.3)
+    with np.errstate(over="ignore"):  # sigma and a beyond float64 at t = 1e-300: inf
+        f = m.evaluate(np.array([0.5]), np.array([1e-300]), ("ax", "ay", "sigma"))
+    assert not any(np.isnan(v).any() for v in f.values())  # inf * 0 was NaN
+
+
+def test_sweep_rtol_is_bounded() -> None:
+    r = invoke("sweep", "--rtol", "10", "--num", "3", ok=False)  # it was taken
+    assert r.exit_code == 2 and r.stdout == ""
+    assert r.stderr.startswith("Error: Invalid value for '--rtol': rtol must be a number from "
+                               "4*eps") and "to 0.001" in r.stderr
+
+
+def test_config_strings_boms_and_signs(tmp_path: Path) -> None:
+    cfg = tmp_path / "c.toml"
+    cfg.write_bytes(b"\xef\xbb\xbfkink = 0.3\n")  # a BOM: "Invalid statement" before
+    assert invoke("solve", "--config", cfg, "--json").stdout.startswith("{")
+    data = tmp_path / "d.csv"
+    data.write_text("t,s,x,y\n")
+    cfg.write_text('kink = 0.3\ngroup = "run1"\n')  # "must be text, got 'run1'" before
+    r = invoke("compare", data, "--config", cfg, ok=False)
+    assert "key 'group'" not in r.stderr, r.stderr
+    cfg.write_text("kink = 0.3\ngroup = 5\n")
+    r = invoke("compare", data, "--config", cfg, ok=False)
+    assert r.exit_code == 2 and "key 'group' must be a string (in quotes), got 5" in r.stderr
+
+
+def test_messages_write_plain_numbers() -> None:
+    import stringsplice as ss
+    from stringsplice.errors import plain
+
+    assert [plain(v) for v in (np.float64(0.1), np.int64(3), 0.5, 7)] == ["0.1", "3", "0.5", "7"]
+    ps = ss.Pseudosolution.from_kink(0.3)
+    with pytest.raises(ss.DomainError) as e:
+        ps.evaluate(np.array([0.5]), np.array([10.0]))
+    assert "np.float64" not in str(e.value) and "1.2094752260252624]" in str(e.value)

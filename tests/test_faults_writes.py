@@ -92,3 +92,47 @@ def test_a_name_taken_while_writing_is_refused(tmp_path: Path,
             target.write_bytes(b"theirs")
     assert target.read_bytes() == b"theirs"
     assert files_in(tmp_path) == ["a.h5"]
+
+
+@pytest.mark.parametrize("name", ["newdir/", "out.h5/"])
+def test_an_output_ending_in_a_slash_is_refused(tmp_path: Path, name: str) -> None:
+    # it created a regular file named newdir (or out.h5)
+    r = invoke("solve", "--kink", "0.3", "-o", f"{tmp_path}/{name}", ok=False)
+    assert r.exit_code == 2 and "ends in '/'" in r.stderr and len(r.stderr.splitlines()) == 1
+    assert files_in(tmp_path) == []
+
+
+def test_a_long_output_name_has_a_sidecar_name_that_fits(tmp_path: Path) -> None:
+    from stringsplice.io import partial
+
+    long = tmp_path / ("a" * 250 + ".h5")  # legal: 253 bytes
+    atomic.check_output_path(long)
+    side, lock = partial.sidecar_path(long), partial.lock_path(long)
+    assert len(os.fsencode(lock.name)) <= 255 and side.parent == tmp_path
+    assert partial.sidecar_path(long) == side  # the same on a rerun, so it resumes
+    assert partial.sidecar_path(tmp_path / ("b" * 250 + ".h5")) != side
+    assert partial.sidecar_path(tmp_path / "p.h5").name == ".p.h5.partial"  # as before
+    lock.write_text("")  # the file system takes the name
+    side.write_text("")
+
+
+def test_plot_checks_every_output_before_writing_any(tmp_path: Path) -> None:
+    a = tmp_path / "a.h5"
+    invoke("solve", "--kink", "0.3", "--points", "21", "-o", a)
+    out = tmp_path / "figs"
+    out.mkdir()
+    other = tmp_path / "x"
+    other.mkdir()
+    (other / "a.h5").write_bytes(a.read_bytes())
+    for second in (a, other / "a.h5"):  # it wrote a's figures, then failed on "exists"
+        r = invoke("plot", a, second, "-o", out, ok=False)
+        assert r.exit_code == 2 and "would both be drawn as" in r.stderr, r.stderr
+        assert len(r.stderr.splitlines()) == 1 and files_in(out) == []
+
+
+def test_plot_warns_of_a_figure_from_another_scene(tmp_path: Path) -> None:
+    a = tmp_path / "a.h5"
+    invoke("solve", "--kink", "0.3", "--points", "21", "-o", a)  # scene sym
+    r = invoke("plot", a, "--figure", "figure3", "-o", tmp_path)
+    warnings = [line for line in r.stderr.splitlines() if line.startswith("warning:")]
+    assert len(warnings) == 1 and "'pull' scene" in warnings[0] and "'sym'" in warnings[0]
