@@ -167,12 +167,17 @@ def test_config_strings_boms_and_signs(tmp_path: Path) -> None:
     assert r.exit_code == 2 and "key 'group' must be a string (in quotes), got 5" in r.stderr
 
 
-def test_messages_write_plain_numbers() -> None:
-    import stringsplice as ss
-    from stringsplice.errors import plain
+def test_messages_write_plain_numbers(tmp_path: Path) -> None:
+    # numpy 2 writes its scalars as np.float64(0.2); the CLI tidied its own errors, but the
+    # library's messages (and the lines not tidied) carried them
+    from stringsplice.errors import DataError, plain
+    from stringsplice.io.external import read_motion
 
     assert [plain(v) for v in (np.float64(0.1), np.int64(3), 0.5, 7)] == ["0.1", "3", "0.5", "7"]
-    ps = ss.Pseudosolution.from_kink(0.3)
-    with pytest.raises(ss.DomainError) as e:
-        ps.evaluate(np.array([0.5]), np.array([10.0]))
-    assert "np.float64" not in str(e.value) and "1.2094752260252624]" in str(e.value)
+    path = tmp_path / "dec.h5"
+    with h5py.File(path, "w") as f:
+        f["t"], f["s"] = np.array([0.2, 0.1]), np.linspace(0, 1, 5)
+        f["x"], f["y"] = np.zeros((2, 5)), np.zeros((2, 5))
+    with pytest.raises(DataError) as e:
+        read_motion(path)
+    assert str(e.value).endswith("t must increase strictly, but t[0] = 0.2 >= t[1] = 0.1")
