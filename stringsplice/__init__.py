@@ -15,7 +15,13 @@ from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
 from ._version import __version__
-from .errors import DomainError, KinkOutOfRange, ParameterError, StringspliceError
+from .errors import (
+    DomainError,
+    KinkOutOfRange,
+    NumeralError,
+    ParameterError,
+    StringspliceError,
+)
 
 # The numerical modules load on first use (PEP 562), so that `import stringsplice.cli`, and
 # with it `stringsplice --help`, does not pay for numpy: the CLI's start-up budget is
@@ -55,7 +61,7 @@ def __dir__() -> list[str]:
 
 __all__ = [
     "DEFAULT_RTOL", "FIELD_NAMES", "KINK_MAX", "MU_TILDE_PAPER", "SCENES",
-    "Conditions", "DomainError", "ErrorMinimum", "Fields", "KinkOutOfRange",
+    "Conditions", "DomainError", "ErrorMinimum", "Fields", "KinkOutOfRange", "NumeralError",
     "ParameterError", "Pseudosolution", "Scene", "Splice", "StringParams",
     "StraightSplice", "StringspliceError", "check_kink", "conditions", "error_minimum",
     "make_scene", "solve",
