@@ -74,7 +74,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 from scipy.linalg.lapack import dptsv
 
-from .errors import ParameterError, StringspliceError
+from .errors import ParameterError, StringspliceError, plain
 from .params import positive
 
 FloatArray = NDArray[np.float64]
@@ -114,11 +114,11 @@ def check_grading(grading: object) -> float:
     try:
         g = float(grading)  # type: ignore[arg-type]
     except (TypeError, ValueError):
-        raise ParameterError(f"grading must be a number in [0, 1], got {grading!r}") from None
+        raise ParameterError(f"grading must be a number in [0, 1], got {plain(grading)}") from None
     if isinstance(grading, bool) or not 0.0 <= g <= 1.0:
         raise ParameterError(
             f"grading must be in [0, 1] (0: uniform links; g: links ~ sqrt(s) for s < g L), "
-            f"got {grading!r}"
+            f"got {plain(grading)}"
         )
     return g
 
@@ -165,7 +165,7 @@ class Chain:
 
     def __post_init__(self) -> None:
         if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)) or self.n < 2:
-            raise ParameterError(f"the chain needs at least 2 links, got n = {self.n!r}")
+            raise ParameterError(f"the chain needs at least 2 links, got n = {plain(self.n)}")
         object.__setattr__(self, "n", int(self.n))
         object.__setattr__(self, "mu", positive("mu", self.mu))
         object.__setattr__(self, "length", positive("length", self.length))
@@ -178,8 +178,8 @@ class Chain:
         if g > 0 and self.n * 2 * g / (1 + g) < MIN_GRADED_LINKS:
             need = math.ceil(MIN_GRADED_LINKS * (1 + g) / (2 * g))
             raise ParameterError(
-                f"a chain of {self.n} links is too short for grading {g!r}: its graded zone "
-                f"s < {g!r} L would hold fewer than {MIN_GRADED_LINKS} links; use n >= {need} "
+                f"a chain of {self.n} links is too short for grading {plain(g)}: its graded zone "
+                f"s < {plain(g)} L would hold fewer than {MIN_GRADED_LINKS} links; use n >= {need} "
                 "or a larger grading (0 for a uniform chain)"
             )
         s = graded_nodes(self.n, self.length, g)
@@ -374,7 +374,7 @@ def tow_array(tow: TowMotion, t: float) -> FloatArray:
             f"(position, velocity, acceleration), got shape {arr.shape}"
         )
     if not np.isfinite(arr).all():
-        raise SimulationFailed(f"the towed end's motion is not finite at t = {t!r}", t)
+        raise SimulationFailed(f"the towed end's motion is not finite at t = {plain(t)}", t)
     return arr
 
 

@@ -30,7 +30,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .chain import FIRST_TURN, Chain, SimulationFailed, TowMotion, chain_rhs, tow_array
-from .errors import DomainError, ParameterError
+from .errors import DomainError, ParameterError, plain
 from .model import evenly_spaced
 from .params import positive
 from .rattle import (
@@ -135,8 +135,8 @@ class Rattle:
                             max_turn=self.max_turn, max_step=max_step, progress=progress)
         except StepFailed as e:
             raise SimulationFailed(
-                f"RATTLE could not take a step: {e}; lower courant (now {self.courant!r}) or "
-                f"max_turn (now {self.max_turn!r}), or use the dop853 integrator",
+                f"RATTLE could not take a step: {e}; lower courant (now {plain(self.courant)}) or "
+                f"max_turn (now {plain(self.max_turn)}), or use the dop853 integrator",
                 math.nan) from None
         if not (np.all(np.isfinite(res.x)) and np.all(np.isfinite(res.vx))):
             raise SimulationFailed("the chain's state became non-finite", math.nan)
@@ -172,7 +172,7 @@ def check_tolerances(rtol: float, atol: float) -> tuple[float, float]:
     rtol, atol = positive("rtol", rtol), positive("atol", atol)
     floor = 100 * np.finfo(np.float64).eps  # scipy's RK solvers raise rtol to this anyway
     if rtol < floor:
-        raise ParameterError(f"rtol must be at least 100*eps = {floor!r}, got {rtol!r}")
+        raise ParameterError(f"rtol must be at least 100*eps = {plain(floor)}, got {plain(rtol)}")
     return rtol, atol
 
 
@@ -256,13 +256,13 @@ def _dop853_step(solver: ScipyDOP853) -> None:
     with np.errstate(over="ignore", invalid="ignore"):
         message = solver.step()
     if solver.status == "failed":
-        raise SimulationFailed(f"the integrator stopped at t = {solver.t!r}: {message}",
+        raise SimulationFailed(f"the integrator stopped at t = {plain(solver.t)}: {message}",
                                solver.t)
     if not np.all(np.isfinite(solver.y)):
-        raise SimulationFailed(f"the chain's state became non-finite at t = {solver.t!r}",
+        raise SimulationFailed(f"the chain's state became non-finite at t = {plain(solver.t)}",
                                solver.t)
     if solver.t == t_old:  # pragma: no cover - DOP853 reports this as "failed"
-        raise SimulationFailed(f"no progress at t = {solver.t!r}", solver.t)
+        raise SimulationFailed(f"no progress at t = {plain(solver.t)}", solver.t)
 
 
 def _tip(chain: Chain, tow: TowMotion, t: float, y: FloatArray,
@@ -430,7 +430,7 @@ def _check_state(chain: Chain, theta0: ArrayLike, omega0: ArrayLike, t0: float, 
     """(t0, t1, theta0, omega0, frames) as checked copies (never alias the caller's)."""
     t0, t1 = float(t0), float(t1)
     if not (math.isfinite(t0) and math.isfinite(t1)) or t1 <= t0:
-        raise DomainError(f"need finite t0 < t1, got t0 = {t0!r}, t1 = {t1!r}")
+        raise DomainError(f"need finite t0 < t1, got t0 = {plain(t0)}, t1 = {plain(t1)}")
     n = chain.n
     th0 = np.array(theta0, dtype=np.float64).reshape(-1)
     om0 = np.array(omega0, dtype=np.float64).reshape(-1)
@@ -474,7 +474,7 @@ def run_chain(
     t0, t1, th0, om0, frames = _check_state(chain, theta0, omega0, t0, t1, t_eval)
     integrator = as_integrator(integrator)
     if not float(max_step) > 0:
-        raise ParameterError(f"max_step must be positive, got {max_step!r}")
+        raise ParameterError(f"max_step must be positive, got {plain(max_step)}")
     states, stats = integrator.run(chain, tow, th0, om0, t0, t1, frames, max_step, progress)
     return _chain_run(chain, tow, frames, states, stats, integrator)
 

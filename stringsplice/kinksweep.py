@@ -31,7 +31,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import ParameterError
+from .errors import ParameterError, plain
 from .params import StringParams
 from .pseudosolution import Pseudosolution
 from .simulate import SimulateOptions, simulate_model
@@ -104,7 +104,7 @@ def measure(task: KinkTask) -> KinkResult:
     t, T = sim.t, model.half_window
     mid = t.size // 2
     if abs(t[mid]) > 1e-9 * T:  # the window was not symmetric: no frame at t = 0
-        raise ParameterError(f"no frame at t = 0 (the middle frame is t = {t[mid]!r})")
+        raise ParameterError(f"no frame at t = 0 (the middle frame is t = {plain(t[mid])})")
     err = sim.free_end_acceleration_error
     # frames before the middle one by index, not by t < 0: raw linspace puts the middle
     # frame at 0 or a few 1e-17 below by the last bits of t0 (simulate's own frames now

@@ -10,6 +10,7 @@ from typing import Any
 import click
 import pytest
 from cli_support import invoke, strict_json
+
 from stringsplice.cli.main import cli
 
 #: The chain's options by name, and sweep's names for dop853's tolerances (its --rtol is

@@ -23,10 +23,10 @@ import mpmath
 import numpy as np
 import pytest
 from cli_support import ROOT, decimal_grid, files_in, invoke, run_exe, strict_json
-from stringsplice.cli import sweep as sweep_module
-from stringsplice.cli.sweep import grid
 
 import stringsplice as ss
+from stringsplice.cli import sweep as sweep_module
+from stringsplice.cli.sweep import grid
 from stringsplice.io import atomic
 
 CONSTANTS = ("kink", "c", "d2", "phi_e", "phi_b", "E", "phase_shift", "accel_prefactor",
@@ -359,7 +359,8 @@ BAD = [
     (["sweep", "--to", "1.6"], 2, "outside the valid range"),
     (["sweep", "--from", "-1"], 2, "outside the valid range"),
     (["sweep", "--from", "1", "--to", "0.5"], 2, "must not exceed --to"),
-    (["sweep", "--rtol", "1e-20"], 2, "rtol must be a finite number >= 4*eps"),
+    (["sweep", "--rtol", "1e-20"], 2, "rtol must be a number from 4*eps"),
+    (["sweep", "--rtol", "10"], 2, "to 0.001 (a looser one locates the kink to fewer"),
     (["sweep", "--rtol", "0"], 2, "is not positive"),
     (["sweep", "--json", "--csv"], 2, "exclusive"),
     (["sweep", "--precision", "high", "--rtol", "1e-12"], 2, "applies to --precision double"),

@@ -136,7 +136,6 @@ def test_the_length_check_measures_what_it_says() -> None:
 def test_the_cli_lists_are_the_engines() -> None:
     # copies kept for start-up speed (cli/types.py, cli/options.py say why): equal, in order
     from stringsplice.cli import options, types
-
     from stringsplice.fields import FIELD_NAMES
     from stringsplice.params import MU_TILDE_PAPER
     from stringsplice.pseudosolution import SCENES
@@ -169,9 +168,8 @@ def test_the_chain_options_are_the_integrator_registry() -> None:
     """The command line's --integrator choices, each integrator's settings and their
     defaults, and the chain's other defaults are copies (--help imports no numpy): each
     equals the engine's (issue 18)."""
-    from stringsplice.cli import options
-
     from stringsplice.chain import END_MASSES, STARTS
+    from stringsplice.cli import options
     from stringsplice.integrators import DEFAULT_INTEGRATOR, INTEGRATORS
     from stringsplice.simulate import (
         DEFAULT_END_MASS,

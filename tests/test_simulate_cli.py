@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 from cli_support import invoke, strict_json
-from stringsplice.cli import simulate as simulate_cli
 
 import stringsplice as ss
+from stringsplice.cli import simulate as simulate_cli
 from stringsplice.simulate import simulate_model
 
 FAST = ("--n", "12", "--frames", "5")

@@ -27,6 +27,7 @@ import h5py
 import numpy as np
 
 from ..compare import ChainComparison, Comparison
+from ..errors import plain
 from ..pseudosolution import Pseudosolution
 from .hdf5 import new_file, scale, variable
 from .memory import Group, in_memory
@@ -103,7 +104,7 @@ def _root(c: Comparison, model: Pseudosolution, chain: ChainComparison | None
 
 
 def _title(c: Comparison) -> str:
-    return f"stringsplice comparison of {c.motion.source} with kink {c.kink!r}"
+    return f"stringsplice comparison of {c.motion.source} with kink {plain(c.kink)}"
 
 
 def compare_contents(c: Comparison, model: Pseudosolution,

@@ -39,6 +39,7 @@ from typing import Any
 import h5py
 import numpy as np
 
+from ..errors import plain
 from ..integrators import Integrator, recorded
 from ..pseudosolution import Pseudosolution
 from ..simulate import Simulation, run_summary
@@ -111,7 +112,7 @@ def simulation_groups(sim: Simulation) -> dict[str, Group]:
 
 
 def _title(sim: Simulation) -> str:
-    return (f"stringsplice chain simulation, kink {sim.kink!r}, scene {sim.scene.name}, "
+    return (f"stringsplice chain simulation, kink {plain(sim.kink)}, scene {sim.scene.name}, "
             f"N = {sim.n}")
 
 
