@@ -25,6 +25,7 @@ The compiled functions take and fill preallocated arrays; none of them allocates
 
 from __future__ import annotations
 
+import contextlib
 import math
 import os
 import stat
@@ -34,15 +35,31 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
-from numba import config, njit
+
+
+def _drop_bad_thread_count() -> None:
+    """numba does not import with NUMBA_NUM_THREADS set to 0 or less (a ValueError from
+    numba.np.ufunc.parallel) and warns for a value that is not an integer. The step never
+    uses numba's threads (no parallel=True), so such a setting is dropped for this process
+    (and the workers it starts), not allowed to stop the run."""
+    value = os.environ.get("NUMBA_NUM_THREADS")
+    if value is not None and not (value.strip().isdigit() and int(value) >= 1):
+        del os.environ["NUMBA_NUM_THREADS"]
+
+
+_drop_bad_thread_count()
+
+from numba import config, njit  # noqa: E402 (after the environment is made importable)
+from numba.core.caching import FunctionCache  # noqa: E402
 
 
 def cache_dir() -> str:
     """Where the compiled step is cached: the first of NUMBA_CACHE_DIR (if set), the user's
     cache directory ($XDG_CACHE_HOME or ~/.cache) under stringsplice/numba, and a private
     stringsplice-numba-UID in the temporary directory that can be made and written (as
-    numba tests it, with a file); "" if none can, and the step is then compiled in every
-    process instead."""
+    numba tests it, with a file) and is safe (:func:`trusted_dir`: numba loads pickles
+    from its cache, and runs what they name); "" if none is, and the step is then compiled
+    in every process instead."""
     places = [(Path(_setting()), False)] if _setting() else []
     try:
         home = Path(os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache")
@@ -59,21 +76,82 @@ def cache_dir() -> str:
 
 
 def _usable(where: Path, private: bool) -> bool:
-    """Can ``where`` be made and a file written in it? A ``private`` one (in a shared
-    temporary directory, under a name others can guess) must also be a real directory of
-    ours that nobody else can write: numba loads pickles from its cache."""
+    """Can ``where`` be made (0700) and a file written in it, and is it trusted? A
+    ``private`` one (in a shared temporary directory, under a name others can guess) must
+    also not be a symbolic link."""
     try:
-        where.mkdir(mode=0o700 if private else 0o777, parents=True, exist_ok=True)
-        if private:
-            st = os.lstat(where)
-            uid = getattr(os, "getuid", None)
-            if not stat.S_ISDIR(st.st_mode) or st.st_mode & 0o022 \
-                    or (uid is not None and st.st_uid != uid()):
-                return False
+        where.mkdir(mode=0o700, parents=True, exist_ok=True)
+        if private and not stat.S_ISDIR(os.lstat(where).st_mode):
+            return False
+        if not trusted_dir(where):
+            return False
         with tempfile.TemporaryFile(dir=where):
             return True
     except OSError:
         return False
+
+
+def _owned(st: os.stat_result) -> bool:
+    """Owned by this user or by root (who could do anything anyway)."""
+    uid = getattr(os, "getuid", None)
+    return uid is None or st.st_uid in (uid(), 0)
+
+
+def trusted_dir(where: Path) -> bool:
+    """Is ``where`` a directory that only this user (or root) can change, and so is every
+    directory above it (a sticky one such as /tmp may be writable by all: nobody else can
+    rename or remove what is ours in it)? A directory another user owns, or one others can
+    write, could have its cache replaced by a crafted pickle."""
+    real = Path(os.path.realpath(where))
+    for i, p in enumerate([real, *real.parents]):
+        st = os.lstat(p)
+        if not stat.S_ISDIR(st.st_mode) or not _owned(st):
+            return False
+        if st.st_mode & 0o022 and (i == 0 or not st.st_mode & stat.S_ISVTX):
+            return False
+    return True
+
+
+def _trusted_files(where: Path) -> bool:
+    """Is every entry of the cache folder ``where`` (numba's, for this source directory) a
+    regular file of ours that nobody else can write, the folder itself trusted? Checked
+    when numba is about to unpickle from it, not only when the directory was chosen."""
+    try:
+        if not where.exists():
+            return True  # nothing to load; numba makes it when it saves
+        if not trusted_dir(where):
+            return False
+        with os.scandir(where) as it:
+            for entry in it:
+                st = entry.stat(follow_symlinks=False)
+                if not stat.S_ISREG(st.st_mode) or not _owned(st) or st.st_mode & 0o022:
+                    return False
+        return True
+    except OSError:
+        return False
+
+
+class CheckedCache(FunctionCache):
+    """numba's cache of one function, loading only from a trusted folder
+    (:func:`_trusted_files`), and discarding a damaged entry (a truncated or corrupt
+    .nbi/.nbc file: numba would raise at every later call) so the step is compiled again
+    and the cache rebuilt. A cache that cannot be saved to is a cost, not an error."""
+
+    def load_overload(self, sig: Any, target_context: Any) -> Any:
+        if not _trusted_files(Path(self.cache_path)):
+            return None
+        try:
+            return super().load_overload(sig, target_context)
+        except Exception:  # noqa: BLE001 - any damage: compile again, rebuild the index
+            with contextlib.suppress(Exception):
+                self.flush()
+            return None
+
+    def save_overload(self, sig: Any, data: Any) -> None:
+        if not _trusted_files(Path(self.cache_path)):
+            return
+        with contextlib.suppress(Exception):
+            super().save_overload(sig, data)
 
 
 def _setting() -> str:
@@ -82,7 +160,8 @@ def _setting() -> str:
 
 
 def compiled(fn: Callable[..., Any]) -> Any:
-    """``njit``, cached in ``cache_dir()`` rather than beside this module.
+    """``njit``, cached in ``cache_dir()`` rather than beside this module, through
+    :class:`CheckedCache`.
 
     numba's default cache is the package's own __pycache__. pip does not know those files,
     so ``pip uninstall`` leaves the folder behind, and an editable install of stringsplice
@@ -96,7 +175,10 @@ def compiled(fn: Callable[..., Any]) -> Any:
     old, where = _setting(), cache_dir()
     config.CACHE_DIR = where  # type: ignore[attr-defined]
     try:
-        return njit(cache=bool(where), nogil=True, error_model="numpy")(fn)
+        dispatcher = njit(cache=bool(where), nogil=True, error_model="numpy")(fn)
+        if where:  # numba has no public way to choose the cache class
+            dispatcher._cache = CheckedCache(dispatcher.py_func)  # type: ignore[attr-defined]
+        return dispatcher
     finally:
         config.CACHE_DIR = old  # type: ignore[attr-defined]
 
