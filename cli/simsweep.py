@@ -153,13 +153,14 @@ def run(tasks: list[Any], *, workers: int, scheduler: str | None, output: str | 
     """Run the tasks not finished already (with -o: those not in the sidecar); return every
     finished row by grid index, and the failures."""
     from stringsplice.io.partial import PartialBusy, PartialMismatch, PartialSweep
-    from stringsplice.kinksweep import sweep_kinks
+    from stringsplice.kinksweep import checked_row, sweep_kinks
 
     with contextlib.ExitStack() as stack:
         partial = None
         if output is not None:
             try:
-                partial = stack.enter_context(PartialSweep(output, header, force))
+                partial = stack.enter_context(PartialSweep(
+                    output, header, force, check=lambda row: checked_row(row, tasks)))
             except PartialMismatch as e:
                 raise click.BadParameter(str(e), param_hint="'-o' / '--output'") from None
             except PartialBusy as e:

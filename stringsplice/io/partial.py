@@ -13,6 +13,13 @@ in. A line cut short by a kill is dropped on reading, and the sidecar is
 rewritten without it (a temporary file, fsynced, ``os.replace``: the conventions of
 :mod:`.atomic`) before anything is appended. Floats are written as repr (they round-trip
 exactly), NaN as null.
+
+The sidecar is input like any other: the sidecar and the lock are opened without following
+a symbolic link and only if they are regular files (a FIFO, a device or a link is refused
+in one line); the sidecar is read only up to MAX_BYTES, a line longer than MAX_LINE is not
+parsed, and each row is checked (``check``, e.g. ``kinksweep.checked_row``): a line that is
+not UTF-8, not JSON, nested too deep, not an object or fails the check is dropped, so its
+kink is computed again and the row never reaches the output.
 """
 
 from __future__ import annotations
@@ -22,12 +29,20 @@ import json
 import math
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 from .atomic import OutputPathError, check_interrupted, check_output_path
+from .inputs import open_private, read_bounded
 
 SUFFIX = ".partial"
+#: The largest sidecar read (a row is about 400 bytes: 2.5 million kinks' rows).
+MAX_BYTES = 1 << 30
+#: A longer line is no row of ours (and deep nesting costs recursion): dropped unparsed.
+MAX_LINE = 1 << 16
+#: A row check: the row to keep (its JSON values, NaN for null) or None to drop it.
+RowCheck = Callable[[dict[str, Any]], "dict[str, Any] | None"]
 
 
 class PartialMismatch(OutputPathError):
@@ -67,19 +82,37 @@ def _decode(row: dict[str, Any]) -> dict[str, Any]:
     return {k: (math.nan if v is None else v) for k, v in row.items()}
 
 
+def _parse(line: bytes) -> Any:
+    """A sidecar line's JSON value, or None if it is not UTF-8 JSON of reasonable size."""
+    if len(line) > MAX_LINE:
+        return None
+    try:
+        return json.loads(line.decode("utf-8"))
+    except (UnicodeDecodeError, ValueError, RecursionError):
+        return None
+
+
+def has_index(row: dict[str, Any]) -> dict[str, Any] | None:
+    """The least check: an object with a non-negative integer ``index``."""
+    i = row.get("index")
+    return row if type(i) is int and i >= 0 else None
+
+
 class PartialSweep:
     """The sidecar of the sweep ``header`` whose output is ``target``.
 
     ``rows`` maps a grid index to its finished row (a dict of JSON values, including
-    ``index``). Use as a context manager; :meth:`add` appends a row durably.
+    ``index``), those read back only if ``check`` keeps them (module docstring). Use as a
+    context manager; :meth:`add` appends a row durably.
     """
 
     def __init__(self, target: str | os.PathLike[str], header: dict[str, Any],
-                 force: bool = False) -> None:
+                 force: bool = False, check: RowCheck = has_index) -> None:
         self.target = Path(target)
         self.path = sidecar_path(target)
         self.header = json.loads(_encode(header))
         self.force = force
+        self.check = check
         self.rows: dict[int, dict[str, Any]] = {}
         self._f: Any = None
 
@@ -87,10 +120,10 @@ class PartialSweep:
         check_output_path(self.target, self.force)
         self._lock()
         try:
-            if self.path.exists() and not self.force:
+            if os.path.lexists(self.path) and not self.force:
                 self.rows = self._read()
             self._rewrite()  # header and good rows only: a torn last line is gone
-            self._f = open(self.path, "a", encoding="utf-8")  # noqa: SIM115 (in _close)
+            self._f = os.fdopen(open_private(self.path, append=True), "a", encoding="utf-8")
         except BaseException:
             self._unlock()
             raise
@@ -102,7 +135,7 @@ class PartialSweep:
         until :func:`discard`)."""
         import fcntl
 
-        self._lockf = open(lock_path(self.target), "a")  # noqa: SIM115 (in _unlock)
+        self._lockf = os.fdopen(open_private(lock_path(self.target)), "r+b", buffering=0)
         try:
             fcntl.flock(self._lockf.fileno(), fcntl.LOCK_EX | fcntl.LOCK_NB)
         except OSError:
@@ -116,11 +149,9 @@ class PartialSweep:
             lockf.close()  # closing releases the flock
 
     def _read(self) -> dict[int, dict[str, Any]]:
-        with open(self.path, encoding="utf-8") as f:
-            lines = f.read().split("\n")
-        try:
-            header = json.loads(lines[0])
-        except json.JSONDecodeError:
+        lines = read_bounded(self.path, MAX_BYTES, "the sidecar").split(b"\n")
+        header = _parse(lines[0])
+        if header is None:
             return {}  # cut short before the header was complete: nothing to keep
         if header != self.header:
             raise PartialMismatch(
@@ -129,9 +160,10 @@ class PartialSweep:
                 "or pass --force to start over")
         rows: dict[int, dict[str, Any]] = {}
         for line in lines[1:-1]:  # the last piece is "" or a line a kill cut short
-            with contextlib.suppress(json.JSONDecodeError):
-                row = json.loads(line)
-                rows[int(row["index"])] = _decode(row)
+            row = _parse(line)
+            kept = self.check(_decode(row)) if isinstance(row, dict) else None
+            if kept is not None:
+                rows[kept["index"]] = kept
         return rows
 
     def _rewrite(self) -> None:
