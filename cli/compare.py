@@ -103,7 +103,11 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
     from stringsplice.errors import DataError
     from stringsplice.io.external import file_defaults, read_motion
 
-    for k, v in file_defaults(data).items():
+    try:
+        defaults = file_defaults(data)
+    except DataError as e:  # not a regular file: a FIFO, a device
+        raise click.BadParameter(str(e), param_hint="'DATA'") from None
+    for k, v in defaults.items():
         if not given(ctx, k):
             o[k] = v
     if o["kink"] is None:

@@ -9,12 +9,17 @@
 * Anything else ``xarray.open_dataset`` opens (netCDF3, zarr, ...) holding those names.
 
 Only the layout is checked here; ``compare.Motion`` checks shapes, order and NaN, and
-``compare.check_domain`` the points against the model.
+``compare.check_domain`` the points against the model. Before anything is read: the path
+must be a regular file (or a directory, for xarray's stores), not a FIFO or a device; a
+dataset may declare at most MAX_VALUES values (from its shape, so a small file declaring
+huge datasets is refused unread), a CSV file hold at most CSV_MAX_BYTES; complex values are
+refused, not cut to their real part.
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import os
 from pathlib import Path
 from typing import Any
@@ -24,8 +29,14 @@ import numpy as np
 
 from ..compare import Motion
 from ..errors import DataError
+from .inputs import check_input, read_bounded
 
 NAMES = ("t", "s", "x", "y")
+#: The most values one dataset may declare (t x s points; 80 MB of float64): compare
+#: holds several arrays of the data's size (the pseudosolution's, the deviations).
+MAX_VALUES = 10_000_000
+#: The largest CSV file read (about a million points of t,s,x,y,sigma).
+CSV_MAX_BYTES = 100 << 20
 
 
 def read_motion(path: str | os.PathLike[str], group: str | None = None) -> Motion:
@@ -34,6 +45,7 @@ def read_motion(path: str | os.PathLike[str], group: str | None = None) -> Motio
     p = Path(path)
     if not p.exists():
         raise FileNotFoundError(f"{str(p)!r} does not exist")
+    check_input(p, directory_ok=True)
     if p.suffix.lower() == ".csv":
         if group is not None:
             raise DataError(f"{p}: --group applies to HDF5 and xarray files, not CSV")
@@ -47,19 +59,50 @@ def read_motion(path: str | os.PathLike[str], group: str | None = None) -> Motio
 
 
 def _array(src: Any, name: str, where: str) -> np.ndarray:
+    """Dataset (or xarray variable) ``name`` of ``src`` as float64, its declared size and
+    type checked before it is read."""
     if name not in src:
         raise DataError(f"{where}: no dataset {name!r} (need t, s, x, y and optionally sigma)")
+    ds = src[name]
+    if isinstance(src, h5py.Group) and not isinstance(ds, h5py.Dataset):
+        raise DataError(f"{where}: {name!r} is a group, not a dataset")
+    dtype = getattr(ds, "dtype", None)
+    if dtype is not None and dtype.kind == "c":
+        raise DataError(f"{where}: {name!r} holds complex values; give its real numbers")
+    if dtype is None or dtype.kind not in "fiu":
+        raise DataError(f"{where}: {name!r} is not numeric")
+    size = int(np.prod(ds.shape, dtype=object))
+    if size > MAX_VALUES:
+        raise DataError(f"{where}: {name!r} declares {size:.3g} values (shape "
+                        f"{tuple(ds.shape)}), more than the {MAX_VALUES:.3g} compare reads")
     try:
-        return np.array(src[name][()], dtype=np.float64)
+        return np.array(ds[()] if isinstance(ds, h5py.Dataset) else ds.values,
+                        dtype=np.float64)
     except (TypeError, ValueError):
         raise DataError(f"{where}: {name!r} is not numeric") from None
 
 
+def _text_attr(attrs: Any, name: str) -> str | None:
+    """A root attribute that is text (str or bytes), else None (absent, a number, an
+    array: a hand-made file's odd types are not an error here)."""
+    v = attrs.get(name)
+    if isinstance(v, bytes):
+        v = v.decode(errors="replace")
+    return v if isinstance(v, str) else None
+
+
+def _is_simulate(f: h5py.File) -> bool:
+    return _text_attr(f.attrs, "format") == "stringsplice" and \
+        _text_attr(f.attrs, "kind") == "simulate"
+
+
 def _read_hdf5(p: Path, group: str | None) -> Motion:
     with h5py.File(p, "r") as f:
-        if group is None and f.attrs.get("format") == "stringsplice" and \
-                f.attrs.get("kind") == "simulate":
-            n, lk = f["nodes"], f["links"]
+        if group is None and _is_simulate(f):
+            n, lk = f.get("nodes"), f.get("links")
+            if not (isinstance(n, h5py.Group) and isinstance(lk, h5py.Group)):
+                raise DataError(f"{p}: a simulate file without its groups 'nodes' and "
+                                "'links' (damaged or hand-made)")
             t, s, x, y = (_array(n, k, f"{p}:nodes") for k in NAMES)
             return Motion(t, s, x, y, sigma=_array(lk, "tension", f"{p}:links"),
                           s_sigma=_array(lk, "s", f"{p}:links"), source=str(p))
@@ -85,26 +128,48 @@ def _read_xarray(p: Path, group: str | None) -> Motion:
                         ) from None
     with ds:
         where = f"{p}:{group}" if group else str(p)
+        _check_declared(ds, where)
         values = {k: _array(ds, k, where) for k in (*NAMES, "sigma") if k in ds or k in NAMES}
     return Motion(values["t"], values["s"], values["x"], values["y"],
                   sigma=values.get("sigma"), source=str(p))
 
 
-def read_csv(p: Path) -> Motion:
-    """A long CSV: header ``t,s,x,y[,sigma]``, one row per point of a full (t, s) grid."""
+def _check_declared(ds: Any, where: str) -> None:
+    """Refuse an xarray dataset whose variables declare more than MAX_VALUES values."""
+    for k in (*NAMES, "sigma"):
+        if k in ds and ds[k].size > MAX_VALUES:
+            raise DataError(f"{where}: {k!r} declares {ds[k].size:.3g} values, more than "
+                            f"the {MAX_VALUES:.3g} compare reads")
+
+
+def _csv_rows(p: Path) -> tuple[list[str], list[list[str]]]:
+    """The CSV's header (stripped) and its non-empty rows, read whole but bounded."""
     try:
-        with open(p, newline="") as f:
-            header = next(csv.reader(f), None)
-            if header is None:
-                raise DataError(f"{p}: empty CSV file")
-            cols = [h.strip() for h in header]
-            missing = [n for n in NAMES if n not in cols]
-            if missing:
-                raise DataError(f"{p}: CSV header {','.join(cols)!r} lacks "
-                                f"{', '.join(missing)} (need t,s,x,y and optionally sigma)")
-            rows = [r for r in csv.reader(f) if r]
+        text = read_bounded(p, CSV_MAX_BYTES, "CSV file", follow=True).decode("utf-8")
     except UnicodeDecodeError:
         raise DataError(f"{p}: not a text (UTF-8) CSV file") from None
+    try:
+        reader = csv.reader(io.StringIO(text, newline=""), strict=True)
+        header = next(reader, None)
+        if header is None:
+            raise DataError(f"{p}: empty CSV file")
+        rows = [r for r in reader if r]
+    except csv.Error as e:  # a field over csv's limit, an unclosed quote
+        raise DataError(f"{p}: not a valid CSV file (line {reader.line_num}: {e})") from None
+    return [h.strip() for h in header], rows
+
+
+def read_csv(p: Path) -> Motion:
+    """A long CSV: header ``t,s,x,y[,sigma]``, one row per point of a full (t, s) grid."""
+    cols, rows = _csv_rows(p)
+    repeated = sorted({c for c in cols if cols.count(c) > 1})
+    if repeated:
+        raise DataError(f"{p}: CSV header {','.join(cols)!r} names {repeated[0]!r} more than "
+                        "once")
+    missing = [n for n in NAMES if n not in cols]
+    if missing:
+        raise DataError(f"{p}: CSV header {','.join(cols)!r} lacks "
+                        f"{', '.join(missing)} (need t,s,x,y and optionally sigma)")
     try:
         table = np.array(rows, dtype=np.float64).reshape(len(rows), -1)
     except ValueError:
@@ -136,19 +201,24 @@ def file_defaults(path: str | os.PathLike[str]) -> dict[str, Any]:
     """The kink, scene and string of a stringsplice simulate file (its root attributes),
     for ``compare`` to use unless told otherwise; {} for any other file."""
     p = Path(path)
+    check_input(p, directory_ok=True)
     if p.suffix.lower() == ".csv" or p.is_dir() or not h5py.is_hdf5(p):
         return {}
     try:
         with h5py.File(p, "r") as f:
-            a = f.attrs
-            if a.get("format") != "stringsplice" or a.get("kind") != "simulate":
+            if not _is_simulate(f):
                 return {}
-            out = {k: float(a[k]) for k in ("kink", "mu", "mu_tilde", "length") if k in a}
-            scene = a.get("scene")
-            if isinstance(scene, bytes):
-                scene = scene.decode()
+            a = f.attrs
+            out: dict[str, Any] = {k: float(a[k]) for k in ("kink", "mu", "mu_tilde", "length")
+                   if k in a and _is_number(a[k])}
+            scene = _text_attr(a, "scene")
             if scene in ("sym", "pull", "none"):
                 out["scene"] = scene
             return out
     except (OSError, RuntimeError):
         return {}  # read_motion reports the damage
+
+
+def _is_number(v: Any) -> bool:
+    """A real scalar (an int or float attribute, not text, an array or complex)."""
+    return isinstance(v, (int, float, np.integer, np.floating)) and not isinstance(v, bool)

@@ -12,9 +12,10 @@ from typing import Any
 import h5py
 import numpy as np
 
-from ..errors import StringspliceError
+from ..errors import DataError, StringspliceError
 from .atomic import check_interrupted, deferred
 from .hdf5 import FORMAT, FORMAT_VERSION
+from .inputs import check_input
 
 
 class NotAStringspliceFile(StringspliceError, ValueError):
@@ -230,6 +231,10 @@ def _existing(path: str | os.PathLike[str]) -> Path:
     p = Path(path)
     if not p.exists():
         raise FileNotFoundError(f"{str(p)!r} does not exist")
+    try:
+        check_input(p, directory_ok=True)  # a FIFO or a device: before HDF5 opens it
+    except DataError as e:
+        raise NotAStringspliceFile(str(e)) from None
     if p.is_dir() or not h5py.is_hdf5(p):
         raise NotAStringspliceFile(f"{str(p)!r} is not an HDF5 file")
     return p
