@@ -43,20 +43,15 @@ def _worker_init(lifeline: Any) -> None:
 
 
 @contextlib.contextmanager
-def executor(workers: int, scheduler: str | None) -> Iterator[Any]:
+def executor(workers: int, scheduler: str | None,
+             scheduler_timeout: float | None = None) -> Iterator[Any]:
     """None (in this process) for one worker, a process pool, or a Dask cluster's
-    executor for ``scheduler``."""
+    executor for ``scheduler`` (which must answer within ``scheduler_timeout`` s)."""
     if scheduler is not None:
-        try:
-            from distributed import Client
-        except ModuleNotFoundError:
-            raise click.UsageError("--scheduler needs Dask: pip install "
-                                   "'stringsplice[dask]'") from None
-        try:
-            client = Client(scheduler, timeout=10, set_as_default=False)
-        except (OSError, TimeoutError, ValueError) as e:
-            raise click.ClickException(f"cannot reach the Dask scheduler {scheduler!r}: "
-                                       f"{str(e).splitlines()[0] if str(e) else e!r}") from None
+        from .scheduler import DEFAULT_TIMEOUT
+        from .scheduler import client as dask_client
+
+        client = dask_client(scheduler, scheduler_timeout or DEFAULT_TIMEOUT)
         try:
             yield client.get_executor()
         finally:
@@ -72,10 +67,12 @@ def executor(workers: int, scheduler: str | None) -> Iterator[Any]:
     # hold threads), with the simulation code imported once there
     ctx = multiprocessing.get_context("forkserver")
     ctx.set_forkserver_preload(["stringsplice.kinksweep"])
+    _start_forkserver()
     lifeline, keep = ctx.Pipe(duplex=False)
     pool = ProcessPoolExecutor(workers, mp_context=ctx, initializer=_worker_init,
                                initargs=(lifeline,))
     try:
+        _first_worker(pool)
         yield pool
     except BaseException:
         _stop(pool)
@@ -85,6 +82,42 @@ def executor(workers: int, scheduler: str | None) -> Iterator[Any]:
     finally:
         keep.close()  # the workers are done (or stopped): nothing to keep alive
         lifeline.close()
+
+
+def _start_forkserver() -> None:
+    """Start the forkserver with SIGINT ignored: an ignored signal stays ignored through
+    fork and exec (a handled one does not), so neither the server (importing the
+    simulation code, a second or more, before it ignores SIGINT itself) nor a worker it
+    forks (until ``_worker_init`` runs) turns a Ctrl-C into a KeyboardInterrupt traceback
+    of its own. Here SIGINT is also blocked meanwhile (milliseconds): a Ctrl-C then stays
+    pending (Linux never discards a blocked signal) and is delivered to the restored
+    handler once unblocked, interrupting the sweep as always."""
+    from multiprocessing import forkserver
+
+    if not hasattr(signal, "pthread_sigmask"):
+        forkserver.ensure_running()
+        return
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    handler = signal.signal(signal.SIGINT, signal.SIG_IGN)
+    try:
+        forkserver.ensure_running()
+    finally:
+        signal.signal(signal.SIGINT, handler)
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+
+
+def _first_worker(pool: Any) -> None:
+    """Start a worker now, with SIGINT and SIGTERM deferred until it has started (the
+    forkserver's import of the simulation code, a second or two). Interrupted while the
+    parent waits for the server to fork it, the worker was not yet the pool's, so not
+    stopped: it started after this process had exited and printed a FileNotFoundError
+    traceback (the pool's queue gone). Once the server is warm, a worker starts in
+    milliseconds."""
+    from stringsplice.io.atomic import check_interrupted, deferred
+
+    with deferred():
+        pool.submit(int)  # a task that does nothing: the pool starts a worker for it
+    check_interrupted()
 
 
 def _check_address(address: str) -> None:
@@ -149,7 +182,8 @@ def result_row(result: Any) -> dict[str, Any]:
 
 
 def run(tasks: list[Any], *, workers: int, scheduler: str | None, output: str | None,
-        force: bool, header: dict[str, Any]) -> tuple[dict[int, dict[str, Any]], list[Any]]:
+        force: bool, header: dict[str, Any], scheduler_timeout: float | None = None
+        ) -> tuple[dict[int, dict[str, Any]], list[Any]]:
     """Run the tasks not finished already (with -o: those not in the sidecar); return every
     finished row by grid index, and the failures."""
     from stringsplice.io.partial import PartialBusy, PartialMismatch, PartialSweep
@@ -170,7 +204,8 @@ def run(tasks: list[Any], *, workers: int, scheduler: str | None, output: str | 
         # rad as at 0), so starting them early leaves no long task alone at the end
         todo = sorted((t for t in tasks if t.index not in rows), key=lambda t: -t.kink)
         report = Progress(len(tasks), len(tasks) - len(todo))
-        pool = stack.enter_context(executor(min(workers, max(1, len(todo))), scheduler))
+        pool = stack.enter_context(executor(min(workers, max(1, len(todo))), scheduler,
+                                            scheduler_timeout))
         failures = []
         results = sweep_kinks(todo, pool, in_flight=2 * max(1, workers))
         stack.callback(results.close)  # an interrupt cancels what has not started
@@ -308,7 +343,7 @@ def simulated_sweep(args: Any, sim: dict[str, Any], kinks: Any, header: dict[str
     ident = identity(o, options)
     rows, failures = run(tasks, workers=o["workers"] or default_workers(),
                          scheduler=o["scheduler"], output=o["output"], force=o["force"],
-                         header=ident)
+                         header=ident, scheduler_timeout=o.get("scheduler_timeout"))
     table = table_rows(kinks, rows)
     header = {**header, **{k: v for k, v in ident.items() if k != "grid"},
               "simulate": options.described(), "least": least(table),
@@ -352,6 +387,7 @@ SIMULATE_ONLY = {"scene": "--scene", "mu": "--mu", "mu_tilde": "--mu-tilde",
                  "length": "--length", "n": "--n", "frames": "--frames",
                  "sim_rtol": "--sim-rtol", "sim_atol": "--sim-atol", "end_mass": "--end-mass",
                  "workers": "--workers", "scheduler": "--scheduler",
+                 "scheduler_timeout": "--scheduler-timeout",
                  "integrator": "--integrator", "grading": "--grading", "start": "--start"}
 CONFIG_KEYS = ("simulate", "scene", "mu", "mu_tilde", "length", "n", "frames", "sim_rtol",
                "sim_atol", "end_mass", "workers", *EXTRA_OPTIONS)
@@ -393,6 +429,10 @@ def simulate_options(f: Any) -> Any:
                      help="With --simulate: run the kinks on this running Dask scheduler "
                           "(tcp://host:8786) instead; needs pip install "
                           "'stringsplice[dask]'."),
+        click.option("--scheduler-timeout", type=click.FloatRange(0, 3600, min_open=True),
+                     default=None, metavar="SECONDS", show_default="10",
+                     help="With --scheduler: how long the address may take to answer as a "
+                          "Dask scheduler (at most 3600) before the sweep gives up."),
     ]
     for opt in reversed(opts):
         f = opt(f)
@@ -422,6 +462,8 @@ def check_usage(ctx: click.Context, o: dict[str, Any], precision: str) -> None:
                                "cluster decides how many workers run.")
     if o["scheduler"] is not None:
         _check_address(o["scheduler"])
+    elif o.get("scheduler_timeout") is not None:
+        raise click.UsageError("--scheduler-timeout applies to --scheduler only.")
 
 
 def _check_extra(o: dict[str, Any]) -> None:

@@ -79,8 +79,8 @@ def sweep(ctx: click.Context, kink_from: Numeral, kink_to: Numeral, num: int,
           simulate: bool, scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral,
           n: int, frames: int, sim_rtol: Numeral, sim_atol: Numeral, end_mass: str,
           integrator: str | None, grading: Numeral | None, start: str | None,
-          workers: int | None, scheduler: str | None, output: str | None,
-          force: bool) -> None:
+          workers: int | None, scheduler: str | None, scheduler_timeout: float | None,
+          output: str | None, force: bool) -> None:
     """Solve every kink of an evenly spaced grid from --from to --to (inclusive) for c, d^2,
     phi_e and E, and locate the kink where E is least (by root-finding dE/dkink = 0, not
     the best grid point) to --rtol.
@@ -108,7 +108,8 @@ def sweep(ctx: click.Context, kink_from: Numeral, kink_to: Numeral, num: int,
     sim = {"simulate": simulate, "scene": scene, "mu": mu, "mu_tilde": mu_tilde,
            "length": length, "n": n, "frames": frames, "sim_rtol": sim_rtol,
            "sim_atol": sim_atol, "end_mass": end_mass, "integrator": integrator,
-           "grading": grading, "start": start, "workers": workers, "scheduler": scheduler}
+           "grading": grading, "start": start, "workers": workers, "scheduler": scheduler,
+           "scheduler_timeout": scheduler_timeout}
     check_usage(ctx, sim, precision)  # --simulate's options (cli/simsweep.py)
     validate(ctx, args)
     minimum = locate_minimum(ctx, args)

@@ -58,3 +58,53 @@ def test_random_time_interrupts_long(tmp_path: Path) -> None:
     rng = random.Random(2)
     for _ in range(300):
         check(signal_run(tmp_path, rng.uniform(0.0, 2.5)))
+
+
+def _forkserver_of(pgid: int) -> bool:
+    """Is a multiprocessing forkserver running in process group ``pgid``?"""
+    for d in Path("/proc").iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            stat = (d / "stat").read_text()
+            if int(stat.rsplit(")", 1)[1].split()[2]) == pgid and \
+                    b"forkserver" in (d / "cmdline").read_bytes():
+                return True
+        except (OSError, ValueError, IndexError):
+            continue
+    return False
+
+
+def interrupt_worker_start_up(directory: Path, after: float) -> tuple[int, str]:
+    """``sweep --simulate --workers 2``, Ctrl-C (SIGINT to the process group, as a terminal
+    sends it) ``after`` seconds after its forkserver appears: while the server imports the
+    simulation code and the first worker is forked."""
+    import os
+    import subprocess
+    import time
+
+    from cli_support import executable
+
+    p = subprocess.Popen([executable(), "sweep", "--from", "0", "--to", "1.2", "--num", "8",
+                          "--simulate", "--n", "30", "--frames", "11", "--workers", "2"],
+                         cwd=directory, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE,
+                         text=True, start_new_session=True)
+    deadline = time.monotonic() + 60
+    while not _forkserver_of(p.pid) and p.poll() is None and time.monotonic() < deadline:
+        time.sleep(0.005)
+    time.sleep(after)
+    os.killpg(p.pid, signal.SIGINT)
+    _, err = p.communicate(timeout=60)
+    return p.returncode, err
+
+
+@pytest.mark.parametrize("after", [0.05, 0.5, pytest.param(1.0, marks=pytest.mark.slow),
+                                   pytest.param(1.5, marks=pytest.mark.slow)])
+def test_ctrl_c_while_the_workers_start(tmp_path: Path, after: float) -> None:
+    """On 0586305 the forkserver printed a KeyboardInterrupt traceback from its imports,
+    or a worker forked after the sweep had gone a FileNotFoundError one (4 runs in 10)."""
+    code, err = interrupt_worker_start_up(tmp_path, after)
+    assert "Traceback" not in err and "Exception" not in err, err
+    assert code in (0, 1), err
+    if code == 1:
+        assert [ln for ln in err.splitlines() if ln.strip()] == ["Aborted!"], err
