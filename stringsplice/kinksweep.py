@@ -123,9 +123,6 @@ class KinkFailure:
     error: str
 
 
-#: Simulated columns a finished kink may hold as NaN: the acceleration error when no frame
-#: lies between the start-up transient and t = 0 (a few frames only, :func:`measure`).
-MAY_BE_NAN = ("free_end_acceleration_error",)
 #: Simulated columns that are never negative (maxima, medians of magnitudes).
 NON_NEGATIVE = ("deviation_at_zero", "max_deviation", "free_end_acceleration_error")
 
@@ -134,10 +131,12 @@ def checked_row(row: Any, tasks: Sequence[KinkTask]) -> dict[str, Any] | None:
     """``row`` (a finished kink read back from a sidecar: JSON values, NaN for null) if it
     is one this sweep could have computed, else None (the kink is simulated again): exactly
     the keys index, kink, E and SIMULATED_COLUMNS; ``index`` an int in range; ``kink`` and
-    ``E`` that task's kink and its E (eq. properr), exactly; every column a float, finite
-    (NaN only in MAY_BE_NAN), >= 0 in NON_NEGATIVE, max_deviation >= deviation_at_zero.
-    A row of plausible numbers cannot be told from a computed one: this keeps out damage,
-    rows of another sweep and values no run gives (NaN, a negative least error)."""
+    ``E`` that task's kink and its E (eq. properr), exactly; every column a finite float,
+    >= 0 in NON_NEGATIVE, max_deviation >= deviation_at_zero. A row with NaN is refused
+    too, although a run can give one (the acceleration error with no frame between the
+    start-up transient and t = 0): that kink is only simulated again, and gives its NaN
+    again. A row of plausible numbers cannot be told from a computed one: this keeps out
+    damage, rows of another sweep and values no run gives (NaN, a negative least error)."""
     if not isinstance(row, dict) or set(row) != {"index", "kink", "E", *SIMULATED_COLUMNS}:
         return None
     i = row["index"]
@@ -152,8 +151,7 @@ def checked_row(row: Any, tasks: Sequence[KinkTask]) -> dict[str, Any] | None:
         return None
     for n in SIMULATED_COLUMNS:
         v = row[n]
-        if (math.isnan(v) and n not in MAY_BE_NAN) or math.isinf(v) or \
-                (n in NON_NEGATIVE and v < 0):
+        if not math.isfinite(v) or (n in NON_NEGATIVE and v < 0):
             return None
     if not row["max_deviation"] >= row["deviation_at_zero"]:
         return None

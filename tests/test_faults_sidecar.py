@@ -136,7 +136,9 @@ JSON = st.recursive(st.none() | st.booleans() | st.integers(-5, 5) | st.text(max
 @st.composite
 def hostile_rows(draw: st.DrawFn, rows: list[dict[str, Any]]) -> bytes:
     """A real row with some keys removed, retyped, made non-finite, moved out of range or
-    nested, or bytes that are no JSON row at all."""
+    nested, or bytes that are no JSON row at all. Not a forgery of plausible numbers (a
+    negative min_tension, a small positive error at the right kink): nothing can tell
+    those from computed ones (docs/cli.md, "Resuming")."""
     kind = draw(st.sampled_from(["row", "row", "row", "json", "bytes"]))
     if kind == "bytes":
         return draw(st.binary(max_size=60)).replace(b"\n", b" ")
@@ -154,9 +156,11 @@ def hostile_rows(draw: st.DrawFn, rows: list[dict[str, Any]]) -> bytes:
             row[key] = draw(JSON.filter(lambda v: type(v) is not float))
         elif how == "nested":
             row[key] = json.loads("[" * 50 + "1" + "]" * 50)
-        else:
+        elif key != "index":
             v = {"nan": math.nan, "inf": math.inf, "negative": -1.0, "tiny": 1e-300}[how]
-            row[key] = v if key != "index" else row.get(key)
+            if how == "negative" and key in ("min_tension", "relative_energy_residual"):
+                v = math.inf  # a negative tension or residual is plausible: not damage
+            row[key] = v
             if how == "tiny" and key not in ("kink", "E", "index"):
                 row["kink"] = row.get("kink", 0.0) + 1e-9  # a value no run gave, placed
     text = json.dumps({k: None if isinstance(v, float) and math.isnan(v) else v
