@@ -109,11 +109,9 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
         "as_json": as_json, "output": output, "force": force}
 
     from stringsplice.errors import DataError
-    from stringsplice.io.external import file_defaults, read_motion
+    from stringsplice.io.external import read_motion
 
-    for k, v in file_defaults(data).items():
-        if not given(ctx, k):
-            o[k] = v
+    _take_file_defaults(ctx, o)
     if o["kink"] is None:
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config); only "
                                "a stringsplice simulate file carries its own.")
@@ -129,6 +127,20 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
     except DataError as e:
         raise click.BadParameter(str(e), param_hint="'DATA'") from None
     _report(result, ours, model, o)
+
+
+def _take_file_defaults(ctx: click.Context, o: dict[str, Any]) -> None:
+    """A simulate file's kink, scene and string, for what the command line does not give."""
+    from stringsplice.errors import DataError
+    from stringsplice.io.external import file_defaults
+
+    try:
+        defaults = file_defaults(o["data"])
+    except DataError as e:  # not a regular file: a FIFO, a device
+        raise click.BadParameter(str(e), param_hint="'DATA'") from None
+    for k, v in defaults.items():
+        if not given(ctx, k):
+            o[k] = v
 
 
 def _model(ctx: click.Context, o: dict[str, Any]) -> Any:

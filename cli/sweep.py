@@ -79,8 +79,8 @@ def sweep(ctx: click.Context, kink_from: Numeral, kink_to: Numeral, num: int,
           simulate: bool, scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral,
           n: int, integrator: str, courant: Numeral, max_turn: Numeral, sim_rtol: Numeral,
           sim_atol: Numeral, grading: Numeral, start: str, end_mass: str, frames: int,
-          workers: int | None, scheduler: str | None, output: str | None,
-          force: bool) -> None:
+          workers: int | None, scheduler: str | None, scheduler_timeout: float | None,
+          output: str | None, force: bool) -> None:
     """Solve every kink of an evenly spaced grid from --from to --to (inclusive) for c, d^2,
     phi_e and E, and locate the kink where E is least (by root-finding dE/dkink = 0, not
     the best grid point) to --rtol.
@@ -107,6 +107,7 @@ def sweep(ctx: click.Context, kink_from: Numeral, kink_to: Numeral, num: int,
                      output, force)
     sim = {"simulate": simulate, "scene": scene, "mu": mu, "mu_tilde": mu_tilde,
            "length": length, "frames": frames, "workers": workers, "scheduler": scheduler,
+           "scheduler_timeout": scheduler_timeout,
            "chain": {"n": n, "integrator": integrator, "courant": courant,
                      "max_turn": max_turn, "sim_rtol": sim_rtol, "sim_atol": sim_atol,
                      "grading": grading, "start": start, "end_mass": end_mass}}

@@ -77,6 +77,8 @@ class SignalCampaign:
 #: Python's own start-up stages, each of which a KeyboardInterrupt can fail fatally
 #: ("Fatal Python error: init_import_site: ...", "... init_sys_streams: ...")
 PYTHON_STARTUP = "Fatal Python error: init_"
+#: ... or, later in Python's start-up, while it sets up __main__ (seen under heavy load)
+MAIN_LOADER = "python: failed to set __main__.__loader__"
 
 
 def during_startup(run: object, sig: int) -> bool:
@@ -85,7 +87,8 @@ def during_startup(run: object, sig: int) -> bool:
     KeyboardInterrupt raised while Python itself initializes, never by our handler
     (``on_signal``)."""
     code, err = run.code, run.stderr  # type: ignore[attr-defined]
-    return (code == -sig or PYTHON_STARTUP in err) and "on_signal" not in err
+    return ((code == -sig or PYTHON_STARTUP in err or MAIN_LOADER in err)
+            and "on_signal" not in err)
 
 
 def signal_run(directory: Path, delay: float, sig: int = signal.SIGINT,
