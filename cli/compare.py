@@ -50,6 +50,10 @@ FROM_FILE = ("kink", "scene", "mu", "mu_tilde", "length")
 @kink_opt
 @scene_opt
 @string_opts
+@click.option("--fit", "do_fit", is_flag=True, default=False,
+              help="Find the kink, a time offset (tau) and the data's rotation (rad, "
+                   "counter-clockwise) and translation (L) by least squares, each with its "
+                   "uncertainty, and compare at them (instead of --kink).")
 @click.option("--chain", is_flag=True, default=False,
               help="Also run our chain on the data's frames (evenly spaced) and compare all "
                    "three motions.")
@@ -68,24 +72,27 @@ FROM_FILE = ("kink", "scene", "mu", "mu_tilde", "length")
 @click.pass_context
 @handle_errors
 def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | None,
-            scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral, chain: bool, n: int,
-            rtol: Numeral, atol: Numeral, end_mass: str, as_json: bool, output: str | None,
-            force: bool) -> None:
+            scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral, do_fit: bool,
+            chain: bool, n: int, rtol: Numeral, atol: Numeral, end_mass: str, as_json: bool,
+            output: str | None, force: bool) -> None:
     """Compare the motion of the string in DATA with the pseudosolution of --kink at the
     same (t, s) points: the deviation max_s |X - X_pseudo| / L against t, at the free end
     too, the free end's acceleration error beside E, and the tension error if DATA holds
     sigma (docs/compare.md).
 
     DATA is HDF5 with datasets t (nt), s (ns), x, y (nt, ns) and optionally sigma (nt, ns)
-    at the root or in --group; a CSV with columns t,s,x,y[,sigma], one row per point; or
-    anything xarray opens with those names. A file written by `stringsplice simulate -o`
-    is read as its chain, with its kink, scene and string as the defaults.
+    at the root or in --group; a CSV with columns t,s,x,y[,sigma], one row per point; a
+    tracked CSV t,x,y (no s: each frame's points in order from the free end, any number,
+    s their polyline's arc length); or anything xarray opens with those names. A file
+    written by `stringsplice simulate -o` is read as its chain, with its kink, scene and
+    string as the defaults. Times are in tau (not t/T_half).
 
     \b
     Examples:
       stringsplice simulate --kink 4/9 --n 100 -o sim.h5 && stringsplice compare sim.h5
       stringsplice compare theirs.h5 --group run3 --kink 0.3 --json
       stringsplice compare theirs.csv --kink 0 --chain --n 200 -o cmp.h5
+      stringsplice compare tracked.csv --fit --json
       stringsplice plot cmp.h5 -o figures
     """
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
@@ -93,29 +100,67 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
     chain_only = [k for k in ("n", "rtol", "atol", "end_mass") if given(ctx, k)]
     if chain_only and not chain:
         raise click.UsageError(f"{where(ctx, chain_only[0])} applies to --chain only.")
+    if do_fit and given(ctx, "kink"):
+        raise click.UsageError(f"{where(ctx, 'kink')} and --fit: the fit finds the kink; "
+                               "leave out --kink.")
     check_output(output, force)
     o: dict[str, Any] = {
         "data": data, "group": group, "kink": kink, "scene": scene, "mu": mu,
         "mu_tilde": mu_tilde, "length": length, "chain": chain, "n": n, "rtol": rtol,
         "atol": atol, "end_mass": end_mass, "as_json": as_json, "output": output,
-        "force": force}
+        "force": force, "fit": None}
 
     from stringsplice.errors import DataError
-    from stringsplice.io.external import file_defaults, read_motion
+    from stringsplice.io.external import file_defaults
 
     for k, v in file_defaults(data).items():
         if not given(ctx, k):
             o[k] = v
-    if o["kink"] is None:
-        raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config); only "
-                               "a stringsplice simulate file carries its own.")
-    model = _model(ctx, o)
+    if o["kink"] is None and not do_fit:
+        raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config; or "
+                               "--fit); only a stringsplice simulate file carries its own.")
+    model = None if do_fit else _model(ctx, o)
     try:
-        motion = read_motion(data, group)
+        motion, points = _read(o)
+        if do_fit:
+            model, motion = _fit(motion, points, o)
         result, ours = _compare(model, motion, o)
     except DataError as e:
         raise click.BadParameter(str(e), param_hint="'DATA'") from None
     _report(result, ours, model, o)
+
+
+def _read(o: dict[str, Any]) -> tuple[Any, Any]:
+    """The motion on a (t, s) grid, and the data's own points: a tracked CSV (t,x,y)
+    resampled onto s over [0, L], its points with their polyline arc lengths; any other
+    file's grid, its points the grid's."""
+    from stringsplice.fit import Points
+    from stringsplice.io.tracked import is_tracked_csv, read_tracked
+
+    if is_tracked_csv(o["data"]):
+        from stringsplice.errors import DataError
+        from stringsplice.tracked import resample
+
+        if o["group"] is not None:
+            raise DataError(f"{o['data']}: --group applies to HDF5 and xarray files, not CSV")
+        track = read_tracked(o["data"])
+        return resample(track, float(o["length"])), track.points()
+    from stringsplice.io.external import read_motion
+
+    motion = read_motion(o["data"], o["group"])
+    return motion, Points.from_motion(motion)
+
+
+def _fit(motion: Any, points: Any, o: dict[str, Any]) -> tuple[Any, Any]:
+    """--fit: the fitted pseudosolution, and the data moved into its frame (o["fit"])."""
+    from stringsplice.fit import fit_points
+    from stringsplice.params import StringParams
+    from stringsplice.pseudosolution import Pseudosolution
+
+    params = StringParams(float(o["mu"]), float(o["mu_tilde"]), float(o["length"]))
+    fit = fit_points(points, params, o["scene"])
+    o["fit"] = fit
+    return Pseudosolution.from_kink(fit.kink, params, o["scene"]), fit.align(motion)
 
 
 def _model(ctx: click.Context, o: dict[str, Any]) -> Any:
@@ -171,6 +216,8 @@ def summary(result: Any, chain: Any, model: Any, o: dict[str, Any]) -> dict[str,
     if chain is not None:
         values.update(chain_deviation=listed(chain.deviation),
                       data_chain_deviation=listed(chain.data_deviation))
+    if o["fit"] is not None:
+        values["fit"] = o["fit"].as_dict()
     return values
 
 
@@ -183,11 +230,37 @@ def _report(result: Any, chain: Any, model: Any, o: dict[str, Any]) -> None:
                       attrs={"command_line": command_line()}, force=o["force"])
         values["output"] = o["output"]
     click.echo(dumps(values) if o["as_json"] else table(values))
+    _warn_fit(result, o)
     if result.E > 1.0:
         click.echo(f"warning: E = {result.E:.3g} > 1: the pseudosolution's end piece is "
                    "wrong by more than its own acceleration at this kink", err=True)
     if o["output"] is not None:
         click.echo(f"wrote {o['output']}", err=True)
+
+
+def _warn_fit(result: Any, o: dict[str, Any]) -> None:
+    """With --fit, a note on stderr naming what the data cannot determine; without, a
+    warning when the towed end is far from the pseudosolution's (fit.TOWED_END_TOLERANCE)."""
+    import numpy as np
+
+    from stringsplice.fit import TOWED_END_TOLERANCE, towed_end_distance
+
+    fit = o["fit"]
+    if fit is not None:
+        if fit.undetermined:
+            click.echo(f"note: the data cannot determine {', '.join(fit.undetermined)} "
+                       "(too few frames, or all at one instant): reported as null / n/a",
+                       err=True)
+        elif fit.kink_uncertainty is None:
+            click.echo(f"note: {fit.points} points leave no degrees of freedom to estimate "
+                       "the noise: no uncertainties", err=True)
+        return
+    rms = float(np.sqrt(np.mean(towed_end_distance(result) ** 2)))
+    if rms > TOWED_END_TOLERANCE:
+        click.echo(f"warning: the data's towed end is {rms:.3g} L (RMS over frames) from the "
+                   f"pseudosolution's at kink {result.kink:.6g} (tolerance "
+                   f"{TOWED_END_TOLERANCE:g} L): a wrong kink or scene, t not in tau (t/T_half?)"
+                   ", or another frame or clock; try --fit", err=True)
 
 
 def table(values: dict[str, Any]) -> str:
@@ -202,8 +275,29 @@ def table(values: dict[str, Any]) -> str:
     head = (f"{values['data']} against the pseudosolution, scene {values['scene']}, "
             f"mu = {values['mu']!r}, mu_tilde = {values['mu_tilde']!r}, "
             f"L = {values['length']!r}")
-    lines = [head, *(f"{n:<{w[0]}}  {v:<{w[1]}}  {u:<{w[2]}}  {m}" for n, v, u, m in rows)]
+    lines = [head, *_fit_lines(values.get("fit")),
+             *(f"{n:<{w[0]}}  {v:<{w[1]}}  {u:<{w[2]}}  {m}" for n, v, u, m in rows)]
     return "\n".join([*lines, "", *_frame_lines(values)])
+
+
+def _fit_lines(fit: dict[str, Any] | None) -> list[str]:
+    """--fit's parameters with their uncertainties ("n/a" where undetermined)."""
+    if fit is None:
+        return []
+
+    def pm(v: Any, e: Any) -> str:
+        return "n/a" if v is None else format_value(v) + (
+            "" if e is None else f" +- {e:.2g}")
+
+    (bx, by), (ex, ey) = fit["translation"], fit["translation_uncertainty"]
+    rows = [("fit kink", pm(fit["kink"], fit["kink_uncertainty"]), "rad"),
+            ("fit time_offset", pm(fit["time_offset"], fit["time_offset_uncertainty"]), "tau"),
+            ("fit rotation", pm(fit["rotation"], fit["rotation_uncertainty"]),
+             "rad, counter-clockwise"),
+            ("fit translation x", pm(bx, ex), "L"), ("fit translation y", pm(by, ey), "L"),
+            ("fit residual", format_value(fit["residual"]), "L, RMS of |X - X_fit|")]
+    w = [max(len(r[i]) for r in rows) for i in range(2)]
+    return [f"{n:<{w[0]}}  {v:<{w[1]}}  {u}" for n, v, u in rows]
 
 
 def _frame_lines(values: dict[str, Any]) -> list[str]:
