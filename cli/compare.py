@@ -226,8 +226,14 @@ def _report(result: Any, chain: Any, model: Any, o: dict[str, Any]) -> None:
     if o["output"] is not None:
         from stringsplice.io.compare import write_compare
 
-        write_compare(o["output"], result, model, chain,
-                      attrs={"command_line": command_line()}, force=o["force"])
+        attrs: dict[str, Any] = {"command_line": command_line()}
+        if o["fit"] is not None:  # fit_kink, fit_translation_x, ...: those determined
+            for k, v in values["fit"].items():
+                if k == "undetermined":
+                    continue
+                pairs = zip(("_x", "_y"), v, strict=True) if isinstance(v, list) else [("", v)]
+                attrs.update({f"fit_{k}{xy}": w for xy, w in pairs if w is not None})
+        write_compare(o["output"], result, model, chain, attrs=attrs, force=o["force"])
         values["output"] = o["output"]
     click.echo(dumps(values) if o["as_json"] else table(values))
     _warn_fit(result, o)

@@ -164,8 +164,13 @@ def test_simulate_output_moved_by_a_known_motion_gives_it_back(simfile: Path,
     path = tmp_path / "moved.h5"
     with h5py.File(path, "w") as f:
         f["t"], f["s"], f["x"], f["y"] = t + tau, s, mx + b[0], my + b[1]
-    got = strict_json(invoke("compare", path, "--fit", "--json").stdout)
+    out = tmp_path / "cmp.h5"
+    got = strict_json(invoke("compare", path, "--fit", "--json", "-o", out).stdout)
     f0, f1 = base["fit"], got["fit"]
+    with h5py.File(out) as h:  # the file says what was fitted
+        assert h.attrs["fit_kink"] == f1["kink"] == h.attrs["kink"]
+        assert h.attrs["fit_translation_y"] == f1["translation"][1]
+        assert h.attrs["fit_translation_uncertainty_x"] == f1["translation_uncertainty"][0]
     assert abs(f1["kink"] - f0["kink"]) < 1e-6
     assert abs(f1["time_offset"] - f0["time_offset"] - tau) < 1e-6
     assert abs(f1["rotation"] - f0["rotation"] - theta) < 1e-6
