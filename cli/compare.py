@@ -132,7 +132,7 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
 
 def _read(o: dict[str, Any]) -> tuple[Any, Any]:
     """The motion on a (t, s) grid, and the data's own points: a tracked CSV (t,x,y)
-    resampled onto s over [0, L], its points with their polyline arc lengths; any other
+    resampled onto s over [0, L], its points with their (scaled) polyline arc lengths; any other
     file's grid, its points the grid's."""
     from stringsplice.fit import Points
     from stringsplice.io.tracked import is_tracked_csv, read_tracked
@@ -144,7 +144,7 @@ def _read(o: dict[str, Any]) -> tuple[Any, Any]:
         if o["group"] is not None:
             raise DataError(f"{o['data']}: --group applies to HDF5 and xarray files, not CSV")
         track = read_tracked(o["data"])
-        return resample(track, float(o["length"])), track.points()
+        return resample(track, float(o["length"])), track.points(float(o["length"]))
     from stringsplice.io.external import read_motion
 
     motion = read_motion(o["data"], o["group"])

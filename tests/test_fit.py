@@ -221,10 +221,17 @@ def test_tracked_resampling_and_arc_length() -> None:
     np.testing.assert_allclose(m.t, [0.0, 1.0])
     np.testing.assert_allclose(m.x, [[0.0, 0.5, 1.0], [0.0, 0.5, 0.6]])
     np.testing.assert_allclose(m.y, [[0.0, 0.0, 0.0], [0.0, 0.0, 0.4]])
+    # a polyline 1 % long (noise): s scaled to end at L, the points where they were
+    tr = Track(np.zeros(3), np.array([0.0, 0.505, 1.01]), np.zeros(3))
+    np.testing.assert_allclose(tr.arc_lengths(1.0), [0.0, 0.5, 1.0])
+    np.testing.assert_allclose(resample(tr, 1.0, points=5).x, [[0.0, 0.2525, 0.505,
+                                                                 0.7575, 1.01]])
     with pytest.raises(ss.errors.DataError, match="one point"):
         Track(np.array([0.0, 1.0]), np.zeros(2), np.zeros(2))
     with pytest.raises(ss.errors.DataError, match="not L"):
         resample(Track(np.zeros(2), np.array([0.0, 0.5]), np.zeros(2)), 1.0)
+    with pytest.raises(ss.errors.DataError, match="not L"):
+        Track(np.zeros(2), np.array([0.0, 1.05]), np.zeros(2)).points(1.0)
 
 
 def test_bad_tracked_csv_is_one_line(tmp_path: Path) -> None:
