@@ -6,7 +6,7 @@ and a planar rigid motion (docs/compare.md, "--fit"):
 R the counter-clockwise rotation by ``rotation`` (rad), time_offset in tau, X_ps the
 pseudosolution of the kink (eqs. fisheq, pulleq with the scene and string as given), on the
 data's own points (t_i, s_i). Every frame must stay inside the window |t - time_offset| < T
-(the kink's half window): the offset is searched as tau = mid + u (T(kink) - h), |u| < 1,
+(the kink's half window): the offset is searched as tau = mid + u (T(kink) - h), |u| <= 1,
 with mid and h the centre and half span of the data's times, so no search step leaves it.
 
 The search is global, then local: on a grid of kinks and offsets the best rotation and
@@ -17,7 +17,8 @@ sum of squares over (2 n_points - n_parameters): they assume independent errors 
 model error (a real string is no pseudosolution) is correlated, and makes them too small.
 
 Parameters the data cannot tell apart (a rank-deficient or near-singular J, e.g. one frame at
-t = 0, where the end piece has no length and the kink no effect) are named in
+t = 0, where the end piece has no length and the kink no effect; an uncertainty wider than
+the parameter's whole range, ``RANGES``; fewer numbers than unknowns) are named in
 ``Fit.undetermined`` and have no uncertainty; the others' are then those with the
 undetermined held fixed.
 

@@ -130,6 +130,9 @@ def test_one_instant_at_t0_cannot_tell_the_kink(tmp_path: Path) -> None:
     assert got["kink"] is None and got["kink_uncertainty"] is None
     assert got["undetermined"] == ["kink"] and got["rotation"] is not None
     assert r.stderr.count("\n") == 1 and "cannot determine kink" in r.stderr
+    lines = invoke("compare", path, "--fit").stdout.splitlines()
+    assert lines[1].split()[:3] == ["fit", "kink", "n/a"]
+    assert lines[3].split()[:2] == ["fit", "rotation"] and "+-" in lines[3]
 
 
 def test_two_points_determine_nothing_and_one_noisy_instant_is_honest() -> None:
