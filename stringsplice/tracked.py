@@ -7,9 +7,9 @@ must be L long to LENGTH_TOLERANCE L before the scaling. Noise lengthens a polyl
 n sigma^2 / h over n segments of length h, sigma per coordinate) evenly along it, and chords
 shorten it where it bends; unscaled, the arc lengths would run ahead of s, which biased the
 fitted kink by +0.011 rad (kink 4/9, 50 points a frame, sigma = 1e-3 L) against -0.0005
-scaled (docs/compare.md, python -m studies.fit). ``Track.points`` gives the data's own points for the fit
-(``stringsplice.fit``); ``resample`` puts each frame on one grid of s over [0, L] (linear
-interpolation along the polyline) for ``compare_motion``.
+scaled (docs/compare.md, python -m studies.fit). ``Track.points`` gives the data's own
+points for the fit (``stringsplice.fit``); ``resample`` puts each frame on one grid of s
+over [0, L] (linear interpolation along the polyline) for ``compare_motion``.
 
 Pure numerics: the reader is ``stringsplice.io.tracked``.
 """
