@@ -83,7 +83,8 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
     DATA is HDF5 with datasets t (nt), s (ns), x, y (nt, ns) and optionally sigma (nt, ns)
     at the root or in --group; a CSV with columns t,s,x,y[,sigma], one row per point; a
     tracked CSV t,x,y (no s: each frame's points in order from the free end, any number,
-    s their polyline's arc length); or anything xarray opens with those names. A file
+    s their polyline's arc length scaled to L); or anything xarray opens with those names.
+    --fit finds the kink, the clock's offset and the camera's frame instead. A file
     written by `stringsplice simulate -o` is read as its chain, with its kink, scene and
     string as the defaults. Times are in tau (not t/T_half).
 
