@@ -19,8 +19,8 @@ SUMMARY: tuple[tuple[str, str, str], ...] = (
     ("E", "1", "the pseudosolution's relative error (eq. properr)"),
     ("frames", "1", "frames in the data"),
     ("points", "1", "arc lengths s in the data"),
-    ("t0", "T", "first frame"),
-    ("t1", "T", "last frame"),
+    ("t0", "tau", "first frame"),
+    ("t1", "tau", "last frame"),
     ("max_deviation", "1", "max over frames and s of |X - X_pseudo| / L"),
     ("final_deviation", "1", "the same at the last frame"),
     ("max_free_end_distance", "L", "max over frames of |X(0) - X_pseudo(0)| (needs s = 0)"),
@@ -195,7 +195,11 @@ def table(values: dict[str, Any]) -> str:
     def shown(v: Any) -> str:
         return "n/a" if v is None else format_value(v)
 
-    rows = [(n, shown(values.get(n)), u, m) for n, u, m in SUMMARY]
+    T = values.get("half_window")
+    rows = [(n, shown(values.get(n)), u,
+             m + (f" (t / T_half = {float(values[n]) / float(T):.4g})"
+                  if n in ("t0", "t1") and T and values.get(n) is not None else ""))
+            for n, u, m in SUMMARY]
     if "n" in values:
         rows += [(n, format_value(values[n]), u, m) for n, u, m in CHAIN_SUMMARY]
     w = [max(len(r[i]) for r in rows) for i in range(3)]
@@ -213,7 +217,7 @@ def _frame_lines(values: dict[str, Any]) -> list[str]:
                   ) if len(t) > TABLE_FRAMES else list(range(len(t)))
     acc = dict(zip(values["acceleration_t"], values["free_end_acceleration_error"],
                    strict=True))
-    cols = [("t", t), ("deviation", values["deviation"]),
+    cols = [("t [tau]", t), ("deviation", values["deviation"]),
             ("free_end_distance", values["free_end_distance"]),
             ("accel_error", [acc.get(x) for x in t]),
             ("tension_error", values["tension_error"])]

@@ -83,8 +83,8 @@ digits_opt = click.option(
 
 times_opt = click.option(
     "--times", type=TimeList(), default=None,
-    help="Explicit instants instead of --frames, in units of the half window T_half "
-         "(t / T_half, -1 to 1), comma-separated: --times -1,-0.5,0.2.")
+    help="Explicit instants instead of --frames, as t/T_half (in units of the half "
+         "window T_half, not tau; -1 to 1), comma-separated: --times -1,-0.5,0.2.")
 
 
 def string_opts(f: F) -> F:

@@ -55,6 +55,9 @@ class FigureList(click.ParamType):
               default=None,
               help="A composition config (TOML: figures = [...], inputs = [...]), each input "
                    "a solve file or a solve config, solved on the fly; paths relative to it.")
+@click.option("--numbered", is_flag=True, default=False,
+              help="Write \"Figure N: ...\" above a composed figure (--figure, --config). "
+                   "Off by default: a journal numbers figures and sets the caption itself.")
 @click.option("--animate", is_flag=True, default=False,
               help="Also animate the motion, one frame per snapshot (solve and simulate "
                    "files).")
@@ -73,7 +76,7 @@ class FigureList(click.ParamType):
 @click.pass_context
 @handle_errors
 def plot(ctx: click.Context, files: tuple[str, ...], outdir: str, fmt: str,
-         composed: tuple[str, ...] | None, layout: str | None, animate: bool,
+         composed: tuple[str, ...] | None, layout: str | None, numbered: bool, animate: bool,
          only: tuple[str, ...] | None, movie: str, dpi: int, fps: int | None,
          force: bool) -> None:
     """Render what FILES hold, into DIR (-o), as STEM-<figure>.FORMAT per file:
@@ -108,7 +111,7 @@ def plot(ctx: click.Context, files: tuple[str, ...], outdir: str, fmt: str,
         composed, contents = _read_layout(layout, composed)
     else:
         contents = [read(f) for f in files]
-    figures = render(contents, composed, animate)
+    figures = render(contents, composed, animate, numbered)
     targets = plan(directory, contents, figures, fmt, animate, movie, only, force)
     gif_dpi = dpi if typed(ctx, "dpi") else 100  # an animation's frames are large at 150
     emit(contents, figures, targets, fmt, dpi, gif_dpi, fps, force)
@@ -217,7 +220,7 @@ def _input(config: str, path: Path) -> Any:
 
 
 def render(contents: list[Any], composed: tuple[str, ...] | None,
-           animate: bool) -> dict[tuple[int, str], Any]:
+           animate: bool, numbered: bool = False) -> dict[tuple[int, str], Any]:
     """(file index, figure name) -> Figure: each file's own figures, or with --figure the
     composed ones (index -1). A file lacking Figure 1's instant is warned about."""
     from stringsplice.plot import RENDERERS, can_animate, compose, has_figure1_instant
@@ -226,7 +229,7 @@ def render(contents: list[Any], composed: tuple[str, ...] | None,
     out: dict[tuple[int, str], Any] = {}
     if composed:
         for name in composed:
-            out[(-1, name)] = compose(name, contents)
+            out[(-1, name)] = compose(name, contents, numbered)
         return out
     for k, c in enumerate(contents):
         renderer = RENDERERS.get(c.kind)

@@ -56,10 +56,11 @@ SUMMARY_TIMES = ("t0", "t1", "min_tension_t")
                    "tensions (mass: the mass-metric projection) or per link (links: keep "
                    "each link's normal relative velocity).")
 @click.option("--t0", type=NUMBER, default=None,
-              help="Start, time unit tau, inside (-T_half, T_half) [default: -0.846 T_half, "
-                   "when s_m = 0.8 L].")
+              help="Start, in tau (the time unit; not t/T_half as --times), inside "
+                   "(-T_half, T_half) [default: t = -0.846 T_half, when s_m = 0.8 L].")
 @click.option("--t1", type=NUMBER, default=None,
-              help="End, t0 < t1 < T_half [default: +0.846 T_half].")
+              help="End, in tau (the time unit; not t/T_half as --times), t0 < t1 < "
+                   "T_half [default: t = +0.846 T_half].")
 @click.option("--rtol", type=POSITIVE, default=1e-8, show_default=True,
               help="Relative tolerance of --integrator dop853, in [100 eps, 0.1].")
 @click.option("--atol", type=POSITIVE, default=1e-8, show_default=True,

@@ -125,7 +125,10 @@ def test_reversal_is_found_and_enlarged(pull_file: Path) -> None:
     assert traj["x"][i] < traj["x"][0] and traj["y"][i] < traj["y"][0]
     assert -0.5 < traj["t"][i] / c.attrs["half_window"] < -0.4
     fig = ssplot.snapshots_figure(c)
-    assert [ax.get_title(loc="left") for ax in fig.axes[:3]][2] == "(c) enlarged"
+    # (a) over (b), (c) beside both (the mosaic's axes come row by row: a, c, b)
+    titles = [ax.get_title(loc="left") for ax in fig.axes[:3]]
+    assert sorted(t[:3] for t in titles) == ["(a)", "(b)", "(c)"]
+    assert "(c) enlarged" in titles
     got = lines(fig)
     zoom = got["enlarged"]
     start = int(np.flatnonzero((traj["x"] == zoom[0, 0]) & (traj["y"] == zoom[0, 1]))[0])

@@ -62,7 +62,9 @@ def _files(tmp: Path) -> list[Path]:
         path = tmp / f"{name}.h5"
         invoke(*args, "-o", path)
         out.append(path)
-    return out
+    # compare's file, of the simulate file above: its times were once in "T" (tau meant)
+    invoke("compare", out[-1], "--kink", "0", "-o", tmp / "compare.h5")
+    return [*out, tmp / "compare.h5"]
 
 
 def test_every_units_attribute_written_parses(tmp_path: Path, ureg) -> None:

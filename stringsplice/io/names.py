@@ -129,7 +129,7 @@ SUMMARY_INFO: dict[str, tuple[str, str]] = {
 
 #: long_name and units of every dataset a compare file holds ("x" there is the data's).
 COMPARE_INFO: dict[str, tuple[str, str]] = {
-    "t": ("time", "T"),
+    "t": ("time", "tau"),
     "s": ("arc length from the free end", "L"),
     "x": ("data position X", "L"),
     "y": ("data position Y", "L"),
@@ -137,8 +137,8 @@ COMPARE_INFO: dict[str, tuple[str, str]] = {
     "y_pseudo": ("pseudosolution position Y", "L"),
     "x_chain": ("chain position X, interpolated in s", "L"),
     "y_chain": ("chain position Y, interpolated in s", "L"),
-    "sigma": ("data stress (tension)", "M L T^-2"),
-    "sigma_pseudo": ("pseudosolution stress (tension)", "M L T^-2"),
+    "sigma": ("data stress (tension)", "M L tau^-2"),
+    "sigma_pseudo": ("pseudosolution stress (tension)", "M L tau^-2"),
     "deviation": ("max over s of |X - X_pseudo| / L", "1"),
     "free_end_distance": ("|X(0, t) - X_pseudo(0, t)|", "L"),
     "tension_error": ("max over s of |sigma - sigma_pseudo| / max over s of sigma_pseudo",
@@ -146,12 +146,12 @@ COMPARE_INFO: dict[str, tuple[str, str]] = {
     "length_error": ("(polygon length - arc-length span) / L", "1"),
     "chain_deviation": ("max over s of |X_chain - X_pseudo| / L", "1"),
     "data_chain_deviation": ("max over s of |X - X_chain| / L", "1"),
-    "ax_free": ("data free end acceleration d2X/dt2 (second difference)", "L T^-2"),
-    "ay_free": ("data free end acceleration d2Y/dt2 (second difference)", "L T^-2"),
+    "ax_free": ("data free end acceleration d2X/dt2 (second difference)", "L tau^-2"),
+    "ay_free": ("data free end acceleration d2Y/dt2 (second difference)", "L tau^-2"),
     "ax_free_pseudo": ("pseudosolution free end d2X/dt2 (same second difference)",
-                       "L T^-2"),
+                       "L tau^-2"),
     "ay_free_pseudo": ("pseudosolution free end d2Y/dt2 (same second difference)",
-                       "L T^-2"),
+                       "L tau^-2"),
     "free_end_acceleration_error": (
         "|a(0, t) - a_pseudo(0, t)| / |a_pseudo(0, t)|, compare E", "1"),
 }
@@ -164,6 +164,6 @@ SIMULATED_SWEEP_INFO: dict[str, tuple[str, str]] = {
     "free_end_acceleration_error": (
         "median over the frames t0 + 0.05 T <= t < 0 (before the middle one) of "
         "|a_chain - a_pseudo| / |a_pseudo| at s = 0, compare E", "1"),
-    "min_tension": ("least chain link tension (negative: compression)", "M L T^-2"),
+    "min_tension": ("least chain link tension (negative: compression)", "M L tau^-2"),
     "relative_energy_residual": ("chain max |KE - KE(t0) - work| / max KE", "1"),
 }

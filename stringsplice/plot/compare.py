@@ -16,14 +16,16 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ..io.reader import Contents
-from .style import CMAP, label, snapshot_indices, style, units
+from .style import CMAP, label, snapshot_indices, style, time_label, units
 
 
 def _deviations(ax: Axes, c: Contents) -> None:
     fr = c.groups["frames"]
-    t = fr["t"]
-    ax.plot(t, fr["deviation"], color="C0", gid="deviation",
-            label=r"$\max_s |X - X_{pseudo}| / L$")
+    t = fr["t"] / float(c.attrs["half_window"])
+    # the data's deviation a wide pale band, the others thin on top: where the chain
+    # follows the data (its purpose) the data's curve still shows around it
+    ax.plot(t, fr["deviation"], color="C0", lw=3.2, alpha=0.45, solid_capstyle="butt",
+            gid="deviation", label=r"$\max_s |X - X_{pseudo}| / L$")
     per_length = 1 / float(c.attrs["length"])
     series = (("free_end_distance", "C1", "free-end distance / L", per_length),
               ("chain_deviation", "C2", r"chain: $\max_s |X_{chain} - X_{pseudo}| / L$", 1.0),
@@ -31,12 +33,13 @@ def _deviations(ax: Axes, c: Contents) -> None:
     for name, col, text, f in series:
         if name in fr:
             ax.plot(t, fr[name] * f, color=col, gid=name.replace("_", "-"), label=text,
-                    ls="--" if name.startswith("data_chain") else "-")
+                    lw=1.1, ls="--" if name.startswith("chain") else "-", zorder=3)
 
 
 def compare_figure(c: Contents) -> Figure:
     """The four panels of the module docstring."""
     fr, g, acc = c.groups["frames"], c.groups["nodes"], c.groups["acceleration"]
+    T = float(c.attrs["half_window"])  # times are shown as t/T_half, as in every figure
     t, E = fr["t"], float(c.attrs["E"])
     with style():
         fig = Figure(figsize=(9.0, 6.6), layout="constrained")
@@ -44,7 +47,7 @@ def compare_figure(c: Contents) -> Figure:
         _deviations(ax, c)
         ax.set_title("(a) positions against the pseudosolution")
         if acc["t"].size:
-            bx.semilogy(acc["t"], np.maximum(acc["free_end_acceleration_error"], 1e-300),
+            bx.semilogy(acc["t"] / T, np.maximum(acc["free_end_acceleration_error"], 1e-300),
                         color="C2", marker=".", gid="free-end-acceleration-error",
                         label=r"$|a - a_{pseudo}| / |a_{pseudo}|$ at s = 0")
         else:
@@ -53,7 +56,7 @@ def compare_figure(c: Contents) -> Figure:
         bx.axhline(E, color="C3", ls=":", lw=1.0, gid="E", label=f"E = {E:.3g}")
         bx.set_title("(b) free-end acceleration error, and E")
         name = "tension_error" if "tension_error" in fr else "length_error"
-        cx.plot(t, fr[name], color="C4", gid=name.replace("_", "-"))
+        cx.plot(t / T, fr[name], color="C4", gid=name.replace("_", "-"))
         cx.set_ylabel(f"{name.replace('_', ' ')} [{units(c, 'frames', name)}]")
         cx.set_title("(c) " + ("tension error" if name == "tension_error" else
                                "length error (no sigma in the data)"))
@@ -65,10 +68,18 @@ def compare_figure(c: Contents) -> Figure:
             dx.plot(g["x"][i], g["y"][i], color=col, lw=1.3, gid=f"data-snapshot-{i}")
         dx.set_aspect("equal", adjustable="datalim")
         dx.set_title("(d) data (solid), pseudosolution (dashed)")
+        dx.set_xlabel(label("x", units(c, "nodes", "x")))
+        dx.set_ylabel(label("y", units(c, "nodes", "y")))
+        dx.figure.colorbar(mpl.cm.ScalarMappable(norm=mpl.colors.Normalize(
+            float(t[0]) / T, float(t[-1]) / T if t[-1] > t[0] else (t[0] + 1) / T),
+            cmap=mpl.colormaps[CMAP]), ax=dx, label=time_label(), shrink=0.8, pad=0.02)
+        ax.set_ylabel("deviation / L")
         for a in (ax, bx, cx):
-            a.set_xlabel(label("t", units(c, "frames", "t")))
-            if a.get_legend_handles_labels()[0]:
+            a.set_xlabel(time_label())
+            if a.get_legend_handles_labels()[0] and a is not bx:
                 a.legend(loc="best", frameon=False)
+        # (b)'s data fill the axes: its legend goes below them
+        bx.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncols=2, frameon=False)
         for a in (ax, bx, cx, dx):
             a.grid(True, lw=0.3, alpha=0.5)
         fig.suptitle(f"{c.attrs['source']} against the pseudosolution: kink "

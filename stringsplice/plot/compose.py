@@ -53,19 +53,20 @@ def _need(files: Sequence[Contents], n: int, figure: str, groups: dict[str, tupl
                     "stringsplice solve --fields snapshots,splice,stress,curvature)")
 
 
-def _row_title(c: Contents) -> str:
-    """``continuous tangents`` or ``kink 0.4444 rad``, then c, d^2, E (and any non-default
-    mu, mu_tilde, L) on a second line."""
+def _row_title(c: Contents) -> tuple[str, str]:
+    """(``continuous tangents`` or ``kink 0.4444 rad``, then c, d^2, E and any
+    non-default mu, mu_tilde, L): two lines of a panel title."""
     kink = float(c.attrs["kink"])
     kind = "continuous tangents" if kink == 0 else f"kink {kink:.4g} rad"
     rest = params_text(c).split(", ", 1)[1]  # params_text starts with the kink
-    return f"{kind}\n{rest}"
+    return kind, rest
 
 
-def figure1(files: Sequence[Contents]) -> Figure:
+def figure1(files: Sequence[Contents], numbered: bool = False) -> Figure:
     """Figure 1 from [continuous, kinked]: (a) sigma and (c) kappa of the first, (b) sigma
     and (d) kappa of the second, each at its own t = T_half/5 (MissingInstant if a file
-    has no snapshot there)."""
+    has no snapshot there). A journal numbers its figures and sets the caption: the
+    image says "Figure 1: ..." above the panels only if ``numbered``."""
     _need(files, 2, "figure1", {"snapshots": ("sigma", "kappa")},
           "continuous tangents first, then kinked")
     for c in files:
@@ -77,14 +78,18 @@ def figure1(files: Sequence[Contents]) -> Figure:
             i = figure1_frame(c)
             for row, name in enumerate(("sigma", "kappa")):
                 letter = "abcd"[2 * row + col]
-                head = (f"({letter}) " + ("stress" if name == "sigma" else "curvature")
-                        + f" at {instant_text(c, i)}"
-                        + ("\n" + _row_title(c) if row == 0 else ""))
+                # the row's file and instant once, above the stress; the curvature below
+                # needs only its letter (its y label names it)
+                kind, rest = _row_title(c)
+                head = (f"({letter}) {kind}, {instant_text(c, i)}\n{rest}" if row == 0
+                        else f"({letter})")
                 profile_panel(axes[row, col], c, name, i, head)
             axes[1, col].set_xlabel(label("s", units(c, "snapshots", "s")))
-        axes[0, 0].legend(loc="upper right", frameon=False, bbox_to_anchor=(1.0, 0.9))
-        fig.suptitle(rf"Figure 1: stress $\sigma$ and curvature $\kappa$ at "
-                     rf"$t = {HALF}/5$, continuous tangents (left) and kinked (right)")
+        # lower right: the stress rises to the right, so the corner under it is empty
+        axes[0, 0].legend(loc="lower right", frameon=False)
+        if numbered:
+            fig.suptitle(rf"Figure 1: stress $\sigma$ and curvature $\kappa$ at "
+                         rf"$t = {HALF}/5$, continuous tangents (left) and kinked (right)")
     return fig
 
 
@@ -99,9 +104,10 @@ def _shared_limits(files: Sequence[Contents]) -> tuple[float, float, float, floa
             float(ys.min()) - pad, float(ys.max()) + pad)
 
 
-def figure2(files: Sequence[Contents]) -> Figure:
+def figure2(files: Sequence[Contents], numbered: bool = False) -> Figure:
     """Figure 2 from [continuous, kinked]: (a) snapshots and (b) trajectory of the first,
-    (c) and (d) of the second; all four panels on one scale, coloured by t/T_half."""
+    (c) and (d) of the second; all four panels on one scale, coloured by t/T_half
+    ("Figure 2: ..." above them only if ``numbered``)."""
     _need(files, 2, "figure2", {"snapshots": ("x", "y"), "splice": ("x", "y")},
           "continuous tangents first, then kinked")
     x0, x1, y0, y1 = _shared_limits(files)
@@ -116,8 +122,9 @@ def figure2(files: Sequence[Contents]) -> Figure:
             t = c.groups["snapshots"]["t"]
             trajectory_panel(b, c, time_norm(c), t[idx], "trajectory")
             T = float(c.attrs["half_window"])
-            a.set_title(f"({'ac'[row]}) {idx.size} snapshots, {half_text(T)}, "
-                        f"{_row_title(c)}", loc="left")
+            kind, rest = _row_title(c)
+            a.set_title(f"({'ac'[row]}) {idx.size} snapshots, {half_text(T)}, {kind}\n"
+                        f"{rest}", loc="left")
             b.set_title(f"({'bd'[row]}) splice-point trajectory (clockwise)", loc="left")
             a.set_ylabel(label("y", units(c, "snapshots", "y")))
         axes[0, 0].legend(loc="lower left", frameon=False)
@@ -129,36 +136,42 @@ def figure2(files: Sequence[Contents]) -> Figure:
         for ax in axes[1]:
             ax.set_xlabel(label("x", units(files[1], "snapshots", "x")))
         time_colorbar(fig, list(axes.ravel()), shrink=0.6)
-        fig.suptitle(rf"Figure 2: snapshots over $-{HALF} \leq t \leq {HALF}$ and the "
-                     "splice point's path,\ncontinuous (top) and kinked (bottom), all four "
-                     "panels on one scale")
+        if numbered:
+            fig.suptitle(rf"Figure 2: snapshots over $-{HALF} \leq t \leq {HALF}$ and the "
+                         "splice point's path,\ncontinuous (top) and kinked (bottom), all "
+                         "four panels on one scale")
     return fig
 
 
-def figure3(files: Sequence[Contents]) -> Figure:
+def figure3(files: Sequence[Contents], numbered: bool = False) -> Figure:
     """Figure 3 from [pulled]: snapshots and trajectory on one scale (and the stretch where
-    the splice point turns back, enlarged)."""
+    the splice point turns back, enlarged); the title starts "Figure 3:" only if
+    ``numbered``."""
     _need(files, 1, "figure3", {"snapshots": ("x", "y"), "splice": ("x", "y")},
           "the pulled scene")
     fig = snapshots_figure(files[0])
-    with style():
-        fig.suptitle("Figure 3: " + str(fig.get_suptitle()))
+    if numbered:
+        with style():
+            fig.suptitle("Figure 3: " + str(fig.get_suptitle()))
     return fig
 
 
 #: name -> (function, number of files it takes, the scenes it takes them from).
-COMPOSED: dict[str, tuple[Callable[[Sequence[Contents]], Figure], int, tuple[str, ...]]] = {
+COMPOSED: dict[str, tuple[Callable[[Sequence[Contents], bool], Figure], int,
+                          tuple[str, ...]]] = {
     "figure1": (figure1, 2, ("sym", "none", "custom")),
     "figure2": (figure2, 2, ("sym", "none", "custom")),
     "figure3": (figure3, 1, ("pull",)),
 }
 
 
-def compose(name: str, files: Sequence[Contents]) -> Figure:
+def compose(name: str, files: Sequence[Contents], numbered: bool = False) -> Figure:
     """Figure ``name`` from ``files``, in the order given: all of them if they are as many
     as it takes, else those of its scenes (Figures 1 and 2 the symmetric ones, Figure 3 the
-    pulled one), so that one list of inputs makes all three figures."""
+    pulled one), so that one list of inputs makes all three figures. ``numbered``: the
+    image says "Figure N: ..." (by default it does not: a journal numbers its figures and
+    sets the caption itself)."""
     function, count, scenes = COMPOSED[name]
     if len(files) != count:
         files = [c for c in files if c.kind == "solve" and c.attrs.get("scene") in scenes]
-    return function(files)
+    return function(files, numbered)

@@ -47,9 +47,11 @@ def true_error_figure(kink: np.ndarray, E: np.ndarray, cols: Mapping[str, np.nda
                 if np.isfinite(v).any():
                     i = int(np.nanargmin(v))
                     a.plot([kink[i]], [v[i]], "o", mfc="none", color="C3", ms=8,
-                           gid=f"{n}-least")
+                           gid=f"{n}-least", label="least on the grid" if n == names[0]
+                           else None)
             if e_min is not None and kink[0] <= e_min <= kink[-1]:
-                a.axvline(e_min, color="C3", ls="--", lw=0.8, gid="E-minimum")
+                a.axvline(e_min, color="C3", ls="--", lw=0.8, gid="E-minimum",
+                          label=f"E's minimum, kink {e_min:.3f} rad")
             a.set_xlabel(label("kink", "rad", "kink"))
             a.grid(True, lw=0.3, alpha=0.5)
             a.legend(loc="best", frameon=False)
@@ -81,6 +83,8 @@ def start_models_figure(kink: np.ndarray, E: np.ndarray,
                     i = int(np.nanargmin(v))
                     a.plot([kink[i]], [v[i]], "o", mfc="none", color="C3", ms=8,
                            gid=f"{name}-{start}-least")
+        for a in (ax, bx):  # one legend entry for all the circles
+            a.plot([], [], "o", mfc="none", color="C3", ms=8, label="least on the grid")
         bx.plot(kink, E, color="k", lw=1.2, gid="E", label="E (eq. properr)")
         bx.set_yscale("log")
         ax.set_ylabel(r"$\max_s |X_{chain} - X_{pseudo}| / L$")
@@ -89,7 +93,8 @@ def start_models_figure(kink: np.ndarray, E: np.ndarray,
         bx.set_title("(b) the free end's acceleration error, and E", loc="left")
         for a in (ax, bx):
             if e_min is not None and kink[0] <= e_min <= kink[-1]:
-                a.axvline(e_min, color="C3", ls="--", lw=0.8, gid="E-minimum")
+                a.axvline(e_min, color="C3", ls="--", lw=0.8, gid="E-minimum",
+                          label=f"E's minimum, kink {e_min:.3f} rad")
             a.set_xlabel(label("kink", "rad", "kink"))
             a.grid(True, lw=0.3, alpha=0.5)
             a.legend(loc="best", frameon=False, fontsize="small")

@@ -31,6 +31,7 @@ from .style import (
     style,
     time_label,
     units,
+    units_tex,
 )
 
 
@@ -56,7 +57,7 @@ def overlay_figure(c: Contents) -> Figure:
     w, h = float(np.ptp(xs)), float(np.ptp(ys))
     aspect = min(max(h / w, 0.25), 2.0) if w > 0 else 1.0
     with style():
-        fig = Figure(figsize=(2 * PANEL_WIDTH + 1.0, (PANEL_WIDTH - 0.55) * aspect + 1.3),
+        fig = Figure(figsize=(2 * PANEL_WIDTH + 1.6, (PANEL_WIDTH - 0.55) * aspect + 1.3),
                      layout="constrained")
         ax, bx = fig.subplots(1, 2, sharex=True, sharey=True)
         norm = mpl.colors.Normalize(float(t[0]) / T, float(t[-1]) / T)
@@ -88,8 +89,9 @@ def overlay_figure(c: Contents) -> Figure:
         for a in (ax, bx):
             a.set_aspect("equal", adjustable="box")
             a.grid(True, lw=0.3, alpha=0.5)
-        fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=cmap), ax=[ax, bx],
-                     label=time_label(), shrink=0.8, pad=0.01)
+        # the colours are (a)'s alone: its bar stands beside it, not beside (b)
+        fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax,
+                     label=time_label(), shrink=0.8, pad=0.02)
         fig.suptitle(_title(c))
     return fig
 
@@ -121,13 +123,15 @@ def diagnostics_figure(c: Contents) -> Figure:
                         gid="free-end-acceleration-error",
                         label=r"$|a_{chain} - a_{pseudo}| / |a_{pseudo}|$ at s = 0")
             dx.axhline(E, color="C3", ls=":", lw=1.0, gid="E", label=f"E = {E:.3g}")
-            # room above the data for the legend, so that it covers no curve
+            # the axis spans the data (a factor 2 each side) and no more: the legend goes
+            # below the axes, so it needs no room above the data
             err = fr["free_end_acceleration_error"]
             err = err[np.isfinite(err) & (err > 0)]
             if err.size:
                 lo, hi = min(float(err.min()), E), max(float(err.max()), E)
-                dx.set_ylim(lo / 2, hi * (hi / lo) ** 0.6 * 2)
-            dx.legend(loc="upper left", frameon=False)
+                dx.set_ylim(lo / 2, hi * 2)
+            dx.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncols=2,
+                      frameon=False)
         else:  # a file written before the accelerations were stored
             dx.text(0.5, 0.5, "no free-end accelerations in this file", ha="center",
                     va="center", transform=dx.transAxes)
@@ -140,14 +144,21 @@ def diagnostics_figure(c: Contents) -> Figure:
         bx.set_title("(c) tension: chain (solid), pseudosolution (dashed;\n"
                      "the same at t and -t, drawn once)")
         bx.legend(loc="best", frameon=False)
+        # a chain that keeps its energy balance has tow work = KE - KE(t0): the kinetic
+        # energy is a wide pale band and the work a thin dashed line on top of it, so
+        # where they agree both still show
         ke, w = fr["kinetic"], fr["work"]
-        cx.plot(t, ke - ke[0], color="C3", gid="chain-kinetic", label="chain KE - KE(t0)")
-        cx.plot(t, w, color="C3", ls=":", gid="chain-work", label="chain: tow work")
+        cx.plot(t, ke - ke[0], color="C3", lw=3.2, alpha=0.4, solid_capstyle="butt",
+                gid="chain-kinetic", label="chain KE - KE(t0)")
+        cx.plot(t, w, color="C3", lw=1.0, ls="--", gid="chain-work", zorder=3,
+                label="chain: tow work")
         kp, wpd = fr["kinetic_pseudo"], fr["work_pseudo"]
-        cx.plot(t, kp - kp[0], color="k", gid="pseudo-kinetic",
-                label="pseudosolution KE - KE(t0)")
-        cx.plot(t, wpd, color="k", ls=":", gid="pseudo-work", label="pseudosolution: tow work")
+        cx.plot(t, kp - kp[0], color="k", lw=3.2, alpha=0.3, solid_capstyle="butt",
+                gid="pseudo-kinetic", label="pseudosolution KE - KE(t0)")
+        cx.plot(t, wpd, color="k", lw=1.0, ls="--", gid="pseudo-work", zorder=3,
+                label="pseudosolution: tow work")
         cx.set_xlabel(time_label())
+        cx.set_ylabel(f"energy [{units_tex(units(c, 'frames', 'kinetic'))}]")
         cx.set_title("(d) energy balance")
         cx.legend(loc="best", frameon=False)
         fig.suptitle(_title(c))

@@ -112,23 +112,27 @@ def snapshots_panel(ax: Axes, c: Contents, norm: Any, overlap: bool = False) -> 
 def snapshots_figure(c: Contents) -> Figure:
     """Figure 2 (scene sym) / Figure 3 (scene pull): (a) snapshots, (b) the splice point's
     trajectory, on equal, shared axes, both coloured by t/T_half; and (c), if the splice
-    point turns back along its own path (Figure 3), that stretch enlarged."""
+    point turns back along its own path (Figure 3), that stretch enlarged: then (a) is
+    stacked over (b), and (c), tall as the stretch is, stands beside both."""
     snap = c.groups["snapshots"]
     has_traj = "splice" in c
     t = snap["t"]
     T = float(c.attrs["half_window"])
+    if is_straight(c):
+        return straight_figure(c)
     turns = (reversals(c.groups["splice"]["x"], c.groups["splice"]["y"]) if has_traj
              else np.array([], dtype=int))
+    if len(turns):
+        return _stacked_figure(c, reversal_box(c, int(turns[0])))
     w, h = _panel_size(aspect(snap["x"], snap["y"]))
-    zoom = reversal_box(c, int(turns[0])) if len(turns) else None
-    widths = [w] * (2 if has_traj else 1) + ([_zoom_width(h, zoom)] if zoom else [])
+    widths = [w] * (2 if has_traj else 1)
     with style():
-        fig = Figure(figsize=(sum(widths) + 0.6 * len(widths) + 0.9, h + 1.05),
+        fig = Figure(figsize=(sum(widths) + 0.6 * len(widths) + 0.9, h + 1.3),
                      layout="constrained")
         axes = fig.subplots(1, len(widths), squeeze=False, width_ratios=widths)[0]
         ax = axes[0]
         norm = time_norm(c)
-        idx = snapshots_panel(ax, c, norm, overlap=len(turns) > 0)
+        idx = snapshots_panel(ax, c, norm)
         if has_traj:
             ax.legend(loc="best", frameon=False)
         gap = "\n" if w < 2.3 else " "  # narrow panels (tall data): titles on two lines
@@ -142,12 +146,83 @@ def snapshots_figure(c: Contents) -> Figure:
             axes[1].sharey(ax)
             axes[1].tick_params(labelleft=False)
             trajectory_panel(axes[1], c, norm, t[idx], "trajectory")
-            axes[1].set_title("(b) splice point: fixed at the origin" if is_straight(c)
-                              else f"(b) splice-point{gap}trajectory")
+            axes[1].set_title(f"(b) splice-point{gap}trajectory")
             axes[1].set_xlabel(label("x", ux))
-        if zoom:
-            _zoom_panel(axes[1], axes[2], c, norm, t[idx], zoom, "(c)")
         _finish_shapes(fig, axes, f"{model_text(c)}:{gap}{params_text(c)}")
+    return fig
+
+
+def _stacked_figure(c: Contents, zoom: tuple[slice, tuple[float, ...]]) -> Figure:
+    """Figure 3's layout: (a) the snapshots over (b) the trajectory, one x scale, and (c)
+    the enlarged reversal beside both, as tall as they are (the stretch is tall and
+    narrow: in a strip of one row it was squeezed to a sliver)."""
+    snap = c.groups["snapshots"]
+    t = snap["t"]
+    T = float(c.attrs["half_window"])
+    g = c.groups["splice"]
+    w = PANEL_WIDTH + 1.0
+    ha = w * aspect(snap["x"], snap["y"])
+    hb = max(w * aspect(g["x"], g["y"]), 0.6)
+    wc = max((ha + hb + 0.5) * _box_aspect(zoom), 1.4)
+    with style():
+        fig = Figure(figsize=(w + wc + 1.9, ha + hb + 1.6), layout="constrained")
+        axes = fig.subplot_mosaic([["a", "c"], ["b", "c"]], width_ratios=[w, wc],
+                                  height_ratios=[ha, hb])
+        ax, bx, cx = axes["a"], axes["b"], axes["c"]
+        norm = time_norm(c)
+        idx = snapshots_panel(ax, c, norm, overlap=True)
+        ax.legend(loc="best", frameon=False)
+        ax.set_title(f"(a) {idx.size} snapshots, $-{HALF} \\leq t \\leq {HALF}$ "
+                     f"({half_text(T)})", loc="left")
+        ux = units(c, "snapshots", "x")
+        ax.set_ylabel(label("y", units(c, "snapshots", "y")))
+        bx.sharex(ax)
+        trajectory_panel(bx, c, norm, t[idx], "trajectory")
+        bx.set_title("(b) splice-point trajectory", loc="left")
+        bx.set_xlabel(label("x", ux))
+        bx.set_ylabel(label("y", units(c, "snapshots", "y")))
+        zoom_panel(bx, cx, c, norm, t[idx], zoom, "(c)")
+        _finish_shapes(fig, [ax, bx, cx], f"{model_text(c)}: {params_text(c)}")
+    return fig
+
+
+def straight_figure(c: Contents) -> Figure:
+    """Appendix B's straight splice: both pieces are straight and the splice point stays
+    at the origin, so every snapshot lies on the same two rays and differs only in how far
+    along them it reaches. (a) the snapshots, earliest widest (each later one inside the
+    earlier), each free end marked in its colour; (b) where the splice point is along the
+    string, s_m(t) = c^2 |t|^(1/2) / mu, against t/T_half (its position is a single dot)."""
+    snap = c.groups["snapshots"]
+    t = snap["t"]
+    T = float(c.attrs["half_window"])
+    w, h = _panel_size(aspect(snap["x"], snap["y"]))
+    cmap = mpl.colormaps[CMAP]
+    with style():
+        fig = Figure(figsize=(2 * w + 2.1, h + 1.3), layout="constrained")
+        ax, bx = fig.subplots(1, 2, width_ratios=[w, w])
+        norm = time_norm(c)
+        idx = snapshots_panel(ax, c, norm, overlap=True)
+        ax.scatter(snap["x"][idx, 0], snap["y"][idx, 0], c=[cmap(norm(v)) for v in t[idx]],
+                   s=14, edgecolors="k", linewidths=0.4, zorder=5, gid="free-ends",
+                   label="free end")
+        ax.legend(loc="best", frameon=False)
+        ax.set_title(f"(a) {idx.size} snapshots, $-{HALF} \\leq t \\leq {HALF}$ "
+                     f"({half_text(T)})", loc="left")
+        ax.set_xlabel(label("x", units(c, "snapshots", "x")))
+        ax.set_ylabel(label("y", units(c, "snapshots", "y")))
+        ax.set_aspect("equal", adjustable="box")
+        src = c.groups["splice"] if "splice" in c and "s_m" in c.groups["splice"] else snap
+        bx.plot(src["t"] / T, src["s_m"], color="k", lw=1.2, gid="s_m")
+        bx.scatter(t[idx] / T, snap["s_m"][idx], c=[cmap(norm(v)) for v in t[idx]], s=14,
+                   edgecolors="k", linewidths=0.4, zorder=5, gid="s_m-frames")
+        bx.set_title("(b) where the splice point (fixed at the\norigin) is along the "
+                     "string", loc="left")
+        bx.set_xlabel(time_label())
+        bx.set_ylabel(label("s_m", units(c, "snapshots", "s_m")))
+        for a in (ax, bx):
+            a.grid(True, lw=0.3, alpha=0.5)
+        time_colorbar(fig, [ax])
+        fig.suptitle(f"{model_text(c)}: {params_text(c)}")
     return fig
 
 
@@ -172,7 +247,7 @@ def trajectory_figure(c: Contents) -> Figure:
         ax.set_xlabel(label("x", units(c, "splice", "x")))
         ax.set_ylabel(label("y", units(c, "splice", "y")))
         if zoom:
-            _zoom_panel(ax, axes[1], c, norm, np.array([]), zoom, "(b)")
+            zoom_panel(ax, axes[1], c, norm, np.array([]), zoom, "(b)")
         _finish_shapes(fig, axes, f"{model_text(c)}: {params_text(c)}")
     return fig
 
@@ -270,7 +345,7 @@ def _box_aspect(zoom: tuple[slice, tuple[float, ...]]) -> float:
     return (x1 - x0) / (y1 - y0)
 
 
-def _zoom_panel(main: Axes, ax: Axes, c: Contents, norm: Any, frame_t: np.ndarray,
+def zoom_panel(main: Axes, ax: Axes, c: Contents, norm: Any, frame_t: np.ndarray,
                 zoom: tuple[slice, tuple[float, ...]], letter: str) -> None:
     """Where the splice point comes back along its own path, the stretch is too short to
     read at the full trajectory's scale: the same drawing, enlarged, beside it."""
@@ -391,12 +466,13 @@ def profile_panel(ax: Axes, c: Contents, name: str, i: int, title: str) -> None:
 
 
 def instant_text(c: Contents, i: int) -> str:
-    """``t = T½/5 = 0.2667 τ`` for frame i (or ``t = 0.1111 T½ = ...`` off T½/5)."""
+    """``t = T½/5 = 0.2667 τ`` for frame i (or ``t = 0.1111 T½ = ...`` off T½/5): four
+    significant digits, trailing zeros kept (0.2170, not 0.217 beside 0.2667)."""
     t = float(c.groups["snapshots"]["t"][i])
     T = float(c.attrs["half_window"])
     frac = f"{HALF}/5" if has_figure1_instant(c) and i == figure1_frame(c) else \
         f"{t / T:.4g}\\,{HALF}"
-    return f"$t = {frac}$ = {t:.4g} $\\tau$"
+    return f"$t = {frac}$ = {t:#.4g} $\\tau$"
 
 
 def stress_curvature_figure(c: Contents) -> Figure:

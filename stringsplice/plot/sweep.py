@@ -37,16 +37,23 @@ def sweep_figure(c: Contents) -> Figure:
     inside = bool(a["minimum_in_range"])
     marker = "." if k.size < 40 else None
     near = closeup_mask(k, kmin)
-    series = {"E": (k, E), "E-closeup": (k[near], E[near]), "c": (k, g["c"]),
-              "d2": (k, g["d2"])}
+    # a close-up of the whole grid (a narrow sweep) would repeat (a): then (b) is the
+    # slope dE/dkink instead, whose zero is the minimum the root finder locates
+    whole = bool(near.all()) and k.size >= 3
+    closeup = ("dE", (k, np.gradient(E, k))) if whole else ("E-closeup", (k[near], E[near]))
+    series = {"E": (k, E), closeup[0]: closeup[1], "c": (k, g["c"]), "d2": (k, g["d2"])}
     with style():
         fig = Figure(figsize=(7.6, 5.4), layout="constrained")
         axes = fig.subplots(2, 2).ravel()
         for ax, (gid, (x, y)) in zip(axes, series.items(), strict=True):
             name = gid.split("-")[0]
             ax.plot(x, y, color="k", lw=1.2, marker=marker, gid=gid)
-            ax.set_ylabel(label(name, c.info["sweep"][name].get("units")))
-            title = SWEEP_TITLES[gid]
+            if gid == "dE":
+                ax.axhline(0.0, color="0.6", lw=0.6)
+                ax.set_ylabel(r"$dE / d(\phi_b - \phi_e)$ [1/rad]")
+            else:
+                ax.set_ylabel(label(name, c.info["sweep"][name].get("units")))
+            title = SWEEP_TITLES.get(gid, "(b) the slope of $E$ (central differences)")
             if gid == "E-closeup" and near.all():
                 title = "(b) $E$, linear scale"
             ax.set_title(title, loc="left")
@@ -56,7 +63,7 @@ def sweep_figure(c: Contents) -> Figure:
                 ax.set_xlim(x[0], x[-1])
             if inside and x[0] <= kmin <= x[-1]:
                 ax.axvline(kmin, color="C3", lw=0.8, ls="--", gid=f"{gid}-minimum")
-            if x[0] < FLAT_KINK < x[-1] and gid != "E-closeup":
+            if x[0] < FLAT_KINK < x[-1] and gid not in ("E-closeup", "dE"):
                 ax.axvline(FLAT_KINK, color="0.5", lw=0.8, ls=":")
         if np.all(E > 0) and E.max() > 10 * E.min():
             _log_axis(axes[0], E)
@@ -74,8 +81,12 @@ def sweep_figure(c: Contents) -> Figure:
                         gid=f"{gid}-least")
         if not inside:
             text += "\n(outside this range)"
-        axes[1].text(0.5, 0.95, text, transform=axes[1].transAxes, ha="center", va="top",
-                     color="C3", bbox={"fc": "white", "ec": "none", "alpha": 0.85})
+        # beside the minimum's dashed line, on the side with more room, never across it
+        x0, x1 = axes[1].get_xlim()
+        left = (kmin - x0) / (x1 - x0) > 0.5 if inside and x1 > x0 else False
+        axes[1].text(0.03 if left else 0.97, 0.95, text, transform=axes[1].transAxes,
+                     ha="left" if left else "right", va="top", color="C3",
+                     bbox={"fc": "white", "ec": "none", "alpha": 0.85}, zorder=5)
         kinks = "1 kink" if k.size == 1 else f"{k.size} kinks"
         fig.suptitle(f"The splice against the kink: {kinks} from {k[0]:.4g} to "
                      f"{k[-1]:.4g} rad")
