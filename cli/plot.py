@@ -43,7 +43,7 @@ class FigureList(click.ParamType):
                           "files.")
 @click.argument("files", nargs=-1, type=click.Path(exists=True, dir_okay=False))
 @click.option("-o", "--output", "outdir", type=click.Path(file_okay=False), default=".",
-              show_default=True, help="Existing directory to write the figures into.")
+              show_default=True, help="Directory to write the figures into (made, with its parents, if missing).")
 @click.option("--format", "fmt", type=click.Choice(["png", "pdf", "svg"]), default="png",
               show_default=True, help="Image format of the figures.")
 @click.option("--figure", "composed", type=FigureList(), default=None,
@@ -161,9 +161,27 @@ def _validate(ctx: click.Context, files: tuple[str, ...], composed: tuple[str, .
     from stringsplice.io.atomic import OutputPathError, check_output_dir
 
     try:
+        _make_dir(Path(outdir))
         return check_output_dir(outdir)
     except OutputPathError as e:
         raise click.BadParameter(str(e), param_hint="'-o' / '--output'") from None
+
+
+def _make_dir(path: Path) -> None:
+    """Make a missing output directory (and its missing parents), as ``mkdir -p``: the
+    README's ``plot ... -o figures`` then works in a fresh checkout. A path that exists
+    is left to check_output_dir (a file there is refused by it)."""
+    from stringsplice.io.atomic import OutputPathError
+
+    if path.exists() or path.is_symlink():
+        return
+    try:
+        path.mkdir(parents=True)
+    except FileExistsError:  # made meanwhile by another process: as good
+        pass
+    except OSError as e:
+        raise OutputPathError(f"output directory {str(path)!r} cannot be made: "
+                              f"{e.strerror}") from None
 
 
 def _read_layout(path: str, composed: tuple[str, ...] | None) -> tuple[Any, list[Any]]:
@@ -231,13 +249,17 @@ def render(contents: list[Any], composed: tuple[str, ...] | None,
         for name in composed:
             out[(-1, name)] = compose(name, contents, numbered)
         return out
+    stills = [c for c in contents if not can_animate(c)] if animate else []
+    if stills and len(stills) == len(contents):  # nothing to animate at all: a usage error
+        raise click.UsageError(f"--animate needs snapshots (solve: snapshots/x, y; "
+                               f"simulate: nodes), which {stills[0].path} does not hold")
+    for c in stills:  # one of several (a compare file among solve files): skipped
+        click.echo(f"note: {c.path}: no animation (a {c.kind} file holds no motion to "
+                   "animate); its figures are written", err=True)
     for k, c in enumerate(contents):
         renderer = RENDERERS.get(c.kind)
         if renderer is None:
             raise click.ClickException(f"{c.path}: no figures for a {c.kind!r} file")
-        if animate and not can_animate(c):
-            raise click.UsageError(f"--animate needs snapshots (solve: snapshots/x, y; "
-                                   f"simulate: nodes), which {c.path} does not hold")
         figs = renderer(c)
         if "stress-curvature" in figs and not has_figure1_instant(c):
             click.echo(f"warning: {missing(c)}; drawn at the nearest", err=True)
@@ -259,10 +281,13 @@ def plan(directory: Path, contents: list[Any], figures: dict[tuple[int, str], An
         stem = "" if k < 0 else Path(contents[k].path).stem
         return figure if not stem else stem if stem == figure else f"{stem}-{figure}"
 
+    from stringsplice.plot import can_animate
+
     targets = {key: directory / f"{name(*key)}.{fmt}" for key in figures}
     if animate:
         for k in range(len(contents)):
-            targets[(k, "motion")] = directory / f"{name(k, 'motion')}.{movie}"
+            if can_animate(contents[k]):  # render() noted the others
+                targets[(k, "motion")] = directory / f"{name(k, 'motion')}.{movie}"
     if only is not None:
         wanted = {"motion" if n in MOTION else n for n in only}
         unknown = wanted - {name for _, name in targets}
@@ -271,11 +296,14 @@ def plan(directory: Path, contents: list[Any], figures: dict[tuple[int, str], An
                 f"nothing called {sorted(unknown)[0]!r} to write; this run writes "
                 f"{', '.join(sorted({n for _, n in targets}))}", param_hint="'--only'")
         targets = {key: p for key, p in targets.items() if key[1] in wanted}
-    for target in targets.values():
+    for key, target in targets.items():
         try:
             check_output_path(target, force)
         except OutputPathError as e:
-            raise click.BadParameter(str(e), param_hint="'-o' / '--output'") from None
+            # a second `plot F --animate` after `plot F`: the figures are redrawn too
+            hint = ("; --animate also redraws the figures: --only gif writes the animation "
+                    "alone" if animate and only is None and key[1] != "motion" else "")
+            raise click.BadParameter(f"{e}{hint}", param_hint="'-o' / '--output'") from None
     return targets
 
 

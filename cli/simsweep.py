@@ -51,7 +51,8 @@ def executor(workers: int, scheduler: str | None) -> Iterator[Any]:
             from distributed import Client
         except ModuleNotFoundError:
             raise click.UsageError("--scheduler needs Dask: pip install "
-                                   "'stringsplice[dask]'") from None
+                                   "'dask[distributed]' (the extra: pip install '.[dask]' "
+                                   "in a checkout)") from None
         try:
             client = Client(scheduler, timeout=10, set_as_default=False)
         except (OSError, TimeoutError, ValueError) as e:
@@ -94,7 +95,8 @@ def _check_address(address: str) -> None:
         from distributed.comm.addressing import parse_address, parse_host_port
     except ModuleNotFoundError:
         raise click.UsageError("--scheduler needs Dask: pip install "
-                               "'stringsplice[dask]'") from None
+                               "'dask[distributed]' (the extra: pip install '.[dask]' in a "
+                               "checkout)") from None
 
     try:
         scheme, location = parse_address(address)
@@ -390,8 +392,8 @@ def simulate_options(f: Any) -> Any:
                      help="With --simulate: worker processes (1: in this process)."),
         click.option("--scheduler", metavar="ADDRESS", default=None,
                      help="With --simulate: run the kinks on this running Dask scheduler "
-                          "(tcp://host:8786) instead; needs pip install "
-                          "'stringsplice[dask]'."),
+                          "(tcp://host:8786) instead; needs Dask (pip install "
+                          "'.[dask]' in a checkout)."),
     ]
     for opt in reversed(opts):
         f = opt(f)

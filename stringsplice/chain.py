@@ -90,6 +90,7 @@ from .rattle import (
     check_max_turn,
     integrate,
 )
+from .reprs import summary_repr
 
 if TYPE_CHECKING:
     from scipy.integrate import DOP853
@@ -406,6 +407,8 @@ class ChainRun:
     tip_max_speed, tip_max_time, tip_max_x, tip_max_y : the free end's greatest speed over
         every accepted step and frame, when and where (the whip's crack).
     """
+
+    __repr__ = summary_repr  # arrays summarised, as numpy prints them
 
     chain: Chain
     t: FloatArray

@@ -26,6 +26,7 @@ from numpy.typing import NDArray
 from .errors import DataError
 from .model import Model
 from .pseudosolution import Pseudosolution
+from .reprs import summary_repr
 
 FloatArray = NDArray[np.float64]
 
@@ -43,6 +44,8 @@ EVEN_FRAMES_TOLERANCE = 1e-9
 class Motion:
     """A motion of the string: t (nt,), s (ns,), x and y (nt, ns); sigma (nt, n_sigma) on
     arc lengths s_sigma (n_sigma,), or None. ``source`` names where it came from."""
+
+    __repr__ = summary_repr  # arrays summarised, as numpy prints them
 
     t: FloatArray
     s: FloatArray
@@ -159,6 +162,8 @@ class Comparison:
     length_error : (polygon length - arc span) / L at each frame (nt,).
     """
 
+    __repr__ = summary_repr  # arrays summarised, as numpy prints them
+
     kink: float
     E: float
     length: float
@@ -264,6 +269,8 @@ class ChainComparison:
         |X_chain - X_ps| / L (nt,), as ``Simulation.deviation``.
     data_deviation : the data against the chain on the data's s, max_s |X - X_chain| / L.
     """
+
+    __repr__ = summary_repr  # arrays summarised, as numpy prints them
 
     n: int
     x: FloatArray

@@ -9,6 +9,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import ParameterError
+from .reprs import summary_repr
 
 FloatArray = NDArray[np.float64]
 
@@ -37,6 +38,8 @@ class Fields:
     ``s_m`` (nt,) is the splice point at each t. Fields that were not asked for are absent
     from ``values`` (and not computed).
     """
+
+    __repr__ = summary_repr  # arrays summarised, as numpy prints them
 
     t: FloatArray
     s: FloatArray

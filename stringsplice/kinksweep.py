@@ -84,13 +84,22 @@ class SimulateOptions:
 
 @dataclass(frozen=True)
 class KinkTask:
-    """One kink of the grid: ``index`` in the grid, the kink, the string and the scene."""
+    """One kink of the grid: ``index`` in the grid, the kink, the string and the scene.
+    Only the kink is needed: ``KinkTask(kink=0.3)`` is index 0, the paper's string, scene
+    sym and simulate's defaults (``KinkTask(i, k, params, scene, options)`` as before)."""
 
-    index: int
-    kink: float
-    params: StringParams
-    scene: str
+    index: int = 0
+    kink: float = math.nan  # a placeholder, refused: the kink has no default
+    params: StringParams = field(default_factory=StringParams)
+    scene: str = "sym"
     options: SimulateOptions = field(default_factory=SimulateOptions)
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.index, (int, np.integer)) or isinstance(self.index, bool):
+            raise ParameterError(f"KinkTask: index {self.index!r} is not an integer (give "
+                                 "the kink by name: KinkTask(kink=0.3))")
+        if math.isnan(self.kink):
+            raise ParameterError("KinkTask: give the kink (KinkTask(kink=0.3))")
 
 
 @dataclass(frozen=True)

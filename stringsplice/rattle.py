@@ -48,6 +48,7 @@ from numpy.typing import NDArray
 
 from . import rattle_step as kernel
 from .errors import ParameterError
+from .reprs import summary_repr
 
 FloatArray = NDArray[np.float64]
 ComplexArray = NDArray[np.complex128]
@@ -215,6 +216,8 @@ class RattleResult:
     every step (nt,); the tow's work since t0 (nt,); the least tension seen at any step
     (value, time, link index); the free end's greatest speed at any step (speed, t, x, y);
     steps, tridiagonal solves, wall and CPU seconds."""
+
+    __repr__ = summary_repr  # arrays summarised, as numpy prints them
 
     x: FloatArray
     angle: FloatArray

@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .errors import ParameterError
 from .model import Model, Piece
+from .reprs import summary_repr
 
 FloatArray = NDArray[np.float64]
 #: Relative step of the finite differences: near-optimal for 4th-order stencils in float64.
@@ -28,6 +29,8 @@ FD_STEP = 2e-3
 @dataclass(frozen=True)
 class Residual:
     """A residual vector field (rx, ry), its scale, and |r| / scale (the shape of the input)."""
+
+    __repr__ = summary_repr  # arrays summarised, as numpy prints them
 
     rx: FloatArray
     ry: FloatArray

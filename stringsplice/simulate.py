@@ -48,6 +48,7 @@ from .model import evenly_spaced
 from .params import StringParams
 from .pseudosolution import Pseudosolution, Scene
 from .rattle import DEFAULT_COURANT, DEFAULT_MAX_TURN, check_courant, check_max_turn
+from .reprs import summary_repr
 
 FloatArray = NDArray[np.float64]
 
@@ -204,6 +205,8 @@ class Simulation:
         chain's constraints removed (``Chain.project``).
     start : how the start was made consistent with rigid links ("mass" or "links").
     """
+
+    __repr__ = summary_repr  # arrays summarised, as numpy prints them
 
     kink: float
     E: float

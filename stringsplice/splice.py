@@ -25,6 +25,7 @@ from numpy.typing import ArrayLike, NDArray
 from . import numerals
 from .errors import KINK_RANGE, KinkOutOfRange, ParameterError
 from .params import StringParams
+from .reprs import EDGEITEMS, THRESHOLD, summary_repr
 
 Precision = Literal["double", "high"]
 FloatArray = NDArray[np.float64]
@@ -151,16 +152,26 @@ class Splice:
 
 
 def _show(x: Any, digits: int | None) -> str:
-    """One value (or array of values) for a repr."""
+    """One value (or array of values) for a repr; an array of more than
+    reprs.THRESHOLD values as numpy summarises one: the first and last EDGEITEMS values,
+    ``...`` between, and its shape (1000 kinks printed 150 000 characters)."""
     arr = np.asarray(x)
+    flat = list(arr.flat)
+    summarised = arr.ndim > 0 and arr.size > THRESHOLD
+    if summarised:
+        flat = flat[:EDGEITEMS] + flat[-EDGEITEMS:]
     if arr.dtype == object:
         import mpmath
 
-        items = [mpmath.nstr(v, digits or 15, strip_zeros=False) for v in arr.flat]
-        return items[0] if arr.ndim == 0 else "[" + ", ".join(items) + "]"
+        items = [mpmath.nstr(v, digits or 15, strip_zeros=False) for v in flat]
+    else:
+        items = [repr(float(v)) for v in flat]
     if arr.ndim == 0:
-        return repr(float(arr))
-    return "[" + ", ".join(repr(float(v)) for v in arr.flat) + "]"
+        return items[0]
+    if summarised:
+        items = [*items[:EDGEITEMS], "...", *items[EDGEITEMS:]]
+        return "[" + ", ".join(items) + f"] (shape {arr.shape})"
+    return "[" + ", ".join(items) + "]"
 
 
 def _to_float(x: Any) -> Any:
@@ -321,6 +332,8 @@ class Conditions:
     x_err, y_err : X^err/s_m and Y^err/s_m (eqs. bracketx, brackety).
     jump_x, jump_y : the jump conditions divided by their common factor (eqs. jumpx, jumpy).
     """
+
+    __repr__ = summary_repr  # arrays summarised, as numpy prints them
 
     x_err: Any
     y_err: Any
