@@ -43,7 +43,8 @@ class FigureList(click.ParamType):
                           "files.")
 @click.argument("files", nargs=-1, type=click.Path(exists=True, dir_okay=False))
 @click.option("-o", "--output", "outdir", type=click.Path(file_okay=False), default=".",
-              show_default=True, help="Directory to write the figures into (made, with its parents, if missing).")
+              show_default=True,
+              help="Directory to write the figures into (made, with its parents, if missing).")
 @click.option("--format", "fmt", type=click.Choice(["png", "pdf", "svg"]), default="png",
               show_default=True, help="Image format of the figures.")
 @click.option("--figure", "composed", type=FigureList(), default=None,

@@ -8,9 +8,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 from cli_support import ROOT, invoke
+from stringsplice.cli.main import COMMANDS, cli
 
 import stringsplice as ss
-from stringsplice.cli.main import COMMANDS, cli
 from stringsplice.kinksweep import KinkTask, SimulateOptions
 
 

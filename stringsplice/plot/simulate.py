@@ -144,25 +144,31 @@ def diagnostics_figure(c: Contents) -> Figure:
         bx.set_title("(c) tension: chain (solid), pseudosolution (dashed;\n"
                      "the same at t and -t, drawn once)")
         bx.legend(loc="best", frameon=False)
-        # a chain that keeps its energy balance has tow work = KE - KE(t0): the kinetic
-        # energy is a wide pale band and the work a thin dashed line on top of it, so
-        # where they agree both still show
-        ke, w = fr["kinetic"], fr["work"]
-        cx.plot(t, ke - ke[0], color="C3", lw=3.2, alpha=0.4, solid_capstyle="butt",
-                gid="chain-kinetic", label="chain KE - KE(t0)")
-        cx.plot(t, w, color="C3", lw=1.0, ls="--", gid="chain-work", zorder=3,
-                label="chain: tow work")
-        kp, wpd = fr["kinetic_pseudo"], fr["work_pseudo"]
-        cx.plot(t, kp - kp[0], color="k", lw=3.2, alpha=0.3, solid_capstyle="butt",
-                gid="pseudo-kinetic", label="pseudosolution KE - KE(t0)")
-        cx.plot(t, wpd, color="k", lw=1.0, ls="--", gid="pseudo-work", zorder=3,
-                label="pseudosolution: tow work")
-        cx.set_xlabel(time_label())
-        cx.set_ylabel(f"energy [{units_tex(units(c, 'frames', 'kinetic'))}]")
+        _energies(cx, c, t)
         cx.set_title("(d) energy balance")
         cx.legend(loc="best", frameon=False)
         fig.suptitle(_title(c))
     return fig
+
+
+def _energies(cx: Axes, c: Contents, t: np.ndarray) -> None:
+    """Both energy balances against t/T_half. A chain that keeps its balance has tow work
+    = KE - KE(t0): the kinetic energy is a wide pale band and the work a thin dashed line
+    on top of it, so where they agree both still show (a dotted line under a solid one
+    was hidden)."""
+    fr = c.groups["frames"]
+    ke, w = fr["kinetic"], fr["work"]
+    cx.plot(t, ke - ke[0], color="C3", lw=3.2, alpha=0.4, solid_capstyle="butt",
+            gid="chain-kinetic", label="chain KE - KE(t0)")
+    cx.plot(t, w, color="C3", lw=1.0, ls="--", gid="chain-work", zorder=3,
+            label="chain: tow work")
+    kp, wpd = fr["kinetic_pseudo"], fr["work_pseudo"]
+    cx.plot(t, kp - kp[0], color="k", lw=3.2, alpha=0.3, solid_capstyle="butt",
+            gid="pseudo-kinetic", label="pseudosolution KE - KE(t0)")
+    cx.plot(t, wpd, color="k", lw=1.0, ls="--", gid="pseudo-work", zorder=3,
+            label="pseudosolution: tow work")
+    cx.set_xlabel(time_label())
+    cx.set_ylabel(f"energy [{units_tex(units(c, 'frames', 'kinetic'))}]")
 
 
 def _tensions(bx: Axes, c: Contents, t: np.ndarray) -> None:

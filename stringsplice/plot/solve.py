@@ -236,7 +236,7 @@ def trajectory_figure(c: Contents) -> Figure:
     zoom = reversal_box(c, int(turns[0])) if turns.size else None
     widths = [w] + ([_zoom_width(h, zoom)] if zoom else [])
     with style():
-        fig = Figure(figsize=(sum(widths) + 0.6 * len(widths) + 1.0, h + 1.05),
+        fig = Figure(figsize=(sum(widths) + 0.6 * len(widths) + 1.0, h + 1.4),
                      layout="constrained")
         axes = fig.subplots(1, len(widths), squeeze=False, width_ratios=widths)[0]
         ax = axes[0]
@@ -248,7 +248,8 @@ def trajectory_figure(c: Contents) -> Figure:
         ax.set_ylabel(label("y", units(c, "splice", "y")))
         if zoom:
             zoom_panel(ax, axes[1], c, norm, np.array([]), zoom, "(b)")
-        _finish_shapes(fig, axes, f"{model_text(c)}: {params_text(c)}")
+        gap = "\n" if sum(widths) < 5.5 else " "  # a narrow figure: the title on two lines
+        _finish_shapes(fig, axes, f"{model_text(c)}:{gap}{params_text(c)}")
     return fig
 
 

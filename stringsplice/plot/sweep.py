@@ -74,23 +74,34 @@ def sweep_figure(c: Contents) -> Figure:
             axes[2].set_yscale("symlog", linthresh=1.0, linscale=0.5)
             axes[2].set_ylim(0.0, 2.0 * float(np.nanmax(cs)))  # c >= 0
             axes[2].set_title(SWEEP_TITLES["c"] + ", symlog axis", loc="left")
-        text = f"least E = {emin:.10f}\nat kink {kmin:.10f} rad"
-        for ax, (gid, (x, _)) in zip(axes[:2], list(series.items())[:2], strict=True):
-            if inside and x[0] <= kmin <= x[-1]:
-                ax.plot([kmin], [emin], ls="none", marker="o", color="C3", ms=5,
-                        gid=f"{gid}-least")
-        if not inside:
-            text += "\n(outside this range)"
-        # beside the minimum's dashed line, on the side with more room, never across it
-        x0, x1 = axes[1].get_xlim()
-        left = (kmin - x0) / (x1 - x0) > 0.5 if inside and x1 > x0 else False
-        axes[1].text(0.03 if left else 0.97, 0.95, text, transform=axes[1].transAxes,
-                     ha="left" if left else "right", va="top", color="C3",
-                     bbox={"fc": "white", "ec": "none", "alpha": 0.85}, zorder=5)
+        _mark_minimum(axes, series, kmin, emin, inside)
         kinks = "1 kink" if k.size == 1 else f"{k.size} kinks"
         fig.suptitle(f"The splice against the kink: {kinks} from {k[0]:.4g} to "
                      f"{k[-1]:.4g} rad")
     return fig
+
+
+def _mark_minimum(axes: Any, series: dict[str, Any], kmin: float, emin: float,
+                  inside: bool) -> None:
+    """E's minimum as a dot on (a) and (b), and its values written in (b) beside the
+    minimum's dashed line, on the side with more room, never across it."""
+    text = f"least E = {emin:.10f}\nat {kmin:.10f} rad"
+    for ax, (gid, (x, _)) in zip(axes[:2], list(series.items())[:2], strict=True):
+        if inside and x[0] <= kmin <= x[-1]:  # on the slope panel, its zero
+            ax.plot([kmin], [0.0 if gid == "dE" else emin], ls="none", marker="o",
+                    color="C3", ms=5, gid=f"{gid}-least")
+    if not inside:
+        text += "\n(outside this range)"
+    x0, x1 = axes[1].get_xlim()
+    left = (kmin - x0) / (x1 - x0) > 0.5 if inside and x1 > x0 else False
+    # and at the top or the bottom of that side, whichever the curve leaves free there
+    (x, y), (y0, y1) = list(series.values())[1], axes[1].get_ylim()
+    side = (x <= 0.5 * (x0 + x1)) if left else (x >= 0.5 * (x0 + x1))
+    high = bool(side.any() and y1 > y0 and np.nanmax(y[side]) > y0 + 0.6 * (y1 - y0))
+    axes[1].text(0.02 if left else 0.98, 0.05 if high else 0.95, text,
+                 transform=axes[1].transAxes, ha="left" if left else "right",
+                 va="bottom" if high else "top", color="C3", fontsize=7.5,
+                 bbox={"fc": "white", "ec": "none", "alpha": 0.85}, zorder=5)
 
 
 def figures(c: Contents) -> dict[str, Figure]:
