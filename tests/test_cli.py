@@ -367,7 +367,7 @@ BAD = [
     (["plot", "missing.h5"], 2, "does not exist"),
     (["plot", NOT_HDF5], 1, "is not an HDF5 file"),
     (["plot", FOREIGN], 1, "stringsplice did not write"),
-    (["plot", "good.h5", "-o", "good.h5"], 2, "is not a directory"),  # (a missing one is made)
+    (["plot", "good.h5", "-o", "good.h5"], 2, "is a file"),  # (a missing one is made)
     (["plot", "good.h5", "-o", "good.h5/sub"], 2, "cannot be made"),
     (["plot", "good.h5", "--format", "bmp"], 2, "'bmp' is not one of"),
     (["plot", "good.h5", "--animate", "--fps", "0"], 2, "'--fps'"),
