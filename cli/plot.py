@@ -102,6 +102,9 @@ def plot(ctx: click.Context, files: tuple[str, ...], outdir: str, fmt: str,
       stringsplice plot kinked.h5 --animate --movie mp4 --fps 12
     """
     animate = animate or bool(only and set(only) & set(MOTION))
+    if numbered and not (composed or layout):
+        raise click.UsageError("'--numbered' numbers the composed figures: give --figure "
+                               "or --config too.")
     directory = _validate(ctx, files, composed, layout, animate, movie, outdir)
     from stringsplice.io import read
 

@@ -370,6 +370,7 @@ BAD = [
     (["plot", "good.h5", "-o", "good.h5"], 2, "is a file"),  # (a missing one is made)
     (["plot", "good.h5", "-o", "good.h5/sub"], 2, "cannot be made"),
     (["plot", "good.h5", "--format", "bmp"], 2, "'bmp' is not one of"),
+    (["plot", "good.h5", "--numbered"], 2, "'--numbered' numbers the composed figures"),
     (["plot", "good.h5", "--animate", "--fps", "0"], 2, "'--fps'"),
     (["plot", "good.h5", "--fps", "10"], 2,
      "'--fps' is the animation's frame rate: give --animate"),
