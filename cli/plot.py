@@ -43,7 +43,8 @@ class FigureList(click.ParamType):
                           "files.")
 @click.argument("files", nargs=-1, type=click.Path(exists=True, dir_okay=False))
 @click.option("-o", "--output", "outdir", type=click.Path(file_okay=False), default=".",
-              show_default=True, help="Existing directory to write the figures into.")
+              show_default=True,
+              help="Directory to write the figures into (made, with its parents, if missing).")
 @click.option("--format", "fmt", type=click.Choice(["png", "pdf", "svg"]), default="png",
               show_default=True, help="Image format of the figures.")
 @click.option("--figure", "composed", type=FigureList(), default=None,
@@ -55,6 +56,9 @@ class FigureList(click.ParamType):
               default=None,
               help="A composition config (TOML: figures = [...], inputs = [...]), each input "
                    "a solve file or a solve config, solved on the fly; paths relative to it.")
+@click.option("--numbered", is_flag=True, default=False,
+              help="Write \"Figure N: ...\" above a composed figure (--figure, --config). "
+                   "Off by default: a journal numbers figures and sets the caption itself.")
 @click.option("--animate", is_flag=True, default=False,
               help="Also animate the motion, one frame per snapshot (solve and simulate "
                    "files).")
@@ -73,7 +77,7 @@ class FigureList(click.ParamType):
 @click.pass_context
 @handle_errors
 def plot(ctx: click.Context, files: tuple[str, ...], outdir: str, fmt: str,
-         composed: tuple[str, ...] | None, layout: str | None, animate: bool,
+         composed: tuple[str, ...] | None, layout: str | None, numbered: bool, animate: bool,
          only: tuple[str, ...] | None, movie: str, dpi: int, fps: int | None,
          force: bool) -> None:
     """Render what FILES hold, into DIR (-o), as STEM-<figure>.FORMAT per file:
@@ -98,6 +102,9 @@ def plot(ctx: click.Context, files: tuple[str, ...], outdir: str, fmt: str,
       stringsplice plot kinked.h5 --animate --movie mp4 --fps 12
     """
     animate = animate or bool(only and set(only) & set(MOTION))
+    if numbered and not (composed or layout):
+        raise click.UsageError("'--numbered' numbers the composed figures: give --figure "
+                               "or --config too.")
     directory = _validate(ctx, files, composed, layout, animate, movie, outdir)
     from stringsplice.io import read
 
@@ -108,7 +115,7 @@ def plot(ctx: click.Context, files: tuple[str, ...], outdir: str, fmt: str,
         composed, contents = _read_layout(layout, composed)
     else:
         contents = [read(f) for f in files]
-    figures = render(contents, composed, animate)
+    figures = render(contents, composed, animate, numbered)
     targets = plan(directory, contents, figures, fmt, animate, movie, only, force)
     gif_dpi = dpi if typed(ctx, "dpi") else 100  # an animation's frames are large at 150
     emit(contents, figures, targets, fmt, dpi, gif_dpi, fps, force)
@@ -158,9 +165,27 @@ def _validate(ctx: click.Context, files: tuple[str, ...], composed: tuple[str, .
     from stringsplice.io.atomic import OutputPathError, check_output_dir
 
     try:
+        _make_dir(Path(outdir))
         return check_output_dir(outdir)
     except OutputPathError as e:
         raise click.BadParameter(str(e), param_hint="'-o' / '--output'") from None
+
+
+def _make_dir(path: Path) -> None:
+    """Make a missing output directory (and its missing parents), as ``mkdir -p``: the
+    README's ``plot ... -o figures`` then works in a fresh checkout. A path that exists
+    is left to check_output_dir (a file there is refused by it)."""
+    from stringsplice.io.atomic import OutputPathError
+
+    if path.exists() or path.is_symlink():
+        return
+    try:
+        path.mkdir(parents=True)
+    except FileExistsError:  # made meanwhile by another process: as good
+        pass
+    except OSError as e:
+        raise OutputPathError(f"output directory {str(path)!r} cannot be made: "
+                              f"{e.strerror}") from None
 
 
 def _read_layout(path: str, composed: tuple[str, ...] | None) -> tuple[Any, list[Any]]:
@@ -217,7 +242,7 @@ def _input(config: str, path: Path) -> Any:
 
 
 def render(contents: list[Any], composed: tuple[str, ...] | None,
-           animate: bool) -> dict[tuple[int, str], Any]:
+           animate: bool, numbered: bool = False) -> dict[tuple[int, str], Any]:
     """(file index, figure name) -> Figure: each file's own figures, or with --figure the
     composed ones (index -1). A file lacking Figure 1's instant is warned about."""
     from stringsplice.plot import RENDERERS, can_animate, compose, has_figure1_instant
@@ -232,15 +257,19 @@ def render(contents: list[Any], composed: tuple[str, ...] | None,
                 click.echo(f"warning: {name} is drawn from the {want} scene and {c.path} is "
                            f"{c.attrs.get('scene')!r}: drawn as it is, not the paper's "
                            f"{name}", err=True)
-            out[(-1, name)] = compose(name, contents)
+            out[(-1, name)] = compose(name, contents, numbered)
         return out
+    stills = [c for c in contents if not can_animate(c)] if animate else []
+    if stills and len(stills) == len(contents):  # nothing to animate at all: a usage error
+        raise click.UsageError(f"--animate needs snapshots (solve: snapshots/x, y; "
+                               f"simulate: nodes), which {stills[0].path} does not hold")
+    for c in stills:  # one of several (a compare file among solve files): skipped
+        click.echo(f"note: {c.path}: no animation (a {c.kind} file holds no motion to "
+                   "animate); its figures are written", err=True)
     for k, c in enumerate(contents):
         renderer = RENDERERS.get(c.kind)
         if renderer is None:
             raise click.ClickException(f"{c.path}: no figures for a {c.kind!r} file")
-        if animate and not can_animate(c):
-            raise click.UsageError(f"--animate needs snapshots (solve: snapshots/x, y; "
-                                   f"simulate: nodes), which {c.path} does not hold")
         figs = renderer(c)
         if "stress-curvature" in figs and not has_figure1_instant(c):
             click.echo(f"warning: {missing(c)}; drawn at the nearest", err=True)
@@ -262,10 +291,13 @@ def plan(directory: Path, contents: list[Any], figures: dict[tuple[int, str], An
         stem = "" if k < 0 else Path(contents[k].path).stem
         return figure if not stem else stem if stem == figure else f"{stem}-{figure}"
 
+    from stringsplice.plot import can_animate
+
     targets = {key: directory / f"{name(*key)}.{fmt}" for key in figures}
     if animate:
         for k in range(len(contents)):
-            targets[(k, "motion")] = directory / f"{name(k, 'motion')}.{movie}"
+            if can_animate(contents[k]):  # render() noted the others
+                targets[(k, "motion")] = directory / f"{name(k, 'motion')}.{movie}"
     if only is not None:
         wanted = {"motion" if n in MOTION else n for n in only}
         unknown = wanted - {name for _, name in targets}
@@ -275,11 +307,14 @@ def plan(directory: Path, contents: list[Any], figures: dict[tuple[int, str], An
                 f"{', '.join(sorted({n for _, n in targets}))}", param_hint="'--only'")
         targets = {key: p for key, p in targets.items() if key[1] in wanted}
     _refuse_collisions(contents, targets)
-    for target in targets.values():
+    for key, target in targets.items():
         try:
             check_output_path(target, force)
         except OutputPathError as e:
-            raise click.BadParameter(str(e), param_hint="'-o' / '--output'") from None
+            # a second `plot F --animate` after `plot F`: the figures are redrawn too
+            hint = ("; --animate also redraws the figures: --only gif writes the animation "
+                    "alone" if animate and only is None and key[1] != "motion" else "")
+            raise click.BadParameter(f"{e}{hint}", param_hint="'-o' / '--output'") from None
     return targets
 
 

@@ -62,7 +62,8 @@ def client(address: str, timeout: float) -> Any:
         from distributed import Client
     except ModuleNotFoundError:
         raise click.UsageError("--scheduler needs Dask: pip install "
-                               "'stringsplice[dask]'") from None
+                               "'dask[distributed]' (the extra: pip install '.[dask]' "
+                               "in a checkout)") from None
     probe(address, timeout)
     try:
         return Client(address, timeout=timeout, set_as_default=False)

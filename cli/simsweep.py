@@ -127,7 +127,8 @@ def _check_address(address: str) -> None:
         from distributed.comm.addressing import parse_address, parse_host_port
     except ModuleNotFoundError:
         raise click.UsageError("--scheduler needs Dask: pip install "
-                               "'stringsplice[dask]'") from None
+                               "'dask[distributed]' (the extra: pip install '.[dask]' in a "
+                               "checkout)") from None
 
     try:
         scheme, location = parse_address(address)
@@ -423,12 +424,13 @@ def simulate_options(f: Any) -> Any:
                      help="With --simulate: worker processes (1: in this process)."),
         click.option("--scheduler", metavar="ADDRESS", default=None,
                      help="With --simulate: run the kinks on this running Dask scheduler "
-                          "(tcp://host:8786) instead; needs pip install "
-                          "'stringsplice[dask]'."),
+                          "(tcp://host:8786) instead; needs Dask (pip install "
+                          "'.[dask]' in a checkout)."),
         click.option("--scheduler-timeout", type=click.FloatRange(0, 3600, min_open=True),
                      default=None, metavar="SECONDS", show_default="10",
-                     help="With --scheduler: how long the address may take to answer as a "
-                          "Dask scheduler (at most 3600) before the sweep gives up."),
+                     help="With --scheduler: how long, in wall-clock seconds (at most 3600), "
+                          "the address may take to answer as a Dask scheduler before the "
+                          "sweep gives up."),
     ]
     for opt in reversed(opts):
         f = opt(f)

@@ -42,10 +42,11 @@ SUMMARY_TIMES = ("t0", "t1", "min_tension_t")
 @string_opts
 @chain_options()
 @click.option("--t0", type=NUMBER, default=None,
-              help="Start, time unit tau, inside (-T_half, T_half) [default: -0.846 T_half, "
-                   "when s_m = 0.8 L].")
+              help="Start, in tau (the time unit; not t/T_half as --times), inside "
+                   "(-T_half, T_half) [default: t = -0.846 T_half, when s_m = 0.8 L].")
 @click.option("--t1", type=NUMBER, default=None,
-              help="End, t0 < t1 < T_half [default: +0.846 T_half].")
+              help="End, in tau (the time unit; not t/T_half as --times), t0 < t1 < "
+                   "T_half [default: t = +0.846 T_half].")
 @click.option("--frames", type=click.IntRange(min=2), default=101, show_default=True,
               help="Instants evenly spaced over [t0, t1] at which the chain and the "
                    "pseudosolution are recorded and compared.")

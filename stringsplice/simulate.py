@@ -46,6 +46,7 @@ from .integrators import (
 from .model import evenly_spaced
 from .params import StringParams
 from .pseudosolution import Pseudosolution, Scene
+from .reprs import summary_repr
 
 FloatArray = NDArray[np.float64]
 
@@ -253,6 +254,8 @@ class Simulation:
         chain's constraints removed (``Chain.project``).
     start : how the start was made consistent with rigid links ("mass" or "links").
     """
+
+    __repr__ = summary_repr  # arrays summarised, as numpy prints them
 
     kink: float
     E: float
