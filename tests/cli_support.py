@@ -10,6 +10,7 @@ from pathlib import Path
 from typing import Any
 
 from click.testing import CliRunner, Result
+
 from stringsplice.cli.main import cli
 
 ROOT = Path(__file__).resolve().parents[1]

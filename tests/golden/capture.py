@@ -26,6 +26,7 @@ from typing import Any
 import h5py
 import numpy as np
 from click.testing import CliRunner
+
 from stringsplice.cli.main import cli
 
 HERE = Path(__file__).resolve().parent
