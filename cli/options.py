@@ -127,7 +127,7 @@ def setting_flags(sweep: bool) -> dict[str, str]:
 
 def chain_options(when: str = "", sweep: bool = False) -> Callable[[F], F]:
     """The chain's options, the same names and defaults in every command (``simulate``,
-    ``compare --chain``, ``sweep --simulate``): --n, --integrator, each integrator's
+    ``compare --chain``, ``sweep --simulate``): --n, --refine, --integrator, each integrator's
     settings (--courant, --max-turn for rattle; --rtol, --atol for dop853, --sim-rtol,
     --sim-atol in sweep), --grading, --start, --end-mass. ``when`` starts each help
     ("With --chain: ")."""
@@ -135,6 +135,12 @@ def chain_options(when: str = "", sweep: bool = False) -> Callable[[F], F]:
     opts = [
         click.option("--n", "n", type=click.IntRange(min=2), default=d["n"], show_default=True,
                      help=when + "Links in the chain, at most 10^4 (a run costs O(N^2))."),
+        click.option("--refine", type=click.IntRange(2, 3), is_flag=False, flag_value=2,
+                     default=None, metavar="[LEVELS]",
+                     help=when + "Run the chain at N and 2N links (--refine 3: also 4N) with "
+                          "the same settings and report each measure at the finest with "
+                          "<measure>_uncertainty = |v_2N - v_N| (three levels: also the "
+                          "observed order and a Richardson estimate)."),
         click.option("--integrator", type=click.Choice(tuple(INTEGRATOR_SETTINGS)),
                      default=d["integrator"], show_default=True,
                      help=when + "rattle: second order, time-reversible, steps set by the "

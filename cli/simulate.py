@@ -24,11 +24,12 @@ from .options import (
     string_opts,
     times_opt,
 )
-from .output import command_line, dumps, format_value, table
+from .output import command_line, dumps, table
+from .refine import refine_levels
 from .types import NUMBER, Numeral
 
 #: Times in the summary, shown also as t / T_half (the one convention for time).
-SUMMARY_TIMES = ("t0", "t1", "min_tension_t")
+SUMMARY_TIMES = ("t0", "t1", "free_end_acceleration_from", "min_tension_t")
 
 
 @click.command(short_help="Simulate the real string (a chain) and compare it with the "
@@ -59,7 +60,8 @@ SUMMARY_TIMES = ("t0", "t1", "min_tension_t")
 @handle_errors
 def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, mu: Numeral,
              mu_tilde: Numeral, length: Numeral, t0: Numeral | None, t1: Numeral | None,
-             frames: int, times: tuple[float, ...] | None, n: int, integrator: str,
+             frames: int, times: tuple[float, ...] | None, n: int, refine: int | None,
+             integrator: str,
              courant: Numeral, max_turn: Numeral, rtol: Numeral, atol: Numeral,
              grading: Numeral, start: str, end_mass: str, as_json: bool,
              output: str | None, force: bool) -> None:
@@ -101,17 +103,20 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
              "rtol": rtol, "atol": atol, "grading": grading, "start": start,
              "end_mass": end_mass}
     refuse_foreign(ctx, integrator)
-    check_counts(ctx, n, frames)
+    levels = refine_levels(ctx, n, refine)
+    check_counts(ctx, levels[-1], frames)
     check_scales(ctx, {"mu": mu, "mu_tilde": mu_tilde, "length": length})
     opts = simulate_options(ctx, chain, frames)
     check_output(output, force)
     ps, window, at = validate(ctx, kink, scene, (mu, mu_tilde, length), t0, t1, times)
     from stringsplice.simulate import simulate_model
 
-    with progress(*window) as report, _numerics_refused():
-        sim = simulate_model(ps, **{**opts.kwargs(), "times": at}, t0=window[0],
-                             t1=window[1], progress=report)
-    emit(sim, ps, as_json, output, force)
+    sims = []
+    for links in levels:  # --refine: the same settings at N, 2N (, 4N)
+        with progress(*window) as report, _numerics_refused():
+            sims.append(simulate_model(ps, **{**opts.kwargs(), "times": at, "n": links},
+                                       t0=window[0], t1=window[1], progress=report))
+    emit(sims, ps, as_json, output, force)
 
 
 @contextmanager
@@ -166,17 +171,26 @@ def validate(ctx: click.Context, kink: Numeral, scene: str,
     return model, window, at
 
 
-def emit(sim: Any, model: Any, as_json: bool, output: str | None, force: bool) -> None:
-    """Write the file (with -o), print the summary (table or JSON), then the warnings."""
+def emit(sims: list[Any], model: Any, as_json: bool, output: str | None,
+         force: bool) -> None:
+    """Write the file (with -o), print the summary (table or JSON), then the warnings:
+    the finest run's, with --refine each measure's uncertainty from all of ``sims``."""
+    from stringsplice.measures import of_simulation
+
+    from .refine import file_attrs, measured
+
+    sim = sims[-1]
     values = summary(sim, model)
+    values.update(measured([of_simulation(model, s).values() for s in sims],
+                           [s.n for s in sims]))
     if output is not None:
         from stringsplice.io.simulate import write_simulation
 
-        write_simulation(output, sim, model, attrs={"command_line": command_line()},
-                         force=force)
+        write_simulation(output, sim, model, attrs={"command_line": command_line(),
+                                                    **file_attrs(values)}, force=force)
         values["output"] = output
     click.echo(dumps(values) if as_json else table(*_table_rows(values)))
-    for line in warning_lines(sim):
+    for line in warning_lines(sims):
         click.echo(f"warning: {line}", err=True)
     if output is not None:
         click.echo(f"wrote {output}", err=True)
@@ -196,17 +210,17 @@ E_WARN = 1.0
 ENERGY_WARN = 1e-3
 
 
-def warning_lines(sim: Any) -> list[str]:
-    """One line per thing the user should not miss (printed to stderr)."""
+def warning_lines(sims: list[Any]) -> list[str]:
+    """One line per thing the user should not miss (printed to stderr), once per run: the
+    finest of ``sims`` (--refine), the least tension of each."""
+    sim = sims[-1]
     lines = []
     if sim.E > E_WARN:
         lines.append(f"E = {sim.E:.3g} > {E_WARN:g}: the pseudosolution's end piece is "
                      "wrong by more than its own acceleration at this kink, so it is no "
                      "approximation to compare the chain with")
-    if sim.compression:
-        lines.append(f"compression (min tension {sim.min_tension:.3g} at "
-                     f"t = {sim.run.min_tension_time:.4g}, s = {sim.run.min_tension_s:.4g}): "
-                     "the string model breaks down there")
+    if any(s.compression for s in sims):
+        lines.append(compression_line(sims))
     rel = sim.relative_energy_residual
     if not rel <= ENERGY_WARN:
         lines.append(f"the chain's energy balance is off by {rel:.3g} of its largest kinetic "
@@ -215,11 +229,30 @@ def warning_lines(sim: Any) -> list[str]:
     return lines
 
 
+def compression_line(sims: list[Any]) -> str:
+    """The compression warning: where and when, at each N, and whose it is: at the free
+    end's links (the chain's tip at the crack, which converges in neither size nor time:
+    docs/simulation.md, "Compression") or elsewhere (the string's)."""
+    from stringsplice.measures import compression_at_tip
+
+    seen = "; ".join(f"{s.min_tension:.3g} at t = {s.run.min_tension_time:.4g}, "
+                     f"s = {s.run.min_tension_s:.3g} (N = {s.n})" for s in sims)
+    if all(compression_at_tip(s.run) for s in sims if s.compression):
+        return (f"compression at the free end's links (min tension {seen}): the chain's tip "
+                "after the crack, whose compression grows or shrinks with N and grading "
+                "without converging; a property of the grid, not of the string "
+                "(docs/simulation.md, \"Compression\")")
+    return (f"compression away from the free end (min tension {seen}): the string model "
+            "breaks down there")
+
+
 def _table_rows(values: dict[str, Any]) -> tuple[str, list[tuple[str, str, str, str]]]:
     """simulate's table: a head line naming the scene and string, then SUMMARY's rows."""
     head = (f"chain simulation, scene {values['scene']}, mu = {values['mu']!r}, "
             f"mu_tilde = {values['mu_tilde']!r}, L = {values['length']!r}")
     from stringsplice.io.names import SUMMARY_INFO
+
+    from .refine import with_uncertainty
 
     T = float(values["half_window"])
     rows = []
@@ -228,7 +261,7 @@ def _table_rows(values: dict[str, Any]) -> tuple[str, list[tuple[str, str, str, 
             continue
         if n in SUMMARY_TIMES:
             meaning += f" (t / T_half = {float(values[n]) / T:.4g})"
-        rows.append((n, format_value(values[n]), units, meaning))
+        rows.append((n, with_uncertainty(values, n), units, meaning))
     return head, rows
 
 

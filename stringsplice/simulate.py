@@ -361,14 +361,18 @@ class Simulation:
 def run_summary(sim: Simulation, model: Pseudosolution) -> dict[str, Any]:
     """The run's numbers by name, built once for ``simulate``'s table and JSON and the
     file's root attributes (meanings and units: ``io.names.SUMMARY_INFO``): the
-    integrator as its name and its own settings only (``integrators.described``)."""
+    integrator as its name and its own settings only (``integrators.described``), and the
+    true-error measures (``measures.of_simulation``)."""
+    from .measures import of_simulation
+
     r = sim.run
+    m = of_simulation(model, sim)
     return {
         "kink": sim.kink, "E": sim.E, "half_window": float(model.half_window), "n": sim.n,
         "t0": sim.t0, "t1": sim.t1, **described(r.integrator), "nsteps": r.nsteps,
         "nsolves": r.nsolves, "wall_time": r.wall_time,
-        "max_deviation": float(np.max(sim.deviation)),
-        "final_deviation": float(sim.deviation[-1]),
+        **m.values(), "free_end_acceleration_from": m.transient_end,
+        "acceleration_frames": m.acceleration_frames,
         "max_free_end_distance": float(np.max(sim.free_end_distance)),
         "free_end_acceleration_error_t0": float(sim.free_end_acceleration_error[0]),
         "min_tension": r.min_tension, "min_tension_t": r.min_tension_time,

@@ -112,15 +112,25 @@ SUMMARY_INFO: dict[str, tuple[str, str]] = {
     "nsteps": ("accepted steps", "1"),
     "nsolves": ("tridiagonal solves (dop853: one per right-hand side)", "1"),
     "wall_time": ("integration time (wall clock, seconds)", "s"),
+    "deviation_at_zero": ("max over s of |X_chain - X_pseudo| / L at t = 0 (NaN: no such "
+                          "frame)", "1"),
     "max_deviation": ("max over frames and s of |X_chain - X_pseudo| / L", "1"),
     "final_deviation": ("the same at t1", "1"),
     "max_free_end_distance": ("max over frames of |X_chain(0) - X_pseudo(0)|", "L"),
+    "free_end_acceleration_error": (
+        "median of |a_chain - a_pseudo| / |a_pseudo| at s = 0 over the frames "
+        "free_end_acceleration_from <= t < 0: the analogue of E", "1"),
+    "free_end_acceleration_from": (
+        "t0 + the start's wave time across the bulk, sqrt(mu / sigma) from s_m(t0) to L",
+        "tau"),
+    "acceleration_frames": ("frames in that median", "1"),
     "free_end_acceleration_error_t0": (
-        "|a_chain - a_pseudo| / |a_pseudo| at the free end at t0 (the analogue of E)", "1"),
+        "the same at t0 alone: the start's impulse, not the analogue of E", "1"),
     "min_tension": ("least link tension (negative: compression)", "M L tau^-2"),
     "min_tension_t": ("when", "tau"),
     "min_tension_s": ("where", "L"),
-    "compression": ("a link was compressed: the string model breaks down there", ""),
+    "compression": ("a link was compressed (at the free end's links: the grid's; the warning "
+                    "says which)", ""),
     "max_energy_residual": ("max |KE - KE(t0) - tow work|, chain", "M L^2 tau^-2"),
     "max_relative_energy_residual": ("the same over the chain's largest KE", "1"),
     "max_pseudo_energy_residual": ("max |KE - KE(t0) - tow work|, pseudosolution",

@@ -14,8 +14,12 @@ Same root provenance, atomic write, dimension scales on every axis and ``units``
   ``max_deviation``, ``final_deviation``, ``max_free_end_distance``,
   ``max_energy_residual`` and ``max_relative_energy_residual`` (over the largest kinetic
   energy; ``max_pseudo_energy_residual`` and ``max_relative_pseudo_energy_residual`` for
-  the pseudosolution), ``free_end_acceleration_error_t0``. Files written before these
-  layouts had ``rtol``, ``atol`` under either integrator and ``nfev`` for ``nsolves``;
+  the pseudosolution), ``free_end_acceleration_error_t0`` (the start's impulse), and the
+  measures of ``stringsplice.measures``: ``deviation_at_zero``, ``max_deviation``,
+  ``final_deviation``, ``free_end_acceleration_error`` (with ``free_end_acceleration_from``
+  and ``acceleration_frames``); with ``simulate --refine`` also ``refine_n`` and each
+  measure's ``_uncertainty`` (``_order``, ``_richardson`` with three levels). Files
+  written before these layouts had ``rtol``, ``atol`` under either integrator and ``nfev`` for ``nsolves``;
   they still read (``recorded_integrator`` gives rattle's defaults, which they ran);
 * group ``nodes`` (dims t, s; s = the nodes j L / N): ``x``, ``y``, ``vx``, ``vy`` of the
   chain and ``x_pseudo``, ``y_pseudo``, ``vx_pseudo``, ``vy_pseudo``;
