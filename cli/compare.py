@@ -20,6 +20,7 @@ from .options import (
     string_opts,
 )
 from .output import command_line, dumps, format_value
+from .refine import refine_levels, with_uncertainty
 from .types import Numeral
 
 #: What the summary reports, in order, with units (the names simulate uses where they match).
@@ -33,16 +34,23 @@ SUMMARY: tuple[tuple[str, str, str], ...] = (
     ("max_deviation", "1", "max over frames and s of |X - X_pseudo| / L"),
     ("final_deviation", "1", "the same at the last frame"),
     ("max_free_end_distance", "L", "max over frames of |X(0) - X_pseudo(0)| (needs s = 0)"),
+    ("deviation_at_zero", "1", "max over s of |X - X_pseudo| / L at t = 0 (NaN: no such "
+     "frame)"),
+    ("free_end_acceleration_error", "1",
+     "median |a - a_pseudo| / |a_pseudo| at s = 0 over the frames t_c <= t < 0, t_c when the "
+     "start's wave has crossed the bulk (the analogue of E; docs/simulation.md)"),
     ("max_free_end_acceleration_error", "1",
-     "max |a - a_pseudo| / |a_pseudo| at s = 0, second differences in t (compare E)"),
+     "max |a - a_pseudo| / |a_pseudo| at s = 0, second differences in t (the crack's)"),
     ("acceleration_frames", "1", "frames where that was compared"),
     ("max_tension_error", "1", "max |sigma - sigma_pseudo| / max sigma_pseudo (needs sigma)"),
     ("max_length_error", "1", "max |polygon length - arc span| / L (inextensibility)"),
 )
 CHAIN_SUMMARY: tuple[tuple[str, str, str], ...] = (
     ("n", "1", "links in our chain (--chain)"),
+    ("chain_deviation_at_zero", "1", "max over s of |X_chain - X_pseudo| / L at t = 0"),
     ("chain_max_deviation", "1", "max over frames and s of |X_chain - X_pseudo| / L"),
     ("chain_final_deviation", "1", "the same at the last frame"),
+    ("chain_free_end_acceleration_error", "1", "the chain's analogue of E, as above"),
     ("data_chain_max_deviation", "1", "max over frames and s of |X - X_chain| / L"),
 )
 #: At most this many frames in the printed per-frame table (evenly chosen).
@@ -75,7 +83,8 @@ FROM_FILE = ("kink", "scene", "mu", "mu_tilde", "length")
 @handle_errors
 def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | None,
             scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral, do_fit: bool,
-            chain: bool, n: int, integrator: str, courant: Numeral, max_turn: Numeral,
+            chain: bool, n: int, refine: int | None, integrator: str, courant: Numeral,
+            max_turn: Numeral,
             rtol: Numeral, atol: Numeral, grading: Numeral, start: str, end_mass: str,
             as_json: bool, output: str | None, force: bool) -> None:
     """Compare the motion of the string in DATA with the pseudosolution of --kink at the
@@ -101,9 +110,9 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
     """
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")  # as simulate: one BLAS thread for the chain
-    chain_opts: dict[str, Any] = {"n": n, "integrator": integrator, "courant": courant,
-                  "max_turn": max_turn, "rtol": rtol, "atol": atol, "grading": grading,
-                  "start": start, "end_mass": end_mass}
+    chain_opts: dict[str, Any] = {"n": n, "refine": refine, "integrator": integrator,
+                  "courant": courant, "max_turn": max_turn, "rtol": rtol, "atol": atol,
+                  "grading": grading, "start": start, "end_mass": end_mass}
     _check_chain_usage(ctx, chain, chain_opts)
     if do_fit and given(ctx, "kink"):
         raise click.UsageError(f"{where(ctx, 'kink')} and --fit: the fit finds the kink; "
@@ -126,7 +135,7 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
         if do_fit:
             model, motion = _fit(motion, points, o)
         if chain:
-            check_counts(ctx, chain_opts["n"], int(motion.t.size), None)
+            check_counts(ctx, refine_levels(ctx, n, refine)[-1], int(motion.t.size), None)
         result, ours = _compare(model, motion, o)
     except DataError as e:
         raise click.BadParameter(str(e), param_hint="'DATA'") from None
@@ -139,8 +148,8 @@ def _check_chain_usage(ctx: click.Context, chain: bool, chain_opts: dict[str, An
     if chain_only and not chain:
         raise click.UsageError(f"{where(ctx, chain_only[0])} applies to --chain only.")
     if chain:
-        refuse_foreign(ctx, chain_opts["integrator"])
-        check_counts(ctx, chain_opts["n"], None)
+        refuse_foreign(ctx, chain_opts["integrator"])  # --refine: the finest, 2N or 4N
+        check_counts(ctx, refine_levels(ctx, chain_opts["n"], chain_opts["refine"])[-1], None)
 
 
 def _take_file_defaults(ctx: click.Context, o: dict[str, Any], do_fit: bool) -> None:
@@ -216,12 +225,22 @@ def _compare(model: Any, motion: Any, o: dict[str, Any]) -> tuple[Any, Any]:
         return result, None
     import dataclasses
 
+    from stringsplice.measures import of_simulation
     from stringsplice.simulate import simulate_model
 
+    from .refine import measured
+
     check_even_frames(motion.t, model.half_window)
+    n, refine = o["chain_opts"]["n"], o["chain_opts"]["refine"] or 1
+    levels = [n * 2**k for k in range(refine)]  # checked by refine_levels in compare()
     opts = o["options"] = dataclasses.replace(o["options"], frames=int(motion.t.size))
-    sim = simulate_model(model, **opts.kwargs(), t0=float(motion.t[0]),
-                         t1=float(motion.t[-1]))
+    sims = [simulate_model(model, **{**opts.kwargs(), "n": links}, t0=float(motion.t[0]),
+                           t1=float(motion.t[-1]))
+            for links in levels]  # --refine: the same settings at N, 2N (, 4N)
+    sim = sims[-1]
+    o["options"] = dataclasses.replace(opts, n=sim.n)
+    o["chain_measures"] = {f"chain_{k}": v for k, v in measured(
+        [of_simulation(model, x).values() for x in sims], levels).items()}
     run = sim.run
     return result, compare_chain(motion, run.chain.s, run.x, run.y, sim.deviation,
                                  model.params.length)
@@ -235,7 +254,7 @@ def summary(result: Any, chain: Any, model: Any, o: dict[str, Any]) -> dict[str,
     def listed(v: Any) -> Any:
         return None if v is None else [float(x) for x in v]
 
-    values = compare_summary(result, chain)
+    values = {**compare_summary(result, chain, model), **o.get("chain_measures", {})}
     values.update(
         data=o["data"], group=o["group"], scene=model.scene.name, mu=model.params.mu,
         mu_tilde=model.params.mu_tilde, length=model.params.length,
@@ -244,7 +263,7 @@ def summary(result: Any, chain: Any, model: Any, o: dict[str, Any]) -> dict[str,
         free_end_distance=listed(result.free_end_distance),
         tension_error=listed(result.tension_error),
         acceleration_t=listed(result.acceleration_t),
-        free_end_acceleration_error=listed(result.free_end_acceleration_error),
+        acceleration_error=listed(result.free_end_acceleration_error),
     )
     if chain is not None:
         values.update(chain_deviation=listed(chain.deviation),
@@ -268,7 +287,11 @@ def _report(result: Any, chain: Any, model: Any, o: dict[str, Any]) -> None:
 
         attrs: dict[str, Any] = {"command_line": command_line()}
         if chain is not None:
-            attrs.update(chain_settings(o))
+            from .refine import file_attrs
+
+            measures = o.get("chain_measures", {})
+            attrs.update({**chain_settings(o), **file_attrs(measures),
+                          **{k: v for k, v in measures.items() if not k.endswith("refine_n")}})
         if o["fit"] is not None:  # fit_kink, fit_translation_x, ...: those determined
             for k, v in values["fit"].items():
                 if k == "undetermined":
@@ -322,7 +345,7 @@ def table(values: dict[str, Any]) -> str:
                   if n in ("t0", "t1") and T and values.get(n) is not None else ""))
             for n, u, m in SUMMARY]
     if "n" in values:
-        rows += [(n, format_value(values[n]), u, m) for n, u, m in CHAIN_SUMMARY]
+        rows += [(n, with_uncertainty(values, n), u, m) for n, u, m in CHAIN_SUMMARY]
     w = [max(len(r[i]) for r in rows) for i in range(3)]
     head = (f"{values['data']} against the pseudosolution, scene {values['scene']}, "
             f"mu = {values['mu']!r}, mu_tilde = {values['mu_tilde']!r}, "
@@ -357,7 +380,7 @@ def _frame_lines(values: dict[str, Any]) -> list[str]:
     t = values["frames_t"]
     pick = sorted({round(i * (len(t) - 1) / (TABLE_FRAMES - 1)) for i in range(TABLE_FRAMES)}
                   ) if len(t) > TABLE_FRAMES else list(range(len(t)))
-    acc = dict(zip(values["acceleration_t"], values["free_end_acceleration_error"],
+    acc = dict(zip(values["acceleration_t"], values["acceleration_error"],
                    strict=True))
     cols = [("t [tau]", t), ("deviation", values["deviation"]),
             ("free_end_distance", values["free_end_distance"]),

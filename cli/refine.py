@@ -56,6 +56,8 @@ def with_uncertainty(values: Mapping[str, Any], name: str) -> str:
 
 
 def file_attrs(values: Mapping[str, Any]) -> dict[str, Any]:
-    """The refinement's numbers for a file's root attributes (NaN kept: HDF5 holds it)."""
-    return {k: v for k, v in values.items()
-            if k == "refine_n" or any(k.endswith(s) for s in SUFFIXES)}
+    """The refinement's numbers for a file's root attributes (NaN kept: HDF5 holds it;
+    the levels' links as text, "100,200")."""
+    return {k: ",".join(map(str, v)) if k.endswith("refine_n") else v
+            for k, v in values.items()
+            if k.endswith("refine_n") or any(k.endswith(s) for s in SUFFIXES)}

@@ -242,35 +242,72 @@ def run(tasks: list[Any], *, workers: int, scheduler: str | None, output: str | 
         return rows, failures
 
 
-def table_rows(kinks: Any, rows: dict[int, dict[str, Any]]) -> list[dict[str, Any]]:
+def table_rows(kinks: Any, rows: dict[int, dict[str, Any]], refine: int = 1
+               ) -> list[dict[str, Any]]:
     """Every kink's row in grid order: the splice constants (solved here, cheap) and the
-    simulated columns (NaN for a kink that failed)."""
+    simulated columns (NaN for a kink that failed), with --refine their uncertainties."""
     import math
 
-    from stringsplice.kinksweep import SIMULATED_COLUMNS
+    from stringsplice.kinksweep import SIMULATED_COLUMNS, refined_columns
     from stringsplice.splice import solve
+
+    simulated = (*SIMULATED_COLUMNS, *refined_columns(refine))
 
     sp = solve(kinks)
     out = []
     for i, k in enumerate(kinks.tolist()):
         row = {"kink": k, **{n: float(getattr(sp, n)[i]) for n in SPLICE_COLUMNS[1:]}}
         done = rows.get(i, {})
-        row.update({n: float(done.get(n, math.nan)) for n in SIMULATED_COLUMNS})
+        row.update({n: float(done.get(n, math.nan)) for n in simulated})
         out.append(row)
     return out
 
 
-def columns() -> tuple[str, ...]:
-    from stringsplice.kinksweep import SIMULATED_COLUMNS
+def columns(refine: int = 1) -> tuple[str, ...]:
+    from stringsplice.kinksweep import SIMULATED_COLUMNS, refined_columns
 
-    return SPLICE_COLUMNS + SIMULATED_COLUMNS
+    return SPLICE_COLUMNS + SIMULATED_COLUMNS + refined_columns(refine)
+
+
+def best_kinks(tasks: list[Any], table: list[dict[str, Any]], o: dict[str, Any]
+               ) -> dict[str, Any]:
+    """For each measure, its least kink located between the grid's points by running the
+    chain at new kinks (``stringsplice.bestkink``), on the sweep's executor."""
+    import dataclasses
+
+    from stringsplice.bestkink import locate
+    from stringsplice.kinksweep import sweep_kinks
+    from stringsplice.measures import MEASURES
+
+    grid = [r["kink"] for r in table]
+    rows: dict[float, Any] = {r["kink"]: r for r in table}
+    count = [len(tasks)]
+    workers = o["workers"] or default_workers()
+
+    with executor(workers, o["scheduler"], o.get("scheduler_timeout")) as pool:  # all rounds
+
+        def evaluate(kinks: list[float]) -> dict[float, Any]:
+            new = []
+            for k in kinks:
+                new.append(dataclasses.replace(tasks[0], index=count[0], kink=k))
+                count[0] += 1
+            out = {}
+            for r in sweep_kinks(new, pool, in_flight=2 * max(1, workers)):
+                if hasattr(r, "error"):
+                    raise click.ClickException(f"kink {r.kink!r}, run to locate the best "
+                                               f"kink: {r.error}")
+                out[r.kink] = {**r.row(), "kink": r.kink}
+            return out
+
+        found = {m: locate(grid, rows, m, evaluate) for m in MEASURES}
+    return {m: b.as_dict() for m, b in found.items() if b is not None}
 
 
 def emit(table: list[dict[str, Any]], header: dict[str, Any], how: str) -> None:
     """Print the rows: "json" (one object, the header's keys and "rows"), "csv" or a table."""
     from .output import dumps
 
-    cols = columns()
+    cols = columns(header.get("refine", 1))
     if how == "json":
         click.echo(dumps({**header, "rows": table}))
     elif how == "csv":
@@ -295,9 +332,12 @@ def write_file(output: str, table: list[dict[str, Any]], kinks: Any, attrs: dict
     from stringsplice.kinksweep import SIMULATED_COLUMNS
     from stringsplice.splice import solve
 
-    with SweepWriter(output, len(table), attrs, force=force, extra=SIMULATED_COLUMNS) as w:
+    refined = tuple(c for c in table[0] if c.endswith(("_uncertainty", "_order",
+                                                          "_richardson"))) if table else ()
+    extra = (*SIMULATED_COLUMNS, *refined)
+    with SweepWriter(output, len(table), attrs, force=force, extra=extra) as w:
         w.write(0, solve(kinks))
-        w.write_columns(0, {n: np.array([r[n] for r in table]) for n in SIMULATED_COLUMNS})
+        w.write_columns(0, {n: np.array([r[n] for r in table]) for n in extra})
     discard(output)
 
 
@@ -310,6 +350,9 @@ def summary_line(header: dict[str, Any]) -> str:
              f"{m['E']:.6g}, at kink {m['kink']:.6g}"]
     parts += [f"{name} is least, {v['value']:.4g}, at grid kink {v['kink']:.6g}"
               for name, v in header["least"].items()]
+    parts += [f"best {name}: {b['value']:.4g} ± {b['uncertainty']:.2g} at kink "
+              f"{b['kink']:.4g} (in [{b['interval'][0]:.4g}, {b['interval'][1]:.4g}])"
+              for name, b in header.get("best", {}).items()]
     return "; ".join(parts)
 
 
@@ -330,8 +373,10 @@ def options_of(ctx: click.Context, o: dict[str, Any]) -> Any:
     """The SimulateOptions the chain's options give (``chainopts.simulate_options``, every
     value checked with its option named) and the string, checked before any kink runs."""
     from .chainopts import check_counts, check_scales, simulate_options
+    from .refine import refine_levels
 
-    check_counts(ctx, o["chain"]["n"], o["frames"])
+    check_counts(ctx, refine_levels(ctx, o["chain"]["n"], o["chain"]["refine"])[-1],
+                 o["frames"])
     check_scales(ctx, {k: float(o[k]) for k in ("mu", "mu_tilde", "length")})
     return simulate_options(ctx, o["chain"], o["frames"], sweep=True)
 
@@ -341,7 +386,8 @@ def identity(o: dict[str, Any], options: Any) -> dict[str, Any]:
     return {"grid": {"from": float(o["kink_from"]), "to": float(o["kink_to"]),
                      "num": o["num"]},
             "scene": o["scene"], "mu": float(o["mu"]), "mu_tilde": float(o["mu_tilde"]),
-            "length": float(o["length"]), "simulate": options.described()}
+            "length": float(o["length"]), "simulate": options.described(),
+            **({"refine": o["chain"]["refine"]} if o["chain"]["refine"] else {})}
 
 
 def simulated_sweep(args: Any, sim: dict[str, Any], kinks: Any, header: dict[str, Any],
@@ -355,15 +401,19 @@ def simulated_sweep(args: Any, sim: dict[str, Any], kinks: Any, header: dict[str
     o = {**sim, "kink_from": args.kink_from, "kink_to": args.kink_to, "num": args.num,
          "output": args.output, "force": args.force}
     params = StringParams(float(o["mu"]), float(o["mu_tilde"]), float(o["length"]))
-    tasks = [KinkTask(i, k, params, o["scene"], options) for i, k in enumerate(kinks.tolist())]
+    refine = o["chain"]["refine"] or 1
+    tasks = [KinkTask(i, k, params, o["scene"], options, refine=refine)
+             for i, k in enumerate(kinks.tolist())]
     ident = identity(o, options)
     rows, failures = run(tasks, workers=o["workers"] or default_workers(),
                          scheduler=o["scheduler"], output=o["output"], force=o["force"],
                          header=ident, scheduler_timeout=o.get("scheduler_timeout"))
-    table = table_rows(kinks, rows)
+    table = table_rows(kinks, rows, refine)
     header = {**header, **{k: v for k, v in ident.items() if k != "grid"},
               "simulate": options.described(), "least": least(table),
               "failed": [f.kink for f in failures]}
+    if not failures:
+        header["best"] = best_kinks(tasks, table, o)
     if failures and o["output"] is not None:
         from stringsplice.io.partial import sidecar_path
 
@@ -372,8 +422,10 @@ def simulated_sweep(args: Any, sim: dict[str, Any], kinks: Any, header: dict[str
             f"{len(rows)} finished are kept in {str(sidecar_path(o['output']))!r}: rerun "
             "the same command to retry the others")
     if o["output"] is not None:
-        write_file(o["output"], table, kinks, file_attrs(o, options, minimum_attrs),
-                   o["force"])
+        best = {f"best_{m}_{k}": b[k] for m, b in header.get("best", {}).items()
+                for k in ("kink", "value", "uncertainty")}
+        write_file(o["output"], table, kinks,
+                   {**file_attrs(o, options, minimum_attrs), **best}, o["force"])
     how = "json" if args.as_json else "csv" if args.as_csv else "table"
     if o["output"] is None or how != "table":
         emit(table, header, how)

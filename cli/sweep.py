@@ -77,7 +77,8 @@ class SweepArgs(PrecisionArgs):
 def sweep(ctx: click.Context, kink_from: Numeral, kink_to: Numeral, num: int,
           rtol: Numeral | None, precision: Precision, digits: int, as_json: bool, as_csv: bool,
           simulate: bool, scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral,
-          n: int, integrator: str, courant: Numeral, max_turn: Numeral, sim_rtol: Numeral,
+          n: int, refine: int | None, integrator: str, courant: Numeral, max_turn: Numeral,
+          sim_rtol: Numeral,
           sim_atol: Numeral, grading: Numeral, start: str, end_mass: str, frames: int,
           workers: int | None, scheduler: str | None, scheduler_timeout: float | None,
           output: str | None, force: bool) -> None:
@@ -108,7 +109,7 @@ def sweep(ctx: click.Context, kink_from: Numeral, kink_to: Numeral, num: int,
     sim = {"simulate": simulate, "scene": scene, "mu": mu, "mu_tilde": mu_tilde,
            "length": length, "frames": frames, "workers": workers, "scheduler": scheduler,
            "scheduler_timeout": scheduler_timeout,
-           "chain": {"n": n, "integrator": integrator, "courant": courant,
+           "chain": {"n": n, "refine": refine, "integrator": integrator, "courant": courant,
                      "max_turn": max_turn, "sim_rtol": sim_rtol, "sim_atol": sim_atol,
                      "grading": grading, "start": start, "end_mass": end_mass}}
     check_usage(ctx, sim, precision)  # --simulate's options (cli/simsweep.py)

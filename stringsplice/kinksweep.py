@@ -3,15 +3,14 @@
 For every kink of a grid, ``simulate_model`` runs the chain over the default window
 (-f T, f T) of that kink (module ``simulate``) and keeps a few numbers (:class:`KinkResult`):
 
-* ``deviation_at_zero`` = max_s |X_chain - X_ps| / L at t = 0, when the splice point
-  reaches the free end (the middle frame: the window is symmetric and ``frames`` odd);
-* ``max_deviation``, the same maximized over the window's frames (reached at
-  ``max_deviation_time``, in units of T: after t = 0 in every run seen, when the end has
-  whipped round and the chain's motion magnifies rounding; docs/kinks.md);
-* ``free_end_acceleration_error``: the median, over the frames from t0 + 0.05 T to the one
-  before the middle (t = 0; after the start-up transient, before the end whips round;
-  docs/simulation.md), of |a_chain(0, t) - a_ps(0, t)| / |a_ps(0, t)|, the measured
-  counterpart of E (eq. properr);
+* the true-error measures of ``stringsplice.measures``, defined there once:
+  ``deviation_at_zero`` (the middle frame: the window is symmetric and ``frames`` odd),
+  ``max_deviation`` (reached at ``max_deviation_time``, in units of T: after t = 0 in every
+  run seen, when the end has whipped round and the chain's motion magnifies rounding;
+  docs/kinks.md), ``final_deviation`` and ``free_end_acceleration_error`` (the median after
+  the start's wave has crossed the bulk, before t = 0: the measured counterpart of E);
+  with ``KinkTask.refine`` levels (N, 2N, ...), each at the finest with
+  ``<measure>_uncertainty`` = |v_2N - v_N| (and ``_order``, ``_richardson`` with three);
 * ``min_tension`` and ``relative_energy_residual`` as checks on the run.
 
 :func:`sweep_kinks` takes any ``concurrent.futures.Executor`` (a ProcessPoolExecutor, or
@@ -33,15 +32,21 @@ from typing import Any
 import numpy as np
 
 from .errors import ParameterError, plain
+from .measures import MEASURES, of_simulation, refined
 from .params import StringParams
 from .pseudosolution import Pseudosolution
 from .simulate import SimulateOptions, simulate_model
 
-#: The start-up transient left out of the acceleration error, in units of T after t0.
-START_UP = 0.05
 #: The columns each kink adds to a sweep, in order.
-SIMULATED_COLUMNS = ("deviation_at_zero", "max_deviation", "free_end_acceleration_error",
-                     "min_tension", "relative_energy_residual")
+SIMULATED_COLUMNS = (*MEASURES, "min_tension", "relative_energy_residual")
+
+
+def refined_columns(refine: int) -> tuple[str, ...]:
+    """The columns a sweep with ``refine`` levels adds after SIMULATED_COLUMNS."""
+    if refine < 2:
+        return ()
+    suffixes = ("_uncertainty",) if refine == 2 else ("_uncertainty", "_order", "_richardson")
+    return tuple(f"{m}{x}" for m in MEASURES for x in suffixes)
 
 
 def check_sweep_options(options: SimulateOptions) -> SimulateOptions:
@@ -65,6 +70,8 @@ class KinkTask:
     params: StringParams = field(default_factory=StringParams)
     scene: str = "sym"
     options: SimulateOptions = field(default_factory=SimulateOptions)
+    #: chains at options.n, 2 options.n, ... (``refine`` of them; 1: options.n only)
+    refine: int = 1
 
     def __post_init__(self) -> None:
         if not isinstance(self.index, (int, np.integer)) or isinstance(self.index, bool):
@@ -85,15 +92,18 @@ class KinkResult:
     E: float
     deviation_at_zero: float
     max_deviation: float
+    final_deviation: float
     free_end_acceleration_error: float
     min_tension: float
     relative_energy_residual: float
     nsteps: int
     max_deviation_time: float
+    #: with refinement: (name, value) of refined_columns(refine)
+    uncertainty: tuple[tuple[str, float], ...] = ()
 
     def row(self) -> dict[str, float]:
-        """The simulated columns (SIMULATED_COLUMNS) by name."""
-        return {n: getattr(self, n) for n in SIMULATED_COLUMNS}
+        """The simulated columns (SIMULATED_COLUMNS, then any refined ones) by name."""
+        return {**{n: getattr(self, n) for n in SIMULATED_COLUMNS}, **dict(self.uncertainty)}
 
 
 @dataclass(frozen=True)
@@ -118,14 +128,22 @@ def checked_row(row: Any, tasks: Sequence[KinkTask]) -> dict[str, Any] | None:
     too, although a run can give one (the acceleration error with no frame between the
     start-up transient and t = 0): that kink is only simulated again, and gives its NaN
     again. A row of plausible numbers cannot be told from a computed one: this keeps out
-    damage, rows of another sweep and values no run gives (NaN, a negative least error)."""
-    if not isinstance(row, dict) or set(row) != {"index", "kink", "E", *SIMULATED_COLUMNS}:
+    damage, rows of another sweep and values no run gives (NaN, a negative least error).
+    With ``KinkTask.refine``, also its refined columns (``refined_columns``): each
+    uncertainty finite and >= 0 (an order or Richardson estimate may be NaN)."""
+    if not isinstance(row, dict):
         return None
-    i = row["index"]
+    i = row.get("index")
     if type(i) is not int or not 0 <= i < len(tasks) or tasks[i].index != i:
         return None
-    values = [row["kink"], row["E"], *(row[n] for n in SIMULATED_COLUMNS)]
+    extra = refined_columns(tasks[i].refine)
+    if set(row) != {"index", "kink", "E", *SIMULATED_COLUMNS, *extra}:
+        return None
+    values = [row["kink"], row["E"], *(row[n] for n in (*SIMULATED_COLUMNS, *extra))]
     if not all(type(v) is float for v in values):
+        return None
+    if not all(math.isfinite(row[n]) and row[n] >= 0 for n in extra
+               if n.endswith("_uncertainty")):
         return None
     t = tasks[i]
     if row["kink"] != t.kink or row["E"] != Pseudosolution.from_kink(t.kink, t.params,
@@ -141,30 +159,30 @@ def checked_row(row: Any, tasks: Sequence[KinkTask]) -> dict[str, Any] | None:
 
 
 def measure(task: KinkTask) -> KinkResult:
-    """Simulate one kink and reduce the run to a :class:`KinkResult` (module docstring)."""
+    """Simulate one kink (at every refinement level) and reduce the runs to a
+    :class:`KinkResult` (module docstring): the finest run's, with the uncertainties."""
     model = Pseudosolution.from_kink(task.kink, task.params, task.scene)
-    sim = simulate_model(model, **task.options.kwargs())
-    t, T = sim.t, model.half_window
-    mid = t.size // 2
-    if abs(t[mid]) > 1e-9 * T:  # the window was not symmetric: no frame at t = 0
-        raise ParameterError(f"no frame at t = 0 (the middle frame is t = {plain(t[mid])})")
-    err = sim.free_end_acceleration_error
-    # frames before the middle one by index, not by t < 0: raw linspace puts the middle
-    # frame at 0 or a few 1e-17 below by the last bits of t0 (simulate's own frames now
-    # snap it to 0; given times need not), and the pseudosolution's acceleration is
-    # infinite there (error 1 or NaN), which moved the median by up to 0.1 (docs/kinks.md)
-    keep = (t >= sim.t0 + START_UP * T) & (np.arange(t.size) < mid) & np.isfinite(err)
+    kwargs = task.options.kwargs()
+    levels, sim = [], None
+    for k in range(max(1, task.refine)):
+        sim = simulate_model(model, **{**kwargs, "n": task.options.n * 2**k})
+        t, T = sim.t, model.half_window
+        if abs(t[t.size // 2]) > 1e-9 * T:  # the window was not symmetric: no t = 0
+            raise ParameterError(f"no frame at t = 0 (the middle frame is t = "
+                                 f"{plain(t[t.size // 2])})")
+        levels.append(of_simulation(model, sim).values())
+    assert sim is not None
     dev = sim.deviation
     worst = float(np.max(dev))
+    extra = refined(levels) if len(levels) > 1 else {}
     return KinkResult(
-        index=task.index, kink=sim.kink, E=sim.E,
-        deviation_at_zero=float(dev[mid]),
-        max_deviation=worst,
-        free_end_acceleration_error=float(np.median(err[keep])) if keep.any() else np.nan,
+        index=task.index, kink=sim.kink, E=sim.E, **levels[-1],
         min_tension=float(sim.min_tension),
         relative_energy_residual=float(sim.relative_energy_residual),
         nsteps=int(sim.run.nsteps),
-        max_deviation_time=float(t[np.argmax(dev)] / T) if math.isfinite(worst) else math.nan,
+        max_deviation_time=(float(sim.t[np.argmax(dev)] / model.half_window)
+                            if math.isfinite(worst) else math.nan),
+        uncertainty=tuple((n, float(extra[n])) for n in refined_columns(task.refine)),
     )
 
 

@@ -74,7 +74,7 @@ def test_the_acceleration_median_never_takes_the_middle_frame() -> None:
     # where the pseudosolution's acceleration is all but infinite (error 1); selecting by
     # t < 0 took that frame for this kink and not for 1.05, and the median jumped by 0.1
     # at N = 800. simulate's own frames now put it at 0; here the instants are given raw.
-    from stringsplice.kinksweep import START_UP
+    from stringsplice.measures import transient_end
     from stringsplice.simulate import default_window, simulate_model
 
     k = 1.05 - 1e-9
@@ -84,8 +84,8 @@ def test_the_acceleration_median_never_takes_the_middle_frame() -> None:
     sim = simulate_model(model, n=20, times=raw)
     t, err = sim.t, sim.free_end_acceleration_error
     assert t[50] == raw[50] and err[50] > 0.99  # what the old selection took
-    first = int(np.argmax(t >= sim.t0 + START_UP * model.half_window))
-    assert 0 < first < 10 and np.all(np.isfinite(err[first:50]))
+    first = int(np.argmax(t >= transient_end(model, sim.t0)))
+    assert 0 < first < 40 and np.all(np.isfinite(err[first:50]))
     opts = SimulateOptions(n=20, frames=101, times=tuple(raw))
     got = measure(KinkTask(0, k, ss.StringParams(), "sym", opts))
     assert got.free_end_acceleration_error == float(np.median(err[first:50]))

@@ -98,12 +98,12 @@ def test_warning_lines() -> None:
     from types import SimpleNamespace
 
     ok = SimpleNamespace(E=0.17, compression=False, relative_energy_residual=1e-9)
-    assert simulate_cli.warning_lines(ok) == []
+    assert simulate_cli.warning_lines([ok]) == []
     bad = SimpleNamespace(E=0.17, compression=False, relative_energy_residual=0.02)
-    (line,) = simulate_cli.warning_lines(bad)
+    (line,) = simulate_cli.warning_lines([bad])
     assert "energy balance is off by 0.02" in line and "--rtol" in line
     nan = SimpleNamespace(E=0.17, compression=False, relative_energy_residual=float("nan"))
-    assert len(simulate_cli.warning_lines(nan)) == 1
+    assert len(simulate_cli.warning_lines([nan])) == 1
 
 
 def test_window_options(tmp_path: Path) -> None:

@@ -28,6 +28,7 @@ import numpy as np
 
 from ..compare import ChainComparison, Comparison
 from ..errors import plain
+from ..measures import measures
 from ..pseudosolution import Pseudosolution
 from .hdf5 import new_file, scale, variable
 from .memory import Group, in_memory
@@ -46,13 +47,15 @@ def _group(f: h5py.File, name: str, group: Group) -> None:
             variable(g, k, scales, np.asarray(v, dtype=np.float64), COMPARE_INFO)
 
 
-def compare_summary(c: Comparison, chain: ChainComparison | None) -> dict[str, Any]:
+def compare_summary(c: Comparison, chain: ChainComparison | None,
+                    model: Pseudosolution) -> dict[str, Any]:
     """The comparison's numbers, under the names simulate uses (None where the data do
-    not allow one)."""
+    not allow one); the measures are ``stringsplice.measures``'."""
+    m = measures(model, c.t, c.deviation, c.acceleration_t, c.free_end_acceleration_error)
     out: dict[str, Any] = {
         "kink": c.kink, "E": c.E, "frames": int(c.t.size), "points": int(c.motion.s.size),
-        "t0": float(c.t[0]), "t1": float(c.t[-1]),
-        "max_deviation": c.max_deviation, "final_deviation": c.final_deviation,
+        "t0": float(c.t[0]), "t1": float(c.t[-1]), **m.values(),
+        "free_end_acceleration_from": m.transient_end,
         "max_free_end_distance": c.max_free_end_distance,
         "max_free_end_acceleration_error": c.max_free_end_acceleration_error,
         "acceleration_frames": int(c.acceleration_t.size),
@@ -97,7 +100,7 @@ def compare_groups(c: Comparison, chain: ChainComparison | None = None) -> dict[
 
 def _root(c: Comparison, model: Pseudosolution, chain: ChainComparison | None
           ) -> dict[str, Any]:
-    summary = {k: v for k, v in compare_summary(c, chain).items() if v is not None}
+    summary = {k: v for k, v in compare_summary(c, chain, model).items() if v is not None}
     return {**splice_attrs(model.splice), "scene": model.scene.name,
             "scene_vx": model.scene.vx, "scene_vy": model.scene.vy, "source": c.motion.source,
             **summary}

@@ -173,9 +173,16 @@ SIMULATED_SWEEP_INFO: dict[str, tuple[str, str]] = {
     "deviation_at_zero": ("chain against pseudosolution at t = 0, max over s of |dX| / L",
                           "1"),
     "max_deviation": ("max over frames and s of |X_chain - X_pseudo| / L", "1"),
+    "final_deviation": ("chain against pseudosolution at t1, max over s of |dX| / L", "1"),
     "free_end_acceleration_error": (
-        "median over the frames t0 + 0.05 T <= t < 0 (before the middle one) of "
-        "|a_chain - a_pseudo| / |a_pseudo| at s = 0, compare E", "1"),
+        "median over the frames t_c <= t < 0 (t_c: the start's wave has crossed the bulk) "
+        "of |a_chain - a_pseudo| / |a_pseudo| at s = 0, compare E", "1"),
     "min_tension": ("least chain link tension (negative: compression)", "M L tau^-2"),
     "relative_energy_residual": ("chain max |KE - KE(t0) - work| / max KE", "1"),
 }
+for _m in ("deviation_at_zero", "max_deviation", "final_deviation",
+           "free_end_acceleration_error"):
+    SIMULATED_SWEEP_INFO[f"{_m}_uncertainty"] = (f"|v_2N - v_N| of {_m} (--refine)", "1")
+    SIMULATED_SWEEP_INFO[f"{_m}_order"] = (f"observed order of {_m} (--refine 3)", "1")
+    SIMULATED_SWEEP_INFO[f"{_m}_richardson"] = (
+        f"Richardson estimate of {_m} (--refine 3; NaN: order not sane)", "1")

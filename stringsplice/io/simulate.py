@@ -19,8 +19,9 @@ Same root provenance, atomic write, dimension scales on every axis and ``units``
   ``final_deviation``, ``free_end_acceleration_error`` (with ``free_end_acceleration_from``
   and ``acceleration_frames``); with ``simulate --refine`` also ``refine_n`` and each
   measure's ``_uncertainty`` (``_order``, ``_richardson`` with three levels). Files
-  written before these layouts had ``rtol``, ``atol`` under either integrator and ``nfev`` for ``nsolves``;
-  they still read (``recorded_integrator`` gives rattle's defaults, which they ran);
+  written before these layouts had ``rtol``, ``atol`` under either integrator and
+  ``nfev`` for ``nsolves``; they still read (``recorded_integrator`` gives rattle's
+  defaults, which they ran);
 * group ``nodes`` (dims t, s; s = the nodes j L / N): ``x``, ``y``, ``vx``, ``vy`` of the
   chain and ``x_pseudo``, ``y_pseudo``, ``vx_pseudo``, ``vy_pseudo``;
 * group ``links`` (dims t, s; s = the link midpoints): ``tension`` of the chain beside the
