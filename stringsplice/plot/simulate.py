@@ -6,6 +6,8 @@
   distance against t; the free end's relative acceleration error with E marked (both are
   ratios of accelerations); the tension beside the pseudosolution's stress at a few frames;
   both energy balances.
+* :func:`error_map_figure` — |X_chain - X_pseudo|(s, t) with s_m(t), the influence extents
+  and the chain's corner s_c(t) on it.
 
 Lines carry gids (``chain-snapshot-3``, ``pseudo-snapshot-3``, ``chain-free-end``, ...) and
 plot the file's arrays unchanged. Registered in ``plot.RENDERERS`` as kind "simulate".
@@ -192,11 +194,55 @@ def _tensions(bx: Axes, c: Contents, t: np.ndarray) -> None:
             twin[1].set_gid(f"{twin[1].get_gid()},{i}")
 
 
+def error_map_figure(c: Contents) -> Figure:
+    """|X_chain - X_pseudo|(s, t) / L on a log colour scale over (t/T_half, s), with the
+    pseudosolution's splice point s_m(t), the influence extents (the largest s where the
+    distance exceeds 10% and 1% of its maximum at that instant) and the chain's corner
+    s_c(t) (``stringsplice.localization``): where the pseudosolution's error lives."""
+    from matplotlib.colors import LogNorm
+
+    from ..localization import influence_extent, splice_front
+
+    g, fr = c.groups["nodes"], c.groups["frames"]
+    t, s = g["t"] / _tau(c), g["s"]
+    d = np.hypot(g["x"] - g["x_pseudo"], g["y"] - g["y_pseudo"]) / float(c.attrs["length"])
+    top = float(np.max(d))
+    with style():
+        fig = Figure(figsize=(8.8, 4.8), layout="constrained")
+        ax = fig.subplots()
+        if top > 0:
+            mesh = ax.pcolormesh(t, s, np.maximum(d, top * 1e-4).T, shading="nearest",
+                                 norm=LogNorm(top * 1e-4, top), cmap=CMAP, gid="error-map")
+            fig.colorbar(mesh, ax=ax, label=r"$|X_{chain} - X_{pseudo}| / L$")
+        ax.plot(t, fr["s_m"], color="w", lw=1.6, gid="s_m", label="$s_m(t)$ (pseudosolution)")
+        for f, ls in ((0.1, "--"), (0.01, ":")):
+            ax.plot(t, influence_extent(d, s, f), color="k", ls=ls, lw=1.0,
+                    gid=f"extent-{f:g}", label=f"largest s where > {100 * f:g}% of the max")
+        if "links" in c and "theta" in c.groups["links"]:
+            lk = c.groups["links"]
+            sc = splice_front(lk["theta"], lk["s"])
+            gone = np.nonzero(sc <= lk["s"][1])[0]  # at the tip: the whip's, not a corner
+            if gone.size:
+                sc[gone[0] + 1:] = np.nan
+            ax.plot(t, sc, color="C1", lw=1.2, gid="s_c",
+                    label="$s_c(t)$ (the chain's corner, until it reaches the tip)")
+        ax.set_xlabel(time_label())
+        ax.set_ylabel(label("s", units(c, "nodes", "s")))
+        ax.set_ylim(float(s[0]), float(s[-1]))
+        ax.legend(loc="lower left", frameon=True, fontsize="small")
+        ax.set_title("Where the pseudosolution's error lives")
+        fig.suptitle(_title(c))
+    return fig
+
+
 def figures(c: Contents) -> dict[str, Figure]:
-    """{"simulation": overlay, "diagnostics": ...} for whatever the file holds."""
+    """{"simulation": overlay, "diagnostics": ..., "error-map": ...} for whatever the file
+    holds."""
     out: dict[str, Figure] = {}
     if "nodes" in c and "frames" in c:
         out["simulation"] = overlay_figure(c)
     if "frames" in c and "links" in c:
         out["diagnostics"] = diagnostics_figure(c)
+    if "nodes" in c and "frames" in c and "s_m" in c.groups["frames"]:
+        out["error-map"] = error_map_figure(c)
     return out
