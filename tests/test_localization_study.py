@@ -1,0 +1,75 @@
+"""docs/simulation.md's "Where the error lives" and "Compression" quote
+studies/localization.json (python -m studies.localization); the JSON's summary is its own
+data's (studies.localization.summarize)."""
+
+from __future__ import annotations
+
+import json
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+sys.path.insert(0, str(ROOT))
+
+from studies import localization  # noqa: E402
+
+DOC = (ROOT / "docs" / "simulation.md").read_text()
+
+
+@pytest.fixture(scope="module")
+def d() -> dict:
+    return json.loads(localization.JSON_OUT.read_text())
+
+
+def test_the_summary_is_the_data_s(d: dict) -> None:
+    assert json.loads(json.dumps(localization.summarize(d))) == d["summary"]
+
+
+def test_the_page_quotes_the_json(d: dict) -> None:
+    sm = d["summary"]
+    for k in ("0", "0.07", "4/9"):
+        assert f"{sm[k]['extent_10']['median']:.3f} L" in DOC
+        assert f"{sm[k]['extent_1']['median']:.3f} L" in DOC
+        assert f"{sm[k]['end_piece_fraction']['median']:.3f}" in DOC
+    for k in ("0", "4/9"):
+        f = sm[k]["front"]
+        assert f"{f['at_zero']:.3f} L ± {max(f['at_zero_bar'], 0.003):.3f}" in DOC
+        assert f"| {f['arrival']:.3f}" in DOC or f" {f['arrival']:.3f} |" in DOC
+        assert f"{f['crack']:.4f} ± {f['crack_bar']:.4f}" in DOC
+        assert f"{f['speed_over_wave']:.2f}" in DOC
+    for k, row in (("0", "kink 0: extent at 10% / 1%"), ("4/9", "kink 4/9: extent at 10% / 1%")):
+        t = d["localization"][k]["table"]
+        line = next(x for x in DOC.splitlines() if x.startswith(f"| {row}"))
+        for x in ("-0.5", "0", "0.5"):
+            assert f"{t[x]['extent_10']:.3f} / {t[x]['extent_1']:.3f} L" in line
+
+
+def test_the_compression_table_is_the_json_s(d: dict) -> None:
+    rows = d["compression"]
+    assert all(r["at_tip"] and r["min_tension"] < 0 and r["s"] <= 0.0075 for r in rows)
+    for kink, grading, name in ((0.0, 0.0, "0, uniform"), (4 / 9, 0.0, "4/9, uniform")):
+        vals = [r["min_tension"] for r in rows if r["kink"] == kink and r["grading"] == grading]
+        line = next(x for x in DOC.splitlines() if x.startswith(f"| {name}"))
+        assert " / ".join(f"{v:.2g}".replace("-", "−") for v in vals) in line
+
+
+def test_the_front_arrives_with_the_crack(d: dict) -> None:
+    for k in ("0", "4/9"):
+        f = d["summary"][k]["front"]
+        assert abs(f["arrival"] - f["crack"]) <= f["frame_spacing"]
+
+
+def test_influence_extent_and_front_on_known_profiles() -> None:
+    from stringsplice.localization import influence_extent, splice_front
+
+    s = np.linspace(0, 1, 11)
+    d = np.array([np.where(s <= 0.6, 1.0 - s, 0.0), np.zeros(11)])
+    ext = influence_extent(d, s, 0.5)
+    assert ext[0] == pytest.approx(0.4) and np.isnan(ext[1])  # 1 - s > 0.5 for s < 0.5
+    th = np.array([[0.0, 0.0, 0.0, 0.2, 0.3], [0.1, 0.1, 0.1, 0.1, 0.1]])
+    sl = np.array([0.1, 0.3, 0.5, 0.7, 0.9])
+    front = splice_front(th, sl, 0.03)
+    assert front[0] == 0.7 and np.isnan(front[1])
