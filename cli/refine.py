@@ -19,9 +19,11 @@ SUFFIXES = ("_uncertainty", "_order", "_richardson")
 
 
 def refine_levels(ctx: click.Context, n: int, refine: int | None) -> list[int]:
-    """The chains' links: [N] without --refine, else N, 2N (, 4N); a usage error if the
-    finest is beyond MAX_N."""
-    levels = [n] if refine is None else [n * 2**k for k in range(refine)]
+    """The chains' links: [N] without --refine (N's own bound is the command's), else N,
+    2N (, 4N); a usage error if the finest is beyond MAX_N."""
+    if refine is None:
+        return [n]
+    levels = [n * 2**k for k in range(refine)]
     if levels[-1] > MAX_N:
         raise click.BadParameter(
             f"--refine {refine} runs N = {', '.join(map(str, levels))}: the finest is more "

@@ -1,6 +1,7 @@
-"""docs/simulation.md's "Where the error lives" and "Compression" quote
-studies/localization.json (python -m studies.localization); the JSON's summary is its own
-data's (studies.localization.summarize)."""
+"""docs/simulation.md's "Where the error lives", "Compression" and "A fair reference" quote
+studies/localization.json and studies/fair_reference.json (python -m studies.localization,
+python -m studies.fair_reference); the JSON's summary is its own data's
+(studies.localization.summarize)."""
 
 from __future__ import annotations
 
@@ -73,3 +74,16 @@ def test_influence_extent_and_front_on_known_profiles() -> None:
     sl = np.array([0.1, 0.3, 0.5, 0.7, 0.9])
     front = splice_front(th, sl, 0.03)
     assert front[0] == 0.7 and np.isnan(front[1])
+
+
+def test_the_fair_reference_table_is_its_json_s() -> None:
+    from studies import fair_reference
+
+    d = json.loads(fair_reference.JSON_OUT.read_text())
+    refs = ("rattle", "dop853", "richardson_rattle", "richardson_dop853")
+    for k in ("0", "4/9"):
+        for m, what in (("t0", "at t = 0"), ("window", "over the window")):
+            want = " | ".join(f"{d[k][r]['ratio'][f'400_{m}']:.2f}" for r in refs)
+            assert f"| kink {k}, {what} | {want} |" in DOC
+        ratios = [d[k][r]["ratio"]["400_window"] for r in refs]
+        assert f"from {min(ratios):.2f} to {max(ratios):.2f}" in DOC
