@@ -199,6 +199,7 @@ def test_progress_goes_to_stderr_on_a_terminal_only(monkeypatch: pytest.MonkeyPa
 def test_plot_overlays_the_file_data(simfile: Path, tmp_path: Path) -> None:
     out = invoke("plot", simfile, "-o", tmp_path).output.split()
     assert sorted(Path(p).name for p in out) == ["kinked-diagnostics.png",
+                                                 "kinked-error-map.png",
                                                  "kinked-simulation.png"]
     from stringsplice.io import read
     from stringsplice.plot.simulate import diagnostics_figure, overlay_figure
@@ -263,3 +264,24 @@ def test_json_names_the_integrator_grading_and_start(integrator: str, tmp_path: 
 def test_the_default_integrator_is_rattle() -> None:
     out = strict_json(invoke("simulate", "--kink", "0", *FAST, "--json").output)
     assert (out["integrator"], out["grading"], out["start"]) == ("rattle", 0.0, "mass")
+
+
+def test_the_error_map_draws_the_file_s_distance_and_splice_point(simfile: Path) -> None:
+    from stringsplice.io import read
+    from stringsplice.plot.simulate import error_map_figure
+
+    c = read(simfile)
+    g, fr = c.groups["nodes"], c.groups["frames"]
+    ax = error_map_figure(c).axes[0]
+    lines = {ln.get_gid(): ln for ln in ax.lines}
+    assert np.asarray(lines["s_m"].get_ydata()).tolist() == fr["s_m"].tolist()
+    d = np.hypot(g["x"] - g["x_pseudo"], g["y"] - g["y_pseudo"])
+    mesh = next(m for m in ax.collections if m.get_gid() == "error-map")
+    top = float(d.max())
+    np.testing.assert_allclose(np.asarray(mesh.get_array()).reshape(d.T.shape),
+                               np.maximum(d, top * 1e-4).T, rtol=1e-12)
+    # the 10% extent: at each frame the largest s where d > 0.1 max_s d (independently)
+    ext = np.asarray(lines["extent-0.1"].get_ydata())
+    for i in range(1, d.shape[0]):
+        want = g["s"][np.nonzero(d[i] > 0.1 * d[i].max())[0].max()]
+        assert ext[i] == want
