@@ -157,3 +157,21 @@ def test_sweep_refine_as_the_issue_asks() -> None:
     assert all(math.isfinite(r["deviation_at_zero_uncertainty"]) for r in out["rows"])
     b = out["best"]["deviation_at_zero"]
     assert 0.0 < b["kink"] < 0.2 and b["value"] < 0.148
+
+
+def test_sweep_file_holds_the_uncertainty_and_plot_draws_it(tmp_path: Path) -> None:
+    path = tmp_path / "s.h5"
+    invoke("sweep", "--simulate", "--from", "0", "--to", "0.4", "--num", "3", "--n", "12",
+           "--frames", "11", "--refine", "--workers", "1", "-o", str(path))
+    from stringsplice.io import read
+    from stringsplice.plot.kinks import figures
+
+    c = read(path)
+    g = c.groups["sweep"]
+    u = np.asarray(g["deviation_at_zero_uncertainty"])
+    assert u.shape == (3,) and np.all(u > 0)
+    assert c.attrs["best_deviation_at_zero_value"] <= np.min(g["deviation_at_zero"])
+    ax = figures(c)["true-error"].axes[0]
+    bars = next(col for col in ax.collections if col.get_gid() == "deviation_at_zero")
+    half = [abs(seg[1][1] - seg[0][1]) / 2 for seg in bars.get_segments()]
+    np.testing.assert_allclose(half, u, rtol=1e-12)

@@ -2,9 +2,11 @@
 
 (a) the chain's deviation from the pseudosolution, max_s |X_chain - X_ps| / L, at t = 0
 and over the window; (b) the free end's acceleration error |a_chain - a_ps| / |a_ps| (the
-median over the frames t0 + 0.05 T <= t < 0) beside E (eq. properr): both are relative errors of the
-end's acceleration. E's minimum and each curve's least grid kink are marked. Error bars,
-if given, are the difference from a coarser chain (docs/kinks.md).
+median over the frames t_c <= t < 0, ``stringsplice.measures``) beside E (eq. properr):
+both are relative errors of the end's acceleration. E's minimum and each curve's least
+grid kink are marked. Error bars, if given, are the difference from a coarser chain
+(docs/kinks.md; a sweep file's ``<measure>_uncertainty`` columns, from ``sweep --simulate
+--refine``).
 """
 
 from __future__ import annotations
@@ -109,7 +111,12 @@ def figures(c: Contents) -> dict[str, Figure]:
     if "deviation_at_zero" not in g:
         return {}
     a = c.attrs
+    bars = {n: g[f"{n}_uncertainty"] for n in ("deviation_at_zero", "max_deviation",
+                                                "free_end_acceleration_error")
+            if f"{n}_uncertainty" in g}
     title = (f"True error against the kink: chains of N = {a.get('simulate_n')} links, "
-             f"scene {a.get('scene')}")
+             f"scene {a.get('scene')}"
+             + (" (bars: |v_2N - v_N|, --refine)" if bars else ""))
     return {"true-error": true_error_figure(g["kink"], g["E"], g,
-                                            float(a["minimum_kink"]), title=title)}
+                                            float(a["minimum_kink"]), bars=bars,
+                                            title=title)}
