@@ -22,11 +22,17 @@ RTOL = 1e-12
 RENAMED = {"nfev": "nsolves"}
 #: Settings the old summary printed under rattle although rattle has none of them.
 NOT_RATTLE = ("rtol", "atol")
+#: Redefined on purpose by issue 19 (stringsplice.measures: the median after the start's
+#: wave has crossed the bulk, not after t0 + 0.05 T); tests/test_measures.py checks it.
+REDEFINED = ("free_end_acceleration_error",)
 
 
 def _close(got: Any, want: Any, where: str) -> None:
     if isinstance(want, dict):
         for k, v in want.items():
+            if k in REDEFINED:
+                assert k in got, where
+                continue
             _close(got[RENAMED.get(k, k)], v, f"{where}.{k}")
     elif isinstance(want, list):
         assert len(got) == len(want), where
