@@ -175,3 +175,26 @@ def test_sweep_file_holds_the_uncertainty_and_plot_draws_it(tmp_path: Path) -> N
     bars = next(col for col in ax.collections if col.get_gid() == "deviation_at_zero")
     half = [abs(seg[1][1] - seg[0][1]) / 2 for seg in bars.get_segments()]
     np.testing.assert_allclose(half, u, rtol=1e-12)
+
+
+def test_a_refined_sidecar_row_is_taken_back() -> None:
+    # a resumed sweep --refine keeps its finished kinks: the sidecar's rows hold the
+    # refined columns too, and checked_row takes them (and refuses a row without them)
+    from stringsplice.cli.simsweep import result_row
+    from stringsplice.kinksweep import KinkTask, checked_row, measure
+    from stringsplice.simulate import SimulateOptions
+
+    opts = SimulateOptions(n=12, frames=11)
+    tasks = [KinkTask(0, 0.2, ss.StringParams(), "sym", opts, refine=2)]
+    row = json_round_trip(result_row(measure(tasks[0])))
+    assert checked_row(row, tasks) == row
+    short = {k: v for k, v in row.items() if not k.endswith("_uncertainty")}
+    assert checked_row(short, tasks) is None
+    bad = {**row, "max_deviation_uncertainty": -1.0}
+    assert checked_row(bad, tasks) is None
+
+
+def json_round_trip(row: dict) -> dict:
+    import json
+
+    return json.loads(json.dumps(row))
