@@ -82,6 +82,7 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
       stringsplice simulate --kink 4/9 --integrator dop853 --rtol 1e-10 --atol 1e-10
       stringsplice simulate --kink 0 --scene pull --t0 -0.5 --t1 0.5 --json
       stringsplice simulate --kink 0 --times -0.8,-0.4,0,0.4,0.8 -o five.h5
+      stringsplice simulate --kink 0.3 --n 100 --refine --json
       stringsplice plot kinked-sim.h5 -o figures --animate
     """
     # One BLAS thread unless the user chose otherwise (numpy is not loaded yet when run as a
