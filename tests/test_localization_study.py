@@ -87,3 +87,10 @@ def test_the_fair_reference_table_is_its_json_s() -> None:
             assert f"| kink {k}, {what} | {want} |" in DOC
         ratios = [d[k][r]["ratio"]["400_window"] for r in refs]
         assert f"from {min(ratios):.2f} to {max(ratios):.2f}" in DOC
+
+
+def test_the_window_end_extents_are_the_json_s(d: dict) -> None:
+    last = {k: d["localization"][k]["extent_10"][-1] for k in ("0", "4/9")}
+    assert f"out to {last['4/9']:.2f} L (kink 4/9) and {last['0']:.2f} L (kink 0)" in " ".join(
+        DOC.split())
+    assert all(d["localization"][k]["extent_1"][-1] > 0.96 for k in ("0", "4/9"))
