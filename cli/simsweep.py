@@ -350,9 +350,10 @@ def summary_line(header: dict[str, Any]) -> str:
              f"{m['E']:.6g}, at kink {m['kink']:.6g}"]
     parts += [f"{name} is least, {v['value']:.4g}, at grid kink {v['kink']:.6g}"
               for name, v in header["least"].items()]
-    parts += [f"best {name}: {b['value']:.4g} ± {b['uncertainty']:.2g} at kink "
-              f"{b['kink']:.4g} (in [{b['interval'][0]:.4g}, {b['interval'][1]:.4g}])"
-              for name, b in header.get("best", {}).items()]
+    parts += [f"best {name}: {b['value']:.4g}"
+              + (f" ± {b['uncertainty']:.2g}" if b["uncertainty"] == b["uncertainty"] else "")
+              + f" at kink {b['kink']:.4g} (in [{b['interval'][0]:.4g}, "
+              f"{b['interval'][1]:.4g}])" for name, b in header.get("best", {}).items()]
     return "; ".join(parts)
 
 
