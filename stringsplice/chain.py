@@ -61,6 +61,16 @@ Energy: the tow does work on the chain at the rate P = (T_{N-1} e_{N-1} + m_N a_
 DOP853 carries W = int P dt as one more state, RATTLE sums the trapezoid of its two kicks on
 the towed end per step, so KE(t) - KE(t0) - W(t) = 0 up to the integrator's error (the
 rigid links do no net work): O(dt^2) for RATTLE.
+
+Gravity (``Chain(gravity=g)``, default 0): a force m_j (0, -g) on every node,
+
+    m_j a_j = T_j e_j - T_{j-1} e_{j-1} + m_j (0, -g).
+
+It is uniform, so it cancels from every relative acceleration a_{k+1} - a_k but the last
+link's, where the towed end's a_N is prescribed: the tensions and alpha above are those of
+the chain without gravity towed with a_N - (0, -g) (the equivalence principle, ``falling``).
+The tow then also holds its own node up, P gains m_N g v_N,y, and the balance is
+KE(t) - KE(t0) + PE(t) - PE(t0) - W(t) = 0 with PE = g sum_j m_j y_j over all N+1 nodes.
 """
 
 from __future__ import annotations
@@ -123,6 +133,18 @@ def check_grading(grading: object) -> float:
     return g
 
 
+def check_gravity(gravity: object) -> float:
+    """``gravity`` as a finite float >= 0 (g along -y), or ParameterError."""
+    try:
+        g = float(gravity)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ParameterError(f"gravity must be a number >= 0, got {gravity!r}") from None
+    if isinstance(gravity, bool) or not (math.isfinite(g) and g >= 0.0):
+        raise ParameterError(
+            f"gravity must be a finite number >= 0 (g, pulling along -y), got {gravity!r}")
+    return g
+
+
 def graded_nodes(n: int, length: float, grading: float) -> FloatArray:
     """Node arc lengths s_j = L S(j/N), shape (N+1,), for a grading g = s_g/L in [0, 1].
 
@@ -154,7 +176,8 @@ class Chain:
     shrinks them like sqrt(s) over s < g L, and needs at least MIN_GRADED_LINKS links there.
     ``end_mass="half"`` (default) gives trapezoidal node masses mu (h_{j-1} + h_j)/2 (mu h/2
     at the two ends); ``"full"`` puts mu h_0 and mu h_{N-1} at the ends (first order; kept to
-    measure the difference).
+    measure the difference). ``gravity`` g >= 0 pulls every node with m_j g along -y
+    (default 0: none; module docstring, "Gravity").
     """
 
     n: int
@@ -162,6 +185,7 @@ class Chain:
     length: float = 1.0
     end_mass: EndMass = "half"
     grading: float = 0.0
+    gravity: float = 0.0
 
     def __post_init__(self) -> None:
         if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)) or self.n < 2:
@@ -174,6 +198,7 @@ class Chain:
                 f"end_mass must be one of {END_MASSES}, got {self.end_mass!r}"
             )
         object.__setattr__(self, "grading", check_grading(self.grading))
+        object.__setattr__(self, "gravity", check_gravity(self.gravity))
         g = self.grading
         if g > 0 and self.n * 2 * g / (1 + g) < MIN_GRADED_LINKS:
             need = math.ceil(MIN_GRADED_LINKS * (1 + g) / (2 * g))
@@ -310,6 +335,20 @@ class Chain:
         vy_[1:-1] -= fy[:-1] * im[1:]
         return vx_, vy_
 
+    def potential_energy(self, y: ArrayLike) -> FloatArray:
+        """g sum_j m_j y_j over all N+1 nodes, for heights (..., N+1) (0 without gravity)."""
+        y = np.asarray(y, dtype=np.float64)
+        return np.asarray(self.gravity * np.sum(self.node_mass * y, axis=-1),
+                          dtype=np.float64)
+
+    def falling(self, a_tow: FloatArray) -> FloatArray:
+        """The towed end's acceleration relative to free fall, a_N - (0, -g) (a_tow itself
+        without gravity): uniform gravity acts on the links' shapes and tensions only
+        through it (module docstring, "Gravity")."""
+        if self.gravity == 0.0:
+            return a_tow
+        return np.array([a_tow[0], a_tow[1] + self.gravity])
+
     def kinetic_energy(self, vx: ArrayLike, vy: ArrayLike) -> FloatArray:
         """sum_j m_j |v_j|^2 / 2 over all N+1 nodes, for velocities (..., N+1)."""
         vx, vy = np.asarray(vx, dtype=np.float64), np.asarray(vy, dtype=np.float64)
@@ -327,6 +366,7 @@ class Chain:
 
     def _tensions(self, th: FloatArray, om: FloatArray, a: FloatArray, c: FloatArray,
                   s: FloatArray, dth: FloatArray) -> FloatArray:
+        a = self.falling(a)
         im = self._inv_mass
         diag = im.copy()
         diag[:-1] += im[1:]
@@ -352,6 +392,7 @@ class Chain:
 
     def _alpha(self, tension: FloatArray, a: FloatArray, c: FloatArray, s: FloatArray,
                dth: FloatArray) -> FloatArray:
+        a = self.falling(a)
         w = np.sin(dth) * self._inv_mass[1:]
         ha = np.zeros(self.n)
         ha[:-1] = tension[1:] * w
@@ -385,6 +426,7 @@ def chain_rhs(chain: Chain, tow: TowMotion) -> Callable[[float, FloatArray], Flo
     """
     n = chain.n
     m_tow = float(chain.node_mass[-1])
+    g = chain.gravity
 
     def rhs(t: float, y: FloatArray) -> FloatArray:
         th, om = y[:n], y[n:2 * n]
@@ -400,6 +442,8 @@ def chain_rhs(chain: Chain, tow: TowMotion) -> Callable[[float, FloatArray], Flo
             out[n:2 * n] = chain._alpha(tension, tw[2], c, s, dth)
             out[2 * n] = (tension[-1] * (c[-1] * tw[1, 0] + s[-1] * tw[1, 1])
                           + m_tow * (tw[2] @ tw[1]))
+            if g:  # the tow also holds its own node up: m_N (a_N - (0, -g)) . v_N
+                out[2 * n] += m_tow * g * tw[1, 1]
         return out
 
     return rhs

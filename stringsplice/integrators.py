@@ -116,7 +116,7 @@ class Rattle:
             t0: float, t1: float, frames: FloatArray, max_step: float,
             progress: Progress) -> tuple[FloatArray, RunStats]:
         tw0 = tow_array(tow, t0)
-        geo = Geometry(chain.links, chain._inv_mass, chain.mu)
+        geo = Geometry(chain.links, chain._inv_mass, chain.mu, chain.gravity)
         state = _rattle_state(chain, theta0, omega0, tw0)
         dt0 = min(cfl_step(geo, state, self.courant, self.max_turn), max_step)
         span = float(frames[-1]) - t0
@@ -152,6 +152,8 @@ class Rattle:
         tows = np.array([tow_array(tow, float(t)) for t in frames])
         m_tow = float(chain.node_mass[-1])
         own = 0.5 * m_tow * (np.sum(tows[:, 1] ** 2, axis=-1) - float(tw0[1] @ tw0[1]))
+        if chain.gravity:  # and lifts it: m_N g (y_N - y_N(t0))
+            own = own + m_tow * chain.gravity * (tows[:, 0, 1] - tw0[0, 1])
         states = np.concatenate([theta, omega, (res.work + own)[:, None]], axis=-1)
         v, tm, i = res.min_tension
         low = (v, tm, float(chain.s_link[i]))
@@ -362,7 +364,8 @@ class ChainRun:
     theta, omega : link angles and rates (nt, N).
     x, y, vx, vy : node positions and velocities (nt, N+1), node 0 the free end.
     tension : link tensions (nt, N), at arc lengths ``chain.s_link``.
-    kinetic : kinetic energy (nt,); work : work done by the tow since t[0] (nt,).
+    kinetic : kinetic energy (nt,); work : work done by the tow since t[0] (nt,);
+    potential : gravity's potential energy g sum_j m_j y_j (nt,; zeros without gravity).
     min_tension, min_tension_time, min_tension_s : the least tension over every accepted
         step and frame, and where it occurred (compression if negative).
     nsolves, nsteps : tridiagonal solves in the steps (DOP853: one per right-hand side),
@@ -399,11 +402,13 @@ class ChainRun:
     tip_max_time: float = math.nan
     tip_max_x: float = math.nan
     tip_max_y: float = math.nan
+    potential: FloatArray | None = None
 
     @property
     def energy_residual(self) -> FloatArray:
-        """KE(t) - KE(t0) - W(t) (nt,): zero for an exact integration."""
-        return self.kinetic - self.kinetic[0] - self.work
+        """KE(t) - KE(t0) + PE(t) - PE(t0) - W(t) (nt,): zero for an exact integration."""
+        pe = np.zeros_like(self.kinetic) if self.potential is None else self.potential
+        return self.kinetic - self.kinetic[0] + (pe - pe[0]) - self.work
 
     @property
     def relative_energy_residual(self) -> float:
@@ -503,4 +508,5 @@ def _chain_run(chain: Chain, tow: TowMotion, frames: FloatArray, states: FloatAr
         nsolves=stats.nsolves, nsteps=stats.nsteps, wall_time=stats.wall_time,
         integrator=integrator, cpu_time=stats.cpu_time, tip_max_speed=stats.tip_max[0],
         tip_max_time=stats.tip_max[1], tip_max_x=stats.tip_max[2], tip_max_y=stats.tip_max[3],
+        potential=chain.potential_energy(y),
     )

@@ -5,11 +5,14 @@ The chain of module ``chain`` written with its node positions q_j and velocities
 g_k = (|q_{k+1} - q_k|^2 - h_k^2)/2 = 0. One step of length dt (Andersen 1983; Hairer,
 Lubich & Wanner, Geometric Numerical Integration, VII.1.4):
 
-    q^{n+1} = q^n + dt v^n + dt^2/2 M^-1 G(q^n)^T lam,    g(q^{n+1}) = 0,
-    v^{n+1} = (q^{n+1} - q^n)/dt + dt/2 M^-1 G(q^{n+1})^T nu,  G(q^{n+1}) v^{n+1} = 0,
+    q^{n+1} = q^n + dt v^n + dt^2/2 (g + M^-1 G(q^n)^T lam),    g(q^{n+1}) = 0,
+    v^{n+1} = (q^{n+1} - q^n)/dt + dt/2 (g + M^-1 G(q^{n+1})^T nu),  G(q^{n+1}) v^{n+1} = 0,
 
-with q_N, v_N the tow's at t + dt. The forces are the link tensions only, so
-G^T lam is T_k e_k on node k and -T_k e_k on node k+1 (eq. vectorwave, discretized).
+with q_N, v_N the tow's at t + dt. The forces are the link tensions, G^T lam is T_k e_k on
+node k and -T_k e_k on node k+1 (eq. vectorwave, discretized), and gravity m_j g with
+g = (0, -Geometry.gravity) (0 unless a scene asks for it): a constant force, so the scheme
+stays symplectic and symmetric, and the same as RATTLE without gravity in the freely falling
+frame (tests/test_tow.py checks that).
 
 * Positions: N equations |D_k(lam)|^2 = h_k^2 whose Jacobian is tridiagonal (link k's new
   chord D_k depends on lam_{k-1}, lam_k, lam_{k+1} only), solved by Newton, O(N) per
@@ -97,12 +100,14 @@ def check_max_turn(max_turn: float) -> float:
 @dataclass(frozen=True)
 class Geometry:
     """What a RATTLE step needs of the chain: link lengths h_k (N,), inverse free-node
-    masses 1/m_j (N,) and the line density mu; ``packed`` is what the compiled step reads,
+    masses 1/m_j (N,), the line density mu and the gravity g (along -y, default 0);
+    ``packed`` is what the compiled step reads,
     one row per ``rattle_step`` name (HK, H2, ...), derived once."""
 
     hk: FloatArray
     inv_mass: FloatArray
     mu: float
+    gravity: float = 0.0
     packed: FloatArray = field(init=False, repr=False)
     #: the tridiagonal bands' mass factors (4, N), ``rattle_step.mass_factors``
     bands: FloatArray = field(init=False, repr=False)
@@ -184,7 +189,7 @@ class Stepper:
             st.z, st.v, st.lam, dt, complex(tow_new[0, 0], tow_new[0, 1]),
             complex(tow_new[1, 0], tow_new[1, 1]), v_tow_old, self.geo.packed, self.geo.bands,
             self.work, self.chords, new.z, new.v, new.lam, new.nu, MAX_NEWTON, self.length,
-            self.out))
+            self.out, float(self.geo.gravity)))
 
 
 def _limits(geo: Geometry, wave: float, rate2: float, courant: float, max_turn: float

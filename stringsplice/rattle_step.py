@@ -265,15 +265,17 @@ def _kick(q, w, d, im, sign):
 
 
 @compiled
-def _drift(z, v, lam, dt, z_tow, G, q, w, d):
-    """q = z + dt v (node N: the tow's new position), d the old chords, w the first guess
-    of the impulses from the last step's tensions, dt^2 T_k / (2 h_k)."""
+def _drift(z, v, lam, dt, z_tow, G, q, w, d, gravity):
+    """q = z + dt v - i dt^2 g / 2 (node N: the tow's new position; g the gravity along
+    -y, a force m_j g on every node), d the old chords, w the first guess of the impulses
+    from the last step's tensions, dt^2 T_k / (2 h_k)."""
     n = lam.size
     half = 0.5 * dt * dt
+    fall = half * gravity
     inv_h = G[INV_H]
     for j in range(n):
         zj, vj = z[j], v[j]
-        q[j] = complex(zj.real + dt * vj.real, zj.imag + dt * vj.imag)
+        q[j] = complex(zj.real + dt * vj.real, zj.imag + dt * vj.imag - fall)
     q[n] = z_tow
     for j in range(n):
         d[j] = z[j + 1] - z[j]
@@ -317,12 +319,12 @@ def _jacobian(D, d, X, im2):
 
 
 @compiled
-def _positions(z, v, lam, dt, z_tow, G, X, C, q, w, max_newton, length, im2):
+def _positions(z, v, lam, dt, z_tow, G, X, C, q, w, max_newton, length, im2, gravity):
     """The position stage: q = drift + kick(w) with every |q_{k+1} - q_k| = h_k, by Newton
     in the impulses w from the last step's tensions; at least one Newton step. C[0] holds
     the old chords, C[1] the new. Returns the Newton solves, or -1 if Newton failed."""
     d, D = C[0], C[1]
-    _drift(z, v, lam, dt, z_tow, G, q, w, d)
+    _drift(z, v, lam, dt, z_tow, G, q, w, d, gravity)
     # the rounding of a difference of positions: every node lies within the chain's length
     # of the towed end (and within a step of that), so |coordinates| <= |tow's| + L
     scale = 8.0 * EPS * (max(abs(z_tow.real), abs(z_tow.imag)) + length)
@@ -343,16 +345,18 @@ def _positions(z, v, lam, dt, z_tow, G, X, C, q, w, max_newton, length, im2):
 
 
 @compiled
-def _velocities(z, q, dt, v_tow, G, X, D, u, K, im2):
-    """The velocity stage: u = (q - z)/dt (node N: the tow's new velocity), projected in
+def _velocities(z, q, dt, v_tow, G, X, D, u, K, im2, gravity):
+    """The velocity stage: u = (q - z)/dt - i dt g / 2 (node N: the tow's new velocity; the
+    second half of gravity's kick), projected in
     the mass metric onto D_k . (u_{k+1} - u_k) = 0: u += kick(K along D) with
     A K = D_k . (u_{k+1} - u_k), A = (1/m_k + 1/m_{k+1}) h_k^2 on the diagonal,
     -(D_k . D_{k+1}) / m_{k+1} beside it. Returns False if the solve failed."""
     n = K.size
     idt = 1.0 / dt
+    kick = 0.5 * dt * gravity
     for j in range(n):
         du = q[j] - z[j]
-        u[j] = complex(du.real * idt, du.imag * idt)
+        u[j] = complex(du.real * idt, du.imag * idt - kick)
     u[n] = v_tow
     rhs = X[RHS]
     for k in range(n):
@@ -411,18 +415,19 @@ def _summary(dt, v_tow_old, v_tow, G, C, u, w, K, out):
 
 @compiled
 def step(z, v, lam, dt, z_tow, v_tow, v_tow_old, G, im2, X, C, q, u, w, K, max_newton,
-         length, out):
+         length, out, gravity):
     """One RATTLE step of length dt from (z, v) with the last position-stage tensions lam,
     into (q, u) and the new tensions (w: position stage, K: velocity stage).
 
     z_tow, v_tow: the towed end at t + dt; v_tow_old: its velocity at t. G (8, N): the
     geometry; im2 (4, N): the bands' ``mass_factors``; length: the chain's. X (7, N) and
-    C (2, N): work. Returns the tridiagonal solves taken, or -1 if the step failed (the
-    driver halves it)."""
-    solves = _positions(z, v, lam, dt, z_tow, G, X, C, q, w, max_newton, length, im2)
+    C (2, N): work. gravity: g >= 0 along -y, a force m_j g on every free node (0: none).
+    Returns the tridiagonal solves taken, or -1 if the step failed (the driver halves it)."""
+    solves = _positions(z, v, lam, dt, z_tow, G, X, C, q, w, max_newton, length, im2,
+                        gravity)
     if solves < 0:
         return -1
-    if not _velocities(z, q, dt, v_tow, G, X, C[1], u, K, im2):
+    if not _velocities(z, q, dt, v_tow, G, X, C[1], u, K, im2, gravity):
         return -1
     if not _summary(dt, v_tow_old, v_tow, G, C, u, w, K, out):
         return -1

@@ -69,14 +69,15 @@ def project_velocities(hk: FloatArray, im: FloatArray, D: ComplexArray, u: Compl
 
 
 def step(hk: FloatArray, im: FloatArray, z: ComplexArray, v: ComplexArray, lam: FloatArray,
-         dt: float, z_tow: complex, v_tow: complex, tol: FloatArray
+         dt: float, z_tow: complex, v_tow: complex, tol: FloatArray, gravity: float = 0.0
          ) -> tuple[ComplexArray, ComplexArray, FloatArray, FloatArray, int]:
-    """One step: new positions, velocities, position- and velocity-stage tensions, solves."""
-    p = z + dt * v
+    """One step: new positions, velocities, position- and velocity-stage tensions, solves;
+    gravity g along -y kicks every free node by -i g dt/2 before and after the drift."""
+    p = z + dt * (v - 0.5j * dt * gravity)
     p[-1] = z_tow
     scale = 0.5 * dt * dt / hk
     q, w, solves = solve_positions(hk, im, p, np.diff(z), lam * scale, tol)
-    u = (q - z) / dt
+    u = (q - z) / dt - 0.5j * dt * gravity
     u[-1] = v_tow
     vel, K = project_velocities(hk, im, np.diff(q), u)
     return q, vel, w / scale, K * (2.0 / dt) * hk, solves + 1

@@ -86,10 +86,11 @@ def _random_state(chain: Chain, rng: np.random.Generator
     return st, tow, T
 
 
-@pytest.mark.parametrize(("n", "grading", "end_mass"), [
-    (7, 0.0, "half"), (200, 0.0, "half"), (200, 0.5, "half"), (201, 1.0, "full")])
-def test_one_step_agrees_with_the_numpy_reference(n: int, grading: float, end_mass: str
-                                                   ) -> None:
+@pytest.mark.parametrize(("n", "grading", "end_mass", "gravity"), [
+    (7, 0.0, "half", 0.0), (200, 0.0, "half", 0.0), (200, 0.5, "half", 0.0),
+    (201, 1.0, "full", 0.0), (200, 0.0, "half", 9.81), (200, 0.5, "half", 1.0)])
+def test_one_step_agrees_with_the_numpy_reference(n: int, grading: float, end_mass: str,
+                                                   gravity: float) -> None:
     """Positions, velocities and both stages' tensions of one compiled step against the
     numpy/LAPACK step, from the same state, with the same tolerance. Positions to 1e-12 of
     their size M (both solve the same equations to rounding); the tensions are second
@@ -100,7 +101,7 @@ def test_one_step_agrees_with_the_numpy_reference(n: int, grading: float, end_ma
     rng = np.random.default_rng(n)
     chain = Chain(n, grading=grading, end_mass=end_mass)  # type: ignore[arg-type]
     im = 1.0 / chain.node_mass[:-1]
-    geo = Geometry(chain.links, im, chain.mu)
+    geo = Geometry(chain.links, im, chain.mu, gravity)
     st, tow, _ = _random_state(chain, rng)
     dt = cfl_step(geo, st, 0.5, 0.1)
     tow_new = tow.copy()
@@ -113,7 +114,7 @@ def test_one_step_agrees_with_the_numpy_reference(n: int, grading: float, end_ma
     big = max(abs(z_tow.real), abs(z_tow.imag)) + chain.length
     tol = CONSTRAINT_TOL * chain.links**2 + 8 * kernel.EPS * big * chain.links
     q, vel, lam, nu, _ = reference_step(chain.links, im, st.z, st.v, st.lam, dt, z_tow, v_tow,
-                                        tol)
+                                        tol, gravity)
     np.testing.assert_allclose(new.z, q, rtol=0, atol=1e-12 * big)
     np.testing.assert_allclose(new.v, vel, rtol=0, atol=1e-10 * np.max(np.abs(vel)))
     t_tol = 64 * kernel.EPS * big * chain.mu * float(np.max(chain.links)) / dt**2
@@ -123,7 +124,10 @@ def test_one_step_agrees_with_the_numpy_reference(n: int, grading: float, end_ma
     D = np.diff(new.z)
     assert np.all(np.abs(np.abs(D) ** 2 - chain.links**2) <= tol)
     stretch = (D.conj() * np.diff(new.v)).real
-    assert np.max(np.abs(stretch)) <= 1e-12 * np.max(np.abs(D) * np.abs(np.diff(new.v)))
+    # (plus the rounding of differences of velocities of size |v|: gravity's uniform kick
+    # makes |v| much larger than |v_{k+1} - v_k|)
+    assert np.max(np.abs(stretch)) <= (1e-12 * np.max(np.abs(D) * np.abs(np.diff(new.v)))
+                                       + 8 * kernel.EPS * np.max(np.abs(D) * np.abs(new.v[1:])))
     out, lam, nu, vel = stepper.out, new.lam, new.nu, new.v  # the summary of this state
     assert out[kernel.WAVE] == pytest.approx(float(np.max(np.maximum(lam, nu)
                                                           / chain.links**2)), rel=1e-12)
