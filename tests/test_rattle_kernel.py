@@ -124,10 +124,10 @@ def test_one_step_agrees_with_the_numpy_reference(n: int, grading: float, end_ma
     D = np.diff(new.z)
     assert np.all(np.abs(np.abs(D) ** 2 - chain.links**2) <= tol)
     stretch = (D.conj() * np.diff(new.v)).real
-    # (plus the rounding of differences of velocities of size |v|: gravity's uniform kick
-    # makes |v| much larger than |v_{k+1} - v_k|)
+    # (plus the rounding of the velocities (q - z)/dt, eps M / dt: gravity's tension makes
+    # dt shorter, and that term the larger)
     assert np.max(np.abs(stretch)) <= (1e-12 * np.max(np.abs(D) * np.abs(np.diff(new.v)))
-                                       + 8 * kernel.EPS * np.max(np.abs(D) * np.abs(new.v[1:])))
+                                       + 8 * kernel.EPS * big / dt * np.max(np.abs(D)))
     out, lam, nu, vel = stepper.out, new.lam, new.nu, new.v  # the summary of this state
     assert out[kernel.WAVE] == pytest.approx(float(np.max(np.maximum(lam, nu)
                                                           / chain.links**2)), rel=1e-12)
