@@ -51,6 +51,16 @@ SUMMARY_TIMES = ("t0", "t1", "min_tension_t")
               help="Instants evenly spaced over [t0, t1] at which the chain and the "
                    "pseudosolution are recorded and compared.")
 @times_opt
+@click.option("--tow", default=None, metavar="PATH",
+              help="What moves the towed end s = L: pseudosolution (the default with --kink) "
+                   "or a path file, CSV t,x,y[,vx,vy,ax,ay] or those columns in HDF5/netCDF "
+                   "(docs/towing.md); --t0, --t1 default to its span without --kink.")
+@click.option("--shape", default=None, metavar="SHAPE",
+              help="The start, at rest unless the file gives vx,vy: a file s,x,y[,vx,vy] (s "
+                   "from the free end), or straight:THETA, hanging, hanging:K:A "
+                   "[default: the pseudosolution at t0, with --kink].")
+@click.option("--gravity", type=NUMBER, default=0.0, show_default=True,
+              help="g, pulling every node along -y (potential energy joins the balance).")
 @json_opt
 @output_opt
 @force_opt
@@ -61,7 +71,8 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
              mu_tilde: Numeral, length: Numeral, t0: Numeral | None, t1: Numeral | None,
              frames: int, times: tuple[float, ...] | None, n: int, integrator: str,
              courant: Numeral, max_turn: Numeral, rtol: Numeral, atol: Numeral,
-             grading: Numeral, start: str, end_mass: str, as_json: bool,
+             grading: Numeral, start: str, end_mass: str, tow: str | None,
+             shape: str | None, gravity: Numeral, as_json: bool,
              output: str | None, force: bool) -> None:
     """Integrate the string itself, as a chain of --n rigid links, and compare its motion
     with the pseudosolution of KINK.
@@ -81,13 +92,15 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
       stringsplice simulate --kink 0 --scene pull --t0 -0.5 --t1 0.5 --json
       stringsplice simulate --kink 0 --times -0.8,-0.4,0,0.4,0.8 -o five.h5
       stringsplice plot kinked-sim.h5 -o figures --animate
+      stringsplice simulate --tow wand.csv --shape hanging --gravity 1 -o wand.h5
     """
     # One BLAS thread unless the user chose otherwise (numpy is not loaded yet when run as a
     # command): DOP853's stage products on (13, 2N) arrays gain nothing from threads and
     # ran 5x slower at N = 6400 with OpenBLAS threads competing for two busy cores.
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
-    if kink is None:
+    towing = tow not in (None, "pseudosolution") or shape is not None or gravity != 0
+    if kink is None and not towing:
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config).")
     if model == "straight":
         raise click.UsageError(
@@ -105,6 +118,8 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
     check_scales(ctx, {"mu": mu, "mu_tilde": mu_tilde, "length": length})
     opts = simulate_options(ctx, chain, frames)
     check_output(output, force)
+    if towing or kink is None:  # any path, shape or gravity (docs/towing.md)
+        return _towed(ctx, opts)
     ps, window, at = validate(ctx, kink, scene, (mu, mu_tilde, length), t0, t1, times)
     from stringsplice.simulate import simulate_model
 
@@ -112,6 +127,15 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
         sim = simulate_model(ps, **{**opts.kwargs(), "times": at}, t0=window[0],
                              t1=window[1], progress=report)
     emit(sim, ps, as_json, output, force)
+
+
+def _towed(ctx: click.Context, opts: Any) -> None:
+    """``simulate --tow/--shape/--gravity`` (cli/tow.py), with this module's checks and the
+    chain's settings ``opts`` (a ``SimulateOptions``)."""
+    from .tow import run_towed
+
+    run_towed(ctx, opts, validate=validate, emit=emit, numerics=_numerics_refused,
+              progress=progress)
 
 
 @contextmanager

@@ -516,3 +516,10 @@ def simulate(
     elif settings:
         raise ParameterError("give options or keyword settings, not both")
     return simulate_model(Pseudosolution.from_kink(kink, params, scene), **options.kwargs())
+
+
+def compared(model: Pseudosolution, run: ChainRun, times: FloatArray, removed: float,
+             start: str) -> Simulation:
+    """The Simulation of a chain ``run`` (from any tow and start) beside ``model``'s
+    pseudosolution on the same nodes and frames (module ``tow``)."""
+    return _compare(model, run, times, removed, start)

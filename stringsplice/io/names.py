@@ -169,3 +169,38 @@ SIMULATED_SWEEP_INFO: dict[str, tuple[str, str]] = {
     "min_tension": ("least chain link tension (negative: compression)", "M L tau^-2"),
     "relative_energy_residual": ("chain max |KE - KE(t0) - work| / max KE", "1"),
 }
+
+#: long_name and units of every dataset a tow file holds (a chain towed along any path,
+#: ``kind = "tow"``): a simulate file's own names without the pseudosolution's, and gravity's
+#: potential energy.
+TOW_INFO: dict[str, tuple[str, str]] = {
+    **{k: v for k, v in SIM_INFO.items() if "pseudo" not in k and k not in (
+        "s_m", "deviation", "free_end_distance", "free_end_acceleration_error")},
+    "x_tow": ("towed end X", "L"),
+    "y_tow": ("towed end Y", "L"),
+    "potential": ("chain potential energy g sum_j m_j y_j", "M L^2 tau^-2"),
+    "energy_residual": ("chain KE(t) - KE(t0) + PE(t) - PE(t0) - work", "M L^2 tau^-2"),
+}
+
+#: What ``stringsplice simulate --tow PATH`` prints without a kink, in order.
+TOW_SUMMARY_INFO: dict[str, tuple[str, str]] = {
+    "tow": ("what moves the towed end s = L (a path file)", ""),
+    "shape": ("the start (a shape file or a built-in shape)", ""),
+    "gravity": ("g, pulling along -y", "L tau^-2"),
+    **{k: SUMMARY_INFO[k] for k in ("n", "t0", "t1", "integrator", "courant", "max_turn",
+                                     "rtol", "atol", "nsteps", "nsolves", "wall_time",
+                                     "min_tension", "min_tension_t", "min_tension_s",
+                                     "compression")},
+    "max_tip_speed": ("the free end's greatest speed, over every step", "L tau^-1"),
+    "max_tip_speed_t": ("when", "tau"),
+    "max_energy_residual": ("max |KE + PE - (KE + PE)(t0) - tow work|, chain",
+                            "M L^2 tau^-2"),
+    "max_relative_energy_residual": ("the same over the chain's largest KE", "1"),
+    "projection_energy": SUMMARY_INFO["projection_energy"],
+    "mu": ("line density", "M L^-1"),
+    "length": ("string length", "L"),
+    "frames": ("recorded instants", "1"),
+    "end_mass": ("end nodes' masses (half: mu h / 2)", ""),
+    "grading": SUMMARY_INFO["grading"],
+    "start": SUMMARY_INFO["start"],
+}

@@ -78,6 +78,7 @@ ROOT: dict[str, dict[str, str]] = {
               "minimum_in_range": "int", "kink_from": "number", "kink_to": "number",
               "num": "int"},
     "simulate": {**dict.fromkeys(_SPLICE, "number"), "scene": "str", "n": "int"},
+    "tow": {"n": "int", "mu": "number", "length": "number", "gravity": "number"},
 }
 #: A solve file of Appendix B's straight splice (root attribute ``model = "straight"``) has
 #: its own constants in place of the pseudosolution's.
@@ -104,6 +105,15 @@ GROUPS: dict[str, dict[str, tuple[bool, dict[str, tuple[str, ...]]]]] = {
             "s_m", "deviation", "free_end_distance", "kinetic", "work", "kinetic_pseudo",
             "work_pseudo", "ax_free", "ay_free", "ax_free_pseudo", "ay_free_pseudo",
             "min_tension", "energy_residual")}}),
+    },
+    "tow": {
+        "nodes": (True, {"t": ("t",), "s": ("s",), **{n: ("t", "s") for n in (
+            "x", "y", "vx", "vy")}}),
+        "links": (True, {"t": ("t",), "s": ("s",), "tension": ("t", "s"),
+                         "theta": ("t", "s")}),
+        "frames": (True, {"t": ("t",), **{n: ("t",) for n in (
+            "x_free", "y_free", "ax_free", "ay_free", "x_tow", "y_tow", "min_tension",
+            "kinetic", "potential", "work", "energy_residual")}}),
     },
 }
 #: At most this many values are read (2 GB of float64): a larger file is refused, not

@@ -1,0 +1,175 @@
+"""``simulate --tow PATH --shape SHAPE --gravity G``: the chain towed along any path.
+
+``simulate`` hands over to ``run_towed`` when a path, a shape or gravity is given; its own
+checks (bounds, the output path) have run. With --kink the run is compared with that
+pseudosolution as ``simulate`` does (the same table, JSON and file); without, the chain's
+own numbers are printed and ``-o`` writes a ``kind = "tow"`` file (stringsplice.io.tow).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import click
+
+from .config import given, where
+from .output import command_line, dumps, format_value, table
+
+#: --tow's default with --kink: the pseudosolution's own towed end.
+PSEUDO = "pseudosolution"
+SHAPE_HELP = "a file s,x,y[,vx,vy] or straight:THETA, hanging, hanging:K:A"
+
+
+def _bad(ctx: click.Context, name: str, e: Exception) -> click.BadParameter:
+    return click.BadParameter(str(e), param_hint=where(ctx, name))
+
+
+def _tow(ctx: click.Context, text: str, ps: Any) -> Any:
+    """The towed end's motion: the pseudosolution's, or a path file's (refused in one line)."""
+    from stringsplice.errors import DataError
+
+    if text == PSEUDO:
+        from stringsplice.simulate import PseudosolutionTow
+
+        return PseudosolutionTow(ps)
+    from stringsplice.io.paths import read_tow
+
+    try:
+        return read_tow(text)
+    except (DataError, FileNotFoundError) as e:
+        raise _bad(ctx, "tow", e) from None
+
+
+def _shape(ctx: click.Context, text: str | None, length: float) -> Any:
+    """None (the pseudosolution's start), a shape file's, or a built-in shape."""
+    if text is None:
+        return None
+    from stringsplice.errors import DataError, ParameterError
+
+    try:
+        if Path(text).exists():
+            from stringsplice.io.paths import read_shape
+
+            shape = read_shape(text)
+            shape.check_length(length)
+            return shape
+        from stringsplice.shapes import builtin_shape
+
+        return builtin_shape(text)
+    except (DataError, ParameterError) as e:
+        raise _bad(ctx, "shape", e) from None
+
+
+def _window(ctx: click.Context, text: str, p: dict[str, Any], validate: Callable[..., Any]
+            ) -> tuple[Any, Any, tuple[float, float], Any]:
+    """(pseudosolution or None, the tow, (t0, t1), recorded instants or None)."""
+    from stringsplice.errors import DomainError
+    from stringsplice.tow import PathTow
+
+    if p["kink"] is not None:
+        ps, window, at = validate(ctx, p["kink"], p["scene"],
+                                  (p["mu"], p["mu_tilde"], p["length"]), p["t0"], p["t1"],
+                                  p["times"])
+        tow = _tow(ctx, text, ps)
+    else:
+        if given(ctx, "times"):
+            raise click.UsageError(f"{where(ctx, 'times')} are instants as t / T_half, which "
+                                   "needs --kink; give --frames (with --t0, --t1) instead")
+        tow = _tow(ctx, text, None)
+        a, b = tow.window
+        ps, at = None, None
+        window = (a if p["t0"] is None else float(p["t0"]),
+                  b if p["t1"] is None else float(p["t1"]))
+        if not (math.isfinite(window[0]) and math.isfinite(window[1])
+                and window[0] < window[1]):
+            raise click.UsageError(f"need t0 < t1, got t0 = {window[0]!r}, t1 = {window[1]!r}")
+    if isinstance(tow, PathTow):
+        try:
+            tow.check_window(*window)
+        except DomainError as e:
+            raise _bad(ctx, "tow", e) from None
+    return ps, tow, window, at
+
+
+def run_towed(ctx: click.Context, opts: Any, *, validate: Callable[..., Any],
+              emit: Callable[..., Any], numerics: Callable[[], Any],
+              progress: Callable[..., Any]) -> None:
+    """The run ``simulate`` asked for (ctx.params; the chain's settings ``opts``, a
+    ``SimulateOptions``), with ``simulate``'s own ``validate`` (the pseudosolution and
+    window), ``emit`` (its outputs), ``numerics`` (numerical warnings as one line) and
+    ``progress``."""
+    p = ctx.params
+    text = p["tow"] or PSEUDO
+    if p["kink"] is None and text == PSEUDO:
+        raise click.UsageError("--tow pseudosolution needs --kink: give --kink, or a path "
+                               "file to --tow")
+    if p["kink"] is None and p["shape"] is None:
+        raise click.UsageError(f"without --kink, give {where(ctx, 'shape')} to start from "
+                               f"({SHAPE_HELP})")
+    g = float(p["gravity"])
+    if not (math.isfinite(g) and g >= 0):
+        raise click.BadParameter(f"{g!r} is not a finite number >= 0 (g pulls along -y)",
+                                 param_hint=where(ctx, "gravity"))
+    ps, tow, window, at = _window(ctx, text, p, validate)
+    shape = _shape(ctx, p["shape"], float(p["length"]))
+    sim = _run(ctx, opts, (tow, shape, ps), window, at, (numerics, progress))
+    if ps is not None:
+        emit(sim, ps, p["as_json"], p["output"], p["force"])
+    else:
+        _emit(sim, p["as_json"], p["output"], p["force"])
+
+
+def _run(ctx: click.Context, opts: Any, scene: tuple[Any, Any, Any],
+         window: tuple[float, float], at: Any,
+         hooks: tuple[Callable[..., Any], Callable[..., Any]]) -> Any:
+    from stringsplice.chain import Chain
+    from stringsplice.errors import DataError, ParameterError
+    from stringsplice.model import evenly_spaced
+    from stringsplice.tow import simulate_towed
+
+    p = ctx.params
+    tow, shape, ps = scene
+    chain = Chain(opts.n, float(p["mu"]), float(p["length"]), opts.end_mass, opts.grading,
+                  float(p["gravity"]))
+    times = evenly_spaced(*window, opts.frames) if at is None else at
+    names = (p["tow"] or PSEUDO, p["shape"] or "the pseudosolution at t0")
+    numerics, progress = hooks
+    with progress(*window) as report, numerics():
+        try:
+            return simulate_towed(
+                chain, tow, shape, window[0], window[1], times, model=ps, start=opts.start,
+                names=names, progress=report, integrator=opts.integrator)
+        except (DataError, ParameterError) as e:
+            if shape is None or "shape" not in str(e):
+                raise
+            raise _bad(ctx, "shape", e) from None
+
+
+def _emit(towed: Any, as_json: bool, output: str | None, force: bool) -> None:
+    """Write the tow file (with -o), print the summary (table or JSON), then warnings."""
+    from stringsplice.io.names import TOW_SUMMARY_INFO
+
+    values = towed.summary()
+    if output is not None:
+        from stringsplice.io.tow import write_towed
+
+        write_towed(output, towed, attrs={"command_line": command_line()}, force=force)
+        values["output"] = output
+    if as_json:
+        click.echo(dumps(values))
+    else:
+        head = (f"chain towed along {values['tow']}, from {values['shape']}, "
+                f"g = {values['gravity']!r}, mu = {values['mu']!r}, L = {values['length']!r}")
+        rows = [(k, format_value(values[k]), u, m) for k, (m, u) in TOW_SUMMARY_INFO.items()
+                if k in values]
+        click.echo(table(head, rows))
+    if towed.compression:
+        r = towed.run
+        click.echo(f"warning: compression (min tension {r.min_tension:.3g} at "
+                   f"t = {r.min_tension_time:.4g}, s = {r.min_tension_s:.4g}): the string "
+                   "model breaks down there", err=True)
+    if output is not None:
+        click.echo(f"wrote {output}", err=True)

@@ -1,0 +1,124 @@
+"""Reading a tow path (``t,x,y[,vx,vy,ax,ay]``) or a shape (``s,x,y[,vx,vy]``) from a file.
+
+The same three kinds of file ``compare`` reads (module ``external``), holding columns
+rather than a (t, s) grid:
+
+* CSV (a name ending in .csv): a header naming the columns (any order, more allowed), one
+  row per sample.
+* HDF5 (any file h5py opens): 1-D datasets of those names, at the root or in ``group``.
+* Anything else ``xarray.open_dataset`` opens (netCDF3, zarr, ...) holding those names.
+
+Only the layout is checked here (the columns exist and are numbers, of one length each);
+``tow.PathTow`` and ``shapes.SampledShape`` check the values (too few, NaN, order, length).
+"""
+
+from __future__ import annotations
+
+import csv
+import os
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from ..errors import DataError
+from ..shapes import SampledShape
+from ..tow import PathTow
+
+PATH_COLUMNS = (("t", "x", "y"), ("vx", "vy", "ax", "ay"))
+SHAPE_COLUMNS = (("s", "x", "y"), ("vx", "vy"))
+
+
+def read_columns(path: str | os.PathLike[str], required: tuple[str, ...],
+                 optional: tuple[str, ...], group: str | None = None) -> dict[str, np.ndarray]:
+    """The named 1-D columns of ``path`` (module docstring): every one of ``required``,
+    those of ``optional`` present. FileNotFoundError or DataError (one line)."""
+    p = Path(path)
+    if not p.exists():
+        raise FileNotFoundError(f"{str(p)!r} does not exist")
+    want = f"need {','.join(required)}" + (f" and optionally {','.join(optional)}"
+                                           if optional else "")
+    if p.suffix.lower() == ".csv":
+        if group is not None:
+            raise DataError(f"{p}: a group applies to HDF5 and xarray files, not CSV")
+        src: dict[str, Any] = _csv(p, required, want)
+    elif not p.is_dir() and h5py.is_hdf5(p):
+        try:
+            with h5py.File(p, "r") as f:
+                if group is not None and not isinstance(f.get(group), h5py.Group):
+                    raise DataError(f"{p}: no group {group!r}")
+                g = f if group is None else f[group]
+                src = {k: g[k][()] for k in (*required, *optional)
+                       if isinstance(g.get(k), h5py.Dataset)}
+        except (OSError, RuntimeError) as e:
+            raise DataError(f"{p}: damaged HDF5 file ({str(e).splitlines()[0]})") from None
+    else:
+        src = _xarray(p, (*required, *optional), group)
+    out: dict[str, np.ndarray] = {}
+    for k in (*required, *optional):
+        if k not in src:
+            if k in required:
+                raise DataError(f"{p}: no column {k!r} ({want})")
+            continue
+        try:
+            v = np.array(src[k], dtype=np.float64)
+        except (TypeError, ValueError):
+            raise DataError(f"{p}: column {k!r} is not numeric") from None
+        if v.ndim != 1:
+            raise DataError(f"{p}: column {k!r} must be 1-D, not of shape {v.shape}")
+        out[k] = v
+    return out
+
+
+def _csv(p: Path, required: tuple[str, ...], want: str) -> dict[str, np.ndarray]:
+    try:
+        with open(p, newline="") as f:
+            header = next(csv.reader(f), None)
+            if header is None:
+                raise DataError(f"{p}: empty CSV file")
+            cols = [h.strip() for h in header]
+            missing = [n for n in required if n not in cols]
+            if missing:
+                raise DataError(f"{p}: CSV header {','.join(cols)!r} lacks "
+                                f"{', '.join(missing)} ({want})")
+            rows = [r for r in csv.reader(f) if r]
+    except UnicodeDecodeError:
+        raise DataError(f"{p}: not a text (UTF-8) CSV file") from None
+    for i, r in enumerate(rows):
+        if len(r) != len(cols):
+            raise DataError(f"{p}: CSV row {i + 2} holds {len(r)} values, the header "
+                            f"{len(cols)}")
+    try:
+        table = np.array(rows, dtype=np.float64).reshape(len(rows), len(cols))
+    except ValueError:
+        raise DataError(f"{p}: every CSV row must hold {len(cols)} numbers") from None
+    return {n: table[:, i] for i, n in enumerate(cols)}
+
+
+def _xarray(p: Path, names: tuple[str, ...], group: str | None) -> dict[str, np.ndarray]:
+    try:
+        import xarray as xr
+    except ModuleNotFoundError:
+        raise DataError(f"{p}: not HDF5 or CSV (install xarray to read other formats)") from None
+    try:
+        ds = xr.open_dataset(p, group=group)
+    except Exception as e:  # xarray raises many kinds for a file no engine opens
+        raise DataError(f"{p}: neither HDF5, CSV nor a dataset xarray can open "
+                        f"({type(e).__name__})") from None
+    with ds:
+        return {k: np.asarray(ds[k].values) for k in names if k in ds}
+
+
+def read_tow(path: str | os.PathLike[str], group: str | None = None) -> PathTow:
+    """The ``PathTow`` of a file's t, x, y [, vx, vy [, ax, ay]]; DataError if refused."""
+    c = read_columns(path, *PATH_COLUMNS, group=group)
+    return PathTow(c["t"], c["x"], c["y"], c.get("vx"), c.get("vy"), c.get("ax"),
+                   c.get("ay"), source=f"tow path {path}")
+
+
+def read_shape(path: str | os.PathLike[str], group: str | None = None) -> SampledShape:
+    """The ``SampledShape`` of a file's s, x, y [, vx, vy]; DataError if refused."""
+    c = read_columns(path, *SHAPE_COLUMNS, group=group)
+    return SampledShape(c["s"], c["x"], c["y"], c.get("vx"), c.get("vy"),
+                        source=f"shape {path}")
