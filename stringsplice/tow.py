@@ -98,7 +98,10 @@ def check_smooth(t: FloatArray, xy: FloatArray, where: str = "the path") -> floa
     half = _spline(t[::2], xy[::2])
     a_full = full(t, 2)  # type: ignore[operator]
     a_half = half(t[1::2], 2)  # type: ignore[operator]
-    scale = float(np.max(np.hypot(a_full[:, 0], a_full[:, 1])))
+    # the largest acceleration, or the path's extent over its duration squared if larger:
+    # a path at constant velocity has only rounding for an acceleration
+    extent = float(np.max(np.ptp(xy, axis=0))) / (t[-1] - t[0]) ** 2
+    scale = max(float(np.max(np.hypot(a_full[:, 0], a_full[:, 1]))), extent)
     d = np.hypot(*(a_half - a_full[1::2]).T)
     if scale == 0.0 or float(np.max(d)) == 0.0:
         return 0.0
