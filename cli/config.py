@@ -75,6 +75,8 @@ def _toml_type_ok(param: click.Parameter, value: Any) -> bool:
         return isinstance(value, str)
     if isinstance(t, FieldList):
         return isinstance(value, (str, list))
+    if isinstance(t, click.types.StringParamType):
+        return isinstance(value, str)
     if isinstance(t, TimeList):
         return isinstance(value, (str, list)) and (
             isinstance(value, str) or all(isinstance(v, (int, float, str))
@@ -187,6 +189,19 @@ def _read_config(ctx: click.Context, param: click.Parameter, path: str | None) -
         return
     values = check_config(ctx, path, load_toml(path))
     ctx.default_map = {**(ctx.default_map or {}), **values}
+    ctx.meta["config_path"] = path  # files it names are relative to it (config_relative)
+
+
+def config_relative(ctx: click.Context, name: str, text: str) -> str:
+    """Option ``name``'s value ``text``: a file name the config file gave, relative to
+    that file's directory if it names a file there; otherwise as given."""
+    from pathlib import Path
+
+    where_ = ctx.meta.get("config_path")
+    if where_ is None or ctx.get_parameter_source(name) is not ParameterSource.DEFAULT_MAP:
+        return text
+    candidate = Path(where_).parent / text
+    return str(candidate) if not Path(text).is_absolute() and candidate.exists() else text
 
 
 config_opt = click.option(

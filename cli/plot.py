@@ -132,7 +132,7 @@ def check_animate(file: str) -> None:
     from stringsplice.io import shapes
 
     kind, found = shapes(file)
-    group = {"solve": "snapshots", "simulate": "nodes"}.get(kind)
+    group = {"solve": "snapshots", "simulate": "nodes", "tow": "nodes"}.get(kind)
     nt = found.get(group, {}).get("t", (0,))[0] if group else 0
     if nt > MAX_GIF_FRAMES:
         fix = "solve --frames" if kind == "solve" else "simulate --frames or --times"

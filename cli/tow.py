@@ -15,7 +15,7 @@ from typing import Any
 
 import click
 
-from .config import given, where
+from .config import config_relative, given, where
 from .output import command_line, dumps, format_value, table
 
 #: --tow's default with --kink: the pseudosolution's own towed end.
@@ -102,6 +102,9 @@ def run_towed(ctx: click.Context, opts: Any, *, validate: Callable[..., Any],
     window), ``emit`` (its outputs), ``numerics`` (numerical warnings as one line) and
     ``progress``."""
     p = ctx.params
+    for name in ("tow", "shape"):  # a scene's config names its files relative to itself
+        if p[name] is not None:
+            p[name] = config_relative(ctx, name, p[name])
     text = p["tow"] or PSEUDO
     if p["kink"] is None and text == PSEUDO:
         raise click.UsageError("--tow pseudosolution needs --kink: give --kink, or a path "

@@ -257,3 +257,30 @@ def test_the_command_line_refuses_bad_paths_and_shapes_in_one_line(tmp_path: Pat
     assert "give '--shape'" in _refused("--tow", good)
     assert "not a finite number >= 0" in _refused("--tow", good, "--shape", "hanging",
                                                   "--gravity", "-1")
+
+
+def test_a_scene_is_one_config_file_and_its_file_plots_and_compares(tmp_path: Path) -> None:
+    """A config names the tow (relative to itself), the shape and gravity; the tow file
+    reads back as the run, plots (figure and GIF), and compare holds its nodes against a
+    kink."""
+    from stringsplice.io import read
+
+    t = np.linspace(-1.0, 1.0, 41)
+    _csv(tmp_path / "wand.csv", t=t, x=0.1 * np.sin(2 * t), y=0.1 * np.cos(2 * t))
+    cfg = tmp_path / "scene.toml"
+    cfg.write_text('tow = "wand.csv"\nshape = "hanging"\ngravity = 1\nn = 40\nframes = 11\n')
+    out = tmp_path / "w.h5"
+    summary = json.loads(invoke("simulate", "--config", cfg, "--json", "-o", out).stdout)
+    assert summary["tow"] == str(tmp_path / "wand.csv") and summary["n"] == 40
+    c = read(out)
+    assert c.kind == "tow" and c.attrs["gravity"] == 1.0
+    np.testing.assert_allclose(c.groups["frames"]["x_tow"], 0.1 * np.sin(2 * c.groups[
+        "frames"]["t"]), atol=1e-4)
+    res = c.groups["frames"]["energy_residual"]
+    assert float(np.max(np.abs(res))) == pytest.approx(summary["max_energy_residual"])
+    invoke("plot", out, "-o", tmp_path, "--animate")
+    assert (tmp_path / "w-towed.png").stat().st_size > 0
+    assert (tmp_path / "w-motion.gif").stat().st_size > 0
+    cmp = json.loads(invoke("compare", out, "--group", "nodes", "--kink", "0",
+                            "--json").stdout)
+    assert cmp["max_deviation"] > 0.1  # a wand is not the pseudosolution's tow

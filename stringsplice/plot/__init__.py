@@ -20,7 +20,7 @@ from typing import Any
 from matplotlib.figure import Figure
 
 from ..io.reader import Contents
-from . import compare, simulate, solve, sweep
+from . import compare, simulate, solve, sweep, tow
 from .animate import (
     GHOSTS,
     MOVIE_FORMATS,
@@ -51,6 +51,7 @@ RENDERERS: dict[str, Callable[[Contents], dict[str, Figure]]] = {
     "sweep": sweep.figures,
     "simulate": simulate.figures,
     "compare": compare.figures,
+    "tow": tow.figures,
 }
 
 

@@ -46,6 +46,8 @@ def can_animate(c: Contents) -> bool:
     if c.kind == "simulate":
         nodes = c.groups.get("nodes", {})
         return all(n in nodes for n in ("x", "y", "x_pseudo", "y_pseudo"))
+    if c.kind == "tow":
+        return all(n in c.groups.get("nodes", {}) for n in ("x", "y"))
     return False
 
 
@@ -162,6 +164,31 @@ def _simulate_movie(c: Contents, dpi: int) -> _Movie:
     return _Movie(fig, (pseudo, chain, tip_p, tip_c, dot, title), update, t.size)
 
 
+def _tow_movie(c: Contents, dpi: int) -> _Movie:
+    """A tow file's chain at each recorded instant, with the free end's path so far and the
+    towed end's whole path."""
+    g, fr = c.groups["nodes"], c.groups["frames"]
+    t, xs, ys = g["t"], g["x"], g["y"]
+    fig = Figure(figsize=(4.4, min(4.4 * aspect(xs, ys) + 0.9, 5.4)), dpi=dpi,
+                 layout="constrained")
+    ax = _axes(fig, c, "nodes", xs, ys)
+    ax.plot(g["x"][:, -1], g["y"][:, -1], color="0.6", lw=0.8, label="towed end")
+    (chain,) = ax.plot([], [], color="C3", lw=1.6, label=f"chain, N = {c.attrs['n']}")
+    (tip,) = ax.plot([], [], color="C0", lw=0.8, alpha=0.7, label="free end")
+    (dot,) = ax.plot([], [], ls="none", marker="o", ms=4, color="k")
+    ax.legend(loc="upper left", frameon=False, fontsize=7)
+    title = ax.set_title(f"t = {float(t[0]):.3f}", fontsize=8)
+    xf, yf = fr.get("x_free", xs[:, 0]), fr.get("y_free", ys[:, 0])
+
+    def update(i: int) -> None:
+        chain.set_data(xs[i], ys[i])
+        tip.set_data(xf[:i + 1], yf[:i + 1])
+        dot.set_data(xs[i, -1:], ys[i, -1:])
+        title.set_text(f"t = {float(t[i]):.3f}  (g = {float(c.attrs['gravity']):.3g})")
+
+    return _Movie(fig, (chain, tip, dot, title), update, t.size)
+
+
 def _gif(movie: _Movie, tmp: Path, fps: int) -> None:
     """Pillow writes the GIF. The axes, labels and ticks are drawn once; each frame restores
     that background and draws only what moves (blitting), so a frame costs the same
@@ -217,7 +244,7 @@ def animate(c: Contents, path: str | os.PathLike[str], *, fps: int | None = None
         raise ValueError(f"{c.path.name} holds no frames to animate")
     fps = default_fps(frame_count(c)) if fps is None else int(fps)
     with style():
-        movie = _solve_movie(c, dpi) if c.kind == "solve" else _simulate_movie(c, dpi)
+        movie = {"solve": _solve_movie, "tow": _tow_movie}.get(c.kind, _simulate_movie)(c, dpi)
         with atomic_path(path, force, suffix=f".tmp.{fmt}") as tmp:
             if fmt == "gif":
                 _gif(movie, Path(tmp), fps)
