@@ -188,7 +188,12 @@ def test_a_sampled_pseudosolution_tow_reproduces_simulate(tmp_path: Path) -> Non
         i = int(np.flatnonzero(t == 0.0)[0])
         assert abs(g["frames/deviation"][i] - f["frames/deviation"][i]) < 2e-3
         gap = np.hypot(g["nodes/x"][i] - f["nodes/x"][i], g["nodes/y"][i] - f["nodes/y"][i])
-        assert float(np.max(gap)) < 2e-3
+        assert float(np.max(gap)) < 2e-3  # measured 7.6e-6
+        # outside the project: at t = 0 the kink-0 pseudosolution is its bulk alone, the
+        # line X(s, 0) = s (2 cos 0 - cos 0, 2 sin 0 + sin 0) = (s, 0)
+        s_, x, y = g["nodes/s"][()], g["nodes/x"][i], g["nodes/y"][i]
+        assert float(np.max(np.hypot(x - s_, y))) == pytest.approx(
+            float(f["frames/deviation"][i]), abs=2e-3)
 
 
 def test_a_path_with_derivatives_is_interpolated_to_them() -> None:

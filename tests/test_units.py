@@ -9,7 +9,13 @@ import h5py
 import pytest
 from cli_support import invoke
 
-from stringsplice.io.names import INFO, SIM_INFO, UNIT_DEFINITIONS
+from stringsplice.io.names import (
+    INFO,
+    SIM_INFO,
+    TOW_INFO,
+    TOW_SUMMARY_INFO,
+    UNIT_DEFINITIONS,
+)
 
 pint = pytest.importorskip("pint")
 
@@ -37,12 +43,14 @@ def _powers(ureg, units: str) -> tuple[float, float, float]:
 
 
 def test_the_table_parses_with_the_right_dimensions(ureg) -> None:
-    for table in (INFO, SIM_INFO):
+    for table in (INFO, SIM_INFO, TOW_INFO, TOW_SUMMARY_INFO):
         for _, units in table.values():
             ureg.parse_units(units)  # raises on "T^-4/3"-style ambiguity (a scale factor)
     for name, want in DIMENSIONS.items():
         units = (INFO if name in INFO else SIM_INFO)[name][1]
         assert _powers(ureg, units) == pytest.approx(want, abs=1e-12), (name, units)
+    assert _powers(ureg, TOW_INFO["potential"][1]) == _powers(ureg, SIM_INFO["kinetic"][1])
+    assert _powers(ureg, TOW_SUMMARY_INFO["gravity"][1]) == (0.0, 1.0, -2.0)
     # the ambiguity the convention's parentheses avoid is caught, not misread
     with pytest.raises(ValueError, match="scaling factor"):
         ureg.parse_units("M tau^-4/3")
@@ -50,7 +58,11 @@ def test_the_table_parses_with_the_right_dimensions(ureg) -> None:
 
 def _files(tmp: Path) -> list[Path]:
     out = []
+    tow = tmp / "tow.csv"
+    tow.write_text("t,x,y\n" + "".join(f"{0.1 * i},{0.01 * i},0\n" for i in range(8)))
     for name, args in {
+        "tow": ("simulate", "--tow", tow, "--shape", "hanging", "--gravity", "1", "--n", "10",
+                "--frames", "3"),
         "solve": ("solve", "--kink", "4/9", "--frames", "5", "--points", "20", "--fields",
                   "all"),
         "straight": ("solve", "--model", "straight", "--kink", "0.5", "--frames", "4",
