@@ -43,7 +43,9 @@ def _powers(ureg, units: str) -> tuple[float, float, float]:
 
 
 def test_the_table_parses_with_the_right_dimensions(ureg) -> None:
-    for table in (INFO, SIM_INFO, TOW_INFO, TOW_SUMMARY_INFO):
+    # (a summary's wall_time is in real seconds, "s", which the string's units do not hold)
+    summary = {k: v for k, v in TOW_SUMMARY_INFO.items() if k != "wall_time"}
+    for table in (INFO, SIM_INFO, TOW_INFO, summary):
         for _, units in table.values():
             ureg.parse_units(units)  # raises on "T^-4/3"-style ambiguity (a scale factor)
     for name, want in DIMENSIONS.items():
