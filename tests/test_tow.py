@@ -141,6 +141,20 @@ def test_gravity_is_the_falling_frame() -> None:
     assert lab.nsteps == fall.nsteps
 
 
+def test_both_integrators_agree_under_gravity() -> None:
+    """The hanging chain's third mode at N = 30 for one period: DOP853 (1e-10) and RATTLE
+    agree to RATTLE's second-order error (measured 2.1e-6 of L)."""
+    chain = Chain(30, gravity=1.0)
+    T = PERIODS[3]
+    x, y, vx, vy = HangingMode(3, 0.002).nodes(chain.s, 1.0, np.zeros(2))
+    times = np.linspace(0.0, T, 5)
+    runs = [towed_run(chain, _fixed(T), x, y, vx, vy, 0.0, T, times=times, **kw).run
+            for kw in ({}, {"integrator": "dop853", "rtol": 1e-10, "atol": 1e-10})]
+    gap = np.hypot(runs[0].x - runs[1].x, runs[0].y - runs[1].y)
+    assert float(np.max(gap)) < 1e-4
+    assert float(np.max(np.abs(runs[0].x[:, 0]))) > 1e-3  # it did swing
+
+
 def _wand(t1: float = 2.0) -> PathTow:
     t = np.linspace(0.0, t1, 201)
     return PathTow(t, 0.3 * np.sin(3 * t), 0.2 * (1 - np.cos(3 * t)))
