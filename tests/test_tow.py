@@ -22,8 +22,9 @@ import numpy as np
 import pytest
 from cli_support import invoke
 
-from stringsplice.chain import Chain, run_chain
+from stringsplice.chain import Chain
 from stringsplice.errors import DataError, ParameterError
+from stringsplice.integrators import DOP853, Rattle, run_chain
 from stringsplice.shapes import HangingMode, StraightShape, builtin_shape, sampled
 from stringsplice.tow import MIN_POINTS, PathTow, towed_run
 
@@ -149,7 +150,7 @@ def test_both_integrators_agree_under_gravity() -> None:
     x, y, vx, vy = HangingMode(3, 0.002).nodes(chain.s, 1.0, np.zeros(2))
     times = np.linspace(0.0, T, 5)
     runs = [towed_run(chain, _fixed(T), x, y, vx, vy, 0.0, T, times=times, **kw).run
-            for kw in ({}, {"integrator": "dop853", "rtol": 1e-10, "atol": 1e-10})]
+            for kw in ({}, {"integrator": DOP853(1e-10, 1e-10)})]
     gap = np.hypot(runs[0].x - runs[1].x, runs[0].y - runs[1].y)
     assert float(np.max(gap)) < 1e-4
     assert float(np.max(np.abs(runs[0].x[:, 0]))) > 1e-3  # it did swing
@@ -170,12 +171,12 @@ def test_the_energy_balance_with_gravity_is_second_order() -> None:
     theta0, omega0, _ = chain.project(x, y, vx, vy)
     res = []
     for c in (0.4, 0.2):
-        r = run_chain(chain, _wand(), theta0, omega0, 0.0, 2.0, courant=c, max_turn=c / 4)
+        r = run_chain(chain, _wand(), theta0, omega0, 0.0, 2.0,
+                      integrator=Rattle(courant=c, max_turn=c / 4))
         res.append(float(np.max(np.abs(r.energy_residual))))
         assert r.potential is not None and np.ptp(r.potential) > 0.1
     assert 3.0 < res[0] / res[1] < 5.0
-    r = run_chain(chain, _wand(), theta0, omega0, 0.0, 2.0, integrator="dop853",
-                  rtol=1e-10, atol=1e-10)
+    r = run_chain(chain, _wand(), theta0, omega0, 0.0, 2.0, integrator=DOP853(1e-10, 1e-10))
     assert float(np.max(np.abs(r.energy_residual))) < 1e-7
 
 
