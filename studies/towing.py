@@ -10,8 +10,11 @@
 * The wand loop: ``stringsplice simulate --tow wand.csv --shape hanging --gravity 1``, the
   wand's tip circling forward (docs/towing.md), written to a temporary file and drawn to
   docs/img/towing-wand.png and docs/img/towing-wand.gif.
+* The pseudosolution's own towed end sampled into a CSV path, its start at the nodes into
+  a shape CSV: ``simulate --kink 0 --tow --shape`` against ``simulate --kink 0``, compared
+  through the files with h5py alone, and the deviation at t = 0 against the samples.
 
-Prints the table as docs/towing.md quotes it (markdown).
+Prints the numbers and tables docs/towing.md quotes (markdown).
 """
 
 from __future__ import annotations
@@ -41,9 +44,9 @@ def period(x: np.ndarray, t: np.ndarray) -> float:
     return 2 * float(np.mean(np.diff(tc)))
 
 
-def hanging(k: int, n: int) -> float:
-    """The measured period of mode k with N = n links."""
-    mode = HangingMode(k, 0.01 * (HangingMode(1, 0).root / HangingMode(k, 0).root) ** 2)
+def hanging(k: int, n: int, a1: float = 0.01) -> float:
+    """The measured period of mode k with N = n links, mode 1's amplitude a1."""
+    mode = HangingMode(k, a1 * (HangingMode(1, 0).root / HangingMode(k, 0).root) ** 2)
     exact = mode.period(1.0, 1.0)
     chain = Chain(n, gravity=1.0)
     t1 = 1.6 * exact
@@ -91,10 +94,97 @@ def wand(where: Path) -> None:
             print(f"wrote {target.relative_to(ROOT)}", file=sys.stderr)
 
 
+def pseudosolution_files(where: Path, samples: int = 201) -> tuple[Path, Path]:
+    """The kink-0 pseudosolution's towed end over the default window, ``samples`` instants
+    (positions only), and its start at the N = 400 chain's nodes, as CSV files."""
+    from stringsplice.pseudosolution import Pseudosolution
+    from stringsplice.simulate import PseudosolutionTow, default_window, start_data
+
+    ps = Pseudosolution.from_kink(0.0)
+    t0, t1 = default_window(ps)
+    ts = np.linspace(t0, t1, samples)
+    a = np.array([PseudosolutionTow(ps)(v) for v in ts])
+    tow, shape = where / "ps-tow.csv", where / "ps-shape.csv"
+    np.savetxt(tow, np.c_[ts, a[:, 0]], delimiter=",", header="t,x,y", comments="",
+               fmt="%.17g")
+    s = Chain(400).s
+    f0 = start_data(ps, s, t0)
+    np.savetxt(shape, np.c_[s, f0["x"], f0["y"], f0["vx"], f0["vy"]], delimiter=",",
+               header="s,x,y,vx,vy", comments="", fmt="%.17g")
+    return tow, shape
+
+
+def sampled_pseudosolution(where: Path) -> list[str]:
+    """simulate --kink 0 against simulate --kink 0 --tow ps-tow.csv --shape ps-shape.csv,
+    compared through the files with h5py alone; and the deviation at t = 0 against the
+    number of samples, with and without the derivatives (library calls)."""
+    import h5py
+
+    tow, shape = pseudosolution_files(where)
+    ref, got = where / "ref.h5", where / "tow.h5"
+    subprocess.run(["stringsplice", "simulate", "--kink", "0", "-o", str(ref)], check=True,
+                   capture_output=True)
+    subprocess.run(["stringsplice", "simulate", "--kink", "0", "--tow", str(tow), "--shape",
+                    str(shape), "-o", str(got)], check=True, capture_output=True)
+    lines = []
+    with h5py.File(ref) as f, h5py.File(got) as g:
+        i = int(np.flatnonzero(f["frames/t"][()] == 0.0)[0])
+        s = f["nodes/s"][()]
+        # at t = 0 the kink-0 pseudosolution is the line X = (s, 0)
+        d_ref, d_got = (float(np.max(np.hypot(h["nodes/x"][i] - s, h["nodes/y"][i])))
+                        for h in (f, g))
+        gap = np.hypot(g["nodes/x"][()] - f["nodes/x"][()], g["nodes/y"][()] - f["nodes/y"][()])
+        lines += [f"deviation at t = 0 from (s, 0), h5py only: kink 0 {d_ref:.7f}, sampled "
+                  f"tow {d_got:.7f}, difference {d_got - d_ref:.2g}",
+                  f"files' stored deviation at t = 0: {f['frames/deviation'][i]:.7f}, "
+                  f"{g['frames/deviation'][i]:.7f}",
+                  f"nodes apart at t = 0: {float(np.max(gap[i])):.2g}, over the window "
+                  f"{float(np.max(gap)):.2g}"]
+    return lines + _samples_table()
+
+
+def _samples_table() -> list[str]:
+    from stringsplice.model import evenly_spaced
+    from stringsplice.pseudosolution import Pseudosolution
+    from stringsplice.shapes import sampled
+    from stringsplice.simulate import (
+        PseudosolutionTow,
+        default_window,
+        simulate_model,
+        start_data,
+    )
+    from stringsplice.tow import simulate_towed
+
+    ps = Pseudosolution.from_kink(0.0)
+    ref = simulate_model(ps)
+    i = int(np.flatnonzero(ref.t == 0.0)[0])
+    t0, t1 = default_window(ps)
+    chain = Chain(400)
+    f0 = start_data(ps, chain.s, t0)
+    shape = sampled(chain.s, f0["x"], f0["y"], f0["vx"], f0["vy"])
+    rows = ["| samples | positions only | with vx, vy |", "|---|---|---|"]
+    for m in (51, 101, 201, 401, 1001):
+        ts = np.linspace(t0, t1, m)
+        a = np.array([PseudosolutionTow(ps)(v) for v in ts])
+        cells = []
+        for kw in ({}, {"vx": a[:, 1, 0], "vy": a[:, 1, 1]}):
+            tow = PathTow(ts, a[:, 0, 0], a[:, 0, 1], **kw)
+            sim = simulate_towed(chain, tow, shape, t0, t1, evenly_spaced(t0, t1, 101),
+                                 model=ps)
+            cells.append(f"{sim.deviation[i] - ref.deviation[i]:+.1e}")  # type: ignore[union-attr]
+        rows.append(f"| {m} | " + " | ".join(cells) + " |")
+    return rows
+
+
 def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         wand(Path(tmp))
+        for line in sampled_pseudosolution(Path(tmp)):
+            print(line)
     print(table())
+    exact = HangingMode(1, 0.0).period(1.0, 1.0)
+    print("mode 1 at N = 400 against the amplitude: " + ", ".join(
+        f"a = {a:g}: {hanging(1, 400, a) / exact - 1:+.1e}" for a in (0.01, 0.005, 0.0025)))
 
 
 if __name__ == "__main__":
