@@ -75,8 +75,6 @@ def _toml_type_ok(param: click.Parameter, value: Any) -> bool:
         return isinstance(value, str)
     if isinstance(t, FieldList):
         return isinstance(value, (str, list))
-    if isinstance(t, click.types.StringParamType):
-        return isinstance(value, str)
     if isinstance(t, TimeList):
         return isinstance(value, (str, list)) and (
             isinstance(value, str) or all(isinstance(v, (int, float, str))
