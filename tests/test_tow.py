@@ -304,3 +304,34 @@ def test_a_scene_is_one_config_file_and_its_file_plots_and_compares(tmp_path: Pa
     cmp = json.loads(invoke("compare", out, "--group", "nodes", "--kink", "0",
                             "--json").stdout)
     assert cmp["max_deviation"] > 0.1  # a wand is not the pseudosolution's tow
+
+
+def test_paths_and_shapes_read_from_hdf5_and_netcdf_as_from_csv(tmp_path: Path) -> None:
+    """The same columns in CSV, in HDF5 (root or a group) and in netCDF (xarray) give the
+    same path; a FIFO is refused before it is opened, in one line."""
+    import os
+
+    import xarray as xr
+
+    from stringsplice.io.paths import read_shape, read_tow
+
+    t = np.linspace(0.0, 1.0, 11)
+    x, y = 0.1 * np.sin(t), 0.05 * t**2
+    csv_tow = read_tow(_csv(tmp_path / "p.csv", t=t, x=x, y=y))
+    with h5py.File(tmp_path / "p.h5", "w") as f:
+        g = f.create_group("wand")
+        for k, v in (("t", t), ("x", x), ("y", y)):
+            f[k] = v
+            g[k] = v
+    xr.Dataset({"x": ("t", x), "y": ("t", y)}, coords={"t": t}).to_netcdf(
+        tmp_path / "p.nc", engine="h5netcdf")
+    for tow in (read_tow(tmp_path / "p.h5"), read_tow(tmp_path / "p.h5", group="wand"),
+                read_tow(tmp_path / "p.nc")):
+        for v in (0.0, 0.37, 1.0):
+            np.testing.assert_array_equal(tow(v), csv_tow(v))
+    s = np.linspace(0.0, 1.0, 5)
+    shape = read_shape(_csv(tmp_path / "s.csv", s=s, x=0 * s, y=s - 1))
+    shape.check_length(1.0)
+    if hasattr(os, "mkfifo"):
+        os.mkfifo(tmp_path / "fifo.csv")
+        assert "is a FIFO" in _refused("--tow", tmp_path / "fifo.csv", "--shape", "hanging")

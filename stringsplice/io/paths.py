@@ -8,13 +8,17 @@ rather than a (t, s) grid:
 * HDF5 (any file h5py opens): 1-D datasets of those names, at the root or in ``group``.
 * Anything else ``xarray.open_dataset`` opens (netCDF3, zarr, ...) holding those names.
 
-Only the layout is checked here (the columns exist and are numbers, of one length each);
-``tow.PathTow`` and ``shapes.SampledShape`` check the values (too few, NaN, order, length).
+Only the layout is checked here (the columns exist and are real numbers, 1-D); ``tow.PathTow``
+and ``shapes.SampledShape`` check the values (too few, NaN, order, lengths). Before anything
+is read, as ``external`` reads a motion (module ``inputs``): the path must be a regular file
+(or a directory, for xarray's stores), not a FIFO or a device; a CSV may hold at most
+``external.CSV_MAX_BYTES``, a dataset declare at most ``external.MAX_VALUES`` values.
 """
 
 from __future__ import annotations
 
 import csv
+import io
 import os
 from pathlib import Path
 from typing import Any
@@ -25,6 +29,8 @@ import numpy as np
 from ..errors import DataError
 from ..shapes import SampledShape
 from ..tow import PathTow
+from .external import CSV_MAX_BYTES, MAX_VALUES
+from .inputs import check_input, read_bounded
 
 PATH_COLUMNS = (("t", "x", "y"), ("vx", "vy", "ax", "ay"))
 SHAPE_COLUMNS = (("s", "x", "y"), ("vx", "vy"))
@@ -37,8 +43,10 @@ def read_columns(path: str | os.PathLike[str], required: tuple[str, ...],
     p = Path(path)
     if not p.exists():
         raise FileNotFoundError(f"{str(p)!r} does not exist")
+    check_input(p, directory_ok=True)
     want = f"need {','.join(required)}" + (f" and optionally {','.join(optional)}"
                                            if optional else "")
+    names = (*required, *optional)
     if p.suffix.lower() == ".csv":
         if group is not None:
             raise DataError(f"{p}: a group applies to HDF5 and xarray files, not CSV")
@@ -49,42 +57,63 @@ def read_columns(path: str | os.PathLike[str], required: tuple[str, ...],
                 if group is not None and not isinstance(f.get(group), h5py.Group):
                     raise DataError(f"{p}: no group {group!r}")
                 g = f if group is None else f[group]
-                src = {k: g[k][()] for k in (*required, *optional)
-                       if isinstance(g.get(k), h5py.Dataset)}
+                src = {k: _column(g[k], k, p) for k in names if k in g}
         except (OSError, RuntimeError) as e:
             raise DataError(f"{p}: damaged HDF5 file ({str(e).splitlines()[0]})") from None
     else:
-        src = _xarray(p, (*required, *optional), group)
+        src = _xarray(p, names, group)
     out: dict[str, np.ndarray] = {}
-    for k in (*required, *optional):
+    for k in names:
         if k not in src:
             if k in required:
                 raise DataError(f"{p}: no column {k!r} ({want})")
             continue
-        try:
-            v = np.array(src[k], dtype=np.float64)
-        except (TypeError, ValueError):
-            raise DataError(f"{p}: column {k!r} is not numeric") from None
+        v = np.asarray(src[k], dtype=np.float64)
         if v.ndim != 1:
             raise DataError(f"{p}: column {k!r} must be 1-D, not of shape {v.shape}")
         out[k] = v
     return out
 
 
+def _column(ds: Any, name: str, p: Path) -> np.ndarray:
+    """A dataset (or xarray variable) as float64, its kind, type and declared size checked
+    before it is read (as ``external`` reads a motion)."""
+    if isinstance(ds, h5py.Group):
+        raise DataError(f"{p}: {name!r} is a group, not a dataset")
+    dtype = getattr(ds, "dtype", None)
+    if dtype is not None and dtype.kind == "c":
+        raise DataError(f"{p}: {name!r} holds complex values; give its real numbers")
+    if dtype is None or dtype.kind not in "fiu":
+        raise DataError(f"{p}: column {name!r} is not numeric")
+    size = int(np.prod(ds.shape, dtype=object))
+    if size > MAX_VALUES:
+        raise DataError(f"{p}: {name!r} declares {size:.3g} values, more than the "
+                        f"{MAX_VALUES:.3g} read")
+    return np.array(ds[()] if isinstance(ds, h5py.Dataset) else ds.values, dtype=np.float64)
+
+
 def _csv(p: Path, required: tuple[str, ...], want: str) -> dict[str, np.ndarray]:
     try:
-        with open(p, newline="") as f:
-            header = next(csv.reader(f), None)
-            if header is None:
-                raise DataError(f"{p}: empty CSV file")
-            cols = [h.strip() for h in header]
-            missing = [n for n in required if n not in cols]
-            if missing:
-                raise DataError(f"{p}: CSV header {','.join(cols)!r} lacks "
-                                f"{', '.join(missing)} ({want})")
-            rows = [r for r in csv.reader(f) if r]
+        text = read_bounded(p, CSV_MAX_BYTES, "CSV file", follow=True).decode("utf-8")
     except UnicodeDecodeError:
         raise DataError(f"{p}: not a text (UTF-8) CSV file") from None
+    reader = csv.reader(io.StringIO(text, newline=""), strict=True)
+    try:
+        header = next(reader, None)
+        if header is None:
+            raise DataError(f"{p}: empty CSV file")
+        rows = [r for r in reader if r]
+    except csv.Error as e:  # a field over csv's limit, an unclosed quote
+        raise DataError(f"{p}: not a valid CSV file (line {reader.line_num}: {e})") from None
+    cols = [h.strip().lstrip("\ufeff") for h in header]
+    repeated = sorted({c for c in cols if cols.count(c) > 1})
+    if repeated:
+        raise DataError(f"{p}: CSV header {','.join(cols)!r} names {repeated[0]!r} more "
+                        "than once")
+    missing = [n for n in required if n not in cols]
+    if missing:
+        raise DataError(f"{p}: CSV header {','.join(cols)!r} lacks {', '.join(missing)} "
+                        f"({want})")
     for i, r in enumerate(rows):
         if len(r) != len(cols):
             raise DataError(f"{p}: CSV row {i + 2} holds {len(r)} values, the header "
@@ -107,7 +136,7 @@ def _xarray(p: Path, names: tuple[str, ...], group: str | None) -> dict[str, np.
         raise DataError(f"{p}: neither HDF5, CSV nor a dataset xarray can open "
                         f"({type(e).__name__})") from None
     with ds:
-        return {k: np.asarray(ds[k].values) for k in names if k in ds}
+        return {k: _column(ds[k], k, p) for k in names if k in ds}
 
 
 def read_tow(path: str | os.PathLike[str], group: str | None = None) -> PathTow:
