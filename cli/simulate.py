@@ -190,13 +190,16 @@ def validate(ctx: click.Context, kink: Numeral, scene: str,
     return model, window, at
 
 
-def emit(sim: Any, model: Any, as_json: bool, output: str | None, force: bool) -> None:
-    """Write the file (with -o), print the summary (table or JSON), then the warnings."""
-    values = summary(sim, model)
+def emit(sim: Any, model: Any, as_json: bool, output: str | None, force: bool,
+         scene: dict[str, Any] | None = None) -> None:
+    """Write the file (with -o), print the summary (table or JSON), then the warnings;
+    ``scene`` (a towed run's tow, shape and gravity) joins the JSON and the attributes."""
+    values = {**summary(sim, model), **(scene or {})}
     if output is not None:
         from stringsplice.io.simulate import write_simulation
 
-        write_simulation(output, sim, model, attrs={"command_line": command_line()},
+        write_simulation(output, sim, model,
+                         attrs={**(scene or {}), "command_line": command_line()},
                          force=force)
         values["output"] = output
     click.echo(dumps(values) if as_json else table(*_table_rows(values)))

@@ -120,7 +120,9 @@ def run_towed(ctx: click.Context, opts: Any, *, validate: Callable[..., Any],
     shape = _shape(ctx, p["shape"], float(p["length"]))
     sim = _run(ctx, opts, (tow, shape, ps), window, at, (numerics, progress))
     if ps is not None:
-        emit(sim, ps, p["as_json"], p["output"], p["force"])
+        scene = {"tow": text, "shape": p["shape"] or "the pseudosolution at t0",
+                 "gravity": float(p["gravity"])}
+        emit(sim, ps, p["as_json"], p["output"], p["force"], scene)
     else:
         _emit(sim, p["as_json"], p["output"], p["force"])
 

@@ -197,8 +197,14 @@ def test_a_sampled_pseudosolution_tow_reproduces_simulate(tmp_path: Path) -> Non
     f0 = start_data(ps, s, t0)
     shape = _csv(tmp_path / "shape.csv", s=s, x=f0["x"], y=f0["y"], vx=f0["vx"], vy=f0["vy"])
     invoke("simulate", "--kink", "0", "-o", tmp_path / "ref.h5")
-    invoke("simulate", "--kink", "0", "--tow", path, "--shape", shape, "-o", tmp_path / "p.h5")
+    res = invoke("simulate", "--kink", "0", "--tow", path, "--shape", shape, "--json", "-o",
+                 tmp_path / "p.h5")
+    summary = json.loads(res.stdout)
+    assert (summary["tow"], summary["shape"], summary["gravity"]) == (str(path), str(shape),
+                                                                     0.0)
     with h5py.File(tmp_path / "ref.h5") as f, h5py.File(tmp_path / "p.h5") as g:
+        assert g.attrs["kind"] == "simulate" and g.attrs["tow"] == str(path)
+        assert "tow" not in f.attrs
         t = f["frames/t"][()]
         i = int(np.flatnonzero(t == 0.0)[0])
         assert abs(g["frames/deviation"][i] - f["frames/deviation"][i]) < 2e-3
