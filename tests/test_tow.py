@@ -307,9 +307,11 @@ def test_a_scene_is_one_config_file_and_its_file_plots_and_compares(tmp_path: Pa
     invoke("plot", out, "-o", tmp_path, "--animate")
     assert (tmp_path / "w-towed.png").stat().st_size > 0
     assert (tmp_path / "w-motion.gif").stat().st_size > 0
-    cmp = json.loads(invoke("compare", out, "--group", "nodes", "--kink", "0",
-                            "--json").stdout)
+    cmp = json.loads(invoke("compare", out, "--kink", "0", "--json").stdout)
     assert cmp["max_deviation"] > 0.1  # a wand is not the pseudosolution's tow
+    nodes = json.loads(invoke("compare", out, "--group", "nodes", "--kink", "0",
+                              "--json").stdout)
+    assert nodes["max_deviation"] == cmp["max_deviation"]  # the same chain, read either way
 
 
 def test_paths_and_shapes_read_from_hdf5_and_netcdf_as_from_csv(tmp_path: Path) -> None:

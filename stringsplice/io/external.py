@@ -2,8 +2,8 @@
 
 * HDF5 (any file h5py opens): datasets ``t`` (nt), ``s`` (ns), ``x``, ``y`` (nt, ns) and
   optionally ``sigma`` (nt, ns), at the root or in ``group``. A stringsplice simulate file
-  (``kind = "simulate"``) is read as its chain: ``nodes/x``, ``nodes/y`` on ``nodes/t``,
-  ``nodes/s``, and ``links/tension`` as sigma on ``links/s``.
+  (``kind = "simulate"``, or ``"tow"``) is read as its chain: ``nodes/x``, ``nodes/y`` on
+  ``nodes/t``, ``nodes/s``, and ``links/tension`` as sigma on ``links/s``.
 * CSV (a name ending in .csv): a header naming the columns ``t,s,x,y`` and optionally
   ``sigma`` (any order), one row per point (t, s) of a full grid, rows in any order.
 * Anything else ``xarray.open_dataset`` opens (netCDF3, zarr, ...) holding those names.
@@ -92,8 +92,9 @@ def _text_attr(attrs: Any, name: str) -> str | None:
 
 
 def _is_simulate(f: h5py.File) -> bool:
+    # a tow file (simulate --tow without --kink) is a simulate file's chain, alone
     return _text_attr(f.attrs, "format") == "stringsplice" and \
-        _text_attr(f.attrs, "kind") == "simulate"
+        _text_attr(f.attrs, "kind") in ("simulate", "tow")
 
 
 def _read_hdf5(p: Path, group: str | None) -> Motion:

@@ -8,7 +8,8 @@
 * group ``frames`` (dim t): ``x_free``, ``y_free``, ``ax_free``, ``ay_free``, ``x_tow``,
   ``y_tow``, ``min_tension``, ``kinetic``, ``potential``, ``work``, ``energy_residual``.
 
-``compare FILE --group nodes --kink K`` holds such a file against any kink.
+``compare FILE --kink K`` holds such a file against any kink (``io.external`` reads it as a
+simulate file's chain).
 """
 
 from __future__ import annotations
