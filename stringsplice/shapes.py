@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import DataError, ParameterError
+from .reprs import summary_repr
 
 FloatArray = NDArray[np.float64]
 
@@ -60,6 +61,8 @@ class Shape(Protocol):
 class SampledShape:
     """Samples of a shape (module docstring): s (M,) strictly increasing from 0 to L,
     x, y (M,), optional vx, vy (M,)."""
+
+    __repr__ = summary_repr
 
     s: FloatArray
     x: FloatArray

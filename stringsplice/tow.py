@@ -37,6 +37,7 @@ from .chain import Chain, StartModel, TowMotion
 from .errors import DataError, DomainError, ParameterError
 from .integrators import ChainRun, described, run_chain
 from .pseudosolution import Pseudosolution
+from .reprs import summary_repr
 from .shapes import Shape
 from .simulate import Simulation, compared, start_data
 
@@ -126,6 +127,8 @@ class PathTow:
     ``check_smooth`` measured (positions only; 0 otherwise).
     """
 
+    __repr__ = summary_repr
+
     t: FloatArray
     x: FloatArray
     y: FloatArray
@@ -206,6 +209,8 @@ class Towed:
     projection_energy : kinetic energy the start's projection removed.
     tow, shape : what towed the chain and what it started from, as text (e.g. a path).
     """
+
+    __repr__ = summary_repr
 
     run: ChainRun
     t0: float

@@ -224,6 +224,8 @@ def test_a_path_with_derivatives_is_interpolated_to_them() -> None:
         np.testing.assert_allclose(tow(v), [[math.sin(v), math.cos(v)],
                                             [math.cos(v), -math.sin(v)],
                                             [-math.sin(v), -math.cos(v)]], atol=1e-5)
+    big = repr(PathTow(np.linspace(0, 1, 10**4), np.zeros(10**4), np.zeros(10**4)))
+    assert len(big) < 600 and "shape=(10000,)" in big  # arrays summarised
     plain = PathTow(t, np.sin(t), np.cos(t))  # the not-a-knot spline: a within 1e-3
     np.testing.assert_allclose(plain(1.234)[2], [-math.sin(1.234), -math.cos(1.234)],
                                atol=1e-3)
