@@ -52,6 +52,16 @@ SUMMARY_TIMES = ("t0", "t1", "free_end_acceleration_from", "min_tension_t")
               help="Instants evenly spaced over [t0, t1] at which the chain and the "
                    "pseudosolution are recorded and compared.")
 @times_opt
+@click.option("--tow", default=None, metavar="PATH",
+              help="What moves the towed end s = L: pseudosolution (the default with --kink) "
+                   "or a path file, CSV t,x,y[,vx,vy,ax,ay] or those columns in HDF5/netCDF "
+                   "(docs/towing.md); --t0, --t1 default to its span without --kink.")
+@click.option("--shape", default=None, metavar="SHAPE",
+              help="The start, at rest unless the file gives vx,vy: a file s,x,y[,vx,vy] (s "
+                   "from the free end), or straight:THETA, hanging, hanging:K:A "
+                   "[default: the pseudosolution at t0, with --kink].")
+@click.option("--gravity", type=NUMBER, default=0.0, show_default=True,
+              help="g, pulling every node along -y (potential energy joins the balance).")
 @json_opt
 @output_opt
 @force_opt
@@ -61,9 +71,9 @@ SUMMARY_TIMES = ("t0", "t1", "free_end_acceleration_from", "min_tension_t")
 def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, mu: Numeral,
              mu_tilde: Numeral, length: Numeral, t0: Numeral | None, t1: Numeral | None,
              frames: int, times: tuple[float, ...] | None, n: int, refine: int | None,
-             integrator: str,
-             courant: Numeral, max_turn: Numeral, rtol: Numeral, atol: Numeral,
-             grading: Numeral, start: str, end_mass: str, as_json: bool,
+             integrator: str, courant: Numeral, max_turn: Numeral, rtol: Numeral, atol: Numeral,
+             grading: Numeral, start: str, end_mass: str, tow: str | None,
+             shape: str | None, gravity: Numeral, as_json: bool,
              output: str | None, force: bool) -> None:
     """Integrate the string itself, as a chain of --n rigid links, and compare its motion
     with the pseudosolution of KINK.
@@ -84,22 +94,17 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
       stringsplice simulate --kink 0 --times -0.8,-0.4,0,0.4,0.8 -o five.h5
       stringsplice simulate --kink 0.3 --n 100 --refine --json
       stringsplice plot kinked-sim.h5 -o figures --animate
+      stringsplice simulate --tow wand.csv --shape hanging --gravity 1 -o wand.h5
     """
     # One BLAS thread unless the user chose otherwise (numpy is not loaded yet when run as a
     # command): DOP853's stage products on (13, 2N) arrays gain nothing from threads and
     # ran 5x slower at N = 6400 with OpenBLAS threads competing for two busy cores.
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
-    if kink is None:
+    towing = tow not in (None, "pseudosolution") or shape is not None or gravity != 0
+    if kink is None and not towing:
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config).")
-    if model == "straight":
-        raise click.UsageError(
-            "--model straight: simulate tows a chain by a pseudosolution's bulk at s = L; "
-            "Appendix B's straight splice is not supported (its motion is singular at "
-            "t = 0, velocity ~ |t|^(-1/2), which a run across the window crosses)")
-    if given(ctx, "frames") and given(ctx, "times"):
-        raise click.UsageError(f"give {where(ctx, 'frames')} or {where(ctx, 'times')}, "
-                               "not both.")
+    _refuse_combinations(ctx, model)
     chain = {"n": n, "integrator": integrator, "courant": courant, "max_turn": max_turn,
              "rtol": rtol, "atol": atol, "grading": grading, "start": start,
              "end_mass": end_mass}
@@ -109,6 +114,8 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
     check_scales(ctx, {"mu": mu, "mu_tilde": mu_tilde, "length": length})
     opts = simulate_options(ctx, chain, frames)
     check_output(output, force)
+    if towing or kink is None:  # any path, shape or gravity (docs/towing.md)
+        return _towed(ctx, opts)
     ps, window, at = validate(ctx, kink, scene, (mu, mu_tilde, length), t0, t1, times)
     from stringsplice.simulate import simulate_model
 
@@ -118,6 +125,15 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
             sims.append(simulate_model(ps, **{**opts.kwargs(), "times": at, "n": links},
                                        t0=window[0], t1=window[1], progress=report))
     emit(sims, ps, as_json, output, force)
+
+
+def _towed(ctx: click.Context, opts: Any) -> None:
+    """``simulate --tow/--shape/--gravity`` (cli/tow.py), with this module's checks and the
+    chain's settings ``opts`` (a ``SimulateOptions``)."""
+    from .tow import run_towed
+
+    run_towed(ctx, opts, validate=validate, emit=emit, numerics=_numerics_refused,
+              progress=progress)
 
 
 @contextmanager
@@ -134,6 +150,18 @@ def _numerics_refused() -> Iterator[None]:
             raise click.ClickException(
                 f"the simulation failed numerically ({str(e) or type(e).__name__}): "
                 "parameters too extreme for float64") from None
+
+
+def _refuse_combinations(ctx: click.Context, model: str) -> None:
+    """Usage errors of simulate's own: Appendix B's model, --frames with --times."""
+    if model == "straight":
+        raise click.UsageError(
+            "--model straight: simulate tows a chain by a pseudosolution's bulk at s = L; "
+            "Appendix B's straight splice is not supported (its motion is singular at "
+            "t = 0, velocity ~ |t|^(-1/2), which a run across the window crosses)")
+    if given(ctx, "frames") and given(ctx, "times"):
+        raise click.UsageError(f"give {where(ctx, 'frames')} or {where(ctx, 'times')}, "
+                               "not both.")
 
 
 def validate(ctx: click.Context, kink: Numeral, scene: str,
@@ -172,22 +200,24 @@ def validate(ctx: click.Context, kink: Numeral, scene: str,
     return model, window, at
 
 
-def emit(sims: list[Any], model: Any, as_json: bool, output: str | None,
-         force: bool) -> None:
+def emit(sims: list[Any], model: Any, as_json: bool, output: str | None, force: bool,
+         scene: dict[str, Any] | None = None) -> None:
     """Write the file (with -o), print the summary (table or JSON), then the warnings:
-    the finest run's, with --refine each measure's uncertainty from all of ``sims``."""
+    the finest run's, with --refine each measure's uncertainty from all of ``sims``;
+    ``scene`` (a towed run's tow, shape and gravity) joins the JSON and the attributes."""
     from stringsplice.measures import of_simulation
 
     from .refine import file_attrs, measured
 
     sim = sims[-1]
-    values = summary(sim, model)
+    values = {**summary(sim, model), **(scene or {})}
     values.update(measured([of_simulation(model, s).values() for s in sims],
                            [s.n for s in sims]))
     if output is not None:
         from stringsplice.io.simulate import write_simulation
 
-        write_simulation(output, sim, model, attrs={"command_line": command_line(),
+        write_simulation(output, sim, model, attrs={**(scene or {}),
+                                                    "command_line": command_line(),
                                                     **file_attrs(values)}, force=force)
         values["output"] = output
     click.echo(dumps(values) if as_json else table(*_table_rows(values)))

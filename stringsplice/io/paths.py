@@ -1,0 +1,153 @@
+"""Reading a tow path (``t,x,y[,vx,vy,ax,ay]``) or a shape (``s,x,y[,vx,vy]``) from a file.
+
+The same three kinds of file ``compare`` reads (module ``external``), holding columns
+rather than a (t, s) grid:
+
+* CSV (a name ending in .csv): a header naming the columns (any order, more allowed), one
+  row per sample.
+* HDF5 (any file h5py opens): 1-D datasets of those names, at the root or in ``group``.
+* Anything else ``xarray.open_dataset`` opens (netCDF3, zarr, ...) holding those names.
+
+Only the layout is checked here (the columns exist and are real numbers, 1-D); ``tow.PathTow``
+and ``shapes.SampledShape`` check the values (too few, NaN, order, lengths). Before anything
+is read, as ``external`` reads a motion (module ``inputs``): the path must be a regular file
+(or a directory, for xarray's stores), not a FIFO or a device; a CSV may hold at most
+``external.CSV_MAX_BYTES``, a dataset declare at most ``external.MAX_VALUES`` values.
+"""
+
+from __future__ import annotations
+
+import csv
+import io
+import os
+from pathlib import Path
+from typing import Any
+
+import h5py
+import numpy as np
+
+from ..errors import DataError
+from ..shapes import SampledShape
+from ..tow import PathTow
+from .external import CSV_MAX_BYTES, MAX_VALUES
+from .inputs import check_input, read_bounded
+
+PATH_COLUMNS = (("t", "x", "y"), ("vx", "vy", "ax", "ay"))
+SHAPE_COLUMNS = (("s", "x", "y"), ("vx", "vy"))
+
+
+def read_columns(path: str | os.PathLike[str], required: tuple[str, ...],
+                 optional: tuple[str, ...], group: str | None = None) -> dict[str, np.ndarray]:
+    """The named 1-D columns of ``path`` (module docstring): every one of ``required``,
+    those of ``optional`` present. FileNotFoundError or DataError (one line)."""
+    p = Path(path)
+    if not p.exists():
+        raise FileNotFoundError(f"{str(p)!r} does not exist")
+    check_input(p, directory_ok=True)
+    want = f"need {','.join(required)}" + (f" and optionally {','.join(optional)}"
+                                           if optional else "")
+    names = (*required, *optional)
+    if p.suffix.lower() == ".csv":
+        if group is not None:
+            raise DataError(f"{p}: a group applies to HDF5 and xarray files, not CSV")
+        src: dict[str, Any] = _csv(p, required, want)
+    elif not p.is_dir() and h5py.is_hdf5(p):
+        try:
+            with h5py.File(p, "r") as f:
+                if group is not None and not isinstance(f.get(group), h5py.Group):
+                    raise DataError(f"{p}: no group {group!r}")
+                g = f if group is None else f[group]
+                src = {k: _column(g[k], k, p) for k in names if k in g}
+        except (OSError, RuntimeError) as e:
+            raise DataError(f"{p}: damaged HDF5 file ({str(e).splitlines()[0]})") from None
+    else:
+        src = _xarray(p, names, group)
+    out: dict[str, np.ndarray] = {}
+    for k in names:
+        if k not in src:
+            if k in required:
+                raise DataError(f"{p}: no column {k!r} ({want})")
+            continue
+        v = np.asarray(src[k], dtype=np.float64)
+        if v.ndim != 1:
+            raise DataError(f"{p}: column {k!r} must be 1-D, not of shape {v.shape}")
+        out[k] = v
+    return out
+
+
+def _column(ds: Any, name: str, p: Path) -> np.ndarray:
+    """A dataset (or xarray variable) as float64, its kind, type and declared size checked
+    before it is read (as ``external`` reads a motion)."""
+    if isinstance(ds, h5py.Group):
+        raise DataError(f"{p}: {name!r} is a group, not a dataset")
+    dtype = getattr(ds, "dtype", None)
+    if dtype is not None and dtype.kind == "c":
+        raise DataError(f"{p}: {name!r} holds complex values; give its real numbers")
+    if dtype is None or dtype.kind not in "fiu":
+        raise DataError(f"{p}: column {name!r} is not numeric")
+    size = int(np.prod(ds.shape, dtype=object))
+    if size > MAX_VALUES:
+        raise DataError(f"{p}: {name!r} declares {size:.3g} values, more than the "
+                        f"{MAX_VALUES:.3g} read")
+    return np.array(ds[()] if isinstance(ds, h5py.Dataset) else ds.values, dtype=np.float64)
+
+
+def _csv(p: Path, required: tuple[str, ...], want: str) -> dict[str, np.ndarray]:
+    try:
+        text = read_bounded(p, CSV_MAX_BYTES, "CSV file", follow=True).decode("utf-8")
+    except UnicodeDecodeError:
+        raise DataError(f"{p}: not a text (UTF-8) CSV file") from None
+    reader = csv.reader(io.StringIO(text, newline=""), strict=True)
+    try:
+        header = next(reader, None)
+        if header is None:
+            raise DataError(f"{p}: empty CSV file")
+        rows = [r for r in reader if r]
+    except csv.Error as e:  # a field over csv's limit, an unclosed quote
+        raise DataError(f"{p}: not a valid CSV file (line {reader.line_num}: {e})") from None
+    cols = [h.strip().lstrip("\ufeff") for h in header]
+    repeated = sorted({c for c in cols if cols.count(c) > 1})
+    if repeated:
+        raise DataError(f"{p}: CSV header {','.join(cols)!r} names {repeated[0]!r} more "
+                        "than once")
+    missing = [n for n in required if n not in cols]
+    if missing:
+        raise DataError(f"{p}: CSV header {','.join(cols)!r} lacks {', '.join(missing)} "
+                        f"({want})")
+    for i, r in enumerate(rows):
+        if len(r) != len(cols):
+            raise DataError(f"{p}: CSV row {i + 2} holds {len(r)} values, the header "
+                            f"{len(cols)}")
+    try:
+        table = np.array(rows, dtype=np.float64).reshape(len(rows), len(cols))
+    except ValueError:
+        raise DataError(f"{p}: every CSV row must hold {len(cols)} numbers") from None
+    return {n: table[:, i] for i, n in enumerate(cols)}
+
+
+def _xarray(p: Path, names: tuple[str, ...], group: str | None) -> dict[str, np.ndarray]:
+    try:
+        import xarray as xr
+    except ModuleNotFoundError:
+        raise DataError(f"{p}: not HDF5 or CSV (install xarray to read other formats)") from None
+    try:
+        ds = xr.open_dataset(p, group=group)
+    except Exception as e:  # xarray raises many kinds for a file no engine opens
+        raise DataError(f"{p}: neither HDF5, CSV nor a dataset xarray can open "
+                        f"({type(e).__name__})") from None
+    with ds:
+        return {k: _column(ds[k], k, p) for k in names if k in ds}
+
+
+def read_tow(path: str | os.PathLike[str], group: str | None = None) -> PathTow:
+    """The ``PathTow`` of a file's t, x, y [, vx, vy [, ax, ay]]; DataError if refused."""
+    c = read_columns(path, *PATH_COLUMNS, group=group)
+    return PathTow(c["t"], c["x"], c["y"], c.get("vx"), c.get("vy"), c.get("ax"),
+                   c.get("ay"), source=f"tow path {path}")
+
+
+def read_shape(path: str | os.PathLike[str], group: str | None = None) -> SampledShape:
+    """The ``SampledShape`` of a file's s, x, y [, vx, vy]; DataError if refused."""
+    c = read_columns(path, *SHAPE_COLUMNS, group=group)
+    return SampledShape(c["s"], c["x"], c["y"], c.get("vx"), c.get("vy"),
+                        source=f"shape {path}")
