@@ -116,7 +116,7 @@ class KinkFailure:
 
 
 #: Simulated columns that are never negative (maxima, medians of magnitudes).
-NON_NEGATIVE = ("deviation_at_zero", "max_deviation", "free_end_acceleration_error")
+NON_NEGATIVE = MEASURES  # deviations and the acceleration error: distances, never < 0
 
 
 def checked_row(row: Any, tasks: Sequence[KinkTask]) -> dict[str, Any] | None:
@@ -124,11 +124,12 @@ def checked_row(row: Any, tasks: Sequence[KinkTask]) -> dict[str, Any] | None:
     is one this sweep could have computed, else None (the kink is simulated again): exactly
     the keys index, kink, E and SIMULATED_COLUMNS; ``index`` an int in range; ``kink`` and
     ``E`` that task's kink and its E (eq. properr), exactly; every column a finite float,
-    >= 0 in NON_NEGATIVE, max_deviation >= deviation_at_zero. A row with NaN is refused
-    too, although a run can give one (the acceleration error with no frame between the
-    start-up transient and t = 0): that kink is only simulated again, and gives its NaN
-    again. A row of plausible numbers cannot be told from a computed one: this keeps out
-    damage, rows of another sweep and values no run gives (NaN, a negative least error).
+    >= 0 in NON_NEGATIVE, max_deviation >= deviation_at_zero and final_deviation. A row
+    with NaN is refused too, although a run can give one (the acceleration error with no
+    frame between the start-up transient and t = 0): that kink is only simulated again, and
+    gives its NaN again. A row of plausible numbers cannot be told from a computed one:
+    this keeps out damage, rows of another sweep and values no run gives (NaN, a negative
+    least error).
     With ``KinkTask.refine``, also its refined columns (``refined_columns``): each
     uncertainty finite and >= 0 (an order or Richardson estimate may be NaN)."""
     if not isinstance(row, dict):
@@ -153,8 +154,8 @@ def checked_row(row: Any, tasks: Sequence[KinkTask]) -> dict[str, Any] | None:
         v = row[n]
         if not math.isfinite(v) or (n in NON_NEGATIVE and v < 0):
             return None
-    if not row["max_deviation"] >= row["deviation_at_zero"]:
-        return None
+    if not row["max_deviation"] >= max(row["deviation_at_zero"], row["final_deviation"]):
+        return None  # the max over the frames, which hold t = 0 and the last one
     return dict(row)
 
 

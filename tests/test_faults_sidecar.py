@@ -87,7 +87,10 @@ def damaged(row: dict[str, Any]) -> list[bytes]:
                    ("free_end_acceleration_error", -0.0 - 1e-9), ("E", row["E"] * 0.5),
                    ("kink", row["kink"] + 1e-16), ("index", 3), ("index", -1),
                    ("index", True), ("min_tension", "0.1"), ("max_deviation", 0),
-                   ("relative_energy_residual", [1.0]), ("E", None)):
+                   ("relative_energy_residual", [1.0]), ("E", None),
+                   # final_deviation joined the columns with issue 19: below 0 and above
+                   # the max deviation (found by the hypothesis campaign after the merge)
+                   ("final_deviation", -1.0), ("final_deviation", row["max_deviation"] * 2)):
         out.append(encode({**row, k: bad}).encode())
     out.append(b'{"index": 0, "max_deviation": Infinity}')
     out.append(b"\xff\xfe not UTF-8")
