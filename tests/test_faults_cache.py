@@ -145,7 +145,8 @@ def test_only_trusted_directories(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("damage", [
-    "garbage index", "truncated data",
+    "garbage index",
+    pytest.param("truncated data", marks=pytest.mark.slow),  # each case compiles: 2.5 s
     pytest.param("truncated index", marks=pytest.mark.slow),
     pytest.param("empty data", marks=pytest.mark.slow)])
 def test_a_damaged_cache_is_rebuilt(tmp_path: Path, damage: str) -> None:
