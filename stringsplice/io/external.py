@@ -59,12 +59,17 @@ def read_motion(path: str | os.PathLike[str], group: str | None = None) -> Motio
 
 
 def _array(src: Any, name: str, where: str) -> np.ndarray:
-    """Dataset (or xarray variable) ``name`` of ``src`` as float64, its declared size and
-    type checked before it is read."""
+    """Dataset (or xarray variable) ``name`` of ``src`` as float64 (``dataset_values``)."""
     if name not in src:
         raise DataError(f"{where}: no dataset {name!r} (need t, s, x, y and optionally sigma)")
-    ds = src[name]
-    if isinstance(src, h5py.Group) and not isinstance(ds, h5py.Dataset):
+    return dataset_values(src[name], name, where)
+
+
+def dataset_values(ds: Any, name: str, where: str) -> np.ndarray:
+    """An HDF5 dataset or xarray variable as float64, its kind, type and declared size
+    checked before it is read: a group, complex or non-numeric values, or more than
+    MAX_VALUES values declared are a DataError naming ``where`` and ``name``."""
+    if isinstance(ds, h5py.Group):
         raise DataError(f"{where}: {name!r} is a group, not a dataset")
     dtype = getattr(ds, "dtype", None)
     if dtype is not None and dtype.kind == "c":
@@ -74,7 +79,7 @@ def _array(src: Any, name: str, where: str) -> np.ndarray:
     size = int(np.prod(ds.shape, dtype=object))
     if size > MAX_VALUES:
         raise DataError(f"{where}: {name!r} declares {size:.3g} values (shape "
-                        f"{tuple(ds.shape)}), more than the {MAX_VALUES:.3g} compare reads")
+                        f"{tuple(ds.shape)}), more than the {MAX_VALUES:.3g} read")
     try:
         return np.array(ds[()] if isinstance(ds, h5py.Dataset) else ds.values,
                         dtype=np.float64)
@@ -116,18 +121,22 @@ def _read_hdf5(p: Path, group: str | None) -> Motion:
         return Motion(t, s, x, y, sigma=sigma, source=str(p))
 
 
-def _read_xarray(p: Path, group: str | None) -> Motion:
+def open_xarray(p: Path, group: str | None) -> Any:
+    """The dataset xarray opens at ``p`` (and ``group``), or a DataError in one line."""
     try:
         import xarray as xr
     except ModuleNotFoundError:
         raise DataError(f"{p}: not HDF5 or CSV (install xarray to read other formats)") from None
     try:
-        ds = xr.open_dataset(p, group=group)
+        return xr.open_dataset(p, group=group)
     except Exception as e:  # xarray raises many kinds for a file no engine opens
         raise DataError(f"{p}: neither HDF5, CSV nor a dataset xarray can open "
                         f"({type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''})"
                         ) from None
-    with ds:
+
+
+def _read_xarray(p: Path, group: str | None) -> Motion:
+    with open_xarray(p, group) as ds:
         where = f"{p}:{group}" if group else str(p)
         _check_declared(ds, where)
         values = {k: _array(ds, k, where) for k in (*NAMES, "sigma") if k in ds or k in NAMES}
@@ -143,7 +152,7 @@ def _check_declared(ds: Any, where: str) -> None:
                             f"the {MAX_VALUES:.3g} compare reads")
 
 
-def _csv_rows(p: Path) -> tuple[list[str], list[list[str]]]:
+def csv_rows(p: Path) -> tuple[list[str], list[list[str]]]:
     """The CSV's header (stripped) and its non-empty rows, read whole but bounded."""
     try:
         text = read_bounded(p, CSV_MAX_BYTES, "CSV file", follow=True).decode("utf-8")
@@ -157,20 +166,25 @@ def _csv_rows(p: Path) -> tuple[list[str], list[list[str]]]:
         rows = [r for r in reader if r]
     except csv.Error as e:  # a field over csv's limit, an unclosed quote
         raise DataError(f"{p}: not a valid CSV file (line {reader.line_num}: {e})") from None
-    return [h.strip() for h in header], rows
+    return [h.strip().lstrip("\ufeff") for h in header], rows
 
 
-def read_csv(p: Path) -> Motion:
-    """A long CSV: header ``t,s,x,y[,sigma]``, one row per point of a full (t, s) grid."""
-    cols, rows = _csv_rows(p)
+def check_header(p: Path, cols: list[str], required: tuple[str, ...], want: str) -> None:
+    """A CSV header that names no column twice and every ``required`` one."""
     repeated = sorted({c for c in cols if cols.count(c) > 1})
     if repeated:
         raise DataError(f"{p}: CSV header {','.join(cols)!r} names {repeated[0]!r} more than "
                         "once")
-    missing = [n for n in NAMES if n not in cols]
+    missing = [n for n in required if n not in cols]
     if missing:
-        raise DataError(f"{p}: CSV header {','.join(cols)!r} lacks "
-                        f"{', '.join(missing)} (need t,s,x,y and optionally sigma)")
+        raise DataError(f"{p}: CSV header {','.join(cols)!r} lacks {', '.join(missing)} "
+                        f"({want})")
+
+
+def read_csv(p: Path) -> Motion:
+    """A long CSV: header ``t,s,x,y[,sigma]``, one row per point of a full (t, s) grid."""
+    cols, rows = csv_rows(p)
+    check_header(p, cols, NAMES, "need t,s,x,y and optionally sigma")
     try:
         table = np.array(rows, dtype=np.float64).reshape(len(rows), -1)
     except ValueError:

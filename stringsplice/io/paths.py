@@ -17,8 +17,6 @@ is read, as ``external`` reads a motion (module ``inputs``): the path must be a 
 
 from __future__ import annotations
 
-import csv
-import io
 import os
 from pathlib import Path
 from typing import Any
@@ -29,8 +27,8 @@ import numpy as np
 from ..errors import DataError
 from ..shapes import SampledShape
 from ..tow import PathTow
-from .external import CSV_MAX_BYTES, MAX_VALUES
-from .inputs import check_input, read_bounded
+from .external import check_header, csv_rows, dataset_values, open_xarray
+from .inputs import check_input
 
 PATH_COLUMNS = (("t", "x", "y"), ("vx", "vy", "ax", "ay"))
 SHAPE_COLUMNS = (("s", "x", "y"), ("vx", "vy"))
@@ -57,7 +55,7 @@ def read_columns(path: str | os.PathLike[str], required: tuple[str, ...],
                 if group is not None and not isinstance(f.get(group), h5py.Group):
                     raise DataError(f"{p}: no group {group!r}")
                 g = f if group is None else f[group]
-                src = {k: _column(g[k], k, p) for k in names if k in g}
+                src = {k: dataset_values(g[k], k, str(p)) for k in names if k in g}
         except (OSError, RuntimeError) as e:
             raise DataError(f"{p}: damaged HDF5 file ({str(e).splitlines()[0]})") from None
     else:
@@ -75,45 +73,9 @@ def read_columns(path: str | os.PathLike[str], required: tuple[str, ...],
     return out
 
 
-def _column(ds: Any, name: str, p: Path) -> np.ndarray:
-    """A dataset (or xarray variable) as float64, its kind, type and declared size checked
-    before it is read (as ``external`` reads a motion)."""
-    if isinstance(ds, h5py.Group):
-        raise DataError(f"{p}: {name!r} is a group, not a dataset")
-    dtype = getattr(ds, "dtype", None)
-    if dtype is not None and dtype.kind == "c":
-        raise DataError(f"{p}: {name!r} holds complex values; give its real numbers")
-    if dtype is None or dtype.kind not in "fiu":
-        raise DataError(f"{p}: column {name!r} is not numeric")
-    size = int(np.prod(ds.shape, dtype=object))
-    if size > MAX_VALUES:
-        raise DataError(f"{p}: {name!r} declares {size:.3g} values, more than the "
-                        f"{MAX_VALUES:.3g} read")
-    return np.array(ds[()] if isinstance(ds, h5py.Dataset) else ds.values, dtype=np.float64)
-
-
 def _csv(p: Path, required: tuple[str, ...], want: str) -> dict[str, np.ndarray]:
-    try:
-        text = read_bounded(p, CSV_MAX_BYTES, "CSV file", follow=True).decode("utf-8")
-    except UnicodeDecodeError:
-        raise DataError(f"{p}: not a text (UTF-8) CSV file") from None
-    reader = csv.reader(io.StringIO(text, newline=""), strict=True)
-    try:
-        header = next(reader, None)
-        if header is None:
-            raise DataError(f"{p}: empty CSV file")
-        rows = [r for r in reader if r]
-    except csv.Error as e:  # a field over csv's limit, an unclosed quote
-        raise DataError(f"{p}: not a valid CSV file (line {reader.line_num}: {e})") from None
-    cols = [h.strip().lstrip("\ufeff") for h in header]
-    repeated = sorted({c for c in cols if cols.count(c) > 1})
-    if repeated:
-        raise DataError(f"{p}: CSV header {','.join(cols)!r} names {repeated[0]!r} more "
-                        "than once")
-    missing = [n for n in required if n not in cols]
-    if missing:
-        raise DataError(f"{p}: CSV header {','.join(cols)!r} lacks {', '.join(missing)} "
-                        f"({want})")
+    cols, rows = csv_rows(p)
+    check_header(p, cols, required, want)
     for i, r in enumerate(rows):
         if len(r) != len(cols):
             raise DataError(f"{p}: CSV row {i + 2} holds {len(r)} values, the header "
@@ -126,17 +88,8 @@ def _csv(p: Path, required: tuple[str, ...], want: str) -> dict[str, np.ndarray]
 
 
 def _xarray(p: Path, names: tuple[str, ...], group: str | None) -> dict[str, np.ndarray]:
-    try:
-        import xarray as xr
-    except ModuleNotFoundError:
-        raise DataError(f"{p}: not HDF5 or CSV (install xarray to read other formats)") from None
-    try:
-        ds = xr.open_dataset(p, group=group)
-    except Exception as e:  # xarray raises many kinds for a file no engine opens
-        raise DataError(f"{p}: neither HDF5, CSV nor a dataset xarray can open "
-                        f"({type(e).__name__})") from None
-    with ds:
-        return {k: _column(ds[k], k, p) for k in names if k in ds}
+    with open_xarray(p, group) as ds:
+        return {k: dataset_values(ds[k], k, str(p)) for k in names if k in ds}
 
 
 def read_tow(path: str | os.PathLike[str], group: str | None = None) -> PathTow:
