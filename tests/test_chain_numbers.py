@@ -15,9 +15,14 @@ from cli_support import invoke, strict_json
 
 REFERENCE = json.loads((Path(__file__).parent / "reference" / "chain_before_issue18.json")
                        .read_text())
-#: Rounding only: the same arithmetic in the same order gives the same floats here; this
-#: leaves room for a last-bit difference in a reordered sum.
-RTOL = 1e-12
+#: Rounding only, as it grows over a run's 10^3 to 10^4 steps (and past the crack): the
+#: same commands on a baseline CPU (.ci/baseline-cpu: numpy's SSE4 paths, numba generic)
+#: differ by at most 1.3e-10 relative (kink 4/9, graded, final deviation); 1e-8 leaves a
+#: margin of 77 and still catches any change of the scheme (its errors are 1e-6 and more).
+RTOL = 1e-8
+#: Energy residuals, KE - KE(t0) - W, are differences of O(0.1) energies: their rounding is
+#: absolute, at most 6.9e-12 on the baseline CPU (the graded chain); 1e-10 leaves 15.
+ENERGY_ATOL = 1e-10
 #: Renamed by the change: ``nfev`` counted tridiagonal solves under both integrators.
 RENAMED = {"nfev": "nsolves"}
 #: Settings the old summary printed under rattle although rattle has none of them.
@@ -39,7 +44,8 @@ def _close(got: Any, want: Any, where: str) -> None:
         for i, (g, w) in enumerate(zip(got, want, strict=True)):
             _close(g, w, f"{where}[{i}]")
     elif isinstance(want, float) and not isinstance(want, bool):
-        assert math.isclose(got, want, rel_tol=RTOL, abs_tol=0.0), (where, got, want)
+        atol = ENERGY_ATOL if "energy_residual" in where else 0.0
+        assert math.isclose(got, want, rel_tol=RTOL, abs_tol=atol), (where, got, want)
     else:
         assert got == want, (where, got, want)
 
