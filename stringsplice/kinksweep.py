@@ -116,7 +116,8 @@ class KinkFailure:
 
 
 #: Simulated columns that are never negative (maxima, medians of magnitudes).
-NON_NEGATIVE = MEASURES  # deviations and the acceleration error: distances, never < 0
+#: (deviations and the acceleration error are distances; the energy residual a magnitude)
+NON_NEGATIVE = (*MEASURES, "relative_energy_residual")
 
 
 def checked_row(row: Any, tasks: Sequence[KinkTask]) -> dict[str, Any] | None:

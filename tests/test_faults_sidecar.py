@@ -90,7 +90,8 @@ def damaged(row: dict[str, Any]) -> list[bytes]:
                    ("relative_energy_residual", [1.0]), ("E", None),
                    # final_deviation joined the columns with issue 19: below 0 and above
                    # the max deviation (found by the hypothesis campaign after the merge)
-                   ("final_deviation", -1.0), ("final_deviation", row["max_deviation"] * 2)):
+                   ("final_deviation", -1.0), ("final_deviation", row["max_deviation"] * 2),
+                   ("relative_energy_residual", -1.0)):
         out.append(encode({**row, k: bad}).encode())
     out.append(b'{"index": 0, "max_deviation": Infinity}')
     out.append(b"\xff\xfe not UTF-8")
@@ -109,6 +110,17 @@ def test_damaged_rows_are_computed_again(tmp_path: Path, clean: dict[str, Any]) 
         d = tmp_path / str(i)
         d.mkdir()
         only_computed(d, clean, resume(d, clean["header"], [line]))
+
+
+def test_a_second_row_of_one_kink_is_not_believed(tmp_path: Path,
+                                                  clean: dict[str, Any]) -> None:
+    """A sweep writes each kink once: a planted copy of a finished kink with smaller errors
+    replaced the real row and was reported as the least (found by an outside check). Both
+    rows are dropped and the kink simulated again."""
+    real = clean["rows"][1]
+    fake = {**real, "deviation_at_zero": 0.01, "max_deviation": 0.02, "final_deviation": 0.015}
+    r = resume(tmp_path, clean["header"], [encode(real).encode(), encode(fake).encode()])
+    only_computed(tmp_path, clean, r)
 
 
 def test_a_planted_least_error_is_not_reported(tmp_path: Path, clean: dict[str, Any]) -> None:

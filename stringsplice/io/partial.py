@@ -168,11 +168,17 @@ class PartialSweep:
                 "grid, string or simulate options); rerun with the same options to resume, "
                 "or pass --force to start over")
         rows: dict[int, dict[str, Any]] = {}
+        seen: set[int] = set()
         for line in lines[1:-1]:  # the last piece is "" or a line a kill cut short
             row = _parse(line)
             kept = self.check(_decode(row)) if isinstance(row, dict) else None
-            if kept is not None:
-                rows[kept["index"]] = kept
+            if kept is None:
+                continue
+            if kept["index"] in seen:  # a sweep writes each kink once: a second row is
+                rows.pop(kept["index"], None)  # planted or damage; run that kink again
+                continue
+            seen.add(kept["index"])
+            rows[kept["index"]] = kept
         return rows
 
     def _rewrite(self) -> None:
