@@ -140,6 +140,9 @@ def load_toml(path: str) -> dict[str, Any]:
         raise click.UsageError(f"config {path}: {e.strerror}") from None
     except tomllib.TOMLDecodeError as e:
         raise click.UsageError(f"config {path}: not valid TOML: {e}") from None
+    except RecursionError:  # tomllib parses nested arrays and tables recursively
+        raise click.UsageError(f"config {path}: nested too deeply (arrays or tables within "
+                               "each other); a stringsplice config is flat") from None
     except UnicodeDecodeError as e:  # tomllib decodes the bytes itself, as UTF-8
         raise click.UsageError(
             f"config {path}: not UTF-8 text (byte 0x{e.object[e.start]:02x} at offset "

@@ -169,6 +169,16 @@ def test_config_strings_boms_and_signs(tmp_path: Path) -> None:
     assert r.exit_code == 2 and "key 'group' must be a string (in quotes), got 5" in r.stderr
 
 
+def test_a_deeply_nested_config_is_one_line(tmp_path: Path) -> None:
+    # tomllib recurses: a 1 KB file of nested arrays raised RecursionError (a traceback of
+    # about 3000 lines) in every command that reads --config (found by an outside check)
+    cfg = tmp_path / "deep.toml"
+    cfg.write_text("a = " + "[" * 500 + "]" * 500 + "\n")
+    r = invoke("solve", "--config", cfg, ok=False)
+    assert r.exit_code == 2 and "nested too deeply" in r.stderr, r.stderr
+    assert r.stderr.count("\n") == 1
+
+
 def test_messages_write_plain_numbers(tmp_path: Path) -> None:
     # numpy 2 writes its scalars as np.float64(0.2); the CLI tidied its own errors, but the
     # library's messages (and the lines not tidied) carried them
