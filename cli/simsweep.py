@@ -120,6 +120,10 @@ def _first_worker(pool: Any) -> None:
     check_interrupted()
 
 
+#: The protocols a distributed scheduler listens on (distributed.comm's registry).
+SCHEDULER_PROTOCOLS = ("tcp", "tls", "inproc", "ucx", "ws", "wss")
+
+
 def _check_address(address: str) -> None:
     """A usage error for a scheduler address dask cannot parse (before a Client is made: a
     half-made one hangs for 20 s at exit, closing itself)."""
@@ -132,7 +136,10 @@ def _check_address(address: str) -> None:
 
     try:
         scheme, location = parse_address(address)
-        if scheme in ("tcp", "tls"):
+        if scheme not in SCHEDULER_PROTOCOLS:
+            raise ValueError(f"unknown protocol {scheme!r}; dask's are "
+                             f"{', '.join(SCHEDULER_PROTOCOLS)}")
+        if scheme != "inproc":
             parse_host_port(location)
     except ValueError as e:
         raise click.BadParameter(f"{address!r} is not a scheduler address ({e}); write "

@@ -326,3 +326,14 @@ def test_a_malformed_scheduler_address_is_a_usage_error(tmp_path: Path) -> None:
     assert r.exit_code == 2 and "tcp://HOST:PORT" in r.stderr
     assert r.stderr.count("\n") == 1
     assert files_in(tmp_path) == []  # refused before any sidecar
+
+
+@pytest.mark.parametrize("address", ["notaproto://x:1", "ws://[::1"])
+def test_an_unknown_protocol_or_a_bad_host_is_a_usage_error(tmp_path: Path,
+                                                             address: str) -> None:
+    # they were exit 1, "it answers, but not as a Dask scheduler (ValueError)"
+    pytest.importorskip("distributed")
+    r = invoke("sweep", *GRID, *SIM, "--scheduler", address, "-o", tmp_path / "o.h5",
+               ok=False)
+    assert r.exit_code == 2 and "is not a scheduler address" in r.stderr, r.stderr
+    assert r.stderr.count("\n") == 1 and files_in(tmp_path) == []
