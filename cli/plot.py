@@ -116,6 +116,7 @@ def plot(ctx: click.Context, files: tuple[str, ...], outdir: str, fmt: str,
     else:
         contents = [read(f) for f in files]
     figures = render(contents, composed, animate, numbered)
+    directory = output_dir(directory)  # made only now: a failed input leaves no empty DIR
     targets = plan(directory, contents, figures, fmt, animate, movie, only, force)
     gif_dpi = dpi if typed(ctx, "dpi") else 100  # an animation's frames are large at 150
     emit(contents, figures, targets, fmt, dpi, gif_dpi, fps, force)
@@ -162,6 +163,13 @@ def _validate(ctx: click.Context, files: tuple[str, ...], composed: tuple[str, .
         if not ffmpeg_available():
             raise click.UsageError("--movie mp4 needs ffmpeg (matplotlib's FFMpegWriter "
                                    "found none on PATH); --movie gif needs nothing.")
+    if Path(outdir).exists() or Path(outdir).is_symlink():
+        return output_dir(outdir)  # checked now; a missing one is made once the inputs drew
+    return Path(outdir)
+
+
+def output_dir(outdir: str | Path) -> Path:
+    """The output directory, made if missing (``mkdir -p``) and checked."""
     from stringsplice.io.atomic import OutputPathError, check_output_dir
 
     try:

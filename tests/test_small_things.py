@@ -105,3 +105,15 @@ def test_docs_install_the_dask_extra_from_a_checkout() -> None:
             if "pip install 'stringsplice[dask]'" in line:
                 assert "'.[dask]'" in line or "index" in line, (doc.name, line)
     assert "pip install '.[dask]'" in (ROOT / "docs" / "cli.md").read_text()
+
+
+def test_a_failed_plot_leaves_no_empty_directory(tmp_path: Path) -> None:
+    # plot -o DIR makes DIR, but only once its inputs are read and drawn (an outside check
+    # found an empty DIR left by a FIFO or damaged input)
+    import os
+
+    fifo = tmp_path / "fifo.h5"
+    os.mkfifo(fifo)
+    r = invoke("plot", fifo, "-o", tmp_path / "figs", ok=False)
+    assert r.exit_code != 0 and r.stderr.count("\n") == 1, r.stderr
+    assert not (tmp_path / "figs").exists()
