@@ -106,5 +106,7 @@ def test_ctrl_c_while_the_workers_start(tmp_path: Path, after: float) -> None:
     code, err = interrupt_worker_start_up(tmp_path, after)
     assert "Traceback" not in err and "Exception" not in err, err
     assert code in (0, 1), err
-    if code == 1:
-        assert [ln for ln in err.splitlines() if ln.strip()] == ["Aborted!"], err
+    if code == 1:  # progress lines of the kinks finished before the interrupt, then Aborted!
+        lines = [ln for ln in err.splitlines() if ln.strip()]
+        assert lines[-1:] == ["Aborted!"], err
+        assert all(ln.startswith("sweep: ") for ln in lines[:-1]), err

@@ -39,7 +39,7 @@ def sweep_figure(c: Contents) -> Figure:
     near = closeup_mask(k, kmin)
     # a close-up of the whole grid (a narrow sweep) would repeat (a): then (b) is the
     # slope dE/dkink instead, whose zero is the minimum the root finder locates
-    whole = bool(near.all()) and k.size >= 3
+    whole = bool(near.all()) and k.size >= 3 and bool(np.all(np.diff(k) > 0))
     closeup = ("dE", (k, np.gradient(E, k))) if whole else ("E-closeup", (k[near], E[near]))
     series = {"E": (k, E), closeup[0]: closeup[1], "c": (k, g["c"]), "d2": (k, g["d2"])}
     with style():
