@@ -59,9 +59,34 @@ def _interrupt(signum: int) -> BaseException:
     return SystemExit(128 + signum)
 
 
+#: Seconds after which a signal that came during an import is delivered again.
+IMPORT_RETRY = 0.02
+
+
+def _importing(frame: FrameType | None) -> bool:
+    """Whether ``frame`` runs inside an import (a module being initialized)."""
+    while frame is not None:
+        if frame.f_code.co_filename.startswith("<frozen importlib._bootstrap"):
+            return True
+        frame = frame.f_back
+    return False
+
+
 def on_signal(signum: int, frame: FrameType | None) -> None:
     """Signal handler: remember the signal; unless inside :func:`deferred`, also unwind
-    as Ctrl-C does (so temporary files are removed on the way out)."""
+    as Ctrl-C does (so temporary files are removed on the way out).
+
+    Not inside an import: an extension module whose initialization an exception cuts
+    short fails with another error (h5py's "ImportError: Failed to import
+    'zlib.decompress' ... CYTHON_COMPRESS_STRINGS", a traceback, in 1 of about 70 random
+    Ctrl-C). There the signal is sent again IMPORT_RETRY s later, until it lands outside."""
+    if _DEFER[0] == 0 and not _RECEIVED and _importing(frame):
+        import threading
+
+        retry = threading.Timer(IMPORT_RETRY, os.kill, (os.getpid(), signum))
+        retry.daemon = True
+        retry.start()
+        return
     _RECEIVED.append(signum)
     if _DEFER[0] == 0 and len(_RECEIVED) == 1:  # a second one: the first is unwinding
         raise _interrupt(signum)
