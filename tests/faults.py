@@ -7,6 +7,7 @@ run them by hand with ``python tests/faults.py race 30 20`` or
 
 from __future__ import annotations
 
+import contextlib
 import os
 import random
 import signal
@@ -101,7 +102,8 @@ def signal_run(directory: Path, delay: float, sig: int = signal.SIGINT,
     p = subprocess.Popen([executable(), "sweep", "--num", str(num), "-o", "sw.h5",
                           "--force"], cwd=directory, stdout=subprocess.DEVNULL,
                          stderr=subprocess.PIPE, text=True)
-    time.sleep(delay)
+    with contextlib.suppress(subprocess.TimeoutExpired):
+        p.wait(timeout=delay)  # a run over before the delay: nothing left to interrupt
     for _ in range(repeat):
         if p.poll() is not None:
             break

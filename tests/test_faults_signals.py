@@ -39,8 +39,8 @@ def old_or_whole(path: Path, num: int) -> None:
 
 def test_random_time_interrupts(tmp_path: Path) -> None:
     rng = random.Random(1)
-    for _ in range(2):  # 300 in the slow stage
-        run = signal_run(tmp_path, rng.uniform(0.3, 1.5), num=2_000_000)
+    for _ in range(2):  # 200 in the slow stage
+        run = signal_run(tmp_path, rng.uniform(0.1, 0.4), num=2_000_000)  # a 0.3-0.5 s run
         check(run)
         if run.code != 0:
             old_or_whole(tmp_path / "sw.h5", 2_000_000)
@@ -56,8 +56,8 @@ def test_repeated_signals(tmp_path: Path, sig: int) -> None:
 @pytest.mark.slow
 def test_random_time_interrupts_long(tmp_path: Path) -> None:
     rng = random.Random(2)
-    for _ in range(300):
-        check(signal_run(tmp_path, rng.uniform(0.0, 2.5)))
+    for _ in range(200):  # over the 5-million-kink sweep's 0.8 s (a later signal finds it gone)
+        check(signal_run(tmp_path, rng.uniform(0.0, 1.0)))
 
 
 def _forkserver_of(pgid: int) -> bool:
@@ -105,6 +105,9 @@ def test_ctrl_c_while_the_workers_start(tmp_path: Path, after: float) -> None:
     or a worker forked after the sweep had gone a FileNotFoundError one (4 runs in 10)."""
     code, err = interrupt_worker_start_up(tmp_path, after)
     assert "Traceback" not in err and "Exception" not in err, err
+    if code == -signal.SIGINT:  # the run had ended: Python was finalizing, its handlers gone
+        assert "sweep: 8/8 kinks" in err and "Aborted!" not in err, err
+        return
     assert code in (0, 1), err
     if code == 1:  # progress lines of the kinks finished before the interrupt, then Aborted!
         lines = [ln for ln in err.splitlines() if ln.strip()]
