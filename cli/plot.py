@@ -165,7 +165,20 @@ def _validate(ctx: click.Context, files: tuple[str, ...], composed: tuple[str, .
                                    "found none on PATH); --movie gif needs nothing.")
     if Path(outdir).exists() or Path(outdir).is_symlink():
         return output_dir(outdir)  # checked now; a missing one is made once the inputs drew
+    _check_makeable(Path(outdir))
     return Path(outdir)
+
+
+def _check_makeable(path: Path) -> None:
+    """A usage error now, before any input is read, for a missing output directory that
+    cannot be made: one whose nearest existing ancestor is not a directory."""
+    parent = path.parent
+    while not (parent.exists() or parent.is_symlink()) and parent != parent.parent:
+        parent = parent.parent
+    if not parent.is_dir():
+        raise click.BadParameter(f"output directory {str(path)!r} cannot be made: "
+                                 f"{str(parent)!r} is not a directory",
+                                 param_hint="'-o' / '--output'")
 
 
 def output_dir(outdir: str | Path) -> Path:

@@ -176,8 +176,9 @@ def hostile_rows(draw: st.DrawFn, rows: list[dict[str, Any]]) -> bytes:
             if how == "negative" and key in ("min_tension", "relative_energy_residual"):
                 v = math.inf  # a negative tension or residual is plausible: not damage
             row[key] = v
-            if how == "tiny" and key not in ("kink", "E", "index"):
-                row["kink"] = row.get("kink", 0.0) + 1e-9  # a value no run gave, placed
+            if how == "tiny" and key not in ("kink", "E", "index") and \
+                    type(row.get("kink")) is float:  # (not one made a list or dropped above)
+                row["kink"] += 1e-9  # a value no run gave, placed at a kink no task has
     text = json.dumps({k: None if isinstance(v, float) and math.isnan(v) else v
                        for k, v in row.items()})
     return text.encode()
