@@ -78,7 +78,8 @@ def clean_env(tmp_path: Path) -> dict[str, str]:
 
 
 @needs_root
-@pytest.mark.parametrize("setting", ["NUMBA_CACHE_DIR", "XDG_CACHE_HOME"])
+@pytest.mark.parametrize("setting", ["NUMBA_CACHE_DIR",
+                                     pytest.param("XDG_CACHE_HOME", marks=pytest.mark.slow)])
 def test_a_cache_another_user_owns_is_not_loaded(tmp_path: Path, setting: str) -> None:
     marker = tmp_path / "ran"
     env = clean_env(tmp_path)
@@ -169,7 +170,8 @@ def test_a_damaged_cache_is_rebuilt(tmp_path: Path, damage: str) -> None:
         assert nbi.read_bytes() == data
 
 
-@pytest.mark.parametrize("value", ["0", "abc", pytest.param("-1", marks=pytest.mark.slow)])
+@pytest.mark.parametrize("value", ["0", pytest.param("abc", marks=pytest.mark.slow),
+                                   pytest.param("-1", marks=pytest.mark.slow)])
 def test_a_bad_numba_thread_count_does_not_stop_simulate(tmp_path: Path, value: str,
                                                          monkeypatch: pytest.MonkeyPatch
                                                          ) -> None:

@@ -101,12 +101,15 @@ def damaged(row: dict[str, Any]) -> list[bytes]:
     return out
 
 
-def test_damaged_rows_are_computed_again(tmp_path: Path, clean: dict[str, Any]) -> None:
+@pytest.mark.parametrize("every", [3, pytest.param(1, marks=pytest.mark.slow)])
+def test_damaged_rows_are_computed_again(tmp_path: Path, clean: dict[str, Any],
+                                         every: int) -> None:
     """Each damaged row is dropped (no traceback) and its kink simulated again: on 0586305 a
     row without index raised KeyError, non-UTF-8 UnicodeDecodeError, deep JSON
-    RecursionError, and a NaN or a fake least error went into the file."""
+    RecursionError, and a NaN or a fake least error went into the file. The default suite
+    runs every third case (a sweep each), the slow stage all of them."""
     row = clean["rows"][1]
-    for i, line in enumerate(damaged(row)):
+    for i, line in enumerate(damaged(row)[::every]):
         d = tmp_path / str(i)
         d.mkdir()
         only_computed(d, clean, resume(d, clean["header"], [line]))
