@@ -359,11 +359,15 @@ def atomic_path(path: str | os.PathLike[str], force: bool = False,
     """
     target = check_output_path(path, force)
     remove_stale_temporaries(target.parent)
+    quiet_interrupts()  # an interrupt between making the file and the try below: only noted
     try:
         tmp = _create_temp(target, suffix)
     except OSError as e:
+        loud_interrupts()
         raise OutputWriteError(target, e) from e
     try:
+        loud_interrupts()
+        check_interrupted()  # one noted meanwhile is raised here, where tmp is removed
         yield tmp
         with deferred():
             _commit(tmp, target, force)
