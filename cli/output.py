@@ -1,4 +1,5 @@
-"""What the commands print: numbers as text, strict JSON, and the name/value/units table.
+"""What the commands print: numbers as text, strict JSON, the name/value/units table, and the
+energy balance's warning.
 
 The one place numpy and mpmath scalars become JSON or text (STYLE.md: ``sort_keys=True``,
 numpy scalars converted in one place). Light: numpy and mpmath are never imported here,
@@ -113,3 +114,23 @@ def columns(rows: Iterable[Iterable[str]], width: int) -> Iterator[str]:
     """Rows of text right-aligned in columns ``width`` wide (sweep's table)."""
     for row in rows:
         yield "  ".join(f"{v:>{width}}" for v in row)
+
+
+#: Above this max |KE - KE(t0) - W| over the energy exchanged (or a jump of that much
+#: between two frames), the integration, not the model, is in doubt.
+ENERGY_WARN = 1e-3
+
+
+def energy_line(balance: Any) -> str | None:
+    """The energy warning, or None: the balance off by more than ENERGY_WARN of the energy
+    the run exchanged (``integrators.EnergyBalance``), or jumping by that much between two
+    frames (a crack, a compression, an integrator in trouble), naming when."""
+    rel, jump = balance.relative, balance.relative_jump
+    if rel <= ENERGY_WARN and jump <= ENERGY_WARN:
+        return None
+    return (f"the chain's energy balance is off by {rel:.3g} of the energy it exchanged "
+            f"({balance.scale:.3g}: the largest of |tow work|, |KE - KE(t0)|, |PE - PE(t0)|),"
+            f" {jump:.3g} of it between the frames at t = {balance.jump_t0:.6g} and "
+            f"{balance.jump_t1:.6g}: the integration is not accurate there (use more links, "
+            "or --integrator dop853 and tighten --rtol and --atol)")
+

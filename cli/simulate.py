@@ -24,12 +24,13 @@ from .options import (
     string_opts,
     times_opt,
 )
-from .output import command_line, dumps, table
+from .output import command_line, dumps, energy_line, table
 from .refine import refine_levels
 from .types import NUMBER, Numeral
 
 #: Times in the summary, shown also as t / T_half (the one convention for time).
-SUMMARY_TIMES = ("t0", "t1", "free_end_acceleration_from", "min_tension_t")
+SUMMARY_TIMES = ("t0", "t1", "free_end_acceleration_from", "min_tension_t",
+                 "max_energy_jump_t0", "max_energy_jump_t1")
 
 
 @click.command(short_help="Simulate the real string (a chain) and compare it with the "
@@ -237,8 +238,6 @@ def summary(sim: Any, model: Any) -> dict[str, Any]:
 
 #: Above this E the pseudosolution's end piece is off by more than its own acceleration.
 E_WARN = 1.0
-#: Above this max |KE - KE(t0) - W| / max KE the integration, not the model, is in doubt.
-ENERGY_WARN = 1e-3
 
 
 def warning_lines(sims: list[Any]) -> list[str]:
@@ -252,11 +251,9 @@ def warning_lines(sims: list[Any]) -> list[str]:
                      "approximation to compare the chain with")
     if any(s.compression for s in sims):
         lines.append(compression_line(sims))
-    rel = sim.relative_energy_residual
-    if not rel <= ENERGY_WARN:
-        lines.append(f"the chain's energy balance is off by {rel:.3g} of its largest kinetic "
-                     "energy: the integration is not accurate (use more links, or "
-                     "--integrator dop853 and tighten --rtol and --atol)")
+    line = energy_line(sim.energy_balance)
+    if line:
+        lines.append(line)
     return lines
 
 

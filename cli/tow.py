@@ -16,7 +16,7 @@ from typing import Any
 import click
 
 from .config import config_relative, given, where
-from .output import command_line, dumps, format_value, table
+from .output import command_line, dumps, energy_line, format_value, table
 
 #: --tow's default with --kink: the pseudosolution's own towed end.
 PSEUDO = "pseudosolution"
@@ -176,5 +176,8 @@ def _emit(towed: Any, as_json: bool, output: str | None, force: bool) -> None:
         click.echo(f"warning: compression (min tension {r.min_tension:.3g} at "
                    f"t = {r.min_tension_time:.4g}, s = {r.min_tension_s:.4g}): the string "
                    "model breaks down there", err=True)
+    line = energy_line(towed.energy_balance)
+    if line:
+        click.echo(f"warning: {line}", err=True)
     if output is not None:
         click.echo(f"wrote {output}", err=True)

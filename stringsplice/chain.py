@@ -86,6 +86,7 @@ from scipy.linalg.lapack import dptsv
 
 from .errors import ParameterError, StringspliceError, plain
 from .params import positive
+from .reprs import summary_repr
 
 FloatArray = NDArray[np.float64]
 EndMass = Literal["half", "full"]
@@ -166,6 +167,42 @@ def graded_nodes(n: int, length: float, grading: float) -> FloatArray:
     s = np.where(u <= ug, sg * (u / ug) ** 2, sg * (1.0 + 2.0 * (u - ug) / ug))
     s[-1] = length
     return np.asarray(s, dtype=np.float64)
+
+
+@dataclass(frozen=True)
+class ChainStart:
+    """A chain's state at t0 made from a continuum motion's node data (``Chain.start``).
+
+    Attributes
+    ----------
+    theta, omega : link angles and rates (N,): the integrators' initial state.
+    vx, vy : the node velocities a run starts from (N+1,), rebuilt from the towed end's.
+    kinetic_before : sum_j m_j |u_j|^2 / 2 over all N+1 nodes, u the given velocities (the
+        towed node at its given u_N, the shape's own).
+    kinetic_after : the same of (vx, vy), the towed node at the tow's velocity: KE(t0) of
+        the run's energy balance.
+    dissipated : sum_j m_j |u_j - v_j|^2 / 2, u_N the tow's (``Chain.project``'s third
+        value): for "mass", the energy the impulsive tensions dissipate (Carnot).
+    """
+
+    __repr__ = summary_repr
+
+    theta: FloatArray
+    omega: FloatArray
+    vx: FloatArray
+    vy: FloatArray
+    kinetic_before: float
+    kinetic_after: float
+    dissipated: float
+
+    @property
+    def energy(self) -> float:
+        """kinetic_after - kinetic_before: the energy the start's impulse gave the chain
+        (> 0, e.g. a chain at rest jerked by its tow) or took (< 0), over all N+1 nodes.
+        For "mass" it is m_N (|v_N|^2 - |u_N|^2) / 2 (the towed node set to the tow's
+        velocity) plus the work of the towed end's impulse, J_{N-1} e_{N-1} . v_N, less
+        the dissipated energy (docs/simulation.md, "The start")."""
+        return self.kinetic_after - self.kinetic_before
 
 
 @dataclass(frozen=True)
@@ -273,34 +310,52 @@ class Chain:
 
     def project(
         self, x: ArrayLike, y: ArrayLike, vx: ArrayLike, vy: ArrayLike,
-        start: StartModel = "mass",
+        start: StartModel = "mass", v_end: ArrayLike | None = None,
     ) -> tuple[FloatArray, FloatArray, float]:
-        """The chain state (theta, omega), each (N,), for node positions and velocities
-        (N+1,) of a continuum motion, and the kinetic energy distance it removes.
+        """``(theta, omega, removed)`` of ``Chain.start`` (which see): the chain state (N,)
+        each, and sum_j m_j |u_j - v_j|^2 / 2, the kinetic energy distance between the
+        given velocities (u_N replaced by ``v_end`` if given) and the chain's: for "mass"
+        the energy the inelastic impulse dissipates (Carnot); zero for a motion that keeps
+        every chord's length."""
+        st = self.start(x, y, vx, vy, start, v_end)
+        return st.theta, st.omega, st.dissipated
+
+    def start(
+        self, x: ArrayLike, y: ArrayLike, vx: ArrayLike, vy: ArrayLike,
+        start: StartModel = "mass", v_end: ArrayLike | None = None,
+    ) -> ChainStart:
+        """The chain's start (``ChainStart``) for node positions and velocities (N+1,) of
+        a continuum motion, the towed end then moving at ``v_end`` (2,) (default: u_N, its
+        given velocity): a run towed from t0 passes the tow's velocity at t0 here.
 
         theta_k is the angle of the chord x_{k+1} - x_k (unwrapped along the chain).
-        ``start="mass"`` (default) projects the velocities u_j onto the chain's constraints
-        e_k . (v_{k+1} - v_k) = 0 in the mass metric, keeping the towed end's: v minimizes
-        sum_j m_j |v_j - u_j|^2, i.e.
+        ``start="mass"`` (default) is the impulse of least kinetic energy (Kelvin's theorem
+        for an impulsive start): v minimizes sum_j m_j |v_j - u_j|^2 subject to
+        e_k . (v_{k+1} - v_k) = 0 for every link and v_N = v_end, i.e., with u_N := v_end,
 
             v_j = u_j + (J_j e_j - J_{j-1} e_{j-1}) / m_j,   A J = (e_k . (u_{k+1} - u_k))_k,
 
-        with A the tension matrix: the velocity the nodes keep if the links turned rigid at
-        once, through impulsive tensions J (docs/simulation.md derives why this is the
-        physical answer). ``start="links"`` instead keeps each link's normal relative
-        velocity, omega_k = n_k . (u_{k+1} - u_k) / h_k, and drops its stretching rate, the
-        velocities then rebuilt from the towed end. The third value is
-        sum_j m_j |u_j - v_j|^2 / 2: for "mass" the energy the inelastic impulse dissipates
-        (Carnot); zero for a motion that keeps every chord's length.
+        A the tension matrix, J the impulsive tensions (docs/simulation.md derives why this
+        is the physical answer): a straight chain at rest jerked across itself moves only
+        at its towed node, jerked along itself it moves as one. ``start="links"`` instead
+        keeps each link's normal relative velocity, omega_k = n_k . (u_{k+1} - u_k) / h_k,
+        and drops its stretching rate. Either way the node velocities are then rebuilt from
+        the towed end (``velocities``), as a run starts from them.
         """
         if start not in STARTS:
             raise ParameterError(f"start must be one of {STARTS}, got {start!r}")
-        arrs = [np.asarray(a, dtype=np.float64) for a in (x, y, vx, vy)]
+        arrs = [np.array(a, dtype=np.float64) for a in (x, y, vx, vy)]  # copies: u_N is set
         if any(a.shape != (self.n + 1,) for a in arrs):
             raise ParameterError(f"node arrays must have shape ({self.n + 1},)")
         if not all(np.all(np.isfinite(a)) for a in arrs):
             raise ParameterError("node positions and velocities must be finite")
         x, y, ux, uy = arrs
+        before = float(self.kinetic_energy(ux, uy))
+        if v_end is not None:
+            end = np.asarray(v_end, dtype=np.float64).reshape(-1)
+            if end.shape != (2,) or not np.all(np.isfinite(end)):
+                raise ParameterError("the towed end's velocity must be 2 finite numbers")
+            ux[-1], uy[-1] = end
         dx, dy = np.diff(x), np.diff(y)
         if np.any(np.hypot(dx, dy) <= 0):
             raise ParameterError("two neighbouring nodes coincide: the link angle is undefined")
@@ -314,7 +369,9 @@ class Chain:
             vx_, vy_ = self._mass_projection(theta, c, s, ux, uy)
             omega = (-s * np.diff(vx_) + c * np.diff(vy_)) / hk
         removed = 0.5 * float(np.sum(self.node_mass * ((ux - vx_) ** 2 + (uy - vy_) ** 2)))
-        return theta, omega, removed
+        rx, ry = self.velocities(theta, omega, np.array([ux[-1], uy[-1]]))
+        return ChainStart(theta, omega, rx, ry, before, float(self.kinetic_energy(rx, ry)),
+                          removed)
 
     def _mass_projection(self, theta: FloatArray, c: FloatArray, s: FloatArray,
                          ux: FloatArray, uy: FloatArray) -> tuple[FloatArray, FloatArray]:

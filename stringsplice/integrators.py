@@ -54,6 +54,7 @@ Progress = Callable[[float], None] | None
 
 #: RATTLE refuses a run whose first step would need more steps than this for the window.
 MAX_RATTLE_STEPS = 10**8
+EPS = float(np.finfo(np.float64).eps)
 #: DOP853's default tolerances.
 DEFAULT_RTOL = 1e-8
 DEFAULT_ATOL = 1e-8
@@ -63,7 +64,9 @@ DEFAULT_ATOL = 1e-8
 class RunStats:
     """What an integrator reports besides the states: the least tension (value, time, s),
     the free end's greatest speed (speed, t, x, y), the tridiagonal solves (DOP853: one per
-    right-hand side; RATTLE: its Newton and projection solves), accepted steps, seconds."""
+    right-hand side; RATTLE: its Newton and projection solves), accepted steps, seconds,
+    and the rounding of the tensions it took the least from (RATTLE's multipliers,
+    ``rattle.Geometry.tension_rounding``; 0 for tensions from the tension solve)."""
 
     min_tension: tuple[float, float, float]
     tip_max: tuple[float, float, float, float]
@@ -71,6 +74,7 @@ class RunStats:
     nsteps: int
     wall_time: float
     cpu_time: float
+    tension_rounding: float = 0.0
 
 
 class Integrator(Protocol):
@@ -158,7 +162,7 @@ class Rattle:
         v, tm, i = res.min_tension
         low = (v, tm, float(chain.s_link[i]))
         return states, RunStats(low, res.tip_max, res.nsolves, res.nsteps, res.wall_time,
-                                res.cpu_time)
+                                res.cpu_time, res.tension_rounding)
 
 
 def _rattle_state(chain: Chain, theta0: FloatArray, omega0: FloatArray,
@@ -367,7 +371,8 @@ class ChainRun:
     kinetic : kinetic energy (nt,); work : work done by the tow since t[0] (nt,);
     potential : gravity's potential energy g sum_j m_j y_j (nt,; zeros without gravity).
     min_tension, min_tension_time, min_tension_s : the least tension over every accepted
-        step and frame, and where it occurred (compression if negative).
+        step (RATTLE: those whose multipliers are not rounding) and frame, and where it
+        occurred (``compression`` if below minus ``tension_rounding``).
     nsolves, nsteps : tridiagonal solves in the steps (DOP853: one per right-hand side),
         and accepted steps.
     wall_time : seconds spent integrating.
@@ -375,6 +380,8 @@ class ChainRun:
     cpu_time : the process's CPU seconds spent integrating (robust to other jobs' load).
     tip_max_speed, tip_max_time, tip_max_x, tip_max_y : the free end's greatest speed over
         every accepted step and frame, when and where (the whip's crack).
+    tension_rounding : what the tensions are known to (``tension_rounding``): a least
+        tension above minus this is rounding, not compression.
     """
 
     __repr__ = summary_repr  # arrays summarised, as numpy prints them
@@ -403,6 +410,13 @@ class ChainRun:
     tip_max_x: float = math.nan
     tip_max_y: float = math.nan
     potential: FloatArray | None = None
+    tension_rounding: float = 0.0
+
+    @property
+    def compression(self) -> bool:
+        """True if some link's tension fell below minus its rounding: compressed, where
+        the string model breaks down (a least tension within the rounding is none)."""
+        return self.min_tension < -self.tension_rounding
 
     @property
     def energy_residual(self) -> FloatArray:
@@ -411,14 +425,15 @@ class ChainRun:
         return self.kinetic - self.kinetic[0] + (pe - pe[0]) - self.work
 
     @property
+    def energy_balance(self) -> EnergyBalance:
+        """The energy balance in a few numbers (``EnergyBalance``)."""
+        return energy_balance(self)
+
+    @property
     def relative_energy_residual(self) -> float:
-        """max |KE(t) - KE(t0) - W(t)| / max KE over the frames: the energy balance as a
-        fraction of the chain's kinetic energy (0 for a chain that never moves)."""
-        res = float(np.max(np.abs(self.energy_residual)))
-        scale = float(np.max(self.kinetic))
-        if res == 0.0:
-            return 0.0
-        return res / scale if scale > 0 else math.inf
+        """max_t |KE - KE(t0) + PE - PE(t0) - W| over the energy the run exchanged
+        (``EnergyBalance.relative``: 0 for a chain that never moves)."""
+        return self.energy_balance.relative
 
     @property
     def free_end_acceleration(self) -> FloatArray:
@@ -430,6 +445,84 @@ class ChainRun:
     def link_lengths(self) -> FloatArray:
         """|x_{k+1} - x_k| at every frame (nt, N): h to rounding."""
         return np.hypot(np.diff(self.x, axis=-1), np.diff(self.y, axis=-1))
+
+
+#: The energies' rounding (``EnergyBalance.rounding``) in units of (N+1) eps times the
+#: largest magnitude summed: KE and PE are sums of N+1 terms (positions and velocities
+#: rebuilt from the towed end, each N terms long), W a running sum.
+ENERGY_ROUNDING = 16
+#: The tensions' rounding at the frames, in units of (N+1) eps times their scale
+#: (``frame_tension_rounding``): a tridiagonal solve of N rows of that size.
+TENSION_ROUNDING = 8
+
+
+@dataclass(frozen=True)
+class EnergyBalance:
+    """The balance r(t) = KE - KE(t0) + PE - PE(t0) - W at the frames, in a few numbers.
+
+    residual : max_t |r|. exchanged : max over the frames of |W|, |KE - KE(t0)| and
+    |PE - PE(t0)|, the energy the run moved (a start's kinetic energy is not in it: a chain
+    set moving by its start and coasting exchanges nothing). rounding : ENERGY_ROUNDING
+    (N+1) eps max_t (KE + |W| + g sum_j m_j (|y_j| + L)), what the energies are known to.
+    jump, jump_t0, jump_t1 : the largest |r(t_{i+1}) - r(t_i)| between two frames, and
+    those frames (0, t0, t0 for one frame): where the balance broke, if it did.
+    """
+
+    residual: float
+    exchanged: float
+    rounding: float
+    jump: float
+    jump_t0: float
+    jump_t1: float
+
+    @property
+    def scale(self) -> float:
+        """max(exchanged, rounding): the energy the residual is measured against."""
+        return max(self.exchanged, self.rounding)
+
+    @property
+    def relative(self) -> float:
+        """residual / scale (0 if the residual is 0): the balance's relative figure."""
+        return 0.0 if self.residual == 0.0 else self.residual / self.scale
+
+    @property
+    def relative_jump(self) -> float:
+        """jump / scale (0 if the jump is 0)."""
+        return 0.0 if self.jump == 0.0 else self.jump / self.scale
+
+
+def energy_balance(run: ChainRun) -> EnergyBalance:
+    """``EnergyBalance`` of a run's frames."""
+    chain = run.chain
+    r = run.energy_residual
+    pe = np.zeros_like(run.kinetic) if run.potential is None else run.potential
+    exchanged = float(max(np.max(np.abs(run.work)), np.max(np.abs(run.kinetic - run.kinetic[0])),
+                          np.max(np.abs(pe - pe[0]))))
+    heights = chain.potential_energy(np.abs(run.y) + chain.length)
+    size = float(np.max(run.kinetic + np.abs(run.work) + heights))
+    rounding = ENERGY_ROUNDING * (chain.n + 1) * EPS * size
+    if r.size > 1:
+        d = np.abs(np.diff(r))
+        i = int(np.argmax(d))
+        jump, t0, t1 = float(d[i]), float(run.t[i]), float(run.t[i + 1])
+    else:
+        jump, t0, t1 = 0.0, float(run.t[0]), float(run.t[0])
+    return EnergyBalance(float(np.max(np.abs(r))), exchanged, rounding, jump, t0, t1)
+
+
+def frame_tension_rounding(chain: Chain, tow: TowMotion, tows: FloatArray,
+                           tension: FloatArray, vx: FloatArray, vy: FloatArray) -> float:
+    """What the frames' tensions (the tension solve's) are known to: TENSION_ROUNDING (N+1)
+    eps times their scale, the largest over the frames of the largest |T_k| and of
+    M (|a_N| + g) + 2 KE / L (M the chain's mass), plus M a_r, a_r the tow's acceleration's
+    own rounding if the tow says it (``acceleration_rounding``, e.g. ``tow.PathTow``'s):
+    a slack chain's tensions are made of the rounding of those terms."""
+    mass = float(np.sum(chain.node_mass))
+    a_r = float(getattr(tow, "acceleration_rounding", 0.0))
+    acc = np.hypot(tows[:, 2, 0], tows[:, 2, 1]) + chain.gravity
+    motion = 2.0 * chain.kinetic_energy(vx, vy) / chain.length
+    scale = max(float(np.max(np.abs(tension))), float(np.max(mass * acc + motion)))
+    return TENSION_ROUNDING * (chain.n + 1) * EPS * scale + mass * a_r
 
 
 def _check_state(chain: Chain, theta0: ArrayLike, omega0: ArrayLike, t0: float, t1: float,
@@ -509,4 +602,6 @@ def _chain_run(chain: Chain, tow: TowMotion, frames: FloatArray, states: FloatAr
         integrator=integrator, cpu_time=stats.cpu_time, tip_max_speed=stats.tip_max[0],
         tip_max_time=stats.tip_max[1], tip_max_x=stats.tip_max[2], tip_max_y=stats.tip_max[3],
         potential=chain.potential_energy(y),
+        tension_rounding=max(stats.tension_rounding,
+                             frame_tension_rounding(chain, tow, tows, tension, vx, vy)),
     )

@@ -68,6 +68,14 @@ EPS = kernel.EPS
 #: (CONSTRAINT_TOL h_k + 8 eps M) / 2, M = L + the towed end's largest coordinate, a bound on
 #: every node's (the rounding of a difference of positions of that size).
 CONSTRAINT_TOL = 1e3 * EPS
+#: A step's position-stage tensions count toward the least tension only if their rounding
+#: (``Geometry.tension_rounding``) is below this fraction of the largest of them. On CFL
+#: steps that rounding is about 2 (1e3 + 8 M/h) eps / courant^2 of the largest tension
+#: (1e-12 at N = 100, 1e-10 at N = 6400); on steps far shorter than the chain needs (a
+#: window of 8e-12 tau, frames closer than a CFL step) it is larger than the tensions
+#: themselves, and those steps end on (or halfway to) a frame, where ``ChainRun``'s
+#: tensions come from the tension solve instead, exact at any step.
+TENSION_NOISE = 1e-6
 #: Newton iterations allowed per step before the step is halved ...
 MAX_NEWTON = 10
 #: ... at most this many times.
@@ -111,6 +119,8 @@ class Geometry:
     packed: FloatArray = field(init=False, repr=False)
     #: the tridiagonal bands' mass factors (4, N), ``rattle_step.mass_factors``
     bands: FloatArray = field(init=False, repr=False)
+    #: ``tension_rounding``'s constants
+    _rounding: tuple[float, float, float] = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
         hk = np.asarray(self.hk, dtype=np.float64)
@@ -130,6 +140,20 @@ class Geometry:
         bands = kernel.mass_factors(im)
         bands.setflags(write=False)
         object.__setattr__(self, "bands", bands)
+        # tension_rounding's terms: max_k CONSTRAINT_TOL h_k / im_pair_k, max_k 1/im_pair_k, L
+        object.__setattr__(self, "_rounding", (float(np.max(CONSTRAINT_TOL * hk / im_pair)),
+                                               float(np.max(1.0 / im_pair)),
+                                               float(np.sum(hk))))
+
+    def tension_rounding(self, dt: float, tow_extent: float) -> float:
+        """What the position stage's tensions are known to, at a step dt with the towed end
+        within ``tow_extent`` of the origin (either coordinate): Newton stops once every
+        |r_k| = ||D_k|^2 - h_k^2| <= CONSTRAINT_TOL h_k^2 + 8 eps M h_k, M = L + tow_extent,
+        and with T_k = 2 h_k w_k / dt^2 and dr_k/dw_k = -2 h_k^2 (1/m_k + 1/m_{k+1}) that
+        residual is a tension of |r_k| / (h_k (1/m_k + 1/m_{k+1}) dt^2)."""
+        a, b, length = self._rounding
+        scale = 8.0 * EPS * (length + tow_extent)
+        return (a + b * scale) / (dt * dt)
 
     @property
     def n(self) -> int:
@@ -219,8 +243,10 @@ def cfl_step(geo: Geometry, st: State, courant: float, max_turn: float) -> float
 class RattleResult:
     """Node states at the frames, (nt, N+1) each; the free link's angle, followed through
     every step (nt,); the tow's work since t0 (nt,); the least tension seen at any step
-    (value, time, link index); the free end's greatest speed at any step (speed, t, x, y);
-    steps, tridiagonal solves, wall and CPU seconds."""
+    (value, time, link index) whose tensions are not rounding (TENSION_NOISE) and the
+    largest rounding of those steps' tensions (``Geometry.tension_rounding``); the free
+    end's greatest speed at any step (speed, t, x, y); steps, tridiagonal solves, wall and
+    CPU seconds."""
 
     __repr__ = summary_repr  # arrays summarised, as numpy prints them
 
@@ -236,6 +262,7 @@ class RattleResult:
     nsolves: int
     wall_time: float
     cpu_time: float
+    tension_rounding: float = 0.0
 
 
 def _next_time(t: float, dt: float, frame: float) -> float:
@@ -257,15 +284,20 @@ class _Record:
         self.low = (float(np.min(st.nu)), t0, int(np.argmin(st.nu)))
         z0, v0 = complex(st.z[0]), complex(st.v[0])
         self.tip = (abs(v0), t0, z0.real, z0.imag)
+        self.rounding = 0.0
 
     def frame(self, k: int, st: State, work: float, angle: float) -> None:
         self.z[k], self.v[k], self.work[k], self.angle[k] = st.z, st.v, work, angle
 
-    def extremes(self, out: FloatArray, st: State, t_old: float, t: float) -> None:
-        """The step's least position-stage tension (acting at q^n, time t_old) and the
-        free end's speed at its end, against the running extremes."""
-        if out[kernel.LAM_MIN] < self.low[0]:
-            self.low = (float(out[kernel.LAM_MIN]), t_old, int(out[kernel.LAM_ARGMIN]))
+    def extremes(self, out: FloatArray, st: State, t_old: float, t: float,
+                 rounding: float) -> None:
+        """The step's least position-stage tension (acting at q^n, time t_old), unless its
+        ``rounding`` (``Geometry.tension_rounding``) is more than TENSION_NOISE of its
+        largest, and the free end's speed at its end, against the running extremes."""
+        if rounding <= TENSION_NOISE * out[kernel.LAM_MAX]:
+            self.rounding = max(self.rounding, rounding)
+            if out[kernel.LAM_MIN] < self.low[0]:
+                self.low = (float(out[kernel.LAM_MIN]), t_old, int(out[kernel.LAM_ARGMIN]))
         if out[kernel.TIP_SPEED] > self.tip[0]:
             z0 = complex(st.z[0])
             self.tip = (float(out[kernel.TIP_SPEED]), t, z0.real, z0.imag)
@@ -316,11 +348,12 @@ def integrate(geo: Geometry, tow: Callable[[float], FloatArray], st: State,
         nsteps += 1
         nsolves += solves
         st, new = new, st
-        rec.extremes(out, st, t, t_new)
+        extent = max(abs(float(tw_new[0, 0])), abs(float(tw_new[0, 1])))
+        rec.extremes(out, st, t, t_new, geo.tension_rounding(t_new - t, extent))
         dt_next = _limits(geo, out[kernel.WAVE], out[kernel.RATE2], courant, max_turn)
         t, tw = t_new, tw_new
         if progress is not None:
             progress(t)
     return RattleResult(rec.z.real.copy(), rec.angle, rec.z.imag.copy(), rec.v.real.copy(),
                         rec.v.imag.copy(), rec.work, rec.low, rec.tip, nsteps, nsolves,
-                        time.perf_counter() - start, time.process_time() - cpu)
+                        time.perf_counter() - start, time.process_time() - cpu, rec.rounding)

@@ -192,9 +192,10 @@ HK, H2, INV_H, INV_MASS, TOL_H2, PROJ_DIAG, INV_H2, INV_TURN2 = range(8)
 BAND_A, BAND_B, BAND_C, RHS, SOL, CF, RF = range(7)
 #: what ``step`` writes to ``out``: the largest T_k / h_k^2 and |v_{k+1} - v_k|^2 /
 #: max(h_k, hbar/4)^2 (the next step's limits), the least position-stage tension and its
-#: link, link 0's turn, the tow's power at the step's two ends, the free node's speed
-WAVE, RATE2, LAM_MIN, LAM_ARGMIN, TURN0, POWER_OLD, POWER_NEW, TIP_SPEED = range(8)
-OUT_SIZE = 8
+#: link, link 0's turn, the tow's power at the step's two ends, the free node's speed, the
+#: largest |T_k| of the position stage (against which ``rattle`` weighs its rounding)
+WAVE, RATE2, LAM_MIN, LAM_ARGMIN, TURN0, POWER_OLD, POWER_NEW, TIP_SPEED, LAM_MAX = range(9)
+OUT_SIZE = 9
 
 
 def mass_factors(inv_mass):
@@ -377,11 +378,11 @@ def _velocities(z, q, dt, v_tow, G, X, D, u, K, im2, gravity):
 @compiled
 def _summary(dt, v_tow_old, v_tow, G, C, u, w, K, out):
     """Impulses to tensions in place (w -> T of the position stage, K -> of the velocity
-    stage), and ``out`` (the module's WAVE ... TIP_SPEED)."""
+    stage), and ``out`` (the module's WAVE ... LAM_MAX)."""
     n = w.size
     to_lam = 2.0 / (dt * dt)
     to_nu = 2.0 / dt
-    wave = rate2 = 0.0
+    wave = rate2 = lmax = 0.0
     lmin = math.inf
     imin = 0
     total = 0.0  # NaN-aware: max() and < pass a NaN by
@@ -398,6 +399,7 @@ def _summary(dt, v_tow_old, v_tow, G, C, u, w, K, out):
         if lk < lmin:
             lmin = lk
             imin = k
+        lmax = max(lmax, abs(lk))
     d, D = C[0], C[1]
     out[WAVE] = wave
     out[RATE2] = rate2
@@ -410,6 +412,7 @@ def _summary(dt, v_tow_old, v_tow, G, C, u, w, K, out):
     out[POWER_OLD] = w[n - 1] * ih * (e_old.real * v_tow_old.real + e_old.imag * v_tow_old.imag)
     out[POWER_NEW] = K[n - 1] * ih * (e_new.real * v_tow.real + e_new.imag * v_tow.imag)
     out[TIP_SPEED] = abs(u[0])
+    out[LAM_MAX] = lmax
     return math.isfinite(total + wave + rate2)
 
 

@@ -36,6 +36,7 @@ from .errors import DomainError, ParameterError, plain
 from .integrators import (
     DEFAULT_INTEGRATOR,
     ChainRun,
+    EnergyBalance,
     Integrator,
     as_integrator,
     described,
@@ -250,8 +251,9 @@ class Simulation:
     splice_point : s_m at each frame (nt,).
     pseudo_kinetic, pseudo_work : the continuum pseudosolution's kinetic energy and the work
         its towed end's tension does on it since t0 (nt,); equal changes mean it balances.
-    projection_energy : kinetic energy the projection of the initial velocity onto the
-        chain's constraints removed (``Chain.project``).
+    projection_energy : the kinetic energy the start's impulse gave (> 0) or took (< 0):
+        KE(t0) - the pseudosolution's KE at the nodes, over all N+1 nodes
+        (``ChainStart.energy``).
     start : how the start was made consistent with rigid links ("mass" or "links").
     """
 
@@ -333,8 +335,9 @@ class Simulation:
 
     @property
     def compression(self) -> bool:
-        """True if some link was ever compressed: the string model breaks down there."""
-        return self.run.min_tension < 0
+        """True if some link was ever compressed, beyond the tensions' rounding
+        (``ChainRun.compression``): the string model breaks down there."""
+        return self.run.compression
 
     @property
     def energy_residual(self) -> FloatArray:
@@ -342,8 +345,14 @@ class Simulation:
         return self.run.energy_residual
 
     @property
+    def energy_balance(self) -> EnergyBalance:
+        """The chain's balance in a few numbers (``integrators.EnergyBalance``)."""
+        return self.run.energy_balance
+
+    @property
     def relative_energy_residual(self) -> float:
-        """The chain's max |KE - KE(t0) - W| / max KE (``ChainRun.relative_energy_residual``)."""
+        """The chain's max |KE - KE(t0) - W| over the energy it exchanged
+        (``ChainRun.relative_energy_residual``)."""
         return self.run.relative_energy_residual
 
     @property
@@ -367,6 +376,7 @@ def run_summary(sim: Simulation, model: Pseudosolution) -> dict[str, Any]:
 
     r = sim.run
     m = of_simulation(model, sim)
+    b = r.energy_balance
     return {
         "kink": sim.kink, "E": sim.E, "half_window": float(model.half_window), "n": sim.n,
         "t0": sim.t0, "t1": sim.t1, **described(r.integrator), "nsteps": r.nsteps,
@@ -376,9 +386,11 @@ def run_summary(sim: Simulation, model: Pseudosolution) -> dict[str, Any]:
         "max_free_end_distance": float(np.max(sim.free_end_distance)),
         "free_end_acceleration_error_t0": float(sim.free_end_acceleration_error[0]),
         "min_tension": r.min_tension, "min_tension_t": r.min_tension_time,
-        "min_tension_s": r.min_tension_s, "compression": bool(sim.compression),
-        "max_energy_residual": float(np.max(np.abs(sim.energy_residual))),
-        "max_relative_energy_residual": sim.relative_energy_residual,
+        "min_tension_s": r.min_tension_s, "tension_rounding": r.tension_rounding,
+        "compression": bool(sim.compression),
+        "max_energy_residual": b.residual, "energy_scale": b.scale,
+        "max_relative_energy_residual": b.relative, "max_energy_jump": b.jump,
+        "max_energy_jump_t0": b.jump_t0, "max_energy_jump_t1": b.jump_t1,
         "max_pseudo_energy_residual": float(np.max(np.abs(sim.pseudo_energy_residual))),
         "max_relative_pseudo_energy_residual": sim.pseudo_relative_energy_residual,
         "projection_energy": sim.projection_energy,
@@ -457,13 +469,13 @@ def simulate_model(
     times = _recorded(t0, t1, frames, times)
 
     f0 = start_data(model, chain.s, t0)
-    theta0, omega0, removed = chain.project(f0["x"], f0["y"], f0["vx"], f0["vy"], start)
-    run = run_chain(chain, tow, theta0, omega0, t0, t1, t_eval=times, integrator=integrator,
-                    progress=progress)
-    return _compare(model, run, times, removed, start)
+    st = chain.start(f0["x"], f0["y"], f0["vx"], f0["vy"], start, tow(t0)[1])
+    run = run_chain(chain, tow, st.theta, st.omega, t0, t1, t_eval=times,
+                    integrator=integrator, progress=progress)
+    return _compare(model, run, times, st.energy, start)
 
 
-def _compare(model: Pseudosolution, run: ChainRun, times: FloatArray, removed: float,
+def _compare(model: Pseudosolution, run: ChainRun, times: FloatArray, energy: float,
              start: str) -> Simulation:
     """The Simulation: the chain's run beside the pseudosolution at the same material
     points (the chain's nodes s_j and link midpoints) and frames."""
@@ -478,7 +490,7 @@ def _compare(model: Pseudosolution, run: ChainRun, times: FloatArray, removed: f
         pseudo_x=ps["x"], pseudo_y=ps["y"], pseudo_vx=ps["vx"], pseudo_vy=ps["vy"],
         pseudo_sigma=sig, pseudo_free_end_acceleration=np.stack([acc["ax"], acc["ay"]], -1),
         splice_point=model.splice_point(times), pseudo_kinetic=ke,
-        pseudo_work=_cumulative_work(model, times), projection_energy=removed, start=start,
+        pseudo_work=_cumulative_work(model, times), projection_energy=energy, start=start,
     )
 
 
@@ -522,8 +534,8 @@ def simulate(
     return simulate_model(Pseudosolution.from_kink(kink, params, scene), **options.kwargs())
 
 
-def compared(model: Pseudosolution, run: ChainRun, times: FloatArray, removed: float,
+def compared(model: Pseudosolution, run: ChainRun, times: FloatArray, energy: float,
              start: str) -> Simulation:
     """The Simulation of a chain ``run`` (from any tow and start) beside ``model``'s
     pseudosolution on the same nodes and frames (module ``tow``)."""
-    return _compare(model, run, times, removed, start)
+    return _compare(model, run, times, energy, start)

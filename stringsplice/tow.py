@@ -17,7 +17,10 @@ optionally with the velocities (vx_i, vy_i) and accelerations (ax_i, ay_i):
 A path too rough for its sampling is refused (``check_smooth``): the acceleration of the
 spline on every other sample is compared with the full spline's at the samples left out;
 where the two differ by more than ROUGHNESS_TOL of the path's largest acceleration, the
-spline's acceleration is an artefact of the sampling, not the path's.
+spline's acceleration is an artefact of the sampling, not the path's. Given derivatives
+must be those of the samples (``check_derivatives``): each interval's mean velocity from
+the positions against the given velocities' (and the same for given accelerations), to
+DERIVATIVE_TOL.
 
 :class:`Towed` is a chain run from any tow and start (module ``shapes``), with no
 pseudosolution beside it; ``towed_run`` makes one.
@@ -33,9 +36,9 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .chain import Chain, StartModel, TowMotion
+from .chain import Chain, StartModel, TowMotion, tow_array
 from .errors import DataError, DomainError, ParameterError
-from .integrators import ChainRun, described, run_chain
+from .integrators import ChainRun, EnergyBalance, described, run_chain
 from .pseudosolution import Pseudosolution
 from .reprs import summary_repr
 from .shapes import Shape
@@ -51,6 +54,14 @@ MIN_POINTS = 8
 ROUGHNESS_TOL = 0.05
 #: The window may reach past the path's samples by this much of its span (rounding).
 WINDOW_SLACK = 1e-12
+#: Given velocities (accelerations) may miss the positions' (velocities') mean over a
+#: sample interval by this fraction of the largest: the trapezoid rule they are compared by
+#: is off by (w dt)^2 / 12 for a circle at angular frequency w (9.1% at 6 samples a turn,
+#: 3.3% at 10), with the given accelerations' correction by (w dt)^4 / 720.
+DERIVATIVE_TOL = 0.1
+#: The spline's acceleration is known to this many eps times the rounding of what it is made
+#: of (``PathTow.acceleration_rounding``): positions over dt^2, velocities over dt.
+ACCELERATION_ROUNDING = 16
 COLUMNS = ("t", "x", "y")
 DERIVATIVES = ("vx", "vy", "ax", "ay")
 
@@ -117,14 +128,59 @@ def check_smooth(t: FloatArray, xy: FloatArray, where: str = "the path") -> floa
     return worst
 
 
+def _mismatch(t: FloatArray, f: FloatArray, df: FloatArray, d2f: FloatArray | None
+              ) -> tuple[float, int]:
+    """max_i |(f_{i+1} - f_i)/dt_i - mean_i(df)| over the largest of |df| and those means,
+    and its interval i; mean_i(df) is the trapezoid (df_i + df_{i+1})/2, with
+    dt_i (d2f_i - d2f_{i+1})/12 added when d2f is given (the cubic Hermite's mean). f, df,
+    d2f: (M, 2)."""
+    dt = np.diff(t)[:, None]
+    with np.errstate(over="ignore", invalid="ignore"):  # an overflow is a mismatch (inf)
+        slope = np.diff(f, axis=0) / dt
+        mean = 0.5 * (df[1:] + df[:-1])
+        if d2f is not None:
+            mean = mean + dt * (d2f[:-1] - d2f[1:]) / 12.0
+        d = np.hypot(*(slope - mean).T)
+    scale = max(float(np.max(np.hypot(*df.T))), float(np.max(np.hypot(*slope.T))))
+    if scale == 0.0:
+        return 0.0, 0
+    i = int(np.argmax(d))
+    return float(d[i]) / scale, i
+
+
+def check_derivatives(t: FloatArray, cols: dict[str, FloatArray], where: str = "the path"
+                      ) -> float:
+    """The given velocities against the positions, and the given accelerations against the
+    velocities (``_mismatch``, the larger of the two); DataError above DERIVATIVE_TOL."""
+    xy = np.stack([cols["x"], cols["y"]], axis=-1)
+    v = np.stack([cols["vx"], cols["vy"]], axis=-1)
+    a = np.stack([cols["ax"], cols["ay"]], axis=-1) if "ax" in cols else None
+    worst = 0.0
+    for names, f, df, d2f in (("vx, vy", xy, v, a), ("ax, ay", v, a, None)):
+        if df is None:
+            continue
+        m, i = _mismatch(t, f, df, d2f)
+        if not m <= DERIVATIVE_TOL:
+            raise DataError(
+                f"{where}: {names} are not the derivatives of the samples: between t = "
+                f"{t[i]:.6g} and {t[i + 1]:.6g} their mean misses the samples' by "
+                f"{100 * m:.3g}% of the largest (at most {100 * DERIVATIVE_TOL:g}%)")
+        worst = max(worst, m)
+    return worst
+
+
 @dataclass(frozen=True)
 class PathTow:
     """The towed end following a sampled path (module docstring): calling it at t in
     [t[0], t[-1]] returns a (3, 2) array (position, velocity, acceleration).
 
     ``t`` (M,) strictly increasing, ``x``, ``y`` (M,), and optionally ``vx``, ``vy`` and
-    then ``ax``, ``ay`` (M,), all finite; M >= MIN_POINTS. ``roughness`` is what
-    ``check_smooth`` measured (positions only; 0 otherwise).
+    then ``ax``, ``ay`` (M,), all finite and the derivatives those of the samples
+    (``check_derivatives``); M >= MIN_POINTS. ``roughness`` is what ``check_smooth``
+    measured (positions only; 0 otherwise). ``acceleration_rounding`` is what the
+    acceleration is known to: ACCELERATION_ROUNDING eps times max |x|, |y| over dt_min^2
+    (positions only), max |v| over dt_min (with velocities), plus max |a| (with
+    accelerations); the chain's tensions are known to that times its mass at best.
     """
 
     __repr__ = summary_repr
@@ -138,6 +194,7 @@ class PathTow:
     ay: FloatArray | None = None
     source: str = "the path"
     roughness: float = field(init=False)
+    acceleration_rounding: float = field(init=False)
     _breaks: list[float] = field(init=False, repr=False, compare=False)
     _coef: FloatArray = field(init=False, repr=False, compare=False)
 
@@ -159,6 +216,7 @@ class PathTow:
             vel = pos.derivative()  # type: ignore[attr-defined]
         else:
             object.__setattr__(self, "roughness", 0.0)
+            check_derivatives(t, cols, self.source)
             v = np.stack([cols["vx"], cols["vy"]], axis=-1)
             pos = _hermite(t, xy, v)
             vel = (_hermite(t, v, np.stack([cols["ax"], cols["ay"]], axis=-1))
@@ -170,6 +228,7 @@ class PathTow:
             coef[4 - c.shape[0]:, :, row] = c
         object.__setattr__(self, "_breaks", [float(v) for v in t])
         object.__setattr__(self, "_coef", coef)
+        object.__setattr__(self, "acceleration_rounding", _acceleration_rounding(t, cols))
 
     @property
     def window(self) -> tuple[float, float]:
@@ -198,6 +257,19 @@ class PathTow:
         return np.asarray(((c[0] * d + c[1]) * d + c[2]) * d + c[3])
 
 
+def _acceleration_rounding(t: FloatArray, cols: dict[str, FloatArray]) -> float:
+    """``PathTow.acceleration_rounding`` of checked samples."""
+    eps = float(np.finfo(np.float64).eps)
+    dt = float(np.min(np.diff(t)))
+    if "vx" not in cols:
+        pos = max(float(np.max(np.abs(cols["x"]))), float(np.max(np.abs(cols["y"]))))
+        return ACCELERATION_ROUNDING * eps * pos / dt / dt
+    size = float(np.max(np.hypot(cols["vx"], cols["vy"]))) / dt
+    if "ax" in cols:
+        size += float(np.max(np.hypot(cols["ax"], cols["ay"])))
+    return ACCELERATION_ROUNDING * eps * size
+
+
 @dataclass(frozen=True)
 class Towed:
     """A chain run from any tow and start, with no pseudosolution beside it.
@@ -205,8 +277,9 @@ class Towed:
     Attributes
     ----------
     run : the chain's motion (``ChainRun``; its chain carries mu, L, the grading, gravity).
-    t0, t1 : the simulated window. start : "mass" or "links" (``Chain.project``).
-    projection_energy : kinetic energy the start's projection removed.
+    t0, t1 : the simulated window. start : "mass" or "links" (``Chain.start``).
+    projection_energy : the kinetic energy the start's impulse gave (> 0) or took (< 0):
+        KE(t0) - the shape's own KE, over all N+1 nodes (``ChainStart.energy``).
     tow, shape : what towed the chain and what it started from, as text (e.g. a path).
     """
 
@@ -234,28 +307,37 @@ class Towed:
 
     @property
     def compression(self) -> bool:
-        """True if some link was ever compressed: the string model breaks down there."""
-        return self.run.min_tension < 0
+        """True if some link was ever compressed, beyond the tensions' rounding
+        (``ChainRun.compression``): the string model breaks down there."""
+        return self.run.compression
 
     @property
     def energy_residual(self) -> FloatArray:
         """KE - KE(t0) + PE - PE(t0) - W (nt,)."""
         return self.run.energy_residual
 
+    @property
+    def energy_balance(self) -> EnergyBalance:
+        """The balance in a few numbers (``integrators.EnergyBalance``)."""
+        return self.run.energy_balance
+
     def summary(self) -> dict[str, object]:
         """The run's numbers by name (``simulate``'s table and JSON, the file's root
         attributes; meanings and units: ``io.names.TOW_SUMMARY_INFO``)."""
         r = self.run
         c = r.chain
+        b = r.energy_balance
         return {
             "tow": self.tow, "shape": self.shape, "gravity": c.gravity, "n": c.n,
             "t0": self.t0, "t1": self.t1, **described(r.integrator), "nsteps": r.nsteps,
             "nsolves": r.nsolves, "wall_time": r.wall_time,
             "min_tension": r.min_tension, "min_tension_t": r.min_tension_time,
-            "min_tension_s": r.min_tension_s, "compression": bool(self.compression),
+            "min_tension_s": r.min_tension_s, "tension_rounding": r.tension_rounding,
+            "compression": bool(self.compression),
             "max_tip_speed": r.tip_max_speed, "max_tip_speed_t": r.tip_max_time,
-            "max_energy_residual": float(np.max(np.abs(self.energy_residual))),
-            "max_relative_energy_residual": r.relative_energy_residual,
+            "max_energy_residual": b.residual, "energy_scale": b.scale,
+            "max_relative_energy_residual": b.relative, "max_energy_jump": b.jump,
+            "max_energy_jump_t0": b.jump_t0, "max_energy_jump_t1": b.jump_t1,
             "projection_energy": self.projection_energy, "mu": c.mu, "length": c.length,
             "frames": int(self.t.size), "end_mass": c.end_mass, "grading": c.grading,
             "start": self.start,
@@ -267,15 +349,17 @@ def towed_run(chain: Chain, tow: TowMotion, x: FloatArray, y: FloatArray, vx: Fl
               times: FloatArray, names: tuple[str, str] = ("path", "shape"),
               progress: Callable[[float], None] | None = None, **integration: object
               ) -> Towed:
-    """Project the start (x, y, vx, vy at the chain's nodes, (N+1,)) onto the chain's
-    links and run it from t0 to t1 towed by ``tow``, recording ``times``.
-    ``integration``: ``run_chain``'s integrator settings."""
-    theta0, omega0, removed = chain.project(x, y, vx, vy, start)
-    run = run_chain(chain, tow, theta0, omega0, t0, t1, t_eval=times, progress=progress,
+    """Start the chain from x, y, vx, vy at its nodes (N+1,), its towed end at the tow's
+    velocity at t0 (``Chain.start``: the impulse of least kinetic energy), and run it from
+    t0 to t1 towed by ``tow``, recording ``times``. ``integration``: ``run_chain``'s
+    integrator settings."""
+    st = chain.start(x, y, vx, vy, start, tow_array(tow, t0)[1])
+    run = run_chain(chain, tow, st.theta, st.omega, t0, t1, t_eval=times, progress=progress,
                     **integration)  # type: ignore[arg-type]
     if not math.isfinite(float(run.kinetic[-1])):  # pragma: no cover - run_chain refuses
         raise DomainError("the chain's motion is not finite")
-    return Towed(run, float(times[0]), float(times[-1]), start, removed, names[0], names[1])
+    return Towed(run, float(times[0]), float(times[-1]), start, st.energy, names[0],
+                 names[1])
 
 
 def simulate_towed(chain: Chain, tow: TowMotion, shape: Shape | None, t0: float, t1: float,
@@ -301,7 +385,7 @@ def simulate_towed(chain: Chain, tow: TowMotion, shape: Shape | None, t0: float,
     if model is None:
         return towed_run(chain, tow, x, y, vx, vy, t0, t1, start=start, times=times,
                          names=names, progress=progress, **integration)
-    theta0, omega0, removed = chain.project(x, y, vx, vy, start)
-    run = run_chain(chain, tow, theta0, omega0, t0, t1, t_eval=times, progress=progress,
+    st = chain.start(x, y, vx, vy, start, tow_array(tow, t0)[1])
+    run = run_chain(chain, tow, st.theta, st.omega, t0, t1, t_eval=times, progress=progress,
                     **integration)  # type: ignore[arg-type]
-    return compared(model, run, times, removed, start)
+    return compared(model, run, times, st.energy, start)

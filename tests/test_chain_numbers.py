@@ -29,7 +29,13 @@ RENAMED = {"nfev": "nsolves"}
 NOT_RATTLE = ("rtol", "atol")
 #: Redefined on purpose by issue 19 (stringsplice.measures: the median after the start's
 #: wave has crossed the bulk, not after t0 + 0.05 T); tests/test_measures.py checks it.
-REDEFINED = ("free_end_acceleration_error",)
+#: Redefined on purpose by issue 25: projection_energy is KE(t0) - KE of the start's data
+#: (signed, over all N+1 nodes; it was the Carnot distance), and the relative energy
+#: residual is over the energy exchanged (the tow's work, the kinetic and potential
+#: energies' changes), no longer over the largest kinetic energy, which a start inflates;
+#: tests/test_tow_start.py checks both.
+REDEFINED = ("free_end_acceleration_error", "projection_energy",
+             "max_relative_energy_residual", "relative_energy_residual")
 
 
 def _close(got: Any, want: Any, where: str) -> None:

@@ -129,14 +129,22 @@ SUMMARY_INFO: dict[str, tuple[str, str]] = {
     "min_tension": ("least link tension (negative: compression)", "M L tau^-2"),
     "min_tension_t": ("when", "tau"),
     "min_tension_s": ("where", "L"),
-    "compression": ("a link was compressed (at the free end's links: the grid's; the warning "
-                    "says which)", ""),
+    "tension_rounding": ("what the tensions are known to: a least tension above minus this "
+                         "is no compression", "M L tau^-2"),
+    "compression": ("a link was compressed beyond tension_rounding (at the free end's "
+                    "links: the grid's; the warning says which)", ""),
     "max_energy_residual": ("max |KE - KE(t0) - tow work|, chain", "M L^2 tau^-2"),
-    "max_relative_energy_residual": ("the same over the chain's largest KE", "1"),
+    "energy_scale": ("the energy exchanged: max over frames of |tow work|, |KE - KE(t0)|, "
+                     "|PE - PE(t0)| (at least the energies' rounding)", "M L^2 tau^-2"),
+    "max_relative_energy_residual": ("max_energy_residual over energy_scale", "1"),
+    "max_energy_jump": ("the balance's largest change between two frames", "M L^2 tau^-2"),
+    "max_energy_jump_t0": ("from the frame at", "tau"),
+    "max_energy_jump_t1": ("to the frame at", "tau"),
     "max_pseudo_energy_residual": ("max |KE - KE(t0) - tow work|, pseudosolution",
                                    "M L^2 tau^-2"),
     "max_relative_pseudo_energy_residual": ("the same over its largest KE", "1"),
-    "projection_energy": ("kinetic energy the start's projection removed", "M L^2 tau^-2"),
+    "projection_energy": ("KE(t0) - KE of the start's data, all N+1 nodes: what the start's "
+                          "impulse gave (> 0) or took (< 0)", "M L^2 tau^-2"),
 }
 
 #: long_name and units of every dataset a compare file holds ("x" there is the data's).
@@ -178,7 +186,8 @@ SIMULATED_SWEEP_INFO: dict[str, tuple[str, str]] = {
         "median over the frames t_c <= t < 0 (t_c: the start's wave has crossed the bulk) "
         "of |a_chain - a_pseudo| / |a_pseudo| at s = 0, compare E", "1"),
     "min_tension": ("least chain link tension (negative: compression)", "M L tau^-2"),
-    "relative_energy_residual": ("chain max |KE - KE(t0) - work| / max KE", "1"),
+    "relative_energy_residual": ("chain max |KE - KE(t0) - work| over the energy "
+                                 "exchanged (max |work|, |KE - KE(t0)|)", "1"),
 }
 for _m in ("deviation_at_zero", "max_deviation", "final_deviation",
            "free_end_acceleration_error"):
@@ -207,12 +216,14 @@ TOW_SUMMARY_INFO: dict[str, tuple[str, str]] = {
     **{k: SUMMARY_INFO[k] for k in ("n", "t0", "t1", "integrator", "courant", "max_turn",
                                      "rtol", "atol", "nsteps", "nsolves", "wall_time",
                                      "min_tension", "min_tension_t", "min_tension_s",
-                                     "compression")},
+                                     "tension_rounding", "compression")},
     "max_tip_speed": ("the free end's greatest speed, over every step", "L tau^-1"),
     "max_tip_speed_t": ("when", "tau"),
     "max_energy_residual": ("max |KE + PE - (KE + PE)(t0) - tow work|, chain",
                             "M L^2 tau^-2"),
-    "max_relative_energy_residual": ("the same over the chain's largest KE", "1"),
+    **{k: SUMMARY_INFO[k] for k in ("energy_scale", "max_relative_energy_residual",
+                                     "max_energy_jump", "max_energy_jump_t0",
+                                     "max_energy_jump_t1")},
     "projection_energy": SUMMARY_INFO["projection_energy"],
     "mu": ("line density", "M L^-1"),
     "length": ("string length", "L"),
