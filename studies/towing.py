@@ -73,12 +73,15 @@ def table() -> str:
 
 
 def wand(where: Path) -> None:
-    """The wand loop's path as CSV, its simulation, its figure and GIF."""
+    """The wand loop's path as CSV (positions and their exact velocities: the ribbon then
+    starts exactly at rest, only its top moving), its simulation, its figure and GIF."""
     t = np.linspace(0.0, T_WAND, 601)
     x = V * t + R * np.sin(W * t)
     y = R * (1 - np.cos(W * t))
+    vx, vy = V + R * W * np.cos(W * t), R * W * np.sin(W * t)
     path = where / "wand.csv"
-    np.savetxt(path, np.c_[t, x, y], delimiter=",", header="t,x,y", comments="")
+    np.savetxt(path, np.c_[t, x, y, vx, vy], delimiter=",", header="t,x,y,vx,vy",
+               comments="", fmt="%.17g")
     out = where / "wand.h5"
     run = ["stringsplice"]
     subprocess.run([*run, "simulate", "--tow", str(path), "--shape", "hanging",

@@ -210,9 +210,12 @@ def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float,
     towed_ke = 0.5 * chain.node_mass[-1] * np.sum(v_tow**2, axis=1)
     ke_max = float(np.max(run.kinetic))
     assert np.max(np.abs(towed_ke - towed_ke[0])) > 1e3 * tol * ke_max  # the term matters
+    # over the energy exchanged (issue 25), no gravity: max |W| and max |KE - KE(t0)|
+    exchanged = max(float(np.max(np.abs(run.work))),
+                    float(np.max(np.abs(run.kinetic - run.kinetic[0]))))
     assert run.relative_energy_residual == pytest.approx(
-        float(np.max(np.abs(run.energy_residual))) / ke_max, rel=1e-15)
-    assert run.relative_energy_residual < 100 * tol
+        float(np.max(np.abs(run.energy_residual))) / exchanged, rel=1e-15)
+    assert run.relative_energy_residual < 100 * tol  # measured 1.1 to 30 tol
     if integrator == "rattle":  # and on a graded chain, to t = 1.8: at t = 1.83 its light
         # tip links snap (tension -11), and there the balance at tol = 1e-10 is set by
         # rounding over 2.5e5 steps, not by the step: 1.3e-8 with the compiled step and

@@ -7,9 +7,11 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 
+from stringsplice.chain import Chain
 from stringsplice.integrators import DOP853, Rattle
+from stringsplice.pseudosolution import Pseudosolution
 from stringsplice.rattle import DEFAULT_COURANT, DEFAULT_MAX_TURN
-from stringsplice.simulate import simulate
+from stringsplice.simulate import PseudosolutionTow, simulate, start_data
 
 FloatArray = NDArray[np.float64]
 
@@ -39,8 +41,9 @@ class Setup:
 @dataclass(frozen=True)
 class Physics:
     """The comparison with the pseudosolution: the free end's relative acceleration error
-    at t0 (E's analogue), both energy balances over their largest kinetic energy, the least
-    tension (when, where)."""
+    at t0 (E's analogue), both energy balances over their largest kinetic energy (the
+    chain's computed here, as for the pseudosolution: ``ChainRun.relative_energy_residual``
+    is over the energy exchanged), the least tension (when, where)."""
 
     free_end_acceleration_error_t0: float
     relative_energy_residual: float
@@ -67,6 +70,8 @@ class Run:
     max_deviation: float
     final_deviation: float
     deviation_t0: float
+    #: the energy the start's impulse dissipates, sum_j m_j |u_j - v_j|^2 / 2 (Carnot's;
+    #: ``ChainStart.dissipated``), not the summary's signed ``projection_energy``
     projection_energy: float
     tip_max: tuple[float, float, float, float]
     physics: Physics
@@ -91,9 +96,20 @@ def run(setup: Setup) -> Run:
         nfev=r.nsolves, t=sim.t,
         s=r.chain.s, x=r.x, y=r.y, tip_speed=np.hypot(r.vx[:, 0], r.vy[:, 0]),
         max_deviation=float(np.max(dev)), final_deviation=float(dev[-1]),
-        deviation_t0=float(dev[i0]), projection_energy=sim.projection_energy,
+        deviation_t0=float(dev[i0]), projection_energy=_dissipated(setup, r.chain, sim.t0),
         tip_max=(r.tip_max_speed, r.tip_max_time, r.tip_max_x, r.tip_max_y),
         physics=Physics(float(sim.free_end_acceleration_error[0]),
-                        sim.relative_energy_residual, sim.pseudo_relative_energy_residual,
+                        float(np.max(np.abs(r.energy_residual)) / np.max(r.kinetic)),
+                        sim.pseudo_relative_energy_residual,
                         r.min_tension, r.min_tension_time, r.min_tension_s),
     )
+
+
+def _dissipated(setup: Setup, chain: Chain, t0: float) -> float:
+    """The start's dissipated energy for ``setup``'s scene on ``chain`` from t0, as
+    ``simulate`` starts it (the towed end at the tow's velocity)."""
+    ps = Pseudosolution.from_kink(SCENES[setup.scene])
+    f0 = start_data(ps, chain.s, t0)
+    v_end = PseudosolutionTow(ps)(t0)[1]
+    return chain.start(f0["x"], f0["y"], f0["vx"], f0["vy"], setup.start,  # type: ignore[arg-type]
+                       v_end).dissipated
