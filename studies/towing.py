@@ -1,6 +1,6 @@
 """Any towed path, checked against the hanging chain; and the wand loop of docs/towing.md.
 
-    python -m studies.towing            # the table (about 30 s here), the figure, the GIF
+    python -m studies.towing            # the tables, the figure, the GIF
 
 * The hanging chain (top fixed, g = L = 1), started at rest in mode k (k = 1, 2, 3) with
   lateral displacement a_k J0(j_{0,k} sqrt(s/L)), a_k = 0.01 (j_{0,1}/j_{0,k})^2 (the same

@@ -183,7 +183,8 @@ def test_the_energy_balance_with_gravity_is_second_order() -> None:
 def test_a_sampled_pseudosolution_tow_reproduces_simulate(tmp_path: Path) -> None:
     """The pseudosolution's towed end sampled at 201 instants into a CSV (positions only),
     its start at the nodes into a shape CSV: simulate --kink 0 --tow --shape against
-    simulate --kink 0, the deviation at t = 0 within 2e-3 (measured 5.2e-6), and the two
+    simulate --kink 0, the deviation at t = 0 within 2e-3 (measured 1.4e-10; 5.2e-6 while
+    the start moved every node by the spline's velocity error at t0), and the two
     files' chains compared with h5py alone."""
     from stringsplice.pseudosolution import Pseudosolution
     from stringsplice.simulate import PseudosolutionTow, default_window, start_data
@@ -209,7 +210,7 @@ def test_a_sampled_pseudosolution_tow_reproduces_simulate(tmp_path: Path) -> Non
         i = int(np.flatnonzero(t == 0.0)[0])
         assert abs(g["frames/deviation"][i] - f["frames/deviation"][i]) < 2e-3
         gap = np.hypot(g["nodes/x"][i] - f["nodes/x"][i], g["nodes/y"][i] - f["nodes/y"][i])
-        assert float(np.max(gap)) < 2e-3  # measured 7.6e-6
+        assert float(np.max(gap)) < 2e-3  # measured 6.8e-9 (7.6e-6 before issue 25)
         # outside the project: at t = 0 the kink-0 pseudosolution is its bulk alone, the
         # line X(s, 0) = s (2 cos 0 - cos 0, 2 sin 0 + sin 0) = (s, 0)
         s_, x, y = g["nodes/s"][()], g["nodes/x"][i], g["nodes/y"][i]

@@ -9,19 +9,21 @@ Same root provenance, atomic write, dimension scales on every axis and ``units``
   files), the scene, and the run's summary (``simulate.run_summary``, what ``stringsplice
   simulate`` prints): ``n``, ``end_mass``, ``grading``, ``start``, ``t0``, ``t1``,
   ``frames``, ``integrator`` and exactly its settings (rattle: ``courant``, ``max_turn``;
-  dop853: ``rtol``, ``atol``), ``min_tension`` (+ ``_t``, ``_s``), ``compression`` (int8),
-  ``nsteps``, ``nsolves`` (tridiagonal solves), ``wall_time``, ``projection_energy``,
+  dop853: ``rtol``, ``atol``), ``min_tension`` (+ ``_t``, ``_s``), ``tension_rounding``,
+  ``compression`` (int8: beyond that rounding), ``nsteps``, ``nsolves`` (tridiagonal
+  solves), ``wall_time``, ``projection_energy`` (KE(t0) minus the start data's),
   ``max_deviation``, ``final_deviation``, ``max_free_end_distance``,
-  ``max_energy_residual`` and ``max_relative_energy_residual`` (over the largest kinetic
-  energy; ``max_pseudo_energy_residual`` and ``max_relative_pseudo_energy_residual`` for
-  the pseudosolution), ``free_end_acceleration_error_t0`` (the start's impulse), and the
-  measures of ``stringsplice.measures``: ``deviation_at_zero``, ``max_deviation``,
-  ``final_deviation``, ``free_end_acceleration_error`` (with ``free_end_acceleration_from``
-  and ``acceleration_frames``); with ``simulate --refine`` also ``refine_n`` and each
-  measure's ``_uncertainty`` (``_order``, ``_richardson`` with three levels). Files
-  written before these layouts had ``rtol``, ``atol`` under either integrator and
-  ``nfev`` for ``nsolves``; they still read (``recorded_integrator`` gives rattle's
-  defaults, which they ran);
+  ``max_energy_residual``, ``energy_scale`` (the energy exchanged) and
+  ``max_relative_energy_residual`` (over it), ``max_energy_jump`` (+ ``_t0``, ``_t1``;
+  ``max_pseudo_energy_residual`` and ``max_relative_pseudo_energy_residual``, over its
+  largest kinetic energy, for the pseudosolution), ``free_end_acceleration_error_t0`` (the
+  start's impulse), and the measures of ``stringsplice.measures``: ``deviation_at_zero``,
+  ``max_deviation``, ``final_deviation``, ``free_end_acceleration_error`` (with
+  ``free_end_acceleration_from`` and ``acceleration_frames``); with ``simulate --refine``
+  also ``refine_n`` and each measure's ``_uncertainty`` (``_order``, ``_richardson`` with
+  three levels). Files written before these layouts had ``rtol``, ``atol`` under either
+  integrator and ``nfev`` for ``nsolves``; they still read (``recorded_integrator`` gives
+  rattle's defaults, which they ran);
 * group ``nodes`` (dims t, s; s = the nodes j L / N): ``x``, ``y``, ``vx``, ``vy`` of the
   chain and ``x_pseudo``, ``y_pseudo``, ``vx_pseudo``, ``vy_pseudo``;
 * group ``links`` (dims t, s; s = the link midpoints): ``tension`` of the chain beside the
