@@ -70,11 +70,12 @@ def test_a_hanging_chain_jerked_sideways_keeps_all_but_its_towed_node_at_rest(
     other node is at rest; from positions alone the spline's velocity at t0 has a part
     along the chain (-5.5e-7), which moves every node with it: v_j = (e . v_N) e."""
     m_tow = Chain(100).node_mass[-1]
-    for exact in (True, False):
+    for exact in (False, True):  # the whole scene with the exact velocities, below
         path = _loop(tmp_path / f"side-{exact}.csv", 0.3, 3.0, 2.0, exact=exact)
         out = tmp_path / f"side-{exact}.h5"
         res = invoke("simulate", "--tow", path, "--shape", "hanging", "--gravity", "1",
-                     "--n", "100", "--t0", "0", "--t1", "2", "--json", "-o", out)
+                     "--n", "100", "--t0", "0", "--t1", "2" if exact else "0.1", "--json",
+                     "-o", out)
         summary = strict_json(res.stdout)
         vx, vy, ke0, _ = _start(out)
         v_tow = PathTow(*np.loadtxt(path, delimiter=",", skiprows=1).T)(0.0)[1]
