@@ -205,6 +205,12 @@ def guard_streams() -> None:
     for fd, name in ((0, "stdin"), (1, "stdout"), (2, "stderr")):
         try:
             os.fstat(fd)
+            stream = getattr(sys, name)
+            if fd == 1 and getattr(stream, "errors", None) == "strict":
+                # a file name that is not text in the locale (PEP 383's surrogates) is
+                # printed as its own bytes, as ls prints it, not a UnicodeEncodeError
+                with contextlib.suppress(AttributeError, ValueError):
+                    stream.reconfigure(errors="surrogateescape")
             continue
         except OSError:
             pass

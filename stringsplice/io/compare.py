@@ -30,7 +30,7 @@ from ..compare import ChainComparison, Comparison
 from ..errors import plain
 from ..measures import measures
 from ..pseudosolution import Pseudosolution
-from .hdf5 import new_file, scale, variable
+from .hdf5 import new_file, scale, set_attrs, variable
 from .memory import Group, in_memory
 from .names import COMPARE_INFO
 from .reader import Contents
@@ -124,7 +124,7 @@ def write_compare(path: str | os.PathLike[str], c: Comparison, model: Pseudosolu
     """Write the comparison to ``path`` atomically (layout above). Returns the path."""
     with new_file(path, force, "compare", {**_root(c, model, chain), **(attrs or {})}) as out:
         f = out.file
-        f.attrs["title"] = _title(c)
+        set_attrs(f, {"title": _title(c)})
         for name, group in compare_groups(c, chain).items():
             _group(f, name, group)
     return Path(path)

@@ -181,12 +181,26 @@ def provenance(kind: str, command_line: str) -> dict[str, Any]:
     }
 
 
+def text_value(value: str) -> str:
+    """``value`` as UTF-8 text HDF5 can hold. A name from the command line or the file
+    system whose bytes are not text in the locale's encoding reaches Python with lone
+    surrogates (PEP 383: b"\\xff" as "\\udcff"; under LC_ALL=C without UTF-8 mode, every
+    non-ASCII byte), which h5py cannot encode. Their bytes are restored and read as UTF-8:
+    a UTF-8 name ("tö") comes back as typed, a byte that is not UTF-8 as "\\xff"."""
+    try:
+        value.encode("utf-8")
+        return value
+    except UnicodeEncodeError:
+        raw = value.encode("utf-8", "surrogateescape")
+        return raw.decode("utf-8", "backslashreplace")
+
+
 def attr_value(name: str, value: Any) -> Any:
     """An attribute value h5py stores natively and xarray reads back: no bool, no None."""
     if isinstance(value, (bool, np.bool_)):
         return np.int8(value)  # a bool attribute breaks a later to_netcdf()
     if isinstance(value, str):
-        return value
+        return text_value(value)
     if isinstance(value, (int, np.integer)):
         return np.int64(value)
     if isinstance(value, (float, np.floating)):

@@ -48,7 +48,7 @@ from ..errors import plain
 from ..integrators import Integrator, recorded
 from ..pseudosolution import Pseudosolution
 from ..simulate import Simulation, run_summary
-from .hdf5 import new_file, scale, variable
+from .hdf5 import new_file, scale, set_attrs, variable
 from .memory import Group, in_memory
 from .names import SIM_INFO
 from .reader import Contents
@@ -139,7 +139,7 @@ def write_simulation(path: str | os.PathLike[str], sim: Simulation, model: Pseud
     root = {**simulation_attrs(sim, model), **(attrs or {})}
     with new_file(path, force, "simulate", root) as out:
         f = out.file
-        f.attrs["title"] = _title(sim)
+        set_attrs(f, {"title": _title(sim)})
         for name, group in simulation_groups(sim).items():
             g = f.create_group(name)
             g.attrs["description"] = group.description

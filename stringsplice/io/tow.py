@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 
 from ..tow import Towed
-from .hdf5 import new_file, scale, variable
+from .hdf5 import new_file, scale, set_attrs, variable
 from .names import TOW_INFO
 
 GROUP_DESCRIPTIONS = {
@@ -48,8 +48,8 @@ def write_towed(path: str | os.PathLike[str], towed: Towed, *,
               ("potential", pe), ("work", r.work), ("energy_residual", towed.energy_residual))
     with new_file(path, force, "tow", root) as out:
         f = out.file
-        f.attrs["title"] = (f"stringsplice chain towed along {towed.tow}, from {towed.shape}, "
-                            f"N = {towed.n}, g = {towed.gravity!r}")
+        set_attrs(f, {"title": f"stringsplice chain towed along {towed.tow}, from "
+                               f"{towed.shape}, N = {towed.n}, g = {towed.gravity!r}"})
         for name in ("nodes", "links"):
             g = f.create_group(name)
             g.attrs["description"] = GROUP_DESCRIPTIONS[name]
