@@ -60,3 +60,110 @@ def test_a_non_ascii_name_under_the_c_locale_is_kept(tmp_path: Path) -> None:
     assert r.returncode == 0, r.stderr.decode(errors="replace")
     with h5py.File(tmp_path / name, "r") as f:
         assert f"-o {name}" in f.attrs["command_line"].replace("'", "")
+
+
+# ------------------------------------------------------------------ compressed and tracked CSV
+
+COMPRESSORS = {".gz": gzip.compress, ".bz2": __import__("bz2").compress,
+               ".xz": __import__("lzma").compress}
+
+
+def grid_csv(path: Path, kink: float = 0.0) -> bytes:
+    """The pseudosolution of ``kink`` on a small (t, s) grid, as compare's CSV t,s,x,y."""
+    from stringsplice.params import StringParams
+    from stringsplice.pseudosolution import Pseudosolution
+
+    ps = Pseudosolution.from_kink(kink, StringParams(), "sym")
+    t = np.linspace(-0.8, 0.0, 9) * ps.half_window
+    s = np.linspace(0.0, 1.0, 11)
+    T, S = np.meshgrid(t, s, indexing="ij")
+    f = ps.evaluate(S, T, ("x", "y"))
+    rows = np.c_[T.ravel(), S.ravel(), f["x"].ravel(), f["y"].ravel()]
+    text = "t,s,x,y\n" + "".join(",".join(repr(float(v)) for v in r) + "\n" for r in rows)
+    path.write_text(text)
+    return text.encode()
+
+
+@pytest.mark.parametrize("suffix", sorted(COMPRESSORS))
+def test_compressed_csv_is_read_as_the_csv(tmp_path: Path, suffix: str) -> None:
+    """issue 28, item 5: on main "not HDF5 or CSV (install xarray ...)". The same numbers
+    as the plain file, for a grid (compare), a tracked CSV (t,x,y) and a tow path."""
+    raw = grid_csv(tmp_path / "d.csv")
+    (tmp_path / f"d.csv{suffix}").write_bytes(COMPRESSORS[suffix](raw))
+    plain = json.loads(invoke("compare", tmp_path / "d.csv", "--kink", "0", "--json").output)
+    packed = json.loads(invoke("compare", tmp_path / f"d.csv{suffix}", "--kink", "0",
+                               "--json").output)
+    assert {k: v for k, v in packed.items() if k != "data"} == \
+        {k: v for k, v in plain.items() if k != "data"}
+    lines = raw.decode().splitlines()
+    tracked = "t,x,y\n" + "".join(",".join(r.split(",")[i] for i in (0, 2, 3)) + "\n"
+                                  for r in lines[1:])
+    (tmp_path / f"k.csv{suffix}").write_bytes(COMPRESSORS[suffix](tracked.encode()))
+    (tmp_path / "k.csv").write_text(tracked)
+    a = json.loads(invoke("compare", tmp_path / "k.csv", "--kink", "0", "--json").output)
+    b = json.loads(invoke("compare", tmp_path / f"k.csv{suffix}", "--kink", "0",
+                          "--json").output)
+    assert a["max_deviation"] == b["max_deviation"] and a["frames"] == b["frames"] == 9
+    write_tow(tmp_path / "tow.csv")
+    (tmp_path / f"tow.csv{suffix}").write_bytes(COMPRESSORS[suffix](
+        (tmp_path / "tow.csv").read_bytes()))
+    runs = [json.loads(invoke("simulate", "--tow", tmp_path / name, "--shape", "hanging",
+                              "--n", "8", "--frames", "3", "--json").output)
+            for name in ("tow.csv", f"tow.csv{suffix}")]
+    assert runs[0]["max_tip_speed"] == runs[1]["max_tip_speed"]
+
+
+def test_a_compressed_file_is_bounded_as_it_decompresses(tmp_path: Path,
+                                                         monkeypatch: pytest.MonkeyPatch
+                                                         ) -> None:
+    """A zip bomb (a 1 MB gzip of 10^9 bytes) is refused after CSV_MAX_BYTES are
+    decompressed, not decompressed whole; a damaged or truncated one, or an HDF5 file
+    compressed, is one line that does not send the user to xarray."""
+    from stringsplice.io import external
+
+    monkeypatch.setattr(external, "CSV_MAX_BYTES", 10_000)
+    bomb = gzip.compress(b"t,s,x,y\n" + b"0,0,0,0\n" * 1_000_000)
+    (tmp_path / "bomb.csv.gz").write_bytes(bomb)
+    r = invoke("compare", tmp_path / "bomb.csv.gz", "--kink", "0", ok=False)
+    assert r.exit_code == 2 and "more than the 10000" in r.stderr, r.stderr
+    (tmp_path / "cut.csv.gz").write_bytes(gzip.compress(b"t,s,x,y\n0,0,0,0\n")[:-6])
+    (tmp_path / "junk.csv.xz").write_bytes(b"not xz at all")
+    grid_csv(tmp_path / "d.csv")
+    with h5py.File(tmp_path / "d.h5", "w") as f:
+        f["t"] = np.zeros(2)
+    (tmp_path / "d.h5.gz").write_bytes(gzip.compress((tmp_path / "d.h5").read_bytes()))
+    for name, words in (("cut.csv.gz", "gzip"), ("junk.csv.xz", "xz"),
+                        ("d.h5.gz", "decompress")):
+        r = invoke("compare", tmp_path / name, "--kink", "0", ok=False)
+        assert r.exit_code == 2, (name, r.stderr)
+        line = one_line(r.stderr, words)
+        assert "xarray" not in line, line
+
+
+def test_tracked_csv_is_bounded_and_its_bom_is_not_a_column(tmp_path: Path,
+                                                            monkeypatch: pytest.MonkeyPatch
+                                                            ) -> None:
+    """On main io/tracked.read_tracked read a file of any size (328 MB was read whole), and
+    a BOM before t,x,y made the header "\\ufefft", so the file was a grid that "lacks s"."""
+    from stringsplice.io import external
+
+    grid = grid_csv(tmp_path / "d.csv").decode().splitlines()
+    tracked = "t,x,y\n" + "".join(",".join(r.split(",")[i] for i in (0, 2, 3)) + "\n"
+                                  for r in grid[1:])
+    (tmp_path / "bom.csv").write_bytes(b"\xef\xbb\xbf" + tracked.encode())
+    out = json.loads(invoke("compare", tmp_path / "bom.csv", "--kink", "0", "--json").output)
+    assert out["frames"] == 9
+    monkeypatch.setattr(external, "CSV_MAX_BYTES", 1000)
+    r = invoke("compare", tmp_path / "bom.csv", "--kink", "0", ok=False)
+    assert r.exit_code == 2
+    one_line(r.stderr, "more than the 1000")
+
+
+def one_line(stderr: str, *words: str) -> str:
+    """The one line of a refusal: "Error: ...", no traceback or warning, with ``words``."""
+    lines = stderr.splitlines()
+    assert len(lines) == 1 and lines[0].startswith("Error: "), stderr
+    assert "Traceback" not in stderr and "Warning" not in stderr
+    for w in words:
+        assert w in lines[0], lines[0]
+    return lines[0]

@@ -4,8 +4,9 @@
   optionally ``sigma`` (nt, ns), at the root or in ``group``. A stringsplice simulate file
   (``kind = "simulate"``, or ``"tow"``) is read as its chain: ``nodes/x``, ``nodes/y`` on
   ``nodes/t``, ``nodes/s``, and ``links/tension`` as sigma on ``links/s``.
-* CSV (a name ending in .csv): a header naming the columns ``t,s,x,y`` and optionally
-  ``sigma`` (any order), one row per point (t, s) of a full grid, rows in any order.
+* CSV (a name ending in .csv, or .csv.gz, .csv.bz2, .csv.xz): a header naming the columns
+  ``t,s,x,y`` and optionally ``sigma`` (any order), one row per point (t, s) of a full
+  grid, rows in any order.
 * Anything else ``xarray.open_dataset`` opens (netCDF3, zarr, ...) holding those names.
 
 Only the layout is checked here; ``compare.Motion`` checks shapes, order and NaN, and
@@ -29,7 +30,7 @@ import numpy as np
 
 from ..compare import Motion
 from ..errors import DataError
-from .inputs import check_input, read_bounded
+from .inputs import check_compressed, check_input, is_csv_name, read_input
 
 NAMES = ("t", "s", "x", "y")
 #: The most values one dataset may declare (t x s points; 80 MB of float64): compare
@@ -46,7 +47,8 @@ def read_motion(path: str | os.PathLike[str], group: str | None = None) -> Motio
     if not p.exists():
         raise FileNotFoundError(f"{str(p)!r} does not exist")
     check_input(p, directory_ok=True)
-    if p.suffix.lower() == ".csv":
+    check_compressed(p)
+    if is_csv_name(p):
         if group is not None:
             raise DataError(f"{p}: --group applies to HDF5 and xarray files, not CSV")
         return read_csv(p)
@@ -152,12 +154,21 @@ def _check_declared(ds: Any, where: str) -> None:
                             f"the {MAX_VALUES:.3g} compare reads")
 
 
-def csv_rows(p: Path) -> tuple[list[str], list[list[str]]]:
-    """The CSV's header (stripped) and its non-empty rows, read whole but bounded."""
+def csv_text(p: Path, head: bool = False) -> str:
+    """The CSV file's text, read whole but bounded (CSV_MAX_BYTES; decompressed, and
+    bounded as it decompresses, for a .csv.gz, .csv.bz2 or .csv.xz: ``inputs.read_input``)
+    and decoded as UTF-8, a byte-order mark dropped; with ``head``, its first bytes only
+    (for the header; a character cut at the end is dropped)."""
+    data = read_input(p, CSV_MAX_BYTES, "CSV file", follow=True, head=head)
     try:
-        text = read_bounded(p, CSV_MAX_BYTES, "CSV file", follow=True).decode("utf-8")
+        return data.decode("utf-8-sig", errors="ignore" if head else "strict")
     except UnicodeDecodeError:
         raise DataError(f"{p}: not a text (UTF-8) CSV file") from None
+
+
+def csv_rows(p: Path) -> tuple[list[str], list[list[str]]]:
+    """The CSV's header (stripped) and its non-empty rows, read whole but bounded."""
+    text = csv_text(p)
     try:
         reader = csv.reader(io.StringIO(text, newline=""), strict=True)
         header = next(reader, None)
@@ -217,7 +228,7 @@ def file_defaults(path: str | os.PathLike[str]) -> dict[str, Any]:
     for ``compare`` to use unless told otherwise; {} for any other file."""
     p = Path(path)
     check_input(p, directory_ok=True)
-    if p.suffix.lower() == ".csv" or p.is_dir() or not h5py.is_hdf5(p):
+    if is_csv_name(p) or p.is_dir() or not h5py.is_hdf5(p):
         return {}
     try:
         with h5py.File(p, "r") as f:

@@ -15,7 +15,14 @@ from pathlib import Path
 
 from ..errors import DataError
 
-__all__ = ["check_input", "open_private", "read_bounded"]
+__all__ = ["COMPRESSED", "check_input", "compression", "is_csv_name", "open_private",
+           "read_bounded", "read_input"]
+
+#: Compressed files read wherever CSV is read (``name.csv.gz``, ...), by suffix: the
+#: format's name in messages. Only CSV is read compressed.
+COMPRESSED = {".gz": "gzip", ".bz2": "bzip2", ".xz": "xz"}
+#: The most bytes a header is looked for in (``read_input(..., head=True)``).
+HEAD_BYTES = 1 << 16
 
 
 def _kind(mode: int) -> str:
@@ -94,3 +101,73 @@ def read_bounded(path: str | os.PathLike[str], max_bytes: int, what: str,
         raise DataError(f"{what} {str(path)!r} holds more than the {max_bytes} bytes it may "
                         "hold")
     return b"".join(chunks)
+
+
+def compression(path: str | os.PathLike[str]) -> str | None:
+    """The compressed format ``path``'s name says (COMPRESSED's value), or None."""
+    return COMPRESSED.get(Path(path).suffix.lower())
+
+
+def is_csv_name(path: str | os.PathLike[str]) -> bool:
+    """A name ending in .csv, or in .csv and a COMPRESSED suffix (.csv.gz, ...)."""
+    p = Path(path)
+    if compression(p) is not None:
+        p = p.with_suffix("")
+    return p.suffix.lower() == ".csv"
+
+
+def check_compressed(path: str | os.PathLike[str]) -> None:
+    """DataError for a compressed name that is not CSV: only CSV is read compressed (an
+    HDF5 or netCDF file must be random-access)."""
+    kind = compression(path)
+    if kind is not None and not is_csv_name(path):
+        raise DataError(f"{str(path)!r} is {kind}-compressed; only CSV is read compressed "
+                        f"(a name ending in .csv{Path(path).suffix}): decompress it first")
+
+
+def read_input(path: str | os.PathLike[str], max_bytes: int, what: str,
+               follow: bool = False, head: bool = False) -> bytes:
+    """The bytes of the regular file ``path`` (``read_bounded``), decompressed if its name
+    ends in a COMPRESSED suffix. Both the file and what it decompresses to may hold at most
+    ``max_bytes``: decompression stops there (a small file of gigabytes of zeros is
+    refused after ``max_bytes``, never decompressed whole). With ``head``, the first
+    HEAD_BYTES at most, of a file of any size (for its header). DataError (one line) for
+    a file too large or a damaged or truncated compressed one."""
+    kind = compression(path)
+    limit = min(HEAD_BYTES, max_bytes) if head else max_bytes
+    if kind is None:
+        return _head(path, limit, follow) if head else read_bounded(path, max_bytes, what,
+                                                                     follow)
+    import bz2
+    import gzip
+    import io
+    import lzma
+    import zlib
+
+    data = read_bounded(path, max_bytes, f"compressed {what}", follow)
+    opener = {"gzip": gzip.open, "bzip2": bz2.open, "xz": lzma.open}[kind]
+    try:  # each takes a file object; concatenated members or streams are read on
+        with opener(io.BytesIO(data), "rb") as f:  # type: ignore[operator]
+            out = f.read(limit + 1)  # decompressed up to this many bytes, no more
+    except (OSError, EOFError, ValueError, lzma.LZMAError, zlib.error) as e:
+        why = str(e) or type(e).__name__
+        raise DataError(f"{what} {str(path)!r} is not a valid {kind} file ({why})") from None
+    if head:
+        return out[:limit]
+    if len(out) > max_bytes:
+        raise DataError(f"{what} {str(path)!r} decompresses to more than the {max_bytes} "
+                        "bytes it may hold")
+    return out
+
+
+def _head(path: str | os.PathLike[str], limit: int, follow: bool) -> bytes:
+    """The first ``limit`` bytes of the regular file ``path`` (any size)."""
+    p = Path(path)
+    if follow:
+        check_input(p)
+        p = Path(os.path.realpath(p))
+    fd = _open_regular(p, os.O_RDONLY)
+    try:
+        return os.read(fd, limit)
+    finally:
+        os.close(fd)

@@ -3,8 +3,8 @@
 The same three kinds of file ``compare`` reads (module ``external``), holding columns
 rather than a (t, s) grid:
 
-* CSV (a name ending in .csv): a header naming the columns (any order, more allowed), one
-  row per sample.
+* CSV (a name ending in .csv, or compressed: .csv.gz, .csv.bz2, .csv.xz): a header
+  naming the columns (any order, more allowed), one row per sample.
 * HDF5 (any file h5py opens): 1-D datasets of those names, at the root or in ``group``.
 * Anything else ``xarray.open_dataset`` opens (netCDF3, zarr, ...) holding those names.
 
@@ -28,7 +28,7 @@ from ..errors import DataError
 from ..shapes import SampledShape
 from ..tow import PathTow
 from .external import check_header, csv_rows, dataset_values, open_xarray
-from .inputs import check_input
+from .inputs import check_compressed, check_input, is_csv_name
 
 PATH_COLUMNS = (("t", "x", "y"), ("vx", "vy", "ax", "ay"))
 SHAPE_COLUMNS = (("s", "x", "y"), ("vx", "vy"))
@@ -42,10 +42,11 @@ def read_columns(path: str | os.PathLike[str], required: tuple[str, ...],
     if not p.exists():
         raise FileNotFoundError(f"{str(p)!r} does not exist")
     check_input(p, directory_ok=True)
+    check_compressed(p)
     want = f"need {','.join(required)}" + (f" and optionally {','.join(optional)}"
                                            if optional else "")
     names = (*required, *optional)
-    if p.suffix.lower() == ".csv":
+    if is_csv_name(p):
         if group is not None:
             raise DataError(f"{p}: a group applies to HDF5 and xarray files, not CSV")
         src: dict[str, Any] = _csv(p, required, want)
