@@ -167,3 +167,88 @@ def one_line(stderr: str, *words: str) -> str:
     for w in words:
         assert w in lines[0], lines[0]
     return lines[0]
+
+
+# ------------------------------------------------------------------ HDF5 links out of the file
+
+
+def outward(path: Path, target: str, how: str, kind: str = "grid") -> None:
+    """A file compare (``grid``: t, s, x, y), --tow (``tow``: t, x, y) or plot (``solve``:
+    a solve file) reads, whose ``x`` (or snapshots/x) reaches ``target``: through an
+    external link, a virtual dataset, or a dataset stored in an external raw file."""
+    if kind == "solve":
+        invoke("solve", "--kink", "0", "--frames", "3", "--points", "5", "-o", path)
+        group, shape = "snapshots", (3, 5)
+    else:
+        with h5py.File(path, "w") as f:
+            if kind == "grid":
+                f["t"], f["s"], f["y"] = np.linspace(-1, 0, 3), np.linspace(0, 1, 5), \
+                    np.zeros((3, 5))
+                shape = (3, 5)
+            else:
+                f["t"], f["y"] = np.linspace(0, 1, 9), np.zeros(9)
+                shape = (9,)
+        group = "/"
+    with h5py.File(path, "a") as f:
+        g = f[group]
+        if "x" in g:
+            del g["x"]
+        if how == "external link":
+            g["x"] = h5py.ExternalLink(target, "/x")
+        elif how == "virtual dataset":
+            layout = h5py.VirtualLayout(shape=shape, dtype="f8")
+            layout[...] = h5py.VirtualSource(target, "x", shape=shape)
+            g.create_virtual_dataset("x", layout, fillvalue=0.0)
+        else:
+            g.create_dataset("x", shape=shape, dtype="f8",
+                             external=[(target, 0, h5py.h5f.UNLIMITED)])
+
+
+LINKS = ("external link", "virtual dataset", "external storage")
+COMMANDS = {"grid": ("compare", "{}", "--kink", "0"),
+            "tow": ("simulate", "--tow", "{}", "--shape", "hanging", "--n", "8"),
+            "solve": ("plot", "{}", "-o", "out")}
+
+
+@pytest.mark.parametrize("how", LINKS)
+@pytest.mark.parametrize("kind", sorted(COMMANDS))
+def test_data_outside_the_file_is_refused_before_it_is_read(tmp_path: Path, kind: str,
+                                                            how: str) -> None:
+    """An input's links are checked like the input: on main a link to a text file was a
+    KeyError traceback, and one to another HDF5 file (or a raw file of numbers) was read
+    from there, unchecked. Refused, naming the member, before anything reads it."""
+    (tmp_path / "notes.txt").write_text("not HDF5\n" * 100)
+    outward(tmp_path / "in.h5", "notes.txt", how, kind)
+    args = [a.format(tmp_path / "in.h5") for a in COMMANDS[kind]]
+    r = invoke(*args, ok=False)
+    assert r.exit_code in (1, 2), (args, r.output)
+    one_line(r.stderr, "'x'", {"external link": "external link",
+                               "virtual dataset": "virtual dataset",
+                               "external storage": "stored in"}[how])
+    assert "out" not in files_in(tmp_path)
+
+
+def fifo_case(tmp_path: Path, kind: str, how: str) -> subprocess.CompletedProcess[str]:
+    os.mkfifo(tmp_path / "fifo")
+    outward(tmp_path / "in.h5", "fifo", how, kind)
+    args = [a.format("in.h5") for a in COMMANDS[kind]]
+    return subprocess.run([executable(), *args], cwd=tmp_path, capture_output=True,
+                          text=True, timeout=60)
+
+
+def test_a_link_to_a_fifo_does_not_block(tmp_path: Path) -> None:
+    """On main compare blocked in HDF5's open() of the FIFO, deaf to SIGTERM and SIGINT
+    (only SIGKILL ended it); the timeout here is what a hang would hit."""
+    r = fifo_case(tmp_path, "grid", "external link")
+    assert r.returncode == 2, r.stderr
+    one_line(r.stderr, "external link")
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("how", LINKS)
+@pytest.mark.parametrize("kind", sorted(COMMANDS))
+def test_no_command_blocks_on_a_fifo_behind_a_link(tmp_path: Path, kind: str,
+                                                   how: str) -> None:
+    r = fifo_case(tmp_path, kind, how)
+    assert r.returncode in (1, 2), r.stderr
+    one_line(r.stderr, "'x'")

@@ -30,6 +30,7 @@ import numpy as np
 
 from ..compare import Motion
 from ..errors import DataError
+from .h5input import check_storage, open_hdf5
 from .inputs import check_compressed, check_input, is_csv_name, read_input
 
 NAMES = ("t", "s", "x", "y")
@@ -82,6 +83,8 @@ def dataset_values(ds: Any, name: str, where: str) -> np.ndarray:
     if size > MAX_VALUES:
         raise DataError(f"{where}: {name!r} declares {size:.3g} values (shape "
                         f"{tuple(ds.shape)}), more than the {MAX_VALUES:.3g} read")
+    if isinstance(ds, h5py.Dataset):
+        check_storage(ds, where)  # values kept in other files: not followed
     try:
         return np.array(ds[()] if isinstance(ds, h5py.Dataset) else ds.values,
                         dtype=np.float64)
@@ -105,7 +108,7 @@ def _is_simulate(f: h5py.File) -> bool:
 
 
 def _read_hdf5(p: Path, group: str | None) -> Motion:
-    with h5py.File(p, "r") as f:
+    with open_hdf5(p) as f:
         if group is None and _is_simulate(f):
             n, lk = f.get("nodes"), f.get("links")
             if not (isinstance(n, h5py.Group) and isinstance(lk, h5py.Group)):
@@ -231,7 +234,7 @@ def file_defaults(path: str | os.PathLike[str]) -> dict[str, Any]:
     if is_csv_name(p) or p.is_dir() or not h5py.is_hdf5(p):
         return {}
     try:
-        with h5py.File(p, "r") as f:
+        with open_hdf5(p) as f:
             if not _is_simulate(f):
                 return {}
             a = f.attrs
@@ -241,8 +244,8 @@ def file_defaults(path: str | os.PathLike[str]) -> dict[str, Any]:
             if scene in ("sym", "pull", "none"):
                 out["scene"] = scene
             return out
-    except (OSError, RuntimeError):
-        return {}  # read_motion reports the damage
+    except (OSError, RuntimeError, DataError):
+        return {}  # read_motion reports the damage, or the links out of the file
 
 
 def _is_number(v: Any) -> bool:

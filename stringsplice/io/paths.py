@@ -28,6 +28,7 @@ from ..errors import DataError
 from ..shapes import SampledShape
 from ..tow import PathTow
 from .external import check_header, csv_rows, dataset_values, open_xarray
+from .h5input import open_hdf5
 from .inputs import check_compressed, check_input, is_csv_name
 
 PATH_COLUMNS = (("t", "x", "y"), ("vx", "vy", "ax", "ay"))
@@ -52,7 +53,7 @@ def read_columns(path: str | os.PathLike[str], required: tuple[str, ...],
         src: dict[str, Any] = _csv(p, required, want)
     elif not p.is_dir() and h5py.is_hdf5(p):
         try:
-            with h5py.File(p, "r") as f:
+            with open_hdf5(p) as f:
                 if group is not None and not isinstance(f.get(group), h5py.Group):
                     raise DataError(f"{p}: no group {group!r}")
                 g = f if group is None else f[group]

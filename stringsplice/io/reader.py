@@ -14,6 +14,7 @@ import numpy as np
 
 from ..errors import DataError, StringspliceError
 from .atomic import check_interrupted, deferred
+from .h5input import check_storage, open_hdf5
 from .hdf5 import FORMAT, FORMAT_VERSION
 from .inputs import check_input
 
@@ -214,6 +215,8 @@ def read(path: str | os.PathLike[str]) -> Contents:
             return _read(p)
     except NotAStringspliceFile:
         raise
+    except DataError as e:  # data kept outside the file (module h5input)
+        raise NotAStringspliceFile(str(e)) from None
     except (OSError, RuntimeError, ValueError, TypeError, KeyError) as e:
         # h5py's errors for a truncated or damaged file
         why = str(e).splitlines()[0] if str(e) else type(e).__name__
@@ -226,12 +229,14 @@ def shapes(path: str | os.PathLike[str]) -> tuple[str, dict[str, dict[str, tuple
     checked before the work (``plot --animate`` draws one GIF frame per snapshot)."""
     p = _existing(path)
     try:
-        with deferred(), h5py.File(p, "r") as f:
+        with deferred(), open_hdf5(p, repr(str(p))) as f:
             attrs, kind = _header(p, f)
             return kind, {g: {n: d.shape for n, d in grp.items() if isinstance(d, h5py.Dataset)}
                           for g, grp in f.items() if isinstance(grp, h5py.Group)}
     except NotAStringspliceFile:
         raise
+    except DataError as e:
+        raise NotAStringspliceFile(str(e)) from None
     except (OSError, RuntimeError, ValueError, TypeError, KeyError) as e:
         why = str(e).splitlines()[0] if str(e) else type(e).__name__
         raise NotAStringspliceFile(f"{str(p)!r} is a damaged HDF5 file ({why})") from None
@@ -275,7 +280,7 @@ def _header(p: Path, f: h5py.File) -> tuple[dict[str, Any], str]:
 
 
 def _read(p: Path) -> Contents:
-    with h5py.File(p, "r") as f:
+    with open_hdf5(p, repr(str(p))) as f:
         attrs, kind = _header(p, f)
         out = Contents(path=p, kind=str(kind), attrs=_Required(attrs, p, "root attribute"),
                        groups=_Required({}, p, "group"), info=_Required({}, p, "group"))
@@ -287,6 +292,7 @@ def _read(p: Path) -> Contents:
             for dname, ds in g.items():
                 if isinstance(ds, h5py.Dataset):
                     check_interrupted()
+                    check_storage(ds, repr(str(p)))
                     out.groups[gname][dname] = ds[()]
                     out.info[gname][dname] = {
                         k: _plain(v) for k, v in ds.attrs.items()
