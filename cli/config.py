@@ -195,14 +195,14 @@ def _read_config(ctx: click.Context, param: click.Parameter, path: str | None) -
 
 def config_relative(ctx: click.Context, name: str, text: str) -> str:
     """Option ``name``'s value ``text``: a file name the config file gave, relative to
-    that file's directory if it names a file there; otherwise as given."""
+    that file's directory (never the working directory: a missing file there is missing,
+    not another of that name where the command runs); an absolute or typed one as given."""
     from pathlib import Path
 
     where_ = ctx.meta.get("config_path")
     if where_ is None or ctx.get_parameter_source(name) is not ParameterSource.DEFAULT_MAP:
         return text
-    candidate = Path(where_).parent / text
-    return str(candidate) if not Path(text).is_absolute() and candidate.exists() else text
+    return text if Path(text).is_absolute() else str(Path(where_).parent / text)
 
 
 config_opt = click.option(

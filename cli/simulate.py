@@ -26,7 +26,7 @@ from .options import (
 )
 from .output import command_line, dumps, table
 from .refine import refine_levels
-from .types import NUMBER, Numeral
+from .types import NAME, NUMBER, Numeral
 
 #: Times in the summary, shown also as t / T_half (the one convention for time).
 SUMMARY_TIMES = ("t0", "t1", "free_end_acceleration_from", "min_tension_t")
@@ -52,11 +52,11 @@ SUMMARY_TIMES = ("t0", "t1", "free_end_acceleration_from", "min_tension_t")
               help="Instants evenly spaced over [t0, t1] at which the chain and the "
                    "pseudosolution are recorded and compared.")
 @times_opt
-@click.option("--tow", default=None, metavar="PATH",
+@click.option("--tow", type=NAME, default=None, metavar="PATH",
               help="What moves the towed end s = L: pseudosolution (the default with --kink) "
                    "or a path file, CSV t,x,y[,vx,vy,ax,ay] or those columns in HDF5/netCDF "
                    "(docs/towing.md); --t0, --t1 default to its span without --kink.")
-@click.option("--shape", default=None, metavar="SHAPE",
+@click.option("--shape", type=NAME, default=None, metavar="SHAPE",
               help="The start, at rest unless the file gives vx,vy: a file s,x,y[,vx,vy] (s "
                    "from the free end), or straight:THETA, hanging, hanging:K:A "
                    "[default: the pseudosolution at t0, with --kink].")
@@ -105,6 +105,7 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
     if kink is None and not towing:
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config).")
     _refuse_combinations(ctx, model)
+    refuse_ignored(ctx, kink is not None, tow not in (None, "pseudosolution"))
     chain = {"n": n, "integrator": integrator, "courant": courant, "max_turn": max_turn,
              "rtol": rtol, "atol": atol, "grading": grading, "start": start,
              "end_mass": end_mass}
@@ -115,24 +116,52 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
     opts = simulate_options(ctx, chain, frames)
     check_output(output, force)
     if towing or kink is None:  # any path, shape or gravity (docs/towing.md)
-        return _towed(ctx, opts)
+        return _towed(ctx, opts, levels)
     ps, window, at = validate(ctx, kink, scene, (mu, mu_tilde, length), t0, t1, times)
     from stringsplice.simulate import simulate_model
 
     sims = []
-    for links in levels:  # --refine: the same settings at N, 2N (, 4N)
+    for links in reversed(levels):  # --refine: the same settings at N, 2N (, 4N), the
+        # finest first: its work is estimated (and refused) before any other runs
         with progress(*window) as report, _numerics_refused():
-            sims.append(simulate_model(ps, **{**opts.kwargs(), "times": at, "n": links},
-                                       t0=window[0], t1=window[1], progress=report))
+            sims.insert(0, simulate_model(ps, **{**opts.kwargs(), "times": at, "n": links},
+                                          t0=window[0], t1=window[1], progress=report))
     emit(sims, ps, as_json, output, force)
 
 
-def _towed(ctx: click.Context, opts: Any) -> None:
-    """``simulate --tow/--shape/--gravity`` (cli/tow.py), with this module's checks and the
-    chain's settings ``opts`` (a ``SimulateOptions``)."""
+#: What a run does not use, and why, by the kind of run: given (typed or in a config) such
+#: an option is refused, never accepted and silently ignored. Without --kink there is no
+#: pseudosolution (to refine the true error against, or whose scene and mu_tilde these
+#: are); a path file, not the model, tows the chain.
+IGNORED: dict[str, dict[str, str]] = {
+    "without --kink": {
+        "refine": "refines the true error against a pseudosolution, and a run without "
+                  "--kink has none (run --n N and --n 2N and compare them yourself)",
+        "scene": "is the pseudosolution's scene, and a run without --kink has none",
+        "mu_tilde": "is the pseudosolution's bulk constant, and a run without --kink has "
+                    "none (the chain's string is --mu and --length)",
+        "model": "chooses what tows the chain, and --tow does that",
+    },
+    "along a path": {"model": "chooses what tows the chain, and --tow does that"},
+}
+
+
+def refuse_ignored(ctx: click.Context, kink: bool, path: bool) -> None:
+    """A usage error for an option the run would not use (IGNORED): the run has a
+    pseudosolution (``kink``) or not, its towed end follows a ``path`` file or not."""
+    ignored = {**(IGNORED["without --kink"] if not kink else {}),
+               **(IGNORED["along a path"] if path else {})}
+    for name, why in ignored.items():
+        if given(ctx, name):
+            raise click.UsageError(f"{where(ctx, name)} {why}: leave it out.")
+
+
+def _towed(ctx: click.Context, opts: Any, levels: list[int]) -> None:
+    """``simulate --tow/--shape/--gravity`` (cli/tow.py), with this module's checks, the
+    chain's settings ``opts`` (a ``SimulateOptions``) and --refine's ``levels``."""
     from .tow import run_towed
 
-    run_towed(ctx, opts, validate=validate, emit=emit, numerics=_numerics_refused,
+    run_towed(ctx, opts, levels, validate=validate, emit=emit, numerics=_numerics_refused,
               progress=progress)
 
 

@@ -44,22 +44,25 @@ def _tow(ctx: click.Context, text: str, ps: Any) -> Any:
 
 
 def _shape(ctx: click.Context, text: str | None, length: float) -> Any:
-    """None (the pseudosolution's start), a shape file's, or a built-in shape."""
+    """None (the pseudosolution's start), a built-in shape (``straight:THETA``, ``hanging``,
+    ``hanging:K:A``: always the built-in, even where a file of that name exists; ``./hanging``
+    names the file), or a shape file's."""
     if text is None:
         return None
     from stringsplice.errors import DataError, ParameterError
+    from stringsplice.shapes import BUILTINS, builtin_shape, is_builtin
 
     try:
-        if Path(text).exists():
-            from stringsplice.io.paths import read_shape
+        if is_builtin(text):
+            return builtin_shape(text)
+        if not (Path(text).exists() or Path(text).is_symlink()):
+            raise DataError(f"shape {text!r} is not a file or one of {', '.join(BUILTINS)}")
+        from stringsplice.io.paths import read_shape
 
-            shape = read_shape(text)
-            shape.check_length(length)
-            return shape
-        from stringsplice.shapes import builtin_shape
-
-        return builtin_shape(text)
-    except (DataError, ParameterError) as e:
+        shape = read_shape(text)
+        shape.check_length(length)
+        return shape
+    except (DataError, ParameterError, FileNotFoundError) as e:
         raise _bad(ctx, "shape", e) from None
 
 
@@ -94,16 +97,19 @@ def _window(ctx: click.Context, text: str, p: dict[str, Any], validate: Callable
     return ps, tow, window, at
 
 
-def run_towed(ctx: click.Context, opts: Any, *, validate: Callable[..., Any],
-              emit: Callable[..., Any], numerics: Callable[[], Any],
-              progress: Callable[..., Any]) -> None:
+def run_towed(ctx: click.Context, opts: Any, levels: list[int], *,
+              validate: Callable[..., Any], emit: Callable[..., Any],
+              numerics: Callable[[], Any], progress: Callable[..., Any]) -> None:
     """The run ``simulate`` asked for (ctx.params; the chain's settings ``opts``, a
-    ``SimulateOptions``), with ``simulate``'s own ``validate`` (the pseudosolution and
-    window), ``emit`` (its outputs), ``numerics`` (numerical warnings as one line) and
-    ``progress``."""
+    ``SimulateOptions``; --refine's ``levels`` of links, with --kink), with ``simulate``'s
+    own ``validate`` (the pseudosolution and window), ``emit`` (its outputs), ``numerics``
+    (numerical warnings as one line) and ``progress``."""
+    from stringsplice.shapes import is_builtin
+
     p = ctx.params
     for name in ("tow", "shape"):  # a scene's config names its files relative to itself
-        if p[name] is not None:
+        if p[name] is not None and p[name] != PSEUDO and not (
+                name == "shape" and is_builtin(p[name])):
             p[name] = config_relative(ctx, name, p[name])
     text = p["tow"] or PSEUDO
     if p["kink"] is None and text == PSEUDO:
@@ -118,16 +124,17 @@ def run_towed(ctx: click.Context, opts: Any, *, validate: Callable[..., Any],
                                  param_hint=where(ctx, "gravity"))
     ps, tow, window, at = _window(ctx, text, p, validate)
     shape = _shape(ctx, p["shape"], float(p["length"]))
-    sim = _run(ctx, opts, (tow, shape, ps), window, at, (numerics, progress))
-    if ps is not None:
+    sims = [_run(ctx, opts, links, (tow, shape, ps), window, at, (numerics, progress))
+            for links in reversed(levels)][::-1]  # the finest first: its work is checked
+    if ps is not None:  # before any other level runs
         scene = {"tow": text, "shape": p["shape"] or "the pseudosolution at t0",
                  "gravity": float(p["gravity"])}
-        emit([sim], ps, p["as_json"], p["output"], p["force"], scene)
+        emit(sims, ps, p["as_json"], p["output"], p["force"], scene)
     else:
-        _emit(sim, p["as_json"], p["output"], p["force"])
+        _emit(sims[-1], p["as_json"], p["output"], p["force"])
 
 
-def _run(ctx: click.Context, opts: Any, scene: tuple[Any, Any, Any],
+def _run(ctx: click.Context, opts: Any, links: int, scene: tuple[Any, Any, Any],
          window: tuple[float, float], at: Any,
          hooks: tuple[Callable[..., Any], Callable[..., Any]]) -> Any:
     from stringsplice.chain import Chain
@@ -137,7 +144,7 @@ def _run(ctx: click.Context, opts: Any, scene: tuple[Any, Any, Any],
 
     p = ctx.params
     tow, shape, ps = scene
-    chain = Chain(opts.n, float(p["mu"]), float(p["length"]), opts.end_mass, opts.grading,
+    chain = Chain(links, float(p["mu"]), float(p["length"]), opts.end_mass, opts.grading,
                   float(p["gravity"]))
     times = evenly_spaced(*window, opts.frames) if at is None else at
     names = (p["tow"] or PSEUDO, p["shape"] or "the pseudosolution at t0")

@@ -77,6 +77,24 @@ NUMBER = Number()
 POSITIVE = Number(positive=True)
 
 
+class Name(click.types.StringParamType):
+    """A file or built-in name (--tow, --shape): any text but an empty (or blank) one,
+    which no file and no built-in is called and which no option may take for its default
+    (``--tow ""`` beside --kink meant the pseudosolution, ``--shape ""`` the directory)."""
+
+    name = "text"
+
+    def convert(self, value: Any, param: click.Parameter | None,
+                ctx: click.Context | None) -> str:
+        text = super().convert(value, param, ctx)
+        if not text.strip():
+            self.fail("an empty name: give a file (or a built-in name)", param, ctx)
+        return text
+
+
+NAME = Name()
+
+
 class TimeList(click.ParamType):
     """Instants as fractions of the half window T_half: ``-1,-0.5,0.2`` (or a TOML list),
     each a number as --kink takes it, in [-1, 1]; returned sorted, without repeats."""

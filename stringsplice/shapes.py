@@ -191,6 +191,13 @@ class HangingMode:
         return x, y, np.zeros_like(x), np.zeros_like(x)
 
 
+def is_builtin(text: str) -> bool:
+    """Whether ``text`` names a built-in shape (``straight:...``, ``hanging``,
+    ``hanging:...``), whatever follows: then it is never a file's name (``./hanging`` is)."""
+    head = text.split(":", 1)[0].strip()
+    return text.strip() == "hanging" or (":" in text and head in ("straight", "hanging"))
+
+
 def builtin_shape(text: str) -> Shape:
     """``straight:THETA``, ``hanging`` or ``hanging:K:A`` (module docstring), numbers as
     ``numerals`` reads them (``pi/4``, ``1e-3``); ParameterError for anything else."""

@@ -90,9 +90,9 @@ def test_compressed_csv_is_read_as_the_csv(tmp_path: Path, suffix: str) -> None:
     as the plain file, for a grid (compare), a tracked CSV (t,x,y) and a tow path."""
     raw = grid_csv(tmp_path / "d.csv")
     (tmp_path / f"d.csv{suffix}").write_bytes(COMPRESSORS[suffix](raw))
-    plain = json.loads(invoke("compare", tmp_path / "d.csv", "--kink", "0", "--json").output)
+    plain = json.loads(invoke("compare", tmp_path / "d.csv", "--kink", "0", "--json").stdout)
     packed = json.loads(invoke("compare", tmp_path / f"d.csv{suffix}", "--kink", "0",
-                               "--json").output)
+                               "--json").stdout)
     assert {k: v for k, v in packed.items() if k != "data"} == \
         {k: v for k, v in plain.items() if k != "data"}
     lines = raw.decode().splitlines()
@@ -100,15 +100,15 @@ def test_compressed_csv_is_read_as_the_csv(tmp_path: Path, suffix: str) -> None:
                                   for r in lines[1:])
     (tmp_path / f"k.csv{suffix}").write_bytes(COMPRESSORS[suffix](tracked.encode()))
     (tmp_path / "k.csv").write_text(tracked)
-    a = json.loads(invoke("compare", tmp_path / "k.csv", "--kink", "0", "--json").output)
+    a = json.loads(invoke("compare", tmp_path / "k.csv", "--kink", "0", "--json").stdout)
     b = json.loads(invoke("compare", tmp_path / f"k.csv{suffix}", "--kink", "0",
-                          "--json").output)
+                          "--json").stdout)
     assert a["max_deviation"] == b["max_deviation"] and a["frames"] == b["frames"] == 9
     write_tow(tmp_path / "tow.csv")
     (tmp_path / f"tow.csv{suffix}").write_bytes(COMPRESSORS[suffix](
         (tmp_path / "tow.csv").read_bytes()))
     runs = [json.loads(invoke("simulate", "--tow", tmp_path / name, "--shape", "hanging",
-                              "--n", "8", "--frames", "3", "--json").output)
+                              "--n", "8", "--frames", "3", "--json").stdout)
             for name in ("tow.csv", f"tow.csv{suffix}")]
     assert runs[0]["max_tip_speed"] == runs[1]["max_tip_speed"]
 
@@ -151,7 +151,7 @@ def test_tracked_csv_is_bounded_and_its_bom_is_not_a_column(tmp_path: Path,
     tracked = "t,x,y\n" + "".join(",".join(r.split(",")[i] for i in (0, 2, 3)) + "\n"
                                   for r in grid[1:])
     (tmp_path / "bom.csv").write_bytes(b"\xef\xbb\xbf" + tracked.encode())
-    out = json.loads(invoke("compare", tmp_path / "bom.csv", "--kink", "0", "--json").output)
+    out = json.loads(invoke("compare", tmp_path / "bom.csv", "--kink", "0", "--json").stdout)
     assert out["frames"] == 9
     monkeypatch.setattr(external, "CSV_MAX_BYTES", 1000)
     r = invoke("compare", tmp_path / "bom.csv", "--kink", "0", ok=False)
@@ -252,3 +252,81 @@ def test_no_command_blocks_on_a_fifo_behind_a_link(tmp_path: Path, kind: str,
     r = fifo_case(tmp_path, kind, how)
     assert r.returncode in (1, 2), r.stderr
     one_line(r.stderr, "'x'")
+
+
+# ------------------------------------------------------------------ options a run would ignore
+
+
+def refused(*args: object, words: tuple[str, ...] = ()) -> str:
+    """simulate's usage error: exit 2, one line (after click's usage lines), with ``words``."""
+    r = invoke("simulate", *args, ok=False)
+    assert r.exit_code == 2, (args, r.output)
+    line = r.stderr.strip().splitlines()[-1]
+    assert line.startswith("Error: ") and "Traceback" not in r.stderr, r.stderr
+    for w in words:
+        assert w in line, line
+    return line
+
+
+def test_no_option_is_accepted_and_ignored(tmp_path: Path) -> None:
+    """On main ``--refine`` (or ``refine = 3`` in a config) beside --tow, --shape or
+    --gravity ran once at N and returned no refine_n, and a towed run without --kink took
+    --scene, --mu-tilde and --model without using them. Each is refused naming the option
+    (cli/simulate.py's IGNORED, the one table of what a kind of run does not use)."""
+    write_tow(tmp_path / "side.csv")
+    tow = ("--tow", tmp_path / "side.csv", "--shape", "hanging", "--n", "8", "--frames", "3")
+    refused(*tow, "--refine", "2", words=("'--refine'",))
+    (tmp_path / "r.toml").write_text("refine = 3\n")
+    refused(*tow, "--config", tmp_path / "r.toml", words=("config key 'refine'",))
+    refused(*tow, "--scene", "pull", words=("'--scene'",))
+    refused(*tow, "--mu-tilde", "2", words=("'--mu-tilde'",))
+    refused(*tow, "--model", "pseudosolution", words=("'--model'",))
+
+
+def test_refine_is_honoured_where_a_towed_run_has_a_pseudosolution() -> None:
+    """With --kink a towed run (here its own shape at t0, under gravity) is compared with
+    the pseudosolution as simulate compares: --refine runs N and 2N and says so."""
+    out = json.loads(invoke("simulate", "--kink", "0", "--gravity", "0.5", "--n", "10",
+                            "--frames", "5", "--refine", "2", "--json").stdout)
+    assert out["refine_n"] == [10, 20] and out["n"] == 20
+    assert out["max_deviation_uncertainty"] >= 0
+
+
+def test_an_empty_name_is_refused_not_read_as_a_default(tmp_path: Path) -> None:
+    """On main ``--tow ""`` beside --kink meant the pseudosolution, and ``--shape ""``
+    was sent to xarray (the message said to install it)."""
+    refused("--kink", "0", "--tow", "", "--n", "8", words=("'--tow'", "empty"))
+    write_tow(tmp_path / "side.csv")
+    line = refused("--tow", tmp_path / "side.csv", "--shape", "", "--n", "8",
+                   words=("'--shape'", "empty"))
+    assert "xarray" not in line
+    (tmp_path / "e.toml").write_text('tow = ""\nkink = 0\n')
+    refused("--config", tmp_path / "e.toml", words=("'tow'", "empty"))
+
+
+def test_a_built_in_shape_is_not_taken_for_a_file(tmp_path: Path,
+                                                  monkeypatch: pytest.MonkeyPatch) -> None:
+    """On main ``--shape hanging`` was refused when the working directory held a file
+    named ``hanging`` (read as a file, "neither HDF5, CSV nor ... xarray"). A built-in
+    name is always the built-in shape; ``./hanging`` names the file."""
+    monkeypatch.chdir(tmp_path)
+    write_tow(tmp_path / "side.csv")
+    (tmp_path / "hanging").write_text("junk\n")
+    out = json.loads(invoke("simulate", "--tow", "side.csv", "--shape", "hanging", "--n", "8",
+                            "--frames", "3", "--json").stdout)
+    assert out["shape"] == "hanging"
+    refused("--tow", "side.csv", "--shape", "./hanging", "--n", "8", words=("'--shape'",))
+
+
+def test_a_config_names_files_relative_to_itself_only(tmp_path: Path,
+                                                      monkeypatch: pytest.MonkeyPatch) -> None:
+    """On main a config's relative file missing beside the config was looked for in the
+    working directory (another file of that name was run). It is looked for beside the
+    config only, and the message names where."""
+    (tmp_path / "scene").mkdir()
+    (tmp_path / "scene" / "s.toml").write_text('tow = "wand.csv"\nshape = "hanging"\n'
+                                                 'n = 8\nframes = 3\n')
+    write_tow(tmp_path / "wand.csv")  # in the working directory, not beside the config
+    monkeypatch.chdir(tmp_path)
+    refused("--config", tmp_path / "scene" / "s.toml",
+            words=(str(tmp_path / "scene" / "wand.csv"), "does not exist"))
