@@ -120,7 +120,7 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
     ps, window, at = validate(ctx, kink, scene, (mu, mu_tilde, length), t0, t1, times)
     from stringsplice.simulate import simulate_model
 
-    sims = []
+    sims: list[Any] = []
     for links in reversed(levels):  # --refine: the same settings at N, 2N (, 4N), the
         # finest first: its work is estimated (and refused) before any other runs
         with progress(*window) as report, _numerics_refused():
