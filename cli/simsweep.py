@@ -15,7 +15,7 @@ import os
 import signal
 import sys
 import time
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from typing import Any
 
 import click
@@ -209,7 +209,7 @@ def result_row(result: Any) -> dict[str, Any]:
     return {"index": result.index, "kink": result.kink, "E": result.E, **result.row()}
 
 
-def run(tasks: list[Any], *, workers: int, scheduler: str | None, output: str | None,
+def run(tasks: Sequence[Any], *, workers: int, scheduler: str | None, output: str | None,
         force: bool, header: dict[str, Any], scheduler_timeout: float | None = None
         ) -> tuple[dict[int, dict[str, Any]], list[Any]]:
     """Run the tasks not finished already (with -o: those not in the sidecar); return every
@@ -229,10 +229,12 @@ def run(tasks: list[Any], *, workers: int, scheduler: str | None, output: str | 
                 raise click.ClickException(str(e)) from None
         rows: dict[int, dict[str, Any]] = dict(partial.rows) if partial else {}
         # the larger kinks first: their runs take longest (about twice the steps at 1.2
-        # rad as at 0), so starting them early leaves no long task alone at the end
-        todo = sorted((t for t in tasks if t.index not in rows), key=lambda t: -t.kink)
-        report = Progress(len(tasks), len(tasks) - len(todo))
-        pool = stack.enter_context(executor(min(workers, max(1, len(todo))), scheduler,
+        # rad as at 0), so starting them early leaves no long task alone at the end; the
+        # grid increases, so that is the tasks from the last, made as they are submitted
+        todo = (tasks[i] for i in reversed(range(len(tasks))) if i not in rows)
+        left = len(tasks) - sum(1 for i in rows if 0 <= i < len(tasks))
+        report = Progress(len(tasks), len(tasks) - left)
+        pool = stack.enter_context(executor(min(workers, max(1, left)), scheduler,
                                             scheduler_timeout))
         failures = []
         results = sweep_kinks(todo, pool, in_flight=2 * max(1, workers))
@@ -276,7 +278,7 @@ def columns(refine: int = 1) -> tuple[str, ...]:
     return SPLICE_COLUMNS + SIMULATED_COLUMNS + refined_columns(refine)
 
 
-def best_kinks(tasks: list[Any], table: list[dict[str, Any]], o: dict[str, Any]
+def best_kinks(tasks: Sequence[Any], table: list[dict[str, Any]], o: dict[str, Any]
                ) -> dict[str, Any]:
     """For each measure, its least kink located between the grid's points by running the
     chain at new kinks (``stringsplice.bestkink``), on the sweep's executor."""
@@ -403,15 +405,15 @@ def simulated_sweep(args: Any, sim: dict[str, Any], kinks: Any, header: dict[str
     """The body of ``sweep --simulate`` once the grid (``args``, cli.sweep.SweepArgs; the
     kinks), E's minimum and the chain's options (``options_of``) are known: ``header`` is
     the plain sweep's JSON header, ``minimum_attrs`` its file attributes for the minimum."""
-    from stringsplice.kinksweep import KinkTask
+    from stringsplice.kinksweep import KinkTasks, preflight
     from stringsplice.params import StringParams
 
     o = {**sim, "kink_from": args.kink_from, "kink_to": args.kink_to, "num": args.num,
          "output": args.output, "force": args.force}
     params = StringParams(float(o["mu"]), float(o["mu_tilde"]), float(o["length"]))
     refine = o["chain"]["refine"] or 1
-    tasks = [KinkTask(i, k, params, o["scene"], options, refine=refine)
-             for i, k in enumerate(kinks.tolist())]
+    tasks = KinkTasks(kinks, params, o["scene"], options, refine=refine)  # made as run
+    preflight(tasks[-1])  # the largest kink, the costliest run: refused before any runs
     ident = identity(o, options)
     rows, failures = run(tasks, workers=o["workers"] or default_workers(),
                          scheduler=o["scheduler"], output=o["output"], force=o["force"],
@@ -458,6 +460,9 @@ def file_attrs(o: dict[str, Any], options: Any, minimum_attrs: dict[str, Any]
             **{f"simulate_{k}": v for k, v in options.described().items()}}
 
 
+#: The most kinks a simulated sweep runs (a chain run each: about 40 minutes on 2 cores at
+#: the smallest chains, and each kink's row is kept until the file is written).
+MAX_SIMULATED = 100_000
 #: Options that mean something only with --simulate, besides the chain's (by name).
 SIMULATE_ONLY = ("scene", "mu", "mu_tilde", "length", "frames", "workers", "scheduler",
                  "scheduler_timeout")
@@ -515,6 +520,11 @@ def check_usage(ctx: click.Context, o: dict[str, Any], precision: str) -> None:
     if o["frames"] % 2 == 0:
         raise click.UsageError(f"--frames must be odd with --simulate (t = 0 is the middle "
                                f"frame), got {o['frames']}.")
+    if o["num"] > MAX_SIMULATED:
+        raise click.BadParameter(
+            f"{o['num']} kinks with --simulate is more than {MAX_SIMULATED:.0e}: each is a "
+            "chain run (the smallest about 0.05 s, a row kept in the sidecar and the "
+            "file); sweep fewer, or a narrower --from/--to", param_hint=where(ctx, "num"))
     refuse_foreign(ctx, o["chain"]["integrator"], sweep=True)
     if o["workers"] is not None and o["scheduler"] is not None:
         raise click.UsageError("--workers and --scheduler are exclusive: the scheduler's "

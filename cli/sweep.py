@@ -106,7 +106,7 @@ def sweep(ctx: click.Context, kink_from: Numeral, kink_to: Numeral, num: int,
     """
     args = SweepArgs(kink_from, kink_to, num, rtol, precision, digits, as_json, as_csv,
                      output, force)
-    sim = {"simulate": simulate, "scene": scene, "mu": mu, "mu_tilde": mu_tilde,
+    sim = {"simulate": simulate, "num": num, "scene": scene, "mu": mu, "mu_tilde": mu_tilde,
            "length": length, "frames": frames, "workers": workers, "scheduler": scheduler,
            "scheduler_timeout": scheduler_timeout,
            "chain": {"n": n, "refine": refine, "integrator": integrator, "courant": courant,

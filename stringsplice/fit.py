@@ -58,6 +58,10 @@ NULL_SHARE = 0.1
 RANGES = {"kink": KINK_RANGE[1] - KINK_RANGE[0], "rotation": np.pi}
 #: The kink's finite-difference step (rad), central where both sides are in range.
 KINK_STEP = 1e-6
+#: The most points a fit takes: its cost is about 0.4 ms a point (the grid search's 208
+#: evaluations of every point, then up to 4 x 200 of the polish), 80 s here at this bound;
+#: 10^6 frames of tracked data ran for hours, silently.
+MAX_POINTS = 200_000
 #: The towed-end check of ``compare`` without --fit: RMS over frames of the distance between
 #: the data's and the pseudosolution's last point, as a fraction of L (docs/compare.md).
 TOWED_END_TOLERANCE = 0.01
@@ -152,7 +156,12 @@ class Problem:
     @classmethod
     def make(cls, points: Points, params: StringParams,
              scene: str | tuple[float, float] = "sym") -> Problem:
-        """Raises DataError if no kink's window is long enough for the data's times."""
+        """Raises DataError if no kink's window is long enough for the data's times, or
+        for more than MAX_POINTS points."""
+        if points.t.size > MAX_POINTS:
+            raise DataError(f"the data hold {points.t.size} points, more than the "
+                            f"{MAX_POINTS:.0e} a fit takes (about 0.4 ms a point, 80 s at "
+                            "the bound): fit every k-th frame, or fewer points a frame")
         t0, t1 = float(np.min(points.t)), float(np.max(points.t))
         h = 0.5 * (t1 - t0)
         T0 = window(0.0, params)

@@ -52,8 +52,19 @@ if TYPE_CHECKING:
 FloatArray = NDArray[np.float64]
 Progress = Callable[[float], None] | None
 
-#: RATTLE refuses a run whose first step would need more steps than this for the window.
-MAX_RATTLE_STEPS = 10**8
+#: The most work a chain run may take, in link-steps: estimated steps x (N + STEP_OVERHEAD)
+#: x the integrator's STEP_COST (``check_work``). 2e9 is about 5 times the largest
+#: default-window run the command line allows (N = 10^4: 4.6e8) and about 6 minutes at the
+#: 1.7e-7 s a link-step RATTLE takes on the shared 2-core machine (N = 1600).
+MAX_WORK = 2e9
+#: What a step costs besides its links, in links: the driver and the tow's evaluation
+#: (measured 1.3e-4 s a RATTLE step at N = 10 to 400, against 1.7e-7 s a link).
+STEP_OVERHEAD = 800
+#: A step's cost in RATTLE steps, the steps estimated at the integrator's own limit:
+#: DOP853's at its stability limit (the wave's CFL step, courant 1), which it takes about
+#: 2.5 times as often as that, each of 12 right-hand sides: 60 (measured at N = 200: 1083
+#: steps in 4.5 s).
+STEP_COST = {"rattle": 1.0, "dop853": 60.0}
 #: DOP853's default tolerances.
 DEFAULT_RTOL = 1e-8
 DEFAULT_ATOL = 1e-8
@@ -118,15 +129,7 @@ class Rattle:
         tw0 = tow_array(tow, t0)
         geo = Geometry(chain.links, chain._inv_mass, chain.mu, chain.gravity)
         state = _rattle_state(chain, theta0, omega0, tw0)
-        dt0 = min(cfl_step(geo, state, self.courant, self.max_turn), max_step)
-        span = float(frames[-1]) - t0
-        if span > 0 and dt0 * MAX_RATTLE_STEPS < span:
-            raise ParameterError(
-                f"RATTLE's first step, {dt0:.3g}, would need more than {MAX_RATTLE_STEPS:.0e} "
-                f"steps for the {span:.3g} to go: the chain's waves (or its fastest link) are "
-                "too fast for this chain; use fewer links, a smaller grading, or the dop853 "
-                "integrator"
-            )
+        check_work(chain, tow, state, t0, frames, self, max_step)
 
         def tow_checked(t: float) -> FloatArray:
             return tow_array(tow, t)
@@ -159,6 +162,56 @@ class Rattle:
         low = (v, tm, float(chain.s_link[i]))
         return states, RunStats(low, res.tip_max, res.nsolves, res.nsteps, res.wall_time,
                                 res.cpu_time)
+
+
+def tow_step(chain: Chain, tow: TowMotion, times: FloatArray, courant: float) -> float:
+    """The CFL step the tow's own motion implies: courant h_min / c, c^2 = T / mu with the
+    tension a towed string needs, T / mu ~ L max|a| + max|v|^2 + g L over ``times`` (a
+    start at rest without gravity has no tension yet, and its first step says nothing)."""
+    tows = np.array([tow_array(tow, float(t)) for t in times])
+    c2 = (chain.length * float(np.max(np.hypot(tows[:, 2, 0], tows[:, 2, 1])))
+          + float(np.max(np.sum(tows[:, 1] ** 2, axis=-1))) + chain.gravity * chain.length)
+    return courant * float(np.min(chain.links)) / math.sqrt(c2) if c2 > 0 else math.inf
+
+
+def check_work(chain: Chain, tow: TowMotion, state: State, t0: float, frames: FloatArray,
+               integrator: Integrator, max_step: float = math.inf) -> None:
+    """Refuse, before the run, one whose estimated work is above MAX_WORK: steps = the
+    window over the least of the start's step at the integrator's limits (RATTLE's courant
+    and max_turn; DOP853's stability, courant and max_turn 1), the tow's CFL step
+    (``tow_step``, at up to 1001 of the frames) and ``max_step``, plus the frames; work =
+    steps x (N + STEP_OVERHEAD) x STEP_COST. ParameterError saying what to change."""
+    span = float(frames[-1]) - t0
+    if not span > 0:
+        return
+    name = integrator.name
+    courant = float(getattr(integrator, "courant", 1.0))
+    geo = Geometry(chain.links, chain._inv_mass, chain.mu, chain.gravity)
+    dt = cfl_step(geo, state, courant, float(getattr(integrator, "max_turn", 1.0)))
+    sample = frames[np.unique(np.linspace(0, frames.size - 1, min(frames.size, 1001)
+                                          ).astype(int))]
+    step = min(dt, max_step, tow_step(chain, tow, np.concatenate([[t0], sample]), courant))
+    steps = span / step + frames.size if step > 0 else math.inf
+    work = steps * (chain.n + STEP_OVERHEAD) * STEP_COST.get(name, 1.0)
+    if not work <= MAX_WORK:
+        fix = "fewer links, a smaller grading or the rattle integrator" if name != "rattle" \
+            else "fewer links or a smaller grading"
+        raise ParameterError(
+            f"this run would take about {steps:.2g} {name} steps (of {step:.2g} over the "
+            f"{span:.3g} tau window) on {chain.n} links, {work:.2g} link-steps, more than "
+            f"the {MAX_WORK:.0e} a run may take (N = 10^4 over simulate's default window "
+            f"takes 4.6e8): shorten the window, or use {fix}")
+
+
+def check_run_work(chain: Chain, tow: TowMotion, theta0: FloatArray, omega0: FloatArray,
+                   t0: float, frames: FloatArray, integrator: Integrator | str,
+                   max_step: float = math.inf) -> None:
+    """``check_work`` for the start (theta0, omega0) (N,) at t0: what every integrator
+    checks before it runs, and a sweep before its first kink (``kinksweep.preflight``)."""
+    state = _rattle_state(chain, np.asarray(theta0, dtype=np.float64),
+                          np.asarray(omega0, dtype=np.float64), tow_array(tow, t0))
+    check_work(chain, tow, state, t0, np.asarray(frames, dtype=np.float64),
+               as_integrator(integrator), max_step)
 
 
 def _rattle_state(chain: Chain, theta0: FloatArray, omega0: FloatArray,
@@ -202,6 +255,7 @@ class DOP853:
         """The loop ``solve_ivp(method="DOP853", t_eval=...)`` runs, written out to report
         progress, count steps, track the least tension at every step and stop at the
         first non-finite state."""
+        check_run_work(chain, tow, theta0, omega0, t0, frames, self, max_step)
         solver = self._solver(chain, tow, theta0, omega0, t0, t1, max_step)
         y0 = solver.y.copy()
         states = np.empty((frames.size, 2 * chain.n + 1))

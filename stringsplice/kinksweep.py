@@ -30,6 +30,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
+from numpy.typing import ArrayLike
 
 from .errors import ParameterError, plain
 from .measures import MEASURES, of_simulation, refined
@@ -80,6 +81,52 @@ class KinkTask:
         if math.isnan(self.kink):
             raise ParameterError("KinkTask: give the kink (KinkTask(kink=0.3))")
         check_sweep_options(self.options)
+
+
+class KinkTasks(Sequence[KinkTask]):
+    """The tasks of a grid of kinks, made when asked for (``tasks[i]`` is KinkTask(i,
+    kinks[i], ...)): a sweep never holds them all (a list of 10^8 took 5 GiB before the
+    first kink ran)."""
+
+    def __init__(self, kinks: ArrayLike, params: StringParams, scene: str,
+                 options: SimulateOptions, refine: int = 1) -> None:
+        self.kinks = np.asarray(kinks, dtype=np.float64).reshape(-1)
+        self.params, self.scene, self.options, self.refine = params, scene, options, refine
+        check_sweep_options(options)
+
+    def __len__(self) -> int:
+        return int(self.kinks.size)
+
+    def __getitem__(self, i: Any) -> Any:
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(len(self)))]
+        j = int(i) + (len(self) if int(i) < 0 else 0)
+        if not 0 <= j < len(self):
+            raise IndexError(i)
+        return KinkTask(j, float(self.kinks[j]), self.params, self.scene, self.options,
+                        refine=self.refine)
+
+
+def preflight(task: KinkTask) -> None:
+    """ParameterError now if ``task``'s finest chain would be refused for its work
+    (``integrators.check_run_work``): a sweep checks its costliest kink before any runs,
+    rather than fail every kink the same way."""
+    from .chain import Chain
+    from .integrators import check_run_work
+    from .model import evenly_spaced
+    from .simulate import PseudosolutionTow, default_window, start_data
+
+    model = Pseudosolution.from_kink(task.kink, task.params, task.scene)
+    o = task.options
+    p = model.params
+    chain = Chain(o.n * 2 ** (max(1, task.refine) - 1), p.mu, p.length, o.end_mass,
+                  o.grading)
+    t0, t1 = default_window(model)
+    f0 = start_data(model, chain.s, t0)
+    theta0, omega0, _ = chain.project(f0["x"], f0["y"], f0["vx"], f0["vy"], o.start)
+    frames = evenly_spaced(t0, t1, o.frames) if o.times is None else np.asarray(o.times)
+    check_run_work(chain, PseudosolutionTow(model), theta0, omega0, t0, frames,
+                   o.integrator)
 
 
 @dataclass(frozen=True)

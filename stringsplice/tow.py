@@ -49,6 +49,10 @@ MIN_POINTS = 8
 #: A path whose spline acceleration moves by more than this fraction of its largest
 #: acceleration when every other sample is left out is too rough for its sampling.
 ROUGHNESS_TOL = 0.05
+#: The most samples a path may have: its interpolant keeps about 250 bytes a sample and
+#: needs 420 while it is built (measured at 10^6 samples: 420 MB, 8 s on the shared
+#: machine); a file at the 10^7-value bound of the readers took 4.3 GiB.
+MAX_SAMPLES = 1_000_000
 #: The window may reach past the path's samples by this much of its span (rounding).
 WINDOW_SLACK = 1e-12
 COLUMNS = ("t", "x", "y")
@@ -76,6 +80,10 @@ def check_samples(t: ArrayLike, columns: dict[str, ArrayLike], where: str = "the
     if tt.size < MIN_POINTS:
         raise DataError(f"{where} has {tt.size} samples, fewer than {MIN_POINTS} (a cubic "
                         "spline and its roughness check need that many)")
+    if tt.size > MAX_SAMPLES:
+        raise DataError(f"{where} has {tt.size} samples, more than the {MAX_SAMPLES:.0e} a "
+                        "path may have (its interpolant keeps about 250 bytes a sample): "
+                        "resample it more coarsely")
     for k, v in cols.items():
         if v.size != tt.size:
             raise DataError(f"{where}: column {k!r} has {v.size} values, t has {tt.size}")

@@ -9,9 +9,7 @@ from __future__ import annotations
 import gzip
 import json
 import os
-import signal
 import subprocess
-import sys
 from pathlib import Path
 
 import h5py
@@ -330,3 +328,125 @@ def test_a_config_names_files_relative_to_itself_only(tmp_path: Path,
     monkeypatch.chdir(tmp_path)
     refused("--config", tmp_path / "scene" / "s.toml",
             words=(str(tmp_path / "scene" / "wand.csv"), "does not exist"))
+
+
+# ------------------------------------------------------------------ work without a bound
+
+
+def run_capped(args: list[object], cwd: Path, timeout: float = 60
+               ) -> subprocess.CompletedProcess[str]:
+    """The executable with 2 GiB of memory and ``timeout`` seconds: on main each case
+    here ran for minutes (or hours), or took gigabytes, before doing anything useful."""
+    import resource
+
+    def cap() -> None:
+        resource.setrlimit(resource.RLIMIT_DATA, (2 << 30, 2 << 30))
+
+    return subprocess.run([executable(), *map(str, args)], cwd=cwd, capture_output=True,
+                          text=True, timeout=timeout, preexec_fn=cap)
+
+
+def test_a_long_tow_window_is_refused_before_it_runs(tmp_path: Path) -> None:
+    """A hanging chain (g = 1: waves at about sqrt(g L)) towed over 1e4 tau at N = 400:
+    about 8e6 RATTLE steps of 400 links; on main it ran on past 70 s with no bound."""
+    t = np.linspace(0.0, 1e4, 101)
+    (tmp_path / "slow.csv").write_text("t,x,y\n" + "".join(
+        f"{a},{0.3 * np.sin(2 * np.pi * a / 1e4)},0\n" for a in t.tolist()))
+    r = run_capped(["simulate", "--tow", "slow.csv", "--shape", "hanging", "--gravity", "1",
+                    "--n", "400"], tmp_path)
+    assert r.returncode == 2, r.stderr
+    one_line(r.stderr, "link-steps, more than the 2e+09", "shorten the window")
+
+
+def test_the_work_estimate_refuses_what_it_should_and_no_more() -> None:
+    """integrators.check_run_work, the one estimate every integrator makes before it runs:
+    DOP853 has none on main. The largest default runs the command line allows pass (N =
+    10^4 RATTLE over simulate's default window, 4.6e8 link-steps; DOP853 at N = 1600, which
+    studies/simulation runs), the long hanging chain above does not, under either."""
+    from stringsplice import integrators as it
+    from stringsplice.chain import Chain
+    from stringsplice.model import evenly_spaced
+    from stringsplice.params import StringParams
+    from stringsplice.pseudosolution import Pseudosolution
+    from stringsplice.simulate import PseudosolutionTow, default_window, start_data
+
+    ps = Pseudosolution.from_kink(0.0, StringParams(), "sym")
+    t0, t1 = default_window(ps)
+    for n, integrator in ((10_000, it.Rattle()), (1600, it.DOP853())):
+        chain = Chain(n)
+        f0 = start_data(ps, chain.s, t0)
+        theta, omega, _ = chain.project(f0["x"], f0["y"], f0["vx"], f0["vy"], "mass")
+        it.check_run_work(chain, PseudosolutionTow(ps), theta, omega, t0,
+                          evenly_spaced(t0, t1, 101), integrator)
+    hanging = Chain(400, gravity=1.0)
+
+    def fixed(t: float) -> np.ndarray:
+        return np.zeros((3, 2))
+
+    for integrator in (it.Rattle(), it.DOP853()):
+        with pytest.raises(it.ParameterError, match="more than the 2e\\+09"):
+            it.check_run_work(hanging, fixed, np.full(400, np.pi / 2), np.zeros(400), 0.0,
+                              np.linspace(0.0, 1e4, 11), integrator)
+
+
+def test_a_tow_path_is_bounded_by_its_memory(tmp_path: Path) -> None:
+    """On main a tow at the readers' 10^7-value bound took 4.3 GiB (about 450 bytes a
+    sample in PathTow). At most tow.MAX_SAMPLES, refused before the interpolant is built;
+    a file declaring more is refused unread."""
+    from stringsplice.errors import DataError
+    from stringsplice.io.paths import read_tow
+    from stringsplice.tow import MAX_SAMPLES, PathTow
+
+    t = np.linspace(0.0, 1.0, MAX_SAMPLES + 1)
+    with pytest.raises(DataError, match="more than the 1e\\+06 a path may have"):
+        PathTow(t, 0 * t, 0 * t)
+    with h5py.File(tmp_path / "big.h5", "w") as f:
+        for k in "txy":  # declared, never written: 2e6 samples in a 10 KB file
+            f.create_dataset(k, shape=(2_000_000,), dtype="f8", chunks=(1000,))
+    with pytest.raises(DataError, match="declares 2e\\+06 values, more than the 1e\\+06"):
+        read_tow(tmp_path / "big.h5")
+
+
+def test_a_simulated_sweep_is_bounded_and_its_tasks_made_as_they_run(tmp_path: Path) -> None:
+    """``sweep --simulate --num 1e8`` built its whole task list first on main (5 GiB, and
+    24 GB at 1e9 before the kernel killed it): a usage error now, and the tasks of a grid
+    are made one at a time (kinksweep.KinkTasks) as they are submitted."""
+    r = run_capped(["sweep", "--simulate", "--num", "100000000", "--n", "10"], tmp_path)
+    assert r.returncode == 2, r.stderr[-500:]
+    one_line(r.stderr, "more than 1e+05")
+    from stringsplice.kinksweep import KinkTask, KinkTasks
+    from stringsplice.params import StringParams
+    from stringsplice.simulate import SimulateOptions
+
+    options = SimulateOptions(n=10, frames=5)
+    kinks = np.linspace(0.0, 1.0, 7)
+    tasks = KinkTasks(kinks, StringParams(), "sym", options)
+    assert len(tasks) == 7 and list(tasks) == [
+        KinkTask(i, float(k), StringParams(), "sym", options) for i, k in enumerate(kinks)]
+    assert tasks[-1].kink == 1.0 and tasks[-1].index == 6
+
+
+def test_a_sweep_too_costly_is_refused_before_its_first_kink(
+        monkeypatch: pytest.MonkeyPatch) -> None:
+    """The costliest kink's work is estimated before any kink runs (kinksweep.preflight):
+    one usage error, not the same failure for every kink."""
+    from stringsplice import integrators
+
+    monkeypatch.setattr(integrators, "MAX_WORK", 1e5, raising=False)
+    r = invoke("sweep", "--simulate", "--num", "3", "--n", "10", "--frames", "5",
+               "--workers", "1", ok=False)
+    assert r.exit_code == 2, r.output
+    one_line(r.stderr, "more than the 1e+05")
+
+
+def test_a_fit_is_bounded_by_its_points(monkeypatch: pytest.MonkeyPatch) -> None:
+    """``compare --fit`` on 10^6 frames ran for hours on main, with no bound and no word:
+    at most fit.MAX_POINTS points (about 0.4 ms each), refused before the search."""
+    from stringsplice import fit
+    from stringsplice.errors import DataError
+
+    monkeypatch.setattr(fit, "MAX_POINTS", 50, raising=False)
+    t = np.repeat(np.linspace(-0.5, 0.5, 9), 11)
+    s = np.tile(np.linspace(0.0, 1.0, 11), 9)
+    with pytest.raises(DataError, match="99 points, more than the 5e\\+01"):
+        fit.fit_points(fit.Points(t, s, s, 0 * s))

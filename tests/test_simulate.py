@@ -720,9 +720,9 @@ def test_a_courant_number_the_scheme_cannot_take(courant: float) -> None:
 
 
 def test_a_step_too_small_for_the_window_says_what_to_change() -> None:
-    """A chain whose waves are so fast that RATTLE would need more than 1e8 steps."""
+    """A chain whose links turn so fast that the run would take more than MAX_WORK."""
     chain = Chain(10)
-    with pytest.raises(ss.ParameterError, match="use fewer links.*dop853") as info:
+    with pytest.raises(ss.ParameterError, match=r"more than the 2e\+09.*use fewer links") as info:
         run_chain(chain, fixed, np.zeros(10), np.full(10, 1e9), 0.0, 1.0)
     assert "\n" not in str(info.value)
 

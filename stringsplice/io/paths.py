@@ -26,7 +26,7 @@ import numpy as np
 
 from ..errors import DataError
 from ..shapes import SampledShape
-from ..tow import PathTow
+from ..tow import MAX_SAMPLES, PathTow
 from .external import check_header, csv_rows, dataset_values, open_xarray
 from .h5input import open_hdf5
 from .inputs import check_compressed, check_input, is_csv_name
@@ -36,9 +36,11 @@ SHAPE_COLUMNS = (("s", "x", "y"), ("vx", "vy"))
 
 
 def read_columns(path: str | os.PathLike[str], required: tuple[str, ...],
-                 optional: tuple[str, ...], group: str | None = None) -> dict[str, np.ndarray]:
+                 optional: tuple[str, ...], group: str | None = None,
+                 max_rows: int | None = None) -> dict[str, np.ndarray]:
     """The named 1-D columns of ``path`` (module docstring): every one of ``required``,
-    those of ``optional`` present. FileNotFoundError or DataError (one line)."""
+    those of ``optional`` present; with ``max_rows``, a dataset declaring more values is
+    refused unread. FileNotFoundError or DataError (one line)."""
     p = Path(path)
     if not p.exists():
         raise FileNotFoundError(f"{str(p)!r} does not exist")
@@ -57,11 +59,11 @@ def read_columns(path: str | os.PathLike[str], required: tuple[str, ...],
                 if group is not None and not isinstance(f.get(group), h5py.Group):
                     raise DataError(f"{p}: no group {group!r}")
                 g = f if group is None else f[group]
-                src = {k: dataset_values(g[k], k, str(p)) for k in names if k in g}
+                src = {k: _values(g[k], k, str(p), max_rows) for k in names if k in g}
         except (OSError, RuntimeError) as e:
             raise DataError(f"{p}: damaged HDF5 file ({str(e).splitlines()[0]})") from None
     else:
-        src = _xarray(p, names, group)
+        src = _xarray(p, names, group, max_rows)
     out: dict[str, np.ndarray] = {}
     for k in names:
         if k not in src:
@@ -89,14 +91,24 @@ def _csv(p: Path, required: tuple[str, ...], want: str) -> dict[str, np.ndarray]
     return {n: table[:, i] for i, n in enumerate(cols)}
 
 
-def _xarray(p: Path, names: tuple[str, ...], group: str | None) -> dict[str, np.ndarray]:
+def _values(ds: Any, name: str, where: str, max_rows: int | None) -> np.ndarray:
+    """``dataset_values``, refused unread if it declares more than ``max_rows`` values."""
+    size = int(np.prod(getattr(ds, "shape", ()), dtype=object))
+    if max_rows is not None and size > max_rows:
+        raise DataError(f"{where}: {name!r} declares {size:.3g} values, more than the "
+                        f"{max_rows:.0e} samples read")
+    return dataset_values(ds, name, where)
+
+
+def _xarray(p: Path, names: tuple[str, ...], group: str | None,
+            max_rows: int | None) -> dict[str, np.ndarray]:
     with open_xarray(p, group) as ds:
-        return {k: dataset_values(ds[k], k, str(p)) for k in names if k in ds}
+        return {k: _values(ds[k], k, str(p), max_rows) for k in names if k in ds}
 
 
 def read_tow(path: str | os.PathLike[str], group: str | None = None) -> PathTow:
     """The ``PathTow`` of a file's t, x, y [, vx, vy [, ax, ay]]; DataError if refused."""
-    c = read_columns(path, *PATH_COLUMNS, group=group)
+    c = read_columns(path, *PATH_COLUMNS, group=group, max_rows=MAX_SAMPLES)
     return PathTow(c["t"], c["x"], c["y"], c.get("vx"), c.get("vy"), c.get("ax"),
                    c.get("ay"), source=f"tow path {path}")
 
