@@ -354,23 +354,38 @@ def _refuse_collisions(contents: list[Any], targets: dict[tuple[int, str], Path]
 def emit(contents: list[Any], figures: dict[tuple[int, str], Any],
          targets: dict[tuple[int, str], Path], fmt: str, dpi: int, gif_dpi: int,
          fps: int | None, force: bool) -> None:
-    """Save each figure, then each animation, printing each path as written."""
+    """Save every figure, then every animation, as one (``atomic_paths``: a full disk or
+    Ctrl-C half-way through leaves none of them, the old files as they were), then print
+    each path written."""
+    from stringsplice.io.atomic import OutputWriteError, atomic_paths
     from stringsplice.plot import animate as make_movie
     from stringsplice.plot import default_fps, frame_count, save
 
-    for key, path in targets.items():
-        if key[1] != "motion":
-            save(figures[key], path, fmt, dpi=dpi, force=force)
-            click.echo(str(path))
-    for (k, name), path in targets.items():
-        if name == "motion":
-            c = contents[k]
-            n = frame_count(c)
-            rate = default_fps(n) if fps is None else fps
-            if n < 30:
-                click.echo(f"note: {path.name}: {n} frames at {rate} fps, one per snapshot "
-                           "in the file; for a smooth one write it with more (stringsplice "
-                           "solve ... --frames 61: about 3 s to render)", err=True)
-            make_movie(c, path, fps=rate, dpi=gif_dpi, force=force,
-                       fmt=path.suffix.lstrip("."))
-            click.echo(str(path))
+    keys = sorted(targets, key=lambda key: key[1] == "motion")  # the figures first
+    with atomic_paths([targets[key] for key in keys], force) as temps:
+        for key, tmp in zip(keys, temps, strict=True):
+            path = targets[key]
+            try:
+                if key[1] != "motion":
+                    save(figures[key], tmp, fmt, dpi=dpi, force=True)
+                    continue
+                c = contents[key[0]]
+                n = frame_count(c)
+                rate = default_fps(n) if fps is None else fps
+                if n < 30:
+                    click.echo(f"note: {path.name}: {n} frames at {rate} fps, one per "
+                               f"snapshot in the file; for a smooth one write it with more "
+                               f"({MORE_FRAMES.get(c.kind, MORE_FRAMES['simulate'])})",
+                               err=True)
+                make_movie(c, tmp, fps=rate, dpi=gif_dpi, force=True,
+                           fmt=path.suffix.lstrip("."))
+            except OutputWriteError as e:  # named for the file meant, not its temporary
+                raise OutputWriteError(path, e.error) from None
+    for key in keys:
+        click.echo(str(targets[key]))
+
+
+#: How to write a file with more frames, by its kind (a GIF's note).
+MORE_FRAMES = {"solve": "stringsplice solve ... --frames 61: about 3 s to render",
+               "simulate": "stringsplice simulate ... --frames 61",
+               "tow": "stringsplice simulate --tow ... --frames 61"}

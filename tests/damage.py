@@ -72,14 +72,29 @@ def no_member(name: str) -> Damage:
     return damage
 
 
+def units(name: str, text: str) -> Damage:
+    def damage(f: h5py.File) -> None:
+        f[name].attrs["units"] = text
+    return damage
+
+
 #: The root attributes plot needs, per kind (the layout in docs/hdf5-format.md).
 NUMBERS = {
     "solve": ("kink", "c", "d2", "E", "half_window", "mu", "mu_tilde", "length"),
     "sweep": ("minimum_kink", "minimum_E"),
     "simulate": ("kink", "E", "length"),
+    "compare": ("kink", "E", "half_window", "length"),
+    "tow": ("mu", "length", "gravity"),
 }
-STRINGS = {"solve": ("scene",), "sweep": (), "simulate": ("scene",)}
-REQUIRED_GROUPS = {"solve": (), "sweep": ("sweep",), "simulate": ("nodes", "links", "frames")}
+#: Those of them that must be > 0 and normal (plots divide by them; E is never below 0.15).
+POSITIVE = {"solve": ("E", "half_window", "mu", "mu_tilde", "length"), "sweep": ("minimum_E",),
+            "simulate": ("E", "half_window", "length"),
+            "compare": ("E", "half_window", "length"), "tow": ("mu", "length")}
+STRINGS = {"solve": ("scene",), "sweep": (), "simulate": ("scene",), "compare": ("scene",),
+           "tow": ()}
+REQUIRED_GROUPS = {"solve": (), "sweep": ("sweep",), "simulate": ("nodes", "links", "frames"),
+                   "compare": ("nodes", "frames", "acceleration"),
+                   "tow": ("nodes", "links", "frames")}
 
 
 def damages(kind: str, f: h5py.File) -> Iterator[tuple[str, Damage]]:
@@ -95,9 +110,16 @@ def damages(kind: str, f: h5py.File) -> Iterator[tuple[str, Damage]]:
         yield f"@{name} 2 values", attr(name, np.array([0.5, 0.6]))
         yield f"@{name} nan", attr(name, np.nan)
         yield f"@{name} missing", no_attr(name)
+    for name in POSITIVE[kind]:
+        for label, value in (("zero", 0.0), ("negative", -1.0), ("subnormal", 5e-324)):
+            yield f"@{name} {label}", attr(name, value)
     for name in STRINGS[kind]:
         yield f"@{name} a number", attr(name, 3.0)
+        yield f"@{name} TeX", attr(name, "$\\frac{$")
         yield f"@{name} missing", no_attr(name)
+    first = next((n for n in datasets(f) if "units" in f[n].attrs), None)
+    if first is not None:
+        yield f"{first} units TeX", units(first, "$\\frac{1}{$")
     yield "@format_version a string", attr("format_version", "1")
     yield "@kind a number", attr("kind", 7)
     yield "@format 2 values", attr("format", np.array([b"stringsplice", b"x"]))

@@ -81,8 +81,11 @@ def test_the_member_is_named(sources: dict[str, Path], tmp_path: Path) -> None:
         "snapshots/t turned 2-D":
             "dataset 'snapshots/t' has shape (5, 1): a dimension scale is 1-D",
         "snapshots/sigma strings": "dataset 'snapshots/sigma' holds |S8 values, not floating point",
-        "@half_window a string": "root attribute 'half_window' must be a finite number, not '0.5'",
-        "@kink 2 values": "root attribute 'kink' must be a finite number, not array([0.5, 0.6])",
+        "@half_window a string":
+            "root attribute 'half_window' must be a finite number > 0 (not subnormal), not '0.5'",
+        "@kink 2 values": "root attribute 'kink' must be a kink in [0, pi/2), not array([0.5, 0.6])",
+        "@half_window zero":
+            "root attribute 'half_window' must be a finite number > 0 (not subnormal), not 0.0",
     }
     for label, what in cases.items():
         r = invoke("plot", by_label[label], "-o", tmp_path, ok=False)

@@ -450,3 +450,106 @@ def test_a_fit_is_bounded_by_its_points(monkeypatch: pytest.MonkeyPatch) -> None
     s = np.tile(np.linspace(0.0, 1.0, 11), 9)
     with pytest.raises(DataError, match="99 points, more than the 5e\\+01"):
         fit.fit_points(fit.Points(t, s, s, 0 * s))
+
+
+# ------------------------------------------------------------------ plot: one schema, all or none
+
+
+@pytest.fixture(scope="module")
+def drawn_sources(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """A compare file and a tow file, the kinds the schema (io/reader.py ROOT and GROUPS)
+    had no entry for, or not every attribute of."""
+    d = tmp_path_factory.mktemp("drawn")
+    invoke("simulate", "--kink", "0", "--n", "8", "--frames", "5", "-o", d / "sim.h5")
+    invoke("compare", d / "sim.h5", "-o", d / "compare.h5")
+    write_tow(d / "side.csv")
+    invoke("simulate", "--tow", d / "side.csv", "--shape", "hanging", "--n", "8",
+           "--frames", "5", "-o", d / "tow.h5")
+    return {"compare": d / "compare.h5", "tow": d / "tow.h5"}
+
+
+#: One damage of each class (tests/damage.py's labels) for the default suite; the slow
+#: stage plots the whole corpus.
+REPRESENTATIVE = ("@kink a string", "@E 2 values", "@half_window zero", "@length negative",
+                  "@length subnormal", "frames/deviation cut short", "@scene TeX",
+                  "units TeX", "group nodes cut")
+
+
+def check_drawn_corpus(kind: str, source: Path, directory: Path, every: bool) -> int:
+    """Plot damaged copies of ``source`` (all, or the REPRESENTATIVE ones): each one line,
+    exit 1, nothing written. Returns how many were refused."""
+    from damage import corpus
+
+    files, out = directory / "in", directory / "out"
+    files.mkdir()
+    out.mkdir()
+    refused = 0
+    for label, path in corpus(source, kind, files):
+        if label.endswith("removed") or not (every or any(label.startswith(r) or
+                                                        label.endswith(r)
+                                                        for r in REPRESENTATIVE)):
+            continue  # an optional member removed: still a valid file (drawn: slow)
+        r = invoke("plot", path, "-o", out, ok=False)
+        assert r.exit_code == 1, (label, r.stderr)
+        lines = r.stderr.splitlines()
+        assert len(lines) == 1 and lines[0].startswith("Error: "), (label, r.stderr)
+        if not label.startswith(("@format ", "@format_version", "@kind")):
+            assert "malformed stringsplice file" in lines[0], (label, lines)
+        assert files_in(out) == [], label
+        refused += 1
+    return refused
+
+
+@pytest.mark.parametrize("kind", ["compare", "tow"])
+def test_every_attribute_plot_reads_is_checked(kind: str, drawn_sources: dict[str, Path],
+                                               tmp_path: Path) -> None:
+    """On main a string, an array, zero, a negative or a subnormal kink, E, half_window or
+    length, a short deviation array or a TeX-like units string in a compare or tow file
+    were tracebacks (ValueError, TypeError, ZeroDivisionError, matplotlib's
+    ParseFatalException) or RuntimeWarnings, or drew nonsense (a negative length). Each is
+    one line, "malformed stringsplice file", exit 1, nothing written (tests/damage.py)."""
+    assert check_drawn_corpus(kind, drawn_sources[kind], tmp_path, every=False) >= 4
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("kind", ["compare", "tow"])
+def test_every_damaged_compare_and_tow_file_is_one_line(kind: str,
+                                                        drawn_sources: dict[str, Path],
+                                                        tmp_path: Path) -> None:
+    assert check_drawn_corpus(kind, drawn_sources[kind], tmp_path, every=True) >= 40
+
+
+def test_figures_are_written_all_or_none(tmp_path: Path,
+                                         monkeypatch: pytest.MonkeyPatch) -> None:
+    """A full disk (or Ctrl-C) at the second of a file's figures left the first on main,
+    beside the old second: a mixed set. Now none is put in place, the old ones stay
+    whole, and no temporary file is left (cli/plot.emit through io/atomic.atomic_paths;
+    the figures' own saving is stood in for, to keep this quick)."""
+    import stringsplice.plot as splot
+
+    sim = tmp_path.parent / f"{tmp_path.name}-solve.h5"  # two figures
+    invoke("solve", "--kink", "0.3", "--frames", "11", "--points", "21", "-o", sim)
+    stem = sim.stem
+    before = {f"{stem}-{n}.png": f"old {n}".encode() for n in ("snapshots",
+                                                              "stress-curvature")}
+    for name, data in before.items():
+        (tmp_path / name).write_bytes(data)
+    for fault in (OSError(28, "No space left on device"), KeyboardInterrupt()):
+        calls = [0]
+
+        def save(fig: object, path: Path, fmt: str, fault: BaseException = fault,
+                 calls: list[int] = calls, **kw: object) -> Path:
+            calls[0] += 1
+            if calls[0] == 2:
+                raise fault
+            Path(path).write_bytes(b"new")
+            return Path(path)
+
+        monkeypatch.setattr(splot, "save", save)
+        monkeypatch.setitem(splot.RENDERERS, "solve", lambda c: dict.fromkeys(
+            ("snapshots", "stress-curvature")))  # the figures themselves: not the point
+        r = invoke("plot", sim, "-o", tmp_path, "--force", ok=False)
+        assert r.exit_code == 1 and calls[0] == 2, (fault, r.output)
+        if isinstance(fault, OSError):
+            one_line(r.stderr, "No space left on device", f"{stem}-")
+        assert {p: (tmp_path / p).read_bytes() for p in files_in(tmp_path)} == before

@@ -29,14 +29,15 @@ import re
 import signal
 import stat
 import sys
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from pathlib import Path
 from types import FrameType
 from typing import Any
 
 from ..errors import StringspliceError
 
-__all__ = ["OutputPathError", "OutputWriteError", "atomic_path", "check_interrupted",
+__all__ = ["OutputPathError", "OutputWriteError", "atomic_path", "atomic_paths",
+           "check_interrupted",
            "check_output_dir", "check_output_path", "deferred", "install_signal_handlers",
            "interrupt_exit_code", "loud_interrupts", "quiet_interrupts",
            "remove_stale_temporaries", "written"]
@@ -179,6 +180,7 @@ class OutputWriteError(StringspliceError, OSError):
         super().__init__(f"cannot write {str(target)!r}: {why}")
         self.errno = error.errno
         self.target = str(target)
+        self.error = error
 
     def __str__(self) -> str:
         return str(self.args[0])
@@ -381,6 +383,67 @@ def atomic_path(path: str | os.PathLike[str], force: bool = False,
         raise
     _WRITTEN.append(target)
     _fsync_dir(target.parent)
+
+
+@contextlib.contextmanager
+def atomic_paths(paths: Sequence[str | os.PathLike[str]], force: bool = False
+                 ) -> Iterator[list[Path]]:
+    """:func:`atomic_path` for several outputs written as one (a plot's figures): a
+    temporary path next to each (ending ".tmp" and the target's extension, which some
+    writers read the format from); if the block succeeds all are put in place together,
+    every target checked before any is touched and no interrupt raised between them
+    (one that comes meanwhile is raised once all are in place); on any exception none is,
+    and every temporary file is removed. A full disk or Ctrl-C half-way through leaves
+    the old files, never some new ones beside some old."""
+    targets = [check_output_path(p, force) for p in paths]
+    for directory in {t.parent for t in targets}:
+        remove_stale_temporaries(directory)
+    temps: list[Path] = []
+    quiet_interrupts()  # as atomic_path: an interrupt while the temporaries are made is noted
+    try:
+        try:
+            for t in targets:
+                temps.append(_create_temp(t, ".tmp" + t.suffix))
+        finally:
+            loud_interrupts()
+        check_interrupted()
+        yield list(temps)
+        with deferred():
+            _commit_all(temps, targets, force)
+    except BaseException as e:
+        with deferred_quiet():
+            for tmp in temps:
+                with contextlib.suppress(FileNotFoundError):
+                    tmp.unlink()
+        if isinstance(e, OSError) and not isinstance(e, OutputWriteError):
+            at = targets[min(len(temps), len(targets) - 1)] if targets else Path(".")
+            raise OutputWriteError(at, e) from e
+        raise
+    _WRITTEN.extend(targets)
+    for directory in {t.parent for t in targets}:
+        _fsync_dir(directory)
+
+
+def _commit_all(temps: list[Path], targets: list[Path], force: bool) -> None:
+    """Put every temporary file in place (``_commit``'s steps, each for all files): the
+    last interrupt check and every fsync first, every target's check next, then only
+    renames, which nothing interrupts."""
+    check_interrupted()
+    for tmp in temps:
+        with open(tmp, "rb+") as f:
+            os.fsync(f.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())
+    exists = [_refuse_special(t) for t in targets]
+    if not force and any(exists):
+        t = targets[exists.index(True)]
+        raise OutputPathError(
+            f"{str(t)!r} appeared while this command was writing it (another process?); "
+            "it was left as it is, and so was every other: pass --force to replace it")
+    for tmp, target in zip(temps, targets, strict=True):
+        if force:
+            os.replace(tmp, target)
+        else:
+            _claim(tmp, target)
 
 
 def _commit(tmp: Path, target: Path, force: bool) -> None:

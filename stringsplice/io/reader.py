@@ -4,6 +4,7 @@ file that is not one, or is damaged, raises :class:`NotAStringspliceFile` naming
 from __future__ import annotations
 
 import os
+import re
 from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -12,7 +13,7 @@ from typing import Any
 import h5py
 import numpy as np
 
-from ..errors import DataError, StringspliceError
+from ..errors import KINK_RANGE, DataError, StringspliceError
 from .atomic import check_interrupted, deferred
 from .h5input import check_storage, open_hdf5
 from .hdf5 import FORMAT, FORMAT_VERSION
@@ -68,26 +69,34 @@ def _plain(v: Any) -> Any:
 
 # ---------------------------------------------------------------------------- the layout
 
-#: Root attributes each kind needs, by type: "number" (a finite int or float), "int",
-#: "str" (docs/hdf5-format.md; the plots read these).
-_SPLICE = ("kink", "c", "d2", "phi_e", "phi_b", "E", "phase_shift", "accel_prefactor",
-           "half_window", "mu", "mu_tilde", "length")
+#: Root attributes each kind needs, and what each must be: the one schema of everything a
+#: command (``plot``) reads from a file's root (docs/hdf5-format.md). Kinds (``KINDS``):
+#: "number" a finite int or float, "positive" a finite normal one > 0 (not 0, a negative
+#: or a subnormal: the plots divide by them), "nonnegative", "kink" in [0, pi/2), "int",
+#: "count" an integer >= 1, "str" any text, "scene" one of SCENE_NAMES.
+_SPLICE = {**dict.fromkeys(("phi_e", "phi_b", "phase_shift", "accel_prefactor"), "number"),
+           "kink": "kink", "c": "nonnegative", "d2": "nonnegative", "E": "positive",
+           **dict.fromkeys(("half_window", "mu", "mu_tilde", "length"), "positive")}
 ROOT: dict[str, dict[str, str]] = {
-    "solve": {**dict.fromkeys(_SPLICE, "number"), "scene": "str"},
-    "sweep": {**{f"minimum_{k}": "number" for k in ("kink", "E", "c", "d2", "phi_e",
-                                                     "rtol")},
-              "minimum_in_range": "int", "kink_from": "number", "kink_to": "number",
-              "num": "int"},
-    "simulate": {**dict.fromkeys(_SPLICE, "number"), "scene": "str", "n": "int"},
-    "tow": {"n": "int", "mu": "number", "length": "number", "gravity": "number"},
+    "solve": {**_SPLICE, "scene": "scene"},
+    "sweep": {"minimum_kink": "kink", "minimum_E": "positive", "minimum_c": "nonnegative",
+              "minimum_d2": "nonnegative", "minimum_phi_e": "number",
+              "minimum_rtol": "positive", "minimum_in_range": "int", "kink_from": "kink",
+              "kink_to": "kink", "num": "count"},
+    "simulate": {**_SPLICE, "scene": "scene", "n": "count"},
+    "tow": {"n": "count", "mu": "positive", "length": "positive", "gravity": "nonnegative"},
+    "compare": {**_SPLICE, "scene": "scene", "source": "str"},
 }
+#: The scenes a file may name (``pseudosolution.SCENES`` and a custom velocity's).
+SCENE_NAMES = ("sym", "pull", "none", "custom")
 #: A solve file of Appendix B's straight splice (root attribute ``model = "straight"``) has
 #: its own constants in place of the pseudosolution's.
 STRAIGHT_ROOT: dict[str, str] = {
-    **dict.fromkeys(("c2", "kink", "phi_b", "phi_e", "half_window", "mu", "length"), "number"),
-    "scene": "str"}
+    **dict.fromkeys(("c2", "phi_b", "phi_e"), "number"), "kink": "kink",
+    **dict.fromkeys(("half_window", "mu", "length"), "positive"), "scene": "scene"}
 #: Per kind: group -> (required?, {dataset: its dimensions}); each dimension is the 1-D
-#: dataset (dimension scale) of that name in the group. Optional datasets end in "?".
+#: dataset (dimension scale) of that name in the group. Optional datasets end in "?", a
+#: scale that may be empty in "*" (compare's acceleration: no frame compared).
 _FIELDS = {f"{n}?": ("t", "s") for n in ("sigma", "kappa", "phi", "vx", "vy", "ax", "ay")}
 GROUPS: dict[str, dict[str, tuple[bool, dict[str, tuple[str, ...]]]]] = {
     "solve": {
@@ -106,6 +115,19 @@ GROUPS: dict[str, dict[str, tuple[bool, dict[str, tuple[str, ...]]]]] = {
             "s_m", "deviation", "free_end_distance", "kinetic", "work", "kinetic_pseudo",
             "work_pseudo", "ax_free", "ay_free", "ax_free_pseudo", "ay_free_pseudo",
             "min_tension", "energy_residual")}}),
+    },
+    "compare": {
+        "nodes": (True, {"t": ("t",), "s": ("s",), **{n: ("t", "s") for n in (
+            "x", "y", "x_pseudo", "y_pseudo")}, "x_chain?": ("t", "s"),
+            "y_chain?": ("t", "s")}),
+        "frames": (True, {"t": ("t",), **{n: ("t",) for n in (
+            "deviation", "length_error", "free_end_distance")}, **{f"{n}?": ("t",) for n in (
+                "tension_error", "chain_deviation", "data_chain_deviation")}}),
+        "acceleration": (True, {"t*": ("t",), **{n: ("t",) for n in (
+            "ax_free", "ay_free", "ax_free_pseudo", "ay_free_pseudo",
+            "free_end_acceleration_error")}}),
+        "sigma": (False, {"t": ("t",), "s": ("s",), "sigma": ("t", "s"),
+                          "sigma_pseudo": ("t", "s")}),
     },
     "tow": {
         "nodes": (True, {"t": ("t",), "s": ("s",), **{n: ("t", "s") for n in (
@@ -131,18 +153,57 @@ def _malformed(p: Path, what: str) -> MalformedFile:
     return MalformedFile(f"malformed stringsplice file {str(p)!r}: {what}")
 
 
+def _is_number(v: Any) -> bool:
+    return isinstance(v, (int, float)) and not isinstance(v, bool) and bool(np.isfinite(v))
+
+
+def _is_int(v: Any) -> bool:
+    return isinstance(v, int) and not isinstance(v, bool)
+
+
+#: What each kind of root attribute accepts, and how a message says it.
+KINDS: dict[str, tuple[Any, str]] = {
+    "number": (_is_number, "a finite number"),
+    "positive": (lambda v: _is_number(v) and v >= np.finfo(np.float64).tiny,
+                 "a finite number > 0 (not subnormal)"),
+    "nonnegative": (lambda v: _is_number(v) and v >= 0, "a finite number >= 0"),
+    "kink": (lambda v: _is_number(v) and KINK_RANGE[0] <= v < KINK_RANGE[1],
+             "a kink in [0, pi/2)"),
+    "int": (_is_int, "an integer"),
+    "count": (lambda v: _is_int(v) and v >= 1, "an integer >= 1"),
+    "str": (lambda v: isinstance(v, str), "a string"),
+    "scene": (lambda v: v in SCENE_NAMES, f"one of {', '.join(SCENE_NAMES)}"),
+}
+#: A dataset's ``units`` as stringsplice writes them (``io.names``): "1", or base units
+#: with integer or fractional powers, "M L^2 tau^-2", "tau^(-1/2)" (pint reads these).
+UNITS = re.compile(r"(|1|rad|[A-Za-z]+(\^(-?\d+|\(-?\d+(/\d+)?\)))?"
+                   r"( [A-Za-z]+(\^(-?\d+|\(-?\d+(/\d+)?\)))?)*)")
+
+
 def _check_attr(p: Path, attrs: Mapping[str, Any], name: str, kind: str) -> None:
     if name not in attrs:
         raise _malformed(p, f"missing root attribute {name!r}")
     v = attrs[name]
-    ok = {"number": isinstance(v, (int, float)) and not isinstance(v, bool)
-                    and bool(np.isfinite(v)),
-          "int": isinstance(v, int) and not isinstance(v, bool),
-          "str": isinstance(v, str)}[kind]
-    if not ok:
-        want = {"number": "a finite number", "int": "an integer", "str": "a string"}[kind]
-        shown = _short(v)
-        raise _malformed(p, f"root attribute {name!r} must be {want}, not {shown}")
+    test, want = KINDS[kind]
+    if not test(v):
+        raise _malformed(p, f"root attribute {name!r} must be {want}, not {_short(v)}")
+
+
+def _checked_info(p: Path, where: str, attrs: Mapping[str, Any]) -> dict[str, Any]:
+    """A dataset's text attributes the plots draw (units, long_name, description), each
+    checked: units in the names table's grammar (UNITS), the others plain text (no "$":
+    matplotlib would read it as TeX, and a bad one was a ParseFatalException)."""
+    out = {k: _plain(v) for k, v in attrs.items()
+           if k in ("units", "long_name", "description") and isinstance(_plain(v), str)}
+    units = out.get("units")
+    if units is not None and not UNITS.fullmatch(units):
+        raise _malformed(p, f"{where} has units {_short(units)}, not units as stringsplice "
+                            "writes them (such as 'M L tau^-2')")
+    for k in ("long_name", "description"):
+        if "$" in out.get(k, ""):
+            raise _malformed(p, f"{where} has a {k} with '$' in it ({_short(out[k])}): "
+                                "not one stringsplice writes")
+    return out
 
 
 def _check_group(p: Path, f: h5py.File, gname: str,
@@ -153,7 +214,7 @@ def _check_group(p: Path, f: h5py.File, gname: str,
         raise _malformed(p, f"{gname!r} is not a group")
     sizes: dict[str, int] = {}
     for key, dims in sorted(spec.items(), key=lambda kv: len(kv[1])):  # the scales first
-        name = key.rstrip("?")
+        name = key.rstrip("?*")
         where = f"dataset '{gname}/{name}'"
         if name not in g:
             if key.endswith("?"):
@@ -167,7 +228,7 @@ def _check_group(p: Path, f: h5py.File, gname: str,
         if dims == (name,):
             if len(ds.shape) != 1:
                 raise _malformed(p, f"{where} has shape {ds.shape}: a dimension scale is 1-D")
-            if ds.shape[0] < 1:
+            if ds.shape[0] < 1 and not key.endswith("*"):
                 raise _malformed(p, f"{where} is empty")
             sizes[name] = ds.shape[0]
         want = tuple(sizes.get(d, -1) for d in dims)
@@ -194,8 +255,10 @@ def check_layout(p: Path, f: h5py.File, kind: str, attrs: Mapping[str, Any]) -> 
         g = f["snapshots"]
         if ("x" in g) != ("y" in g):
             raise _malformed(p, "dataset 'snapshots/x' or 'snapshots/y' without the other")
-    if kind == "simulate" and len({s["t"] for s in sizes.values()}) > 1:
-        raise _malformed(p, "groups 'nodes', 'links' and 'frames' have different t")
+    shared = {"simulate": ("nodes", "links", "frames"), "tow": ("nodes", "links", "frames"),
+              "compare": ("nodes", "frames", "sigma")}.get(kind, ())
+    if len({sizes[g]["t"] for g in shared if g in sizes}) > 1:
+        raise _malformed(p, f"groups {', '.join(map(repr, shared))} have different t")
     total = sum(ds.size for g in f.values() if isinstance(g, h5py.Group)
                 for ds in g.values() if isinstance(ds, h5py.Dataset))
     if total > MAX_VALUES:
@@ -294,9 +357,6 @@ def _read(p: Path) -> Contents:
                     check_interrupted()
                     check_storage(ds, repr(str(p)))
                     out.groups[gname][dname] = ds[()]
-                    out.info[gname][dname] = {
-                        k: _plain(v) for k, v in ds.attrs.items()
-                        if k in ("units", "long_name", "description")
-                        and isinstance(_plain(v), str)
-                    }
+                    out.info[gname][dname] = _checked_info(
+                        p, f"dataset '{gname}/{dname}'", ds.attrs)
     return out
