@@ -83,7 +83,8 @@ def test_the_member_is_named(sources: dict[str, Path], tmp_path: Path) -> None:
         "snapshots/sigma strings": "dataset 'snapshots/sigma' holds |S8 values, not floating point",
         "@half_window a string":
             "root attribute 'half_window' must be a finite number > 0 (not subnormal), not '0.5'",
-        "@kink 2 values": "root attribute 'kink' must be a kink in [0, pi/2), not array([0.5, 0.6])",
+        "@kink 2 values":
+            "root attribute 'kink' must be a kink in [0, pi/2), not array([0.5, 0.6])",
         "@half_window zero":
             "root attribute 'half_window' must be a finite number > 0 (not subnormal), not 0.0",
     }
