@@ -25,6 +25,7 @@ from numpy.typing import NDArray
 
 from .errors import DataError, plain
 from .model import Model
+from .params import real_array
 from .pseudosolution import Pseudosolution
 from .reprs import summary_repr
 
@@ -56,6 +57,10 @@ class Motion:
     source: str = "data"
 
     def __post_init__(self) -> None:
+        for name in ("t", "s", "x", "y", "sigma", "s_sigma"):  # real, as new arrays
+            if getattr(self, name) is not None:
+                object.__setattr__(self, name, real_array(name, getattr(self, name),
+                                                          self.source, copy=False))
         check_motion(self)
 
 

@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 
 from .compare import Comparison, Motion
 from .errors import KINK_RANGE, DataError
-from .params import StringParams
+from .params import StringParams, real_array
 from .pseudosolution import Pseudosolution
 
 FloatArray = NDArray[np.float64]
@@ -75,6 +75,21 @@ class Points:
     s: FloatArray
     x: FloatArray
     y: FloatArray
+
+    def __post_init__(self) -> None:
+        """Each a 1-D float64 array, all of one length, at least one point, all finite;
+        else DataError (one line), not a bare ValueError from deep in the search."""
+        for name in ("t", "s", "x", "y"):
+            v = real_array(name, getattr(self, name), "the points", copy=False).reshape(-1)
+            object.__setattr__(self, name, v)
+            if not np.all(np.isfinite(v)):
+                raise DataError(f"the points: {name} holds NaN or infinite values")
+        sizes = {self.t.size, self.s.size, self.x.size, self.y.size}
+        if len(sizes) > 1:
+            raise DataError(f"the points: t, s, x and y must be of one length, not "
+                            f"{sorted(sizes)}")
+        if self.t.size == 0:
+            raise DataError("the points: there are none")
 
     @classmethod
     def from_motion(cls, m: Motion) -> Points:
@@ -144,7 +159,13 @@ def window_slope(kink: float, params: StringParams) -> float:
 
 @dataclass(frozen=True)
 class Problem:
-    """The points, the string and scene, and the data's times' centre and half span."""
+    """The points, the string and scene, and the data's times' centre and half span.
+
+    The points' times are held relative to ``origin`` (their centre as given): a clock far
+    from 0 (a Unix time, 1.7e9 tau) is subtracted once, exactly for times within a factor
+    2 of it, so no offset or window below is computed at its magnitude (t - tau at t ~ 1000
+    rounded past the window's margin). ``mid`` is the relative times' centre (about 0),
+    offsets ``offset()`` are relative too, and a Fit adds ``origin`` back."""
 
     points: Points
     params: StringParams
@@ -152,6 +173,7 @@ class Problem:
     mid: float
     half_span: float
     kink_max: float
+    origin: float = 0.0
 
     @classmethod
     def make(cls, points: Points, params: StringParams,
@@ -162,6 +184,8 @@ class Problem:
             raise DataError(f"the data hold {points.t.size} points, more than the "
                             f"{MAX_POINTS:.0e} a fit takes (about 0.4 ms a point, 80 s at "
                             "the bound): fit every k-th frame, or fewer points a frame")
+        origin = 0.5 * (float(np.min(points.t)) + float(np.max(points.t)))
+        points = Points(points.t - origin, points.s, points.x, points.y)
         t0, t1 = float(np.min(points.t)), float(np.max(points.t))
         h = 0.5 * (t1 - t0)
         T0 = window(0.0, params)
@@ -173,10 +197,10 @@ class Problem:
         kmax = KINK_RANGE[1] if h == 0 else float(np.arctan(
             2.0 / 3.0 * np.sqrt(params.mu_tilde * params.length**1.5 / h**2 - 1.0)))
         return cls(points, params, scene, 0.5 * (t0 + t1), h,
-                   min(kmax, KINK_RANGE[1]) * (1.0 - 1e-6))
+                   min(kmax, KINK_RANGE[1]) * (1.0 - 1e-6), origin)
 
     def offset(self, kink: float, u: float) -> float:
-        """tau = mid + u (T(kink) - h) (1 - WINDOW_MARGIN)."""
+        """tau = mid + u (T(kink) - h) (1 - WINDOW_MARGIN), relative to ``origin``."""
         return self.mid + u * (window(kink, self.params) - self.half_span) * (1 - WINDOW_MARGIN)
 
     def model(self, kink: float) -> Pseudosolution:
@@ -330,12 +354,29 @@ def finish(prob: Problem, q: FloatArray) -> Fit:
             bad[i], sig[i] = True, None
     n = prob.points.t.size
     cost = 0.5 * float(r @ r)
-    return Fit(kink=k, time_offset=tau, rotation=float(np.arctan2(np.sin(th), np.cos(th))),
-               translation=(bx, by), kink_uncertainty=sig[0],
-               time_offset_uncertainty=sig[1], rotation_uncertainty=sig[2],
+    check_clock(prob, tau)
+    return Fit(kink=k, time_offset=prob.origin + tau,
+               rotation=float(np.arctan2(np.sin(th), np.cos(th))), translation=(bx, by),
+               kink_uncertainty=sig[0], time_offset_uncertainty=sig[1], rotation_uncertainty=sig[2],
                translation_uncertainty=(sig[3], sig[4]), residual=float(np.sqrt(2 * cost / n)),
                points=n, cost=cost,
                undetermined=tuple(PARAMETERS[i] for i in np.flatnonzero(bad)))
+
+
+def check_clock(prob: Problem, tau: float) -> None:
+    """DataError unless the data's times, less the fitted offset, stay apart in float64
+    as they are: a window T so long (mu_tilde = 1e300: T = 1e150 tau) that the fit may put
+    the clock anywhere in it can round every frame onto one instant."""
+    t = np.unique(prob.points.t)
+    if np.unique(t - tau).size < t.size:
+        T = window(0.0, prob.params)
+        raise DataError(
+            f"the fitted time offset, {prob.origin + tau:.3g} tau, is too large for the "
+            f"frames {float(np.min(np.diff(t))) if t.size > 1 else 0.0:.3g} tau apart: t - "
+            f"offset rounds them together in float64; the pseudosolution's window 2T = "
+            f"{2 * T:.3g} tau (mu_tilde = {prob.params.mu_tilde:.3g}) is far longer than "
+            "the data, which cannot place the clock in it: give mu_tilde in units where "
+            "the window is of the data's length")
 
 
 def fit_points(points: Points, params: StringParams | None = None,
@@ -361,7 +402,8 @@ def local_fit(points: Points, start: tuple[float, float, float, float, float],
     prob = Problem.make(points, params or StringParams(), scene)
     k = float(np.clip(start[0], 0.0, prob.kink_max))
     span = (window(k, prob.params) - prob.half_span) * (1 - WINDOW_MARGIN)
-    u = float(np.clip((start[1] - prob.mid) / span, -1.0, 1.0)) if span > 0 else 0.0
+    u = float(np.clip((start[1] - prob.origin - prob.mid) / span, -1.0, 1.0)) \
+        if span > 0 else 0.0
     return finish(prob, polish(prob, np.array([k, u, *start[2:]], dtype=np.float64)))
 
 

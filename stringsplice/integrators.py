@@ -65,6 +65,11 @@ STEP_OVERHEAD = 800
 #: 2.5 times as often as that, each of 12 right-hand sides: 60 (measured at N = 200: 1083
 #: steps in 4.5 s).
 STEP_COST = {"rattle": 1.0, "dop853": 60.0}
+#: The coarsest float64 spacing of the run's times, as a fraction of its step (or of the
+#: frames' spacing, if finer): above it each step's t + dt is rounded by more than 0.1%
+#: (at t ~ 1e15 tau, spacing 0.125, RATTLE said "lower courant", DOP853 ran on t + dt ==
+#: t).
+CLOCK_RESOLUTION = 1e-3
 #: DOP853's default tolerances.
 DEFAULT_RTOL = 1e-8
 DEFAULT_ATOL = 1e-8
@@ -191,6 +196,14 @@ def check_work(chain: Chain, tow: TowMotion, state: State, t0: float, frames: Fl
     sample = frames[np.unique(np.linspace(0, frames.size - 1, min(frames.size, 1001)
                                           ).astype(int))]
     step = min(dt, max_step, tow_step(chain, tow, np.concatenate([[t0], sample]), courant))
+    spacing = float(np.spacing(max(abs(t0), abs(float(frames[-1])))))
+    fine = min(step, span / frames.size)  # the step, or the frames' spacing if finer
+    if spacing > CLOCK_RESOLUTION * fine:
+        raise ParameterError(
+            f"times near {max(abs(t0), abs(float(frames[-1]))):.3g} tau are {spacing:.2g} "
+            f"apart in float64, too coarse for the run's steps and frames of about "
+            f"{fine:.2g} (t + dt rounds): shift the clock, so that the run's times are "
+            "near 0")
     steps = span / step + frames.size if step > 0 else math.inf
     work = steps * (chain.n + STEP_OVERHEAD) * STEP_COST.get(name, 1.0)
     if not work <= MAX_WORK:

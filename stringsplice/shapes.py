@@ -33,6 +33,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .errors import DataError, ParameterError
+from .params import real, real_array
 from .reprs import summary_repr
 
 FloatArray = NDArray[np.float64]
@@ -76,7 +77,7 @@ class SampledShape:
                 if getattr(self, k) is not None}
         if ("vx" in cols) != ("vy" in cols):
             raise DataError(f"{self.source}: give vx and vy together")
-        arrs = {k: np.array(v, dtype=np.float64).reshape(-1) for k, v in cols.items()}
+        arrs = {k: real_array(k, v, self.source).reshape(-1) for k, v in cols.items()}
         m = arrs["s"].size
         if m < MIN_SHAPE_POINTS:
             raise DataError(f"{self.source} has {m} samples, fewer than {MIN_SHAPE_POINTS}")
@@ -133,8 +134,7 @@ class StraightShape:
     theta: float
 
     def __post_init__(self) -> None:
-        if not math.isfinite(float(self.theta)):
-            raise ParameterError(f"the straight shape's angle must be finite, got {self.theta!r}")
+        object.__setattr__(self, "theta", real("the straight shape's angle", self.theta))
 
     def nodes(self, s: FloatArray, length: float, anchor: FloatArray) -> NodeState:
         back = length - np.asarray(s, dtype=np.float64)
@@ -156,8 +156,9 @@ class HangingMode:
                 1 <= self.mode <= MAX_MODE):
             raise ParameterError(f"the hanging mode must be an integer in 1..{MAX_MODE}, "
                                  f"got {self.mode!r}")
-        a = float(self.amplitude)
-        if not (math.isfinite(a) and abs(a) * self.root**2 / 4 < 1):
+        a = real("the hanging mode's amplitude", self.amplitude)
+        object.__setattr__(self, "amplitude", a)
+        if not abs(a) * self.root**2 / 4 < 1:
             raise ParameterError(
                 f"the hanging mode's amplitude must be finite with |a| j^2 / 4 < 1 "
                 f"(|a| < {4 / self.root**2:.4g} for mode {self.mode}), got {self.amplitude!r}")

@@ -36,6 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 from .chain import Chain, StartModel, TowMotion
 from .errors import DataError, DomainError, ParameterError
 from .integrators import ChainRun, described, run_chain
+from .params import real_array
 from .pseudosolution import Pseudosolution
 from .reprs import summary_repr
 from .shapes import Shape
@@ -75,8 +76,8 @@ def check_samples(t: ArrayLike, columns: dict[str, ArrayLike], where: str = "the
                   ) -> tuple[FloatArray, dict[str, FloatArray]]:
     """The samples as float arrays, or DataError (one line) for too few points, t not
     strictly increasing, a column of another length, or NaN/infinite values."""
-    tt = np.array(t, dtype=np.float64).reshape(-1)
-    cols = {k: np.array(v, dtype=np.float64).reshape(-1) for k, v in columns.items()}
+    tt = real_array("t", t, where).reshape(-1)
+    cols = {k: real_array(k, v, where).reshape(-1) for k, v in columns.items()}
     if tt.size < MIN_POINTS:
         raise DataError(f"{where} has {tt.size} samples, fewer than {MIN_POINTS} (a cubic "
                         "spline and its roughness check need that many)")
@@ -103,14 +104,20 @@ def check_smooth(t: FloatArray, xy: FloatArray, where: str = "the path") -> floa
     """The largest change of the spline's acceleration when every other sample is left
     out, over the largest acceleration (0 for a path without acceleration); DataError if
     above ROUGHNESS_TOL. xy: (M, 2)."""
-    full = _spline(t, xy)
-    half = _spline(t[::2], xy[::2])
-    a_full = full(t, 2)  # type: ignore[operator]
-    a_half = half(t[1::2], 2)  # type: ignore[operator]
-    # the largest acceleration, or the path's extent over its duration squared if larger:
-    # a path at constant velocity has only rounding for an acceleration
-    extent = float(np.max(np.ptp(xy, axis=0))) / (t[-1] - t[0]) ** 2
-    scale = max(float(np.max(np.hypot(a_full[:, 0], a_full[:, 1]))), extent)
+    with np.errstate(all="ignore"):  # samples too close for float64: refused below
+        full = _spline(t, xy)
+        half = _spline(t[::2], xy[::2])
+        a_full = full(t, 2)  # type: ignore[operator]
+        a_half = half(t[1::2], 2)  # type: ignore[operator]
+        # the largest acceleration, or the path's extent over its duration squared if
+        # larger: a path at constant velocity has only rounding for an acceleration
+        span = float(t[-1] - t[0])
+        extent = float(np.max(np.ptp(xy, axis=0))) / span / span
+        scale = max(float(np.max(np.hypot(a_full[:, 0], a_full[:, 1]))), extent)
+    if not (math.isfinite(scale) and np.all(np.isfinite(a_half))):
+        raise DataError(f"{where}: its acceleration is not finite in float64 (samples "
+                        f"{float(np.min(np.diff(t))):.3g} tau apart, over {span:.3g} tau): "
+                        "give t in tau, over a span the motion takes")
     d = np.hypot(*(a_half - a_full[1::2]).T)
     if scale == 0.0 or float(np.max(d)) == 0.0:
         return 0.0

@@ -24,6 +24,7 @@ from numpy.typing import NDArray
 from .compare import LENGTH_TOLERANCE, Motion
 from .errors import DataError
 from .fit import Points
+from .params import real_array
 
 FloatArray = NDArray[np.float64]
 
@@ -39,6 +40,8 @@ class Track:
     source: str = "data"
 
     def __post_init__(self) -> None:
+        for name in ("t", "x", "y"):  # real numbers, as new arrays (complex refused)
+            object.__setattr__(self, name, real_array(name, getattr(self, name), self.source))
         for name in ("t", "x", "y"):
             v = getattr(self, name)
             if v.ndim != 1 or v.shape != self.t.shape:

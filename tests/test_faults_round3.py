@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import gzip
 import json
+import math
 import os
 import subprocess
 from pathlib import Path
@@ -553,3 +554,119 @@ def test_figures_are_written_all_or_none(tmp_path: Path,
         if isinstance(fault, OSError):
             one_line(r.stderr, "No space left on device", f"{stem}-")
         assert {p: (tmp_path / p).read_bytes() for p in files_in(tmp_path)} == before
+
+
+# ------------------------------------------------------------------ wrong refusals, misleading
+
+
+@pytest.mark.parametrize("offset", [1000.0, 1.7e9])
+def test_the_fit_finds_a_clock_far_from_zero(offset: float) -> None:
+    """On main the fit failed for any clock offset from about 100 tau (Unix times
+    included): t - tau rounded past the window's margin, "t must lie in the window". The
+    fit works on the times relative to their centre, so the offset is found to the
+    rounding of the data's own times (ulp(1.7e9) = 2.4e-7)."""
+    from stringsplice.fit import Points, fit_points
+    from stringsplice.params import StringParams
+    from stringsplice.pseudosolution import Pseudosolution
+
+    ps = Pseudosolution.from_kink(0.3, StringParams(), "sym")
+    t = np.linspace(-0.8, 0.8, 9) * ps.half_window
+    s = np.linspace(0.0, 1.0, 11)
+    T, S = np.meshgrid(t, s, indexing="ij")
+    f = ps.evaluate(S, T, ("x", "y"))
+    fit = fit_points(Points((T + offset).ravel(), S.ravel(), f["x"].ravel(), f["y"].ravel()))
+    # the data's times are off by up to ulp(offset)/2 from those the positions were made
+    # at: the fit is as good as that (1e3: ulp 1.1e-13; 1.7e9: 2.4e-7), with margin 1e3
+    tol = 1e3 * np.spacing(offset)
+    assert abs(fit.time_offset - offset) < tol and abs(fit.kink - 0.3) < tol
+
+
+def test_a_clock_too_coarse_for_the_steps_says_so(tmp_path: Path) -> None:
+    """A tow path at t ~ 1e15 tau, where float64 times are 0.125 apart: on main "RATTLE
+    could not take a step ... lower courant", and DOP853 ran on t + dt == t. Both are
+    refused before the run, saying to shift the clock."""
+    t = 1e15 + np.linspace(0.0, 20000.0, 201)
+    (tmp_path / "late.csv").write_text("t,x,y\n" + "".join(
+        f"{a!r},{0.3 * math.sin(k / 100)!r},0.0\n" for k, a in enumerate(t.tolist())))
+    for integrator in ("rattle", "dop853"):
+        line = refused("--tow", tmp_path / "late.csv", "--shape", "hanging", "--n", "8",
+                       "--frames", "3", "--t1", "1000000000000001", "--integrator",
+                       integrator, words=("shift the clock",))
+        assert "courant" not in line
+
+
+def test_a_path_too_short_to_differentiate_is_one_line(tmp_path: Path) -> None:
+    """t spanning 1e-160 tau: its span squared underflows, a RuntimeWarning from tow.py
+    on main and a "too rough ... nan%" refusal. One line saying why."""
+    t = np.linspace(0.0, 1e-160, 41)
+    (tmp_path / "brief.csv").write_text("t,x,y\n" + "".join(
+        f"{a!r},{0.3 * math.sin(k / 10)!r},0.0\n" for k, a in enumerate(t.tolist())))
+    line = refused("--tow", tmp_path / "brief.csv", "--shape", "hanging", "--n", "8",
+                   words=("'--tow'", "not finite"))
+    assert "nan" not in line
+
+
+def test_a_fit_whose_clock_loses_the_frames_says_why(tmp_path: Path) -> None:
+    """--fit with mu_tilde = 1e300 (a window 2T of 2e150 tau): on main the fitted offset
+    rounded the frames together and the message blamed the data ("t must increase
+    strictly"). It names the offset and the window."""
+    grid_csv(tmp_path / "d.csv")
+    r = invoke("compare", tmp_path / "d.csv", "--fit", "--mu-tilde", "1e300", ok=False)
+    assert r.exit_code == 2
+    line = one_line(r.stderr, "offset", "window 2T")
+    assert "increase" not in line
+
+
+def test_a_tow_animations_note_names_the_command_that_makes_its_file(
+        drawn_sources: dict[str, Path], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+        ) -> None:
+    """On main a tow file's GIF (5 frames) suggested `stringsplice solve ... --frames 61`."""
+    import stringsplice.plot as splot
+
+    def movie(c: object, path: Path, **kw: object) -> Path:
+        Path(path).write_bytes(b"GIF")
+        return Path(path)
+
+    monkeypatch.setattr(splot, "animate", movie)
+    monkeypatch.setitem(splot.RENDERERS, "tow", lambda c: {})
+    r = invoke("plot", drawn_sources["tow"], "-o", tmp_path, "--only", "gif")
+    note = [line for line in r.stderr.splitlines() if line.startswith("note:")]
+    assert len(note) == 1 and "simulate --tow" in note[0] and "solve" not in note[0], note
+
+
+# ------------------------------------------------------------------ the API
+
+
+def test_the_api_takes_real_numbers_only_and_says_so() -> None:
+    """One check where a number or an array enters the library (params.real, real_array):
+    on main complex values in a path were cut to their real part (ComplexWarning),
+    ``HangingMode(1, "0.01")`` was accepted and then a TypeError, and the fit on NaN or
+    empty points a bare ValueError from scipy or numpy."""
+    import warnings
+
+    from stringsplice.compare import Motion
+    from stringsplice.errors import DataError, ParameterError
+    from stringsplice.fit import Points, fit_points
+    from stringsplice.shapes import HangingMode, StraightShape, sampled
+    from stringsplice.tow import PathTow
+    from stringsplice.tracked import Track
+
+    t = np.linspace(0.0, 1.0, 9)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        for make in (lambda: PathTow(t, t + 1j, 0 * t), lambda: sampled(t, t + 1j, 0 * t),
+                     lambda: Track(t, t + 1j, 0 * t),
+                     lambda: Motion(t, t, np.zeros((9, 9)) + 1j, np.zeros((9, 9)))):
+            with pytest.raises(DataError, match="holds complex values"):
+                make()
+        for value in ("0.01", [0.01], 0.01j, None, True, np.nan):
+            with pytest.raises(ParameterError, match="amplitude must be a"):
+                HangingMode(1, value)  # type: ignore[arg-type]
+        with pytest.raises(ParameterError, match="angle must be a real number"):
+            StraightShape("0.3")  # type: ignore[arg-type]
+        for points, why in ((lambda: Points(t, t, t * np.nan, t), "NaN"),
+                            (lambda: Points(t[:0], t[:0], t[:0], t[:0]), "none"),
+                            (lambda: Points(t, t[:3], t, t), "one length")):
+            with pytest.raises(DataError, match=why):
+                fit_points(points())
+    assert HangingMode(1, np.float64(0.01)).amplitude == 0.01  # numpy's floats are real
