@@ -49,6 +49,7 @@ def test_names_that_are_not_utf8_are_recorded_not_a_traceback(tmp_path: Path) ->
         assert "\\xfe.csv" in f.attrs["title"] and "\\xfe.csv" in f.attrs["tow"]
 
 
+@pytest.mark.slow  # a subprocess; the in-process tests beside it are the fast ones
 def test_a_non_ascii_name_under_the_c_locale_is_kept(tmp_path: Path) -> None:
     """LC_ALL=C without UTF-8 mode: Python decodes a UTF-8 name as ASCII with surrogates;
     the attribute holds the name as typed (UTF-8 bytes decoded), not escapes."""
@@ -235,6 +236,7 @@ def fifo_case(tmp_path: Path, kind: str, how: str) -> subprocess.CompletedProces
                           text=True, timeout=60)
 
 
+@pytest.mark.slow  # a subprocess; the in-process tests beside it are the fast ones
 def test_a_link_to_a_fifo_does_not_block(tmp_path: Path) -> None:
     """On main compare blocked in HDF5's open() of the FIFO, deaf to SIGTERM and SIGINT
     (only SIGKILL ended it); the timeout here is what a hang would hit."""
@@ -347,6 +349,7 @@ def run_capped(args: list[object], cwd: Path, timeout: float = 60
                           text=True, timeout=timeout, preexec_fn=cap)
 
 
+@pytest.mark.slow  # a subprocess; the in-process tests beside it are the fast ones
 def test_a_long_tow_window_is_refused_before_it_runs(tmp_path: Path) -> None:
     """A hanging chain (g = 1: waves at about sqrt(g L)) towed over 1e4 tau at N = 400:
     about 8e6 RATTLE steps of 400 links; on main it ran on past 70 s with no bound."""
