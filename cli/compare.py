@@ -236,7 +236,8 @@ def _compare(model: Any, motion: Any, o: dict[str, Any]) -> tuple[Any, Any]:
     opts = o["options"] = dataclasses.replace(o["options"], frames=int(motion.t.size))
     sims = [simulate_model(model, **{**opts.kwargs(), "n": links}, t0=float(motion.t[0]),
                            t1=float(motion.t[-1]))
-            for links in levels]  # --refine: the same settings at N, 2N (, 4N)
+            for links in reversed(levels)][::-1]  # --refine: N, 2N (, 4N), the finest
+    # first: its work is estimated (and refused) before any other level runs
     sim = sims[-1]
     o["options"] = dataclasses.replace(opts, n=sim.n)
     o["chain_measures"] = {f"chain_{k}": v for k, v in measured(
