@@ -20,7 +20,7 @@ from .options import (
     string_opts,
 )
 from .output import command_line, dumps, format_value
-from .refine import refine_levels, with_uncertainty
+from .refine import accuracy_setting, max_links, refine_levels, with_uncertainty
 from .types import Numeral
 
 #: What the summary reports, in order, with units (the names simulate uses where they match).
@@ -83,10 +83,11 @@ FROM_FILE = ("kink", "scene", "mu", "mu_tilde", "length")
 @handle_errors
 def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | None,
             scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral, do_fit: bool,
-            chain: bool, n: int, refine: int | None, integrator: str, courant: Numeral,
-            max_turn: Numeral,
-            rtol: Numeral, atol: Numeral, grading: Numeral, start: str, end_mass: str,
-            as_json: bool, output: str | None, force: bool) -> None:
+            chain: bool, n: int, refine: int | None, accuracy: Numeral | None,
+            accuracy_of: tuple[str, ...], budget: Numeral | None, integrator: str,
+            courant: Numeral, max_turn: Numeral, rtol: Numeral, atol: Numeral,
+            grading: Numeral, start: str, end_mass: str, as_json: bool, output: str | None,
+            force: bool) -> None:
     """Compare the motion of the string in DATA with the pseudosolution of --kink at the
     same (t, s) points: the deviation max_s |X - X_pseudo| / L against t, at the free end
     too, the free end's acceleration error beside E, and the tension error if DATA holds
@@ -110,9 +111,10 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
     """
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")  # as simulate: one BLAS thread for the chain
-    chain_opts: dict[str, Any] = {"n": n, "refine": refine, "integrator": integrator,
-                  "courant": courant, "max_turn": max_turn, "rtol": rtol, "atol": atol,
-                  "grading": grading, "start": start, "end_mass": end_mass}
+    chain_opts: dict[str, Any] = {
+        "n": n, "refine": refine, "accuracy": accuracy, "accuracy_of": accuracy_of,
+        "budget": budget, "integrator": integrator, "courant": courant, "max_turn": max_turn,
+        "rtol": rtol, "atol": atol, "grading": grading, "start": start, "end_mass": end_mass}
     _check_chain_usage(ctx, chain, chain_opts)
     if do_fit and given(ctx, "kink"):
         raise click.UsageError(f"{where(ctx, 'kink')} and --fit: the fit finds the kink; "
@@ -122,7 +124,6 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
         "data": data, "group": group, "kink": kink, "scene": scene, "mu": mu,
         "mu_tilde": mu_tilde, "length": length, "chain": chain, "chain_opts": chain_opts,
         "as_json": as_json, "output": output, "force": force, "fit": None}
-
     from stringsplice.errors import DataError
 
     _take_file_defaults(ctx, o, do_fit)
@@ -135,11 +136,21 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
         if do_fit:
             model, motion = _fit(motion, points, o)
         if chain:
-            check_counts(ctx, refine_levels(ctx, n, refine)[-1], int(motion.t.size), None)
+            _check_chain_levels(ctx, chain_opts, int(motion.t.size), o)
         result, ours = _compare(model, motion, o)
     except DataError as e:
         raise click.BadParameter(str(e), param_hint="'DATA'") from None
     _report(result, ours, model, o)
+
+
+def _check_chain_levels(ctx: click.Context, c: dict[str, Any], frames: int,
+                        o: dict[str, Any]) -> None:
+    """The chain's levels within the bounds for the data's frames, and --accuracy's
+    setting (into ``o``)."""
+    check_counts(ctx, refine_levels(ctx, c["n"], c["refine"], c["accuracy"])[-1], frames,
+                 None)
+    o["accuracy"] = accuracy_setting(ctx, c["accuracy"], c["accuracy_of"], c["budget"],
+                                     max_links(frames))
 
 
 def _check_chain_usage(ctx: click.Context, chain: bool, chain_opts: dict[str, Any]) -> None:
@@ -149,7 +160,8 @@ def _check_chain_usage(ctx: click.Context, chain: bool, chain_opts: dict[str, An
         raise click.UsageError(f"{where(ctx, chain_only[0])} applies to --chain only.")
     if chain:
         refuse_foreign(ctx, chain_opts["integrator"])  # --refine: the finest, 2N or 4N
-        check_counts(ctx, refine_levels(ctx, chain_opts["n"], chain_opts["refine"])[-1], None)
+        check_counts(ctx, refine_levels(ctx, chain_opts["n"], chain_opts["refine"],
+                                        chain_opts["accuracy"])[-1], None)
 
 
 def _take_file_defaults(ctx: click.Context, o: dict[str, Any], do_fit: bool) -> None:
@@ -228,19 +240,27 @@ def _compare(model: Any, motion: Any, o: dict[str, Any]) -> tuple[Any, Any]:
     from stringsplice.measures import of_simulation
     from stringsplice.simulate import simulate_model
 
-    from .refine import measured
+    from .refine import accuracy_values, measured, run_levels
 
     check_even_frames(motion.t, model.half_window)
     n, refine = o["chain_opts"]["n"], o["chain_opts"]["refine"] or 1
     levels = [n * 2**k for k in range(refine)]  # checked by refine_levels in compare()
     opts = o["options"] = dataclasses.replace(o["options"], frames=int(motion.t.size))
-    sims = [simulate_model(model, **{**opts.kwargs(), "n": links}, t0=float(motion.t[0]),
-                           t1=float(motion.t[-1]))
-            for links in levels]  # --refine: the same settings at N, 2N (, 4N)
+
+    def run(links: int) -> Any:  # --refine, --accuracy: the same settings at N, 2N, ...
+        return simulate_model(model, **{**opts.kwargs(), "n": links}, t0=float(motion.t[0]),
+                              t1=float(motion.t[-1]))
+
+    acc = o.get("accuracy")
+    sims, outcome = run_levels(levels, acc, run, lambda s: of_simulation(model, s).values())
     sim = sims[-1]
     o["options"] = dataclasses.replace(opts, n=sim.n)
     o["chain_measures"] = {f"chain_{k}": v for k, v in measured(
-        [of_simulation(model, x).values() for x in sims], levels).items()}
+        [of_simulation(model, x).values() for x in sims], [x.n for x in sims]).items()}
+    if outcome is not None:
+        o["chain_measures"].update({f"chain_{k}": v for k, v in
+                                    accuracy_values(outcome, acc, sims).items()})
+        click.echo(("" if outcome.met else "warning: ") + outcome.message, err=True)
     run = sim.run
     return result, compare_chain(motion, run.chain.s, run.x, run.y, sim.deviation,
                                  model.params.length)
@@ -290,8 +310,9 @@ def _report(result: Any, chain: Any, model: Any, o: dict[str, Any]) -> None:
             from .refine import file_attrs
 
             measures = o.get("chain_measures", {})
-            attrs.update({**chain_settings(o), **file_attrs(measures),
-                          **{k: v for k, v in measures.items() if not k.endswith("refine_n")}})
+            refined = file_attrs(measures)
+            attrs.update({**chain_settings(o), **refined,
+                          **{k: v for k, v in measures.items() if k not in refined}})
         if o["fit"] is not None:  # fit_kink, fit_translation_x, ...: those determined
             for k, v in values["fit"].items():
                 if k == "undetermined":

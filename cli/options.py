@@ -125,9 +125,35 @@ def setting_flags(sweep: bool) -> dict[str, str]:
             for k in names}
 
 
+def refinement_options(when: str = "") -> list[Callable[[F], F]]:
+    """--refine, --accuracy, --accuracy-of, --budget (``chain_options``)."""
+    return [
+        click.option("--refine", type=click.IntRange(2, 3), is_flag=False, flag_value=2,
+                     default=None, metavar="[LEVELS]",
+                     help=when + "Run the chain at N and 2N links (--refine 3: also 4N) with "
+                          "the same settings and report each measure at the finest with "
+                          "<measure>_uncertainty, the bar of that value (Roache's grid-"
+                          "convergence index: three levels give the observed order; a "
+                          "measure that does not converge is said to be so, with no bar)."),
+        click.option("--accuracy", type=POSITIVE, default=None, metavar="TOL",
+                     help=when + "Double N from --n (at least N, 2N, 4N) until the bar of "
+                          "every measure asked for (--accuracy-of; default: every converged "
+                          "true-error measure) is at most TOL, or until the next N would "
+                          "pass 10^4 or --budget; reports the N used, the time and the "
+                          "steps."),
+        click.option("--accuracy-of", "accuracy_of", multiple=True, metavar="NAME",
+                     help=when + "With --accuracy: the measures (or extents) whose bars must "
+                          "reach TOL, repeated or comma-separated."),
+        click.option("--budget", type=POSITIVE, default=None, metavar="SECONDS",
+                     help=when + "With --accuracy: do not start a level that would take the "
+                          "wall time past SECONDS (its time estimated from the last two)."),
+    ]
+
+
 def chain_options(when: str = "", sweep: bool = False) -> Callable[[F], F]:
     """The chain's options, the same names and defaults in every command (``simulate``,
-    ``compare --chain``, ``sweep --simulate``): --n, --refine, --integrator, each integrator's
+    ``compare --chain``, ``sweep --simulate``): --n, --refine, --accuracy, --accuracy-of,
+    --budget, --integrator, each integrator's
     settings (--courant, --max-turn for rattle; --rtol, --atol for dop853, --sim-rtol,
     --sim-atol in sweep), --grading, --start, --end-mass. ``when`` starts each help
     ("With --chain: ")."""
@@ -135,12 +161,7 @@ def chain_options(when: str = "", sweep: bool = False) -> Callable[[F], F]:
     opts = [
         click.option("--n", "n", type=click.IntRange(min=2), default=d["n"], show_default=True,
                      help=when + "Links in the chain, at most 10^4 (a run costs O(N^2))."),
-        click.option("--refine", type=click.IntRange(2, 3), is_flag=False, flag_value=2,
-                     default=None, metavar="[LEVELS]",
-                     help=when + "Run the chain at N and 2N links (--refine 3: also 4N) with "
-                          "the same settings and report each measure at the finest with "
-                          "<measure>_uncertainty = |v_2N - v_N| (three levels: also the "
-                          "observed order and a Richardson estimate)."),
+        *refinement_options(when),
         click.option("--integrator", type=click.Choice(tuple(INTEGRATOR_SETTINGS)),
                      default=d["integrator"], show_default=True,
                      help=when + "rattle: second order, time-reversible, steps set by the "

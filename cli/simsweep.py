@@ -249,16 +249,17 @@ def run(tasks: list[Any], *, workers: int, scheduler: str | None, output: str | 
         return rows, failures
 
 
-def table_rows(kinks: Any, rows: dict[int, dict[str, Any]], refine: int = 1
-               ) -> list[dict[str, Any]]:
+def table_rows(kinks: Any, rows: dict[int, dict[str, Any]], refine: int = 1,
+               accuracy: bool = False) -> list[dict[str, Any]]:
     """Every kink's row in grid order: the splice constants (solved here, cheap) and the
-    simulated columns (NaN for a kink that failed), with --refine their uncertainties."""
+    simulated columns (NaN for a kink that failed), with --refine (--accuracy) their
+    bars."""
     import math
 
     from stringsplice.kinksweep import SIMULATED_COLUMNS, refined_columns
     from stringsplice.splice import solve
 
-    simulated = (*SIMULATED_COLUMNS, *refined_columns(refine))
+    simulated = (*SIMULATED_COLUMNS, *refined_columns(refine, accuracy))
 
     sp = solve(kinks)
     out = []
@@ -270,10 +271,10 @@ def table_rows(kinks: Any, rows: dict[int, dict[str, Any]], refine: int = 1
     return out
 
 
-def columns(refine: int = 1) -> tuple[str, ...]:
+def columns(refine: int = 1, accuracy: bool = False) -> tuple[str, ...]:
     from stringsplice.kinksweep import SIMULATED_COLUMNS, refined_columns
 
-    return SPLICE_COLUMNS + SIMULATED_COLUMNS + refined_columns(refine)
+    return SPLICE_COLUMNS + SIMULATED_COLUMNS + refined_columns(refine, accuracy)
 
 
 def best_kinks(tasks: list[Any], table: list[dict[str, Any]], o: dict[str, Any]
@@ -314,7 +315,7 @@ def emit(table: list[dict[str, Any]], header: dict[str, Any], how: str) -> None:
     """Print the rows: "json" (one object, the header's keys and "rows"), "csv" or a table."""
     from .output import dumps
 
-    cols = columns(header.get("refine", 1))
+    cols = columns(header.get("refine", 1), "accuracy" in header)
     if how == "json":
         click.echo(dumps({**header, "rows": table}))
     elif how == "csv":
@@ -339,8 +340,9 @@ def write_file(output: str, table: list[dict[str, Any]], kinks: Any, attrs: dict
     from stringsplice.kinksweep import SIMULATED_COLUMNS
     from stringsplice.splice import solve
 
-    refined = tuple(c for c in table[0] if c.endswith(("_uncertainty", "_order",
-                                                          "_richardson"))) if table else ()
+    refined = tuple(c for c in table[0] if c.endswith(("_uncertainty", "_converged", "_order",
+                                                          "_richardson")) or
+                    c.startswith("accuracy_")) if table else ()
     extra = (*SIMULATED_COLUMNS, *refined)
     with SweepWriter(output, len(table), attrs, force=force, extra=extra) as w:
         w.write(0, solve(kinks))
@@ -381,10 +383,13 @@ def options_of(ctx: click.Context, o: dict[str, Any]) -> Any:
     """The SimulateOptions the chain's options give (``chainopts.simulate_options``, every
     value checked with its option named) and the string, checked before any kink runs."""
     from .chainopts import check_counts, check_scales, simulate_options
-    from .refine import refine_levels
+    from .refine import accuracy_setting, max_links, refine_levels
 
-    check_counts(ctx, refine_levels(ctx, o["chain"]["n"], o["chain"]["refine"])[-1],
+    c = o["chain"]
+    check_counts(ctx, refine_levels(ctx, c["n"], c["refine"], c["accuracy"])[-1],
                  o["frames"])
+    o["accuracy"] = accuracy_setting(ctx, c["accuracy"], c["accuracy_of"], c["budget"],
+                                     max_links(o["frames"]))
     check_scales(ctx, {k: float(o[k]) for k in ("mu", "mu_tilde", "length")})
     return simulate_options(ctx, o["chain"], o["frames"], sweep=True)
 
@@ -395,7 +400,15 @@ def identity(o: dict[str, Any], options: Any) -> dict[str, Any]:
                      "num": o["num"]},
             "scene": o["scene"], "mu": float(o["mu"]), "mu_tilde": float(o["mu_tilde"]),
             "length": float(o["length"]), "simulate": options.described(),
-            **({"refine": o["chain"]["refine"]} if o["chain"]["refine"] else {})}
+            **({"refine": o["chain"]["refine"]} if o["chain"]["refine"] else {}),
+            **({"accuracy": _accuracy_identity(o["accuracy"])} if o.get("accuracy") else {})}
+
+
+def _accuracy_identity(acc: Any) -> dict[str, Any]:
+    """--accuracy's settings, as the sidecar's header and the JSON record them (the budget
+    is per kink)."""
+    return {"tolerance": acc.tolerance, "of": list(acc.names), "n_max": acc.n_max,
+            "budget": acc.budget}
 
 
 def simulated_sweep(args: Any, sim: dict[str, Any], kinks: Any, header: dict[str, Any],
@@ -410,13 +423,13 @@ def simulated_sweep(args: Any, sim: dict[str, Any], kinks: Any, header: dict[str
          "output": args.output, "force": args.force}
     params = StringParams(float(o["mu"]), float(o["mu_tilde"]), float(o["length"]))
     refine = o["chain"]["refine"] or 1
-    tasks = [KinkTask(i, k, params, o["scene"], options, refine=refine)
-             for i, k in enumerate(kinks.tolist())]
+    tasks = [KinkTask(i, k, params, o["scene"], options, refine=refine,
+                      accuracy=o.get("accuracy")) for i, k in enumerate(kinks.tolist())]
     ident = identity(o, options)
     rows, failures = run(tasks, workers=o["workers"] or default_workers(),
                          scheduler=o["scheduler"], output=o["output"], force=o["force"],
                          header=ident, scheduler_timeout=o.get("scheduler_timeout"))
-    table = table_rows(kinks, rows, refine)
+    table = table_rows(kinks, rows, refine, o.get("accuracy") is not None)
     header = {**header, **{k: v for k, v in ident.items() if k != "grid"},
               "simulate": options.described(), "least": least(table),
               "failed": [f.kink for f in failures]}

@@ -25,7 +25,7 @@ from .options import (
     times_opt,
 )
 from .output import command_line, dumps, table
-from .refine import refine_levels
+from .refine import accuracy_setting, accuracy_values, max_links, refine_levels, run_levels
 from .types import NUMBER, Numeral
 
 #: Times in the summary, shown also as t / T_half (the one convention for time).
@@ -71,6 +71,7 @@ SUMMARY_TIMES = ("t0", "t1", "free_end_acceleration_from", "min_tension_t")
 def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, mu: Numeral,
              mu_tilde: Numeral, length: Numeral, t0: Numeral | None, t1: Numeral | None,
              frames: int, times: tuple[float, ...] | None, n: int, refine: int | None,
+             accuracy: Numeral | None, accuracy_of: tuple[str, ...], budget: Numeral | None,
              integrator: str, courant: Numeral, max_turn: Numeral, rtol: Numeral, atol: Numeral,
              grading: Numeral, start: str, end_mass: str, tow: str | None,
              shape: str | None, gravity: Numeral, as_json: bool,
@@ -92,7 +93,8 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
       stringsplice simulate --kink 4/9 --integrator dop853 --rtol 1e-10 --atol 1e-10
       stringsplice simulate --kink 0 --scene pull --t0 -0.5 --t1 0.5 --json
       stringsplice simulate --kink 0 --times -0.8,-0.4,0,0.4,0.8 -o five.h5
-      stringsplice simulate --kink 0.3 --n 100 --refine --json
+      stringsplice simulate --kink 0.3 --n 100 --refine 3 --json
+      stringsplice simulate --kink 0 --accuracy 1e-4 --json
       stringsplice plot kinked-sim.h5 -o figures --animate
       stringsplice simulate --tow wand.csv --shape hanging --gravity 1 -o wand.h5
     """
@@ -109,22 +111,37 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
              "rtol": rtol, "atol": atol, "grading": grading, "start": start,
              "end_mass": end_mass}
     refuse_foreign(ctx, integrator)
-    levels = refine_levels(ctx, n, refine)
+    levels = refine_levels(ctx, n, refine, accuracy)
     check_counts(ctx, levels[-1], frames)
+    acc = accuracy_setting(ctx, accuracy, accuracy_of, budget, max_links(frames if times is None
+                                                                    else len(times)))
     check_scales(ctx, {"mu": mu, "mu_tilde": mu_tilde, "length": length})
     opts = simulate_options(ctx, chain, frames)
     check_output(output, force)
     if towing or kink is None:  # any path, shape or gravity (docs/towing.md)
+        if acc is not None:
+            raise click.UsageError("--accuracy refines the pseudosolution's true error: it "
+                                   "needs --kink, not --tow, --shape or --gravity.")
         return _towed(ctx, opts)
     ps, window, at = validate(ctx, kink, scene, (mu, mu_tilde, length), t0, t1, times)
+    sims, extra = _runs(ps, window, at, opts, levels, acc)
+    emit(sims, ps, as_json, output, force, accuracy=extra)
+
+
+def _runs(ps: Any, window: tuple[float, float], at: Any, opts: Any, levels: list[int],
+          acc: Any) -> tuple[list[Any], dict[str, Any] | None]:
+    """The chains of ``levels`` (--refine: the same settings at N, 2N, ...) or as
+    --accuracy (``acc``) decides, and --accuracy's summary (None without it)."""
+    from stringsplice.measures import of_simulation
     from stringsplice.simulate import simulate_model
 
-    sims = []
-    for links in levels:  # --refine: the same settings at N, 2N (, 4N)
+    def run(links: int) -> Any:
         with progress(*window) as report, _numerics_refused():
-            sims.append(simulate_model(ps, **{**opts.kwargs(), "times": at, "n": links},
-                                       t0=window[0], t1=window[1], progress=report))
-    emit(sims, ps, as_json, output, force)
+            return simulate_model(ps, **{**opts.kwargs(), "times": at, "n": links},
+                                  t0=window[0], t1=window[1], progress=report)
+
+    sims, outcome = run_levels(levels, acc, run, lambda s: of_simulation(ps, s).values())
+    return sims, None if outcome is None else accuracy_values(outcome, acc, sims)
 
 
 def _towed(ctx: click.Context, opts: Any) -> None:
@@ -201,10 +218,11 @@ def validate(ctx: click.Context, kink: Numeral, scene: str,
 
 
 def emit(sims: list[Any], model: Any, as_json: bool, output: str | None, force: bool,
-         scene: dict[str, Any] | None = None) -> None:
+         scene: dict[str, Any] | None = None, accuracy: dict[str, Any] | None = None) -> None:
     """Write the file (with -o), print the summary (table or JSON), then the warnings:
-    the finest run's, with --refine each measure's uncertainty from all of ``sims``;
-    ``scene`` (a towed run's tow, shape and gravity) joins the JSON and the attributes."""
+    the finest run's, with --refine each measure's bar from all of ``sims``; ``scene`` (a
+    towed run's tow, shape and gravity) joins the JSON and the attributes, and so does
+    ``accuracy`` (--accuracy's outcome, its message also on stderr)."""
     from stringsplice.measures import of_simulation
 
     from .refine import file_attrs, measured
@@ -213,6 +231,7 @@ def emit(sims: list[Any], model: Any, as_json: bool, output: str | None, force: 
     values = {**summary(sim, model), **(scene or {})}
     values.update(measured([of_simulation(model, s).values() for s in sims],
                            [s.n for s in sims]))
+    values.update(accuracy or {})
     if output is not None:
         from stringsplice.io.simulate import write_simulation
 
@@ -221,6 +240,9 @@ def emit(sims: list[Any], model: Any, as_json: bool, output: str | None, force: 
                                                     **file_attrs(values)}, force=force)
         values["output"] = output
     click.echo(dumps(values) if as_json else table(*_table_rows(values)))
+    if accuracy is not None:
+        click.echo(("" if accuracy["accuracy_met"] else "warning: ")
+                   + accuracy["accuracy_message"], err=True)
     for line in warning_lines(sims):
         click.echo(f"warning: {line}", err=True)
     if output is not None:

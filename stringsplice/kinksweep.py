@@ -9,8 +9,10 @@ For every kink of a grid, ``simulate_model`` runs the chain over the default win
   run seen, when the end has whipped round and the chain's motion magnifies rounding;
   docs/kinks.md), ``final_deviation`` and ``free_end_acceleration_error`` (the median after
   the start's wave has crossed the bulk, before t = 0: the measured counterpart of E);
-  with ``KinkTask.refine`` levels (N, 2N, ...), each at the finest with
-  ``<measure>_uncertainty`` = |v_2N - v_N| (and ``_order``, ``_richardson`` with three);
+  the influence extents (``measures.EXTENTS``); with ``KinkTask.refine`` levels (N, 2N,
+  ...), each of these at the finest with ``<name>_uncertainty``, the bar of that value
+  (NaN when not converged), ``<name>_converged`` (1 or 0), and with three levels
+  ``_order``, ``_richardson`` (module ``gci``);
 * ``min_tension`` and ``relative_energy_residual`` as checks on the run.
 
 :func:`sweep_kinks` takes any ``concurrent.futures.Executor`` (a ProcessPoolExecutor, or
@@ -24,29 +26,40 @@ from __future__ import annotations
 
 import math
 import os
-from collections.abc import Generator, Iterable, Sequence
+import time
+from collections.abc import Generator, Iterable, Mapping, Sequence
 from concurrent.futures import FIRST_COMPLETED, Executor, Future, wait
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
+from .accuracy import Accuracy, refine_until
 from .errors import ParameterError, plain
-from .measures import MEASURES, of_simulation, refined
+from .measures import EXTENTS, MEASURES, REFINED, of_simulation, refined
 from .params import StringParams
 from .pseudosolution import Pseudosolution
 from .simulate import SimulateOptions, simulate_model
 
 #: The columns each kink adds to a sweep, in order.
-SIMULATED_COLUMNS = (*MEASURES, "min_tension", "relative_energy_residual")
+SIMULATED_COLUMNS = (*MEASURES, "min_tension", "relative_energy_residual", *EXTENTS)
 
 
-def refined_columns(refine: int) -> tuple[str, ...]:
-    """The columns a sweep with ``refine`` levels adds after SIMULATED_COLUMNS."""
-    if refine < 2:
+#: The columns --accuracy adds: the finest N, 1 if the tolerance was met, and the wall time
+#: and steps of all levels' integrations.
+ACCURACY_COLUMNS = ("accuracy_n", "accuracy_met", "accuracy_wall_time", "accuracy_nsteps")
+
+
+def refined_columns(refine: int, accuracy: bool = False) -> tuple[str, ...]:
+    """The columns a sweep with ``refine`` levels (or --accuracy, three or more) adds after
+    SIMULATED_COLUMNS (a ``_converged`` column is 1.0 or 0.0: the sweep's table holds
+    numbers)."""
+    if refine < 2 and not accuracy:
         return ()
-    suffixes = ("_uncertainty",) if refine == 2 else ("_uncertainty", "_order", "_richardson")
-    return tuple(f"{m}{x}" for m in MEASURES for x in suffixes)
+    suffixes = ("_uncertainty", "_converged") + (("_order", "_richardson")
+                                                  if refine > 2 or accuracy else ())
+    return (tuple(f"{m}{x}" for m in REFINED for x in suffixes)
+            + (ACCURACY_COLUMNS if accuracy else ()))
 
 
 def check_sweep_options(options: SimulateOptions) -> SimulateOptions:
@@ -72,6 +85,12 @@ class KinkTask:
     options: SimulateOptions = field(default_factory=SimulateOptions)
     #: chains at options.n, 2 options.n, ... (``refine`` of them; 1: options.n only)
     refine: int = 1
+    #: or as many as this asks for (``accuracy.refine_until``), refine then ignored
+    accuracy: Accuracy | None = None
+
+    def columns(self) -> tuple[str, ...]:
+        """The columns this task adds after SIMULATED_COLUMNS (``refined_columns``)."""
+        return refined_columns(self.refine, self.accuracy is not None)
 
     def __post_init__(self) -> None:
         if not isinstance(self.index, (int, np.integer)) or isinstance(self.index, bool):
@@ -96,6 +115,10 @@ class KinkResult:
     free_end_acceleration_error: float
     min_tension: float
     relative_energy_residual: float
+    extent_10_at_zero: float
+    extent_1_at_zero: float
+    extent_10_median: float
+    extent_1_median: float
     nsteps: int
     max_deviation_time: float
     #: with refinement: (name, value) of refined_columns(refine)
@@ -116,8 +139,9 @@ class KinkFailure:
 
 
 #: Simulated columns that are never negative (maxima, medians of magnitudes).
-#: (deviations and the acceleration error are distances; the energy residual a magnitude)
-NON_NEGATIVE = (*MEASURES, "relative_energy_residual")
+#: (deviations and the acceleration error are distances; the energy residual a magnitude;
+#: the extents arc lengths)
+NON_NEGATIVE = (*MEASURES, "relative_energy_residual", *EXTENTS)
 
 
 def checked_row(row: Any, tasks: Sequence[KinkTask]) -> dict[str, Any] | None:
@@ -132,21 +156,25 @@ def checked_row(row: Any, tasks: Sequence[KinkTask]) -> dict[str, Any] | None:
     this keeps out damage, rows of another sweep and values no run gives (NaN, a negative
     least error).
     With ``KinkTask.refine``, also its refined columns (``refined_columns``): each
-    uncertainty finite and >= 0 (an order or Richardson estimate may be NaN)."""
+    ``_converged`` 1.0 or 0.0, and the uncertainty finite and >= 0 where it is 1, NaN
+    where it is 0 (an order or Richardson estimate may be NaN)."""
     if not isinstance(row, dict):
         return None
     i = row.get("index")
     if type(i) is not int or not 0 <= i < len(tasks) or tasks[i].index != i:
         return None
-    extra = refined_columns(tasks[i].refine)
+    extra = tasks[i].columns()
     if set(row) != {"index", "kink", "E", *SIMULATED_COLUMNS, *extra}:
         return None
     values = [row["kink"], row["E"], *(row[n] for n in (*SIMULATED_COLUMNS, *extra))]
     if not all(type(v) is float for v in values):
         return None
-    if not all(math.isfinite(row[n]) and row[n] >= 0 for n in extra
-               if n.endswith("_uncertainty")):
-        return None
+    for n in (x for x in extra if x.endswith("_converged")):
+        u = row[n.removesuffix("_converged") + "_uncertainty"]
+        if row[n] not in (0.0, 1.0) or not (
+                (row[n] == 1.0 and math.isfinite(u) and u >= 0) or (row[n] == 0.0
+                                                                   and math.isnan(u))):
+            return None
     t = tasks[i]
     if row["kink"] != t.kink or row["E"] != Pseudosolution.from_kink(t.kink, t.params,
                                                                       t.scene).splice.E:
@@ -160,23 +188,42 @@ def checked_row(row: Any, tasks: Sequence[KinkTask]) -> dict[str, Any] | None:
     return dict(row)
 
 
-def measure(task: KinkTask) -> KinkResult:
-    """Simulate one kink (at every refinement level) and reduce the runs to a
-    :class:`KinkResult` (module docstring): the finest run's, with the uncertainties."""
-    model = Pseudosolution.from_kink(task.kink, task.params, task.scene)
+def _levels(task: KinkTask, model: Pseudosolution) -> tuple[list[Mapping[str, float]], Any,
+                                                             dict[str, float]]:
+    """The measures of every level (N, 2N, ... ``task.refine`` of them, or as
+    ``task.accuracy`` decides), the finest Simulation, and --accuracy's columns."""
     kwargs = task.options.kwargs()
-    levels, sim = [], None
-    for k in range(max(1, task.refine)):
-        sim = simulate_model(model, **{**kwargs, "n": task.options.n * 2**k})
+    sims: list[Any] = []
+
+    def run(n: int) -> tuple[dict[str, float], float]:
+        start = time.perf_counter()
+        sim = simulate_model(model, **{**kwargs, "n": n})
         t, T = sim.t, model.half_window
         if abs(t[t.size // 2]) > 1e-9 * T:  # the window was not symmetric: no t = 0
             raise ParameterError(f"no frame at t = 0 (the middle frame is t = "
                                  f"{plain(t[t.size // 2])})")
-        levels.append(of_simulation(model, sim).values())
-    assert sim is not None
+        sims.append(sim)
+        return of_simulation(model, sim).values(), time.perf_counter() - start
+
+    if task.accuracy is None:
+        levels: list[Mapping[str, float]] = [run(task.options.n * 2**k)[0]
+                                              for k in range(max(1, task.refine))]
+        return levels, sims[-1], {}
+    out = refine_until(run, task.options.n, task.accuracy, MEASURES)
+    return list(out.values), sims[-1], {
+        "accuracy_n": float(sims[-1].n), "accuracy_met": float(out.met),
+        "accuracy_wall_time": float(sum(x.run.wall_time for x in sims)),
+        "accuracy_nsteps": float(sum(x.run.nsteps for x in sims))}
+
+
+def measure(task: KinkTask) -> KinkResult:
+    """Simulate one kink (at every refinement level) and reduce the runs to a
+    :class:`KinkResult` (module docstring): the finest run's, with the uncertainties."""
+    model = Pseudosolution.from_kink(task.kink, task.params, task.scene)
+    levels, sim, acc = _levels(task, model)
     dev = sim.deviation
     worst = float(np.max(dev))
-    extra = refined(levels) if len(levels) > 1 else {}
+    extra = {**(refined(levels) if len(levels) > 1 else {}), **acc}
     return KinkResult(
         index=task.index, kink=sim.kink, E=sim.E, **levels[-1],
         min_tension=float(sim.min_tension),
@@ -184,7 +231,7 @@ def measure(task: KinkTask) -> KinkResult:
         nsteps=int(sim.run.nsteps),
         max_deviation_time=(float(sim.t[np.argmax(dev)] / model.half_window)
                             if math.isfinite(worst) else math.nan),
-        uncertainty=tuple((n, float(extra[n])) for n in refined_columns(task.refine)),
+        uncertainty=tuple((n, float(extra[n])) for n in task.columns()),
     )
 
 

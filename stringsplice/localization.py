@@ -30,14 +30,26 @@ def distance_map(sim: object) -> FloatArray:
     return np.asarray(d / sim.params.length)  # type: ignore[attr-defined]
 
 
-def influence_extent(distance: FloatArray, s: FloatArray, fraction: float) -> FloatArray:
+def influence_extent(distance: FloatArray, s: FloatArray, fraction: float,
+                     between_nodes: bool = False) -> FloatArray:
     """max{s_j : d(s_j, t) > fraction * max_s d(s, t)} at each frame (nt,); NaN where
-    max_s d = 0 (the first frame of a start that matches its data)."""
+    max_s d = 0 (the first frame of a start that matches its data). ``between_nodes``: the
+    s where d, linear between that node and the next, falls to the threshold (a continuous
+    function of the data, where the node itself jumps by a link as N changes)."""
     d = np.asarray(distance, dtype=np.float64)
+    s = np.asarray(s, dtype=np.float64)
     top = np.max(d, axis=1)
-    over = d > fraction * top[:, None]
+    level = fraction * top
+    over = d > level[:, None]
     last = d.shape[1] - 1 - np.argmax(over[:, ::-1], axis=1)
-    out = np.asarray(s, dtype=np.float64)[last]
+    out = s[last]
+    if between_nodes:
+        rows = np.arange(d.shape[0])
+        nxt = np.minimum(last + 1, d.shape[1] - 1)
+        d0, d1 = d[rows, last], d[rows, nxt]
+        inner = (nxt > last) & (d0 > d1)
+        w = np.where(inner, (d0 - level) / np.where(inner, d0 - d1, 1.0), 0.0)
+        out = out + w * (s[nxt] - out)
     return np.where(top > 0, out, np.nan)
 
 

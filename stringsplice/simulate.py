@@ -241,7 +241,8 @@ class Simulation:
     ----------
     kink, E : the splice's kink (rad) and its relative error E (eq. properr).
     params, scene : the string and the scene's uniform velocity.
-    t0, t1 : the simulated window; run : the chain's motion (``ChainRun``) at the frames.
+    t0, t1 : the simulated window (t0 the run's start, which may precede the first frame
+        of ``times``); run : the chain's motion (``ChainRun``) at the frames.
     pseudo_x, pseudo_y, pseudo_vx, pseudo_vy : the pseudosolution's positions and velocities
         at the nodes (nt, N+1).
     pseudo_sigma : its stress at the link midpoints (nt, N), beside ``run.tension``.
@@ -460,13 +461,14 @@ def simulate_model(
     theta0, omega0, removed = chain.project(f0["x"], f0["y"], f0["vx"], f0["vy"], start)
     run = run_chain(chain, tow, theta0, omega0, t0, t1, t_eval=times, integrator=integrator,
                     progress=progress)
-    return _compare(model, run, times, removed, start)
+    return _compare(model, run, times, removed, start, t0)
 
 
 def _compare(model: Pseudosolution, run: ChainRun, times: FloatArray, removed: float,
-             start: str) -> Simulation:
+             start: str, t0: float | None = None) -> Simulation:
     """The Simulation: the chain's run beside the pseudosolution at the same material
-    points (the chain's nodes s_j and link midpoints) and frames."""
+    points (the chain's nodes s_j and link midpoints) and frames; ``t0`` the run's start
+    (default the first frame: --times may begin after it)."""
     chain = run.chain
     ps = model.evaluate(chain.s[None, :], times[:, None], ("x", "y", "vx", "vy"))
     sig = model.evaluate(chain.s_link[None, :], times[:, None], ("sigma",))["sigma"]
@@ -474,7 +476,8 @@ def _compare(model: Pseudosolution, run: ChainRun, times: FloatArray, removed: f
     ke, _ = pseudo_energy(model, times)
     return Simulation(
         kink=float(model.splice.kink), E=float(model.splice.E), params=model.params,
-        scene=model.scene, t0=float(times[0]), t1=float(times[-1]), run=run,
+        scene=model.scene, t0=float(times[0] if t0 is None else t0), t1=float(times[-1]),
+        run=run,
         pseudo_x=ps["x"], pseudo_y=ps["y"], pseudo_vx=ps["vx"], pseudo_vy=ps["vy"],
         pseudo_sigma=sig, pseudo_free_end_acceleration=np.stack([acc["ax"], acc["ay"]], -1),
         splice_point=model.splice_point(times), pseudo_kinetic=ke,
