@@ -1,7 +1,8 @@
 """Error bars from grid refinement as verification practice gives them: Roache's
 grid-convergence index (GCI; Roache, Verification and Validation in Computational Science
-and Engineering, 1998; ASME V&V 20-2009, section 5), for one quantity computed on chains of
-N, 2N, 4N links (refinement ratio 2).
+and Engineering, 1998; ASME V&V 20-2009, section 2-4), in the robust form of Oberkampf and
+Roy (Verification and Validation in Scientific Computing, 2010, section 8.6.3), for one
+quantity computed on chains of N, 2N, 4N links (refinement ratio 2).
 
 From the values v1, v2, v3 (coarsest first) and their changes e21 = v2 - v1, e32 = v3 - v2,
 the ratio R = e32 / e21 says how they converge:
@@ -9,24 +10,28 @@ the ratio R = e32 / e21 says how they converge:
 * 0 < R < 1, **monotone**: the observed order p = log2(1 / R), and the bar of the reported
   value v3 (the finest level's) is
 
-      U = Fs |e32| / (2^p - 1),
+      U = Fs |e32| / (2^p' - 1),
 
-  Fs = SAFETY (1.25) with p in SANE_ORDERS, else Fs = SAFETY_LOW (3) with p clipped into
-  that range. Below ORDER_FLOOR the levels are **not converged**: at such an order the
-  changes shrink so slowly that three levels say nothing of the limit (the bar would be
-  more than 3.6 |e32| and rest on an order that the next level routinely moves: docs/
-  simulation.md, "Their uncertainty", measures that converge only at p ~ 0.5 show observed
-  orders from 0.2 to 0.7 between successive triples).
-* -1 < R < 0, **oscillatory** and shrinking: with errors alternating in sign, |v3 - v| is at
-  most |e32| / 2 (for a geometric oscillation |v3 - v| = |e32| |R| / (1 + |R|)); the bar is
-  SAFETY_LOW |e32| / 2 (Stern et al., J. Fluids Eng. 123, 2001: half the oscillation's range).
+  with Fs = SAFETY (1.25) and p' = p where p is within 10% of FORMAL_ORDER (SANE_ORDERS),
+  else Fs = SAFETY_LOW (3) and p' = p clipped into [ORDER_FLOOR, FORMAL_ORDER]. The formal
+  order is 1: the chain's positions converge at first order or slower where the data are
+  not smooth (the kink, the free end), though a scheme of second order (docs/simulation.md,
+  "What limits the order"). Below ORDER_FLOOR (0.5) the levels are **not converged**: the
+  changes shrink so slowly that three levels say nothing of the limit (a bar would be more
+  than 7 |e32| and rest on an order that the next level moves: successive triples of one
+  measure at order ~0.6 show observed orders from 0.2 to 1.8, studies/calibration.json).
+* -1 < R < 0, **oscillatory** and shrinking: no order is observed; the bar is that of the
+  formal order with SAFETY_LOW, taking the last change as at least half the one before
+  (a first-order sequence's): U = SAFETY_LOW max(|e32|, |e21| / 2) / (2 - 1).
 * R <= -1 (oscillating at least as much as before) or R >= 1 (diverging): **not converged**,
   no bar.
 * e21 = e32 = 0: exact agreement, bar 0.
 
-With two levels no order is observed: U = SAFETY_LOW |e21| / (2^ASSUMED_ORDER - 1), the
-order assumed 1 (that bar covers any order down to 0.42). Every number here is a pure
-function of the levels: no I/O, no simulation.
+With two levels no order is observed: U = SAFETY_LOW |e21| / (2^FORMAL_ORDER - 1), which
+covers any order down to 0.42. The constants were chosen on three kinks and base N = 50 to
+200, and checked on three more kinks and N = 25, 400 (python -m studies.calibration,
+docs/simulation.md, "Their uncertainty"). Every number here is a pure function of the
+levels: no I/O, no simulation.
 """
 
 from __future__ import annotations
@@ -37,14 +42,16 @@ from dataclasses import dataclass
 
 #: Roache's safety factor for three levels whose observed order is in SANE_ORDERS ...
 SAFETY = 1.25
-#: ... and for two levels, or an order outside that range (then clipped into it).
+#: ... and for two levels, an oscillation, or an order outside that range.
 SAFETY_LOW = 3.0
+#: The order the bars assume where they cannot take the observed one (module docstring).
+FORMAL_ORDER = 1.0
+#: Observed orders for which SAFETY applies: within 10% of the formal order.
+SANE_ORDERS = (0.9 * FORMAL_ORDER, 1.1 * FORMAL_ORDER)
 #: Observed orders below this are not converged (module docstring).
 ORDER_FLOOR = 0.5
-#: Observed orders for which SAFETY applies; outside, SAFETY_LOW with the order clipped.
-SANE_ORDERS = (0.5, 2.0)
 #: The order assumed with two levels (none observed).
-ASSUMED_ORDER = 1.0
+ASSUMED_ORDER = FORMAL_ORDER
 #: The refinement ratio: each level has twice the links of the one before.
 RATIO = 2.0
 
@@ -111,23 +118,26 @@ def convergence(levels: Sequence[float]) -> Convergence:
         return _not(v, kind, observed_order(v),
                     f"not converged ({what}: the change grew {grew:.3g}-fold)")
     if e21 * e32 < 0:
-        u = SAFETY_LOW * abs(e32) / 2.0
+        last = max(abs(e32), abs(e21) / RATIO**FORMAL_ORDER)
+        u = SAFETY_LOW * last / (RATIO**FORMAL_ORDER - 1.0)
         return Convergence(v[-1], u, True, "oscillatory", observed_order(v), SAFETY_LOW,
                            math.nan, f"oscillatory, the change shrinking {abs(e21 / e32):.3g}"
-                           f"-fold: half of it, safety factor {SAFETY_LOW:g}", v)
+                           f"-fold: order {FORMAL_ORDER:g} assumed, safety factor "
+                           f"{SAFETY_LOW:g}", v)
     return _monotone(v, e21, e32)
 
 
 def _monotone(v: tuple[float, ...], e21: float, e32: float) -> Convergence:
     """0 <= R < 1: the GCI with the observed order p (module docstring). The last change
-    exactly 0 (R = 0, p infinite) is taken as e21 / 2^p at the top of SANE_ORDERS, not as a
-    bar of 0: two levels that agree by chance do not make an exact answer."""
+    exactly 0 (R = 0, p infinite) is taken as e21 / 2^p' at the order used, not as a bar
+    of 0: two levels that agree by chance do not make an exact answer."""
     p = observed_order(v) if e32 != 0.0 else math.inf
     if p < ORDER_FLOOR:
         return _not(v, "monotone", p, f"not converged (order {p:.2f})")
     lo, hi = SANE_ORDERS
-    fs, used = (SAFETY, p) if lo <= p <= hi else (SAFETY_LOW, min(max(p, lo), hi))
-    last = abs(e32) if e32 != 0.0 else abs(e21) / RATIO**hi
+    fs, used = ((SAFETY, p) if lo <= p <= hi else
+                (SAFETY_LOW, min(max(p, ORDER_FLOOR), FORMAL_ORDER)))
+    last = abs(e32) if e32 != 0.0 else abs(e21) / RATIO**used
     u = fs * last / (RATIO**used - 1.0)
     rich = v[-1] + e32 / (RATIO**p - 1.0) if math.isfinite(p) else v[-1]
     shown = "inf" if math.isinf(p) else f"{p:.2f}"
@@ -140,5 +150,6 @@ def _not(v: tuple[float, ...], kind: str, p: float, reason: str) -> Convergence:
     return Convergence(v[-1], math.nan, False, kind, p, math.nan, math.nan, reason, v)
 
 
-__all__ = ["ASSUMED_ORDER", "ORDER_FLOOR", "RATIO", "SAFETY", "SAFETY_LOW", "SANE_ORDERS",
+__all__ = ["ASSUMED_ORDER", "FORMAL_ORDER", "ORDER_FLOOR", "RATIO", "SAFETY", "SAFETY_LOW",
+           "SANE_ORDERS",
            "Convergence", "convergence", "observed_order"]

@@ -121,6 +121,10 @@ NAMES = ("deviation_at_zero", "max_deviation", "final_deviation",
          "extent_10_median", "extent_1_median")
 
 
+#: The measures (the calibration's subject) and the extents, tabled apart.
+GROUPS = {"measures": NAMES[:4], "extents": NAMES[4:]}
+
+
 def bar(rule: str, vals: list[float]) -> tuple[float, float, str]:
     """(value reported, its bar, "converged" or the reason not) of one rule on the levels
     N, 2N (, 4N): "before", |v_last - v_previous|; "gci", ``stringsplice.gci``."""
@@ -194,13 +198,15 @@ def calibration(cache: dict[str, Any]) -> dict[str, Any]:
     rows = cases(cache)
     out: dict[str, Any] = {"tables": {}, "by_quantity": {}, "references": {},
                            "orders": {}, "misses": []}
-    for rule in ("before", "gci"):
-        for count in (2, 3):
-            sel = [r for r in rows if r["rule"] == rule and r["levels"] == count]
-            out["tables"][f"{rule}/{count}"] = {
-                "tuned": tally([r for r in sel if not r["held_out"]]),
-                "held_out": tally([r for r in sel if r["held_out"]]),
-                "all": tally(sel)}
+    for group, names in GROUPS.items():
+        for rule in ("before", "gci"):
+            for count in (2, 3):
+                sel = [r for r in rows if r["rule"] == rule and r["levels"] == count
+                       and r["name"] in names]
+                out["tables"][f"{group}/{rule}/{count}"] = {
+                    "tuned": tally([r for r in sel if not r["held_out"]]),
+                    "held_out": tally([r for r in sel if r["held_out"]]),
+                    "all": tally(sel)}
     for name in NAMES:
         for rule in ("before", "gci"):
             sel = [r for r in rows if r["rule"] == rule and r["name"] == name]
@@ -239,7 +245,7 @@ def main() -> None:
     for k, t in d["tables"].items():
         for part in ("tuned", "held_out"):
             x = t[part]
-            print(f"{k:10s} {part:8s} cases {x['cases']:3d} decided {x['decided']:3d} "
+            print(f"{k:20s} {part:8s} cases {x['cases']:3d} decided {x['decided']:3d} "
                   f"covered {x['covered']:3d} missed {x['missed']:3d} undecided "
                   f"{x['undecided']:3d} not conv {x['not converged']:3d} no ref "
                   f"{x['no reference']:3d} coverage {x['coverage']:.3f} median bar/err "

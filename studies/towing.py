@@ -57,6 +57,77 @@ def hanging(k: int, n: int, a1: float = 0.01) -> float:
     return period(run.run.x[:, 0], times)
 
 
+def discrete_modes(n: int, gravity: float = 1.0, length: float = 1.0
+                   ) -> tuple[np.ndarray, np.ndarray]:
+    """The hanging chain's own small oscillations: (omega (n,), ascending, and the modes
+    (n, n), column k the lateral displacements of nodes 0 .. N-1, the top N fixed, the
+    largest 1 and the free end's >= 0). Linearized about hanging straight down, with tensions
+    T_k = g m(below link k) = g mu s_mid,k (``Chain.s_link``), m_j u_j'' =
+    T_j (u_(j+1) - u_j) / h_j - T_(j-1) (u_j - u_(j-1)) / h_(j-1): K u = omega^2 M u, K
+    tridiagonal; solved symmetric, M^(-1/2) K M^(-1/2) (scipy.linalg.eigh_tridiagonal)."""
+    from scipy.linalg import eigh_tridiagonal
+
+    chain = Chain(n, 1.0, length, gravity=gravity)
+    h, m = chain.links, chain.node_mass[:-1]
+    k = gravity * chain.mu * chain.s_link / h  # T_k / h_k, links 0 .. N-1
+    diag = k + np.concatenate([[0.0], k[:-1]])
+    off = -k[:-1]
+    r = 1.0 / np.sqrt(m)
+    w2, v = eigh_tridiagonal(diag * r * r, off * r[:-1] * r[1:])
+    modes = v * r[:, None]
+    modes /= np.max(np.abs(modes), axis=0) * np.where(modes[0] < 0, -1.0, 1.0)
+    return np.sqrt(w2), modes
+
+
+def discrete_start(chain: Chain, mode: np.ndarray, a: float) -> tuple[np.ndarray, ...]:
+    """x, y, vx, vy at the nodes: the chain at rest in the discrete mode (``discrete_modes``
+    column), lateral displacement a L mode_j, every link keeping its length."""
+    u = np.concatenate([a * chain.length * mode, [0.0]])
+    du, h = np.diff(u), chain.links
+    y = np.concatenate([-np.cumsum(np.sqrt(h * h - du * du)[::-1])[::-1], [0.0]])
+    return u, y, np.zeros_like(u), np.zeros_like(u)
+
+
+def modal_period(k: int, n: int, a1: float = 0.01) -> tuple[float, float]:
+    """(the discrete chain's own period of mode k, RATTLE's period of it): started at rest
+    in the discrete mode, amplitude a_k = a1 (j_01 / j_0k)^2 as the J0 starts, and measured
+    by the zero crossings of the modal coordinate q(t) = sum_j m_j phi_j x_j(t)."""
+    omega, modes = discrete_modes(n)
+    phi = modes[:, k - 1]
+    a = a1 * (HangingMode(1, 0).root / HangingMode(k, 0).root) ** 2
+    own = 2 * np.pi / float(omega[k - 1])
+    chain = Chain(n, gravity=1.0)
+    x, y, vx, vy = discrete_start(chain, phi, a)
+    t1 = 1.6 * own
+    tt = np.linspace(0.0, t1, 8)
+    times = np.linspace(0.0, t1, 801)
+    run = towed_run(chain, PathTow(tt, 0 * tt, 0 * tt), x, y, vx, vy, 0.0, t1, times=times)
+    q = run.run.x[:, :-1] @ (chain.node_mass[:-1] * phi)
+    return own, period(q, times)
+
+
+def modal_table() -> str:
+    """The discrete chain's eigenperiods against the continuum's 4 pi / j_0k (O(N^-2)), and
+    RATTLE's period of each discrete mode against the chain's own."""
+    exact = {k: HangingMode(k, 0.0).period(1.0, 1.0) for k in MODES}
+    rows = ["| N | " + " | ".join(f"mode {k}: discrete − continuum" for k in MODES)
+            + " | " + " | ".join(f"mode {k}: RATTLE − discrete" for k in MODES) + " |",
+            "|---|" + "---|" * 2 * len(MODES)]
+    prev: dict[int, float] = {}
+    for n in NS:
+        got = {k: modal_period(k, n) for k in MODES}
+        cont = []
+        for k in MODES:
+            e = got[k][0] / exact[k] - 1
+            order = f", order {np.log2(prev[k] / e):.2f}" if k in prev and e != 0 else ""
+            cont.append(f"{e:+.2e}{order}")
+            prev[k] = e
+        own = [f"{got[k][1] / got[k][0] - 1:+.1e}" for k in MODES]
+        rows.append(f"| {n} | " + " | ".join(cont) + " | " + " | ".join(own) + " |")
+        print(rows[-1], file=sys.stderr, flush=True)
+    return "\n".join(rows)
+
+
 def table() -> str:
     head = "| N | " + " | ".join(f"mode {k}: period (error)" for k in MODES) + " |"
     rows = [head, "|---|" + "---|" * len(MODES)]
@@ -182,6 +253,7 @@ def main() -> None:
         for line in sampled_pseudosolution(Path(tmp)):
             print(line)
     print(table())
+    print(modal_table())
     exact = HangingMode(1, 0.0).period(1.0, 1.0)
     print("mode 1 at N = 400 against the amplitude: " + ", ".join(
         f"a = {a:g}: {hanging(1, 400, a) / exact - 1:+.1e}" for a in (0.01, 0.005, 0.0025)))

@@ -28,7 +28,9 @@ RENAMED = {"nfev": "nsolves"}
 #: Settings the old summary printed under rattle although rattle has none of them.
 NOT_RATTLE = ("rtol", "atol")
 #: Redefined on purpose by issue 19 (stringsplice.measures: the median after the start's
-#: wave has crossed the bulk, not after t0 + 0.05 T); tests/test_measures.py checks it.
+#: wave has crossed the bulk, not after t0 + 0.05 T) and issue 27 (the free end's
+#: acceleration from second differences over the frames, not the chain's instantaneous
+#: one); tests/test_measures.py checks it.
 REDEFINED = ("free_end_acceleration_error",)
 
 

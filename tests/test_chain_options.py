@@ -130,7 +130,7 @@ def test_compare_chain_takes_every_chain_option(data: Path) -> None:
                          integrator=DOP853(1e-6, 1e-6), grading=0.5, start="links")
     assert out["n"] == 20
     assert {k: v for k, v in out.items() if k.startswith("chain_") and "deviation" not in k
-            and "acceleration" not in k  # the chain's measures (stringsplice.measures)
+            and "acceleration" not in k and "extent" not in k  # the chain's measures
             } == {"chain_n": 20, "chain_frames": 9, "chain_integrator": "dop853",
                   "chain_rtol": 1e-6, "chain_atol": 1e-6, "chain_grading": 0.5,
                   "chain_start": "links", "chain_end_mass": "half"}

@@ -74,6 +74,9 @@ def test_the_acceleration_median_never_takes_the_middle_frame() -> None:
     # where the pseudosolution's acceleration is all but infinite (error 1); selecting by
     # t < 0 took that frame for this kink and not for 1.05, and the median jumped by 0.1
     # at N = 800. simulate's own frames now put it at 0; here the instants are given raw.
+    # The measure is the second difference over the frames (stringsplice.measures): the
+    # stencil of the middle frame straddles t = 0, and is left out either way.
+    from stringsplice.compare import second_difference
     from stringsplice.measures import transient_end
     from stringsplice.simulate import default_window, simulate_model
 
@@ -82,13 +85,16 @@ def test_the_acceleration_median_never_takes_the_middle_frame() -> None:
     raw = np.linspace(*default_window(model), 101)
     assert -1e-15 < raw[50] < 0
     sim = simulate_model(model, n=20, times=raw)
-    t, err = sim.t, sim.free_end_acceleration_error
-    assert t[50] == raw[50] and err[50] > 0.99  # what the old selection took
+    t = sim.t
+    assert t[50] == raw[50] and sim.free_end_acceleration_error[50] > 0.99  # the old pick
+    a = second_difference(t, sim.free_end)
+    ap = second_difference(t, sim.pseudo_free_end)
+    err = np.hypot(*(a - ap).T) / np.hypot(*ap.T)  # rows: the frames 1 .. 99
     first = int(np.argmax(t >= transient_end(model, sim.t0)))
-    assert 0 < first < 40 and np.all(np.isfinite(err[first:50]))
+    assert 0 < first < 40 and np.all(np.isfinite(err[first - 1:49]))
     opts = SimulateOptions(n=20, frames=101, times=tuple(raw))
     got = measure(KinkTask(0, k, ss.StringParams(), "sym", opts))
-    assert got.free_end_acceleration_error == float(np.median(err[first:50]))
+    assert got.free_end_acceleration_error == float(np.median(err[first - 1:49]))
     j = int(np.argmax(sim.deviation))
     assert got.max_deviation == sim.deviation[j]
     assert got.max_deviation_time == t[j] / model.half_window

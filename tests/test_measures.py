@@ -12,11 +12,13 @@ from scipy.integrate import quad
 
 import stringsplice as ss
 from stringsplice.bestkink import locate
+from stringsplice.gci import convergence
 from stringsplice.measures import (
+    REFINED,
     bulk_crossing_time,
     compression_at_tip,
     of_simulation,
-    refine_values,
+    refined,
     transient_end,
 )
 from stringsplice.simulate import default_window, simulate_model
@@ -39,16 +41,20 @@ def test_the_bulk_crossing_time_is_the_wave_time_from_the_splice_point_to_the_to
         assert 0.1 < want < 0.3  # the bulk's wave speed is about 1 over 0.2 L
 
 
-def test_refine_values_order_and_richardson() -> None:
-    # v_N = 1 + 3 / N: first order, the Richardson estimate is the limit 1 exactly
-    v = [1 + 3 / n for n in (100, 200, 400)]
-    r = refine_values(v)
-    assert r.value == v[-1] and r.uncertainty == pytest.approx(abs(v[2] - v[1]))
-    assert r.order == pytest.approx(1.0, abs=1e-12)
-    assert r.richardson == pytest.approx(1.0, abs=1e-12)
-    # an oscillating sequence has no asymptotic order: no Richardson estimate
-    assert math.isnan(refine_values([1.0, 1.1, 1.05]).richardson)
-    assert math.isnan(refine_values([1.0, 1.1]).order)
+def test_refined_names_the_gci_of_every_quantity() -> None:
+    # v_N = 1 + 3 / N: first order, the GCI 1.25 |e32| / (2 - 1), Richardson the limit 1
+    levels = [{"a": 1 + 3 / n, "b": 2.0 + (-1) ** k / n} for k, n in enumerate((100, 200, 400))]
+    out = refined(levels, ("a", "b"))
+    assert out["a"] == levels[-1]["a"] and out["a_converged"] is True
+    assert out["a_uncertainty"] == pytest.approx(1.25 * 3 / 400, rel=1e-12)
+    assert out["a_order"] == pytest.approx(1.0, abs=1e-12)
+    assert out["a_richardson"] == pytest.approx(1.0, abs=1e-12)
+    assert out["a_convergence"] == convergence([lv["a"] for lv in levels]).reason
+    # b oscillates with a shrinking change (0.015 then 0.0075): at order 1, times 3
+    assert out["b_converged"] and out["b_uncertainty"] == pytest.approx(3 * 0.0075)
+    assert math.isnan(out["b_richardson"])
+    two = refined(levels[:2], ("a",))
+    assert two["a_uncertainty"] == pytest.approx(3 * 1.5 / 100) and "a_order" not in two
 
 
 @pytest.mark.parametrize("start", [400])
@@ -70,11 +76,12 @@ def test_simulate_refine_reports_the_uncertainty(tmp_path: Path) -> None:
     runs = [simulate_model(ss.Pseudosolution.from_kink(0.3), n=n) for n in (100, 200)]
     m = [of_simulation(ss.Pseudosolution.from_kink(0.3), s).values() for s in runs]
     assert out["n"] == 200 and out["refine_n"] == [100, 200]
-    for name in ("deviation_at_zero", "max_deviation", "final_deviation",
-                 "free_end_acceleration_error"):
+    for name in REFINED:
         assert out[name] == pytest.approx(m[1][name], rel=1e-12)
-        assert out[f"{name}_uncertainty"] == pytest.approx(abs(m[1][name] - m[0][name]),
-                                                           rel=1e-9, abs=1e-15)
+        # two levels: 3 |v_2N - v_N|, first order assumed (stringsplice.gci)
+        assert out[f"{name}_uncertainty"] == pytest.approx(
+            3 * abs(m[1][name] - m[0][name]), rel=1e-9, abs=1e-15)
+        assert out[f"{name}_converged"] is True
     import h5py
 
     with h5py.File(path) as f:
@@ -147,7 +154,7 @@ def test_sweep_refine_rows_and_best(tmp_path: Path) -> None:
          for n in (12, 24)]
     assert best["value"] == pytest.approx(m[1]["deviation_at_zero"], rel=1e-12)
     assert best["uncertainty"] == pytest.approx(
-        abs(m[1]["deviation_at_zero"] - m[0]["deviation_at_zero"]), rel=1e-9, abs=1e-15)
+        3 * abs(m[1]["deviation_at_zero"] - m[0]["deviation_at_zero"]), rel=1e-9, abs=1e-15)
 
 
 @pytest.mark.slow
