@@ -105,7 +105,8 @@ def run_levels(levels: list[int], acc: Any, run: Callable[[int], Any],
 def accuracy_values(outcome: Any, acc: Any, sims: Sequence[Any]) -> dict[str, Any]:
     """What --accuracy reports: the tolerance, the names judged, whether it was met, the
     one-line message, and the wall time and steps of all levels' integrations."""
-    return {"accuracy": acc.tolerance, "accuracy_of": list(outcome.judged),
+    return {"refine_n": list(outcome.links), "accuracy": acc.tolerance,
+            "accuracy_of": list(outcome.judged),
             "accuracy_met": outcome.met, "accuracy_message": outcome.message,
             "accuracy_wall_time": float(sum(s.run.wall_time for s in sims)),
             "accuracy_nsteps": int(sum(s.run.nsteps for s in sims))}
