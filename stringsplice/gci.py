@@ -18,8 +18,9 @@ the ratio R = e32 / e21 says how they converge:
   not smooth (the kink, the free end), though a scheme of second order (docs/simulation.md,
   "What limits the order"). Below ORDER_FLOOR (0.5) the levels are **not converged**: the
   changes shrink so slowly that three levels say nothing of the limit (a bar would be more
-  than 7 |e32| and rest on an order that the next level moves: successive triples of one
-  measure at order ~0.6 show observed orders from 0.2 to 1.8, studies/calibration.json).
+  than 7 |e32| and rest on an order that the next level moves: successive triples of
+  ``deviation_at_zero`` at kink 4/9, N = 50 ... 12800, show observed orders from 0.29 to
+  1.73, studies/calibration.json).
 * -1 < R < 0, **oscillatory** and shrinking: no order is observed; the bar is that of the
   formal order with SAFETY_LOW, taking the last change as at least half the one before
   (a first-order sequence's): U = SAFETY_LOW max(|e32|, |e21| / 2) / (2 - 1).

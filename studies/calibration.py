@@ -218,6 +218,43 @@ def calibration(cache: dict[str, Any]) -> dict[str, Any]:
                 LEVELS) else None
             out["orders"][f"{kink}/{name}"] = [_order(v, n) for n in LEVELS[:-2]]
     out["misses"] = [r for r in rows if r["rule"] == "gci" and r["verdict"] == "missed"]
+    out["accuracy"] = accuracy_table(cache)
+    return out
+
+
+#: --accuracy's table: kinks, tolerances, and the start N (simulate's default --n).
+ACCURACY_KINKS = ("0", "0.3")
+TOLERANCES = (1e-2, 3e-3, 1e-3, 3e-4, 1e-4)
+ACCURACY_N = (100, 400)
+
+
+def accuracy_table(cache: dict[str, Any]) -> list[dict[str, Any]]:
+    """What ``simulate --kink K --n N --accuracy TOL`` does, replayed on the cached runs
+    (``stringsplice.accuracy.refine_until`` with the cache for the chain): the N it stops
+    at, whether it met TOL, the seconds of its levels (the cached runs' wall time, start-up
+    and comparison included) and their steps, and each judged measure's true error
+    against the reference."""
+    from stringsplice.accuracy import Accuracy, refine_until
+
+    out = []
+    for kink in ACCURACY_KINKS:
+        refs = {m: reference(levels_of(cache, kink, m)) for m in NAMES[:4]}
+        for n0 in ACCURACY_N:
+            for tol in TOLERANCES:
+                def run(n: int, kink: str = kink) -> tuple[dict[str, float], float]:
+                    r = cache[f"{kink}@{n}"]
+                    return {m: r[m] for m in NAMES}, r["wall_time"]
+
+                o = refine_until(run, n0, Accuracy(tol), NAMES[:4])
+                last = cache[f"{kink}@{o.links[-1]}"]
+                errs = {m: abs(last[m] - refs[m]["value"]) for m in o.judged
+                        if refs[m] is not None}
+                out.append({"kink": kink, "n0": n0, "tolerance": tol, "n": o.links[-1],
+                            "levels": list(o.links), "met": o.met, "seconds": o.seconds,
+                            "nsteps": sum(cache[f"{kink}@{k}"]["nsteps"] for k in o.links),
+                            "judged": list(o.judged),
+                            "bars": {m: o.bars[m].uncertainty for m in o.judged},
+                            "errors": errs, "message": o.message})
     return out
 
 

@@ -1,18 +1,19 @@
 """Which kink is really best? The true error of the pseudosolution against the kink.
 
-    python -m studies.kinks                      # N = 100 and 200, 25 kinks, both starts
-    python -m studies.kinks --n 800 --workers 2  # N = 800 and 1600 (about 5 min here)
+    python -m studies.kinks                      # N = 100, 200, 400, 25 kinks, both starts
+    python -m studies.kinks --n 400 --workers 2  # N = 400, 800, 1600 (about 10 min here)
     python -m studies.kinks --start mass         # one start model only
 
 For every kink of the grid (0 to 1.2 rad) and every start model (``start="mass"``, the
 mass-metric projection, and ``"links"``, per-link normal projection), the chain is
-simulated at N and 2N links with the RATTLE integrator (``stringsplice.kinksweep``, the
+simulated at N, 2N and 4N links with the RATTLE integrator (``stringsplice.kinksweep``, the
 same as ``stringsplice sweep --simulate``) and the three true errors are recorded beside E
 (eq. properr); :func:`compare` measures how the kinks' ranking changes between the starts.
-The chain converges at about first order (docs/simulation.md), so |v_2N - v_N| estimates
-the error of v_2N: the bars. Writes studies/kinks.json, docs/img/kinks-true-error.png and
-docs/kinks.md (generated from the JSON by :func:`render`; tests/test_kinks_study.py checks
-that the page is the JSON's).
+Each value is 4N's, its bar the grid-convergence index of the three (``stringsplice.gci``,
+as ``--refine 3`` gives it; calibrated in docs/simulation.md, "Their uncertainty"; none, and
+unresolved against every other kink, where not converged). Writes studies/kinks.json,
+docs/img/kinks-true-error.png and docs/kinks.md (generated from the JSON by :func:`render`;
+tests/test_kinks_study.py checks that the page is the JSON's).
 """
 
 from __future__ import annotations
@@ -51,9 +52,9 @@ JSON_OUT = ROOT / "studies" / "kinks.json"
 DOC = ROOT / "docs" / "kinks.md"
 FIG = ROOT / "docs" / "img" / "kinks-true-error.png"
 MEASURES = ("deviation_at_zero", "max_deviation", "free_end_acceleration_error")
-#: 1 / (2^p - 1) for p = 0.5, the smallest convergence order docs/simulation.md observed:
-#: a bar |v_2N - v_N| times this bounds v_2N's error even at that order.
-CONSERVATIVE = 1.0 / (2.0**0.5 - 1.0)
+#: The factor on the bars in every verdict: 1, the bars being the grid-convergence index
+#: (stringsplice.gci), which holds the observed order and a safety factor already.
+CONSERVATIVE = 1.0
 INTEGRATOR = DEFAULT_INTEGRATOR.name  # "rattle"
 STARTS = ("mass", "links")
 
@@ -76,20 +77,21 @@ def run(n: int, kinks: list[float], workers: int,
 
 
 def study(n: int, num: int, workers: int, starts: list[str]) -> dict[str, Any]:
-    """Every start model at N and 2N, with the (default) RATTLE integrator, named outright
-    so the JSON records it."""
+    """Every start model at N, 2N and 4N, with the (default) RATTLE integrator, named
+    outright so the JSON records it."""
     kinks = kink_grid(0.0, 1.2, num).tolist()  # sweep's grid (the library's), not linspace
     t = time.perf_counter()
     runs = {}
     for s in starts:
         extra = _extra(s)
         runs[s] = {"coarse": run(n, kinks, workers, extra),
-                   "fine": run(2 * n, kinks, workers, extra)}
+                   "fine": run(2 * n, kinks, workers, extra),
+                   "finest": run(4 * n, kinks, workers, extra)}
     best = ss.error_minimum()
     return {
-        "n": [n, 2 * n], "kinks": kinks, "workers": workers, "scene": "sym",
+        "n": [n, 2 * n, 4 * n], "kinks": kinks, "workers": workers, "scene": "sym",
         "integrator": INTEGRATOR, "starts": list(starts),
-        "options": SimulateOptions(n=2 * n, **_extra(starts[0])).described(),
+        "options": SimulateOptions(n=4 * n, **_extra(starts[0])).described(),
         "columns": list(SIMULATED_COLUMNS), "runs": runs,
         "E_minimum": {"kink": best.kink, "E": best.E},
         "wall_time": time.perf_counter() - t,
@@ -136,7 +138,7 @@ def analyse(d: dict[str, Any], start: str) -> dict[str, Any]:
     beyond the bars."""
     k = np.array(d["kinks"])
     run_ = d["runs"][start]
-    E = np.array([r["E"] for r in run_["fine"]])
+    E = np.array([r["E"] for r in run_["finest"]])
     near = int(np.argmin(np.abs(k - d["E_minimum"]["kink"])))
     out: dict[str, Any] = {"near": near, "E_least": int(np.argmin(E)),
                            "E_spread": float(E[0] - d["E_minimum"]["E"])}
@@ -144,11 +146,15 @@ def analyse(d: dict[str, Any], start: str) -> dict[str, Any]:
         v, bar = values(d, start, m)
         i = int(np.argmin(v))
         gap = float(v[near] - v[i])
-        tie = (v - CONSERVATIVE * bar) <= v[i] + CONSERVATIVE * bar[i]
+        tie = np.isfinite(bar) & np.isfinite(bar[i]) & (
+            (v - CONSERVATIVE * bar) <= v[i] + CONSERVATIVE * bar[i])  # with bars only
+        change = _changes(d, start, m)
         out[m] = {"least": i, "kink": float(k[i]), "value": float(v[i]),
                   "bar": float(bar[i]), "at_E_min": float(v[near]),
                   "bar_at_E_min": float(bar[near]), "gap": gap,
                   "resolved": bool(gap > CONSERVATIVE * (bar[i] + bar[near])),
+                  "no_bar": [float(k[j]) for j in (i, near) if not math.isfinite(bar[j])],
+                  "change": float(max(change[i], change[near])),
                   "ties": [float(x) for x in k[tie]],
                   "rank": [int(j) for j in np.argsort(v, kind="stable")]}
         sens = sensitivity(d, start, m)
@@ -160,17 +166,45 @@ def analyse(d: dict[str, Any], start: str) -> dict[str, Any]:
     return out
 
 
+def _changes(d: dict[str, Any], start: str, m: str) -> np.ndarray:
+    """The largest change between successive levels of a measure, at every kink."""
+    r = d["runs"][start]
+    v = np.array([[x[m] for x in r[key]] for key in ("coarse", "fine", "finest")])
+    return np.asarray(np.max(np.abs(np.diff(v, axis=0)), axis=0))
+
+
+def _times(x: float) -> str:
+    return f"{x:,.0f}" if x >= 100 else f"{x:.2g}"
+
+
+def _resolution(r: dict[str, Any]) -> str:
+    """How the least and the value at E's minimum compare: beyond or within the bars, or
+    without a bar where the levels do not converge (the gap against their changes)."""
+    if r["resolved"]:
+        return "beyond the bars"
+    if r["no_bar"]:
+        return (f"no bar where the levels do not converge (kink "
+                f"{', '.join(f'{x:.3g}' for x in r['no_bar'])}), the gap "
+                f"{_times(r['gap'] / r['change'])} times their largest change")
+    return "within the bars"
+
+
 def values(d: dict[str, Any], start: str, m: str) -> tuple[np.ndarray, np.ndarray]:
-    """A measure's fine-chain values over the grid and their bars |v_2N - v_N|."""
+    """A measure's finest values over the grid and their bars (``stringsplice.gci`` of
+    N, 2N, 4N; inf where not converged, so that no verdict rests on them)."""
+    from stringsplice.gci import convergence
+
     run_ = d["runs"][start]
-    v = np.array([r[m] for r in run_["fine"]])
-    return v, np.abs(v - np.array([r[m] for r in run_["coarse"]]))
+    cs = [convergence([a[m], b[m], c[m]])
+          for a, b, c in zip(run_["coarse"], run_["fine"], run_["finest"], strict=True)]
+    return (np.array([c.value for c in cs]),
+            np.array([c.uncertainty if c.converged else math.inf for c in cs]))
 
 
 def compare(d: dict[str, Any], a: str, b: str) -> dict[str, Any]:
     """How the ranking of the kinks changes from start model ``a`` to ``b``, per measure:
     Spearman's rank correlation of the fine values, and the pairs of kinks whose order is
-    resolved (beyond the conservative bars) under both and opposite (swaps)."""
+    resolved (beyond the bars) under both and opposite (swaps)."""
     out: dict[str, Any] = {}
     for m in MEASURES:
         (va, ba), (vb, bb) = values(d, a, m), values(d, b, m)
@@ -194,7 +228,7 @@ def compare(d: dict[str, Any], a: str, b: str) -> dict[str, Any]:
 
 
 def drops(v: np.ndarray, bar: np.ndarray) -> list[int]:
-    """The grid steps i -> i + 1 where the error falls by more than the conservative bars:
+    """The grid steps i -> i + 1 where the error falls by more than the bars:
     where it is not monotone in the kink (the indices i)."""
     fall = (v[:-1] - CONSERVATIVE * bar[:-1]) > (v[1:] + CONSERVATIVE * bar[1:])
     return [int(i) for i in np.flatnonzero(fall)]
@@ -207,7 +241,21 @@ def _ranks(v: np.ndarray) -> np.ndarray:
     return r
 
 
+def _pm3(x: dict[str, Any]) -> str:
+    """An extent's median with its bar, as docs/simulation.md prints it."""
+    bar = x["bar"]
+    return (f"{x['median']:.3f} L ± {bar:.1g}" if bar is not None and math.isfinite(bar)
+            else f"{x['median']:.3f} L (not converged)")
+
+
+def _wide(u: Any) -> float:
+    """A bar for a verdict: a not-converged one (NaN, None) is infinitely wide."""
+    return math.inf if u is None or not math.isfinite(float(u)) else float(u)
+
+
 def _pm(v: float, bar: float) -> str:
+    if not math.isfinite(bar):
+        return f"{v:.4f} (not converged)"
     return f"{v:.4f} ± {bar:.1g}"
 
 
@@ -244,15 +292,16 @@ def _headline(d: dict[str, Any]) -> list[str]:
     em = d["E_minimum"]
     least = "; ".join(
         f"{NAMES[m]} {_pm(a[m]['value'], a[m]['bar'])} at kink {a[m]['kink']:.3g} (at "
-        f"{k[a['near']]:.3g} rad: {a[m]['gap']:+.4f}, "
-        + ("beyond" if a[m]["resolved"] else "within") + " the bars)" for m in MEASURES)
+        f"{k[a['near']]:.3g} rad: {a[m]['gap']:+.4f}, {_resolution(a[m])})"
+        for m in MEASURES)
     return [
         f"**No: E's minimum ({em['E']:.4f} at kink {em['kink']:.3f} rad, the paper's "
         "\"about 1/3 radian\") is not where the real string agrees best with the "
         "pseudosolution.** By each true error the least real error is at small kinks, below "
         f"E's minimum: {least} (start \"{d['starts'][0]}\", the default; N = "
-        f"{d['n'][1]} with the bar |v_{d['n'][1]} - v_{d['n'][0]}|; a verdict holds with "
-        f"bars {CONSERVATIVE:.2f} times as large). While E falls by only "
+        f"{d['n'][-1]}, the bar the grid-convergence index of N = "
+        f"{', '.join(map(str, d['n']))}: docs/simulation.md, \"Their uncertainty\"). While "
+        f"E falls by only "
         f"{a['E_spread']:.4f} from kink 0 to its minimum, the real errors grow with the kink "
         "(`stringsplice sweep --simulate --refine` locates each least between grid points, "
         "with its uncertainty: below).",
@@ -264,18 +313,19 @@ def _windows() -> list[str]:
     if not LOCALIZATION.exists():
         return []
     w = json.loads(LOCALIZATION.read_text())
-    n1, n2 = w["levels"][-2], w["levels"][-1]
+    lv = w["levels"]
     rows = ["", f"Does it hold for other start windows? The runs start (and end) when the "
             f"splice point is at s_m(t0) = 0.4, 0.6 or 0.8 L (the default); chains of N = "
-            f"{n2} (bars |v_{n2} - v_{n1}|), kinks 0 to 0.6 rad every 0.05, each least "
+            f"{lv[-1]} (bars: the grid-convergence index of N = {', '.join(map(str, lv))}), "
+            "kinks 0 to 0.6 rad every 0.05, each least "
             "located between grid points (`stringsplice.bestkink`, one round at spacing "
             "0.0125 rad); \"at 0.35\" is the grid kink nearest E's minimum:", "",
             "| s_m(t0) | " + " | ".join(f"least {NAMES[m]} (kink: value)" for m in
                                         ("deviation_at_zero", "free_end_acceleration_error"))
-            + " | at 0.35 (deviation at t = 0; acceleration error) | E's minimum the real "
-            "one? |", "|---|---|---|---|---|"]
+            + " | at 0.35 (deviation at t = 0; acceleration error) | the least below E's "
+            "minimum? |", "|---|---|---|---|---|"]
     for start, r in w["start_windows"].items():
-        cells, verdict = [], []
+        cells, said = [], []
         e = r["at_E_minimum"]
         for m in ("deviation_at_zero", "free_end_acceleration_error"):
             b = r["best"].get(m)
@@ -284,16 +334,18 @@ def _windows() -> list[str]:
                 continue
             cells.append(f"{b['kink']:.3g} (in [{b['interval'][0]:.3g}, "
                          f"{b['interval'][1]:.3g}]): {_pm(b['value'], b['uncertainty'])}")
-            gap = e[m] - b["value"]
-            verdict.append(gap > CONSERVATIVE * (e[f"{m}_uncertainty"] + b["uncertainty"]))
+            u = _wide(e[f"{m}_uncertainty"]) + _wide(b["uncertainty"])
+            said.append((NAMES[m], "no bar" if math.isinf(u) else
+                         "beyond the bars" if e[m] - b["value"] > CONSERVATIVE * u else
+                         "within the bars"))
         at = "; ".join(_pm(e[m], e[f"{m}_uncertainty"]) if math.isfinite(e[m]) else "n/a"
                        for m in ("deviation_at_zero", "free_end_acceleration_error"))
         rows.append(f"| {float(start):g} L | {cells[0]} | {cells[1]} | {at} | "
-                    + ("no, beyond the bars" if all(verdict) else "not resolved")
-                    + ("" if len(verdict) == 2 else " (deviation at t = 0 only)") + " |")
-    return rows + ["", "The verdict holds for each window: the least real error lies at "
-                   "small kinks, well below E's minimum, and at 0.35 rad the errors exceed "
-                   f"it by more than {CONSERVATIVE:.2f} times the bars. The max and final "
+                    + "; ".join(f"{w}: {name}" for name, w in said) + " |")
+    return rows + ["", "\"no bar\": the levels do not converge at the least kink or at 0.35 "
+                   "(not converged), so the bars decide nothing there. Where there are bars, "
+                   "the least real error lies at small kinks, well below E's minimum, and at "
+                   "0.35 rad the errors exceed it by more than the bars. The max and final "
                    "deviations, in studies/localization.json, tell the same."]
 
 
@@ -302,9 +354,8 @@ def _where() -> list[str]:
     if not LOCALIZATION.exists():
         return []
     sm = json.loads(LOCALIZATION.read_text())["summary"]
-    parts = [f"kink {k}: out to {v['extent_10']['median']:.3f} L ± "
-             f"{v['extent_10']['bar']:.1g} at 10% and {v['extent_1']['median']:.3f} L at 1%"
-             for k, v in sm.items()]
+    parts = [f"kink {k}: out to {_pm3(v['extent_10'])} at 10% and "
+             f"{_pm3(v['extent_1'])} at 1%" for k, v in sm.items()]
     return ["**Can the boundary's effects be localized near the end? No.** Before t = 0 the "
             "deviation |X_chain - X_pseudo| exceeds 10% of its largest value at that instant "
             "out to nearly the towed end (median over the frames, " + "; ".join(parts)
@@ -314,7 +365,7 @@ def _where() -> list[str]:
 
 
 def _intro(d: dict[str, Any]) -> list[str]:
-    n1, n2 = d["n"]
+    n1, n2 = d["n"][0], d["n"][-1]
     k, em, o = d["kinks"], d["E_minimum"], d["options"]
     starts = " and ".join(f'`start="{s}"`' for s in d["starts"])
     return [
@@ -324,7 +375,7 @@ def _intro(d: dict[str, Any]) -> list[str]:
         f"{em['E']:.6f}, at kink {em['kink']:.6f} rad (the paper's \"about 1/3 radian\"). "
         "Is the real error least there too, and does the answer depend on how the chain is "
         "started? For every kink of an evenly spaced grid the chain (the real string, "
-        "`stringsplice simulate`) runs over that kink's default window at two resolutions, "
+        "`stringsplice simulate`) runs over that kink's default window at three resolutions, "
         f"from each of the start models {starts} (docs/simulation.md, \"The start\"), and "
         "three true errors are recorded (`stringsplice sweep --simulate`, module "
         "`stringsplice.kinksweep`):",
@@ -333,22 +384,24 @@ def _intro(d: dict[str, Any]) -> list[str]:
         "point reaches the free end;",
         "* `max_deviation`: the same, maximized over the window;",
         "* `free_end_acceleration_error`: the median of |a_chain - a_pseudo| / |a_pseudo| "
-        "at s = 0 over the frames t_c <= t < 0, the measured counterpart of E (both are "
-        "relative errors of the end's acceleration). t_c = t0 + int sqrt(mu / sigma_b) ds "
+        "at s = 0 over the frames t_c <= t < 0, a from second differences in t over the "
+        "frames, the measured counterpart of E (both are relative errors of the end's "
+        "acceleration). t_c = t0 + int sqrt(mu / sigma_b) ds "
         "from s_m(t0) to L is when the start's impulse has crossed the bulk at the wave "
         "speed; the whip after t = 0 is left out too (`stringsplice.measures`, "
         "docs/simulation.md, \"The measures\").",
         "",
-        f"Chains of N = {n1} and {n2} uniform links (grading {o['grading']:g}), integrator "
+        f"Chains of N = {', '.join(map(str, d['n']))} uniform links (grading "
+        f"{o['grading']:g}), integrator "
         f"{d['integrator']} (courant {o['courant']:g}, max_turn {o['max_turn']:g}), "
         f"{o['frames']} frames, scene {d['scene']}, mu = 1, mu_tilde = 16/9, L = 1; "
         f"{len(k)} kinks from {k[0]:g} to {k[-1]:g} rad. Values are N = {n2}'s; the bars "
-        f"are |v_{n2} - v_{n1}|, the error estimate of a first-order method "
-        "(docs/simulation.md: the chain converges at about first order in these scenes; a "
-        f"verdict below holds even with bars {CONSERVATIVE:.2f} times as large, the bound "
-        "for order 0.5, the slowest seen there). "
+        "are the grid-convergence index of the three (`stringsplice.gci`, as `--refine 3` "
+        "gives them: the observed order with a safety factor, calibrated in "
+        "docs/simulation.md, \"Their uncertainty\"); a measure whose levels do not "
+        "converge there has no bar and no verdict rests on it. "
         f"{d['workers']} worker processes, {d['wall_time']:.0f} s for all "
-        f"{2 * len(d['starts']) * len(k)} runs"
+        f"{len(d['n']) * len(d['starts']) * len(k)} runs"
         + (f", and {d['nudge_wall_time']:.0f} s for the rounding check's "
            f"{4 * len(d['starts']) * len(k) // 2} (every kink -/+ {d['nudge']:g} rad at "
            f"N = {n1})" if "nudge" in d else "") + f"; {d['machine']}.",
@@ -356,7 +409,8 @@ def _intro(d: dict[str, Any]) -> list[str]:
         f"Reproduce: `python -m studies.kinks --n {n1} --start {','.join(d['starts'])}`"
         + (" then `python -m studies.kinks --nudge`" if "nudge" in d else "") + " "
         "(or, for one resolution and the default start, `stringsplice sweep --simulate "
-        f"--from 0 --to 1.2 --num {len(k)} --n {n2} -o true-error.h5 && stringsplice plot "
+        f"--from 0 --to 1.2 --num {len(k)} --n {n1} --refine 3 -o true-error.h5 && "
+        "stringsplice plot "
         "true-error.h5`).",
         "",
         "![true error against the kink, both start models](img/kinks-true-error.png)",
@@ -370,12 +424,13 @@ def _answers(d: dict[str, Any], start: str) -> list[str]:
     for m in MEASURES:
         r = a[m]
         verdict = ("more than the bars" if r["resolved"] else
-                   "within the bars: not resolved at these N")
-        ties = ", ".join(f"{x:.3g}" for x in r["ties"])
+                   _resolution(r) + ": not resolved by the bars at these N")
+        ties = ("kinks " + ", ".join(f"{x:.3g}" for x in r["ties"]) if r["ties"] else
+                "none can be: the least has no bar")
         lines.append(
             f"* **{NAMES[m]}** is least at kink {r['kink']:.3g} rad: "
             f"{_pm(r['value'], r['bar'])} (indistinguishable from it within the "
-            f"conservative bars: kinks {ties}). At the grid kink nearest E's minimum "
+            f"bars: {ties}). At the grid kink nearest E's minimum "
             f"({k[a['near']]:.3g} rad) it is {_pm(r['at_E_min'], r['bar_at_E_min'])}, "
             f"{r['gap']:+.4f} from the least, {verdict}" + _robust(r) + ".")
     return lines + ["", _verdict(a, k, d["E_minimum"]["kink"])]
@@ -392,15 +447,15 @@ def _rounding_once(d: dict[str, Any]) -> list[str]:
             assert sens is not None
             i, bad = int(np.argmax(sens)), sensitive(d, s, m)
             parts.append(f"{NAMES[m]} under \"{s}\" by up to {sens[i]:.2g} (kink "
-                         f"{k[i]:.3g}; beyond the conservative bar at {len(bad)} kinks)")
+                         f"{k[i]:.3g}; beyond the bar at {len(bad)} kinks)")
     return ["## Rounding check", "",
             f"Nudging every kink by -/+ {d['nudge']:g} rad (N = {d['n'][0]}) moves the "
-            + "; the ".join(parts) + ". The bars |v_2N - v_N| cannot see such changes. "
+            + "; the ".join(parts) + ". The bars cannot see such changes. "
             + _after_zero(d, d["starts"][0])]
 
 
 def sensitive(d: dict[str, Any], start: str, m: str) -> list[int]:
-    """The kinks whose value moves by more than the conservative bar when nudged."""
+    """The kinks whose value moves by more than the bar when nudged."""
     sens = sensitivity(d, start, m)
     if sens is None:
         return []
@@ -423,7 +478,7 @@ def _after_zero(d: dict[str, Any], start: str) -> str:
 
 
 def _robust(r: dict[str, Any]) -> str:
-    if "rounding" not in r:
+    if "rounding" not in r or not r["resolved"]:
         return ""
     x, y = r["rounding"]
     return (f"; with the rounding check's changes ({x:.2g} there, {y:.2g} at E's) added to "
@@ -432,33 +487,41 @@ def _robust(r: dict[str, Any]) -> str:
 
 def _verdict(a: dict[str, Any], k: list[float], e_kink: float) -> str:
     """Is E's minimum also the real one? One paragraph, from the analysis."""
-    below = all(a[m]["kink"] < e_kink and a[m]["resolved"] for m in MEASURES)
-    if not below:
+    below = all(a[m]["kink"] < e_kink for m in MEASURES)
+    barred = [m for m in MEASURES if a[m]["resolved"]]
+    bare = [m for m in MEASURES if not a[m]["resolved"] and a[m]["no_bar"]]
+    if not below or len(barred) + len(bare) < len(MEASURES) or not barred:
         return ("E's minimum and the real error's least kink are not told apart by every "
                 "measure at these N (above).")
     least = ", ".join(f"{a[m]['kink']:.3g}" for m in MEASURES)
     zero = sum(k[0] in a[m]["ties"] for m in MEASURES)
-    ties = ", ".join(f"{max(a[m]['ties']):.3g}" for m in MEASURES)
-    weak = any(not a[m].get("robust", True) for m in MEASURES)
-    head = "No within the bars; not by every measure with the rounding check" if weak else "No"
+    ties = ", ".join(f"{max(a[m]['ties']):.3g}" for m in barred if a[m]["ties"])
+    weak = any(not a[m].get("robust", True) for m in barred)
+    ties = ties or "none"
+    head = "No within the bars; not by every measure with the rounding check" if weak else (
+        "No" if not bare else "No, by every measure with a bar")
+    without = "" if not bare else (
+        " By " + " and ".join(NAMES[m] for m in bare) + " no bar decides it: "
+        + "; ".join(_resolution(a[m]) for m in bare) + ".")
     return (f"**Is E's minimum near 1/3 rad also the real one? {head}.** By every measure the "
             f"real error is least at small kinks, below E's minimum (the least grid kinks: "
-            f"{least}, in the order above; within the conservative bars, kinks up to {ties} tie "
-            f"with them; continuous tangents, kink {k[0]:g}, are among them for {zero} of the "
-            f"{len(MEASURES)}), and at the kink nearest E's "
-            "minimum it is larger by more than the bars, even taken "
-            f"{CONSERVATIVE:.2f} times as large. While E falls by only "
+            f"{least}, in the order above; within the bars, kinks up to {ties} tie with "
+            f"them by the measures with bars; continuous tangents, kink {k[0]:g}, are among "
+            f"them for {zero} of the {len(MEASURES)}), and at the kink nearest E's minimum it "
+            "is larger by more than the bars by "
+            + ", ".join(NAMES[m] for m in barred) + "." + without + " While E falls by only "
             f"{a['E_spread']:.4f} from kink 0 to its minimum, the real errors grow with the "
             "kink: E's shallow minimum is not where the pseudosolution agrees best with the "
             "string." + _caveat(a))
 
 
 def _caveat(a: dict[str, Any]) -> str:
-    weak = [NAMES[m] for m in MEASURES if not a[m].get("robust", True)]
+    weak = [NAMES[m] for m in MEASURES if a[m]["resolved"] and not a[m].get("robust", True)]
     if not weak:
         return ""
     return (f" With the rounding check's changes added, though, the {' and the '.join(weak)}"
-            " no longer tell the kink nearest E's minimum from the least.")
+            f" no longer tell{'s' if len(weak) == 1 else ''} the kink nearest E's minimum "
+            "from the least.")
 
 
 def _ranking(d: dict[str, Any]) -> list[str]:
@@ -479,7 +542,8 @@ def _ranking(d: dict[str, Any]) -> list[str]:
     a, b = starts[0], starts[1]
     lines += ["", f"Spearman's rank correlation of the {len(k)} kinks' true errors between "
               f"start \"{a}\" and \"{b}\", and the pairs of kinks that swap places beyond "
-              f"the conservative bars ({CONSERVATIVE:.2f} |v_{d['n'][1]} - v_{d['n'][0]}|: "
+              "the bars (the grid-convergence index of N = "
+              f"{', '.join(map(str, d['n']))}: "
               f"kink x below kink y under \"{a}\", above it under \"{b}\", both resolved):",
               ""]
     for m, c in compare(d, a, b).items():
@@ -521,9 +585,9 @@ def _table(d: dict[str, Any], start: str) -> list[str]:
     head = ["| kink | E | " + " | ".join(MEASURES) + " |",
             "|---|---|" + "---|" * len(MEASURES)]
     rows = []
-    run_ = d["runs"][start]
-    for c, f in zip(run_["coarse"], run_["fine"], strict=True):
-        vals = " | ".join(_pm(f[m], abs(f[m] - c[m])) for m in MEASURES)
+    got = {m: values(d, start, m) for m in MEASURES}
+    for i, f in enumerate(d["runs"][start]["finest"]):
+        vals = " | ".join(_pm(got[m][0][i], got[m][1][i]) for m in MEASURES)
         rows.append(f"| {f['kink']:.3f} | {f['E']:.4f} | {vals} |")
     return head + rows
 
@@ -532,18 +596,23 @@ def figure(d: dict[str, Any]) -> Any:
     from stringsplice.plot.kinks import start_models_figure
 
     k = np.array(d["kinks"])
+    def shown(u: np.ndarray) -> np.ndarray:  # a bar not converged: none drawn
+        return np.where(np.isfinite(u), u, np.nan)
+
     runs = {s: ({m: values(d, s, m)[0] for m in MEASURES},
-                {m: values(d, s, m)[1] for m in MEASURES}) for s in d["starts"]}
-    E = np.array([r["E"] for r in d["runs"][d["starts"][0]]["fine"]])
-    n1, n2 = d["n"]
+                {m: shown(values(d, s, m)[1]) for m in MEASURES}) for s in d["starts"]}
+    E = np.array([r["E"] for r in d["runs"][d["starts"][0]]["finest"]])
+    n = d["n"]
     return start_models_figure(k, E, runs, d["E_minimum"]["kink"],
-                               title=f"True error against the kink: N = {n2}, "
-                                     f"{d['integrator']} (bars: |N = {n2} - N = {n1}|)")
+                               title=f"True error against the kink: N = {n[-1]}, "
+                                     f"{d['integrator']} (bars: grid-convergence index of "
+                                     f"N = {', '.join(map(str, n))})")
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--n", type=int, default=100, help="the coarse chain; the fine is 2N")
+    ap.add_argument("--n", type=int, default=100,
+                    help="the coarsest chain; the others are 2N and 4N")
     ap.add_argument("--num", type=int, default=25, help="kinks from 0 to 1.2 rad")
     ap.add_argument("--workers", type=int, default=len(os.sched_getaffinity(0)))
     ap.add_argument("--render", action="store_true",

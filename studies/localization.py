@@ -7,7 +7,9 @@ the error lives"; docs/kinks.md).
 
 Chains of N = 200, 400, 800 uniform links (RATTLE, mass start; N <= 800 to keep the shared
 machine usable, and 1600 for the compression table), 201 frames over the default window.
-Every number is the N = 800 value with the bar |v_800 - v_400|. Writes
+Every number is the N = 800 value with the bar of the grid-convergence index of the three
+(``stringsplice.gci``, as ``simulate --refine 3`` gives it; NaN where not converged); the
+extents are taken between the nodes, as ``stringsplice.measures`` takes them. Writes
 studies/localization.json, docs/img/localization-error-map-*.png (drawn by
 ``stringsplice plot``'s renderer from a simulate file) and docs/img/localization-front.png.
 """
@@ -71,12 +73,17 @@ def localization_run(kink: float, n: int) -> dict[str, Any]:
     out: dict[str, Any] = {"t": (sim.t / T).tolist(), "s_m": sim.splice_point.tolist(),
                            "peak": d.max(axis=1).tolist(),
                            "peak_s": s[np.argmax(d, axis=1)].tolist(),
-                           "extent_10": influence_extent(d, s, 0.1).tolist(),
-                           "extent_1": influence_extent(d, s, 0.01).tolist(),
+                           "extent_10": influence_extent(d, s, 0.1, True).tolist(),
+                           "extent_1": influence_extent(d, s, 0.01, True).tolist(),
                            "crack_t": sim.run.tip_max_time / T}
+    s_link = sim.run.chain.s_link
     for delta in DELTAS:
-        out[f"front_{delta:g}"] = splice_front(sim.run.theta, sim.run.chain.s_link,
-                                               delta).tolist()
+        out[f"front_{delta:g}"] = splice_front(sim.run.theta, s_link, delta).tolist()
+    # the chain's own tension at its corner (the link there), for its local wave speed
+    sc = np.asarray(out["front_0.03"])
+    k = np.searchsorted(s_link, np.where(np.isfinite(sc), sc, s_link[0]))
+    out["front_tension"] = np.where(np.isfinite(sc), sim.run.tension[
+        np.arange(sc.size), np.minimum(k, s_link.size - 1)], np.nan).tolist()
     out["end_piece_fraction"] = _end_fraction(d, s, sim.splice_point).tolist()
     return out
 
@@ -113,9 +120,12 @@ def window_run(kink: float, start: float, n: int) -> dict[str, float]:
 
 
 def _bars(levels: list[list[float]]) -> tuple[list[float], list[float]]:
-    """N = 800's values and |v_800 - v_400| at each frame."""
-    a, b = np.asarray(levels[-2]), np.asarray(levels[-1])
-    return b.tolist(), np.abs(b - a).tolist()
+    """N = 800's values and their grid-convergence index over the levels at each frame
+    (NaN where not converged)."""
+    from stringsplice.gci import convergence
+
+    cs = [convergence(list(v)) for v in zip(*levels, strict=True)]
+    return [c.value for c in cs], [c.uncertainty for c in cs]
 
 
 def localization(pool: ProcessPoolExecutor, levels: tuple[int, ...]) -> dict[str, Any]:
@@ -130,10 +140,24 @@ def localization(pool: ProcessPoolExecutor, levels: tuple[int, ...]) -> dict[str
         for key in ("peak", "peak_s", "extent_10", "extent_1", "end_piece_fraction",
                     *(f"front_{d:g}" for d in DELTAS)):
             res[key], res[f"{key}_bar"] = _bars([r[key] for r in runs])
+        for key in SUMMARY_KEYS:  # each level's median over the frames, for its bar
+            res[f"{key}_medians"] = [_median_before(r[key], r["t"]) for r in runs]
+        res["front_tension"] = runs[-1]["front_tension"]
         res["table"] = {f"{x:g}": _row(res, _frame(t, 1.0, x)) for x in AT}
         res["front_arrival"] = _arrival(runs, levels)
         out[name] = res
     return out
+
+
+#: The series whose median over the frames before t = 0 the summary gives, with a bar.
+SUMMARY_KEYS = ("extent_10", "extent_1", "peak_s", "end_piece_fraction")
+
+
+def _median_before(v: list[float], t: list[float]) -> float:
+    """The median over the frames t0 < t < 0 (as ``measures.extents``; t in units of T)."""
+    x, tt = np.asarray(v), np.asarray(t)
+    ok = (tt > tt[0]) & (tt < 0) & np.isfinite(x)
+    return float(np.median(x[ok]))
 
 
 def _row(res: dict[str, Any], i: int) -> dict[str, float]:
@@ -145,14 +169,20 @@ def _row(res: dict[str, Any], i: int) -> dict[str, float]:
 
 
 def _arrival(runs: list[dict[str, Any]], levels: tuple[int, ...]) -> dict[str, Any]:
-    """When the corner reaches the free end (s_c <= 2 L / N): t / T_half per N and delta."""
+    """When the corner reaches the free end (s_c falls to 2 L / N): t / T_half per N and
+    delta, interpolated linearly between the frame before and the first frame there."""
     out: dict[str, Any] = {}
     for delta in DELTAS:
         ts = []
         for r, n in zip(runs, levels, strict=True):
             sc, t = np.asarray(r[f"front_{delta:g}"]), np.asarray(r["t"])
             hit = np.nonzero(sc <= 2.0 / n)[0]
-            ts.append(float(t[hit[0]]) if hit.size else math.nan)
+            if not hit.size or hit[0] == 0 or not np.isfinite(sc[hit[0] - 1]):
+                ts.append(math.nan)
+                continue
+            j = int(hit[0])
+            w = (sc[j - 1] - 2.0 / n) / (sc[j - 1] - sc[j])
+            ts.append(float(t[j - 1] + w * (t[j] - t[j - 1])))
         out[f"{delta:g}"] = ts
     return out
 
@@ -166,15 +196,15 @@ def compression(pool: ProcessPoolExecutor, quick: bool) -> list[dict[str, Any]]:
 
 
 def start_windows(pool: ProcessPoolExecutor, levels: tuple[int, ...]) -> dict[str, Any]:
-    """The kink study at s_m(t0) = 0.4, 0.6, 0.8 L: N and 2N on GRID, the least kink of
-    every measure located between grid points (stringsplice.bestkink, one round)."""
-    n1, n2 = levels[-2], levels[-1]
+    """The kink study at s_m(t0) = 0.4, 0.6, 0.8 L: every level on GRID (the bars: the
+    grid-convergence index), the least kink of every measure located between grid points
+    (stringsplice.bestkink, one round)."""
     out: dict[str, Any] = {}
     for start in STARTS:
         def evaluate(kinks: list[float], start: float = start) -> dict[float, Any]:
-            fut = {(k, n): pool.submit(window_run, k, start, n) for k in kinks for n in (n1, n2)}
-            return {k: {**refined([fut[(k, n1)].result(), fut[(k, n2)].result()]), "kink": k}
-                    for k in kinks}
+            fut = {(k, n): pool.submit(window_run, k, start, n) for k in kinks for n in levels}
+            return {k: {**refined([fut[(k, n)].result() for n in levels], MEASURES),
+                        "kink": k} for k in kinks}
 
         rows = evaluate(GRID)
         best = {m: locate(GRID, rows, m, evaluate, rounds=1) for m in MEASURES}
@@ -233,42 +263,64 @@ def _front_figure(data: dict[str, Any]) -> None:
 
 
 def summarize(data: dict[str, Any]) -> dict[str, Any]:
-    """The numbers docs/simulation.md quotes, from the rest of the JSON alone."""
+    """The numbers docs/simulation.md quotes, from the rest of the JSON alone: each median
+    over the frames t0 < t < 0 at N = 800 with the grid-convergence index of the three
+    levels' medians (NaN: not converged), and the corner's summary."""
+    from stringsplice.gci import convergence
+
     out: dict[str, Any] = {}
     for name, r in data["localization"].items():
         t = np.asarray(r["t"])
-        before = (t > -0.8) & (t < 0)  # after the first frames, before the splice point
+        before = (t > t[0]) & (t < 0)
         row: dict[str, Any] = {}
-        for key in ("extent_10", "extent_1", "peak_s", "end_piece_fraction"):
-            v, b = np.asarray(r[key]), np.asarray(r[f"{key}_bar"])
-            row[key] = {"median": float(np.nanmedian(v[before])),
-                        "min": float(np.nanmin(v[before])),
-                        "bar": float(np.nanmax(b[before]))}
+        for key in SUMMARY_KEYS:
+            c = convergence(r[f"{key}_medians"])
+            row[key] = {"median": c.value, "bar": _bar(c.uncertainty),
+                        "converged": c.converged,
+                        "convergence": c.reason,
+                        "min": float(np.nanmin(np.asarray(r[key])[before]))}
         row["front"] = _front_summary(name, r, t)
         out[name] = row
     return out
 
 
+def _bar(u: float) -> float | None:
+    """A bar for the summary: None where not converged (NaN), so the JSON compares."""
+    return float(u) if math.isfinite(u) else None
+
+
+#: The corner's speed is tabled over these spans of t / T_half.
+SPANS = ((-0.75, -0.4), (-0.4, -0.1), (-0.1, 0.0), (0.0, 0.03))
+
+
 def _front_summary(name: str, r: dict[str, Any], t: np.ndarray) -> dict[str, Any]:
     """The corner s_c(t): at t = 0, when it reaches the free end against the crack, and its
-    speed over the local bulk wave speed c_b = (sigma_b / mu)^(1/2) = s^(1/4) (mu = L = 1)
-    beside the pseudosolution's ds_m/dt over c_b(s_m), for -0.75 <= t / T_half <= -0.1."""
+    speed -ds_c/dt over the bulk's wave speed c_b = (sigma_b / mu)^(1/2) = s^(1/4) (mu = L
+    = 1) and over the chain's own, (T_chain(s_c) / mu)^(1/2) at the link there, median over
+    each of SPANS, beside the pseudosolution's ds_m/dt over c_b(s_m)."""
+    from stringsplice.gci import convergence
+
     T = ss.Pseudosolution.from_kink(KINKS[name]).half_window
     sc, sm = np.asarray(r["front_0.03"]), np.asarray(r["s_m"])
+    own = np.sqrt(np.maximum(np.asarray(r["front_tension"], dtype=float), 0.0))
     i0 = int(np.argmin(np.abs(t)))
     spread = max(abs(r[f"front_{d:g}"][i0] - sc[i0]) for d in DELTAS)
+    speed = -np.gradient(sc, t * T)
+    spans = []
+    for lo, hi in SPANS:
+        w = (t >= lo) & (t <= hi) & (sc > 0) & (own > 0)
+        spans.append({"span": [lo, hi],
+                      "over_bulk": float(np.median(speed[w] / sc[w] ** 0.25)),
+                      "over_chain": float(np.median(speed[w] / own[w]))})
     w = (t >= -0.75) & (t <= -0.1)
-    speed = -np.gradient(sc, t * T)[w] / sc[w] ** 0.25
     speed_m = -np.gradient(sm, t * T)[w] / sm[w] ** 0.25
     arrive = r["front_arrival"]["0.03"]
-    return {"at_zero": float(sc[i0]), "at_zero_bar": float(r["front_0.03_bar"][i0]),
+    return {"at_zero": float(sc[i0]), "at_zero_bar": _bar(r["front_0.03_bar"][i0]),
             "at_zero_delta_spread": float(spread),
-            "arrival": arrive[-1], "arrival_bar": abs(arrive[-1] - arrive[-2]),
+            "arrival": arrive[-1], "arrival_bar": _bar(convergence(arrive).uncertainty),
             "frame_spacing": float(t[1] - t[0]), "crack": r["crack_t"][-1],
-            "crack_bar": abs(r["crack_t"][-1] - r["crack_t"][-2]),
-            "speed_over_wave": float(np.median(speed)),
-            "speed_over_wave_range": [float(np.min(speed)), float(np.max(speed))],
-            "splice_speed_over_wave": float(np.median(speed_m))}
+            "crack_bar": _bar(convergence(r["crack_t"]).uncertainty),
+            "spans": spans, "splice_speed_over_wave": float(np.median(speed_m))}
 
 
 def main() -> None:

@@ -6,7 +6,10 @@
   lateral displacement a_k J0(j_{0,k} sqrt(s/L)), a_k = 0.01 (j_{0,1}/j_{0,k})^2 (the same
   largest slope, 0.0145, for every mode): the period from the free end's zero crossings
   (linear interpolation, 1.6 periods at 500 frames a period) against 4 pi / j_{0,k}, at
-  N = 50 .. 800, RATTLE at its defaults.
+  N = 50 .. 800, RATTLE at its defaults. And the discrete chain's own modes
+  (:func:`discrete_modes`): their periods against the continuum's (second order in 1/N),
+  and RATTLE started at rest in one of them against its own period (:func:`modal_period`,
+  the modal coordinate's zero crossings), mode 3 at N = 400 against the amplitude.
 * The wand loop: ``stringsplice simulate --tow wand.csv --shape hanging --gravity 1``, the
   wand's tip circling forward (docs/towing.md), written to a temporary file and drawn to
   docs/img/towing-wand.png and docs/img/towing-wand.gif.
@@ -126,6 +129,10 @@ def modal_table() -> str:
         rows.append(f"| {n} | " + " | ".join(cont) + " | " + " | ".join(own) + " |")
         print(rows[-1], file=sys.stderr, flush=True)
     return "\n".join(rows)
+
+
+def _ratio(pair: tuple[float, float]) -> float:
+    return pair[1] / pair[0] - 1
 
 
 def table() -> str:
@@ -254,6 +261,9 @@ def main() -> None:
             print(line)
     print(table())
     print(modal_table())
+    print("mode 3 at N = 400, RATTLE against the discrete chain, against the amplitude: "
+          + ", ".join(f"a1 = {a:g}: {_ratio(modal_period(3, 400, a)):+.1e}"
+                      for a in (0.01, 0.005, 0.0025)))
     exact = HangingMode(1, 0.0).period(1.0, 1.0)
     print("mode 1 at N = 400 against the amplitude: " + ", ".join(
         f"a = {a:g}: {hanging(1, 400, a) / exact - 1:+.1e}" for a in (0.01, 0.005, 0.0025)))

@@ -15,7 +15,6 @@ import stringsplice as ss
 from stringsplice.accuracy import Accuracy, refine_until
 from stringsplice.cli import refine as cli_refine
 from stringsplice.errors import ParameterError
-from stringsplice.gci import convergence
 from stringsplice.measures import REFINED, measures, of_simulation
 from stringsplice.simulate import simulate_model
 
@@ -87,7 +86,8 @@ def test_simulate_accuracy_reports_n_time_steps_and_meets_its_bars() -> None:
     out = strict_json(res.stdout)
     assert out["accuracy_met"] is True and out["accuracy"] == 2e-3
     ns = out["refine_n"]
-    assert ns[0] == 20 and all(b == 2 * a for a, b in zip(ns, ns[1:])) and len(ns) >= 3
+    assert ns[0] == 20 and len(ns) >= 3
+    assert all(b == 2 * a for a, b in zip(ns, ns[1:], strict=False))
     assert out["n"] == ns[-1]
     assert out["accuracy_of"] and all(out[f"{m}_converged"] for m in out["accuracy_of"])
     assert all(out[f"{m}_uncertainty"] <= 2e-3 for m in out["accuracy_of"])

@@ -29,20 +29,32 @@ def test_the_page_is_the_json_s(d: dict) -> None:
 def test_the_json_records_the_integrator_n_and_start_models(d: dict) -> None:
     assert d["integrator"] == "rattle" == d["options"]["integrator"]
     assert set(d["starts"]) == {"mass", "links"} == set(d["runs"])
-    assert d["n"][1] == 2 * d["n"][0] >= 800 and d["options"]["n"] == d["n"][1]
+    assert d["n"][2] == 2 * d["n"][1] == 4 * d["n"][0] >= 1600
+    assert d["options"]["n"] == d["n"][-1]
     assert np.allclose(d["kinks"], np.linspace(0, 1.2, len(d["kinks"])))
     for r in d["runs"].values():
-        assert len(r["coarse"]) == len(r["fine"]) == len(d["kinks"])
+        assert len(r["coarse"]) == len(r["fine"]) == len(r["finest"]) == len(d["kinks"])
 
 
-def test_the_answer_is_the_least_of_the_fine_chain(d: dict) -> None:
+def bars(d: dict, s: str, m: str) -> list[float]:
+    """The grid-convergence index of N, 2N, 4N at every kink (inf: not converged)."""
+    from stringsplice.gci import convergence
+
+    r = d["runs"][s]
+    out = []
+    for a, b, c in zip(r["coarse"], r["fine"], r["finest"], strict=True):
+        g = convergence([a[m], b[m], c[m]])
+        out.append(g.uncertainty if g.converged else float("inf"))
+    return out
+
+
+def test_the_answer_is_the_least_of_the_finest_chain(d: dict) -> None:
     for s in d["starts"]:
         a = kinks.analyse(d, s)
-        fine, coarse = d["runs"][s]["fine"], d["runs"][s]["coarse"]
         for m in kinks.MEASURES:
-            v = [r[m] for r in fine]
+            v = [r[m] for r in d["runs"][s]["finest"]]
             assert a[m]["value"] == min(v) and d["kinks"][a[m]["least"]] == a[m]["kink"]
-            assert a[m]["bar"] == abs(v[a[m]["least"]] - coarse[a[m]["least"]][m])
+            assert a[m]["bar"] == bars(d, s, m)[a[m]["least"]]
 
 
 def test_rank_correlation_and_swaps_against_their_definitions(d: dict) -> None:
@@ -52,17 +64,15 @@ def test_rank_correlation_and_swaps_against_their_definitions(d: dict) -> None:
     c = kinks.compare(d, "mass", "links")
     n = len(d["kinks"])
     for m in kinks.MEASURES:
-        va = np.array([r[m] for r in d["runs"]["mass"]["fine"]])
-        vb = np.array([r[m] for r in d["runs"]["links"]["fine"]])
+        va = np.array([r[m] for r in d["runs"]["mass"]["finest"]])
+        vb = np.array([r[m] for r in d["runs"]["links"]["finest"]])
         assert len(set(va)) == len(set(vb)) == n  # no ties: the formula holds
         ra = [sorted(va).index(x) for x in va]
         rb = [sorted(vb).index(x) for x in vb]
         rho = 1 - 6 * sum((x - y) ** 2 for x, y in zip(ra, rb, strict=True)) / (n * (n * n - 1))
         assert c[m]["spearman"] == pytest.approx(rho, abs=1e-12)
-        fa = [abs(r[m] - q[m]) * kinks.CONSERVATIVE for r, q in
-              zip(d["runs"]["mass"]["fine"], d["runs"]["mass"]["coarse"], strict=True)]
-        fb = [abs(r[m] - q[m]) * kinks.CONSERVATIVE for r, q in
-              zip(d["runs"]["links"]["fine"], d["runs"]["links"]["coarse"], strict=True)]
+        fa = [u * kinks.CONSERVATIVE for u in bars(d, "mass", m)]
+        fb = [u * kinks.CONSERVATIVE for u in bars(d, "links", m)]
         want = {(i, j) for i in range(n) for j in range(n)
                 if va[i] + fa[i] < va[j] - fa[j] and vb[j] + fb[j] < vb[i] - fb[i]}
         assert {(i, j) for i, j in c[m]["swaps"]} == want
@@ -89,7 +99,7 @@ def test_the_rounding_check_is_the_largest_change_under_the_nudge(d: dict) -> No
             assert sens is not None and sens.tolist() == want
 
 
-def test_the_figure_draws_both_start_models_fine_values(d: dict) -> None:
+def test_the_figure_draws_both_start_models_finest_values(d: dict) -> None:
     fig = kinks.figure(d)
     lines: dict = {}
     for ax in fig.axes:  # the first line of a gid is the data (errorbar's caps follow)
@@ -98,8 +108,8 @@ def test_the_figure_draws_both_start_models_fine_values(d: dict) -> None:
     for s in d["starts"]:
         for m in kinks.MEASURES:
             y = np.asarray(lines[f"{m}-{s}"].get_ydata())
-            assert y.tolist() == [r[m] for r in d["runs"][s]["fine"]]
+            assert y.tolist() == [r[m] for r in d["runs"][s]["finest"]]
             least = lines[f"{m}-{s}-least"]
             assert np.asarray(least.get_ydata())[0] == min(y)
     assert np.asarray(lines["E"].get_ydata()).tolist() == [
-        r["E"] for r in d["runs"][d["starts"][0]]["fine"]]
+        r["E"] for r in d["runs"][d["starts"][0]]["finest"]]

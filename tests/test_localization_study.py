@@ -29,18 +29,38 @@ def test_the_summary_is_the_data_s(d: dict) -> None:
     assert json.loads(json.dumps(localization.summarize(d))) == d["summary"]
 
 
+def _cell(x: dict, digits: int, unit: str = "") -> str:
+    """A summary median as the page writes it: "0.964 L ± 5e-06", or "..., not converged"."""
+    head = f"{x['median']:.{digits}f}{unit}"
+    if x["bar"] is None:
+        return head + ", not converged"
+    bar = f"{x['bar']:.0e}" if x["bar"] < 1e-3 else f"{x['bar']:.3f}"
+    return f"{head} ± {bar.replace('e-0', 'e-0')}"
+
+
 def test_the_page_quotes_the_json(d: dict) -> None:
     sm = d["summary"]
+    table = next(x for x in DOC.splitlines() if x.startswith("| largest s where"))
+    one = next(x for x in DOC.splitlines() if x.startswith("| the same at 1%"))
+    share = next(x for x in DOC.splitlines() if x.startswith("| share of"))
     for k in ("0", "0.07", "4/9"):
-        assert f"{sm[k]['extent_10']['median']:.3f} L" in DOC
-        assert f"{sm[k]['extent_1']['median']:.3f} L" in DOC
-        assert f"{sm[k]['end_piece_fraction']['median']:.3f}" in DOC
-    for k in ("0", "4/9"):
+        assert _cell(sm[k]["extent_10"], 3, " L") in table, k
+        assert _cell(sm[k]["extent_1"], 3, " L") in one, k
+        assert _cell(sm[k]["end_piece_fraction"], 3) in share, k
+    corner = {x.split(" |")[0]: x for x in DOC.splitlines() if x.startswith("| ")}
+    for j, k in enumerate(("0", "4/9")):
         f = sm[k]["front"]
-        assert f"{f['at_zero']:.3f} L ± {max(f['at_zero_bar'], 0.003):.3f}" in DOC
-        assert f"| {f['arrival']:.3f}" in DOC or f" {f['arrival']:.3f} |" in DOC
-        assert f"{f['crack']:.4f} ± {f['crack_bar']:.4f}" in DOC
-        assert f"{f['speed_over_wave']:.2f}" in DOC
+        assert f"{f['at_zero']:.3f} L" in corner["| s_c at t = 0 (s_m = 0), N = 800 (a link's "
+                                                  "midpoint: its levels do not converge)"]
+        row = next(x for x in DOC.splitlines() if x.startswith("| s_c reaches the free end"))
+        assert f"{f['arrival']:.3f} ± {f['arrival_bar']:.3f}" in row.split(" | ")[j + 1]
+        row = next(x for x in DOC.splitlines() if x.startswith("| the crack"))
+        assert f"{f['crack']:.4f} ± {f['crack_bar']:.4f}" in row.split(" | ")[j + 1]
+        bulk = next(x for x in DOC.splitlines() if x.startswith("| −ds_c/dt over the bulk"))
+        own = next(x for x in DOC.splitlines() if x.startswith("| −ds_c/dt over the chain"))
+        assert ", ".join(f"{p['over_bulk']:.2f}" for p in f["spans"]) in bulk.split(" | ")[j + 1]
+        assert ", ".join(f"{p['over_chain']:.2f}" for p in f["spans"]) in own.split(" | ")[j + 1]
+        assert all(0.95 < p["over_chain"] < 1.06 for p in f["spans"])  # as the page says
     for k, row in (("0", "kink 0: extent at 10% / 1%"), ("4/9", "kink 4/9: extent at 10% / 1%")):
         t = d["localization"][k]["table"]
         line = next(x for x in DOC.splitlines() if x.startswith(f"| {row}"))
