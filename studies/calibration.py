@@ -1,8 +1,8 @@
 """Are the bars of --refine bets one can win? The calibration of the uncertainty against
 fine-grid references (docs/simulation.md, "Their uncertainty: calibrated").
 
-    nice -n 10 python -m studies.calibration --run     # the chains, cached (about 40 CPU
-                                                       # minutes here; resumable)
+    nice -n 10 python -m studies.calibration --run     # the chains, cached (26 minutes on
+                                                       # 2 busy cores here; resumable)
     python -m studies.calibration                      # the tables, from the cache alone
 
 Every kink of KINKS runs over its default window (RATTLE, uniform, mass start, 101 frames:
@@ -16,9 +16,10 @@ whole extrapolation, |ref - v_12800|, as its uncertainty (plus the change 6400 -
 the levels oscillate). A bar of the levels N, 2N (, 4N) ``covers`` where
 |v - ref| + U_ref <= bar, ``misses`` where |v - ref| - U_ref > bar, and is undecided between
 (the reference too coarse to tell); its sharpness is bar / |v - ref| where the error is
-resolved, |v - ref| > 2 U_ref. Three rules are tabled: "before", the bar |v_2N - v_N| that
---refine gave; "gci", module ``stringsplice.gci`` as --refine now gives it; and each with two
-levels and three. The GCI's constants were chosen on the TUNING kinks at base N in
+resolved, |v - ref| > 2 U_ref. Two rules are tabled, each with two levels and with three:
+"before", the bar |v_2N - v_N| of the finest pair that --refine gave, and "gci", module
+``stringsplice.gci`` as --refine now gives it; the measures and the extents apart. The
+table of --accuracy (:func:`accuracy_table`) replays it on the cache. The GCI's constants were chosen on the TUNING kinks at base N in
 TUNING_N and are checked on the rest (held out: other kinks, and base N 25 and 400).
 """
 
