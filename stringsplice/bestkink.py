@@ -5,8 +5,8 @@ For a measure m and the grid's values, :func:`locate` starts at the least grid k
 for ``rounds`` rounds runs the chain at kinks k* + j h / 4^r (j = -3..3, inside the grid
 and the bracket [k*_grid - h, k*_grid + h], h the grid spacing), moving k* to the least
 value seen. The answer (:class:`Best`) is the least point found, its value and uncertainty
-(its bar with refinement, ``gci``; else, or not converged, NaN), the parabola's vertex through k* and its two
-neighbours where that is a minimum inside them (``kink_fit``), the kink interval (every
+(its bar with refinement, ``gci``; else, or not converged, NaN), the parabola's vertex
+through k* and its two neighbours where that is a minimum inside them (``kink_fit``), the kink interval (every
 point whose value is within the two uncertainties of the least, widened by the last
 spacing), and the grid kinks tied with it (v_k - u_k <= v* + u*). Pure: ``evaluate`` (kinks
 -> {kink: row}) runs the chains, on whatever executor the caller has.
@@ -50,8 +50,12 @@ def _value(row: Mapping[str, float], m: str) -> float:
 
 
 def _unc(row: Mapping[str, float], m: str) -> float:
-    u = float(row.get(f"{m}_uncertainty", math.nan))
-    return u if math.isfinite(u) else 0.0
+    """The bar for the ties: 0 without refinement, infinite where refined but not converged
+    (no bar: such a kink cannot be told from the least)."""
+    if f"{m}_uncertainty" not in row:
+        return 0.0
+    u = float(row[f"{m}_uncertainty"])
+    return u if math.isfinite(u) else math.inf
 
 
 def _vertex(seen: Rows, m: str, k: float) -> float:

@@ -19,8 +19,9 @@ the levels oscillate). A bar of the levels N, 2N (, 4N) ``covers`` where
 resolved, |v - ref| > 2 U_ref. Two rules are tabled, each with two levels and with three:
 "before", the bar |v_2N - v_N| of the finest pair that --refine gave, and "gci", module
 ``stringsplice.gci`` as --refine now gives it; the measures and the extents apart. The
-table of --accuracy (:func:`accuracy_table`) replays it on the cache. The GCI's constants were chosen on the TUNING kinks at base N in
-TUNING_N and are checked on the rest (held out: other kinks, and base N 25 and 400).
+table of --accuracy (:func:`accuracy_table`) replays it on the cache. The GCI's constants
+were chosen on the TUNING kinks at base N in TUNING_N and are checked on the rest (held out:
+other kinks, and base N 25 and 400).
 """
 
 from __future__ import annotations

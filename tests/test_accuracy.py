@@ -200,3 +200,18 @@ def test_simulate_reports_the_extents_and_the_run_s_start(tmp_path: Path) -> Non
             "extent_10_at_zero"]
     table = invoke("simulate", "--kink", "0", "--n", "20", "--frames", "11").output
     assert "extent_10_at_zero" in table and "extent_1_median" in table
+
+
+def test_a_kink_without_a_bar_cannot_be_told_from_the_least() -> None:
+    # sweep --simulate --refine's best: a refined row whose measure did not converge (NaN
+    # bar) ties with the least; a row without refinement has no bar at all (0)
+    from stringsplice.bestkink import locate
+
+    grid = [0.0, 0.1, 0.2]
+    rows = {0.0: {"m": 1.0, "m_uncertainty": 0.01}, 0.1: {"m": 2.0, "m_uncertainty": 0.01},
+            0.2: {"m": 5.0, "m_uncertainty": math.nan}}
+    best = locate(grid, rows, "m", lambda ks: {}, rounds=0)
+    assert best is not None and best.kink == 0.0 and best.tied == (0.0, 0.2)
+    plain = {k: {"m": v["m"]} for k, v in rows.items()}
+    best = locate(grid, plain, "m", lambda ks: {}, rounds=0)
+    assert best is not None and best.tied == (0.0,)

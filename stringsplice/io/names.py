@@ -82,7 +82,8 @@ SIM_INFO: dict[str, tuple[str, str]] = {
     "ax_free_pseudo": ("pseudosolution free end acceleration d2X/dt2", "L tau^-2"),
     "ay_free_pseudo": ("pseudosolution free end acceleration d2Y/dt2", "L tau^-2"),
     "free_end_acceleration_error": (
-        "|a_chain(0, t) - a_pseudo(0, t)| / |a_pseudo(0, t)|, compare E", "1"),
+        "instantaneous |a_chain(0, t) - a_pseudo(0, t)| / |a_pseudo(0, t)|, a_chain = T_0 e_0 "
+        "/ m_0 (the summary's measure is from second differences over the frames)", "1"),
     "s_m": ("splice point s_m(t) (eq. sm)", "L"),
     "deviation": ("max over s of |X_chain - X_pseudo| / L", "1"),
     "free_end_distance": ("|X_chain(0, t) - X_pseudo(0, t)|", "L"),
