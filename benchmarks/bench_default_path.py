@@ -7,11 +7,11 @@ The baseline is another installation of stringsplice (for issue 27: ``git archiv
 unpacked with its own venv, ``pip install .``); run this script with the python of a venv
 where this tree is installed the same way (``pip install .``, not editable: the strict
 editable install's import hooks cost about 0.05 s of start-up on their own). Each command
-runs ``--repeat`` times on both executables, alternately, so that a change of load falls on both alike, and is timed by
-its CPU time (user + system); a plain run still
-runs one chain and adds only the measures (the frame-averaged acceleration error, the
-influence extents: O(frames x N), against the chain's O(N^2)). Prints each command's median
-CPU time on both and the ratio this/baseline (median of the pairs' ratios, with their
+runs ``--repeat`` times on both executables, alternately, so that a change of load falls
+on both alike, and is timed by its CPU time (user + system); a plain run still runs one
+chain and adds only the measures (the frame-averaged acceleration error, the influence
+extents: O(frames x N), against the chain's O(N^2)). Prints each command's median CPU time
+on both and the ratio this/baseline (median of the pairs' ratios, with their
 spread), and the measures both agree on.
 """
 

@@ -6,10 +6,11 @@ for ``rounds`` rounds runs the chain at kinks k* + j h / 4^r (j = -3..3, inside 
 and the bracket [k*_grid - h, k*_grid + h], h the grid spacing), moving k* to the least
 value seen. The answer (:class:`Best`) is the least point found, its value and uncertainty
 (its bar with refinement, ``gci``; else, or not converged, NaN), the parabola's vertex
-through k* and its two neighbours where that is a minimum inside them (``kink_fit``), the kink interval (every
-point whose value is within the two uncertainties of the least, widened by the last
-spacing), and the grid kinks tied with it (v_k - u_k <= v* + u*). Pure: ``evaluate`` (kinks
--> {kink: row}) runs the chains, on whatever executor the caller has.
+through k* and its two neighbours where that is a minimum inside them (``kink_fit``), the
+kink interval (every point whose value is within the two uncertainties of the least,
+widened by the last spacing; a refined point without a bar, not converged, is within), and
+the grid kinks tied with it (v_k - u_k <= v* + u*). Pure: ``evaluate`` (kinks -> {kink:
+row}) runs the chains, on whatever executor the caller has.
 """
 
 from __future__ import annotations
