@@ -403,4 +403,4 @@ def simulate_towed(chain: Chain, tow: TowMotion, shape: Shape | None, t0: float,
     st = chain.start(x, y, vx, vy, start, tow_array(tow, t0)[1])
     run = run_chain(chain, tow, st.theta, st.omega, t0, t1, t_eval=times, progress=progress,
                     **integration)  # type: ignore[arg-type]
-    return compared(model, run, times, st.energy, start)
+    return compared(model, run, times, st.energy, start, t0)
