@@ -20,6 +20,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+import matplotlib as mpl
 import numpy as np
 from matplotlib.artist import Artist
 from matplotlib.collections import LineCollection
@@ -27,7 +28,19 @@ from matplotlib.figure import Figure
 
 from ..io.atomic import atomic_path, check_interrupted
 from ..io.reader import Contents
-from .style import BULK_COLOR, END_COLOR, HALF, aspect, label, model_text, style, units
+from .style import (
+    BULK_COLOR,
+    END_COLOR,
+    HALF,
+    aspect,
+    fit_to_aspect,
+    hermite_path,
+    label,
+    model_text,
+    style,
+    units,
+    units_tex,
+)
 
 #: Earlier snapshots kept (faded) in each frame of a solve file's animation.
 GHOSTS = 10
@@ -78,7 +91,22 @@ class _Movie:
     frames: int
 
 
-def _axes(fig: Figure, c: Contents, group: str, x: np.ndarray, y: np.ndarray) -> Any:
+#: The text of an animation, points: a GIF is watched on a screen at its own pixel size,
+#: so at 100 dpi its legend reads at 12.5 px (at 7 pt it was 9.7 px, its capitals 7 px).
+MOVIE_RC = {"font.size": 10.0, "axes.titlesize": 10.0, "axes.labelsize": 10.0,
+            "legend.fontsize": 9.0, "xtick.labelsize": 9.0, "ytick.labelsize": 9.0}
+#: The longer side of an animation's axes, inches (6.4 in: 640 px at 100 dpi).
+MOVIE_BOX = 6.4
+
+
+def _movie_figure(c: Contents, group: str, x: np.ndarray, y: np.ndarray,
+                  dpi: int) -> tuple[Figure, Any]:
+    """The figure and axes of an animation: the data's box MOVIE_BOX inches on its longer
+    side at equal aspect, and the figure cut to what it draws (:func:`fit_to_aspect`, at
+    the first draw), so no blank band stands above or beside the axes."""
+    a = aspect(x, y)
+    w, h = (MOVIE_BOX / a, MOVIE_BOX) if a >= 1 else (MOVIE_BOX, MOVIE_BOX * a)
+    fig = Figure(figsize=(max(w, 4.6) + 1.0, h + 1.6), dpi=dpi, layout="compressed")
     ax = fig.add_subplot()
     fx, fy = x[np.isfinite(x)], y[np.isfinite(y)]
     pad = 0.04 * max(float(np.ptp(fx)), float(np.ptp(fy)), 1e-12)
@@ -88,7 +116,13 @@ def _axes(fig: Figure, c: Contents, group: str, x: np.ndarray, y: np.ndarray) ->
     ax.set_xlabel(label("x", units(c, group, "x")))
     ax.set_ylabel(label("y", units(c, group, "y")))
     ax.grid(True, lw=0.3, alpha=0.5)
-    return ax
+    return fig, ax
+
+
+def _legend(ax: Any, handles: list[Any]) -> None:
+    """The legend under the axes: inside them the moving string passes over it."""
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.1),
+              ncols=2 if len(handles) == 4 else min(len(handles), 3), frameon=False)
 
 
 def _caption(c: Contents, t: float) -> str:
@@ -97,22 +131,35 @@ def _caption(c: Contents, t: float) -> str:
             f"{float(c.attrs['kink']):.3g})")
 
 
+def _tow_caption(c: Contents, t: float) -> str:
+    tu = units_tex(str(c.info.get("nodes", {}).get("t", {}).get("units", "")))
+    return f"t = {t:.3f} {tu}  (N = {c.attrs['n']}, g = {float(c.attrs['gravity']):.3g})"
+
+
+def _tip_path(c: Contents, x: str, y: str, vx: str, vy: str
+              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The free end's (s = 0) path from nodes ``x``, ``y``, dense between the frames when the
+    file has the velocities ``vx``, ``vy`` (:func:`.style.hermite_path`)."""
+    g = c.groups["nodes"]
+    if vx in g and vy in g:
+        return hermite_path(g["t"], g[x][:, 0], g[y][:, 0], g[vx][:, 0], g[vy][:, 0])
+    return g["t"], g[x][:, 0], g[y][:, 0]
+
+
 def _solve_movie(c: Contents, dpi: int) -> _Movie:
     snap = c.groups["snapshots"]
     t, x, y, s = snap["t"], snap["x"], snap["y"], snap["s"]
     sm = snap["s_m"] if "s_m" in snap else np.zeros(t.size)
     traj = c.groups.get("splice")
-    fig = Figure(figsize=(4.4, min(4.4 * aspect(x, y) + 0.9, 5.4)), dpi=dpi,
-                 layout="constrained")
-    ax = _axes(fig, c, "snapshots", x, y)
+    fig, ax = _movie_figure(c, "snapshots", x, y, dpi)
     ghosts = LineCollection([], lw=0.8)
     ax.add_collection(ghosts)
     (path_line,) = ax.plot([], [], color="k", lw=0.8)
     (end_line,) = ax.plot([], [], color=END_COLOR, lw=2.0, label="end piece")
     (bulk_line,) = ax.plot([], [], color=BULK_COLOR, lw=1.8, label="bulk")
     (dot,) = ax.plot([], [], ls="none", marker="o", ms=4, color="k", label="splice point")
-    ax.legend(handles=[end_line, bulk_line, dot], loc="upper left", frameon=False, fontsize=7)
-    title = ax.set_title(_caption(c, float(t[0])), fontsize=8)
+    _legend(ax, [end_line, bulk_line, dot])
+    title = ax.set_title(_caption(c, float(t[0])))
 
     def update(i: int) -> None:
         first = max(0, i - GHOSTS)  # the last GHOSTS snapshots, fading with age
@@ -134,31 +181,28 @@ def _solve_movie(c: Contents, dpi: int) -> _Movie:
 
 
 def _simulate_movie(c: Contents, dpi: int) -> _Movie:
-    g, fr = c.groups["nodes"], c.groups.get("frames", {})
+    g = c.groups["nodes"]
     t = g["t"]
     xs = np.concatenate([g["x"].ravel(), g["x_pseudo"].ravel()])
     ys = np.concatenate([g["y"].ravel(), g["y_pseudo"].ravel()])
-    fig = Figure(figsize=(4.4, min(4.4 * aspect(xs, ys) + 0.9, 5.4)), dpi=dpi,
-                 layout="constrained")
-    ax = _axes(fig, c, "nodes", xs, ys)
+    fig, ax = _movie_figure(c, "nodes", xs, ys, dpi)
     (pseudo,) = ax.plot([], [], color="k", lw=1.0, ls="--", label="pseudosolution")
     (chain,) = ax.plot([], [], color="C3", lw=1.6, label=f"chain, N = {c.attrs['n']}")
     (tip_p,) = ax.plot([], [], color="k", lw=0.7, ls=":", label="free end, pseudosolution")
     (tip_c,) = ax.plot([], [], color="C3", lw=0.8, alpha=0.7, label="free end, chain")
     (dot,) = ax.plot([], [], ls="none", marker="o", ms=4, color="C3")
-    ax.legend(loc="upper left", frameon=False, fontsize=7)
-    title = ax.set_title(_caption(c, float(t[0])), fontsize=8)
-    xf = fr.get("x_free", g["x"][:, 0])
-    yf = fr.get("y_free", g["y"][:, 0])
-    xfp = fr.get("x_free_pseudo", g["x_pseudo"][:, 0])
-    yfp = fr.get("y_free_pseudo", g["y_pseudo"][:, 0])
+    _legend(ax, [pseudo, chain, tip_p, tip_c])
+    title = ax.set_title(_caption(c, float(t[0])))
+    tc, xf, yf = _tip_path(c, "x", "y", "vx", "vy")
+    tp, xfp, yfp = _tip_path(c, "x_pseudo", "y_pseudo", "vx_pseudo", "vy_pseudo")
 
     def update(i: int) -> None:
         pseudo.set_data(g["x_pseudo"][i], g["y_pseudo"][i])
         chain.set_data(g["x"][i], g["y"][i])
-        tip_p.set_data(xfp[:i + 1], yfp[:i + 1])
-        tip_c.set_data(xf[:i + 1], yf[:i + 1])
-        dot.set_data(xf[i:i + 1], yf[i:i + 1])
+        upto, upto_p = tc <= t[i], tp <= t[i]
+        tip_p.set_data(xfp[upto_p], yfp[upto_p])
+        tip_c.set_data(xf[upto], yf[upto])
+        dot.set_data(g["x"][i, :1], g["y"][i, :1])
         title.set_text(_caption(c, float(t[i])))
 
     return _Movie(fig, (pseudo, chain, tip_p, tip_c, dot, title), update, t.size)
@@ -167,24 +211,23 @@ def _simulate_movie(c: Contents, dpi: int) -> _Movie:
 def _tow_movie(c: Contents, dpi: int) -> _Movie:
     """A tow file's chain at each recorded instant, with the free end's path so far and the
     towed end's whole path."""
-    g, fr = c.groups["nodes"], c.groups["frames"]
+    g = c.groups["nodes"]
     t, xs, ys = g["t"], g["x"], g["y"]
-    fig = Figure(figsize=(4.4, min(4.4 * aspect(xs, ys) + 0.9, 5.4)), dpi=dpi,
-                 layout="constrained")
-    ax = _axes(fig, c, "nodes", xs, ys)
-    ax.plot(g["x"][:, -1], g["y"][:, -1], color="0.6", lw=0.8, label="towed end")
+    fig, ax = _movie_figure(c, "nodes", xs, ys, dpi)
+    (towed,) = ax.plot(g["x"][:, -1], g["y"][:, -1], color="0.6", lw=0.8, label="towed end")
     (chain,) = ax.plot([], [], color="C3", lw=1.6, label=f"chain, N = {c.attrs['n']}")
     (tip,) = ax.plot([], [], color="C0", lw=0.8, alpha=0.7, label="free end")
     (dot,) = ax.plot([], [], ls="none", marker="o", ms=4, color="k")
-    ax.legend(loc="upper left", frameon=False, fontsize=7)
-    title = ax.set_title(f"t = {float(t[0]):.3f}", fontsize=8)
-    xf, yf = fr.get("x_free", xs[:, 0]), fr.get("y_free", ys[:, 0])
+    _legend(ax, [towed, chain, tip])
+    title = ax.set_title(_tow_caption(c, float(t[0])))
+    tf, xf, yf = _tip_path(c, "x", "y", "vx", "vy")
 
     def update(i: int) -> None:
         chain.set_data(xs[i], ys[i])
-        tip.set_data(xf[:i + 1], yf[:i + 1])
+        upto = tf <= t[i]
+        tip.set_data(xf[upto], yf[upto])
         dot.set_data(xs[i, -1:], ys[i, -1:])
-        title.set_text(f"t = {float(t[i]):.3f}  (g = {float(c.attrs['gravity']):.3g})")
+        title.set_text(_tow_caption(c, float(t[i])))
 
     return _Movie(fig, (chain, tip, dot, title), update, t.size)
 
@@ -243,8 +286,9 @@ def animate(c: Contents, path: str | os.PathLike[str], *, fps: int | None = None
     if not can_animate(c):
         raise ValueError(f"{c.path.name} holds no frames to animate")
     fps = default_fps(frame_count(c)) if fps is None else int(fps)
-    with style():
+    with style(), mpl.rc_context(MOVIE_RC):
         movie = {"solve": _solve_movie, "tow": _tow_movie}.get(c.kind, _simulate_movie)(c, dpi)
+        fit_to_aspect(movie.fig)  # no blank band above the axes, the title clear of the top
         with atomic_path(path, force, suffix=f".tmp.{fmt}") as tmp:
             if fmt == "gif":
                 _gif(movie, Path(tmp), fps)

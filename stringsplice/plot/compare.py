@@ -16,7 +16,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from ..io.reader import Contents
-from .style import CMAP, label, snapshot_indices, style, time_label, units
+from .style import CMAP, label, scene_text, snapshot_indices, style, time_label, units
 
 
 def _deviations(ax: Axes, c: Contents) -> None:
@@ -25,15 +25,35 @@ def _deviations(ax: Axes, c: Contents) -> None:
     # the data's deviation a wide pale band, the others thin on top: where the chain
     # follows the data (its purpose) the data's curve still shows around it
     ax.plot(t, fr["deviation"], color="C0", lw=3.2, alpha=0.45, solid_capstyle="butt",
-            gid="deviation", label=r"$\max_s |X - X_{pseudo}| / L$")
+            gid="deviation", label=r"$\max_s |X - X_\mathrm{pseudo}| / L$")
     per_length = 1 / float(c.attrs["length"])
     series = (("free_end_distance", "C1", "free-end distance / L", per_length),
-              ("chain_deviation", "C2", r"chain: $\max_s |X_{chain} - X_{pseudo}| / L$", 1.0),
-              ("data_chain_deviation", "C3", r"$\max_s |X - X_{chain}| / L$", 1.0))
+              ("chain_deviation", "C2",
+               r"chain: $\max_s |X_\mathrm{chain} - X_\mathrm{pseudo}| / L$", 1.0),
+              ("data_chain_deviation", "C3", r"$\max_s |X - X_\mathrm{chain}| / L$", 1.0))
     for name, col, text, f in series:
         if name in fr:
             ax.plot(t, fr[name] * f, color=col, gid=name.replace("_", "-"), label=text,
                     lw=1.1, ls="--" if name.startswith("chain") else "-", zorder=3)
+    _log_deviations(ax, [fr[n] * f for n, *_, f in series if n in fr] + [fr["deviation"]])
+
+
+#: The decades a deviation axis shows at most below its largest value.
+DECADES = 3
+
+
+def _log_deviations(ax: Axes, curves: list[np.ndarray]) -> None:
+    """A log axis when the deviations span more than a decade (the data against our chain,
+    about 0.005, beside deviations from the pseudosolution near 0.5 were a flat line on a
+    linear axis), from the least positive value (at most DECADES below the largest);
+    zeros (the first frame, where both start alike) then lie below the axis."""
+    v = np.concatenate([np.ravel(c) for c in curves])
+    v = v[np.isfinite(v) & (v > 0)]
+    if v.size == 0 or v.max() <= 10 * v.min():
+        return
+    top = float(v.max())
+    ax.set_yscale("log")
+    ax.set_ylim(max(float(v.min()), top * 10.0 ** -DECADES) / 1.5, top * 1.5)
 
 
 def compare_figure(c: Contents) -> Figure:
@@ -49,7 +69,7 @@ def compare_figure(c: Contents) -> Figure:
         if acc["t"].size:
             bx.semilogy(acc["t"] / T, np.maximum(acc["free_end_acceleration_error"], 1e-300),
                         color="C2", marker=".", gid="free-end-acceleration-error",
-                        label=r"$|a - a_{pseudo}| / |a_{pseudo}|$ at s = 0")
+                        label=r"$|a - a_\mathrm{pseudo}| / |a_\mathrm{pseudo}|$ at $s = 0$")
         else:
             bx.text(0.5, 0.5, "not compared: the data need s = 0 and 3 frames", ha="center",
                     va="center", transform=bx.transAxes)
@@ -82,8 +102,10 @@ def compare_figure(c: Contents) -> Figure:
         bx.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncols=2, frameon=False)
         for a in (ax, bx, cx, dx):
             a.grid(True, lw=0.3, alpha=0.5)
-        fig.suptitle(f"{c.attrs['source']} against the pseudosolution: kink "
-                     f"{float(c.attrs['kink']):.4g} rad, E = {E:.3g}, scene {c.attrs['scene']}")
+        words = scene_text(c.attrs["scene"])
+        fig.suptitle(f"{c.attrs['source']} against the pseudosolution"
+                     f"{' (' + words + ')' if words else ''}: kink "
+                     f"{float(c.attrs['kink']):.4g} rad, E = {E:.3g}")
     return fig
 
 

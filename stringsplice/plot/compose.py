@@ -23,6 +23,7 @@ from .solve import (
     MissingInstant,
     figure1_frame,
     instant_text,
+    pieces_legend,
     profile_panel,
     require_figure1_instant,
     snapshots_figure,
@@ -31,7 +32,16 @@ from .solve import (
     time_norm,
     trajectory_panel,
 )
-from .style import HALF, PANEL_WIDTH, half_text, label, params_text, style, units
+from .style import (
+    HALF,
+    PANEL_WIDTH,
+    fit_to_aspect,
+    half_text,
+    label,
+    params_text,
+    style,
+    units,
+)
 
 
 class CompositionError(MissingInstant):
@@ -123,16 +133,19 @@ def figure2(files: Sequence[Contents], numbered: bool = False) -> Figure:
             trajectory_panel(b, c, time_norm(c), t[idx], "trajectory")
             T = float(c.attrs["half_window"])
             kind, rest = _row_title(c)
-            a.set_title(f"({'ac'[row]}) {idx.size} snapshots, {half_text(T)}, {kind}\n"
-                        f"{rest}", loc="left")
-            b.set_title(f"({'bd'[row]}) splice-point trajectory (clockwise)", loc="left")
+            # two lines in every panel, so both rows' titles and boxes line up
+            a.set_title(f"({'ac'[row]}) {kind}, {idx.size} snapshots\n{rest}", loc="left")
+            b.set_title(f"({'bd'[row]}) splice-point trajectory (clockwise)\n"
+                        f"{half_text(T)}", loc="left")
             a.set_ylabel(label("y", units(c, "snapshots", "y")))
-        axes[0, 0].legend(loc="lower left", frameon=False)
+        # under the panels, in one row: the snapshots leave no corner free of them
+        pieces_legend(fig, loc="outside lower center", ncols=3)
         for ax in axes.ravel():
             ax.set_xlim(x0, x1)
             ax.set_ylim(y0, y1)
             ax.set_aspect("equal", adjustable="box")
             ax.grid(True, lw=0.3, alpha=0.5)
+            ax.tick_params(labelbottom=True)  # the top row's x ticks read too
         for ax in axes[1]:
             ax.set_xlabel(label("x", units(files[1], "snapshots", "x")))
         time_colorbar(fig, list(axes.ravel()), shrink=0.6)
@@ -140,6 +153,7 @@ def figure2(files: Sequence[Contents], numbered: bool = False) -> Figure:
             fig.suptitle(rf"Figure 2: snapshots over $-{HALF} \leq t \leq {HALF}$ and the "
                          "splice point's path,\ncontinuous (top) and kinked (bottom), all "
                          "four panels on one scale")
+        fit_to_aspect(fig)  # no empty band between the rows
     return fig
 
 

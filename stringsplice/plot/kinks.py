@@ -34,12 +34,13 @@ def true_error_figure(kink: np.ndarray, E: np.ndarray, cols: Mapping[str, np.nda
         for name, col, text in PANELS:
             ax.errorbar(kink, cols[name], yerr=bars.get(name), color=col, marker=".",
                         capsize=2, lw=1.0, gid=name, label=text)
-        ax.set_ylabel(r"$\max_s |X_{chain} - X_{pseudo}| / L$")
+        ax.set_ylabel(r"$\max_s |X_\mathrm{chain} - X_\mathrm{pseudo}| / L$")
         ax.set_title("(a) the chain against the pseudosolution", loc="left")
         name = "free_end_acceleration_error"
         bx.errorbar(kink, cols[name], yerr=bars.get(name), color="C2", marker=".",
                     capsize=2, lw=1.0, gid=name,
-                    label=r"$|a_{chain} - a_{pseudo}| / |a_{pseudo}|$ at $s = 0$")
+                    label=r"$|a_\mathrm{chain} - a_\mathrm{pseudo}| / |a_\mathrm{pseudo}|$"
+                          " at $s = 0$")
         bx.plot(kink, E, color="k", lw=1.2, gid="E", label="E (eq. properr)")
         bx.set_yscale("log")
         bx.set_title("(b) the free end's acceleration error, and E", loc="left")
@@ -89,9 +90,10 @@ def start_models_figure(kink: np.ndarray, E: np.ndarray,
             a.plot([], [], "o", mfc="none", color="C3", ms=8, label="least on the grid")
         bx.plot(kink, E, color="k", lw=1.2, gid="E", label="E (eq. properr)")
         bx.set_yscale("log")
-        ax.set_ylabel(r"$\max_s |X_{chain} - X_{pseudo}| / L$")
+        ax.set_ylabel(r"$\max_s |X_\mathrm{chain} - X_\mathrm{pseudo}| / L$")
         ax.set_title("(a) the chain against the pseudosolution", loc="left")
-        bx.set_ylabel(r"$|a_{chain} - a_{pseudo}| / |a_{pseudo}|$ at $s = 0$; E")
+        bx.set_ylabel(r"$|a_\mathrm{chain} - a_\mathrm{pseudo}| / |a_\mathrm{pseudo}|$"
+                      " at $s = 0$; E")
         bx.set_title("(b) the free end's acceleration error, and E", loc="left")
         for a in (ax, bx):
             if e_min is not None and kink[0] <= e_min <= kink[-1]:

@@ -29,6 +29,7 @@ from .style import (
     PANEL_WIDTH,
     label,
     params_text,
+    scene_text,
     snapshot_indices,
     style,
     time_label,
@@ -39,7 +40,8 @@ from .style import (
 
 def _title(c: Contents) -> str:
     a = c.attrs
-    return (f"Chain (N = {a['n']}) and pseudosolution, scene {a['scene']}: "
+    words = scene_text(a["scene"])
+    return (f"Chain (N = {a['n']}) and pseudosolution{', ' + words if words else ''}: "
             f"{params_text(c)}")
 
 
@@ -111,10 +113,10 @@ def diagnostics_figure(c: Contents) -> Figure:
     t = fr["t"] / T  # the figure's time axis: t/T_half
     E = float(c.attrs["E"])
     with style():
-        fig = Figure(figsize=(9.0, 6.6), layout="constrained")
+        fig = Figure(figsize=(9.0, 7.6), layout="constrained")
         (ax, dx), (bx, cx) = fig.subplots(2, 2)
         ax.plot(t, fr["deviation"], color="C0", gid="deviation",
-                label=r"$\max_s |X_{chain} - X_{pseudo}| / L$")
+                label=r"$\max_s |X_\mathrm{chain} - X_\mathrm{pseudo}| / L$")
         ax.plot(t, fr["free_end_distance"] / float(c.attrs["length"]), color="C1",
                 gid="free-end-distance", label="free-end distance / L")
         ax.set_xlabel(time_label())
@@ -123,7 +125,8 @@ def diagnostics_figure(c: Contents) -> Figure:
         if "free_end_acceleration_error" in fr:
             dx.semilogy(t, fr["free_end_acceleration_error"], color="C2",
                         gid="free-end-acceleration-error",
-                        label=r"$|a_{chain} - a_{pseudo}| / |a_{pseudo}|$ at s = 0")
+                        label=r"$|a_\mathrm{chain} - a_\mathrm{pseudo}| / |a_\mathrm{pseudo}|$"
+                              " at $s = 0$")
             dx.axhline(E, color="C3", ls=":", lw=1.0, gid="E", label=f"E = {E:.3g}")
             # the axis spans the data (a factor 2 each side) and no more: the legend goes
             # below the axes, so it needs no room above the data
@@ -143,12 +146,12 @@ def diagnostics_figure(c: Contents) -> Figure:
         bx.axhline(0.0, color="0.6", lw=0.6)
         bx.set_xlabel(label("s", units(c, "links", "s")))
         bx.set_ylabel(label("sigma", units(c, "links", "tension"), "tension"))
-        bx.set_title("(c) tension: chain (solid), pseudosolution (dashed;\n"
-                     "the same at t and -t, drawn once)")
-        bx.legend(loc="best", frameon=False)
+        bx.set_title("(c) tension: chain and pseudosolution")
+        _tension_legend(bx)
         _energies(cx, c, t)
         cx.set_title("(d) energy balance")
-        cx.legend(loc="best", frameon=False)
+        # under the axes, as (b)'s and (c)'s: the curves span the axes' corners
+        cx.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncols=2, frameon=False)
         fig.suptitle(_title(c))
     return fig
 
@@ -177,13 +180,13 @@ def _tensions(bx: Axes, c: Contents, t: np.ndarray) -> None:
     """Chain tension at four frames, and the pseudosolution's stress beside it. That stress
     is even in t (sigma^b depends on s alone, sigma^e = A(|t|) s), so at frames t and -t the
     dashed lines would coincide and hide each other: a repeat is drawn once, in the colour
-    of the first, and the legend says +-t."""
+    of the first, and the legend says the dashed lines are even in t."""
     lk = c.groups["links"]
     n = t.size
     drawn: list[tuple[np.ndarray, Any]] = []
     for j, i in enumerate(np.unique(np.round(np.linspace(0, n - 1, 4)).astype(int))):
         ln, = bx.plot(lk["s"], lk["tension"][i], lw=1.0, color=f"C{j}",
-                      gid=f"tension-{i}", label=f"t = {t[i]:.3g} ${HALF}$")
+                      gid=f"tension-{i}", label=f"$t = {t[i]:.3g}\\,{HALF}$")
         sig = lk["sigma_pseudo"][i]
         twin = next((d for d in drawn if np.allclose(d[0], sig, rtol=1e-9, atol=0)), None)
         if twin is None:
@@ -194,11 +197,24 @@ def _tensions(bx: Axes, c: Contents, t: np.ndarray) -> None:
             twin[1].set_gid(f"{twin[1].get_gid()},{i}")
 
 
+def _tension_legend(bx: Axes) -> None:
+    """(c)'s legend: the frames' colours, then what solid and dashed mean."""
+    from matplotlib.lines import Line2D
+
+    handles, _ = bx.get_legend_handles_labels()
+    handles += [Line2D([], [], color="0.3", lw=1.0, label="chain (solid)"),
+                Line2D([], [], color="0.3", lw=0.9, ls="--",
+                       label="pseudosolution (dashed; even in $t$)")]
+    bx.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.16), ncols=2,
+              frameon=False)
+
+
 def error_map_figure(c: Contents) -> Figure:
     """|X_chain - X_pseudo|(s, t) / L on a log colour scale over (t/T_half, s), with the
     pseudosolution's splice point s_m(t), the influence extents (the largest s where the
     distance exceeds 10% and 1% of its maximum at that instant) and the chain's corner
     s_c(t) (``stringsplice.localization``): where the pseudosolution's error lives."""
+    from matplotlib import patheffects
     from matplotlib.colors import LogNorm
 
     from ..localization import influence_extent, splice_front
@@ -213,11 +229,15 @@ def error_map_figure(c: Contents) -> Figure:
         if top > 0:
             mesh = ax.pcolormesh(t, s, np.maximum(d, top * 1e-4).T, shading="nearest",
                                  norm=LogNorm(top * 1e-4, top), cmap=CMAP, gid="error-map")
-            fig.colorbar(mesh, ax=ax, label=r"$|X_{chain} - X_{pseudo}| / L$")
-        ax.plot(t, fr["s_m"], color="w", lw=1.6, gid="s_m", label="$s_m(t)$ (pseudosolution)")
+            fig.colorbar(mesh, ax=ax, label=r"$|X_\mathrm{chain} - X_\mathrm{pseudo}| / L$")
+        # white on the map, with a dark edge so that it also shows in the legend (white)
+        edge = [patheffects.Stroke(linewidth=3.0, foreground="0.15"), patheffects.Normal()]
+        ax.plot(t, fr["s_m"], color="w", lw=1.6, gid="s_m", path_effects=edge,
+                label="$s_m(t)$ (pseudosolution)")
         for f, ls in ((0.1, "--"), (0.01, ":")):
             ax.plot(t, influence_extent(d, s, f), color="k", ls=ls, lw=1.0,
-                    gid=f"extent-{f:g}", label=f"largest s where > {100 * f:g}% of the max")
+                    gid=f"extent-{f:g}",
+                    label=f"largest $s$ where > {100 * f:g}% of that instant's max")
         if "links" in c and "theta" in c.groups["links"]:
             lk = c.groups["links"]
             sc = splice_front(lk["theta"], lk["s"])
@@ -229,7 +249,8 @@ def error_map_figure(c: Contents) -> Figure:
         ax.set_xlabel(time_label())
         ax.set_ylabel(label("s", units(c, "nodes", "s")))
         ax.set_ylim(float(s[0]), float(s[-1]))
-        ax.legend(loc="lower left", frameon=True, fontsize="small")
+        # the map fills the axes: the legend under them, never on the data
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.13), ncols=2, frameon=False)
         ax.set_title("Where the pseudosolution's error lives")
         fig.suptitle(_title(c))
     return fig

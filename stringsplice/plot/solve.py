@@ -29,15 +29,18 @@ from .style import (
     HALF,
     PANEL_WIDTH,
     aspect,
+    fit_to_aspect,
     half_text,
     is_straight,
     label,
     model_text,
+    padded,
     params_text,
     snapshot_indices,
     style,
     time_label,
     units,
+    units_tex,
 )
 
 #: The instant of Figure 1, as a fraction of the half window T_half.
@@ -78,11 +81,6 @@ def _panel_size(aspect: float) -> tuple[float, float]:
     return w, h
 
 
-def _zoom_width(h: float, zoom: tuple[slice, tuple[float, ...]]) -> float:
-    # at least wide enough for its title
-    return max(h * _box_aspect(zoom), 1.1)
-
-
 def snapshot_widths(n: int) -> np.ndarray:
     """Line widths of n snapshots, earliest widest: where later snapshots lie on earlier
     ones (the pulled string's end sliding along itself, Figure 3) each earlier one still
@@ -90,18 +88,60 @@ def snapshot_widths(n: int) -> np.ndarray:
     return 1.0 + 1.6 * (1.0 - np.arange(n) / max(n - 1, 1))
 
 
-def snapshots_panel(ax: Axes, c: Contents, norm: Any, overlap: bool = False) -> np.ndarray:
-    """The snapshots (coloured by t/T_half) with the splice point marked; returns the
-    indices of the frames drawn. ``overlap``: snapshots lie on each other (the splice point
-    turns back along its path), so earlier ones are drawn wider (:func:`snapshot_widths`)."""
+#: The end piece's dashes (the bulk is solid): the colour is the snapshot's time.
+END_DASHES = (0, (2.2, 1.3))
+
+
+def end_count(snap: dict[str, np.ndarray], i: int) -> int:
+    """How many of frame i's points lie on the end piece, s < s_m (0 without s_m)."""
+    if "s_m" not in snap:
+        return 0
+    return int(np.count_nonzero(snap["s"] < snap["s_m"][i]))
+
+
+def snapshot_lines(ax: Axes, c: Contents, i: int, color: Any, lw: float, z: float,
+                   dashed: bool = True) -> None:
+    """Frame i: the bulk (s >= s_m) solid, gid ``snapshot-i``, and the end piece (s < s_m)
+    dashed (solid if not ``dashed``: snapshots that lie on each other mottle their
+    dashes), gid ``snapshot-i-end``, up to and including the bulk's first point so the
+    two meet; the same colour, the frame's time."""
+    snap = c.groups["snapshots"]
+    x, y = snap["x"][i], snap["y"][i]
+    k = end_count(snap, i)
+    if k < x.size:
+        ax.plot(x[k:], y[k:], color=color, lw=lw, gid=f"snapshot-{i}", zorder=z)
+    if k:
+        ax.plot(x[:k + 1], y[:k + 1], color=color, lw=lw, ls=END_DASHES if dashed else "-",
+                gid=f"snapshot-{i}-end", zorder=z)
+
+
+def pieces_legend(ax: Axes | Figure, **kwargs: Any) -> Any:
+    """The legend of snapshot panels (in an axes, or the figure's): the bulk solid, the end
+    piece dashed, the splice point's dot."""
+    from matplotlib.lines import Line2D
+
+    handles = [Line2D([], [], color="0.3", lw=1.2, label="bulk"),
+               Line2D([], [], color="0.3", lw=1.2, ls=END_DASHES, label="end piece"),
+               Line2D([], [], ls="none", marker="o", ms=2.5, color="k",
+                      label="splice point $s_m$")]
+    return ax.legend(handles=handles, **{"frameon": False, **kwargs})
+
+
+def snapshots_panel(ax: Axes, c: Contents, norm: Any, overlap: bool = False,
+                    frames: np.ndarray | None = None) -> np.ndarray:
+    """The snapshots (coloured by t/T_half; the bulk solid, the end piece dashed) with the
+    splice point marked; returns the indices of the frames drawn (``frames``, or the
+    evenly thinned :func:`snapshot_indices`). ``overlap``: snapshots lie on each other (the
+    splice point turns back along its path), so earlier ones are drawn wider
+    (:func:`snapshot_widths`)."""
     snap = c.groups["snapshots"]
     t = snap["t"]
-    idx = snapshot_indices(t.size)
+    idx = snapshot_indices(t.size) if frames is None else frames
     cmap = mpl.colormaps[CMAP]
     widths = snapshot_widths(idx.size) if overlap else np.full(idx.size, 1.2)
     for k, (i, lw) in enumerate(zip(idx, widths, strict=True)):
-        ax.plot(snap["x"][i], snap["y"][i], color=cmap(norm(t[i])), lw=lw,
-                gid=f"snapshot-{i}", zorder=2 + k / idx.size)
+        snapshot_lines(ax, c, int(i), cmap(norm(t[i])), float(lw), 2 + k / max(idx.size, 1),
+                       dashed=not overlap)
     if "splice" in c:
         mx, my = _frame_markers(c, t[idx])
         ax.plot(mx, my, ls="none", marker="o", ms=2.5, color="k", gid="splice-points",
@@ -110,10 +150,10 @@ def snapshots_panel(ax: Axes, c: Contents, norm: Any, overlap: bool = False) -> 
 
 
 def snapshots_figure(c: Contents) -> Figure:
-    """Figure 2 (scene sym) / Figure 3 (scene pull): (a) snapshots, (b) the splice point's
-    trajectory, on equal, shared axes, both coloured by t/T_half; and (c), if the splice
-    point turns back along its own path (Figure 3), that stretch enlarged: then (a) is
-    stacked over (b), and (c), tall as the stretch is, stands beside both."""
+    """Figure 2 (the symmetric scene) / Figure 3 (the pulled one): (a) snapshots, (b) the
+    splice point's trajectory, on equal, shared axes, both coloured by t/T_half (one colour
+    bar under both); Figure 3's splice point turns back along its own path, and its layout
+    is :func:`_stacked_figure`'s."""
     snap = c.groups["snapshots"]
     has_traj = "splice" in c
     t = snap["t"]
@@ -123,21 +163,20 @@ def snapshots_figure(c: Contents) -> Figure:
     turns = (reversals(c.groups["splice"]["x"], c.groups["splice"]["y"]) if has_traj
              else np.array([], dtype=int))
     if len(turns):
-        return _stacked_figure(c, reversal_box(c, int(turns[0])))
+        return _stacked_figure(c, reversal_box(c, int(turns[0]))[0])
     w, h = _panel_size(aspect(snap["x"], snap["y"]))
     widths = [w] * (2 if has_traj else 1)
     with style():
-        fig = Figure(figsize=(sum(widths) + 0.6 * len(widths) + 0.9, h + 1.3),
+        fig = Figure(figsize=(sum(widths) + 0.6 * len(widths) + 0.9, h + 1.9),
                      layout="constrained")
         axes = fig.subplots(1, len(widths), squeeze=False, width_ratios=widths)[0]
         ax = axes[0]
         norm = time_norm(c)
         idx = snapshots_panel(ax, c, norm)
-        if has_traj:
-            ax.legend(loc="best", frameon=False)
+        pieces_legend(ax, loc="best")
         gap = "\n" if w < 2.3 else " "  # narrow panels (tall data): titles on two lines
-        ax.set_title(f"(a) {idx.size} snapshots,{gap}$-{HALF} \\leq t \\leq {HALF}$ "
-                     f"({half_text(T)})")
+        ax.set_title(f"(a) {idx.size} snapshots,{gap}$|t| \\leq {HALF}$ = {T:.4g} $\\tau$",
+                     loc="left")
         ux = units(c, "snapshots", "x")
         ax.set_xlabel(label("x", ux))
         ax.set_ylabel(label("y", units(c, "snapshots", "y")))
@@ -146,44 +185,97 @@ def snapshots_figure(c: Contents) -> Figure:
             axes[1].sharey(ax)
             axes[1].tick_params(labelleft=False)
             trajectory_panel(axes[1], c, norm, t[idx], "trajectory")
-            axes[1].set_title(f"(b) splice-point{gap}trajectory")
+            axes[1].set_title(f"(b) splice-point{gap}trajectory", loc="left")
             axes[1].set_xlabel(label("x", ux))
         _finish_shapes(fig, axes, f"{model_text(c)}:{gap}{params_text(c)}")
     return fig
 
 
-def _stacked_figure(c: Contents, zoom: tuple[slice, tuple[float, ...]]) -> Figure:
-    """Figure 3's layout: (a) the snapshots over (b) the trajectory, one x scale, and (c)
-    the enlarged reversal beside both, as tall as they are (the stretch is tall and
-    narrow: in a strip of one row it was squeezed to a sliver)."""
-    snap = c.groups["snapshots"]
+#: The most t < 0 snapshots of Figure 3's row of small panels.
+EARLY_PANELS = 5
+
+
+def _early_late(t: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Figure 3's frames: those before t = 0 (at most EARLY_PANELS, evenly), each in its
+    own small panel, and those from t = 0 on, together in one."""
+    early, late = idx[t[idx] < 0], idx[t[idx] >= 0]
+    if early.size > EARLY_PANELS:
+        early = early[np.unique(np.round(np.linspace(0, early.size - 1, EARLY_PANELS))
+                                .astype(int))]
+    return early, late
+
+
+def _stacked_figure(c: Contents, keep: slice) -> Figure:
+    """Figure 3's layout. Before t = 0 the end piece slides along itself, so those snapshots
+    lie on one another: (a) gives each its own small panel (one scale). (b) the snapshots
+    from t = 0 on over (c) the whole trajectory, one scale, and (d) the stretch ``keep``
+    where the splice point turns back, as its distance from the turning point against t
+    (drawn in the plane, the two legs lie on one line)."""
+    snap, g = c.groups["snapshots"], c.groups["splice"]
     t = snap["t"]
-    T = float(c.attrs["half_window"])
-    g = c.groups["splice"]
-    w = PANEL_WIDTH + 1.0
-    ha = w * aspect(snap["x"], snap["y"])
-    hb = max(w * aspect(g["x"], g["y"]), 0.6)
-    wc = max((ha + hb + 0.5) * _box_aspect(zoom), 1.4)
+    idx = snapshot_indices(t.size)
+    early, late = _early_late(t, idx)
+    xl = padded(np.r_[np.ravel(snap["x"][late]), g["x"]])
+    yb, yc = padded(np.ravel(snap["y"][late])), padded(g["y"])
+    hb, hc = (0.7 * 7.2 * float(np.ptp(v) / np.ptp(xl)) for v in (yb, yc))
+    mosaic = [["b"] * 7 + ["d"] * 3, ["c"] * 7 + ["d"] * 3]
+    heights = [hb, hc]
+    if early.size:
+        mosaic.insert(0, [f"a{k}" for k in range(early.size) for _ in range(10 // early.size)]
+                      + ["."] * (10 % early.size))
+        heights.insert(0, 1.0)
     with style():
-        fig = Figure(figsize=(w + wc + 1.9, ha + hb + 1.6), layout="constrained")
-        axes = fig.subplot_mosaic([["a", "c"], ["b", "c"]], width_ratios=[w, wc],
-                                  height_ratios=[ha, hb])
-        ax, bx, cx = axes["a"], axes["b"], axes["c"]
+        fig = Figure(figsize=(7.2, sum(heights) + 1.0 * len(heights) + 1.2),
+                     layout="constrained")
+        axes = fig.subplot_mosaic(mosaic, height_ratios=heights)
         norm = time_norm(c)
-        idx = snapshots_panel(ax, c, norm, overlap=True)
-        ax.legend(loc="best", frameon=False)
-        ax.set_title(f"(a) {idx.size} snapshots, $-{HALF} \\leq t \\leq {HALF}$ "
-                     f"({half_text(T)})", loc="left")
-        ux = units(c, "snapshots", "x")
-        ax.set_ylabel(label("y", units(c, "snapshots", "y")))
-        bx.sharex(ax)
-        trajectory_panel(bx, c, norm, t[idx], "trajectory")
-        bx.set_title("(b) splice-point trajectory", loc="left")
-        bx.set_xlabel(label("x", ux))
-        bx.set_ylabel(label("y", units(c, "snapshots", "y")))
-        zoom_panel(bx, cx, c, norm, t[idx], zoom, "(c)")
-        _finish_shapes(fig, [ax, bx, cx], f"{model_text(c)}: {params_text(c)}")
+        if early.size:
+            _early_panels([axes[f"a{k}"] for k in range(early.size)], c, norm, early)
+        _late_panels(axes["b"], axes["c"], c, norm, late, (xl, yb, yc))
+        turn_panel(axes["d"], c, norm, t[idx], keep, "(d)")
+        _finish_shapes(fig, [a for k, a in axes.items() if k != "d"],
+                       f"{model_text(c)}: {params_text(c)}", extra=[axes["d"]])
     return fig
+
+
+def _early_panels(axes: list[Axes], c: Contents, norm: Any, early: np.ndarray) -> None:
+    """(a): one small panel per snapshot before t = 0, all on one scale."""
+    snap = c.groups["snapshots"]
+    t, T = snap["t"], float(c.attrs["half_window"])
+    x = padded(np.ravel(snap["x"][early]))
+    y = padded(np.ravel(snap["y"][early]))
+    for k, (ax, i) in enumerate(zip(axes, early, strict=True)):
+        snapshots_panel(ax, c, norm, frames=np.array([i]))
+        ax.set_xlim(*x)
+        ax.set_ylim(*y)
+        ax.set_title(("(a) " if k == 0 else "") + f"$t = {t[i] / T:.2g}\\,{HALF}$",
+                     loc="left")
+        if k:
+            ax.sharey(axes[0])
+            ax.tick_params(labelleft=False)
+    axes[0].set_ylabel(label("y", units(c, "snapshots", "y")))
+    axes[len(axes) // 2].set_xlabel(label("x", units(c, "snapshots", "x")))
+
+
+def _late_panels(bx: Axes, cx: Axes, c: Contents, norm: Any, late: np.ndarray,
+                 limits: tuple[np.ndarray, ...]) -> None:
+    """(b) the snapshots from t = 0 on over (c) the whole trajectory, one scale."""
+    snap = c.groups["snapshots"]
+    t, T = snap["t"], float(c.attrs["half_window"])
+    xl, yb, yc = limits
+    snapshots_panel(bx, c, norm, frames=late)
+    # under the panels, in one row: (a) and (b) hold no free corner
+    pieces_legend(bx.figure, loc="outside lower center", ncols=3)
+    bx.set_title(f"(b) {late.size} snapshots, $0 \\leq t \\leq {HALF}$ "
+                 f"({half_text(T)})", loc="left")
+    trajectory_panel(cx, c, norm, t[snapshot_indices(t.size)], "trajectory")
+    cx.set_title(f"(c) splice-point trajectory, $-{HALF} \\leq t \\leq {HALF}$",
+                 loc="left")
+    for a, y in ((bx, yb), (cx, yc)):
+        a.set_xlim(*xl)
+        a.set_ylim(*y)
+        a.set_ylabel(label("y", units(c, "snapshots", "y")))
+    cx.set_xlabel(label("x", units(c, "snapshots", "x")))
 
 
 def straight_figure(c: Contents) -> Figure:
@@ -227,40 +319,51 @@ def straight_figure(c: Contents) -> Figure:
 
 
 def trajectory_figure(c: Contents) -> Figure:
-    """The splice point's trajectory alone (a file written with ``--fields splice``), and
-    the stretch where it turns back, enlarged, if it does."""
+    """The splice point's trajectory alone (a file written with ``--fields splice``), and,
+    if it turns back along its own path, (b) under it that stretch as the distance from
+    the turning point against t (:func:`turn_panel`)."""
     g = c.groups["splice"]
     T = float(c.attrs["half_window"])
     w, h = _panel_size(aspect(g["x"], g["y"]))
     turns = reversals(g["x"], g["y"])
-    zoom = reversal_box(c, int(turns[0])) if turns.size else None
-    widths = [w] + ([_zoom_width(h, zoom)] if zoom else [])
+    keep = reversal_box(c, int(turns[0]))[0] if turns.size else None
+    heights = [h] + ([2.0] if keep else [])
     with style():
-        fig = Figure(figsize=(sum(widths) + 0.6 * len(widths) + 1.0, h + 1.4),
+        fig = Figure(figsize=(w + 1.6, sum(heights) + 1.0 * len(heights) + 1.4),
                      layout="constrained")
-        axes = fig.subplots(1, len(widths), squeeze=False, width_ratios=widths)[0]
+        axes = fig.subplots(len(heights), 1, squeeze=False, height_ratios=heights)[:, 0]
         ax = axes[0]
         norm = time_norm(c)
         trajectory_panel(ax, c, norm, np.array([]), "trajectory")
-        ax.set_title(f"{'(a) ' if zoom else ''}splice-point trajectory, "
-                     f"$-{HALF} \\leq t \\leq {HALF}$ ({half_text(T)})")
+        ax.set_title(f"{'(a) ' if keep else ''}splice-point trajectory, "
+                     f"$-{HALF} \\leq t \\leq {HALF}$ ({half_text(T)})", loc="left")
         ax.set_xlabel(label("x", units(c, "splice", "x")))
         ax.set_ylabel(label("y", units(c, "splice", "y")))
-        if zoom:
-            zoom_panel(ax, axes[1], c, norm, np.array([]), zoom, "(b)")
-        gap = "\n" if sum(widths) < 5.5 else " "  # a narrow figure: the title on two lines
-        _finish_shapes(fig, axes, f"{model_text(c)}:{gap}{params_text(c)}")
+        if keep:
+            turn_panel(axes[1], c, norm, np.array([]), keep, "(b)")
+        gap = "\n" if w < 5.5 else " "  # a narrow figure: the title on two lines
+        _finish_shapes(fig, axes[:1], f"{model_text(c)}:{gap}{params_text(c)}",
+                       extra=list(axes[1:]))
     return fig
 
 
-def _finish_shapes(fig: Figure, axes: Any, title: str) -> None:
-    """Equal aspect and a light grid on every shape panel, the colour bar of t/T_half
-    beside them, and the title."""
+def _finish_shapes(fig: Figure, axes: Any, title: str, extra: Any = ()) -> None:
+    """Equal aspect and a light grid on every shape panel (and a grid on the ``extra``
+    ones), one colour bar of t/T_half for them all (under them, where there are several,
+    so that it reads as theirs, not the nearest's), the title, and no empty bands
+    (:func:`fit_to_aspect`)."""
     for a in axes:
         a.set_aspect("equal", adjustable="box")
         a.grid(True, lw=0.3, alpha=0.5)
-    time_colorbar(fig, list(axes))
+    for a in extra:
+        a.grid(True, lw=0.3, alpha=0.5)
+    every = [*axes, *extra]
+    if len(every) > 1:
+        time_colorbar(fig, every, location="bottom", shrink=0.5, aspect=40, pad=0.02)
+    else:
+        time_colorbar(fig, every)
     fig.suptitle(title)
+    fit_to_aspect(fig)
 
 
 def time_norm(c: Contents) -> Any:
@@ -341,30 +444,37 @@ def reversal_box(c: Contents, turn: int) -> tuple[slice, tuple[float, ...]]:
                                float(sy.min()) - pad, float(sy.max()) + pad)
 
 
-def _box_aspect(zoom: tuple[slice, tuple[float, ...]]) -> float:
-    x0, x1, y0, y1 = zoom[1]
-    return (x1 - x0) / (y1 - y0)
-
-
-def zoom_panel(main: Axes, ax: Axes, c: Contents, norm: Any, frame_t: np.ndarray,
-                zoom: tuple[slice, tuple[float, ...]], letter: str) -> None:
-    """Where the splice point comes back along its own path, the stretch is too short to
-    read at the full trajectory's scale: the same drawing, enlarged, beside it."""
-    keep, (x0, x1, y0, y1) = zoom
-    trajectory_panel(ax, c, norm, frame_t, "enlarged", keep)
+def turn_panel(ax: Axes, c: Contents, norm: Any, frame_t: np.ndarray, keep: slice,
+               letter: str) -> None:
+    """Where the splice point comes back along its own path, the two legs lie on one line
+    in the plane: the stretch ``keep`` drawn instead as the distance from the turning
+    point against t/T_half, coloured by t as the trajectory is (gid ``turn``), the frames
+    dotted and the turn ringed."""
     g = c.groups["splice"]
-    t = g["t"][keep]
-    turn = reversals(g["x"][keep], g["y"][keep])[0]
     T = float(c.attrs["half_window"])
-    ax.annotate(f"turns back\nat t = {t[turn] / T:.2f} ${HALF}$",
-                xy=(g["x"][keep][turn], g["y"][keep][turn]), xytext=(0.97, 0.04),
-                textcoords="axes fraction", ha="right", va="bottom", color="C3",
-                fontsize=7)
-    ax.set_xlim(x0, x1)
-    ax.set_ylim(y0, y1)
-    ax.set_title(f"{letter} enlarged", loc="left")
-    ax.set_xlabel(label("x", units(c, "splice", "x")))
-    main.indicate_inset_zoom(ax, edgecolor="0.45", lw=0.6)
+    x, y, t = g["x"][keep], g["y"][keep], g["t"][keep]
+    turn = int(reversals(x, y)[0])
+    d = np.hypot(x - x[turn], y - y[turn])
+    ax.plot(t / T, d, color="white", lw=4.0, gid="turn", zorder=2)
+    pts = np.c_[t / T, d]
+    lc = LineCollection(list(np.stack([pts[:-1], pts[1:]], axis=1)), cmap=mpl.colormaps[CMAP],
+                        norm=mpl.colors.Normalize(norm.vmin / T, norm.vmax / T), lw=1.8,
+                        gid="turn-t", zorder=3)
+    lc.set_array(0.5 * (t[:-1] + t[1:]) / T)
+    ax.add_collection(lc)
+    on = np.isin(t, frame_t)
+    ax.plot(t[on] / T, d[on], ls="none", marker="o", ms=2.5, color="k", gid="turn-frames",
+            zorder=4)
+    ax.plot([t[turn] / T], [0.0], ls="none", marker="o", ms=6, mfc="none", mec="C3",
+            mew=1.0, gid="turn-reversal", zorder=5)
+    ax.annotate(f"turns back at\n$t = {t[turn] / T:.2f}\\,{HALF}$", xy=(t[turn] / T, 0.0),
+                xytext=(0.5, 0.97), textcoords="axes fraction", ha="center", va="top",
+                color="C3", arrowprops={"arrowstyle": "-", "color": "C3", "lw": 0.6})
+    ax.set_xlim(float(t[0] / T), float(t[-1] / T))
+    ax.set_ylim(-0.04 * float(d.max()), 1.35 * float(d.max()))
+    ax.set_title(f"{letter} the turn: out and back", loc="left")
+    ax.set_xlabel(time_label())
+    ax.set_ylabel(f"distance from the turn [{units_tex(units(c, 'splice', 'x'))}]")
 
 
 def arrow_positions(x: np.ndarray, y: np.ndarray, turns: np.ndarray,

@@ -106,11 +106,23 @@ def is_straight(c: Contents) -> bool:
     return c.attrs.get("model") == "straight"
 
 
+#: The scenes in words, for titles (the code's names, sym and pull, are not the reader's).
+SCENE_WORDS = {"sym": "", "pull": "end pulled along itself",
+               "none": "no uniform velocity added", "custom": "a uniform velocity added"}
+
+
+def scene_text(scene: object) -> str:
+    """How a title says the scene: nothing for the paper's symmetric one (Figure 2's),
+    ``end pulled along itself`` for Figure 3's, ...; an unknown name as it is."""
+    return SCENE_WORDS.get(str(scene), f"scene {scene}")
+
+
 def model_text(c: Contents) -> str:
     """What the file holds, for a title."""
     if is_straight(c):
         return "Straight splice (Appendix B)"
-    return f"Pseudosolution, scene {c.attrs['scene']}"
+    words = scene_text(c.attrs["scene"])
+    return f"Pseudosolution, {words}" if words else "Pseudosolution"
 
 
 def params_text(c: Contents) -> str:
@@ -131,7 +143,42 @@ def params_text(c: Contents) -> str:
     return text
 
 
+#: Points drawn per frame interval of a path that has velocities (:func:`hermite_path`).
+PATH_POINTS = 12
+
+
+def hermite_path(t: np.ndarray, x: np.ndarray, y: np.ndarray, vx: np.ndarray,
+                 vy: np.ndarray, per_step: int = PATH_POINTS
+                 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(t, x, y) of a point's path, ``per_step`` points per frame interval: the cubic through
+    each frame's position and velocity (scipy's CubicHermiteSpline), through the frames
+    exactly. A polygon through the positions alone cut the corners of a whip's free end
+    by 0.08 L at 121 frames; the cubic's median error is 300 times smaller (docs/towing.md).
+    """
+    from scipy.interpolate import CubicHermiteSpline
+
+    t = np.asarray(t, dtype=float)
+    if t.size < 2 or not np.all(np.diff(t) > 0):
+        return t, np.asarray(x, dtype=float), np.asarray(y, dtype=float)
+    u = np.linspace(0.0, 1.0, per_step + 1)[:-1]
+    tt = np.r_[(t[:-1, None] + np.diff(t)[:, None] * u).ravel(), t[-1]]
+    fx, fy = CubicHermiteSpline(t, x, vx), CubicHermiteSpline(t, y, vy)
+    xx, yy = fx(tt), fy(tt)
+    at = np.arange(0, tt.size, per_step)  # the frames themselves, exactly as stored
+    xx[at], yy[at] = x, y
+    return tt, xx, yy
+
+
 # ---------------------------------------------------------------------------- Figures 2, 3
+
+
+def padded(v: np.ndarray, pad: float = 0.05) -> np.ndarray:
+    """[lo, hi] of the finite values of v, widened by ``pad`` of their range each side."""
+    f = np.asarray(v, dtype=float)
+    f = f[np.isfinite(f)]
+    lo, hi = (float(f.min()), float(f.max())) if f.size else (0.0, 1.0)
+    d = pad * max(hi - lo, 1e-12)
+    return np.array([lo - d, hi + d])
 
 
 def snapshot_indices(nt: int, most: int = MAX_SNAPSHOTS) -> np.ndarray:
@@ -148,6 +195,31 @@ def aspect(x: np.ndarray, y: np.ndarray) -> float:
     w = float(np.ptp(fx)) if fx.size else 1.0
     h = float(np.ptp(fy)) if fy.size else 1.0
     return min(max(h / w, 0.25), 6.0) if w > 0 else 1.0
+
+
+#: The margin a figure keeps around what it draws, inches (matplotlib's layout pad).
+FIT_PAD = 0.1
+
+
+def fit_to_aspect(fig: Figure, tol: float = 0.03, rounds: int = 3) -> None:
+    """Panels at equal aspect sit together, and the figure is as tall (or as wide) as they
+    need: a constrained layout keeps each axes' slot and centres a smaller box in it, so
+    rows of such panels stood apart with an empty band between them. matplotlib's
+    "compressed" layout closes the gaps and leaves the spare room at the figure's edges,
+    which then comes off the figure's height or width, in up to ``rounds`` layouts.
+    """
+    fig.set_layout_engine("compressed")
+    for _ in range(rounds):  # a mosaic's rows of other aspects may free more room again
+        fig.draw_without_rendering()
+        w, h = fig.get_size_inches()
+        box = fig.get_tightbbox()
+        spare_h, spare_w = h - box.height - 2 * FIT_PAD, w - box.width - 2 * FIT_PAD
+        if spare_h > max(tol, spare_w):
+            fig.set_size_inches(w, h - spare_h)
+        elif spare_w > tol:
+            fig.set_size_inches(w - spare_w, h)
+        else:
+            return
 
 
 def save(fig: Figure, path: str | os.PathLike[str], fmt: str, *, dpi: int = 150,

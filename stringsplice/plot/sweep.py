@@ -62,9 +62,12 @@ def sweep_figure(c: Contents) -> Figure:
             if x[-1] > x[0]:
                 ax.set_xlim(x[0], x[-1])
             if inside and x[0] <= kmin <= x[-1]:
-                ax.axvline(kmin, color="C3", lw=0.8, ls="--", gid=f"{gid}-minimum")
+                ax.axvline(kmin, color="C3", lw=0.8, ls="--", gid=f"{gid}-minimum",
+                           label=f"least $E$, kink {kmin:.4g} rad")
             if x[0] < FLAT_KINK < x[-1] and gid not in ("E-closeup", "dE"):
-                ax.axvline(FLAT_KINK, color="0.5", lw=0.8, ls=":")
+                ax.axvline(FLAT_KINK, color="0.5", lw=0.8, ls=":", gid=f"{gid}-flat",
+                           label=r"$\pi/2 - 1$ (the paper's flat range ends)")
+
         if np.all(E > 0) and E.max() > 10 * E.min():
             _log_axis(axes[0], E)
         cs = g["c"]
@@ -75,6 +78,7 @@ def sweep_figure(c: Contents) -> Figure:
             axes[2].set_ylim(0.0, 2.0 * float(np.nanmax(cs)))  # c >= 0
             axes[2].set_title(SWEEP_TITLES["c"] + ", symlog axis", loc="left")
         _mark_minimum(axes, series, kmin, emin, inside)
+        _line_key(fig, axes)
         kinks = "1 kink" if k.size == 1 else f"{k.size} kinks"
         fig.suptitle(f"The splice against the kink: {kinks} from {k[0]:.4g} to "
                      f"{k[-1]:.4g} rad")
@@ -85,7 +89,8 @@ def _mark_minimum(axes: Any, series: dict[str, Any], kmin: float, emin: float,
                   inside: bool) -> None:
     """E's minimum as a dot on (a) and (b), and its values written in (b) beside the
     minimum's dashed line, on the side with more room, never across it."""
-    text = f"least E = {emin:.10f}\nat {kmin:.10f} rad"
+    # four digits: the figure shows where the minimum is; the table and --json give all
+    text = f"least E = {emin:.4g}\nat kink {kmin:.4g} rad"
     for ax, (gid, (x, _)) in zip(axes[:2], list(series.items())[:2], strict=True):
         if inside and x[0] <= kmin <= x[-1]:  # on the slope panel, its zero
             ax.plot([kmin], [0.0 if gid == "dE" else emin], ls="none", marker="o",
@@ -102,6 +107,18 @@ def _mark_minimum(axes: Any, series: dict[str, Any], kmin: float, emin: float,
                  transform=axes[1].transAxes, ha="left" if left else "right",
                  va="bottom" if high else "top", color="C3", fontsize=7.5,
                  bbox={"fc": "white", "ec": "none", "alpha": 0.85}, zorder=5)
+
+
+def _line_key(fig: Figure, axes: Any) -> None:
+    """What the vertical lines are, once for all four panels, under them (in a panel the
+    key lay across the lines it names)."""
+    seen: dict[str, Any] = {}
+    for ax in axes:
+        for h, text in zip(*ax.get_legend_handles_labels(), strict=True):
+            seen.setdefault(text, h)
+    if seen:
+        fig.legend(list(seen.values()), list(seen), loc="outside lower center",
+                   ncols=len(seen), frameon=False)
 
 
 def figures(c: Contents) -> dict[str, Figure]:
