@@ -62,7 +62,7 @@ def compare_figure(c: Contents) -> Figure:
     T = float(c.attrs["half_window"])  # times are shown as t/T_half, as in every figure
     t, E = fr["t"], float(c.attrs["E"])
     with style():
-        fig = Figure(figsize=(9.0, 6.6), layout="constrained")
+        fig = Figure(figsize=(9.0, 7.2), layout="constrained")
         (ax, bx), (cx, dx) = fig.subplots(2, 2)
         _deviations(ax, c)
         ax.set_title("(a) positions against the pseudosolution")
@@ -96,10 +96,9 @@ def compare_figure(c: Contents) -> Figure:
         ax.set_ylabel("deviation / L")
         for a in (ax, bx, cx):
             a.set_xlabel(time_label())
-            if a.get_legend_handles_labels()[0] and a is not bx:
-                a.legend(loc="best", frameon=False)
-        # (b)'s data fill the axes: its legend goes below them
-        bx.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncols=2, frameon=False)
+        # (a)'s and (b)'s data fill the axes: their legends go below them
+        for a in (ax, bx):
+            a.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncols=2, frameon=False)
         for a in (ax, bx, cx, dx):
             a.grid(True, lw=0.3, alpha=0.5)
         words = scene_text(c.attrs["scene"])

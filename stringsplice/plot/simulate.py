@@ -84,7 +84,8 @@ def overlay_figure(c: Contents) -> Figure:
         bx.plot(g["x"][:, -1], g["y"][:, -1], color="0.5", lw=0.9, gid="towed-end",
                 label="towed end (both)")
         bx.plot(fr["x_free"][:1], fr["y_free"][:1], "ko", ms=3)
-        bx.legend(loc="best", frameon=False)
+        # under the axes: the free ends' paths cross the corners
+        bx.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncols=2, frameon=False)
         bx.set_title("(b) trajectories (dot: start)")
         ux, uy = units(c, "nodes", "x"), units(c, "nodes", "y")
         ax.set_xlabel(label("x", ux))

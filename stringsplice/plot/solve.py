@@ -208,24 +208,26 @@ def _early_late(t: np.ndarray, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]
 def _stacked_figure(c: Contents, keep: slice) -> Figure:
     """Figure 3's layout. Before t = 0 the end piece slides along itself, so those snapshots
     lie on one another: (a) gives each its own small panel (one scale). (b) the snapshots
-    from t = 0 on over (c) the whole trajectory, one scale, and (d) the stretch ``keep``
-    where the splice point turns back, as its distance from the turning point against t
-    (drawn in the plane, the two legs lie on one line)."""
+    from t = 0 on over (c) the whole trajectory, both the figure's width on one scale (at
+    equal aspect the trajectory is flat: narrower, it was a strip), and (d) the stretch
+    ``keep`` where the splice point turns back, as its distance from the turning point
+    against t (drawn in the plane, the two legs lie on one line), beside the key and the
+    colour bar of every panel."""
     snap, g = c.groups["snapshots"], c.groups["splice"]
     t = snap["t"]
     idx = snapshot_indices(t.size)
     early, late = _early_late(t, idx)
     xl = padded(np.r_[np.ravel(snap["x"][late]), g["x"]])
     yb, yc = padded(np.ravel(snap["y"][late])), padded(g["y"])
-    hb, hc = (0.7 * 7.2 * float(np.ptp(v) / np.ptp(xl)) for v in (yb, yc))
-    mosaic = [["b"] * 7 + ["d"] * 3, ["c"] * 7 + ["d"] * 3]
-    heights = [hb, hc]
+    hb, hc = (6.4 * float(np.ptp(v) / np.ptp(xl)) for v in (yb, yc))
+    mosaic = [["b"] * 10, ["c"] * 10, ["d"] * 5 + ["k"] * 5]
+    heights = [hb, hc, 1.9]
     if early.size:
         mosaic.insert(0, [f"a{k}" for k in range(early.size) for _ in range(10 // early.size)]
                       + ["."] * (10 % early.size))
         heights.insert(0, 1.0)
     with style():
-        fig = Figure(figsize=(7.2, sum(heights) + 1.0 * len(heights) + 1.2),
+        fig = Figure(figsize=(7.2, sum(heights) + 0.8 * len(heights) + 0.6),
                      layout="constrained")
         axes = fig.subplot_mosaic(mosaic, height_ratios=heights)
         norm = time_norm(c)
@@ -233,8 +235,13 @@ def _stacked_figure(c: Contents, keep: slice) -> Figure:
             _early_panels([axes[f"a{k}"] for k in range(early.size)], c, norm, early)
         _late_panels(axes["b"], axes["c"], c, norm, late, (xl, yb, yc))
         turn_panel(axes["d"], c, norm, t[idx], keep, "(d)")
+        key = axes.pop("k")
+        key.axis("off")
+        pieces_legend(key, loc="upper center", ncols=1)
+        bar = key.inset_axes((0.1, 0.12, 0.8, 0.09))
+        time_colorbar(fig, [], cax=bar, orientation="horizontal")
         _finish_shapes(fig, [a for k, a in axes.items() if k != "d"],
-                       f"{model_text(c)}: {params_text(c)}", extra=[axes["d"]])
+                       f"{model_text(c)}: {params_text(c)}", extra=[axes["d"]], bar=False)
     return fig
 
 
@@ -264,8 +271,6 @@ def _late_panels(bx: Axes, cx: Axes, c: Contents, norm: Any, late: np.ndarray,
     t, T = snap["t"], float(c.attrs["half_window"])
     xl, yb, yc = limits
     snapshots_panel(bx, c, norm, frames=late)
-    # under the panels, in one row: (a) and (b) hold no free corner
-    pieces_legend(bx.figure, loc="outside lower center", ncols=3)
     bx.set_title(f"(b) {late.size} snapshots, $0 \\leq t \\leq {HALF}$ "
                  f"({half_text(T)})", loc="left")
     trajectory_panel(cx, c, norm, t[snapshot_indices(t.size)], "trajectory")
@@ -347,18 +352,21 @@ def trajectory_figure(c: Contents) -> Figure:
     return fig
 
 
-def _finish_shapes(fig: Figure, axes: Any, title: str, extra: Any = ()) -> None:
+def _finish_shapes(fig: Figure, axes: Any, title: str, extra: Any = (),
+                   bar: bool = True) -> None:
     """Equal aspect and a light grid on every shape panel (and a grid on the ``extra``
     ones), one colour bar of t/T_half for them all (under them, where there are several,
-    so that it reads as theirs, not the nearest's), the title, and no empty bands
-    (:func:`fit_to_aspect`)."""
+    so that it reads as theirs, not the nearest's; none if not ``bar``), the title, and no
+    empty bands (:func:`fit_to_aspect`)."""
     for a in axes:
         a.set_aspect("equal", adjustable="box")
         a.grid(True, lw=0.3, alpha=0.5)
     for a in extra:
         a.grid(True, lw=0.3, alpha=0.5)
     every = [*axes, *extra]
-    if len(every) > 1:
+    if not bar:
+        pass
+    elif len(every) > 1:
         time_colorbar(fig, every, location="bottom", shrink=0.5, aspect=40, pad=0.02)
     else:
         time_colorbar(fig, every)
@@ -374,8 +382,10 @@ def time_norm(c: Contents) -> Any:
 
 
 def time_colorbar(fig: Figure, axes: list[Axes], **kwargs: Any) -> Any:
-    """One t/T_half colour bar for ``axes``, close to them."""
+    """One t/T_half colour bar for ``axes``, close to them (or in ``cax=``)."""
     sm = mpl.cm.ScalarMappable(norm=mpl.colors.Normalize(-1, 1), cmap=mpl.colormaps[CMAP])
+    if "cax" in kwargs:
+        return fig.colorbar(sm, label=time_label(), **kwargs)
     opts = {"shrink": 0.8, "pad": 0.01, "aspect": 25, **kwargs}
     return fig.colorbar(sm, ax=axes, label=time_label(), **opts)
 
