@@ -7,6 +7,10 @@ the animation).
 
 from __future__ import annotations
 
+import sys
+import time
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
@@ -91,7 +95,10 @@ def plot(ctx: click.Context, files: tuple[str, ...], outdir: str, fmt: str,
 
     With --figure (or --config), the paper's figures composed as the paper lays them out,
     as figure1.FORMAT, figure2.FORMAT, figure3.FORMAT. The paths written are printed, one
-    per line. An existing file is replaced only with --force.
+    per line. A figure plot drew before (its metadata says "stringsplice plot") is redrawn
+    in place, so a figure can be iterated on without --force; any other existing file of
+    that name is replaced only with --force. An animation shows its frames' progress on
+    stderr.
 
     \b
     Examples:
@@ -330,7 +337,7 @@ def plan(directory: Path, contents: list[Any], figures: dict[tuple[int, str], An
     _refuse_collisions(contents, targets)
     for key, target in targets.items():
         try:
-            check_output_path(target, force)
+            check_output_path(target, may_replace(target, force))
         except OutputPathError as e:
             # a second `plot F --animate` after `plot F`: the figures are redrawn too
             hint = ("; --animate also redraws the figures: --only gif writes the animation "
@@ -360,7 +367,7 @@ def emit(contents: list[Any], figures: dict[tuple[int, str], Any],
 
     for key, path in targets.items():
         if key[1] != "motion":
-            save(figures[key], path, fmt, dpi=dpi, force=force)
+            save(figures[key], path, fmt, dpi=dpi, force=may_replace(path, force))
             click.echo(str(path))
     for (k, name), path in targets.items():
         if name == "motion":
@@ -371,6 +378,41 @@ def emit(contents: list[Any], figures: dict[tuple[int, str], Any],
                 click.echo(f"note: {path.name}: {n} frames at {rate} fps, one per snapshot "
                            "in the file; for a smooth one write it with more (stringsplice "
                            "solve ... --frames 61: about 3 s to render)", err=True)
-            make_movie(c, path, fps=rate, dpi=gif_dpi, force=force,
-                       fmt=path.suffix.lstrip("."))
+            with frame_progress(path.name, n) as report:
+                make_movie(c, path, fps=rate, dpi=gif_dpi, force=may_replace(path, force),
+                           fmt=path.suffix.lstrip("."), progress=report)
             click.echo(str(path))
+
+
+def may_replace(path: Path, force: bool) -> bool:
+    """Whether ``path`` may be replaced: with --force, or if it is a figure plot drew before
+    (figures are derived from the data and redrawn at will; any other file, and every data
+    file, is someone's and kept)."""
+    from stringsplice.plot import drawn_by_plot
+
+    return force or drawn_by_plot(path)
+
+
+@contextmanager
+def frame_progress(name: str, frames: int) -> Iterator[Callable[[int, int], None]]:
+    """The animation's progress on stderr: on a terminal one line, updated at most ten
+    times a second and cleared at the end; elsewhere (a log, a pipe) said once."""
+    stream = sys.stderr
+    if not stream.isatty():
+        click.echo(f"drawing {name}: {frames} frames", err=True)
+        yield lambda done, total: None
+        return
+    start, last = time.perf_counter(), [0.0]
+
+    def report(done: int, total: int) -> None:
+        now = time.perf_counter()
+        if now - last[0] >= 0.1 or done == total:
+            last[0] = now
+            stream.write(f"\rdrawing {name}: frame {done} of {total}  {now - start:5.1f} s")
+            stream.flush()
+
+    try:
+        yield report
+    finally:
+        stream.write("\r\033[K")
+        stream.flush()

@@ -296,9 +296,33 @@ def _table_rows(values: dict[str, Any]) -> tuple[str, list[tuple[str, str, str, 
     return head, rows
 
 
+#: What compiling the step costs, said before it starts: 4 s on the developers' machine,
+#: 8.5 s on a 2-core one (``simulate --kink 0 --n 50`` with an empty NUMBA_CACHE_DIR:
+#: 10.1 s, then 1.5 s).
+COMPILE_SECONDS = "5-10 s"
+
+
+def compile_notice(cached: bool) -> None:
+    """Say on stderr, once, that the chain's step is being compiled (numba's cache had no
+    entry for it): the first simulate on a machine is otherwise several seconds silent."""
+    from stringsplice.rattle_step import cache_dir
+
+    where = cache_dir() if cached else ""
+    then = (f"cached in {where} for later runs" if where else
+            "no cache directory can be written, so every run compiles it")
+    if sys.stderr.isatty():
+        sys.stderr.write("\r\033[K")  # off the progress line
+    click.echo(f"note: compiling the chain's step once (numba), about {COMPILE_SECONDS}; "
+               f"{then}", err=True)
+
+
 @contextmanager
 def progress(t0: float, t1: float) -> Iterator[Callable[[float], None] | None]:
-    """A progress callback writing the simulated time to stderr, on a terminal only."""
+    """A progress callback writing the simulated time to stderr, on a terminal only (and,
+    on any stderr, a note if the chain's step is compiled first: :func:`compile_notice`)."""
+    from stringsplice.rattle_step import on_compile
+
+    on_compile(compile_notice)
     stream = sys.stderr
     if not stream.isatty():
         yield None

@@ -50,7 +50,7 @@ def _drop_bad_thread_count() -> None:
 _drop_bad_thread_count()
 
 from numba import config, njit  # noqa: E402 (after the environment is made importable)
-from numba.core.caching import FunctionCache  # noqa: E402
+from numba.core.caching import FunctionCache, NullCache  # noqa: E402
 
 
 def cache_dir() -> str:
@@ -131,6 +131,37 @@ def _trusted_files(where: Path) -> bool:
         return False
 
 
+#: Told, once a process, that the step is about to be compiled: numba's cache held no entry
+#: for it (the first run on a machine, a new numba, another CPU) or there is no cache.
+#: ``listener(cached)``: whether the compiled step will be saved for later runs. The
+#: command line says so on stderr; the library says nothing (:func:`on_compile`).
+_LISTENERS: list[Callable[[bool], None]] = []
+_TOLD: list[bool] = []
+
+
+def on_compile(listener: Callable[[bool], None]) -> None:
+    """Call ``listener(cached)`` just before the step is compiled in this process (at most
+    once a process, and only when a compile really happens, not when numba loads it from
+    its cache). A listener given twice is kept once."""
+    if listener not in _LISTENERS:
+        _LISTENERS.append(listener)
+
+
+def _compiling(cached: bool) -> None:
+    if not _TOLD:
+        _TOLD.append(True)
+        for listener in list(_LISTENERS):
+            listener(cached)
+
+
+class NoCache(NullCache):
+    """numba's no-cache, telling :func:`on_compile`'s listeners of the compile it means."""
+
+    def load_overload(self, sig: Any, target_context: Any) -> Any:
+        _compiling(False)
+        return None
+
+
 class CheckedCache(FunctionCache):
     """numba's cache of one function, loading only from a trusted folder
     (:func:`_trusted_files`), and discarding a damaged entry (a truncated or corrupt
@@ -139,13 +170,17 @@ class CheckedCache(FunctionCache):
 
     def load_overload(self, sig: Any, target_context: Any) -> Any:
         if not _trusted_files(Path(self.cache_path)):
+            _compiling(False)
             return None
         try:
-            return super().load_overload(sig, target_context)
+            found = super().load_overload(sig, target_context)
         except Exception:  # noqa: BLE001 - any damage: compile again, rebuild the index
             with contextlib.suppress(Exception):
                 self.flush()
-            return None
+            found = None
+        if found is None:  # a miss: numba compiles now
+            _compiling(True)
+        return found
 
     def save_overload(self, sig: Any, data: Any) -> None:
         if not _trusted_files(Path(self.cache_path)):
@@ -176,8 +211,8 @@ def compiled(fn: Callable[..., Any]) -> Any:
     config.CACHE_DIR = where  # type: ignore[attr-defined]
     try:
         dispatcher = njit(cache=bool(where), nogil=True, error_model="numpy")(fn)
-        if where:  # numba has no public way to choose the cache class
-            dispatcher._cache = CheckedCache(dispatcher.py_func)  # type: ignore[attr-defined]
+        # numba has no public way to choose the cache class
+        dispatcher._cache = CheckedCache(dispatcher.py_func) if where else NoCache()  # type: ignore[attr-defined]
         return dispatcher
     finally:
         config.CACHE_DIR = old  # type: ignore[attr-defined]

@@ -68,8 +68,11 @@ def test_figure2_panels_share_one_scale(pair: list[Path]) -> None:
             assert lo <= v.min() and v.max() <= hi
     got = _lines(fig)
     snap = files[1].groups["snapshots"]
+    k = int(np.count_nonzero(snap["s"] < snap["s_m"][3]))  # the end piece, dashed
     np.testing.assert_array_equal(got["snapshot-3"][1].get_xydata(),
-                                  np.c_[snap["x"][3], snap["y"][3]])
+                                  np.c_[snap["x"][3][k:], snap["y"][3][k:]])
+    np.testing.assert_array_equal(got["snapshot-3-end"][1].get_xydata(),
+                                  np.c_[snap["x"][3][:k + 1], snap["y"][3][:k + 1]])
 
 
 def test_one_command_makes_the_papers_three_figures(tmp_path: Path) -> None:

@@ -179,4 +179,6 @@ def test_a_bad_numba_thread_count_does_not_stop_simulate(tmp_path: Path, value: 
     monkeypatch.setenv("NUMBA_NUM_THREADS", value)
     r = run_exe("simulate", "--kink", "0", "--n", "8", "--frames", "3", "--json", cwd=tmp_path)
     assert r.returncode == 0, r.stderr
-    assert "Traceback" not in r.stderr and r.stderr == ""
+    # nothing but, if the step was in no cache yet, the note that it compiles (issue 28)
+    assert "Traceback" not in r.stderr
+    assert all(ln.startswith("note: compiling") for ln in r.stderr.splitlines())

@@ -57,12 +57,24 @@ def sweep_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
+def snapshot_xy(got: dict[str, np.ndarray], i: int) -> np.ndarray:
+    """Frame i as drawn: the end piece (dashed; it ends on the bulk's first point, so the
+    two meet) and then the bulk, joined."""
+    end, bulk = got.get(f"snapshot-{i}-end"), got.get(f"snapshot-{i}")
+    if end is None or bulk is None:
+        return end if bulk is None else bulk  # type: ignore[return-value]
+    return np.concatenate([end[:-1], bulk])
+
+
 def test_snapshot_lines_are_the_file(solve_file: Path) -> None:
     c = ssio.read(solve_file)
     got = lines(ssplot.snapshots_figure(c))
     snap = c.groups["snapshots"]
     for i in range(snap["t"].size):
-        assert_xy(got[f"snapshot-{i}"], snap["x"][i], snap["y"][i])
+        assert_xy(snapshot_xy(got, i), snap["x"][i], snap["y"][i])
+        k = int(np.count_nonzero(snap["s"] < snap["s_m"][i]))  # the end piece: s < s_m
+        if f"snapshot-{i}-end" in got:
+            assert_xy(got[f"snapshot-{i}-end"], snap["x"][i][:k + 1], snap["y"][i][:k + 1])
     traj = c.groups["splice"]
     assert_xy(got["trajectory"], traj["x"], traj["y"])
     hit = np.isin(traj["t"], snap["t"])
@@ -104,38 +116,49 @@ def test_trajectory_is_coloured_by_t_like_the_snapshots(solve_file: Path) -> Non
     snap_ax = fig.axes[0]
     assert lc.cmap.name == ssplot.CMAP  # type: ignore[attr-defined]
     assert (lc.norm.vmin, lc.norm.vmax) == (-T, T)  # type: ignore[attr-defined]
-    first = next(ln for ln in snap_ax.lines if ln.get_gid() == "snapshot-0")
+    first = next(ln for ln in snap_ax.lines if ln.get_gid() == "snapshot-0-end")
     assert first.get_color() == lc.cmap(lc.norm(c.groups["snapshots"]["t"][0]))  # type: ignore[attr-defined]
 
 
 def test_colour_bar_is_t_over_T(solve_file: Path) -> None:
-    # "t [T]" beside a title naming T the half window read as t in units of T
+    # "t [T]" beside a title naming T the half window read as t in units of T; under both
+    # panels, the bar is horizontal
     fig = ssplot.snapshots_figure(ssio.read(solve_file))
     bar = fig.axes[-1]
-    assert bar.get_ylabel() == r"time $t\,/\,T_{1/2}$"
-    assert bar.get_ylim() == (-1.0, 1.0)
+    assert bar.get_xlabel() == r"time $t\,/\,T_{1/2}$"
+    assert bar.get_xlim() == (-1.0, 1.0)
 
 
-def test_reversal_is_found_and_enlarged(pull_file: Path) -> None:
+def test_reversal_is_found_and_drawn_against_time(pull_file: Path) -> None:
     c = ssio.read(pull_file)
     traj = c.groups["splice"]
     turns = ssplot.reversals(traj["x"], traj["y"])
     assert turns.size == 1  # "initially moves down and to the left, then reverses course"
     i = int(turns[0])
     assert traj["x"][i] < traj["x"][0] and traj["y"][i] < traj["y"][0]
-    assert -0.5 < traj["t"][i] / c.attrs["half_window"] < -0.4
+    T = c.attrs["half_window"]
+    assert -0.5 < traj["t"][i] / T < -0.4
     fig = ssplot.snapshots_figure(c)
-    # (a) over (b), (c) beside both (the mosaic's axes come row by row: a, c, b)
-    titles = [ax.get_title(loc="left") for ax in fig.axes[:3]]
-    assert sorted(t[:3] for t in titles) == ["(a)", "(b)", "(c)"]
-    assert "(c) enlarged" in titles
+    # (a) the t < 0 snapshots, one small panel each, then (b), (c) and (d) the turn
+    titles = [ax.get_title(loc="left") for ax in fig.axes]
+    assert sorted({t[:3] for t in titles if t.startswith("(")}) == ["(a)", "(b)", "(c)", "(d)"]
+    snap = c.groups["snapshots"]
+    early = np.flatnonzero(snap["t"] < 0)
+    for ax, k in zip(fig.axes[:early.size], early, strict=True):  # one frame a panel
+        assert {ln.get_gid() for ln in ax.lines} <= {f"snapshot-{k}", f"snapshot-{k}-end",
+                                                     "splice-points"}
     got = lines(fig)
-    zoom = got["enlarged"]
-    start = int(np.flatnonzero((traj["x"] == zoom[0, 0]) & (traj["y"] == zoom[0, 1]))[0])
-    assert_xy(zoom, traj["x"][start:start + len(zoom)], traj["y"][start:start + len(zoom)])
-    assert start <= i < start + len(zoom)  # the stretch holds the reversal
+    assert_xy(got["trajectory"], traj["x"], traj["y"])
     assert_xy(got["trajectory-reversal"], traj["x"][i:i + 1], traj["y"][i:i + 1])
-    # the sym scene never turns back: no third panel
+    # (d): the stretch's distance from the turning point against t/T_half, computed here
+    turn = got["turn"]
+    start = int(np.flatnonzero(traj["t"] / T == turn[0, 0])[0])
+    stretch = slice(start, start + len(turn))
+    assert start <= i < start + len(turn)  # the stretch holds the reversal
+    assert_xy(turn, traj["t"][stretch] / T,
+              np.hypot(traj["x"][stretch] - traj["x"][i], traj["y"][stretch] - traj["y"][i]))
+    assert_xy(got["turn-reversal"], traj["t"][i:i + 1] / T, [0.0])
+    # the sym scene never turns back: no turn panel
     for kink in (0.0, 4 / 9):
         ps = ss.Pseudosolution.from_kink(kink, scene="sym")
         sm, x, y = ps.splice_trajectory(np.linspace(-ps.half_window, ps.half_window, 1001))
@@ -154,7 +177,7 @@ def test_arrows_mark_both_legs_and_never_overlap(pull_file: Path) -> None:
         for b in at:
             if a < b:
                 assert np.hypot(x[a] - x[b], y[a] - y[b]) >= extent / 12
-    # and in the enlarged stretch, an arrow on each leg there too
+    # and in the stretch (d) draws, an arrow on each leg there too
     keep, _ = solve_plot.reversal_box(ssio.read(pull_file), i)
     sx, sy = x[keep], y[keep]
     st = ssplot.reversals(sx, sy)
@@ -287,7 +310,8 @@ def test_animation(tmp_path: Path) -> None:
     assert str(gif) in out
     with Image.open(gif) as im:
         assert im.format == "GIF" and im.n_frames == 7
-        assert im.size[0] == 440  # 4.4 in at 100 dpi
+        # the axes' longer side MOVIE_BOX = 6.4 in at 100 dpi, the labels around it
+        assert max(im.size) >= 640, im.size
         im.seek(3)
         assert np.asarray(im.convert("RGB"), dtype=float).std() > 10
     assert not [n for n in files_in(tmp_path) if n.endswith(".tmp") or ".tmp." in n]

@@ -42,7 +42,18 @@ from .solve import (
     stress_curvature_figure,
     trajectory_figure,
 )
-from .style import CMAP, FORMATS, HALF, label, save, snapshot_indices, style, units_tex
+from .style import (
+    CMAP,
+    FORMATS,
+    HALF,
+    MARK,
+    drawn_by_plot,
+    label,
+    save,
+    snapshot_indices,
+    style,
+    units_tex,
+)
 from .sweep import closeup_mask, sweep_figure
 
 #: kind -> function returning {figure name: Figure}.
@@ -78,10 +89,11 @@ def figures(obj: Any, model: Any = None, chain: Any = None) -> dict[str, Figure]
 
 
 __all__ = [
-    "CMAP", "COMPOSED", "FORMATS", "GHOSTS", "HALF", "MOVIE_FORMATS", "RENDERERS",
+    "CMAP", "COMPOSED", "FORMATS", "GHOSTS", "HALF", "MARK", "MOVIE_FORMATS", "RENDERERS",
     "CompositionError", "MissingInstant", "animate", "arrow_positions", "can_animate",
-    "closeup_mask", "compose", "default_fps", "ffmpeg_available", "figure1", "figure1_frame",
-    "figure2", "figure3", "figures", "frame_count", "has_figure1_instant", "label",
+    "closeup_mask", "compose", "default_fps", "drawn_by_plot", "ffmpeg_available",
+    "figure1", "figure1_frame", "figure2", "figure3", "figures", "frame_count",
+    "has_figure1_instant", "label",
     "missing_instant_message", "reversals", "save", "snapshot_indices",
     "snapshots_figure", "stress_curvature_figure", "style", "sweep_figure",
     "trajectory_figure", "units_tex",

@@ -32,6 +32,7 @@ from .style import (
     BULK_COLOR,
     END_COLOR,
     HALF,
+    MARK,
     aspect,
     fit_to_aspect,
     hermite_path,
@@ -232,7 +233,12 @@ def _tow_movie(c: Contents, dpi: int) -> _Movie:
     return _Movie(fig, (chain, tip, dot, title), update, t.size)
 
 
-def _gif(movie: _Movie, tmp: Path, fps: int) -> None:
+#: progress(frames drawn, frames): called after each frame (the command line's line on a
+#: terminal); None: nothing.
+Progress = Callable[[int, int], None] | None
+
+
+def _gif(movie: _Movie, tmp: Path, fps: int, progress: Progress = None) -> None:
     """Pillow writes the GIF. The axes, labels and ticks are drawn once; each frame restores
     that background and draws only what moves (blitting), so a frame costs the same
     whatever its number."""
@@ -255,11 +261,13 @@ def _gif(movie: _Movie, tmp: Path, fps: int) -> None:
             fig.draw_artist(artist)
         frames.append(Image.frombuffer("RGBA", canvas.get_width_height(),
                                        canvas.buffer_rgba()).convert("RGB"))
+        if progress is not None:
+            progress(i + 1, movie.frames)
     frames[0].save(tmp, format="GIF", save_all=True, append_images=frames[1:],
-                   duration=int(round(1000 / fps)), loop=0)
+                   duration=int(round(1000 / fps)), loop=0, comment=MARK.encode())
 
 
-def _mp4(movie: _Movie, tmp: Path, fps: int, dpi: int) -> None:
+def _mp4(movie: _Movie, tmp: Path, fps: int, dpi: int, progress: Progress = None) -> None:
     """matplotlib's FFMpegWriter (H.264) writes the MP4, one full draw per frame."""
     from matplotlib.animation import FFMpegWriter
     from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -268,19 +276,24 @@ def _mp4(movie: _Movie, tmp: Path, fps: int, dpi: int) -> None:
     movie.update(0)
     movie.fig.canvas.draw()
     movie.fig.set_layout_engine("none")  # the same layout in every frame
-    writer = FFMpegWriter(fps=fps, codec="h264", extra_args=["-pix_fmt", "yuv420p"])
+    writer = FFMpegWriter(fps=fps, codec="h264", extra_args=["-pix_fmt", "yuv420p"],
+                          metadata={"comment": MARK})
     with writer.saving(movie.fig, str(tmp), dpi):
         for i in range(movie.frames):
             check_interrupted()
             movie.update(i)
             writer.grab_frame()
+            if progress is not None:
+                progress(i + 1, movie.frames)
 
 
 def animate(c: Contents, path: str | os.PathLike[str], *, fps: int | None = None,
-            dpi: int = 100, force: bool = False, fmt: str = "gif") -> Path:
+            dpi: int = 100, force: bool = False, fmt: str = "gif",
+            progress: Progress = None) -> Path:
     """Write the animation of ``c`` (a solve or simulate file) to ``path`` atomically, one
     frame per snapshot; ``fps`` defaults to :func:`default_fps`. ``fmt`` "mp4" needs
-    ffmpeg (:func:`ffmpeg_available`)."""
+    ffmpeg (:func:`ffmpeg_available`). ``progress(done, frames)`` is called after each
+    frame."""
     if fmt not in MOVIE_FORMATS:
         raise ValueError(f"format must be one of {MOVIE_FORMATS}, got {fmt!r}")
     if not can_animate(c):
@@ -291,7 +304,7 @@ def animate(c: Contents, path: str | os.PathLike[str], *, fps: int | None = None
         fit_to_aspect(movie.fig)  # no blank band above the axes, the title clear of the top
         with atomic_path(path, force, suffix=f".tmp.{fmt}") as tmp:
             if fmt == "gif":
-                _gif(movie, Path(tmp), fps)
+                _gif(movie, Path(tmp), fps, progress)
             else:
-                _mp4(movie, Path(tmp), fps, dpi)
+                _mp4(movie, Path(tmp), fps, dpi, progress)
     return Path(path)

@@ -222,13 +222,43 @@ def fit_to_aspect(fig: Figure, tol: float = 0.03, rounds: int = 3) -> None:
             return
 
 
+#: What every image and animation ``plot`` writes says in its metadata (PNG Software, PDF
+#: and SVG Creator, a GIF's comment, an MP4's comment): how a later ``plot`` tells a figure
+#: it drew, which it redraws in place, from any other file, which it never replaces
+#: without --force.
+MARK = "stringsplice plot"
+#: How far into a file's start and end :func:`drawn_by_plot` looks for the mark (PNG, SVG
+#: and GIF write it first, PDF and MP4 last).
+MARK_WINDOW = 1 << 16
+
+
+def drawn_by_plot(path: str | os.PathLike[str]) -> bool:
+    """Whether ``path`` is a regular file (not a link) that ``plot`` wrote: :data:`MARK` in
+    its first or last MARK_WINDOW bytes."""
+    p = Path(path)
+    try:
+        if p.is_symlink() or not p.is_file():
+            return False
+        with open(p, "rb") as f:
+            head = f.read(MARK_WINDOW)
+            size = f.seek(0, os.SEEK_END)
+            f.seek(max(size - MARK_WINDOW, 0))
+            tail = f.read(MARK_WINDOW)
+    except OSError:
+        return False
+    mark = MARK.encode()
+    return mark in head or mark in tail
+
+
 def save(fig: Figure, path: str | os.PathLike[str], fmt: str, *, dpi: int = 150,
          force: bool = False) -> Path:
-    """Write ``fig`` atomically, with metadata that keeps the bytes reproducible."""
+    """Write ``fig`` atomically, with metadata that keeps the bytes reproducible and says
+    that ``plot`` drew it (:data:`MARK`)."""
     if fmt not in FORMATS:
         raise ValueError(f"format must be one of {FORMATS}, got {fmt!r}")
-    metadata: dict[str, Any] = {"pdf": {"CreationDate": None, "ModDate": None},
-                                "svg": {"Date": None}, "png": {}}[fmt]
+    metadata: dict[str, Any] = {"pdf": {"CreationDate": None, "ModDate": None, "Creator": MARK},
+                                "svg": {"Date": None, "Creator": MARK},
+                                "png": {"Software": MARK}}[fmt]
     with style(), atomic_path(path, force) as tmp:
         fig.savefig(tmp, format=fmt, dpi=dpi, metadata=metadata)
     return Path(path)
