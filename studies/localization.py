@@ -187,16 +187,22 @@ def start_windows(pool: ProcessPoolExecutor, levels: tuple[int, ...]) -> dict[st
 
 
 def figures(levels: tuple[int, ...], data: dict[str, Any]) -> None:
+    error_maps(levels[-1])
+    _front_figure(data)
+
+
+def error_maps(n: int) -> None:
+    """docs/img/localization-error-map-*.png: the chain of n links against the kink 0 and
+    4/9 pseudosolutions, drawn by ``plot``'s renderer."""
     from stringsplice.io import read
     from stringsplice.plot.simulate import error_map_figure
 
     with tempfile.TemporaryDirectory() as tmp:
         for name, k in (("0", 0.0), ("4-9", 4 / 9)):
             path = Path(tmp) / f"{name}.h5"
-            error_map_file(k, levels[-1], path)
+            error_map_file(k, n, path)
             error_map_figure(read(path)).savefig(IMG / f"localization-error-map-{name}.png",
                                                  dpi=110)
-    _front_figure(data)
 
 
 def _front_figure(data: dict[str, Any]) -> None:
@@ -277,7 +283,12 @@ def main() -> None:
     ap.add_argument("--workers", type=int, default=2)
     ap.add_argument("--summarize", action="store_true",
                     help="only recompute the summary from studies/localization.json")
+    ap.add_argument("--maps", action="store_true",
+                    help=f"only redraw the two error maps (N = {LEVELS[-1]}, a minute or two)")
     a = ap.parse_args()
+    if a.maps:
+        error_maps(LEVELS[-1])
+        return
     if a.summarize:  # the summary and the corner's figure again, from the JSON
         data = json.loads(JSON_OUT.read_text())
         data["summary"] = summarize(data)

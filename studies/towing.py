@@ -9,7 +9,9 @@
   N = 50 .. 800, RATTLE at its defaults.
 * The wand loop: ``stringsplice simulate --tow wand.csv --shape hanging --gravity 1``, the
   wand's tip circling forward (docs/towing.md), written to a temporary file and drawn to
-  docs/img/towing-wand.png and docs/img/towing-wand.gif.
+  docs/img/towing-wand.png and docs/img/towing-wand.gif; and the same run with 1201 frames,
+  against which the figure's free-end path between the 121 frames (the cubic through
+  positions and velocities) and the polygon through them are measured.
 * The pseudosolution's own towed end sampled into a CSV path, its start at the nodes into
   a shape CSV: ``simulate --kink 0 --tow --shape`` against ``simulate --kink 0``, compared
   through the files with h5py alone, and the deviation at t = 0 against the samples.
@@ -85,13 +87,38 @@ def wand(where: Path) -> None:
                     "--gravity", "1", "--n", "400", "--frames", "121", "-o", str(out)],
                    check=True)
     img = ROOT / "docs" / "img"
-    subprocess.run([*run, "plot", str(out), "-o", str(where), "--animate", "--dpi", "80"],
-                   check=True)
+    subprocess.run([*run, "plot", str(out), "-o", str(where), "--animate"], check=True)
     for name in sorted(where.iterdir()):
         if name.suffix in (".png", ".gif"):
             target = img / f"towing-wand{name.suffix}"
             target.write_bytes(name.read_bytes())
             print(f"wrote {target.relative_to(ROOT)}", file=sys.stderr)
+
+
+def free_end_between_frames(where: Path) -> str:
+    """How well the towed figure's free-end path (the cubic through the 121 frames'
+    positions and velocities, ``plot.style.hermite_path``) follows the free end of the same
+    run with 1201 frames, against the polygon through the 121 frames: the distance from the
+    1080 frames in between, in L."""
+    from stringsplice.io import read
+    from stringsplice.plot.style import hermite_path
+
+    dense = where / "wand-dense.h5"
+    subprocess.run(["stringsplice", "simulate", "--tow", str(where / "wand.csv"), "--shape",
+                    "hanging", "--gravity", "1", "--n", "400", "--frames", "1201", "-o",
+                    str(dense)], check=True, capture_output=True)
+    g = read(dense).groups["nodes"]
+    t, x, y, vx, vy = g["t"], g["x"][:, 0], g["y"][:, 0], g["vx"][:, 0], g["vy"][:, 0]
+    k = np.arange(0, t.size, 10)
+    mid = np.setdiff1d(np.arange(t.size), k)
+    _, hx, hy = hermite_path(t[k], x[k], y[k], vx[k], vy[k], per_step=10)
+    errors = {"cubic": np.hypot(hx - x, hy - y)[mid],
+              "polygon": np.hypot(np.interp(t, t[k], x[k]) - x,
+                                  np.interp(t, t[k], y[k]) - y)[mid]}
+    return "free end between the 121 frames, distance from the 1201-frame run (L): " + \
+        "; ".join(f"{n}: median {np.median(e):.2g}, 99th percentile "
+                  f"{np.percentile(e, 99):.2g}, largest {e.max():.2g}"
+                  for n, e in errors.items())
 
 
 def pseudosolution_files(where: Path, samples: int = 201) -> tuple[Path, Path]:
@@ -179,6 +206,7 @@ def _samples_table() -> list[str]:
 def main() -> None:
     with tempfile.TemporaryDirectory() as tmp:
         wand(Path(tmp))
+        print(free_end_between_frames(Path(tmp)))
         for line in sampled_pseudosolution(Path(tmp)):
             print(line)
     print(table())

@@ -277,7 +277,7 @@ def test_hermite_path_follows_the_free_end_between_frames(tmp_path: Path) -> Non
     cubic = np.hypot(hx - x, hy - y)
     line = np.hypot(np.interp(tt, tt[k], x[k]) - x, np.interp(tt, tt[k], y[k]) - y)
     # the cubic's error is O(h^4) against the polygon's O(h^2): the median of the cubic's
-    # is 1/114 of the polygon's here (measured; 1/300 on docs/towing.md's wand), bound 1/8
+    # is 1/114 of the polygon's here (measured; 1/280 on docs/towing.md's wand), bound 1/8
     assert np.median(cubic) < np.median(line) / 8
 
 

@@ -94,7 +94,7 @@ class _Movie:
 
 #: The text of an animation, points: a GIF is watched on a screen at its own pixel size,
 #: so at 100 dpi its legend reads at 12.5 px (at 7 pt it was 9.7 px, its capitals 7 px).
-MOVIE_RC = {"font.size": 10.0, "axes.titlesize": 10.0, "axes.labelsize": 10.0,
+MOVIE_RC: Any = {"font.size": 10.0, "axes.titlesize": 10.0, "axes.labelsize": 10.0,
             "legend.fontsize": 9.0, "xtick.labelsize": 9.0, "ytick.labelsize": 9.0}
 #: The longer side of an animation's axes, inches (6.4 in: 640 px at 100 dpi).
 MOVIE_BOX = 6.4

@@ -229,7 +229,7 @@ def _stacked_figure(c: Contents, keep: slice) -> Figure:
     with style():
         fig = Figure(figsize=(7.2, sum(heights) + 0.8 * len(heights) + 0.6),
                      layout="constrained")
-        axes = fig.subplot_mosaic(mosaic, height_ratios=heights)
+        axes = fig.subplot_mosaic(mosaic, height_ratios=heights)  # type: ignore[arg-type]
         norm = time_norm(c)
         if early.size:
             _early_panels([axes[f"a{k}"] for k in range(early.size)], c, norm, early)

@@ -152,8 +152,9 @@ def hermite_path(t: np.ndarray, x: np.ndarray, y: np.ndarray, vx: np.ndarray,
                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """(t, x, y) of a point's path, ``per_step`` points per frame interval: the cubic through
     each frame's position and velocity (scipy's CubicHermiteSpline), through the frames
-    exactly. A polygon through the positions alone cut the corners of a whip's free end
-    by 0.08 L at 121 frames; the cubic's median error is 300 times smaller (docs/towing.md).
+    exactly. A polygon through the positions alone cut the corners of the wand's whipping
+    free end by up to 0.08 L at 121 frames; the cubic's median error is 280 times smaller
+    (docs/towing.md, ``python -m studies.towing``).
     """
     from scipy.interpolate import CubicHermiteSpline
 
@@ -256,9 +257,10 @@ def save(fig: Figure, path: str | os.PathLike[str], fmt: str, *, dpi: int = 150,
     that ``plot`` drew it (:data:`MARK`)."""
     if fmt not in FORMATS:
         raise ValueError(f"format must be one of {FORMATS}, got {fmt!r}")
-    metadata: dict[str, Any] = {"pdf": {"CreationDate": None, "ModDate": None, "Creator": MARK},
-                                "svg": {"Date": None, "Creator": MARK},
-                                "png": {"Software": MARK}}[fmt]
+    by_format: dict[str, dict[str, Any]] = {
+        "pdf": {"CreationDate": None, "ModDate": None, "Creator": MARK},
+        "svg": {"Date": None, "Creator": MARK}, "png": {"Software": MARK}}
+    metadata = by_format[fmt]
     with style(), atomic_path(path, force) as tmp:
         fig.savefig(tmp, format=fmt, dpi=dpi, metadata=metadata)
     return Path(path)

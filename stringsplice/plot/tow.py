@@ -131,7 +131,8 @@ def towed_figure(c: Contents) -> Figure:
     film = rows * (1.6 * aspect(xs, ys) + 0.45) + 0.3
     with style():
         fig = Figure(figsize=(7.6, 4.3 + film), layout="constrained")
-        top, bottom = fig.subfigures(2, 1, height_ratios=[4.3, film])
+        halves: Any = fig.subfigures(2, 1, height_ratios=[4.3, film])
+        top, bottom = halves
         panels = top.subplot_mosaic([["a", "b"], ["a", "c"]], height_ratios=[1.7, 1.0])
         ax, bx, cx = panels["a"], panels["b"], panels["c"]
         cx.sharex(bx)
