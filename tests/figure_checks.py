@@ -20,6 +20,18 @@ from matplotlib.text import Text
 from stringsplice.plot import style
 
 
+def snapshot_xy(got: dict[str, np.ndarray], i: int) -> np.ndarray:
+    """Frame i as a snapshot figure draws it, from its lines by gid: the end piece
+    (``snapshot-i-end``, dashed; it ends on the bulk's first point, so the two meet) and
+    then the bulk (``snapshot-i``), joined."""
+    end, bulk = got.get(f"snapshot-{i}-end"), got.get(f"snapshot-{i}")
+    if end is None or bulk is None:
+        only = bulk if end is None else end
+        assert only is not None, f"frame {i} is not drawn"
+        return only
+    return np.concatenate([end[:-1], bulk])
+
+
 def laid_out(fig: Figure) -> Figure:
     """``fig`` after its layout (and the project's rc settings), ready to be measured."""
     with style():

@@ -248,8 +248,9 @@ def test_mp4_goes_through_matplotlibs_ffmpeg_writer(pair: list[Path], tmp_path: 
     seen: dict[str, object] = {"grabs": 0}
 
     class FakeWriter:
-        def __init__(self, fps: int, codec: str, extra_args: list[str]) -> None:
-            seen.update(fps=fps, codec=codec)
+        def __init__(self, fps: int, codec: str, extra_args: list[str],
+                     metadata: dict[str, str]) -> None:
+            seen.update(fps=fps, codec=codec, metadata=metadata)
 
         @classmethod
         def isAvailable(cls) -> bool:  # noqa: N802 (matplotlib's name)
@@ -270,4 +271,5 @@ def test_mp4_goes_through_matplotlibs_ffmpeg_writer(pair: list[Path], tmp_path: 
     movie = tmp_path / "cont-motion.mp4"
     assert str(movie) in out and movie.read_bytes() == b"mp4"
     assert seen["grabs"] == 11 and seen["fps"] == 7 and seen["codec"] == "h264"
+    assert seen["metadata"] == {"comment": ssplot.MARK}  # a later plot may redraw it
     assert not [n for n in files_in(tmp_path) if ".tmp" in n]

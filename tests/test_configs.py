@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from cli_support import CONFIGS, files_in, invoke, strict_json
+from figure_checks import snapshot_xy
 from PIL import Image
 
 from stringsplice import io as ssio
@@ -53,8 +54,8 @@ def check_snapshots(c: ssio.Contents, got: dict[str, np.ndarray]) -> None:
     snap, traj = c.groups["snapshots"], c.groups["splice"]
     assert snap["t"].size == 11  # "eleven evenly spaced times between t = +-T"
     np.testing.assert_allclose(np.diff(snap["t"]), 2 * c.attrs["half_window"] / 10, rtol=1e-12)
-    for i in range(11):
-        np.testing.assert_array_equal(got[f"snapshot-{i}"], np.c_[snap["x"][i], snap["y"][i]])
+    for i in range(11):  # the end piece and the bulk, joined
+        np.testing.assert_array_equal(snapshot_xy(got, i), np.c_[snap["x"][i], snap["y"][i]])
     np.testing.assert_array_equal(got["trajectory"], np.c_[traj["x"], traj["y"]])
 
 

@@ -187,8 +187,7 @@ def test_kinked_snapshots_bar_under_both_pieces_apart_title_in_words(files: dict
 def test_no_figure_says_scene_sym_or_sets_words_in_italic(files: dict[str, Path]) -> None:
     figs = {**ssplot.figures(_read(files, "kink")), **ssplot.figures(_read(files, "pull")),
             **ssplot.figures(_read(files, "sim")), **ssplot.figures(_read(files, "cmp"))}
-    for name, fig in figs.items():
-        laid_out(fig)
+    for name, fig in figs.items():  # the texts as set: no layout needed
         assert italic_words(fig) == [], name  # X_{chain}: chain set as c h a i n
         assert not [t.get_text() for t in texts(fig) if "scene " in t.get_text()], name
 

@@ -8,6 +8,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from cli_support import files_in, invoke
+from figure_checks import snapshot_xy
 from matplotlib.figure import Figure
 from PIL import Image
 
@@ -55,15 +56,6 @@ def sweep_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     path = tmp_path_factory.mktemp("plot") / "w.h5"
     invoke("sweep", "--num", "301", "-o", path)
     return path
-
-
-def snapshot_xy(got: dict[str, np.ndarray], i: int) -> np.ndarray:
-    """Frame i as drawn: the end piece (dashed; it ends on the bulk's first point, so the
-    two meet) and then the bulk, joined."""
-    end, bulk = got.get(f"snapshot-{i}-end"), got.get(f"snapshot-{i}")
-    if end is None or bulk is None:
-        return end if bulk is None else bulk  # type: ignore[return-value]
-    return np.concatenate([end[:-1], bulk])
 
 
 def test_snapshot_lines_are_the_file(solve_file: Path) -> None:

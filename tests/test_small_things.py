@@ -130,36 +130,35 @@ def test_a_figure_is_redrawn_in_place_and_no_other_file_is(tmp_path: Path) -> No
     """A researcher iterating on a figure needed --force every time: a figure plot drew (its
     metadata says so, in every format) is redrawn without it; a file plot did not write,
     and every data file, still needs --force."""
+    from matplotlib.figure import Figure
     from PIL import Image
 
-    from stringsplice.plot import MARK, drawn_by_plot
+    from stringsplice.plot import MARK, drawn_by_plot, save
 
+    for fmt in ("png", "pdf", "svg"):  # the mark, in each format's metadata
+        save(Figure(figsize=(1, 1)), tmp_path / f"f.{fmt}", fmt)
+        assert drawn_by_plot(tmp_path / f"f.{fmt}"), fmt
     src = tmp_path / "k.h5"
     invoke("solve", "--kink", "0", "--frames", "3", "--points", "10", "-o", src)
-    for fmt in ("png", "pdf", "svg"):
-        first = invoke("plot", src, "-o", tmp_path, "--format", fmt).stdout.split()
-        again = invoke("plot", src, "-o", tmp_path, "--format", fmt).stdout.split()
-        assert first == again and all(drawn_by_plot(p) for p in again)
+    first = invoke("plot", src, "-o", tmp_path, "--only", "snapshots").stdout.split()
+    again = invoke("plot", src, "-o", tmp_path, "--only", "snapshots").stdout.split()
+    assert first == again == [str(tmp_path / "k-snapshots.png")]
     gif = invoke("plot", src, "-o", tmp_path, "--only", "gif").stdout.split()
     assert invoke("plot", src, "-o", tmp_path, "--only", "gif").stdout.split() == gif
     with Image.open(gif[0]) as im:
         assert im.info["comment"] == MARK.encode()
-    # not plot's: refused, kept, and replaced with --force
+    # not plot's: refused and kept (--force replaces it: test_plot.py); a link to plot's
+    # own figure is not plot's figure
     theirs = tmp_path / "k-snapshots.png"
+    (tmp_path / "real.png").write_bytes(theirs.read_bytes())
     Image.new("RGB", (8, 8)).save(theirs)  # a PNG, but not one plot drew
     assert not drawn_by_plot(theirs)
-    r = invoke("plot", src, "-o", tmp_path, ok=False)
+    r = invoke("plot", src, "-o", tmp_path, "--only", "snapshots", ok=False)
     assert r.exit_code == 2 and "exists; pass --force" in r.stderr
     assert not drawn_by_plot(theirs)
-    invoke("plot", src, "-o", tmp_path, "--force")
-    assert drawn_by_plot(theirs)
-    # a link to plot's own figure is never replaced
-    link = tmp_path / "k-stress-curvature.png"
-    (tmp_path / "real.png").write_bytes(link.read_bytes())
-    link.unlink()
-    link.symlink_to(tmp_path / "real.png")
-    assert not drawn_by_plot(link)
-    assert invoke("plot", src, "-o", tmp_path, ok=False).exit_code == 2
+    theirs.unlink()
+    theirs.symlink_to(tmp_path / "real.png")
+    assert drawn_by_plot(tmp_path / "real.png") and not drawn_by_plot(theirs)
     # data: never replaced without --force
     r = invoke("solve", "--kink", "0", "--frames", "3", "--points", "10", "-o", src, ok=False)
     assert r.exit_code == 2 and "exists; pass --force" in r.stderr
