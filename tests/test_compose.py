@@ -68,8 +68,11 @@ def test_figure2_panels_share_one_scale(pair: list[Path]) -> None:
             assert lo <= v.min() and v.max() <= hi
     got = _lines(fig)
     snap = files[1].groups["snapshots"]
+    k = int(np.count_nonzero(snap["s"] < snap["s_m"][3]))  # the end piece, dashed
     np.testing.assert_array_equal(got["snapshot-3"][1].get_xydata(),
-                                  np.c_[snap["x"][3], snap["y"][3]])
+                                  np.c_[snap["x"][3][k:], snap["y"][3][k:]])
+    np.testing.assert_array_equal(got["snapshot-3-end"][1].get_xydata(),
+                                  np.c_[snap["x"][3][:k + 1], snap["y"][3][:k + 1]])
 
 
 def test_one_command_makes_the_papers_three_figures(tmp_path: Path) -> None:
@@ -245,8 +248,9 @@ def test_mp4_goes_through_matplotlibs_ffmpeg_writer(pair: list[Path], tmp_path: 
     seen: dict[str, object] = {"grabs": 0}
 
     class FakeWriter:
-        def __init__(self, fps: int, codec: str, extra_args: list[str]) -> None:
-            seen.update(fps=fps, codec=codec)
+        def __init__(self, fps: int, codec: str, extra_args: list[str],
+                     metadata: dict[str, str]) -> None:
+            seen.update(fps=fps, codec=codec, metadata=metadata)
 
         @classmethod
         def isAvailable(cls) -> bool:  # noqa: N802 (matplotlib's name)
@@ -267,4 +271,5 @@ def test_mp4_goes_through_matplotlibs_ffmpeg_writer(pair: list[Path], tmp_path: 
     movie = tmp_path / "cont-motion.mp4"
     assert str(movie) in out and movie.read_bytes() == b"mp4"
     assert seen["grabs"] == 11 and seen["fps"] == 7 and seen["codec"] == "h264"
+    assert seen["metadata"] == {"comment": ssplot.MARK}  # a later plot may redraw it
     assert not [n for n in files_in(tmp_path) if ".tmp" in n]

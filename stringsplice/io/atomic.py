@@ -386,8 +386,8 @@ def atomic_path(path: str | os.PathLike[str], force: bool = False,
 
 
 @contextlib.contextmanager
-def atomic_paths(paths: Sequence[str | os.PathLike[str]], force: bool = False
-                 ) -> Iterator[list[Path]]:
+def atomic_paths(paths: Sequence[str | os.PathLike[str]],
+                 force: bool | Sequence[bool] = False) -> Iterator[list[Path]]:
     """:func:`atomic_path` for several outputs written as one (a plot's figures): a
     temporary path next to each (ending ".tmp" and the target's extension, which some
     writers read the format from); if the block succeeds all are put in place together,
@@ -395,7 +395,8 @@ def atomic_paths(paths: Sequence[str | os.PathLike[str]], force: bool = False
     (one that comes meanwhile is raised once all are in place); on any exception none is,
     and every temporary file is removed. A full disk or Ctrl-C half-way through leaves
     the old files, never some new ones beside some old."""
-    targets = [check_output_path(p, force) for p in paths]
+    forces = [force] * len(paths) if isinstance(force, bool) else list(force)
+    targets = [check_output_path(p, f) for p, f in zip(paths, forces, strict=True)]
     for directory in {t.parent for t in targets}:
         remove_stale_temporaries(directory)
     temps: list[Path] = []
@@ -409,7 +410,7 @@ def atomic_paths(paths: Sequence[str | os.PathLike[str]], force: bool = False
         check_interrupted()
         yield list(temps)
         with deferred():
-            _commit_all(temps, targets, force)
+            _commit_all(temps, targets, forces)
     except BaseException as e:
         with deferred_quiet():
             for tmp in temps:
@@ -424,7 +425,7 @@ def atomic_paths(paths: Sequence[str | os.PathLike[str]], force: bool = False
         _fsync_dir(directory)
 
 
-def _commit_all(temps: list[Path], targets: list[Path], force: bool) -> None:
+def _commit_all(temps: list[Path], targets: list[Path], forces: list[bool]) -> None:
     """Put every temporary file in place (``_commit``'s steps, each for all files): the
     last interrupt check and every fsync first, every target's check next, then only
     renames, which nothing interrupts."""
@@ -433,13 +434,13 @@ def _commit_all(temps: list[Path], targets: list[Path], force: bool) -> None:
         with open(tmp, "rb+") as f:
             os.fsync(f.fileno())
         os.chmod(tmp, 0o666 & ~_umask())
-    exists = [_refuse_special(t) for t in targets]
-    if not force and any(exists):
-        t = targets[exists.index(True)]
+    taken = [_refuse_special(t) and not f for t, f in zip(targets, forces, strict=True)]
+    if any(taken):
+        t = targets[taken.index(True)]
         raise OutputPathError(
             f"{str(t)!r} appeared while this command was writing it (another process?); "
             "it was left as it is, and so was every other: pass --force to replace it")
-    for tmp, target in zip(temps, targets, strict=True):
+    for tmp, target, force in zip(temps, targets, forces, strict=True):
         if force:
             os.replace(tmp, target)
         else:
