@@ -89,10 +89,13 @@ from .params import positive
 from .reprs import summary_repr
 
 FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complex128]
 EndMass = Literal["half", "full"]
 END_MASSES = ("half", "full")
 StartModel = Literal["mass", "links"]
 STARTS = ("mass", "links")
+TowedEnd = Literal["hinge", "clamped"]
+TOWED_ENDS = ("hinge", "clamped")
 
 #: DOP853's first step turns no link by more than this (rad): see integrators.DOP853.
 FIRST_TURN = 0.1
@@ -144,6 +147,42 @@ def check_gravity(gravity: object) -> float:
         raise ParameterError(
             f"gravity must be a finite number >= 0 (g, pulling along -y), got {gravity!r}")
     return g
+
+
+def check_stiffness(name: str, value: object, *, none_ok: bool = False) -> float | None:
+    """A bending or stretch stiffness as a finite float (bending: >= 0; stretch: > 0, or
+    None for an inextensible chain), or ParameterError."""
+    if value is None and none_ok:
+        return None
+    try:
+        v = float(value)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number, got {plain(value)}") from None
+    low_ok = v > 0.0 if none_ok else v >= 0.0
+    if isinstance(value, bool) or not (math.isfinite(v) and low_ok):
+        what = "> 0 (absent: inextensible)" if none_ok else ">= 0 (0: perfectly flexible)"
+        raise ParameterError(f"{name} must be a finite number {what}, got {plain(value)}")
+    return v
+
+
+def check_towed_end(towed_end: object, clamp_angle: object) -> float | None:
+    """``towed_end`` one of TOWED_ENDS and ``clamp_angle`` None or finite (only when
+    clamped), or ParameterError; returns the clamp angle as a float (or None)."""
+    if towed_end not in TOWED_ENDS:
+        raise ParameterError(f"towed_end must be one of {TOWED_ENDS}, got {towed_end!r}")
+    if clamp_angle is None:
+        return None
+    if towed_end != "clamped":
+        raise ParameterError("clamp_angle is the clamped towed end's direction: give it "
+                             "with towed_end='clamped'")
+    try:
+        a = float(clamp_angle)  # type: ignore[arg-type]
+    except (TypeError, ValueError):
+        raise ParameterError(f"clamp_angle must be a number (rad), got {plain(clamp_angle)}"
+                             ) from None
+    if isinstance(clamp_angle, bool) or not math.isfinite(a):
+        raise ParameterError(f"clamp_angle must be finite (rad), got {plain(clamp_angle)}")
+    return a
 
 
 def graded_nodes(n: int, length: float, grading: float) -> FloatArray:
@@ -215,6 +254,12 @@ class Chain:
     at the two ends); ``"full"`` puts mu h_0 and mu h_{N-1} at the ends (first order; kept to
     measure the difference). ``gravity`` g >= 0 pulls every node with m_j g along -y
     (default 0: none; module docstring, "Gravity").
+
+    ``bending`` EI >= 0 (units mu L^3 tau^-2; 0, the default: perfectly flexible) and
+    ``stretch`` EA > 0 (mu L tau^-2; None, the default: inextensible) are the elastic
+    rod's stiffnesses (module ``forces``); ``towed_end`` "hinge" (default: moment-free) or
+    "clamped" (the last link held by bending toward ``clamp_angle``, rad, or, if None,
+    the direction of the tow's velocity).
     """
 
     n: int
@@ -223,6 +268,10 @@ class Chain:
     end_mass: EndMass = "half"
     grading: float = 0.0
     gravity: float = 0.0
+    bending: float = 0.0
+    towed_end: TowedEnd = "hinge"
+    clamp_angle: float | None = None
+    stretch: float | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)) or self.n < 2:
@@ -236,6 +285,11 @@ class Chain:
             )
         object.__setattr__(self, "grading", check_grading(self.grading))
         object.__setattr__(self, "gravity", check_gravity(self.gravity))
+        object.__setattr__(self, "bending", check_stiffness("bending", self.bending))
+        object.__setattr__(self, "stretch",
+                           check_stiffness("stretch", self.stretch, none_ok=True))
+        object.__setattr__(self, "clamp_angle",
+                           check_towed_end(self.towed_end, self.clamp_angle))
         g = self.grading
         if g > 0 and self.n * 2 * g / (1 + g) < MIN_GRADED_LINKS:
             need = math.ceil(MIN_GRADED_LINKS * (1 + g) / (2 * g))
@@ -412,17 +466,104 @@ class Chain:
         return np.asarray(0.5 * np.sum(self.node_mass * (vx * vx + vy * vy), axis=-1),
                           dtype=np.float64)
 
+    # --- elasticity (module ``forces``: the energies and why) -----------------------
+
+    @property
+    def elastic(self) -> bool:
+        """True if the chain bends (EI > 0) or stretches (EA given)."""
+        return self.bending > 0.0 or self.stretch is not None
+
+    @property
+    def bending_stiffness(self) -> FloatArray:
+        """c_j = EI / lbar_j (N+1,): lbar_j = (h_{j-1} + h_j)/2 at the interior nodes,
+        h_{N-1}/2 at a clamped towed end (0 at a hinge), 0 at the free end."""
+        hk = self._hk  # type: ignore[attr-defined]
+        c = np.zeros(self.n + 1)
+        c[1:-1] = self.bending / (0.5 * (hk[:-1] + hk[1:]))
+        if self.towed_end == "clamped":
+            c[-1] = self.bending / (0.5 * hk[-1])
+        return c
+
+    def clamp_theta(self, v_tow: ArrayLike | None) -> FloatArray | None:
+        """The clamp's direction theta_c (...,) for the tow's velocities (..., 2): the
+        clamp angle if given, else the velocity's direction; None at a hinge."""
+        if self.towed_end != "clamped":
+            return None
+        if self.clamp_angle is not None:
+            return np.asarray(self.clamp_angle, dtype=np.float64)
+        if v_tow is None:
+            raise ParameterError("a clamped end that follows the tow needs its velocity")
+        v = np.asarray(v_tow, dtype=np.float64)
+        return np.asarray(np.arctan2(v[..., 1], v[..., 0]), dtype=np.float64)
+
+    def turning_angles(self, theta: ArrayLike, theta_c: ArrayLike | None = None
+                       ) -> FloatArray:
+        """psi_j (..., N+1): 0 at the free end, theta_j - theta_{j-1} at the interior
+        nodes, theta_c - theta_{N-1} at a clamped towed end (0 at a hinge), each wrapped
+        to (-pi, pi] (the angle between the two chords, as atan2 of cross and dot)."""
+        th = np.asarray(theta, dtype=np.float64)
+        psi = np.zeros(th.shape[:-1] + (self.n + 1,))
+        d = np.diff(th, axis=-1)
+        psi[..., 1:-1] = np.arctan2(np.sin(d), np.cos(d))
+        if theta_c is not None and self.towed_end == "clamped":
+            e = np.asarray(theta_c, dtype=np.float64) - th[..., -1]
+            psi[..., -1] = np.arctan2(np.sin(e), np.cos(e))
+        return psi
+
+    def bending_energy(self, theta: ArrayLike, theta_c: ArrayLike | None = None
+                       ) -> FloatArray:
+        """E_b = sum_j c_j psi_j^2 / 2 (...,): zero for a flexible chain."""
+        th = np.asarray(theta, dtype=np.float64)
+        if self.bending == 0.0:
+            return np.zeros(th.shape[:-1])
+        psi = self.turning_angles(th, theta_c)
+        return np.asarray(0.5 * np.sum(self.bending_stiffness * psi * psi, axis=-1),
+                          dtype=np.float64)
+
+    def bending_moments(self, theta: ArrayLike, theta_c: ArrayLike | None = None
+                        ) -> FloatArray:
+        """M_j = c_j psi_j (..., N+1): the bending moment at each node, EI times the
+        discrete curvature psi_j / lbar_j (0 at the free end and at a hinge)."""
+        return np.asarray(self.bending_stiffness * self.turning_angles(theta, theta_c),
+                          dtype=np.float64)
+
+    def bending_forces(self, theta: ArrayLike, theta_c: ArrayLike | None = None
+                       ) -> ComplexArray:
+        """F_j (..., N+1) complex, of rigid links: link k's torque tau_k = M_k - M_{k+1}
+        pushes node k by tau_k n_k / h_k and node k+1 by minus that (module ``forces``)."""
+        th = np.asarray(theta, dtype=np.float64)
+        m = self.bending_moments(th, theta_c)
+        tau = m[..., :-1] - m[..., 1:]
+        f = tau / self._hk * (-np.sin(th) + 1j * np.cos(th))  # type: ignore[attr-defined]
+        out = np.zeros(th.shape[:-1] + (self.n + 1,), np.complex128)
+        out[..., :-1] += f
+        out[..., 1:] -= f
+        return out
+
+    def _force_acc(self, th: FloatArray, v_tow: ArrayLike | None) -> ComplexArray | None:
+        """The bending forces' accelerations F_j / m_j (N+1,), node N's 0 (prescribed);
+        None for a flexible chain."""
+        if self.bending == 0.0:
+            return None
+        f = self.bending_forces(th, self.clamp_theta(v_tow))
+        f[:-1] *= self._inv_mass
+        f[-1] = 0.0
+        return f
+
     # --- dynamics ---------------------------------------------------------------------
 
-    def tensions(self, theta: ArrayLike, omega: ArrayLike, a_tow: ArrayLike) -> FloatArray:
-        """Link tensions T (N,) for a state, given the towed end's acceleration (2,)."""
+    def tensions(self, theta: ArrayLike, omega: ArrayLike, a_tow: ArrayLike,
+                 v_tow: ArrayLike | None = None) -> FloatArray:
+        """Link tensions T (N,) for a state, given the towed end's acceleration (2,) (and
+        its velocity, which a clamped end following the tow needs)."""
         th = np.asarray(theta, dtype=np.float64)
         return self._tensions(th, np.asarray(omega, dtype=np.float64),
                               np.asarray(a_tow, dtype=np.float64),
-                              np.cos(th), np.sin(th), np.diff(th))
+                              np.cos(th), np.sin(th), np.diff(th), self._force_acc(th, v_tow))
 
     def _tensions(self, th: FloatArray, om: FloatArray, a: FloatArray, c: FloatArray,
-                  s: FloatArray, dth: FloatArray) -> FloatArray:
+                  s: FloatArray, dth: FloatArray, f: ComplexArray | None = None
+                  ) -> FloatArray:
         a = self.falling(a)
         im = self._inv_mass
         diag = im.copy()
@@ -430,6 +571,9 @@ class Chain:
         off = -np.cos(dth) * im[1:]
         rhs = self._hk * om * om  # type: ignore[attr-defined]
         rhs[-1] += c[-1] * a[0] + s[-1] * a[1]
+        if f is not None:  # e_k . (f_{k+1} - f_k): the forces' share of the stretching
+            df = np.diff(f)
+            rhs += c * df.real + s * df.imag
         _, _, tension, info = dptsv(diag, off, rhs)
         if info != 0:
             # only for a non-finite state (the matrix is positive definite otherwise): NaN
@@ -438,29 +582,50 @@ class Chain:
         return tension
 
     def angular_accelerations(
-        self, theta: ArrayLike, omega: ArrayLike, a_tow: ArrayLike
+        self, theta: ArrayLike, omega: ArrayLike, a_tow: ArrayLike,
+        v_tow: ArrayLike | None = None,
     ) -> tuple[FloatArray, FloatArray]:
-        """(T, alpha): tensions and d omega/dt, each (N,), for a state and a_tow (2,)."""
+        """(T, alpha): tensions and d omega/dt, each (N,), for a state and a_tow (2,)
+        (v_tow: as in ``tensions``)."""
         th = np.asarray(theta, dtype=np.float64)
         a = np.asarray(a_tow, dtype=np.float64)
         c, s, dth = np.cos(th), np.sin(th), np.diff(th)
-        tension = self._tensions(th, np.asarray(omega, dtype=np.float64), a, c, s, dth)
-        return tension, self._alpha(tension, a, c, s, dth)
+        f = self._force_acc(th, v_tow)
+        tension = self._tensions(th, np.asarray(omega, dtype=np.float64), a, c, s, dth, f)
+        return tension, self._alpha(tension, a, c, s, dth, f)
 
     def _alpha(self, tension: FloatArray, a: FloatArray, c: FloatArray, s: FloatArray,
-               dth: FloatArray) -> FloatArray:
+               dth: FloatArray, f: ComplexArray | None = None) -> FloatArray:
         a = self.falling(a)
         w = np.sin(dth) * self._inv_mass[1:]
         ha = np.zeros(self.n)
         ha[:-1] = tension[1:] * w
         ha[1:] -= tension[:-1] * w
         ha[-1] += c[-1] * a[1] - s[-1] * a[0]
+        if f is not None:  # n_k . (f_{k+1} - f_k)
+            df = np.diff(f)
+            ha += c * df.imag - s * df.real
         return ha / self._hk  # type: ignore[attr-defined]
 
     @property
     def _inv_mass(self) -> FloatArray:
         """1/m_j for the free nodes j = 0..N-1."""
         return 1.0 / self.node_mass[:-1]
+
+
+def elastic_settings(chain: Chain) -> dict[str, float | str]:
+    """The chain's elastic settings as files, tables and JSON record them: nothing for
+    the flexible, inextensible chain with a hinged towed end (so those outputs are what
+    they were); else ``bending``, ``towed_end``, and ``clamp_angle``, ``stretch`` where
+    given."""
+    if not chain.elastic and chain.towed_end == "hinge":
+        return {}
+    out: dict[str, float | str] = {"bending": chain.bending, "towed_end": chain.towed_end}
+    if chain.clamp_angle is not None:
+        out["clamp_angle"] = chain.clamp_angle
+    if chain.stretch is not None:
+        out["stretch"] = chain.stretch
+    return out
 
 
 def tow_array(tow: TowMotion, t: float) -> FloatArray:
@@ -484,6 +649,7 @@ def chain_rhs(chain: Chain, tow: TowMotion) -> Callable[[float, FloatArray], Flo
     n = chain.n
     m_tow = float(chain.node_mass[-1])
     g = chain.gravity
+    bends = chain.bending > 0.0
 
     def rhs(t: float, y: FloatArray) -> FloatArray:
         th, om = y[:n], y[n:2 * n]
@@ -494,13 +660,30 @@ def chain_rhs(chain: Chain, tow: TowMotion) -> Callable[[float, FloatArray], Flo
         # Accepted states are checked in run_chain.
         with np.errstate(over="ignore", invalid="ignore"):
             c, s, dth = np.cos(th), np.sin(th), np.diff(th)
-            tension = chain._tensions(th, om, tw[2], c, s, dth)
+            f = chain._force_acc(th, tw[1]) if bends else None
+            tension = chain._tensions(th, om, tw[2], c, s, dth, f)
             out[:n] = om
-            out[n:2 * n] = chain._alpha(tension, tw[2], c, s, dth)
+            out[n:2 * n] = chain._alpha(tension, tw[2], c, s, dth, f)
             out[2 * n] = (tension[-1] * (c[-1] * tw[1, 0] + s[-1] * tw[1, 1])
                           + m_tow * (tw[2] @ tw[1]))
             if g:  # the tow also holds its own node up: m_N (a_N - (0, -g)) . v_N
                 out[2 * n] += m_tow * g * tw[1, 1]
+            if bends:
+                out[2 * n] += bending_power(chain, th, tw)
         return out
 
     return rhs
+
+
+def bending_power(chain: Chain, theta: FloatArray, tow: FloatArray) -> float:
+    """The tow's power through the bending moments: -F_N . v_N = tau_{N-1} n_{N-1} . v_N /
+    h_{N-1} (holding node N against the last link's torque), plus M_N dtheta_c/dt for a
+    clamp that turns with the tow's velocity (dtheta_c/dt = v x a / |v|^2)."""
+    m = chain.bending_moments(theta, chain.clamp_theta(tow[1]))
+    tau = float(m[-2] - m[-1])
+    th = float(theta[-1])
+    v, a = tow[1], tow[2]
+    p = tau * (-math.sin(th) * float(v[0]) + math.cos(th) * float(v[1])) / chain.links[-1]
+    if chain.towed_end == "clamped" and chain.clamp_angle is None:
+        p += float(m[-1]) * float(v[0] * a[1] - v[1] * a[0]) / float(v @ v)
+    return p

@@ -31,6 +31,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from .chain import FIRST_TURN, Chain, SimulationFailed, TowMotion, chain_rhs, tow_array
 from .errors import DomainError, ParameterError, plain
+from .forces import ElasticForces, stiffness_step
 from .model import evenly_spaced
 from .params import positive
 from .rattle import (
@@ -118,11 +119,14 @@ class Rattle:
 
     def run(self, chain: Chain, tow: TowMotion, theta0: FloatArray, omega0: FloatArray,
             t0: float, t1: float, frames: FloatArray, max_step: float,
-            progress: Progress) -> tuple[FloatArray, RunStats]:
+            progress: Progress) -> tuple[FloatArray | NodeStates, RunStats]:
         tw0 = tow_array(tow, t0)
         geo = Geometry(chain.links, chain._inv_mass, chain.mu, chain.gravity)
         state = _rattle_state(chain, theta0, omega0, tw0)
+        model = ElasticForces(chain) if chain.elastic else None
         dt0 = min(cfl_step(geo, state, self.courant, self.max_turn), max_step)
+        if model is not None:  # bending's or stretch's own limit (module forces)
+            dt0 = min(dt0, stiffness_step(chain, self.courant))
         span = float(frames[-1]) - t0
         if span > 0 and dt0 * MAX_RATTLE_STEPS < span:
             raise ParameterError(
@@ -137,7 +141,8 @@ class Rattle:
 
         try:
             res = integrate(geo, tow_checked, state, frames, t0, courant=self.courant,
-                            max_turn=self.max_turn, max_step=max_step, progress=progress)
+                            max_turn=self.max_turn, max_step=max_step, progress=progress,
+                            forces=model)
         except StepFailed as e:
             raise SimulationFailed(
                 f"RATTLE could not take a step: {e}; lower courant (now {plain(self.courant)}) or "
@@ -151,27 +156,52 @@ class Rattle:
         # relative to it
         theta += (theta0[0] - math.atan2(math.sin(theta0[0]), math.cos(theta0[0]))
                   + res.angle - theta[:, 0])[:, None]
-        c, s = np.cos(theta), np.sin(theta)
-        omega = (c * np.diff(res.vy, axis=-1) - s * np.diff(res.vx, axis=-1)) / chain.links
         tows = np.array([tow_array(tow, float(t)) for t in frames])
         m_tow = float(chain.node_mass[-1])
         own = 0.5 * m_tow * (np.sum(tows[:, 1] ** 2, axis=-1) - float(tw0[1] @ tw0[1]))
         if chain.gravity:  # and lifts it: m_N g (y_N - y_N(t0))
             own = own + m_tow * chain.gravity * (tows[:, 0, 1] - tw0[0, 1])
-        states = np.concatenate([theta, omega, (res.work + own)[:, None]], axis=-1)
         v, tm, i = res.min_tension
         low = (v, tm, float(chain.s_link[i]))
-        return states, RunStats(low, res.tip_max, res.nsolves, res.nsteps, res.wall_time,
-                                res.cpu_time, res.tension_rounding)
+        stats = RunStats(low, res.tip_max, res.nsolves, res.nsteps, res.wall_time,
+                         res.cpu_time, res.tension_rounding)
+        if chain.stretch is not None:  # node states: the links' lengths are the strain's
+            return NodeStates(theta, res.x, res.y, res.vx, res.vy, res.work + own), stats
+        c, s = np.cos(theta), np.sin(theta)
+        omega = (c * np.diff(res.vy, axis=-1) - s * np.diff(res.vx, axis=-1)) / chain.links
+        states = np.concatenate([theta, omega, (res.work + own)[:, None]], axis=-1)
+        return states, stats
 
 
 def _rattle_state(chain: Chain, theta0: FloatArray, omega0: FloatArray,
                   tw0: FloatArray) -> State:
-    """RATTLE's node state (positions, velocities, both multipliers) from link angles."""
+    """RATTLE's node state (positions, velocities, both multipliers) from link angles (an
+    extensible chain starts unstrained, its multipliers 0: it has no constraints)."""
     x, y = chain.positions(theta0, tw0[0])
     vx, vy = chain.velocities(theta0, omega0, tw0[1])
-    tension = chain.tensions(theta0, omega0, tw0[2])
+    if chain.stretch is not None:
+        tension = np.zeros(chain.n)
+    elif chain.bending:
+        tension = chain.tensions(theta0, omega0, tw0[2], tw0[1])
+    else:
+        tension = chain.tensions(theta0, omega0, tw0[2])
     return State(x + 1j * y, vx + 1j * vy, tension.copy(), tension.copy())
+
+
+@dataclass(frozen=True)
+class NodeStates:
+    """An extensible chain's frames, as its integrator gives them: the chords' angles
+    theta (nt, N) (link 0's followed through every step, as for rigid links), node
+    positions and velocities x, y, vx, vy (nt, N+1) and the tow's work W since t0 (nt,)."""
+
+    __repr__ = summary_repr
+
+    theta: FloatArray
+    x: FloatArray
+    y: FloatArray
+    vx: FloatArray
+    vy: FloatArray
+    work: FloatArray
 
 
 def check_tolerances(rtol: float, atol: float) -> tuple[float, float]:
@@ -206,6 +236,10 @@ class DOP853:
         """The loop ``solve_ivp(method="DOP853", t_eval=...)`` runs, written out to report
         progress, count steps, track the least tension at every step and stop at the
         first non-finite state."""
+        if chain.stretch is not None:
+            raise ParameterError("an extensible chain (stretch) has no rigid links for "
+                                 "dop853's link angles: use the rattle integrator (velocity "
+                                 "Verlet on the nodes)")
         solver = self._solver(chain, tow, theta0, omega0, t0, t1, max_step)
         y0 = solver.y.copy()
         states = np.empty((frames.size, 2 * chain.n + 1))
@@ -291,7 +325,11 @@ def _tip(chain: Chain, tow: TowMotion, t: float, y: FloatArray,
 def _least_tension(chain: Chain, tow: TowMotion, t: float, y: FloatArray,
                    low: tuple[float, float, float]) -> tuple[float, float, float]:
     n = chain.n
-    tension = chain.tensions(y[:n], y[n:2 * n], tow_array(tow, t)[2])
+    tw = tow_array(tow, t)
+    if chain.bending:
+        tension = chain.tensions(y[:n], y[n:2 * n], tw[2], tw[1])
+    else:
+        tension = chain.tensions(y[:n], y[n:2 * n], tw[2])
     i = int(np.argmin(tension))
     if tension[i] < low[0]:
         return float(tension[i]), t, float(chain.s_link[i])
@@ -437,9 +475,17 @@ class ChainRun:
 
     @property
     def free_end_acceleration(self) -> FloatArray:
-        """The free node's acceleration a_0 = T_0 e_0 / m_0 at each frame, (nt, 2)."""
-        a = self.tension[:, 0] / self.chain.node_mass[0]
-        return np.stack([a * np.cos(self.theta[:, 0]), a * np.sin(self.theta[:, 0])], axis=-1)
+        """The free node's acceleration a_0 = (T_0 e_0 + F_0) / m_0 at each frame, (nt, 2):
+        F_0 = -M_1 n_0 / |d_0| the bending force on it (0 for a flexible chain)."""
+        chain = self.chain
+        a = self.tension[:, 0] / chain.node_mass[0]
+        c, s = np.cos(self.theta[:, 0]), np.sin(self.theta[:, 0])
+        out = np.stack([a * c, a * s], axis=-1)
+        if chain.bending:
+            m1 = chain.bending_stiffness[1] * chain.turning_angles(self.theta)[:, 1]
+            f = -m1 / (self.link_lengths[:, 0] * chain.node_mass[0])
+            out = out + np.stack([-f * s, f * c], axis=-1)
+        return out
 
     @property
     def link_lengths(self) -> FloatArray:
@@ -499,6 +545,8 @@ def energy_balance(run: ChainRun) -> EnergyBalance:
     exchanged = float(max(np.max(np.abs(run.work)), np.max(np.abs(run.kinetic - run.kinetic[0])),
                           np.max(np.abs(pe - pe[0]))))
     heights = chain.potential_energy(np.abs(run.y) + chain.length)
+    if chain.elastic:  # the elastic energies are in the potential too
+        heights = heights + np.abs(pe)
     size = float(np.max(run.kinetic + np.abs(run.work) + heights))
     rounding = ENERGY_ROUNDING * (chain.n + 1) * EPS * size
     if r.size > 1:
@@ -580,16 +628,53 @@ def run_chain(
     return _chain_run(chain, tow, frames, states, stats, integrator)
 
 
-def _chain_run(chain: Chain, tow: TowMotion, frames: FloatArray, states: FloatArray,
-               stats: RunStats, integrator: Integrator) -> ChainRun:
-    """The ChainRun of states (nt, 2N+1) = (theta, omega, W) at the frames."""
+def _frames(chain: Chain, tows: FloatArray, states: FloatArray | NodeStates
+            ) -> tuple[FloatArray, ...]:
+    """(theta, omega, x, y, vx, vy, tension, work) at the frames from an integrator's
+    states: (nt, 2N+1) = (theta, omega, W) of rigid links, their tensions solved with
+    the bending forces; or an extensible chain's ``NodeStates``, tensions EA's strain."""
     n = chain.n
+    if isinstance(states, NodeStates):
+        x, y, vx, vy, theta = states.x, states.y, states.vx, states.vy, states.theta
+        d = np.diff(x + 1j * y, axis=-1)
+        dv = np.diff(vx + 1j * vy, axis=-1)
+        r2 = d.real**2 + d.imag**2
+        omega = (d.real * dv.imag - d.imag * dv.real) / r2
+        tension = float(chain.stretch or 0.0) * (np.sqrt(r2) / chain.links - 1.0)
+        return theta, omega, x, y, vx, vy, tension, states.work
     theta, omega, work = states[:, :n], states[:, n:2 * n], states[:, 2 * n]
-    tows = np.array([tow_array(tow, float(t)) for t in frames])
     x, y = chain.positions(theta, tows[:, 0])
     vx, vy = chain.velocities(theta, omega, tows[:, 1])
-    tension = np.array([chain.tensions(theta[i], omega[i], tows[i, 2])
-                        for i in range(frames.size)])
+    if chain.bending:
+        tension = np.array([chain.tensions(theta[i], omega[i], tows[i, 2], tows[i, 1])
+                            for i in range(tows.shape[0])])
+    else:
+        tension = np.array([chain.tensions(theta[i], omega[i], tows[i, 2])
+                            for i in range(tows.shape[0])])
+    return theta, omega, x, y, vx, vy, tension, work
+
+
+def elastic_energy(chain: Chain, theta: FloatArray, x: FloatArray, y: FloatArray,
+                   tows: FloatArray) -> FloatArray:
+    """E_b + E_s at the frames (nt,) (module ``forces``): the bending energy of the
+    chords' turning angles (with the clamp's direction at each frame) and the strain
+    energy sum_k EA h_k (|d_k|/h_k - 1)^2 / 2; zeros for a flexible, rigid chain."""
+    e = chain.bending_energy(theta, chain.clamp_theta(tows[:, 1]))
+    if chain.stretch is not None:
+        strain = np.hypot(np.diff(x, axis=-1), np.diff(y, axis=-1)) / chain.links - 1.0
+        e = e + 0.5 * chain.stretch * np.sum(chain.links * strain * strain, axis=-1)
+    return np.asarray(e, dtype=np.float64)
+
+
+def _chain_run(chain: Chain, tow: TowMotion, frames: FloatArray,
+               states: FloatArray | NodeStates, stats: RunStats,
+               integrator: Integrator) -> ChainRun:
+    """The ChainRun of an integrator's states at the frames (``_frames``)."""
+    tows = np.array([tow_array(tow, float(t)) for t in frames])
+    theta, omega, x, y, vx, vy, tension, work = _frames(chain, tows, states)
+    potential = chain.potential_energy(y)
+    if chain.elastic:
+        potential = potential + elastic_energy(chain, theta, x, y, tows)
     tmin, tmin_t, tmin_s = stats.min_tension
     fi, li = (int(v) for v in np.unravel_index(int(np.argmin(tension)), tension.shape))
     if tension[fi, li] < tmin:
@@ -601,7 +686,7 @@ def _chain_run(chain: Chain, tow: TowMotion, frames: FloatArray, states: FloatAr
         nsolves=stats.nsolves, nsteps=stats.nsteps, wall_time=stats.wall_time,
         integrator=integrator, cpu_time=stats.cpu_time, tip_max_speed=stats.tip_max[0],
         tip_max_time=stats.tip_max[1], tip_max_x=stats.tip_max[2], tip_max_y=stats.tip_max[3],
-        potential=chain.potential_energy(y),
+        potential=potential,
         tension_rounding=max(stats.tension_rounding,
                              frame_tension_rounding(chain, tow, tows, tension, vx, vy)),
     )

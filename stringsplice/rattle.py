@@ -45,6 +45,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -116,6 +117,9 @@ class Geometry:
     inv_mass: FloatArray
     mu: float
     gravity: float = 0.0
+    #: 1/m_N: 0 (default) for a towed node the tow prescribes; > 0 makes node N free, a
+    #: pulled end or a free chain (the forced step only: ``integrate(..., forces=...)``)
+    inv_mass_tow: float = 0.0
     packed: FloatArray = field(init=False, repr=False)
     #: the tridiagonal bands' mass factors (4, N), ``rattle_step.mass_factors``
     bands: FloatArray = field(init=False, repr=False)
@@ -126,7 +130,8 @@ class Geometry:
         hk = np.asarray(self.hk, dtype=np.float64)
         im = np.asarray(self.inv_mass, dtype=np.float64)
         hmin = np.maximum(hk, 0.25 * float(np.mean(hk)))
-        im_pair = im + np.append(im[1:], 0.0)  # the towed node N contributes nothing
+        # a prescribed towed node N contributes nothing (inv_mass_tow = 0)
+        im_pair = im + np.append(im[1:], float(self.inv_mass_tow))
         h2 = hk * hk
         g = np.empty((8, hk.size))
         g[kernel.HK], g[kernel.H2], g[kernel.INV_H], g[kernel.INV_MASS] = hk, h2, 1 / hk, im
@@ -137,7 +142,7 @@ class Geometry:
         g[kernel.INV_TURN2] = 1.0 / (hmin * hmin)
         g.setflags(write=False)
         object.__setattr__(self, "packed", g)
-        bands = kernel.mass_factors(im)
+        bands = kernel.mass_factors(im, float(self.inv_mass_tow))
         bands.setflags(write=False)
         object.__setattr__(self, "bands", bands)
         # tension_rounding's terms: max_k CONSTRAINT_TOL h_k / im_pair_k, max_k 1/im_pair_k, L
@@ -305,10 +310,16 @@ class _Record:
 
 def integrate(geo: Geometry, tow: Callable[[float], FloatArray], st: State,
               frames: FloatArray, t0: float, *, courant: float, max_turn: float,
-              max_step: float, progress: Callable[[float], None] | None = None
-              ) -> RattleResult:
+              max_step: float, progress: Callable[[float], None] | None = None,
+              forces: ForceModel | None = None) -> RattleResult:
     """Step from t0 through every frame time (increasing, >= t0), landing on each. A step
-    whose Newton fails is halved, up to MAX_HALVINGS times (its solves still counted)."""
+    whose Newton fails is halved, up to MAX_HALVINGS times (its solves still counted).
+    ``forces``: node forces F(q) in both kicks (``ForceModel``, ``integrate_forced``);
+    None (default) runs the step without them, gravity aside, as it always ran."""
+    if forces is not None:
+        return integrate_forced(geo, tow, st, frames, t0, courant=courant,
+                                max_turn=max_turn, max_step=max_step, progress=progress,
+                                forces=forces)
     nt = frames.size
     stepper = Stepper(geo)
     out = stepper.out  # the step's summary, refilled by every step
@@ -352,6 +363,211 @@ def integrate(geo: Geometry, tow: Callable[[float], FloatArray], st: State,
         rec.extremes(out, st, t, t_new, geo.tension_rounding(t_new - t, extent))
         dt_next = _limits(geo, out[kernel.WAVE], out[kernel.RATE2], courant, max_turn)
         t, tw = t_new, tw_new
+        if progress is not None:
+            progress(t)
+    return RattleResult(rec.z.real.copy(), rec.angle, rec.z.imag.copy(), rec.v.real.copy(),
+                        rec.v.imag.copy(), rec.work, rec.low, rec.tip, nsteps, nsolves,
+                        time.perf_counter() - start, time.process_time() - cpu, rec.rounding)
+
+
+# --- the forced step: node forces F(q) in both kicks ------------------------------------
+
+
+class ForceModel(Protocol):
+    """Node forces F(q, t) for the forced step (``integrate_forced``): the seam that
+    bending, stretch (module ``forces``) and any later force (drag, a pulled end, a free
+    chain, non-uniform masses) plug into. RATTLE with forces,
+
+        q^{n+1} = q^n + dt v^n + dt^2/2 M^-1 (F(q^n) + G^T lam),
+        v^{n+1} = (q^{n+1} - q^n)/dt + dt/2 M^-1 (F(q^{n+1}) + G^T nu),
+
+    is the standard symplectic, time-reversible constrained scheme for forces with a
+    potential (gravity is the constant one); F(q^{n+1}) of one step is F(q^n) of the next,
+    so each step evaluates the model once, between its two stages.
+
+    ``constrained``: False for a chain without length constraints (stretch): the stages
+    are then velocity Verlet. ``evaluate`` writes, for the state at time t (``tow``: the
+    towed end's (3, 2) position, velocity and acceleration then), the forces F_j on all
+    N+1 nodes into ``forces`` and the accelerations F_j / m_j + gravity into ``acc``
+    (``rattle_step.accelerations``: node N's 0 while the tow prescribes it), and returns
+    an ``Evaluation``. ``v`` is the velocity at the step's start (a velocity-dependent
+    force is then explicit in the second kick)."""
+
+    constrained: bool
+
+    def evaluate(self, t: float, tow: FloatArray, z: ComplexArray, v: ComplexArray,
+                 forces: ComplexArray, acc: ComplexArray) -> Evaluation:
+        ...
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """What a ``ForceModel.evaluate`` tells the driver besides the forces.
+
+    omega2 : a bound on the squared angular frequency its stiffness adds (Gershgorin):
+        the step is then courant / sqrt(T/(mu h^2) + omega2/4) (the chain's own wave
+        limit and this one added as squares; ``forced_limit``).
+    power : work the model's time dependence does on the chain per unit time beyond the
+        towed node's force (dE/dt at fixed positions: a clamp that turns with the tow),
+        counted in the tow's work W.
+    t_min, t_argmin, t_max : an unconstrained chain's least tension, its link, and the
+        largest |T| (ignored for a constrained one, whose tensions are the multipliers).
+    """
+
+    omega2: float
+    power: float = 0.0
+    t_min: float = math.inf
+    t_argmin: int = 0
+    t_max: float = 0.0
+
+
+def forced_limit(geo: Geometry, wave: float, rate2: float, omega2: float, courant: float,
+                 max_turn: float) -> float:
+    """``_limits`` with the force model's stiffness: min(courant / sqrt(wave/mu +
+    omega2/4), max_turn / sqrt(rate2)). For the leapfrog (Stormer-Verlet) update, a mode
+    of angular frequency w is stable for w dt < 2; Gershgorin bounds the chain's fastest
+    tension wave by w^2 <= 4 max_k T_k/(mu h_k^2) and the model's by omega2, and the two
+    bounds add."""
+    stiff = wave / geo.mu + 0.25 * omega2
+    dt_wave = courant / math.sqrt(stiff) if stiff > 0 else math.inf
+    dt_turn = max_turn / math.sqrt(rate2) if rate2 > 0 else math.inf
+    return min(dt_wave, dt_turn)
+
+
+class ForcedStepper(Stepper):
+    """The forced step's two compiled stages with the model evaluated between them."""
+
+    def __init__(self, geo: Geometry, model: ForceModel) -> None:
+        super().__init__(geo)
+        self.model = model
+        self.constrained = bool(model.constrained)
+        self.im_tow = float(geo.inv_mass_tow)
+
+    def forced(self, st: State, dt: float, t_new: float, tow_new: FloatArray,
+               v_tow_old: complex, new: State, acc_old: ComplexArray,
+               forces_new: ComplexArray, acc_new: ComplexArray) -> tuple[int, Evaluation]:
+        """One step from st into new, the old accelerations given; the model evaluated at
+        q^{n+1}. Returns (solves, the evaluation), solves -1 if the step failed."""
+        g = self.geo
+        z_tow, v_tow = complex(tow_new[0, 0], tow_new[0, 1]), complex(tow_new[1, 0],
+                                                                       tow_new[1, 1])
+        solves = int(kernel.positions_forced(
+            st.z, st.v, st.lam, dt, z_tow, g.packed, self.work, self.chords, new.z, new.lam,
+            MAX_NEWTON, self.length, g.bands, acc_old, self.im_tow, self.constrained))
+        if solves < 0:
+            return -1, Evaluation(math.inf)
+        ev = self.model.evaluate(t_new, tow_new, new.z, st.v, forces_new, acc_new)
+        if not (kernel.velocities_forced(
+                st.z, new.z, dt, v_tow, g.packed, self.work, self.chords[1], new.v, new.nu,
+                g.bands, acc_new, self.im_tow, g.packed[kernel.PROJ_DIAG], self.constrained)
+                and kernel.summary_forced(dt, v_tow_old, v_tow, g.packed, self.chords, new.v,
+                                          new.lam, new.nu, self.out)):
+            return -1, ev
+        return solves + 1, ev
+
+
+def even_time(t: float, dt: float, frame: float) -> float:
+    """t plus the remaining interval to ``frame`` cut into equal steps no longer than dt.
+    The forced step's stiff modes (bending, stretch) run at up to courant times the
+    leapfrog limit, and a step sequence that changes periodically (a shortened step
+    before each frame, as ``_next_time`` makes) pumps them parametrically: a cantilever
+    at N = 200, courant 0.4, with 400 frames gained 370x its energy in 27000 steps, and
+    none with one frame. Equal steps between frames keep the sequence steady."""
+    left = frame - t
+    m = math.ceil(left / dt * (1.0 - 1e-12))
+    t_new = frame if m <= 1 else t + left / m
+    if t_new - t <= 4 * EPS * max(1.0, abs(t)):
+        raise StepFailed(f"the step shrank to {plain(t_new - t)}")
+    return t_new
+
+
+def _edge_power(forces: ComplexArray, tow: FloatArray, ev: Evaluation) -> float:
+    """What the tow gives the chain through the model at one instant: -F_N . v_N (it holds
+    node N against the model's force) plus the model's own ``power``."""
+    f = forces[-1]
+    return -(f.real * float(tow[1, 0]) + f.imag * float(tow[1, 1])) + ev.power
+
+
+def _unconstrained(out: FloatArray, ev: Evaluation, new: State) -> None:
+    """An unconstrained step's summary: its tensions are the model's, not multipliers."""
+    out[kernel.LAM_MIN], out[kernel.LAM_ARGMIN] = ev.t_min, ev.t_argmin
+    out[kernel.LAM_MAX], out[kernel.WAVE] = ev.t_max, 0.0
+
+
+def integrate_forced(geo: Geometry, tow: Callable[[float], FloatArray], st: State,
+                     frames: FloatArray, t0: float, *, courant: float, max_turn: float,
+                     max_step: float, progress: Callable[[float], None] | None,
+                     forces: ForceModel) -> RattleResult:
+    """``integrate`` with the node forces of ``forces`` (``ForceModel``) in both kicks;
+    the tow's work W also counts the model's force on the towed node and its ``power``
+    (trapezoid over each step, as the constraint's)."""
+    stepper = ForcedStepper(geo, forces)
+    st = State(st.z.copy(), st.v.copy(), st.lam.copy(), st.nu.copy())
+    new = State.empty(geo.n)
+    rec = _Record(frames.size, geo.n + 1, st, t0)
+    buf = [np.zeros(geo.n + 1, np.complex128) for _ in range(4)]  # F, a: old and new
+    tw = tow(t0)
+    ev = forces.evaluate(t0, tw, st.z, st.v, buf[0], buf[1])
+    if not forces.constrained:  # its tensions are the model's: the least so far at t0
+        st.lam[:] = st.nu[:] = 0.0
+        rec.low = (ev.t_min, t0, ev.t_argmin)
+    wave = float((np.maximum(st.lam, st.nu) * geo.packed[kernel.INV_H2]).max())
+    dv = np.diff(st.v)
+    rate2 = float(((dv.real**2 + dv.imag**2) * geo.packed[kernel.INV_TURN2]).max())
+    dt_next = forced_limit(geo, wave, rate2, ev.omega2, courant, max_turn)
+    v0 = complex(tw[1, 0], tw[1, 1])
+    stepper.forced(st, min(dt_next, max_step), t0, tw, v0, new, buf[1], buf[2], buf[3])
+    return _forced_loop(stepper, tow, st, new, rec, frames, t0, buf, ev, dt_next,
+                        (courant, max_turn, max_step), progress)
+
+
+def _forced_loop(stepper: ForcedStepper, tow: Callable[[float], FloatArray], st: State,
+                 new: State, rec: _Record, frames: FloatArray, t0: float,
+                 buf: list[ComplexArray], ev: Evaluation, dt_next: float,
+                 limits: tuple[float, float, float],
+                 progress: Callable[[float], None] | None) -> RattleResult:
+    """``integrate_forced``'s steps (``integrate``'s loop with the model between the
+    stages, its old forces and accelerations kept from the step before)."""
+    geo, out, courant, max_turn, max_step = stepper.geo, stepper.out, *limits
+    nt, t, W, k, nsteps, nsolves = frames.size, t0, 0.0, 0, 0, 0
+    angle = math.atan2(st.y[1] - st.y[0], st.x[1] - st.x[0])
+    tw = tow(t0)
+    edge_old = _edge_power(buf[0], tw, ev)
+    start, cpu = time.perf_counter(), time.process_time()
+    while True:
+        while k < nt and frames[k] <= t:
+            rec.frame(k, st, W, angle)
+            k += 1
+        if k == nt:
+            break
+        t_new = even_time(t, min(dt_next, max_step), float(frames[k]))
+        v_old = complex(tw[1, 0], tw[1, 1])
+        for _ in range(MAX_HALVINGS + 1):
+            tw_new = tow(t_new)
+            solves, ev = stepper.forced(st, t_new - t, t_new, tw_new, v_old, new, buf[1],
+                                        buf[2], buf[3])
+            if solves >= 0:
+                break
+            nsolves += MAX_NEWTON
+            t_new = t + 0.5 * (t_new - t)
+        else:
+            raise StepFailed(f"Newton on the link lengths did not converge at t = {plain(t)}, "
+                             f"even with the step halved {MAX_HALVINGS} times")
+        if not stepper.constrained:
+            _unconstrained(out, ev, new)
+        edge_new = _edge_power(buf[2], tw_new, ev)
+        W += 0.5 * (t_new - t) * (out[kernel.POWER_OLD] + out[kernel.POWER_NEW]
+                                  + edge_old + edge_new)
+        angle += out[kernel.TURN0]
+        nsteps, nsolves = nsteps + 1, nsolves + solves
+        st, new = new, st
+        buf[0], buf[1], buf[2], buf[3] = buf[2], buf[3], buf[0], buf[1]
+        extent = max(abs(float(tw_new[0, 0])), abs(float(tw_new[0, 1])))
+        rec.extremes(out, st, t, t_new, geo.tension_rounding(t_new - t, extent)
+                     if stepper.constrained else 0.0)
+        dt_next = forced_limit(geo, out[kernel.WAVE], out[kernel.RATE2], ev.omega2, courant,
+                               max_turn)
+        t, tw, edge_old = t_new, tw_new, edge_new
         if progress is not None:
             progress(t)
     return RattleResult(rec.z.real.copy(), rec.angle, rec.z.imag.copy(), rec.v.real.copy(),

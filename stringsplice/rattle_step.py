@@ -198,12 +198,13 @@ WAVE, RATE2, LAM_MIN, LAM_ARGMIN, TURN0, POWER_OLD, POWER_NEW, TIP_SPEED, LAM_MA
 OUT_SIZE = 9
 
 
-def mass_factors(inv_mass):
+def mass_factors(inv_mass, im_tow=0.0):
     """The bands' mass factors (4, N), from 1/m_j of the free nodes (N,): Newton's
     2/m_k (below, row k), -2 (1/m_k + 1/m_{k+1}) (diagonal), 2/m_{k+1} (above), and the
-    velocity projection's -1/m_{k+1} (above row k, below row k+1); 1/m_N = 0."""
+    velocity projection's -1/m_{k+1} (above row k, below row k+1); 1/m_N = im_tow (0: the
+    towed node is prescribed)."""
     im = np.asarray(inv_mass, dtype=np.float64)
-    nxt = np.append(im[1:], 0.0)
+    nxt = np.append(im[1:], im_tow)
     return np.stack([2.0 * im, -2.0 * (im + nxt), 2.0 * nxt, -nxt])
 
 
@@ -435,3 +436,132 @@ def step(z, v, lam, dt, z_tow, v_tow, v_tow_old, G, im2, X, C, q, u, w, K, max_n
     if not _summary(dt, v_tow_old, v_tow, G, C, u, w, K, out):
         return -1
     return solves + 1
+
+
+# --- the forced step: RATTLE with node forces F(q) in both kicks ----------------------
+#
+#     q^{n+1} = q^n + dt v^n + dt^2/2 M^-1 (F(q^n) + G^T lam),
+#     v^{n+1} = (q^{n+1} - q^n)/dt + dt/2 M^-1 (F(q^{n+1}) + G^T nu),
+#
+# with the forces given as accelerations a_j = F_j / m_j + (0, -g) over all N+1 nodes
+# (``acc``). ``step`` above is this with a = (0, -g), kept apart so that a chain with no
+# force model runs exactly the code it ran before. The forced step comes in two stages,
+# so that the driver can evaluate F(q^{n+1}) between them (``rattle.integrate``). Node N
+# is prescribed when im_tow = 1/m_N is 0 (its position and velocity the tow's); with
+# im_tow > 0 it is free like the others (a pulled end, a free chain), its mass in the
+# bands (``mass_factors(inv_mass, im_tow)``). Without constraints (``constrained``
+# False: an extensible chain) the two stages are velocity Verlet.
+
+
+@compiled
+def _drift_forced(z, v, lam, dt, z_tow, G, q, w, d, acc, im_tow):
+    """q = z + dt v + dt^2 a / 2 over the free nodes (node N the tow's new position if
+    im_tow = 0), d the old chords, w the first guess of the impulses (``_drift``)."""
+    n = lam.size
+    half = 0.5 * dt * dt
+    inv_h = G[INV_H]
+    for j in range(n + 1):
+        zj, vj, aj = z[j], v[j], acc[j]
+        q[j] = complex(zj.real + dt * vj.real + half * aj.real,
+                       zj.imag + dt * vj.imag + half * aj.imag)
+    if im_tow == 0.0:
+        q[n] = z_tow
+    for j in range(n):
+        d[j] = z[j + 1] - z[j]
+    for j in range(n):
+        w[j] = lam[j] * half * inv_h[j]
+
+
+@compiled
+def _kick_tow(q, w, d, im_tow, sign):
+    """Node N's share of a kick along the last chord, when it is free (im_tow > 0)."""
+    if im_tow != 0.0:
+        n = w.size
+        s = sign * w[n - 1] * im_tow
+        dk = d[n - 1]
+        q[n] -= complex(s * dk.real, s * dk.imag)
+
+
+@compiled
+def positions_forced(z, v, lam, dt, z_tow, G, X, C, q, w, max_newton, length, im2, acc,
+                     im_tow, constrained):
+    """The forced position stage (``_positions`` with the accelerations ``acc``): Newton
+    solves, or -1 if Newton failed; without constraints the drift alone (0 solves)."""
+    d, D = C[0], C[1]
+    _drift_forced(z, v, lam, dt, z_tow, G, q, w, d, acc, im_tow)
+    if not constrained:
+        for k in range(w.size):
+            w[k] = 0.0
+            D[k] = q[k + 1] - q[k]
+        return 0
+    scale = 8.0 * EPS * (max(abs(z_tow.real), abs(z_tow.imag)) + length)
+    _kick(q, w, d, G[INV_MASS], 1.0)
+    _kick_tow(q, w, d, im_tow, 1.0)
+    _residual(q, D, X[RHS], G, scale)
+    for it in range(max_newton):
+        _jacobian(D, d, X, im2)
+        if not solve_tridiagonal(X[BAND_A], X[BAND_B], X[BAND_C], X[RHS], X[SOL], X[CF],
+                                 X[RF]):
+            return -1
+        delta = X[SOL]
+        for k in range(w.size):
+            w[k] -= delta[k]
+        _kick(q, delta, d, G[INV_MASS], -1.0)
+        _kick_tow(q, delta, d, im_tow, -1.0)
+        if _residual(q, D, X[RHS], G, scale):
+            return it + 1
+    return -1
+
+
+@compiled
+def velocities_forced(z, q, dt, v_tow, G, X, D, u, K, im2, acc, im_tow, proj_diag,
+                      constrained):
+    """The forced velocity stage: u = (q - z)/dt + dt a / 2 (node N the tow's velocity if
+    im_tow = 0), projected as in ``_velocities`` (the diagonal ``proj_diag`` counts a free
+    node N); without constraints u alone (velocity Verlet's second half kick). False if
+    the solve failed."""
+    n = K.size
+    idt = 1.0 / dt
+    hdt = 0.5 * dt
+    for j in range(n + 1):
+        du, aj = q[j] - z[j], acc[j]
+        u[j] = complex(du.real * idt + hdt * aj.real, du.imag * idt + hdt * aj.imag)
+    if im_tow == 0.0:
+        u[n] = v_tow
+    if not constrained:
+        for k in range(n):
+            K[k] = 0.0
+        return True
+    rhs = X[RHS]
+    for k in range(n):
+        Dk, du = D[k], u[k + 1] - u[k]
+        rhs[k] = Dk.real * du.real + Dk.imag * du.imag
+    upper, lower, f_up = X[BAND_C], X[BAND_A], im2[3]
+    for k in range(n - 1):
+        x, y = D[k], D[k + 1]
+        off = f_up[k] * (x.real * y.real + x.imag * y.imag)
+        upper[k] = off
+        lower[k + 1] = off
+    if not solve_tridiagonal(X[BAND_A], proj_diag, X[BAND_C], rhs, K, X[CF], X[RF]):
+        return False
+    _kick(u, K, D, G[INV_MASS], 1.0)
+    _kick_tow(u, K, D, im_tow, 1.0)
+    return True
+
+
+@compiled
+def summary_forced(dt, v_tow_old, v_tow, G, C, u, w, K, out):
+    """``_summary`` for the forced step (the same quantities from its stages)."""
+    return _summary(dt, v_tow_old, v_tow, G, C, u, w, K, out)
+
+
+@compiled
+def accelerations(F, im, im_tow, gravity, acc):
+    """a_j = F_j / m_j + (0, -g) for the free nodes j < N, and for node N if im_tow > 0
+    (else 0: the tow prescribes it). F, acc: (N+1,) complex; im: (N,)."""
+    n = im.size
+    for j in range(n):
+        f, g = F[j], im[j]
+        acc[j] = complex(f.real * g, f.imag * g - gravity)
+    f = F[n]
+    acc[n] = complex(f.real * im_tow, f.imag * im_tow - gravity) if im_tow != 0.0 else 0j

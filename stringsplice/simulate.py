@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .chain import STARTS, Chain, EndMass, SimulationFailed, StartModel
+from .chain import STARTS, Chain, EndMass, SimulationFailed, StartModel, TowedEnd, elastic_settings
 from .errors import DomainError, ParameterError, plain
 from .integrators import (
     DEFAULT_INTEGRATOR,
@@ -87,7 +87,9 @@ class SimulateOptions:
 
     ``n`` links, ``frames`` recorded instants (or the increasing instants ``times``), the
     ``integrator`` with its settings (``Rattle()``, ``DOP853(rtol, atol)``), ``grading``,
-    ``start`` ("mass" or "links") and ``end_mass`` ("half" or "full").
+    ``start`` ("mass" or "links") and ``end_mass`` ("half" or "full"); the elastic rod's
+    ``bending`` EI, ``towed_end``, ``clamp_angle`` and ``stretch`` EA (``Chain``, module
+    ``forces``; by default the flexible, inextensible, hinged chain).
     """
 
     n: int = DEFAULT_N
@@ -97,28 +99,42 @@ class SimulateOptions:
     start: StartModel = DEFAULT_START
     end_mass: EndMass = DEFAULT_END_MASS
     times: tuple[float, ...] | None = None
+    bending: float = 0.0
+    towed_end: TowedEnd = "hinge"
+    clamp_angle: float | None = None
+    stretch: float | None = None
 
     def __post_init__(self) -> None:
-        chain = Chain(self.n, 1.0, 1.0, self.end_mass, self.grading)
+        chain = Chain(self.n, 1.0, 1.0, self.end_mass, self.grading, 0.0, **self.elastic())
         object.__setattr__(self, "n", chain.n)
         object.__setattr__(self, "grading", chain.grading)
+        for k in self.elastic():
+            object.__setattr__(self, k, getattr(chain, k))
         object.__setattr__(self, "frames", check_frames(self.frames))
         object.__setattr__(self, "integrator", as_integrator(self.integrator))
         if self.start not in STARTS:
             raise ParameterError(f"start must be one of {STARTS}, got {self.start!r}")
 
+    def elastic(self) -> dict[str, Any]:
+        """The elastic settings as ``Chain``'s keyword arguments."""
+        return {"bending": self.bending, "towed_end": self.towed_end,
+                "clamp_angle": self.clamp_angle, "stretch": self.stretch}
+
     def kwargs(self) -> dict[str, Any]:
         """The keyword arguments of ``simulate_model``."""
         return {"n": self.n, "frames": self.frames, "integrator": self.integrator,
                 "grading": self.grading, "start": self.start, "end_mass": self.end_mass,
-                "times": self.times}
+                "times": self.times, **self.elastic()}
 
     def described(self) -> dict[str, Any]:
         """The settings as plain values, for JSON and file attributes: the integrator as
-        its name and its own settings only (``integrators.described``)."""
+        its name and its own settings only (``integrators.described``); the elastic
+        settings only where given (``chain.elastic_settings``)."""
         out: dict[str, Any] = {"n": self.n, "frames": self.frames,
                                **described(self.integrator), "grading": self.grading,
                                "start": self.start, "end_mass": self.end_mass}
+        out.update(elastic_settings(Chain(self.n, 1.0, 1.0, self.end_mass, self.grading,
+                                          0.0, **self.elastic())))
         if self.times is not None:
             out["times"] = list(self.times)
         return out
@@ -397,6 +413,7 @@ def run_summary(sim: Simulation, model: Pseudosolution) -> dict[str, Any]:
         "scene": sim.scene.name, "mu": sim.params.mu, "mu_tilde": sim.params.mu_tilde,
         "length": sim.params.length, "frames": int(sim.t.size),
         "end_mass": r.chain.end_mass, "grading": r.chain.grading, "start": sim.start,
+        **elastic_settings(r.chain),
     }
 
 
@@ -440,6 +457,10 @@ def simulate_model(
     end_mass: EndMass = DEFAULT_END_MASS,
     progress: Callable[[float], None] | None = None,
     times: ArrayLike | None = None,
+    bending: float = 0.0,
+    towed_end: TowedEnd = "hinge",
+    clamp_angle: float | None = None,
+    stretch: float | None = None,
 ) -> Simulation:
     """Simulate an N-link chain towed by ``model``'s towed end from t0 to t1.
 
@@ -447,7 +468,8 @@ def simulate_model(
     [t0, t1] (both included) are recorded, or the increasing instants ``times`` (inside
     [t0, t1]; then ``frames`` is ignored). ``integrator`` ``Rattle()`` (default) or
     ``DOP853(rtol, atol)`` (module ``integrators``; a name gives its defaults);
-    ``grading`` in [0, 1] (``Chain``); ``start`` "mass" or "links" (``Chain.project``).
+    ``grading`` in [0, 1] (``Chain``); ``start`` "mass" or "links" (``Chain.project``);
+    ``bending``, ``towed_end``, ``clamp_angle``, ``stretch``: the elastic rod (``Chain``).
     ``SimulateOptions(...).kwargs()`` gives these, checked. Raises ParameterError or
     DomainError before any work, and SimulationFailed if the integrator cannot go on.
     """
@@ -458,7 +480,8 @@ def simulate_model(
             "motion is singular at t = 0, velocity ~ |t|^(-1/2), which a run across the "
             "window crosses)")
     p = model.params
-    chain = Chain(n, p.mu, p.length, end_mass, grading)
+    chain = Chain(n, p.mu, p.length, end_mass, grading, 0.0, bending, towed_end,
+                  clamp_angle, stretch)
     d0, d1 = default_window(model)
     t0, t1 = check_window(model, d0 if t0 is None else t0, d1 if t1 is None else t1)
     check_frames(frames)

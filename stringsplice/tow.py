@@ -36,7 +36,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .chain import Chain, StartModel, TowMotion, tow_array
+from .chain import Chain, StartModel, TowMotion, elastic_settings, tow_array
 from .errors import DataError, DomainError, ParameterError
 from .integrators import ChainRun, EnergyBalance, described, run_chain
 from .pseudosolution import Pseudosolution
@@ -340,7 +340,7 @@ class Towed:
             "max_energy_jump_t0": b.jump_t0, "max_energy_jump_t1": b.jump_t1,
             "projection_energy": self.projection_energy, "mu": c.mu, "length": c.length,
             "frames": int(self.t.size), "end_mass": c.end_mass, "grading": c.grading,
-            "start": self.start,
+            "start": self.start, **elastic_settings(c),
         }
 
 

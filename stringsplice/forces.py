@@ -1,0 +1,169 @@
+"""Bending stiffness and stretch: the chain as a discrete elastic rod (issue 29).
+
+**Bending** (``Chain(bending=EI)``, EI in mu L^3 tau^-2): the energy
+
+    E_b = sum_j (EI / lbar_j) psi_j^2 / 2,   psi_j = atan2(d_{j-1} x d_j, d_{j-1} . d_j),
+
+over the interior nodes j = 1..N-1, psi_j the turning angle between links j-1 and j and
+lbar_j = (h_{j-1} + h_j)/2 the node's share of arc length (Voronoi), so psi_j / lbar_j is
+the discrete curvature and E_b is the trapezoid of EI kappa^2 / 2 ds. Why psi and not the
+discrete elastic rod's 2 tan(psi/2) (Bergou et al. 2008): the two agree to O(psi^3), both
+are second order in h for a smooth curve, but 2 tan(psi/2) is infinite for a folded link
+(psi = pi) and so is its stiffness, while psi's moment EI psi / lbar and its Hessian stay
+bounded (|psi| <= pi). A chain that folds (the whip's tip after the crack, a slack ribbon)
+then keeps a finite explicit step limit (below) and a finite energy. psi is computed as
+atan2 of the chords' cross and dot products: accurate at every angle, with no arccos near
+0 or pi; for rigid links psi_j = theta_j - theta_{j-1} wrapped to (-pi, pi].
+
+Boundary conditions. The free end s = 0 is moment-free (no term). The towed end is a
+``hinge`` (moment-free, default) or ``clamped``: a term (EI / lbar_N) psi_N^2 / 2 with
+psi_N the angle from the last link to the clamp's direction theta_c (``clamp_angle``, or the
+tow's velocity direction) and lbar_N = h_{N-1}/2: theta_{N-1} lives at the last link's
+midpoint, half a link from the clamp, so (theta_c - theta_{N-1}) / (h/2) is the one-sided
+difference of theta' there, and E_b is then the midpoint rule of int_0^L EI theta'^2 / 2 ds
+over cells that tile [h/2, L] (the last one the half cell beside the clamp, a ghost link
+reflected through it), with theta' = 0 in the free end's half cell: the staggered scheme
+whose Neumann (free) and Dirichlet (clamped) ends are both second order, so the
+cantilever's frequencies converge at O(h^2) (tests/test_bending.py). A clamp that turns
+with the tow does work M_N dtheta_c/dt on the chain, counted in the tow's work W.
+
+Forces: M_j = EI psi_j / lbar_j, link k carries the torque tau_k = dE_b/dtheta_k =
+M_k - M_{k+1}, and F_k = tau_k i d_k / |d_k|^2, F_{k+1} = -that (``elastic_step.bending``;
+for rigid links i d_k / |d_k|^2 = n_k / h_k, ``Chain.bending_forces``).
+
+**The explicit step bending adds.** Linearized about a straight chain with lumped node
+masses m = mu h, transverse displacements w_j obey m w_j'' = -(EI/h^3) (delta^4 w)_j, the
+plane wave w_j = exp(i (k j h - omega t)) has omega^2 = 16 (EI / (mu h^4)) sin^4(k h / 2),
+at most omega_max = 4 sqrt(EI/mu) / h^2, and leapfrog (Stormer-Verlet, RATTLE's kicks and
+drift) is stable for omega dt < 2:
+
+    dt < h^2 / (2 sqrt(EI / mu)).
+
+For graded links and the ends the bound is Gershgorin's on M^-1 K (``linear_omega2``; the
+same 16 EI / (mu h^4) in a uniform chain's interior), plus the moments' geometric
+stiffness |tau_k| / |d_k|^2 per link (``elastic_step``), and it is added to the chain's own
+wave limit as squares (``rattle.forced_limit``): dt = courant / sqrt(T/(mu h^2) +
+omega2 / 4), courant 0.5 as for the flexible chain.
+
+**Stretch** (``Chain(stretch=EA)``, EA in mu L tau^-2): link k a spring of rest length h_k,
+T_k = EA (|d_k| / h_k - 1), E_s = sum_k EA h_k (|d_k|/h_k - 1)^2 / 2. The chain has no
+constraints then, and RATTLE's stages are velocity Verlet on the nodes (symplectic, second
+order). Its axial waves, speed sqrt(EA/mu), have omega_max = 2 sqrt(EA/mu) / h, so
+
+    dt < h_min / sqrt(EA / mu)
+
+(Gershgorin per node: 2 (1/m_j) sum of its links' max(EA / h_k, |T_k| / |d_k|)), times the
+courant number. The tension field is EA's strain.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numpy.typing import NDArray
+
+from . import elastic_step as ek
+from . import rattle_step as kernel
+from .chain import Chain
+from .rattle import Evaluation
+
+FloatArray = NDArray[np.float64]
+ComplexArray = NDArray[np.complex128]
+
+
+def inverse_masses(chain: Chain) -> FloatArray:
+    """1/m_j over all N+1 nodes, node N's 0 (the tow prescribes it)."""
+    im = np.zeros(chain.n + 1)
+    im[:-1] = 1.0 / chain.node_mass[:-1]
+    return im
+
+
+def linear_omega2(chain: Chain) -> float:
+    """Gershgorin's bound on omega^2 of the bending stiffness linearized about a straight
+    chain: max_i (1/m_i) sum_j c_j |g_j(i)| sum_l |g_j(l)|, g_j the gradient of psi_j in
+    the transverse displacements (1/h_{j-1}, -(1/h_{j-1} + 1/h_j), 1/h_j) at nodes
+    j-1, j, j+1 (at a clamp: 1/h_{N-1}, -1/h_{N-1}), the prescribed node N left out.
+    16 EI / (mu h^4) inside a uniform chain. 0 without bending."""
+    if chain.bending == 0.0:
+        return 0.0
+    n, hk, c = chain.n, chain.links, chain.bending_stiffness
+    im = inverse_masses(chain)
+    g = np.zeros((n + 1, 3))  # g_j at nodes j-1, j, j+1
+    g[1:-1, 0], g[1:-1, 2] = 1.0 / hk[:-1], 1.0 / hk[1:]
+    g[1:-1, 1] = -(g[1:-1, 0] + g[1:-1, 2])
+    g[-1, 0], g[-1, 1] = 1.0 / hk[-1], -1.0 / hk[-1]
+    free = np.ones(n + 3)
+    free[n + 1:] = 0.0  # node N prescribed (and the padding beyond it)
+    cols = np.arange(n + 1)[:, None] + np.arange(-1, 2)[None, :]  # node of each entry
+    ok = (cols >= 0) & (free[np.clip(cols, 0, n + 2)] > 0)
+    a = np.where(ok, np.abs(g), 0.0)
+    weight = c * a.sum(axis=1)  # c_j sum_l |g_j(l)|
+    row = np.zeros(n + 3)
+    np.add.at(row, np.clip(cols, 0, n + 2).ravel(), (a * weight[:, None]).ravel())
+    return float(np.max(row[:n + 1] * im))
+
+
+def stiffness_step(chain: Chain, courant: float = 0.5) -> float:
+    """The explicit step the chain's stiffness alone allows at rest (inf for a flexible,
+    inextensible chain): courant * 2 / sqrt(omega2), omega2 the linear bending bound plus,
+    for a stretchy chain, the axial one at zero strain (2 (1/m_j) sum EA / h_k). What a
+    run's work estimate multiplies its steps by (``rattle.forced_limit``)."""
+    w2 = linear_omega2(chain)
+    if chain.stretch is not None:
+        hk, im = chain.links, inverse_masses(chain)
+        b = chain.stretch / hk
+        row = np.zeros(chain.n + 1)
+        row[:-1] += b
+        row[1:] += b
+        w2 += float(np.max(2.0 * row * im))
+    return courant * 2.0 / math.sqrt(w2) if w2 > 0 else math.inf
+
+
+class ElasticForces:
+    """The ``rattle.ForceModel`` of a chain's bending and stretch (and gravity): forces on
+    the node positions, compiled (``elastic_step``). Stateless between calls: the
+    driver owns the buffers it passes in."""
+
+    def __init__(self, chain: Chain) -> None:
+        self.chain = chain
+        self.constrained = chain.stretch is None
+        self.im = inverse_masses(chain)
+        self.stiff = chain.bending_stiffness
+        self.bends = chain.bending > 0.0
+        self.follows = chain.towed_end == "clamped" and chain.clamp_angle is None
+        a = 0.0 if chain.clamp_angle is None else chain.clamp_angle
+        self.fixed_clamp = complex(math.cos(a), math.sin(a))
+        self.omega2_linear = linear_omega2(chain)
+        self.hk = chain.links
+        self.tension = np.zeros(chain.n)
+        self.out_b = np.zeros(ek.OUT_SIZE)
+        self.out_s = np.zeros(ek.OUT_SIZE)
+        self.energy = 0.0
+
+    def evaluate(self, t: float, tow: FloatArray, z: ComplexArray, v: ComplexArray,
+                 forces: ComplexArray, acc: ComplexArray) -> Evaluation:
+        """The forces at positions z and time t (``rattle.ForceModel``); ``energy`` is
+        left as E_b + E_s there."""
+        forces[:] = 0.0
+        power, w2 = 0.0, self.omega2_linear
+        if self.bends:
+            clamp, rate = self.fixed_clamp, 0.0
+            if self.follows:
+                vx, vy = float(tow[1, 0]), float(tow[1, 1])
+                speed2 = vx * vx + vy * vy
+                clamp = complex(vx, vy) / math.sqrt(speed2)
+                rate = (vx * float(tow[2, 1]) - vy * float(tow[2, 0])) / speed2
+            ek.bending(z, self.stiff, clamp, self.im, forces, self.out_b)
+            power = self.out_b[ek.CLAMP_MOMENT] * rate
+            w2 += self.out_b[ek.OMEGA2]
+        ev = Evaluation(w2, power)
+        if not self.constrained:
+            ek.stretch(z, float(self.chain.stretch), self.hk, self.im, forces, self.tension,
+                       self.out_s)
+            o = self.out_s
+            ev = Evaluation(w2 + o[ek.OMEGA2], power, float(o[ek.T_MIN]),
+                            int(o[ek.T_ARGMIN]), float(o[ek.T_MAX]))
+        kernel.accelerations(forces, self.im[:-1], 0.0, self.chain.gravity, acc)
+        self.energy = float(self.out_b[ek.ENERGY] * self.bends + self.out_s[ek.ENERGY])
+        return ev
