@@ -512,19 +512,36 @@ class Chain:
 
     def bending_energy(self, theta: ArrayLike, theta_c: ArrayLike | None = None
                        ) -> FloatArray:
-        """E_b = sum_j c_j psi_j^2 / 2 (...,): zero for a flexible chain."""
+        """E_b = sum_j c_j (1 - cos psi_j) (...,) (module ``forces``): zero for a
+        flexible chain."""
         th = np.asarray(theta, dtype=np.float64)
         if self.bending == 0.0:
             return np.zeros(th.shape[:-1])
         psi = self.turning_angles(th, theta_c)
-        return np.asarray(0.5 * np.sum(self.bending_stiffness * psi * psi, axis=-1),
+        s = np.sin(0.5 * psi)  # 1 - cos psi = 2 sin^2(psi/2), without cancellation
+        return np.asarray(2.0 * np.sum(self.bending_stiffness * s * s, axis=-1),
+                          dtype=np.float64)
+
+    def curvature(self, theta: ArrayLike, theta_c: ArrayLike | None = None) -> FloatArray:
+        """kappa_j = 2 sin(psi_j / 2) / lbar_j = |t_j - t_{j-1}| / lbar_j, signed (...,
+        N+1): the discrete curvature whose EI kappa^2 / 2 lbar_j is E_b's term (at the
+        free end 0; at the towed end the clamp's, 0 at a hinge)."""
+        c = self.bending_stiffness
+        lbar = np.divide(self.bending, c, out=np.zeros_like(c), where=c > 0)
+        inv = np.divide(1.0, lbar, out=np.zeros_like(lbar), where=lbar > 0)
+        if self.bending == 0.0:  # the geometry's own curvature, flexible chain or not
+            hk = self._hk  # type: ignore[attr-defined]
+            inv = np.zeros(self.n + 1)
+            inv[1:-1] = 2.0 / (hk[:-1] + hk[1:])
+        return np.asarray(2.0 * np.sin(0.5 * self.turning_angles(theta, theta_c)) * inv,
                           dtype=np.float64)
 
     def bending_moments(self, theta: ArrayLike, theta_c: ArrayLike | None = None
                         ) -> FloatArray:
-        """M_j = c_j psi_j (..., N+1): the bending moment at each node, EI times the
-        discrete curvature psi_j / lbar_j (0 at the free end and at a hinge)."""
-        return np.asarray(self.bending_stiffness * self.turning_angles(theta, theta_c),
+        """M_j = dE_b/dpsi_j = c_j sin psi_j (..., N+1): the bending moment at each node
+        (EI kappa_j cos(psi_j / 2): EI kappa to O(psi^2); 0 at the free end and at a
+        hinge)."""
+        return np.asarray(self.bending_stiffness * np.sin(self.turning_angles(theta, theta_c)),
                           dtype=np.float64)
 
     def bending_forces(self, theta: ArrayLike, theta_c: ArrayLike | None = None

@@ -1,22 +1,24 @@
 """The chain's elastic node forces, compiled (numba): bending and stretch on node positions.
 
 Notation as in ``rattle_step``: node positions z_j = x_j + i y_j (j = 0..N, node N the
-towed end), chords d_k = z_{k+1} - z_k, forces F_j complex (N+1,), added to in place.
+towed end), chords d_k = z_{k+1} - z_k, unit tangents t_k = d_k / |d_k|, forces F_j complex
+(N+1,), added to in place.
 
-Bending (module ``forces``): E_b = sum_j c_j psi_j^2 / 2, psi_j = atan2(d_{j-1} x d_j,
-d_{j-1} . d_j) the turning angle at node j (j = 1..N-1), and at the towed end, when
-clamped, psi_N the angle from the last chord to the clamp's direction (a ghost chord
-along it). With M_j = c_j psi_j (M_0 = 0 at the free end, M_N = 0 at a hinge), link k's
-angle carries the torque tau_k = dE/dtheta_k = M_k - M_{k+1}, and d theta_k / d d_k =
-i d_k / |d_k|^2, so F_k += tau_k i d_k / |d_k|^2 and F_{k+1} -= the same.
+Bending (module ``forces``): E_b = sum_j c_j (1 - t_{j-1} . t_j) = sum_j c_j (1 - cos
+psi_j), psi_j the turning angle at node j (j = 1..N-1), and at a clamped towed end a ghost
+tangent t_N along the clamp's direction. Its gradient needs no angle at all: dE/dt_k =
+-(c_k t_{k-1} + c_{k+1} t_{k+1}), and dt_k/dd_k = (I - t_k t_k^T) / |d_k|.
 
 Stretch: link k a spring of rest length h_k, T_k = EA (|d_k| / h_k - 1), F_k += T_k d_k/|d_k|,
 F_{k+1} -= the same, E_s = sum_k EA h_k (|d_k|/h_k - 1)^2 / 2.
 
 Each also returns a bound on the square of the fastest frequency its geometric
-(force-dependent) stiffness adds, by Gershgorin's theorem on the blocks of M^-1 K: link
-k's Hessian block has norm |tau_k| / |d_k|^2 (bending) and max(EA / h_k, |T_k| / |d_k|)
-(stretch), and node j's row of M^-1 K is bounded by 2 (1/m_j) (the two blocks' norms).
+(force-dependent) stiffness adds, by Gershgorin's theorem on the blocks of M^-1 K: link k's
+Hessian block has norm at most 3 |a_k| / |d_k|^2 (bending: the projection's and 1/|d|'s
+derivatives; not needed for rigid links, where E_b equals the quadratic form
+sum c_j |d_j/h_j - d_{j-1}/h_{j-1}|^2 / 2 on the constraint manifold) and
+max(EA / h_k, |T_k| / |d_k|) (stretch), and node j's row of M^-1 K is bounded by 2 (1/m_j)
+(the two blocks' norms).
 """
 
 from __future__ import annotations
@@ -33,41 +35,51 @@ OUT_SIZE = 6
 
 
 @compiled
-def bending(z, stiff, clamp, im, F, out):
-    """F += the bending forces at positions z (N+1,); stiff (N+1,): c_j = EI / lbar_j at
-    j = 1..N-1, c_N the clamp's (0: a hinge; c_0 unused); clamp: the clamp's direction,
-    a unit complex number (read only if c_N != 0); im (N+1,): 1/m_j (0 where prescribed).
-    out[ENERGY], out[CLAMP_MOMENT] = E_b, M_N; out[OMEGA2] = the geometric bound."""
+def bending(z, stiff, clamp, im, F, out, inv_h, rigid):
+    """F = the bending forces at positions z (N+1,) (assigned: the first force written);
+    stiff (N+1,): c_j = EI / lbar_j at j = 1..N-1, c_N the clamp's (0: a hinge; c_0
+    unused); clamp: the clamp's direction, a unit complex number (read only if c_N != 0);
+    im (N+1,): 1/m_j (0 where prescribed). E_b = sum_j c_j (1 - t_{j-1} . t_j),
+    t_k = d_k / |d_k| (t_N = clamp): link k feels a_k = dE/dt_k = -(c_k t_{k-1} +
+    c_{k+1} t_{k+1}), and g_k = dE/dd_k = (a_k - t_k (t_k . a_k)) / |d_k|, across the
+    link, gives F_k += g_k, F_{k+1} -= g_k (for rigid links g_k = tau_k n_k / h_k,
+    tau_k = M_k - M_{k+1}, M_j = c_j sin psi_j). ``rigid``: the links keep their lengths
+    (1/|d_k| = inv_h, to Newton's tolerance: no square root) and their geometric
+    stiffness is not needed (module docstring). out[ENERGY], out[CLAMP_MOMENT] = E_b,
+    M_N = c_N t_{N-1} x clamp; out[OMEGA2] = max_j 2 (1/m_j) sum of its links'
+    3 |a_k| / |d_k|^2 (0 if rigid)."""
     n = z.size - 1
-    m_prev = 0.0
     energy = 0.0
-    g_prev = 0.0
+    b_prev = 0.0
     geo = 0.0
-    dk = z[1] - z[0]
+    px = py = 0.0  # t_{k-1} (none before link 0)
+    gpx = gpy = 0.0  # g_{k-1}
+    dx, dy = z[1].real - z[0].real, z[1].imag - z[0].imag
+    inv_r = inv_h[0] if rigid else 1.0 / math.sqrt(dx * dx + dy * dy)
+    tx, ty = dx * inv_r, dy * inv_r
     for k in range(n):
-        dn = z[k + 2] - z[k + 1] if k + 1 < n else clamp
-        c = stiff[k + 1]
-        m_next = 0.0
-        if c != 0.0:
-            cross = dk.real * dn.imag - dk.imag * dn.real
-            dot = dk.real * dn.real + dk.imag * dn.imag
-            psi = math.atan2(cross, dot)
-            m_next = c * psi
-            energy += 0.5 * c * psi * psi
-        tau = m_prev - m_next
-        r2 = dk.real * dk.real + dk.imag * dk.imag
-        s = tau / r2
-        f = complex(-s * dk.imag, s * dk.real)
-        F[k] += f
-        F[k + 1] -= f
-        g = abs(s)
-        geo = max(geo, 2.0 * (g_prev + g) * im[k])
-        g_prev = g
-        m_prev = m_next
-        dk = dn
-    geo = max(geo, 2.0 * g_prev * im[n])
+        if k + 1 < n:
+            dx, dy = z[k + 2].real - z[k + 1].real, z[k + 2].imag - z[k + 1].imag
+            inv_next = inv_h[k + 1] if rigid else 1.0 / math.sqrt(dx * dx + dy * dy)
+            nx, ny = dx * inv_next, dy * inv_next
+        else:
+            inv_next = 1.0
+            nx, ny = clamp.real, clamp.imag
+        ck, cn = stiff[k], stiff[k + 1]  # stiff[0] = 0: the free end
+        ax, ay = -(ck * px + cn * nx), -(ck * py + cn * ny)
+        ta = tx * ax + ty * ay
+        gx, gy = (ax - ta * tx) * inv_r, (ay - ta * ty) * inv_r
+        F[k] = complex(gx - gpx, gy - gpy)
+        energy += cn * (1.0 - (tx * nx + ty * ny))
+        if not rigid:
+            b = 3.0 * math.sqrt(ax * ax + ay * ay) * inv_r * inv_r
+            geo = max(geo, 2.0 * (b_prev + b) * im[k])
+            b_prev = b
+        px, py, tx, ty, inv_r, gpx, gpy = tx, ty, nx, ny, inv_next, gx, gy
+    F[n] = complex(-gpx, -gpy)
+    geo = max(geo, 2.0 * b_prev * im[n])
     out[ENERGY] = energy
-    out[CLAMP_MOMENT] = m_prev
+    out[CLAMP_MOMENT] = stiff[n] * (px * clamp.imag - py * clamp.real)  # t_{N-1} x clamp
     out[OMEGA2] = geo
 
 
@@ -108,3 +120,39 @@ def stretch(z, ea, hk, im, F, T, out):
     out[T_MIN] = tmin
     out[T_ARGMIN] = imin
     out[T_MAX] = tmax
+
+
+#: ``evaluate``'s summary beyond ``bending``'s and ``stretch``'s rows
+TOTAL_OMEGA2, TOTAL_ENERGY = 6, 7
+EVAL_SIZE = 8
+
+
+@compiled
+def evaluate(z, stiff, clamp, im, inv_h, bends, ea, hk, F, T, acc, gravity, out_b, out_s,
+             total):
+    """All the elastic forces in one call (``forces.ElasticForces.evaluate``): bending if
+    ``bends``, stretch if ea > 0 (then the links are not rigid), F zeroed first if neither
+    writes it; then the accelerations a_j = F_j / m_j + (0, -g) of the free nodes (node N
+    prescribed: 0). total[TOTAL_OMEGA2] = the two geometric bounds added,
+    total[TOTAL_ENERGY] = E_b + E_s."""
+    n = z.size - 1
+    stretchy = ea > 0.0
+    energy = 0.0
+    w2 = 0.0
+    if bends:
+        bending(z, stiff, clamp, im, F, out_b, inv_h, not stretchy)
+        energy += out_b[ENERGY]
+        w2 += out_b[OMEGA2]
+    else:
+        for j in range(n + 1):
+            F[j] = 0j
+    if stretchy:
+        stretch(z, ea, hk, im, F, T, out_s)
+        energy += out_s[ENERGY]
+        w2 += out_s[OMEGA2]
+    for j in range(n):
+        f, g = F[j], im[j]
+        acc[j] = complex(f.real * g, f.imag * g - gravity)
+    acc[n] = 0j
+    total[TOTAL_OMEGA2] = w2
+    total[TOTAL_ENERGY] = energy

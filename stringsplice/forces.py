@@ -2,34 +2,46 @@
 
 **Bending** (``Chain(bending=EI)``, EI in mu L^3 tau^-2): the energy
 
-    E_b = sum_j (EI / lbar_j) psi_j^2 / 2,   psi_j = atan2(d_{j-1} x d_j, d_{j-1} . d_j),
+    E_b = sum_j (EI / lbar_j) (1 - t_{j-1} . t_j) = sum_j (EI / lbar_j) (1 - cos psi_j)
+        = sum_j (EI / (2 lbar_j)) |t_j - t_{j-1}|^2,
 
-over the interior nodes j = 1..N-1, psi_j the turning angle between links j-1 and j and
-lbar_j = (h_{j-1} + h_j)/2 the node's share of arc length (Voronoi), so psi_j / lbar_j is
-the discrete curvature and E_b is the trapezoid of EI kappa^2 / 2 ds. Why psi and not the
-discrete elastic rod's 2 tan(psi/2) (Bergou et al. 2008): the two agree to O(psi^3), both
-are second order in h for a smooth curve, but 2 tan(psi/2) is infinite for a folded link
-(psi = pi) and so is its stiffness, while psi's moment EI psi / lbar and its Hessian stay
-bounded (|psi| <= pi). A chain that folds (the whip's tip after the crack, a slack ribbon)
-then keeps a finite explicit step limit (below) and a finite energy. psi is computed as
-atan2 of the chords' cross and dot products: accurate at every angle, with no arccos near
-0 or pi; for rigid links psi_j = theta_j - theta_{j-1} wrapped to (-pi, pi].
+over the interior nodes j = 1..N-1, t_k = d_k / |d_k| the links' unit tangents, psi_j the
+turning angle between links j-1 and j and lbar_j = (h_{j-1} + h_j)/2 the node's share of
+arc length (Voronoi): with kappa_j = |t_j - t_{j-1}| / lbar_j = 2 sin(psi_j/2) / lbar_j,
+E_b is the midpoint rule of EI kappa^2 / 2 ds. The moment is M_j = dE_b/dpsi_j =
+(EI / lbar_j) sin psi_j.
+
+Why this form and not psi^2 / 2 (atan2 of the chords' cross and dot) or the discrete
+elastic rod's (2 tan(psi/2))^2 / 2 (Bergou et al. 2008): all three are psi^2/2 to O(psi^4),
+so they agree to O(h^2 kappa^2) on a resolved curve and all give the same second-order
+scheme (the cantilever's tests hold for any of them). They differ where the chain folds
+(psi -> pi: the whip's tip after the crack, a slack ribbon): 2 tan(psi/2) is infinite there
+and so is its stiffness, which would stop an explicit step; psi^2/2 is finite but its
+gradient jumps from +pi EI/lbar to -pi EI/lbar as psi passes pi (a force discontinuity,
+which a second-order integrator does not forgive); 1 - cos psi is smooth at every angle,
+its moment and stiffness bounded. It is also the cheapest: no transcendental function (an
+atan2 per node cost about as much as the whole RATTLE step at N = 1600, measured), and for
+rigid links it is, on the constraint manifold, the quadratic form
+sum_j (EI / (2 lbar_j)) |d_j / h_j - d_{j-1} / h_{j-1}|^2, so the bending stiffness is
+exactly the linear one below at every configuration. The price: it softens for large turns
+(the moment peaks at psi = pi/2), i.e. a kinked chain resists a sharp corner less than a
+linear-elastic rod would; at psi = 0.3 rad per link the moment is 1.5% below EI psi/lbar.
 
 Boundary conditions. The free end s = 0 is moment-free (no term). The towed end is a
-``hinge`` (moment-free, default) or ``clamped``: a term (EI / lbar_N) psi_N^2 / 2 with
-psi_N the angle from the last link to the clamp's direction theta_c (``clamp_angle``, or the
-tow's velocity direction) and lbar_N = h_{N-1}/2: theta_{N-1} lives at the last link's
-midpoint, half a link from the clamp, so (theta_c - theta_{N-1}) / (h/2) is the one-sided
-difference of theta' there, and E_b is then the midpoint rule of int_0^L EI theta'^2 / 2 ds
-over cells that tile [h/2, L] (the last one the half cell beside the clamp, a ghost link
-reflected through it), with theta' = 0 in the free end's half cell: the staggered scheme
-whose Neumann (free) and Dirichlet (clamped) ends are both second order, so the
-cantilever's frequencies converge at O(h^2) (tests/test_bending.py). A clamp that turns
+``hinge`` (moment-free, default) or ``clamped``: a term (EI / lbar_N) (1 - t_{N-1} . t_c)
+with t_c the clamp's direction theta_c (``clamp_angle``, or the tow's velocity direction)
+and lbar_N = h_{N-1}/2: theta_{N-1} lives at the last link's midpoint, half a link from the
+clamp, so (theta_c - theta_{N-1}) / (h/2) is the one-sided difference of theta' there, and
+E_b is the midpoint rule of int_0^L EI theta'^2 / 2 ds over cells that tile [h/2, L] (the
+last one the half cell beside the clamp: a ghost link reflected through it), with
+theta' = 0 in the free end's half cell: the staggered scheme whose Neumann (free) and
+Dirichlet (clamped) ends are both second order, so the cantilever's frequencies converge
+at O(h^2) (tests/test_bending.py; lbar_N = h would make it first order). A clamp that turns
 with the tow does work M_N dtheta_c/dt on the chain, counted in the tow's work W.
 
-Forces: M_j = EI psi_j / lbar_j, link k carries the torque tau_k = dE_b/dtheta_k =
-M_k - M_{k+1}, and F_k = tau_k i d_k / |d_k|^2, F_{k+1} = -that (``elastic_step.bending``;
-for rigid links i d_k / |d_k|^2 = n_k / h_k, ``Chain.bending_forces``).
+Forces: dE_b/dt_k = -(c_k t_{k-1} + c_{k+1} t_{k+1}) (c_j = EI / lbar_j), projected across
+the link and divided by |d_k| (``elastic_step.bending``); for rigid links that is the
+torque tau_k = dE_b/dtheta_k = M_k - M_{k+1} along n_k / h_k (``Chain.bending_forces``).
 
 **The explicit step bending adds.** Linearized about a straight chain with lumped node
 masses m = mu h, transverse displacements w_j obey m w_j'' = -(EI/h^3) (delta^4 w)_j, the
@@ -40,8 +52,9 @@ drift) is stable for omega dt < 2:
     dt < h^2 / (2 sqrt(EI / mu)).
 
 For graded links and the ends the bound is Gershgorin's on M^-1 K (``linear_omega2``; the
-same 16 EI / (mu h^4) in a uniform chain's interior), plus the moments' geometric
-stiffness |tau_k| / |d_k|^2 per link (``elastic_step``), and it is added to the chain's own
+same 16 EI / (mu h^4) in a uniform chain's interior), exact for rigid links (above;
+for links of changing length the geometric stiffness 3 |a_k| / |d_k|^2 per link is added,
+``elastic_step``), and it is added to the chain's own
 wave limit as squares (``rattle.forced_limit``): dt = courant / sqrt(T/(mu h^2) +
 omega2 / 4), courant 0.5 as for the flexible chain.
 
@@ -64,7 +77,6 @@ import numpy as np
 from numpy.typing import NDArray
 
 from . import elastic_step as ek
-from . import rattle_step as kernel
 from .chain import Chain
 from .rattle import Evaluation
 
@@ -136,34 +148,33 @@ class ElasticForces:
         self.fixed_clamp = complex(math.cos(a), math.sin(a))
         self.omega2_linear = linear_omega2(chain)
         self.hk = chain.links
+        self.inv_h = 1.0 / self.hk
         self.tension = np.zeros(chain.n)
         self.out_b = np.zeros(ek.OUT_SIZE)
         self.out_s = np.zeros(ek.OUT_SIZE)
+        self.total = np.zeros(ek.EVAL_SIZE)
+        self.ea = 0.0 if chain.stretch is None else float(chain.stretch)
+        self.gravity = float(chain.gravity)
         self.energy = 0.0
 
     def evaluate(self, t: float, tow: FloatArray, z: ComplexArray, v: ComplexArray,
                  forces: ComplexArray, acc: ComplexArray) -> Evaluation:
-        """The forces at positions z and time t (``rattle.ForceModel``); ``energy`` is
-        left as E_b + E_s there."""
-        forces[:] = 0.0
-        power, w2 = 0.0, self.omega2_linear
-        if self.bends:
-            clamp, rate = self.fixed_clamp, 0.0
-            if self.follows:
-                vx, vy = float(tow[1, 0]), float(tow[1, 1])
-                speed2 = vx * vx + vy * vy
-                clamp = complex(vx, vy) / math.sqrt(speed2)
-                rate = (vx * float(tow[2, 1]) - vy * float(tow[2, 0])) / speed2
-            ek.bending(z, self.stiff, clamp, self.im, forces, self.out_b)
-            power = self.out_b[ek.CLAMP_MOMENT] * rate
-            w2 += self.out_b[ek.OMEGA2]
-        ev = Evaluation(w2, power)
-        if not self.constrained:
-            ek.stretch(z, float(self.chain.stretch), self.hk, self.im, forces, self.tension,
-                       self.out_s)
-            o = self.out_s
-            ev = Evaluation(w2 + o[ek.OMEGA2], power, float(o[ek.T_MIN]),
-                            int(o[ek.T_ARGMIN]), float(o[ek.T_MAX]))
-        kernel.accelerations(forces, self.im[:-1], 0.0, self.chain.gravity, acc)
-        self.energy = float(self.out_b[ek.ENERGY] * self.bends + self.out_s[ek.ENERGY])
-        return ev
+        """The forces at positions z and time t (``rattle.ForceModel``), one compiled
+        call (``elastic_step.evaluate``); ``energy`` is left as E_b + E_s there."""
+        clamp, rate = self.fixed_clamp, 0.0
+        if self.follows:
+            vx, vy = float(tow[1, 0]), float(tow[1, 1])
+            speed2 = vx * vx + vy * vy
+            clamp = complex(vx, vy) / math.sqrt(speed2)
+            rate = (vx * float(tow[2, 1]) - vy * float(tow[2, 0])) / speed2
+        o = self.total
+        ek.evaluate(z, self.stiff, clamp, self.im, self.inv_h, self.bends, self.ea, self.hk,
+                    forces, self.tension, acc, self.gravity, self.out_b, self.out_s, o)
+        self.energy = float(o[ek.TOTAL_ENERGY])
+        w2 = self.omega2_linear + float(o[ek.TOTAL_OMEGA2])
+        power = float(self.out_b[ek.CLAMP_MOMENT]) * rate if self.bends else 0.0
+        if self.constrained:
+            return Evaluation(w2, power)
+        s = self.out_s
+        return Evaluation(w2, power, float(s[ek.T_MIN]), int(s[ek.T_ARGMIN]),
+                          float(s[ek.T_MAX]))

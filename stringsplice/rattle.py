@@ -45,7 +45,7 @@ import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import Protocol
+from typing import NamedTuple, Protocol
 
 import numpy as np
 from numpy.typing import NDArray
@@ -400,8 +400,7 @@ class ForceModel(Protocol):
         ...
 
 
-@dataclass(frozen=True)
-class Evaluation:
+class Evaluation(NamedTuple):
     """What a ``ForceModel.evaluate`` tells the driver besides the forces.
 
     omega2 : a bound on the squared angular frequency its stiffness adds (Gershgorin):

@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from stringsplice import rattle
+from stringsplice import elastic_step, rattle
 from stringsplice import rattle_step as kernel
 from stringsplice.chain import Chain
 from stringsplice.errors import ParameterError
@@ -165,12 +165,15 @@ def test_the_bending_forces_are_minus_the_energys_gradient(towed_end: str) -> No
         return float(chain.bending_energy(th, tc))
 
     forces, acc = np.zeros(n + 1, complex), np.zeros(n + 1, complex)
-    ef.evaluate(0.0, fixed(0.0), q, q, forces, acc)
+    out = np.zeros(elastic_step.OUT_SIZE)
+    elastic_step.bending(q, ef.stiff, ef.fixed_clamp, ef.im, forces, out, ef.inv_h, False)
     grad = numeric_gradient(energy_of, np.concatenate([q.real, q.imag]))
     assert np.allclose(forces.real, -grad[:n + 1], atol=1e-7)
     assert np.allclose(forces.imag, -grad[n + 1:], atol=1e-7)
-    assert ef.energy == pytest.approx(energy_of(np.concatenate([q.real, q.imag])), rel=1e-12)
-    # on rigid links (|d_k| = h_k) the angle form is the same force
+    energy = energy_of(np.concatenate([q.real, q.imag]))
+    assert out[elastic_step.ENERGY] == pytest.approx(energy, rel=1e-12)
+    # on rigid links (|d_k| = h_k; the model then takes 1/|d_k| = 1/h_k) the angle form
+    # is the same force
     z = np.concatenate([[0.0], np.cumsum(chain.links * np.exp(1j * theta))])
     ef.evaluate(0.0, fixed(0.0), z, z, forces, acc)
     assert np.allclose(forces, chain.bending_forces(theta, tc), atol=1e-12)
