@@ -122,9 +122,41 @@ def simulate_options(ctx: click.Context, values: Mapping[str, Any], frames: int,
         grading = check_grading(float(values["grading"]))
     except ParameterError as e:
         raise click.BadParameter(str(e), param_hint=where(ctx, "grading")) from None
+    elastic = elastic_values(ctx, values)
     try:
         return SimulateOptions(n=int(values["n"]), frames=frames, integrator=integrator,
                                grading=grading, start=values["start"],
-                               end_mass=values["end_mass"], times=times)
+                               end_mass=values["end_mass"], times=times, **elastic)
     except ParameterError as e:  # a chain too short for its grading: n and grading
         raise click.UsageError(str(e)) from None
+
+
+def elastic_values(ctx: click.Context, values: Mapping[str, Any]) -> dict[str, Any]:
+    """--bending, --towed-end, --clamp-angle, --stretch as ``SimulateOptions``' keywords,
+    each checked with its option named (absent from ``values``: the defaults)."""
+    from stringsplice.chain import check_stiffness, check_towed_end
+    from stringsplice.errors import ParameterError
+
+    out: dict[str, Any] = {"bending": 0.0, "towed_end": "hinge", "clamp_angle": None,
+                           "stretch": None}
+    checks = (("bending", lambda v: check_stiffness("bending", float(v))),
+              ("stretch", lambda v: check_stiffness("stretch", None if v is None
+                                                    else float(v), none_ok=True)))
+    for name, check in checks:
+        if name in values:
+            try:
+                out[name] = check(values[name])
+            except ParameterError as e:
+                raise click.BadParameter(str(e), param_hint=where(ctx, name)) from None
+    out["towed_end"] = str(values.get("towed_end", "hinge"))
+    angle = values.get("clamp_angle")
+    try:
+        out["clamp_angle"] = check_towed_end(out["towed_end"], None if angle is None
+                                             else float(angle))
+    except ParameterError as e:
+        raise click.BadParameter(str(e), param_hint=where(ctx, "clamp_angle")) from None
+    if out["stretch"] is not None and values.get("integrator") == "dop853":
+        raise click.BadParameter("an extensible chain runs with --integrator rattle (velocity "
+                                 "Verlet on the nodes), not dop853",
+                                 param_hint=where(ctx, "stretch"))
+    return out

@@ -84,9 +84,9 @@ FROM_FILE = ("kink", "scene", "mu", "mu_tilde", "length")
 def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | None,
             scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral, do_fit: bool,
             chain: bool, n: int, refine: int | None, integrator: str, courant: Numeral,
-            max_turn: Numeral,
-            rtol: Numeral, atol: Numeral, grading: Numeral, start: str, end_mass: str,
-            as_json: bool, output: str | None, force: bool) -> None:
+            max_turn: Numeral, rtol: Numeral, atol: Numeral, grading: Numeral, start: str,
+            end_mass: str, bending: Numeral, towed_end: str, clamp_angle: Numeral | None,
+            stretch: Numeral | None, as_json: bool, output: str | None, force: bool) -> None:
     """Compare the motion of the string in DATA with the pseudosolution of --kink at the
     same (t, s) points: the deviation max_s |X - X_pseudo| / L against t, at the free end
     too, the free end's acceleration error beside E, and the tension error if DATA holds
@@ -110,9 +110,11 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
     """
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")  # as simulate: one BLAS thread for the chain
-    chain_opts: dict[str, Any] = {"n": n, "refine": refine, "integrator": integrator,
-                  "courant": courant, "max_turn": max_turn, "rtol": rtol, "atol": atol,
-                  "grading": grading, "start": start, "end_mass": end_mass}
+    chain_opts: dict[str, Any] = {
+        "n": n, "refine": refine, "integrator": integrator, "courant": courant,
+        "max_turn": max_turn, "rtol": rtol, "atol": atol, "grading": grading, "start": start,
+        "end_mass": end_mass, "bending": bending, "towed_end": towed_end,
+        "clamp_angle": clamp_angle, "stretch": stretch}
     _check_chain_usage(ctx, chain, chain_opts)
     if do_fit and given(ctx, "kink"):
         raise click.UsageError(f"{where(ctx, 'kink')} and --fit: the fit finds the kink; "
@@ -122,7 +124,6 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
         "data": data, "group": group, "kink": kink, "scene": scene, "mu": mu,
         "mu_tilde": mu_tilde, "length": length, "chain": chain, "chain_opts": chain_opts,
         "as_json": as_json, "output": output, "force": force, "fit": None}
-
     from stringsplice.errors import DataError
 
     _take_file_defaults(ctx, o, do_fit)

@@ -107,6 +107,8 @@ CHAIN_DEFAULTS = {"n": 400, "integrator": "rattle", "grading": 0.0, "start": "ma
                   "end_mass": "half"}
 STARTS = ("mass", "links")
 END_MASSES = ("half", "full")
+#: stringsplice.chain.TOWED_ENDS (a copy, as the lists above).
+TOWED_ENDS = ("hinge", "clamped")
 #: What each integrator setting's option says.
 SETTING_HELP = {
     "courant": "rattle: the step as a fraction of the chain's CFL limit, in (0, 1].",
@@ -165,6 +167,7 @@ def chain_options(when: str = "", sweep: bool = False) -> Callable[[F], F]:
                      show_default=True,
                      help=when + "Mass of the end nodes: half (mu h / 2, second order) or "
                           "full (mu h, first order)."),
+        *elastic_options(when),
     ]
 
     def apply(f: F) -> F:
@@ -173,3 +176,26 @@ def chain_options(when: str = "", sweep: bool = False) -> Callable[[F], F]:
         return f
 
     return apply
+
+
+def elastic_options(when: str = "") -> list[Callable[[F], F]]:
+    """--bending, --towed-end, --clamp-angle, --stretch: the elastic rod (issue 29;
+    stringsplice.forces), part of ``chain_options``."""
+    return [
+        click.option("--bending", type=NUMBER, default=0.0, show_default=True,
+                     metavar="EI",
+                     help=when + "Bending stiffness EI >= 0, in mu L^3 tau^-2 (0: perfectly "
+                          "flexible). Explicit: the step shrinks to about h^2 / "
+                          "(4 sqrt(EI/mu))."),
+        click.option("--towed-end", type=click.Choice(TOWED_ENDS), default="hinge",
+                     show_default=True,
+                     help=when + "With --bending: hinge (moment-free) or clamped (the last "
+                          "link held toward --clamp-angle, or the tow's velocity)."),
+        click.option("--clamp-angle", type=NUMBER, default=None, metavar="RAD",
+                     help=when + "The clamped end's direction, rad (the chain's tangent "
+                          "toward the towed end; default: along the tow's velocity)."),
+        click.option("--stretch", type=NUMBER, default=None, metavar="EA",
+                     help=when + "Axial stiffness EA > 0, in mu L tau^-2 (default: "
+                          "inextensible). Links become springs, integrated by velocity "
+                          "Verlet (rattle) at steps below h / sqrt(EA/mu)."),
+    ]

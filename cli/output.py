@@ -16,6 +16,10 @@ from typing import Any, TextIO
 
 import click
 
+#: With bending stiffness a compressed link is the rod's, not a breakdown (issue 29).
+BENT_COMPRESSION = ("compression (min tension {}): carried by the bending stiffness (a rod, "
+                    "unlike a string, can be compressed)")
+
 
 def command_line() -> str:
     """The command line as typed (for the files' provenance): ``stringsplice`` and the

@@ -24,7 +24,7 @@ from .options import (
     string_opts,
     times_opt,
 )
-from .output import command_line, dumps, energy_line, table
+from .output import BENT_COMPRESSION, command_line, dumps, energy_line, table
 from .refine import refine_levels
 from .types import NUMBER, Numeral
 
@@ -73,7 +73,9 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
              mu_tilde: Numeral, length: Numeral, t0: Numeral | None, t1: Numeral | None,
              frames: int, times: tuple[float, ...] | None, n: int, refine: int | None,
              integrator: str, courant: Numeral, max_turn: Numeral, rtol: Numeral, atol: Numeral,
-             grading: Numeral, start: str, end_mass: str, tow: str | None,
+             grading: Numeral, start: str, end_mass: str, bending: Numeral,
+             towed_end: str, clamp_angle: Numeral | None, stretch: Numeral | None,
+             tow: str | None,
              shape: str | None, gravity: Numeral, as_json: bool,
              output: str | None, force: bool) -> None:
     """Integrate the string itself, as a chain of --n rigid links, and compare its motion
@@ -108,7 +110,8 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
     _refuse_combinations(ctx, model)
     chain = {"n": n, "integrator": integrator, "courant": courant, "max_turn": max_turn,
              "rtol": rtol, "atol": atol, "grading": grading, "start": start,
-             "end_mass": end_mass}
+             "end_mass": end_mass, "bending": bending, "towed_end": towed_end,
+             "clamp_angle": clamp_angle, "stretch": stretch}
     refuse_foreign(ctx, integrator)
     levels = refine_levels(ctx, n, refine)
     check_counts(ctx, levels[-1], frames)
@@ -265,6 +268,8 @@ def compression_line(sims: list[Any]) -> str:
 
     seen = "; ".join(f"{s.min_tension:.3g} at t = {s.run.min_tension_time:.4g}, "
                      f"s = {s.run.min_tension_s:.3g} (N = {s.n})" for s in sims)
+    if all(s.run.chain.bending > 0 for s in sims):
+        return BENT_COMPRESSION.format(seen)
     if all(compression_at_tip(s.run) for s in sims if s.compression):
         return (f"compression at the free end's links (min tension {seen}): the chain's tip "
                 "after the crack, whose compression grows or shrinks with N and grading "

@@ -79,7 +79,9 @@ def sweep(ctx: click.Context, kink_from: Numeral, kink_to: Numeral, num: int,
           simulate: bool, scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral,
           n: int, refine: int | None, integrator: str, courant: Numeral, max_turn: Numeral,
           sim_rtol: Numeral,
-          sim_atol: Numeral, grading: Numeral, start: str, end_mass: str, frames: int,
+          sim_atol: Numeral, grading: Numeral, start: str, end_mass: str,
+          bending: Numeral, towed_end: str, clamp_angle: Numeral | None,
+          stretch: Numeral | None, frames: int,
           workers: int | None, scheduler: str | None, scheduler_timeout: float | None,
           output: str | None, force: bool) -> None:
     """Solve every kink of an evenly spaced grid from --from to --to (inclusive) for c, d^2,
@@ -111,7 +113,9 @@ def sweep(ctx: click.Context, kink_from: Numeral, kink_to: Numeral, num: int,
            "scheduler_timeout": scheduler_timeout,
            "chain": {"n": n, "refine": refine, "integrator": integrator, "courant": courant,
                      "max_turn": max_turn, "sim_rtol": sim_rtol, "sim_atol": sim_atol,
-                     "grading": grading, "start": start, "end_mass": end_mass}}
+                     "grading": grading, "start": start, "end_mass": end_mass,
+                     "bending": bending, "towed_end": towed_end, "clamp_angle": clamp_angle,
+                     "stretch": stretch}}
     check_usage(ctx, sim, precision)  # --simulate's options (cli/simsweep.py)
     validate(ctx, args)
     options = options_of(ctx, sim) if simulate else None  # before any work, too

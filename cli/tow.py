@@ -16,7 +16,7 @@ from typing import Any
 import click
 
 from .config import config_relative, given, where
-from .output import command_line, dumps, energy_line, format_value, table
+from .output import BENT_COMPRESSION, command_line, dumps, energy_line, format_value, table
 
 #: --tow's default with --kink: the pseudosolution's own towed end.
 PSEUDO = "pseudosolution"
@@ -138,7 +138,7 @@ def _run(ctx: click.Context, opts: Any, scene: tuple[Any, Any, Any],
     p = ctx.params
     tow, shape, ps = scene
     chain = Chain(opts.n, float(p["mu"]), float(p["length"]), opts.end_mass, opts.grading,
-                  float(p["gravity"]))
+                  float(p["gravity"]), **opts.elastic())
     times = evenly_spaced(*window, opts.frames) if at is None else at
     names = (p["tow"] or PSEUDO, p["shape"] or "the pseudosolution at t0")
     numerics, progress = hooks
@@ -171,7 +171,12 @@ def _emit(towed: Any, as_json: bool, output: str | None, force: bool) -> None:
         rows = [(k, format_value(values[k]), u, m) for k, (m, u) in TOW_SUMMARY_INFO.items()
                 if k in values]
         click.echo(table(head, rows))
-    if towed.compression:
+    if towed.compression and towed.run.chain.bending > 0:
+        r = towed.run
+        click.echo("warning: " + BENT_COMPRESSION.format(
+            f"{r.min_tension:.3g} at t = {r.min_tension_time:.4g}, s = {r.min_tension_s:.4g}"),
+            err=True)
+    elif towed.compression:
         r = towed.run
         click.echo(f"warning: compression (min tension {r.min_tension:.3g} at "
                    f"t = {r.min_tension_time:.4g}, s = {r.min_tension_s:.4g}): the string "
