@@ -416,6 +416,8 @@ class ChainRun:
     wall_time : seconds spent integrating.
     integrator : the integrator that ran, with its settings (``Rattle``, ``DOP853``).
     cpu_time : the process's CPU seconds spent integrating (robust to other jobs' load).
+    clamp_theta : a clamped towed end's direction at each frame (nt,; None at a hinge).
+    curvature, bending_moment : properties, at the nodes (nt, N+1).
     tip_max_speed, tip_max_time, tip_max_x, tip_max_y : the free end's greatest speed over
         every accepted step and frame, when and where (the whip's crack).
     tension_rounding : what the tensions are known to (``tension_rounding``): a least
@@ -449,6 +451,7 @@ class ChainRun:
     tip_max_y: float = math.nan
     potential: FloatArray | None = None
     tension_rounding: float = 0.0
+    clamp_theta: FloatArray | None = None
 
     @property
     def compression(self) -> bool:
@@ -486,6 +489,17 @@ class ChainRun:
             f = -m1 / (self.link_lengths[:, 0] * chain.node_mass[0])
             out = out + np.stack([-f * s, f * c], axis=-1)
         return out
+
+    @property
+    def curvature(self) -> FloatArray:
+        """The discrete curvature kappa_j = 2 sin(psi_j / 2) / lbar_j at the nodes, (nt,
+        N+1) (``Chain.curvature``; the clamp's at a clamped towed end)."""
+        return self.chain.curvature(self.theta, self.clamp_theta)
+
+    @property
+    def bending_moment(self) -> FloatArray:
+        """M_j = EI sin(psi_j) / lbar_j at the nodes, (nt, N+1) (0 without bending)."""
+        return self.chain.bending_moments(self.theta, self.clamp_theta)
 
     @property
     def link_lengths(self) -> FloatArray:
@@ -686,7 +700,7 @@ def _chain_run(chain: Chain, tow: TowMotion, frames: FloatArray,
         nsolves=stats.nsolves, nsteps=stats.nsteps, wall_time=stats.wall_time,
         integrator=integrator, cpu_time=stats.cpu_time, tip_max_speed=stats.tip_max[0],
         tip_max_time=stats.tip_max[1], tip_max_x=stats.tip_max[2], tip_max_y=stats.tip_max[3],
-        potential=potential,
+        potential=potential, clamp_theta=chain.clamp_theta(tows[:, 1]),
         tension_rounding=max(stats.tension_rounding,
                              frame_tension_rounding(chain, tow, tows, tension, vx, vy)),
     )

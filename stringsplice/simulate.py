@@ -410,6 +410,7 @@ def run_summary(sim: Simulation, model: Pseudosolution) -> dict[str, Any]:
         "max_pseudo_energy_residual": float(np.max(np.abs(sim.pseudo_energy_residual))),
         "max_relative_pseudo_energy_residual": sim.pseudo_relative_energy_residual,
         "projection_energy": sim.projection_energy,
+        "max_tip_speed": r.tip_max_speed, "max_tip_speed_t": r.tip_max_time,
         "scene": sim.scene.name, "mu": sim.params.mu, "mu_tilde": sim.params.mu_tilde,
         "length": sim.params.length, "frames": int(sim.t.size),
         "end_mass": r.chain.end_mass, "grading": r.chain.grading, "start": sim.start,

@@ -73,6 +73,10 @@ SIM_INFO: dict[str, tuple[str, str]] = {
     "tension": ("chain link tension", "M L tau^-2"),
     "sigma_pseudo": ("pseudosolution stress (tension)", "M L tau^-2"),
     "theta": ("chain link angle", "rad"),
+    "curvature": ("chain curvature 2 sin(psi_j / 2) / lbar_j at the nodes (with bending)",
+                  "L^-1"),
+    "bending_moment": ("chain bending moment EI sin(psi_j) / lbar_j at the nodes (with "
+                       "bending)", "M L^2 tau^-2"),
     "x_free": ("chain free end X", "L"),
     "y_free": ("chain free end Y", "L"),
     "x_free_pseudo": ("pseudosolution free end X", "L"),
@@ -92,6 +96,14 @@ SIM_INFO: dict[str, tuple[str, str]] = {
     "energy_residual": ("chain KE(t) - KE(t0) - work", "M L^2 tau^-2"),
     "kinetic_pseudo": ("pseudosolution kinetic energy", "M L^2 tau^-2"),
     "work_pseudo": ("work done by the pseudosolution's towed end since t0", "M L^2 tau^-2"),
+}
+
+#: The elastic rod's settings (issue 29), in a summary only when given.
+ELASTIC_INFO: dict[str, tuple[str, str]] = {
+    "bending": ("bending stiffness EI (0: perfectly flexible)", "M L^3 tau^-2"),
+    "towed_end": ("the towed end: hinge (moment-free) or clamped", ""),
+    "clamp_angle": ("the clamped end's direction (absent: the tow's velocity)", "rad"),
+    "stretch": ("axial stiffness EA (absent: inextensible)", "M L tau^-2"),
 }
 
 #: What ``stringsplice simulate`` prints, in order: meaning and units (the run's summary).
@@ -145,6 +157,10 @@ SUMMARY_INFO: dict[str, tuple[str, str]] = {
     "max_relative_pseudo_energy_residual": ("the same over its largest KE", "1"),
     "projection_energy": ("KE(t0) - KE of the start's data, all N+1 nodes: what the start's "
                           "impulse gave (> 0) or took (< 0)", "M L^2 tau^-2"),
+    "max_tip_speed": ("the free end's greatest speed, over every step (the crack)",
+                      "L tau^-1"),
+    "max_tip_speed_t": ("when", "tau"),
+    **ELASTIC_INFO,
 }
 
 #: long_name and units of every dataset a compare file holds ("x" there is the data's).
@@ -231,4 +247,5 @@ TOW_SUMMARY_INFO: dict[str, tuple[str, str]] = {
     "end_mass": ("end nodes' masses (half: mu h / 2)", ""),
     "grading": SUMMARY_INFO["grading"],
     "start": SUMMARY_INFO["start"],
+    **ELASTIC_INFO,
 }

@@ -96,10 +96,13 @@ def simulation_groups(sim: Simulation) -> dict[str, Group]:
     """The file's groups (module docstring), as written and as ``simulation_contents``
     gives them in memory."""
     r = sim.run
+    bent = ({"curvature": r.curvature, "bending_moment": r.bending_moment}
+            if r.chain.bending else {})  # issue 29: the rod's, at the nodes
     return {
         "nodes": Group(GROUP_DESCRIPTIONS["nodes"], {"t": sim.t, "s": r.chain.s}, {
             "x": r.x, "y": r.y, "vx": r.vx, "vy": r.vy, "x_pseudo": sim.pseudo_x,
-            "y_pseudo": sim.pseudo_y, "vx_pseudo": sim.pseudo_vx, "vy_pseudo": sim.pseudo_vy}),
+            "y_pseudo": sim.pseudo_y, "vx_pseudo": sim.pseudo_vx, "vy_pseudo": sim.pseudo_vy,
+            **bent}),
         "links": Group(GROUP_DESCRIPTIONS["links"], {"t": sim.t, "s": r.chain.s_link}, {
             "tension": r.tension, "sigma_pseudo": sim.pseudo_sigma, "theta": r.theta}),
         "frames": Group(GROUP_DESCRIPTIONS["frames"], {"t": sim.t}, {

@@ -40,6 +40,8 @@ def write_towed(path: str | os.PathLike[str], towed: Towed, *,
     grids = {"nodes": r.chain.s, "links": r.chain.s_link}
     data = {"nodes": (("x", r.x), ("y", r.y), ("vx", r.vx), ("vy", r.vy)),
             "links": (("tension", r.tension), ("theta", r.theta))}
+    if r.chain.bending:  # issue 29: the rod's curvature and moment at the nodes
+        data["nodes"] += (("curvature", r.curvature), ("bending_moment", r.bending_moment))
     a = r.free_end_acceleration
     pe = r.potential if r.potential is not None else np.zeros_like(r.kinetic)
     frames = (("x_free", r.x[:, 0]), ("y_free", r.y[:, 0]), ("ax_free", a[:, 0]),

@@ -1,0 +1,141 @@
+"""The markdown tables docs/simulation.md and docs/performance.md quote, from
+studies/bending.json (``python -m studies.bending table``)."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+
+#: the flexible rigid chain's crack (docs/simulation-numbers.json: kink0.crack.uniform)
+RIGID_PEAK = {400: 4.342, 800: 5.023, 1600: 5.849, 3200: 6.863, 6400: 8.121}
+
+
+def _e(x: float) -> str:
+    return f"{x:.2e}" if x != 0 else "0"
+
+
+def classical(d: dict[str, Any]) -> str:
+    rows = ["| N | mode 1: period (error) | mode 2: period (error) | static deflection error |",
+            "|---|---|---|---|"]
+    c, st = d.get("cantilever", {}), d.get("static", {})
+    for n in (25, 50, 100, 200, 400):
+        cells = []
+        for k in (1, 2):
+            r = c.get(f"{k}/{n}")
+            cells.append(f"{r['period']:.5f} ({r['error']:+.1e})" if r else "")
+        s = st.get(str(n))
+        cells.append(f"{s['error']:+.1e}" if s else "")
+        rows.append(f"| {n} | " + " | ".join(cells) + " |")
+    ex = next(iter(c.values()), None)
+    if ex:
+        rows.insert(2, "| exact | 17.87019 | 2.85087 | mu g L^4 / (8 EI) |")
+    out = "\n".join(rows)
+    h = d.get("hanging_stretch", {})
+    out += "\n\n| EA | mean stretch / (mu g L^2 / 2 EA) - 1 | largest / it | balance |\n"
+    out += "|---|---|---|---|\n"
+    for k, r in h.items():
+        out += (f"| {float(k):g} | {r['error']:+.1e} | {r['max_over_exact']:.5f} | "
+                f"{r['relative_energy_residual']:.1e} |\n")
+    p = d.get("pulse", {})
+    out += "\n| N | pulse arrival (exact 0.105) | error |\n|---|---|---|\n"
+    for k, r in p.items():
+        out += f"| {k} | {r['arrival']:.5f} | {r['error']:+.1e} |\n"
+    return out
+
+
+def limits(d: dict[str, Any]) -> str:
+    lim = d.get("limit", {})
+    rows = ["| chain (kink 0, N = 400) | max distance to the rigid flexible chain | at t = 0 "
+            "| max tip speed (t) | E analogue | steps |", "|---|---|---|---|---|---|"]
+    for k, r in lim.items():
+        rows.append(f"| {k} | {_e(r['max_distance'])} | {_e(r['distance_t0'])} | "
+                    f"{r['max_tip_speed']:.3f} ({r['max_tip_speed_t']:.4f}) | "
+                    f"{r['free_end_acceleration_error']:.3f} | {r['nsteps']} |")
+    return "\n".join(rows)
+
+
+def crack(d: dict[str, Any]) -> str:
+    runs = d.get("crack", {})
+    eis = sorted({r["ei"] for r in runs.values()}, reverse=True)
+    ns = sorted({r["n"] for r in runs.values()})
+    head = "| EI \\ N | " + " | ".join(str(n) for n in ns) + " |"
+    rows = [head, "|---" * (len(ns) + 1) + "|"]
+    for ei in eis:
+        cells = []
+        for n in ns:
+            r = runs.get(f"{ei:g}/{n}")
+            cells.append(f"{r['max_tip_speed']:.3f} at {r['max_tip_speed_t']:.4f}" if r else "")
+        rows.append(f"| {ei:g} | " + " | ".join(cells) + " |")
+    rows.append("| 0 (rigid) | " + " | ".join(f"{RIGID_PEAK[n]:.3f}" if n in RIGID_PEAK
+                                              else "" for n in ns) + " |")
+    out = "\n".join(rows)
+    out += "\n\n| EI \\ N | " + " | ".join(str(n) for n in ns) + " |\n"
+    out += "|---" * (len(ns) + 1) + "|\n"
+    for ei in eis:
+        cells = []
+        for n in ns:
+            r = runs.get(f"{ei:g}/{n}")
+            cells.append(f"{r['free_end_acceleration_error']:.3g}" if r else "")
+        out += f"| {ei:g} (E analogue) | " + " | ".join(cells) + " |\n"
+    return out + "\n" + converged(runs)
+
+
+def converged(runs: dict[str, Any]) -> str:
+    """The finest two N of each EI: the peak, its bar |v_N - v_N/2|, and the fit
+    v = A EI^-b over the EI whose bar is below 2%."""
+    eis = sorted({r["ei"] for r in runs.values()}, reverse=True)
+    rows = ["| EI | finest N | max tip speed | change from N/2 | at t |", "|---|---|---|---|---|"]
+    fit = []
+    for ei in eis:
+        mine = sorted((r for r in runs.values() if r["ei"] == ei), key=lambda r: r["n"])
+        if len(mine) < 2:
+            continue
+        a, b = mine[-2], mine[-1]
+        change = b["max_tip_speed"] / a["max_tip_speed"] - 1
+        rows.append(f"| {ei:g} | {b['n']} | {b['max_tip_speed']:.3f} | {change:+.1%} | "
+                    f"{b['max_tip_speed_t']:.4f} |")
+        if abs(change) < 0.02:
+            fit.append((ei, b["max_tip_speed"]))
+    out = "\n".join(rows)
+    if len(fit) >= 2:
+        x, y = np.log([f[0] for f in fit]), np.log([f[1] for f in fit])
+        slope, icpt = np.polyfit(x, y, 1)
+        out += (f"\n\nfit over the converged EI ({', '.join(f'{f[0]:g}' for f in fit)}): "
+                f"max tip speed = {math.exp(icpt):.3f} EI^{slope:.4f}")
+        rn = np.log(list(RIGID_PEAK)), np.log(list(RIGID_PEAK.values()))
+        s2, _ = np.polyfit(*rn, 1)
+        out += f"; the rigid chain: {s2:.4f} per log N"
+    return out
+
+
+def elastica(d: dict[str, Any]) -> str:
+    e = d.get("elastica", {})
+    if "pyelastica" not in e or "chain" not in e:
+        return ""
+    pe, ch = e["pyelastica"], e["chain"]
+    m = min(len(pe["t"]), len(ch["t"]))
+    gap = np.hypot(np.array(pe["x"][:m]) - ch["x"][:m], np.array(pe["y"][:m]) - ch["y"][:m])
+    t = np.array(ch["t"][:m])
+    before = gap[t <= 0]
+    span = ch["t"][-1] - ch["t"][0]
+    rows = ["| | PyElastica 1.0 (PositionVerlet) | stringsplice (RATTLE's velocity Verlet) |",
+            "|---|---|---|"]
+    for name, key, fmt in (("steps", "nsteps", "{:d}"), ("wall time, s", "wall_time", "{:.1f}"),
+                           ("CPU time, s", "cpu_time", "{:.1f}"),
+                           ("max tip speed", "max_tip_speed", "{:.3f}"),
+                           ("at t", "max_tip_speed_t", "{:.4f}")):
+        rows.append(f"| {name} | {fmt.format(pe[key])} | {fmt.format(ch[key])} |")
+    rows.append(f"| steps per tau | {pe['nsteps'] / span:.0f} | {ch['nsteps'] / span:.0f} |")
+    rows.append(f"| CPU per step, us | {pe['cpu_time'] / pe['nsteps'] * 1e6:.0f} | "
+                f"{ch['cpu_time'] / ch['nsteps'] * 1e6:.0f} |")
+    out = "\n".join(rows)
+    out += (f"\n\ntip distance between the two: max {np.max(before):.2e} L up to t = 0, "
+            f"{np.max(gap):.2e} L over the window (at t = {t[int(np.argmax(gap))]:.4f})")
+    return out
+
+
+def tables(d: dict[str, Any]) -> str:
+    return "\n\n".join(part for part in (classical(d), limits(d), crack(d), elastica(d))
+                       if part)
