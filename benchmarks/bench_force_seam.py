@@ -73,8 +73,8 @@ def forced_steps(n: int) -> None:
     from stringsplice.chain import Chain
     from stringsplice.forces import ElasticForces
     from stringsplice.integrators import Rattle, run_chain
-    from stringsplice.simulate import PseudosolutionTow, default_window, start_data
     from stringsplice.pseudosolution import Pseudosolution
+    from stringsplice.simulate import PseudosolutionTow, default_window, start_data
 
     ps = Pseudosolution.from_kink(0.0)
     tow = PseudosolutionTow(ps)

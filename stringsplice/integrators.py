@@ -90,9 +90,10 @@ class Integrator(Protocol):
 
     def run(self, chain: Chain, tow: TowMotion, theta0: FloatArray, omega0: FloatArray,
             t0: float, t1: float, frames: FloatArray, max_step: float,
-            progress: Progress) -> tuple[FloatArray, RunStats]:
+            progress: Progress) -> tuple[FloatArray | NodeStates, RunStats]:
         """The states (theta, omega, W) at the frames, (nt, 2N+1), W the tow's work since
-        t0 (the towed node's kinetic energy included), and the run's statistics."""
+        t0 (the towed node's kinetic energy included), or, for an extensible chain, its
+        ``NodeStates``; and the run's statistics."""
         ...
 
 

@@ -441,26 +441,25 @@ class ForcedStepper(Stepper):
         self.model = model
         self.constrained = bool(model.constrained)
         self.im_tow = float(geo.inv_mass_tow)
+        self.packed, self.bands = geo.packed, geo.bands
 
     def forced(self, st: State, dt: float, t_new: float, tow_new: FloatArray,
                v_tow_old: complex, new: State, acc_old: ComplexArray,
                forces_new: ComplexArray, acc_new: ComplexArray) -> tuple[int, Evaluation]:
         """One step from st into new, the old accelerations given; the model evaluated at
         q^{n+1}. Returns (solves, the evaluation), solves -1 if the step failed."""
-        g = self.geo
-        z_tow, v_tow = complex(tow_new[0, 0], tow_new[0, 1]), complex(tow_new[1, 0],
-                                                                       tow_new[1, 1])
+        (x, y), (vx, vy) = tow_new[0], tow_new[1]
         solves = int(kernel.positions_forced(
-            st.z, st.v, st.lam, dt, z_tow, g.packed, self.work, self.chords, new.z, new.lam,
-            MAX_NEWTON, self.length, g.bands, acc_old, self.im_tow, self.constrained))
+            st.z, st.v, st.lam, dt, complex(x, y), self.packed, self.work, self.chords, new.z,
+            new.lam, MAX_NEWTON, self.length, self.bands, acc_old, self.im_tow,
+            self.constrained))
         if solves < 0:
             return -1, Evaluation(math.inf)
         ev = self.model.evaluate(t_new, tow_new, new.z, st.v, forces_new, acc_new)
-        if not (kernel.velocities_forced(
-                st.z, new.z, dt, v_tow, g.packed, self.work, self.chords[1], new.v, new.nu,
-                g.bands, acc_new, self.im_tow, g.packed[kernel.PROJ_DIAG], self.constrained)
-                and kernel.summary_forced(dt, v_tow_old, v_tow, g.packed, self.chords, new.v,
-                                          new.lam, new.nu, self.out)):
+        if not kernel.velocities_summary(
+                st.z, new.z, dt, complex(vx, vy), v_tow_old, self.packed, self.work,
+                self.chords, new.v, new.lam, new.nu, self.bands, acc_new, self.im_tow,
+                self.constrained, self.out):
             return -1, ev
         return solves + 1, ev
 

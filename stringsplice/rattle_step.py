@@ -550,8 +550,13 @@ def velocities_forced(z, q, dt, v_tow, G, X, D, u, K, im2, acc, im_tow, proj_dia
 
 
 @compiled
-def summary_forced(dt, v_tow_old, v_tow, G, C, u, w, K, out):
-    """``_summary`` for the forced step (the same quantities from its stages)."""
+def velocities_summary(z, q, dt, v_tow, v_tow_old, G, X, C, u, w, K, im2, acc, im_tow,
+                       constrained, out):
+    """``velocities_forced`` then ``_summary`` (the same quantities from the forced
+    stages), one call: False if either failed."""
+    if not velocities_forced(z, q, dt, v_tow, G, X, C[1], u, K, im2, acc, im_tow, G[PROJ_DIAG],
+                             constrained):
+        return False
     return _summary(dt, v_tow_old, v_tow, G, C, u, w, K, out)
 
 

@@ -106,9 +106,10 @@ def main() -> None:
         cached("elastica", "pyelastica", elastica_run)
         cached("elastica", "chain", chain_run)
     elif what == "table":
-        from .bending_tables import tables
+        from .bending_tables import figure, tables
 
         print(tables(load()))
+        figure(load(), str(ROOT / "docs" / "img" / "bending-crack.png"))
     else:
             raise SystemExit(f"unknown part {what!r}: crack, classical, elastica or table")
 

@@ -139,3 +139,42 @@ def elastica(d: dict[str, Any]) -> str:
 def tables(d: dict[str, Any]) -> str:
     return "\n\n".join(part for part in (classical(d), limits(d), crack(d), elastica(d))
                        if part)
+
+
+def figure(d: dict[str, Any], path: str) -> None:
+    """docs/img/bending-crack.png: the peak tip speed against N at each EI beside the
+    rigid chain's (left), and the converged peak against EI (right)."""
+    import matplotlib
+    import matplotlib.ticker
+
+    matplotlib.use("Agg")
+    from matplotlib.figure import Figure
+
+    runs = d.get("crack", {})
+    fig = Figure(figsize=(9.0, 3.6), layout="constrained")
+    ax, bx = fig.subplots(1, 2)
+    ns = sorted(RIGID_PEAK)
+    ax.plot(ns, [RIGID_PEAK[n] for n in ns], "k-o", label="EI = 0 (rigid, flexible)")
+    best = []
+    for ei in sorted({r["ei"] for r in runs.values()}, reverse=True):
+        mine = sorted((r for r in runs.values() if r["ei"] == ei), key=lambda r: r["n"])
+        ax.plot([r["n"] for r in mine], [r["max_tip_speed"] for r in mine], "o-",
+                label=f"EI = {ei:g}")
+        if len(mine) >= 2:
+            best.append((ei, mine[-1]["max_tip_speed"],
+                         abs(mine[-1]["max_tip_speed"] - mine[-2]["max_tip_speed"])))
+    ax.set(xscale="log", yscale="log", xlabel="links N", ylabel="max tip speed (L / tau)",
+           title="kink 0: the crack against N")
+    ax.set_xticks(ns, [str(n) for n in ns], minor=False)
+    ax.set_xticks([], minor=True)
+    for a in (ax, bx):
+        a.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        a.yaxis.set_minor_formatter(matplotlib.ticker.ScalarFormatter())
+    ax.legend(fontsize=7)
+    if best:
+        e, v, u = (np.array(c) for c in zip(*best, strict=True))
+        bx.errorbar(e, v, yerr=u, fmt="o", capsize=3, label="finest N (bar: change from N/2)")
+        bx.set(xscale="log", yscale="log", xlabel="EI (mu L^3 tau^-2)",
+               ylabel="max tip speed (L / tau)", title="the converged crack against EI")
+        bx.legend(fontsize=7)
+    fig.savefig(path, dpi=90)
