@@ -126,6 +126,30 @@ def forced_steps(n: int) -> None:
         raise SystemExit(1)
 
 
+def model_costs(n: int, repeat: int) -> None:
+    """Steps per tau and CPU per step of the kink-0 scene's first 0.1 tau, rigid and
+    flexible, with bending 1e-4, with stretch 1e4 and with both, at N links: alternated,
+    the fastest of ``repeat`` kept (docs/performance.md)."""
+    from stringsplice.pseudosolution import Pseudosolution
+    from stringsplice.simulate import default_window, simulate_model
+
+    ps = Pseudosolution.from_kink(0.0)
+    t0, _ = default_window(ps)
+    cases = {"rigid, flexible": {}, "bending 1e-4": {"bending": 1e-4},
+             "stretch 1e4": {"stretch": 1e4}, "both": {"bending": 1e-4, "stretch": 1e4}}
+    best: dict[str, tuple[float, int]] = {}
+    for _ in range(repeat):
+        for name, kw in cases.items():
+            r = simulate_model(ps, n=n, t1=t0 + 0.1, frames=11, **kw).run  # type: ignore[arg-type]
+            cost = r.cpu_time / r.nsteps
+            if name not in best or cost < best[name][0]:
+                best[name] = (cost, r.nsteps)
+    base = best["rigid, flexible"][0]
+    print(f"N = {n}, kink 0 over t0 .. t0 + 0.1: " + "; ".join(
+        f"{k}: {steps / 0.1:.0f} steps per tau, {c * 1e6:.1f} us CPU a step ({c / base:.2f}x)"
+        for k, (c, steps) in best.items()))
+
+
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1600)
@@ -140,6 +164,8 @@ def main() -> None:
         for kink in (0.0, 4 / 9):
             before_after(Path(tmp), kink, args.n, args.repeat)
     forced_steps(args.n)
+    for n in (200, args.n):
+        model_costs(n, args.repeat)
     print(f"load average at the end: {os.getloadavg()[0]:.2f}")
 
 

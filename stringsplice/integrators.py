@@ -176,17 +176,36 @@ class Rattle:
 
 def _rattle_state(chain: Chain, theta0: FloatArray, omega0: FloatArray,
                   tw0: FloatArray) -> State:
-    """RATTLE's node state (positions, velocities, both multipliers) from link angles (an
-    extensible chain starts unstrained, its multipliers 0: it has no constraints)."""
+    """RATTLE's node state (positions, velocities, both multipliers) from link angles. An
+    extensible chain starts at the rigid chain's tensions T_k (``stretched_start``), its
+    multipliers 0 (it has no constraints)."""
+    if chain.stretch is not None:
+        return stretched_start(chain, theta0, omega0, tw0)
     x, y = chain.positions(theta0, tw0[0])
     vx, vy = chain.velocities(theta0, omega0, tw0[1])
-    if chain.stretch is not None:
-        tension = np.zeros(chain.n)
-    elif chain.bending:
+    if chain.bending:
         tension = chain.tensions(theta0, omega0, tw0[2], tw0[1])
     else:
         tension = chain.tensions(theta0, omega0, tw0[2])
     return State(x + 1j * y, vx + 1j * vy, tension.copy(), tension.copy())
+
+
+def stretched_start(chain: Chain, theta0: FloatArray, omega0: FloatArray,
+                    tw0: FloatArray) -> State:
+    """An extensible chain's start: the rigid chain's state (``Chain.start``'s angles and
+    rates), each link stretched to h_k (1 + T_k / EA) by the rigid chain's tensions T_k
+    then, the velocities the rigid ones. Started unstrained instead, every link would
+    carry an axial oscillation of tension amplitude T_k (a step load): as EA grows it gets
+    faster, not smaller, so the tension field (and the free end's acceleration) would not
+    approach the rigid chain's; started at its tensions, it does (docs/simulation.md)."""
+    ea = float(chain.stretch or math.inf)
+    tension = chain.tensions(theta0, omega0, tw0[2], tw0[1] if chain.bending else None)
+    d = chain.links * (1.0 + tension / ea) * np.exp(1j * theta0)
+    z = np.empty(chain.n + 1, np.complex128)
+    z[-1] = complex(tw0[0, 0], tw0[0, 1])
+    z[:-1] = z[-1] - np.cumsum(d[::-1])[::-1]
+    vx, vy = chain.velocities(theta0, omega0, tw0[1])
+    return State(z, vx + 1j * vy, np.zeros(chain.n), np.zeros(chain.n))
 
 
 @dataclass(frozen=True)

@@ -3,6 +3,7 @@
     nice -n 10 python -m studies.bending crack       # the crack against N and EI (long)
     python -m studies.bending classical              # the cantilever, the stretchy chain
     python -m studies.bending table                  # print docs' tables from the cache
+    python -m studies.bending docs                   # write them into docs/, and the figure
 
 Every run's numbers are cached in studies/bending.json as soon as it ends (a run already
 there is not run again; delete its entry to redo it), so a long study survives an
@@ -106,12 +107,16 @@ def main() -> None:
         cached("elastica", "pyelastica", elastica_run)
         cached("elastica", "chain", chain_run)
     elif what == "table":
-        from .bending_tables import figure, tables
+        from .bending_tables import tables
 
-        print(tables(load()))
+        print("\n\n".join(tables(load()).values()))
+    elif what == "docs":
+        from .bending_tables import figure, write_docs
+
+        write_docs(load(), ROOT / "docs")
         figure(load(), str(ROOT / "docs" / "img" / "bending-crack.png"))
     else:
-            raise SystemExit(f"unknown part {what!r}: crack, classical, elastica or table")
+            raise SystemExit(f"unknown part {what!r}: crack, classical, elastica, table or docs")
 
 
 if __name__ == "__main__":

@@ -44,20 +44,25 @@ def static(n: int) -> dict[str, Any]:
 
 
 def hanging_stretch(ea: float, n: int = 100) -> dict[str, Any]:
+    """The hanging chain started unstrained at rest (a step load, through the forced step
+    as tests/test_bending.py does): its tip stretch averaged over 8 axial periods."""
+    from stringsplice import rattle
     from stringsplice.chain import Chain
-    from stringsplice.integrators import run_chain
+    from stringsplice.forces import ElasticForces
 
     chain = Chain(n, gravity=1.0, stretch=ea)
     t1 = 8 * 4.0 / math.sqrt(ea)
     t = np.linspace(0.0, t1, 2001)
-    run = run_chain(chain, lambda _: np.zeros((3, 2)), np.full(n, math.pi / 2), np.zeros(n),
-                    0.0, t1, t_eval=t)
-    stretch = -run.y[:-1, 0] - 1.0
+    z0 = (-1j * (1.0 - chain.s)).astype(complex)
+    st = rattle.State(z0, np.zeros(n + 1, complex), np.zeros(n), np.zeros(n))
+    geo = rattle.Geometry(chain.links, 1.0 / chain.node_mass[:-1], chain.mu, 1.0)
+    res = rattle.integrate(geo, lambda _: np.zeros((3, 2)), st, t, 0.0, courant=0.5,
+                           max_turn=0.1, max_step=math.inf, forces=ElasticForces(chain))
+    stretch = -res.y[:-1, 0] - 1.0
     exact = 1.0 / (2 * ea)
     return {"ea": ea, "n": n, "mean": float(np.mean(stretch)), "exact": exact,
             "error": float(np.mean(stretch) / exact - 1), "max_over_exact":
-            float(np.max(stretch) / exact), "nsteps": run.nsteps,
-            "relative_energy_residual": run.relative_energy_residual}
+            float(np.max(stretch) / exact), "nsteps": res.nsteps}
 
 
 def pulse(n: int, ea: float = 100.0) -> dict[str, Any]:
@@ -103,8 +108,29 @@ def limit(**elastic: float) -> dict[str, Any]:
             "nsteps": r.nsteps, "wall_time": r.wall_time}
 
 
+def start_energy(n: int, ei: float = 1e-4) -> dict[str, Any]:
+    """The rod's bending energy at t0 on kink 0's start, and its largest turning angle
+    (at the splice point s_m(t0), where the bulk's curvature is singular)."""
+    from stringsplice.chain import Chain
+    from stringsplice.pseudosolution import Pseudosolution
+    from stringsplice.simulate import PseudosolutionTow, default_window, start_data
+
+    ps = Pseudosolution.from_kink(0.0)
+    tow = PseudosolutionTow(ps)
+    t0, _ = default_window(ps)
+    chain = Chain(n, bending=ei)
+    f0 = start_data(ps, chain.s, t0)
+    st = chain.start(f0["x"], f0["y"], f0["vx"], f0["vy"], "mass", tow(t0)[1])
+    psi = chain.turning_angles(st.theta)
+    j = int(np.argmax(np.abs(psi)))
+    return {"n": n, "ei": ei, "energy": float(chain.bending_energy(st.theta)),
+            "max_turn": float(psi[j]), "at_s": float(chain.s[j])}
+
+
 def classical(cached: Cached) -> None:
     cached("limit", "rigid", limit)
+    for n in (400, 800, 1600, 3200, 6400):
+        cached("start_energy", str(n), lambda n=n: start_energy(n))
     for n in STATIC_NS:
         cached("static", str(n), lambda n=n: static(n))
     for ea in STRETCHES:

@@ -16,9 +16,9 @@ def _e(x: float) -> str:
     return f"{x:.2e}" if x != 0 else "0"
 
 
-def classical(d: dict[str, Any]) -> str:
+def cantilever(d: dict[str, Any]) -> str:
     rows = ["| N | mode 1: period (error) | mode 2: period (error) | static deflection error |",
-            "|---|---|---|---|"]
+            "|---|---|---|---|", "| exact | 17.87019 | 2.85087 | mu g L^4 / (8 EI) |"]
     c, st = d.get("cantilever", {}), d.get("static", {})
     for n in (25, 50, 100, 200, 400):
         cells = []
@@ -28,21 +28,18 @@ def classical(d: dict[str, Any]) -> str:
         s = st.get(str(n))
         cells.append(f"{s['error']:+.1e}" if s else "")
         rows.append(f"| {n} | " + " | ".join(cells) + " |")
-    ex = next(iter(c.values()), None)
-    if ex:
-        rows.insert(2, "| exact | 17.87019 | 2.85087 | mu g L^4 / (8 EI) |")
-    out = "\n".join(rows)
-    h = d.get("hanging_stretch", {})
-    out += "\n\n| EA | mean stretch / (mu g L^2 / 2 EA) - 1 | largest / it | balance |\n"
-    out += "|---|---|---|---|\n"
-    for k, r in h.items():
-        out += (f"| {float(k):g} | {r['error']:+.1e} | {r['max_over_exact']:.5f} | "
-                f"{r['relative_energy_residual']:.1e} |\n")
-    p = d.get("pulse", {})
-    out += "\n| N | pulse arrival (exact 0.105) | error |\n|---|---|---|\n"
-    for k, r in p.items():
-        out += f"| {k} | {r['arrival']:.5f} | {r['error']:+.1e} |\n"
-    return out
+    return "\n".join(rows)
+
+
+def stretchy(d: dict[str, Any]) -> str:
+    h, p = d.get("hanging_stretch", {}), d.get("pulse", {})
+    out = ["| EA (N = 100) | mean stretch / (mu g L^2 / 2 EA) - 1 | largest / it |",
+           "|---|---|---|"]
+    out += [f"| {float(k):g} | {r['error']:+.1e} | {r['max_over_exact']:.5f} |"
+            for k, r in h.items()]
+    out += ["", "| N (EA = 100) | pulse arrival (exact 0.105) | error |", "|---|---|---|"]
+    out += [f"| {k} | {r['arrival']:.5f} | {r['error']:+.1e} |" for k, r in p.items()]
+    return "\n".join(out)
 
 
 def limits(d: dict[str, Any]) -> str:
@@ -70,21 +67,46 @@ def crack(d: dict[str, Any]) -> str:
         rows.append(f"| {ei:g} | " + " | ".join(cells) + " |")
     rows.append("| 0 (rigid) | " + " | ".join(f"{RIGID_PEAK[n]:.3f}" if n in RIGID_PEAK
                                               else "" for n in ns) + " |")
-    out = "\n".join(rows)
-    out += "\n\n| EI \\ N | " + " | ".join(str(n) for n in ns) + " |\n"
-    out += "|---" * (len(ns) + 1) + "|\n"
+    return "\n".join(rows)
+
+
+#: the rigid chain's steps over the default window (kink 0; docs/simulation-numbers.json
+#: has N = 1600's, kink0.speed.rattle_1600_steps; the others from the same study's runs)
+def steps(d: dict[str, Any]) -> str:
+    runs = d.get("crack", {})
+    eis = sorted({r["ei"] for r in runs.values()}, reverse=True)
+    ns = sorted({r["n"] for r in runs.values()})
+    out = ["| steps: EI \\ N | " + " | ".join(str(n) for n in ns) + " |",
+           "|---" * (len(ns) + 1) + "|"]
     for ei in eis:
-        cells = []
-        for n in ns:
-            r = runs.get(f"{ei:g}/{n}")
-            cells.append(f"{r['free_end_acceleration_error']:.3g}" if r else "")
-        out += f"| {ei:g} (E analogue) | " + " | ".join(cells) + " |\n"
-    return out + "\n" + converged(runs)
+        cells = [f"{runs[k]['nsteps']}" if (k := f"{ei:g}/{n}") in runs else "" for n in ns]
+        out.append(f"| {ei:g} | " + " | ".join(cells) + " |")
+    se = d.get("start_energy", {})
+    if se:
+        out += ["", "| N | bending energy at t0 (EI = 1e-4) | largest turning angle | at s |",
+                "|---|---|---|---|"]
+        out += [f"| {k} | {r['energy']:.3e} | {r['max_turn']:.4f} | {r['at_s']:.3f} |"
+                for k, r in se.items()]
+    return "\n".join(out)
 
 
-def converged(runs: dict[str, Any]) -> str:
+def analogue(d: dict[str, Any]) -> str:
+    runs = d.get("crack", {})
+    eis = sorted({r["ei"] for r in runs.values()}, reverse=True)
+    ns = sorted({r["n"] for r in runs.values()})
+    out = ["| E analogue: EI \\ N | " + " | ".join(str(n) for n in ns) + " |",
+           "|---" * (len(ns) + 1) + "|"]
+    for ei in eis:
+        cells = [f"{runs[k]['free_end_acceleration_error']:.3g}" if (k := f"{ei:g}/{n}") in runs
+                 else "" for n in ns]
+        out.append(f"| {ei:g} | " + " | ".join(cells) + " |")
+    return "\n".join(out)
+
+
+def converged(d: dict[str, Any]) -> str:
     """The finest two N of each EI: the peak, its bar |v_N - v_N/2|, and the fit
     v = A EI^-b over the EI whose bar is below 2%."""
+    runs = d.get("crack", {})
     eis = sorted({r["ei"] for r in runs.values()}, reverse=True)
     rows = ["| EI | finest N | max tip speed | change from N/2 | at t |", "|---|---|---|---|---|"]
     fit = []
@@ -136,9 +158,29 @@ def elastica(d: dict[str, Any]) -> str:
     return out
 
 
-def tables(d: dict[str, Any]) -> str:
-    return "\n\n".join(part for part in (classical(d), limits(d), crack(d), elastica(d))
-                       if part)
+#: docs' blocks, each between <!-- bending:NAME --> and <!-- /bending:NAME --> in the page
+PARTS: dict[str, tuple[str, Any]] = {
+    "cantilever": ("simulation.md", cantilever), "stretchy": ("simulation.md", stretchy),
+    "limits": ("simulation.md", limits), "crack": ("simulation.md", crack),
+    "analogue": ("simulation.md", analogue), "converged": ("simulation.md", converged),
+    "steps": ("simulation.md", steps),
+    "elastica": ("simulation.md", elastica),
+}
+
+
+def tables(d: dict[str, Any]) -> dict[str, str]:
+    """Each block's text (``PARTS``)."""
+    return {name: make(d) for name, (_, make) in PARTS.items()}
+
+
+def write_docs(d: dict[str, Any], docs: Any) -> None:
+    """Put each block into its page between its markers (docs: the docs/ folder)."""
+    for name, text in tables(d).items():
+        path = docs / PARTS[name][0]
+        page = path.read_text()
+        start, end = f"<!-- bending:{name} -->\n", f"\n<!-- /bending:{name} -->"
+        i, j = page.index(start) + len(start), page.index(end)
+        path.write_text(page[:i] + text + page[j:])
 
 
 def figure(d: dict[str, Any], path: str) -> None:

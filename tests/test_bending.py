@@ -268,21 +268,34 @@ def test_a_free_chain_keeps_its_angular_momentum() -> None:
 
 
 def test_the_hanging_stretchy_chains_static_stretch() -> None:
-    # mu g L^2 / (2 EA): started unstrained at rest (a step load), the free end swings
-    # about the static stretch between 0 and twice it; averaged over 8 periods of the
-    # fixed-free bar's fundamental (4 L / sqrt(EA / mu)) it is within 6.9e-6 of it
-    # (measured at EA = 1e2, 1e3, 1e4; asked 1e-4, the higher modes' remainder)
+    # mu g L^2 / (2 EA), two ways. Started unstrained at rest (a step load, through the
+    # forced step directly), the free end swings about the static stretch between 0 and
+    # twice it; averaged over 8 periods of the fixed-free bar's fundamental
+    # (4 L / sqrt(EA / mu)) it is within 6.9e-6 of it (measured at EA = 1e2, 1e3, 1e4;
+    # asked 1e-4, the higher modes' remainder). run_chain starts it at the rigid chain's
+    # tensions (integrators.stretched_start), the static state: it stays there
     n, ea = 100, 1e3
     chain = Chain(n, gravity=1.0, stretch=ea)
     t1 = 8 * 4.0 / math.sqrt(ea)
     t = np.linspace(0.0, t1, 2001)
-    run = run_chain(chain, fixed, np.full(n, math.pi / 2), np.zeros(n), 0.0, t1, t_eval=t)
-    stretch = -run.y[:-1, 0] - 1.0
-    assert np.mean(stretch) / (1.0 / (2 * ea)) == pytest.approx(1.0, abs=1e-4)
-    assert np.max(stretch) / (1.0 / (2 * ea)) == pytest.approx(2.0, abs=1e-3)
-    # the tension field is the strain's: T = EA (|d|/h - 1), at the top about mu g L
+    z0 = -1j * (1.0 - chain.s)  # unstrained, hanging from the origin
+    st = rattle.State(z0.astype(complex), np.zeros(n + 1, complex), np.zeros(n), np.zeros(n))
+    geo = rattle.Geometry(chain.links, 1.0 / chain.node_mass[:-1], chain.mu, 1.0)
+    res = rattle.integrate(geo, fixed, st, t, 0.0, courant=0.5, max_turn=0.1,
+                           max_step=math.inf, forces=ElasticForces(chain))
+    stretch = -res.y[:-1, 0] - 1.0
+    static = 1.0 / (2 * ea)
+    assert np.mean(stretch) / static == pytest.approx(1.0, abs=1e-4)
+    assert np.max(stretch) / static == pytest.approx(2.0, abs=1e-3)
+    run = run_chain(chain, fixed, np.full(n, math.pi / 2), np.zeros(n), 0.0, t1 / 8,
+                    t_eval=t[:251])
+    # the midpoint rule of mu g s / EA is exact for the discrete chain's tensions: only
+    # rounding moves it (measured 1e-13 of the stretch)
+    assert np.allclose(-run.y[:, 0] - 1.0, static, rtol=1e-9, atol=0)
+    # the tension field is the strain's: T = EA (|d|/h - 1), mu g (s_k + h/2) here
     assert np.allclose(run.tension, ea * (run.link_lengths / chain.links - 1.0))
-    assert run.relative_energy_residual < 1e-3  # measured 1.2e-5 (O(dt^2))
+    assert np.allclose(run.tension[-1], chain.s_link, rtol=1e-9)
+    assert run.relative_energy_residual < 1e-3
 
 
 def smooth_pull(v0: float, ramp: float):  # type: ignore[no-untyped-def]
