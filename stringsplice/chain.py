@@ -484,9 +484,13 @@ class Chain:
             c[-1] = self.bending / (0.5 * hk[-1])
         return c
 
-    def clamp_theta(self, v_tow: ArrayLike | None) -> FloatArray | None:
+    def clamp_theta(self, v_tow: ArrayLike | None, a_tow: ArrayLike | None = None,
+                    theta_last: ArrayLike | None = None) -> FloatArray | None:
         """The clamp's direction theta_c (...,) for the tow's velocities (..., 2): the
-        clamp angle if given, else the velocity's direction; None at a hinge."""
+        clamp angle if given, else the tow path's tangent line, along the velocity (the
+        acceleration ``a_tow`` where the velocity is 0: the tangent at a cusp), taken
+        modulo pi by ``turning_angles`` (``forces.tangent_line``), or oriented toward the
+        last link's angle ``theta_last`` (...,) if given; None at a hinge."""
         if self.towed_end != "clamped":
             return None
         if self.clamp_angle is not None:
@@ -494,7 +498,14 @@ class Chain:
         if v_tow is None:
             raise ParameterError("a clamped end that follows the tow needs its velocity")
         v = np.asarray(v_tow, dtype=np.float64)
-        return np.asarray(np.arctan2(v[..., 1], v[..., 0]), dtype=np.float64)
+        if a_tow is not None:
+            still = (v[..., 0] == 0.0) & (v[..., 1] == 0.0)
+            v = np.where(still[..., None], np.asarray(a_tow, dtype=np.float64), v)
+        tc = np.arctan2(v[..., 1], v[..., 0])
+        if theta_last is not None:
+            last = np.asarray(theta_last, dtype=np.float64)
+            tc = last + np.arctan(np.tan(tc - last))
+        return np.asarray(tc, dtype=np.float64)
 
     def turning_angles(self, theta: ArrayLike, theta_c: ArrayLike | None = None
                        ) -> FloatArray:
@@ -508,6 +519,8 @@ class Chain:
         if theta_c is not None and self.towed_end == "clamped":
             e = np.asarray(theta_c, dtype=np.float64) - th[..., -1]
             psi[..., -1] = np.arctan2(np.sin(e), np.cos(e))
+            if self.clamp_angle is None:  # the tangent line: its direction nearer the link
+                psi[..., -1] = np.arctan(np.tan(psi[..., -1]))
         return psi
 
     def bending_energy(self, theta: ArrayLike, theta_c: ArrayLike | None = None
@@ -557,12 +570,13 @@ class Chain:
         out[..., 1:] -= f
         return out
 
-    def _force_acc(self, th: FloatArray, v_tow: ArrayLike | None) -> ComplexArray | None:
+    def _force_acc(self, th: FloatArray, v_tow: ArrayLike | None,
+                   a_tow: ArrayLike | None = None) -> ComplexArray | None:
         """The bending forces' accelerations F_j / m_j (N+1,), node N's 0 (prescribed);
         None for a flexible chain."""
         if self.bending == 0.0:
             return None
-        f = self.bending_forces(th, self.clamp_theta(v_tow))
+        f = self.bending_forces(th, self.clamp_theta(v_tow, a_tow))
         f[:-1] *= self._inv_mass
         f[-1] = 0.0
         return f
@@ -576,7 +590,8 @@ class Chain:
         th = np.asarray(theta, dtype=np.float64)
         return self._tensions(th, np.asarray(omega, dtype=np.float64),
                               np.asarray(a_tow, dtype=np.float64),
-                              np.cos(th), np.sin(th), np.diff(th), self._force_acc(th, v_tow))
+                              np.cos(th), np.sin(th), np.diff(th),
+                              self._force_acc(th, v_tow, a_tow))
 
     def _tensions(self, th: FloatArray, om: FloatArray, a: FloatArray, c: FloatArray,
                   s: FloatArray, dth: FloatArray, f: ComplexArray | None = None
@@ -607,7 +622,7 @@ class Chain:
         th = np.asarray(theta, dtype=np.float64)
         a = np.asarray(a_tow, dtype=np.float64)
         c, s, dth = np.cos(th), np.sin(th), np.diff(th)
-        f = self._force_acc(th, v_tow)
+        f = self._force_acc(th, v_tow, a)
         tension = self._tensions(th, np.asarray(omega, dtype=np.float64), a, c, s, dth, f)
         return tension, self._alpha(tension, a, c, s, dth, f)
 
@@ -677,7 +692,7 @@ def chain_rhs(chain: Chain, tow: TowMotion) -> Callable[[float, FloatArray], Flo
         # Accepted states are checked in run_chain.
         with np.errstate(over="ignore", invalid="ignore"):
             c, s, dth = np.cos(th), np.sin(th), np.diff(th)
-            f = chain._force_acc(th, tw[1]) if bends else None
+            f = chain._force_acc(th, tw[1], tw[2]) if bends else None
             tension = chain._tensions(th, om, tw[2], c, s, dth, f)
             out[:n] = om
             out[n:2 * n] = chain._alpha(tension, tw[2], c, s, dth, f)
@@ -696,11 +711,12 @@ def bending_power(chain: Chain, theta: FloatArray, tow: FloatArray) -> float:
     """The tow's power through the bending moments: -F_N . v_N = tau_{N-1} n_{N-1} . v_N /
     h_{N-1} (holding node N against the last link's torque), plus M_N dtheta_c/dt for a
     clamp that turns with the tow's velocity (dtheta_c/dt = v x a / |v|^2)."""
-    m = chain.bending_moments(theta, chain.clamp_theta(tow[1]))
+    m = chain.bending_moments(theta, chain.clamp_theta(tow[1], tow[2]))
     tau = float(m[-2] - m[-1])
     th = float(theta[-1])
     v, a = tow[1], tow[2]
     p = tau * (-math.sin(th) * float(v[0]) + math.cos(th) * float(v[1])) / chain.links[-1]
-    if chain.towed_end == "clamped" and chain.clamp_angle is None:
-        p += float(m[-1]) * float(v[0] * a[1] - v[1] * a[0]) / float(v @ v)
+    speed2 = float(v @ v)
+    if chain.towed_end == "clamped" and chain.clamp_angle is None and speed2 > 0.0:
+        p += float(m[-1]) * float(v[0] * a[1] - v[1] * a[0]) / speed2
     return p

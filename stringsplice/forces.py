@@ -29,15 +29,16 @@ linear-elastic rod would; at psi = 0.3 rad per link the moment is 1.5% below EI 
 
 Boundary conditions. The free end s = 0 is moment-free (no term). The towed end is a
 ``hinge`` (moment-free, default) or ``clamped``: a term (EI / lbar_N) (1 - t_{N-1} . t_c)
-with t_c the clamp's direction theta_c (``clamp_angle``, or the tow's velocity direction)
-and lbar_N = h_{N-1}/2: theta_{N-1} lives at the last link's midpoint, half a link from the
-clamp, so (theta_c - theta_{N-1}) / (h/2) is the one-sided difference of theta' there, and
-E_b is the midpoint rule of int_0^L EI theta'^2 / 2 ds over cells that tile [h/2, L] (the
-last one the half cell beside the clamp: a ghost link reflected through it), with
-theta' = 0 in the free end's half cell: the staggered scheme whose Neumann (free) and
-Dirichlet (clamped) ends are both second order, so the cantilever's frequencies converge
-at O(h^2) (tests/test_bending.py; lbar_N = h would make it first order). A clamp that turns
-with the tow does work M_N dtheta_c/dt on the chain, counted in the tow's work W.
+with t_c the clamp's direction theta_c (``clamp_angle``, or the tow path's tangent line,
+``tangent_line``) and lbar_N = h_{N-1}/2: theta_{N-1} lives at the last link's midpoint,
+half a link from the clamp, so (theta_c - theta_{N-1}) / (h/2) is the one-sided
+difference of theta' there, and E_b is the midpoint rule of int_0^L EI theta'^2 / 2 ds
+over cells that tile [h/2, L] (the last one the half cell beside the clamp: a ghost link
+reflected through it), with theta' = 0 in the free end's half cell: the staggered scheme
+whose Neumann (free) and Dirichlet (clamped) ends are both second order, so the
+cantilever's frequencies converge at O(h^2) (tests/test_bending.py; lbar_N = h would make
+it first order). A clamp that turns with the tow does work M_N dtheta_c/dt on the chain,
+counted in the tow's work W.
 
 Forces: dE_b/dt_k = -(c_k t_{k-1} + c_{k+1} t_{k+1}) (c_j = EI / lbar_j), projected across
 the link and divided by |d_k| (``elastic_step.bending``); for rigid links that is the
@@ -132,6 +133,25 @@ def stiffness_step(chain: Chain, courant: float = 0.5) -> float:
     return courant * 2.0 / math.sqrt(w2) if w2 > 0 else math.inf
 
 
+def tangent_line(tow: FloatArray, last: complex) -> tuple[complex, float]:
+    """The direction a clamp that follows the tow holds the last link to, and how fast it
+    turns: the tow path's tangent line, along its velocity v (along its acceleration a
+    where v = 0, the tangent at a cusp: the pseudosolution's towed end stops at t = 0),
+    oriented toward the last link's chord ``last`` (so a tow that reverses does not turn
+    the clamp by pi); the rate v x a / |v|^2 (0 where v = 0)."""
+    vx, vy, ax, ay = (float(tow[1, 0]), float(tow[1, 1]), float(tow[2, 0]),
+                      float(tow[2, 1]))
+    speed2 = vx * vx + vy * vy
+    ex, ey, rate = vx, vy, 0.0
+    if speed2 > 0.0:
+        rate = (vx * ay - vy * ax) / speed2
+    else:
+        ex, ey = (ax, ay) if ax or ay else (1.0, 0.0)
+    norm = math.hypot(ex, ey)
+    sign = 1.0 if ex * last.real + ey * last.imag >= 0.0 else -1.0
+    return complex(sign * ex / norm, sign * ey / norm), rate
+
+
 class ElasticForces:
     """The ``rattle.ForceModel`` of a chain's bending and stretch (and gravity): forces on
     the node positions, compiled (``elastic_step``). Stateless between calls: the
@@ -163,10 +183,7 @@ class ElasticForces:
         call (``elastic_step.evaluate``); ``energy`` is left as E_b + E_s there."""
         clamp, rate = self.fixed_clamp, 0.0
         if self.follows:
-            vx, vy = float(tow[1, 0]), float(tow[1, 1])
-            speed2 = vx * vx + vy * vy
-            clamp = complex(vx, vy) / math.sqrt(speed2)
-            rate = (vx * float(tow[2, 1]) - vy * float(tow[2, 0])) / speed2
+            clamp, rate = tangent_line(tow, z[-1] - z[-2])
         o = self.total
         ek.evaluate(z, self.stiff, clamp, self.im, self.inv_h, self.bends, self.ea, self.hk,
                     forces, self.tension, acc, self.gravity, self.out_b, self.out_s, o)

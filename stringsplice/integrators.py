@@ -693,7 +693,8 @@ def elastic_energy(chain: Chain, theta: FloatArray, x: FloatArray, y: FloatArray
     """E_b + E_s at the frames (nt,) (module ``forces``): the bending energy of the
     chords' turning angles (with the clamp's direction at each frame) and the strain
     energy sum_k EA h_k (|d_k|/h_k - 1)^2 / 2; zeros for a flexible, rigid chain."""
-    e = chain.bending_energy(theta, chain.clamp_theta(tows[:, 1]))
+    e = chain.bending_energy(theta, chain.clamp_theta(tows[:, 1], tows[:, 2],
+                                                      theta[:, -1]))
     if chain.stretch is not None:
         strain = np.hypot(np.diff(x, axis=-1), np.diff(y, axis=-1)) / chain.links - 1.0
         e = e + 0.5 * chain.stretch * np.sum(chain.links * strain * strain, axis=-1)
@@ -720,7 +721,8 @@ def _chain_run(chain: Chain, tow: TowMotion, frames: FloatArray,
         nsolves=stats.nsolves, nsteps=stats.nsteps, wall_time=stats.wall_time,
         integrator=integrator, cpu_time=stats.cpu_time, tip_max_speed=stats.tip_max[0],
         tip_max_time=stats.tip_max[1], tip_max_x=stats.tip_max[2], tip_max_y=stats.tip_max[3],
-        potential=potential, clamp_theta=chain.clamp_theta(tows[:, 1]),
+        potential=potential,
+        clamp_theta=chain.clamp_theta(tows[:, 1], tows[:, 2], theta[:, -1]),
         tension_rounding=max(stats.tension_rounding,
                              frame_tension_rounding(chain, tow, tows, tension, vx, vy)),
     )

@@ -102,8 +102,9 @@ def main() -> None:
 
         classical(cached)
     elif what == "elastica":
-        from .bending_elastica import chain_run, elastica_run
+        from .bending_elastica import chain_run, elastica_run, shared_run
 
+        cached("elastica", "shared", shared_run)
         cached("elastica", "pyelastica", elastica_run)
         cached("elastica", "chain", chain_run)
     elif what == "table":

@@ -9,8 +9,10 @@ its bend matrix set to EI and its shear matrix to (EA, EA, EA) (stretch EA; shea
 so the rod is Euler-Bernoulli's), integrated by its PositionVerlet at a fixed step
 DT_ELASTICA, its node s = L moved exactly as the pseudosolution's towed end (a constraint
 setting that node's position and velocity; the last element's director free: a hinge),
-started from the pseudosolution's shape and velocity at t0 (node velocities as given;
-each element's angular velocity from its chord's rotation), recorded every RECORD steps.
+started from the chain's own start (the pseudosolution's shape and velocity at t0 made
+consistent with the links, each link stretched by the rigid chain's T_k / EA:
+``integrators.stretched_start``; each element's angular velocity from its chord's
+rotation), so both codes start from one state, recorded every RECORD steps.
 Beside it, ``simulate_model(kink 0, n=N, bending=EI, stretch=EA)`` (RATTLE's stages as
 velocity Verlet on the nodes, module stringsplice.forces). Both tip paths, the tip's
 greatest speed and when, steps and seconds are cached in studies/bending.json.
@@ -35,14 +37,19 @@ RECORD = 8
 def elastica_run(n: int = N, ei: float = EI, ea: float = EA) -> dict[str, Any]:
     import elastica as pe
 
+    from stringsplice.chain import Chain
+    from stringsplice.integrators import stretched_start
     from stringsplice.pseudosolution import Pseudosolution
     from stringsplice.simulate import PseudosolutionTow, default_window, start_data
 
     model = Pseudosolution.from_kink(0.0)
     tow = PseudosolutionTow(model)
     t0, t1 = default_window(model)
-    s = np.linspace(0.0, 1.0, n + 1)
-    f0 = start_data(model, s, t0)
+    chain = Chain(n, bending=ei, stretch=ea)
+    d = start_data(model, chain.s, t0)
+    st = chain.start(d["x"], d["y"], d["vx"], d["vy"], "mass", tow(t0)[1])
+    z = stretched_start(chain, st.theta, st.omega, tow(t0)).z  # the chain's own start
+    f0 = {"x": z.real, "y": z.imag, "vx": st.vx, "vy": st.vy}
 
     class Scene(pe.BaseSystemCollection, pe.Constraints, pe.CallBacks):
         pass
@@ -125,3 +132,28 @@ def chain_run(n: int = N, ei: float = EI, ea: float = EA) -> dict[str, Any]:
             "y": r.y[:, 0].tolist(), "max_tip_speed": r.tip_max_speed,
             "max_tip_speed_t": r.tip_max_time,
             "relative_energy_residual": r.relative_energy_residual}
+
+
+SHARED = "/work/shared/data/pyelastica-kink0-n200.csv.gz"
+
+
+def shared_run(path: str = SHARED) -> dict[str, Any]:
+    """The PyElastica run someone else made (shared data: kink 0, N = 200, EA = 1e4,
+    EI = 1e-6, 41 frames from t0 to 0, columns t,s,x,y) against the chain with the same
+    EI, EA and N on its frames: the largest node distance, and the rigid flexible
+    chain's beside it."""
+    from stringsplice.pseudosolution import Pseudosolution
+    from stringsplice.simulate import simulate_model
+
+    data = np.loadtxt(path, delimiter=",", skiprows=1)
+    t = np.unique(data[:, 0])
+    xy = data[:, 2:4].reshape(t.size, -1, 2)
+    model = Pseudosolution.from_kink(0.0)
+    out: dict[str, Any] = {"frames": int(t.size), "nodes": int(xy.shape[1])}
+    for name, kw in (("elastic", {"bending": 1e-6, "stretch": 1e4}), ("rigid", {})):
+        r = simulate_model(model, n=xy.shape[1] - 1, t0=float(t[0]), t1=float(t[-1]),
+                           times=t, **kw).run  # type: ignore[arg-type]
+        gap = np.hypot(r.x - xy[..., 0], r.y - xy[..., 1])
+        out[name] = {"max_distance": float(np.max(gap)),
+                     "distance_at_zero": float(np.max(gap[-1])), "nsteps": r.nsteps}
+    return out

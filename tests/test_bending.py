@@ -415,3 +415,25 @@ def test_bad_elastic_settings_are_refused() -> None:
     with pytest.raises(ParameterError, match="rattle"):
         run_chain(Chain(10, stretch=1e3), fixed, np.zeros(10), np.zeros(10), 0.0, 1.0,
                   integrator=DOP853())
+
+
+def test_a_clamp_that_follows_a_tow_through_a_stop() -> None:
+    # the tow x = t^2 stops at t = 0 and turns back (as the pseudosolution's towed end
+    # does in the sym scene): the clamp holds the path's tangent line (along a where
+    # v = 0, oriented toward the last link), so it neither flips by pi nor divides by
+    # |v| = 0; RATTLE and DOP853 agree (measured 1.6e-5 L apart at N = 20) and balance
+    n = 20
+
+    def stop(t: float) -> np.ndarray:
+        return np.array([[t * t, 0.0], [2 * t, 0.0], [2.0, 0.0]])
+
+    chain = Chain(n, bending=1e-3, towed_end="clamped", gravity=1.0)
+    theta = np.full(n, 0.3)
+    t = np.linspace(-0.5, 0.5, 11)
+    a = run_chain(chain, stop, theta, np.zeros(n), -0.5, 0.5, t_eval=t,
+                  integrator=Rattle(courant=0.1))
+    b = run_chain(chain, stop, theta, np.zeros(n), -0.5, 0.5, t_eval=t,
+                  integrator=DOP853(1e-10, 1e-10))
+    assert np.max(np.hypot(a.x - b.x, a.y - b.y)) < 2e-4
+    assert a.relative_energy_residual < 1e-3 and b.relative_energy_residual < 1e-6
+    assert np.all(np.abs(np.diff(a.clamp_theta)) < 1.0)  # no jump of pi at the stop
