@@ -154,6 +154,9 @@ def shared_run(path: str = SHARED) -> dict[str, Any]:
         r = simulate_model(model, n=xy.shape[1] - 1, t0=float(t[0]), t1=float(t[-1]),
                            times=t, **kw).run  # type: ignore[arg-type]
         gap = np.hypot(r.x - xy[..., 0], r.y - xy[..., 1])
+        worst = np.unravel_index(int(np.argmax(gap)), gap.shape)
         out[name] = {"max_distance": float(np.max(gap)),
-                     "distance_at_zero": float(np.max(gap[-1])), "nsteps": r.nsteps}
+                     "max_distance_s": float(r.chain.s[worst[1]]),
+                     "max_distance_t": float(t[worst[0]]),
+                     "tip_distance": float(np.max(gap[:, 0])), "nsteps": r.nsteps}
     return out

@@ -86,7 +86,7 @@ def steps(d: dict[str, Any]) -> str:
         out += ["", "| N | bending energy at t0 (EI = 1e-4) | largest turning angle | at s |",
                 "|---|---|---|---|"]
         out += [f"| {k} | {r['energy']:.3e} | {r['max_turn']:.4f} | {r['at_s']:.3f} |"
-                for k, r in se.items()]
+                for k, r in sorted(se.items(), key=lambda kv: int(kv[0]))]
     return "\n".join(out)
 
 
@@ -155,6 +155,17 @@ def elastica(d: dict[str, Any]) -> str:
     out = "\n".join(rows)
     out += (f"\n\ntip distance between the two: max {np.max(before):.2e} L up to t = 0, "
             f"{np.max(gap):.2e} L over the window (at t = {t[int(np.argmax(gap))]:.4f})")
+    sh = e.get("shared")
+    if sh:
+        out += ("\n\n| the shared PyElastica run (EI = 1e-6, EA = 1e4, N = 200, to t = 0) "
+                "against | the free end, max over the frames | any node | where (s, t) |\n"
+                "|---|---|---|---|\n")
+        for name, what in (("elastic", "the rod, EI = 1e-6, EA = 1e4, N = 200"),
+                           ("rigid", "the rigid flexible chain, N = 200")):
+            r = sh[name]
+            out += (f"| {what} | {r['tip_distance']:.1e} | {r['max_distance']:.1e} | "
+                    f"{r['max_distance_s']:.3f}, {r['max_distance_t']:.3f} |\n")
+        out = out.rstrip("\n")
     return out
 
 
@@ -209,9 +220,6 @@ def figure(d: dict[str, Any], path: str) -> None:
            title="kink 0: the crack against N")
     ax.set_xticks(ns, [str(n) for n in ns], minor=False)
     ax.set_xticks([], minor=True)
-    for a in (ax, bx):
-        a.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
-        a.yaxis.set_minor_formatter(matplotlib.ticker.ScalarFormatter())
     ax.legend(fontsize=7)
     if best:
         e, v, u = (np.array(c) for c in zip(*best, strict=True))
@@ -219,4 +227,7 @@ def figure(d: dict[str, Any], path: str) -> None:
         bx.set(xscale="log", yscale="log", xlabel="EI (mu L^3 tau^-2)",
                ylabel="max tip speed (L / tau)", title="the converged crack against EI")
         bx.legend(fontsize=7)
+    for a in (ax, bx):
+        a.yaxis.set_major_formatter(matplotlib.ticker.ScalarFormatter())
+        a.yaxis.set_minor_formatter(matplotlib.ticker.ScalarFormatter())
     fig.savefig(path, dpi=90)
