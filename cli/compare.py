@@ -86,8 +86,9 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
             chain: bool, n: int, refine: int | None, accuracy: Numeral | None,
             accuracy_of: tuple[str, ...], budget: Numeral | None, integrator: str,
             courant: Numeral, max_turn: Numeral, rtol: Numeral, atol: Numeral,
-            grading: Numeral, start: str, end_mass: str, as_json: bool, output: str | None,
-            force: bool) -> None:
+            grading: Numeral, start: str, end_mass: str, bending: Numeral, towed_end: str,
+            clamp_angle: Numeral | None, stretch: Numeral | None, as_json: bool,
+            output: str | None, force: bool) -> None:
     """Compare the motion of the string in DATA with the pseudosolution of --kink at the
     same (t, s) points: the deviation max_s |X - X_pseudo| / L against t, at the free end
     too, the free end's acceleration error beside E, and the tension error if DATA holds
@@ -114,7 +115,9 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
     chain_opts: dict[str, Any] = {
         "n": n, "refine": refine, "accuracy": accuracy, "accuracy_of": accuracy_of,
         "budget": budget, "integrator": integrator, "courant": courant, "max_turn": max_turn,
-        "rtol": rtol, "atol": atol, "grading": grading, "start": start, "end_mass": end_mass}
+        "rtol": rtol, "atol": atol, "grading": grading, "start": start, "end_mass": end_mass,
+        "bending": bending, "towed_end": towed_end, "clamp_angle": clamp_angle,
+        "stretch": stretch}
     _check_chain_usage(ctx, chain, chain_opts)
     if do_fit and given(ctx, "kink"):
         raise click.UsageError(f"{where(ctx, 'kink')} and --fit: the fit finds the kink; "
