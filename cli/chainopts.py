@@ -29,6 +29,17 @@ TOL_MAX = 0.1
 SCALE_MIN, SCALE_MAX = 1e-6, 1e6
 
 
+#: The chain's parameters by name, as simulate and compare --chain take them (sweep renames
+#: dop853's tolerances).
+CHAIN_PARAMS = ("n", "integrator", "courant", "max_turn", "rtol", "atol", "grading", "start",
+                "end_mass", "bending", "towed_end", "clamp_angle", "stretch")
+
+
+def chain_values(ctx: click.Context, *extra: str) -> dict[str, Any]:
+    """The chain's parameters (CHAIN_PARAMS, and ``extra``) as the command received them."""
+    return {k: ctx.params[k] for k in CHAIN_PARAMS + extra}
+
+
 def _param(name: str, sweep: bool) -> str:
     """The click parameter of integrator setting ``name``."""
     return setting_flags(sweep)[name].replace("-", "_")

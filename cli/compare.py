@@ -7,7 +7,13 @@ from typing import Any
 
 import click
 
-from .chainopts import check_counts, check_scales, refuse_foreign, simulate_options
+from .chainopts import (
+    chain_values,
+    check_counts,
+    check_scales,
+    refuse_foreign,
+    simulate_options,
+)
 from .config import config_opt, given, where
 from .errors import check_output, handle_errors
 from .options import (
@@ -112,12 +118,7 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
     """
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")  # as simulate: one BLAS thread for the chain
-    chain_opts: dict[str, Any] = {
-        "n": n, "refine": refine, "accuracy": accuracy, "accuracy_of": accuracy_of,
-        "budget": budget, "integrator": integrator, "courant": courant, "max_turn": max_turn,
-        "rtol": rtol, "atol": atol, "grading": grading, "start": start, "end_mass": end_mass,
-        "bending": bending, "towed_end": towed_end, "clamp_angle": clamp_angle,
-        "stretch": stretch}
+    chain_opts = chain_values(ctx, "refine", "accuracy", "accuracy_of", "budget")
     _check_chain_usage(ctx, chain, chain_opts)
     if do_fit and given(ctx, "kink"):
         raise click.UsageError(f"{where(ctx, 'kink')} and --fit: the fit finds the kink; "

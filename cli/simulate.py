@@ -11,7 +11,13 @@ from typing import Any
 
 import click
 
-from .chainopts import check_counts, check_scales, refuse_foreign, simulate_options
+from .chainopts import (
+    chain_values,
+    check_counts,
+    check_scales,
+    refuse_foreign,
+    simulate_options,
+)
 from .config import config_opt, given, where
 from .errors import check_output, handle_errors
 from .options import (
@@ -111,10 +117,7 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config).")
     _refuse_combinations(ctx, model)
     refuse_ignored(ctx, kink is not None, tow not in (None, "pseudosolution"))
-    chain = {"n": n, "integrator": integrator, "courant": courant, "max_turn": max_turn,
-             "rtol": rtol, "atol": atol, "grading": grading, "start": start,
-             "end_mass": end_mass, "bending": bending, "towed_end": towed_end,
-             "clamp_angle": clamp_angle, "stretch": stretch}
+    chain = chain_values(ctx)
     refuse_foreign(ctx, integrator)
     levels = refine_levels(ctx, n, refine, accuracy)
     check_counts(ctx, levels[-1], frames)
