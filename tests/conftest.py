@@ -1,4 +1,5 @@
-"""Shared fixtures: the checked-in 40-digit reference table and the live mpmath module."""
+"""Shared fixtures: the checked-in 40-digit reference table and the live mpmath module;
+the bounds' margins (``--margins FILE``, tests/bounds.py) and the shaking stage's switch."""
 
 from __future__ import annotations
 
@@ -9,7 +10,24 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from hypothesis import settings
+
+
+def _plain_asserts_in(*packages: str) -> None:
+    """Leave these installed packages' asserts as they are. pytest marks every module of a
+    plugin's distribution for assertion rewriting: hypothesis's 78 modules cost 5 s of CPU
+    in every pytest process (each xdist worker) wherever the rewritten files are not cached
+    (PYTHONDONTWRITEBYTECODE, a read-only site-packages, a fresh venv), and the tests never
+    need hypothesis's own asserts explained."""
+    for hook in sys.meta_path:
+        marked = getattr(hook, "_must_rewrite", None)
+        if isinstance(marked, set):
+            marked.difference_update({m for m in marked if m.split(".")[0] in packages})
+
+
+_plain_asserts_in("hypothesis", "_hypothesis_pytestplugin", "_hypothesis_globals")
+
+import bounds  # noqa: E402
+from hypothesis import settings  # noqa: E402
 
 REFERENCE_DIR = Path(__file__).parent / "reference"
 GOLDEN_DIR = Path(__file__).parent / "golden"
@@ -42,3 +60,51 @@ def config_files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
         write(stem, path)
         out[stem] = path
     return out
+
+
+def pytest_addoption(parser: pytest.Parser) -> None:
+    parser.addoption("--margins", metavar="FILE", default=None,
+                     help="write every bound check's value / bound (tests/bounds.py) to FILE "
+                          "as JSON; python tests/bounds.py FILE prints the tightest")
+
+
+def _keep_records(item: pytest.Item) -> None:
+    if item.path.name != "test_bounds.py":  # the helper's own tests fail checks on purpose
+        item.user_properties.extend(("margin", r) for r in bounds.records)
+    bounds.records.clear()
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_setup(item: pytest.Item) -> Any:
+    bounds.start_test(item.nodeid, item.get_closest_marker("numeric") is not None)
+    yield
+    _keep_records(item)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_call(item: pytest.Item) -> Any:
+    yield
+    _keep_records(item)
+
+
+@pytest.hookimpl(hookwrapper=True)
+def pytest_runtest_teardown(item: pytest.Item) -> Any:
+    yield
+    _keep_records(item)
+
+
+_MARGINS: list[dict[str, Any]] = []
+
+
+def pytest_runtest_logreport(report: pytest.TestReport) -> None:
+    """On the controller (or the one process): the teardown report carries all of a test's
+    records, from xdist workers too."""
+    if report.when == "teardown":
+        _MARGINS.extend({**r, "test": report.nodeid}
+                        for name, r in report.user_properties if name == "margin")
+
+
+def pytest_sessionfinish(session: pytest.Session) -> None:
+    path = session.config.getoption("margins")
+    if path and not hasattr(session.config, "workerinput"):
+        bounds.write(path, _MARGINS)
