@@ -67,3 +67,12 @@ def decimal_grid(a: str, b: str, n: int) -> Any:
     if n == 1:
         return np.array([float(fa)])
     return np.array([float(fa + k * (fb - fa) / (n - 1)) for k in range(n)])
+
+
+def colours(pixels: Any) -> int:
+    """How many distinct colours an (h, w, 3) image of 8-bit channels holds: each pixel
+    packed into one integer (np.unique over rows, axis=0, takes 2 s on a 150-dpi figure)."""
+    import numpy as np
+
+    px = np.asarray(pixels).reshape(-1, 3).astype(np.int64)
+    return int(np.unique((px[:, 0] << 16) | (px[:, 1] << 8) | px[:, 2]).size)

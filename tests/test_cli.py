@@ -421,6 +421,7 @@ def test_broken_pipe_is_quiet(monkeypatch: pytest.MonkeyPatch) -> None:
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX pipes")
 @pytest.mark.parametrize("fmt", ["--csv", "--json"])
+@pytest.mark.slow  # a 10^6 sweep; test_broken_pipe_is_quiet stays
 def test_executable_broken_pipe(tmp_path: Path, fmt: str) -> None:
     # `stringsplice sweep --num 1000000 --csv | head -2`
     from cli_support import executable
@@ -524,6 +525,7 @@ def test_executable_json_and_errors(tmp_path: Path) -> None:
     assert noth5.stderr.strip() == "Error: 'x.h5' is not an HDF5 file"
 
 
+@pytest.mark.slow  # subprocess figures; .ci/run smoke-runs the install
 def test_executable_writes_and_plots(tmp_path: Path) -> None:
     r = run_exe("solve", "--kink", "4/9", "-o", "k.h5", "--frames", "5", "--points", "50",
                 cwd=tmp_path)
@@ -536,14 +538,18 @@ def test_executable_writes_and_plots(tmp_path: Path) -> None:
 HEAVY = ("numpy", "h5py", "matplotlib", "scipy", "mpmath", "numba")
 
 
+def _slow(*args: object) -> object:  # a process each: three stay in the default suite
+    return pytest.param(*args, marks=pytest.mark.slow)
+
+
 @pytest.mark.parametrize("args,allowed", [
     (["--help"], ()),
-    (["--version"], ()),
-    (["solve", "--help"], ()),
+    _slow(["--version"], ()),
+    _slow(["solve", "--help"], ()),
     (["solve", "--kink", "9"], ()),
-    (["solve", "--kink", "0", "-o", "missing-dir/x.h5"], ()),
-    (["sweep", "--to", "2"], ()),
-    (["plot", "missing.h5"], ()),
+    _slow(["solve", "--kink", "0", "-o", "missing-dir/x.h5"], ()),
+    _slow(["sweep", "--to", "2"], ()),
+    _slow(["plot", "missing.h5"], ()),
     (["solve", "--kink", "0.44", "--json"], ("numpy",)),
 ])
 def test_start_up_imports_nothing_heavy(tmp_path: Path, args: list[str],
@@ -618,7 +624,8 @@ def test_executable_reports_a_lost_interrupt(tmp_path: Path) -> None:
 
 
 @pytest.mark.skipif(sys.platform == "win32", reason="POSIX signals")
-@pytest.mark.parametrize("sig,code", [(signal.SIGINT, 1), (signal.SIGTERM, 143)])
+@pytest.mark.parametrize("sig,code", [(signal.SIGINT, 1), pytest.param(  # SIGTERM:
+    signal.SIGTERM, 143, marks=pytest.mark.slow)])  # test_faults_signals's [15] stays
 def test_interrupt_leaves_no_file(tmp_path: Path, sig: signal.Signals, code: int) -> None:
     # wherever the signal lands (in numpy, in h5py's callbacks, between chunks), the
     # outcome is the same: the interrupt's exit code, one line at most, no file

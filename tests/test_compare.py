@@ -128,6 +128,7 @@ def test_every_format_reads_the_same_motion(tmp_path: Path) -> None:
         assert got["frames"] == t.size and got["points"] == s.size, name
 
 
+@pytest.mark.slow  # draws; test_plot_memory draws a comparison
 def test_file_and_figure(tmp_path: Path) -> None:
     from stringsplice.io import read
     from stringsplice.plot import RENDERERS

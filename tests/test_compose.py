@@ -72,6 +72,7 @@ def test_figure2_panels_share_one_scale(pair: list[Path]) -> None:
                                   np.c_[snap["x"][3], snap["y"][3]])
 
 
+@pytest.mark.slow  # 3 composed figures; figure1/2 in memory stay
 def test_one_command_makes_the_papers_three_figures(tmp_path: Path) -> None:
     out = invoke("plot", "--config", CONFIGS / "paper-figures.toml", "-o", tmp_path).stdout
     assert out.split() == [str(tmp_path / f"figure{k}.png") for k in (1, 2, 3)]
@@ -80,6 +81,7 @@ def test_one_command_makes_the_papers_three_figures(tmp_path: Path) -> None:
             assert im.size[0] > 800 and np.asarray(im.convert("L")).std() > 10
 
 
+@pytest.mark.slow  # draws; refusals: test_a_bad_input_...
 def test_composition_refuses_a_file_without_figure1s_instant(tmp_path: Path,
                                                             pair: list[Path]) -> None:
     ten = tmp_path / "ten.h5"
@@ -106,6 +108,7 @@ def test_times_are_fractions_of_the_half_window(tmp_path: Path) -> None:
         assert r.exit_code == 2 and words in r.stderr
 
 
+@pytest.mark.slow  # figures + GIF; test_tow scene, test_animation stay
 def test_simulate_times_and_animation(tmp_path: Path) -> None:
     sim = tmp_path / "sim.h5"
     invoke("simulate", "--kink", "0", "--n", "10",
@@ -150,6 +153,7 @@ def test_animation_colours_the_end_piece_and_the_bulk_apart(pair: list[Path]) ->
     assert ssplot.default_fps(11) == 3 and ssplot.default_fps(101) == 25
 
 
+@pytest.mark.slow  # draws; the straight jump test below stays
 def test_straight_model_through_solve_and_plot(tmp_path: Path) -> None:
     """solve --model straight writes the appendix's fields (checked against eqs. sm2 and
     slope2 written out here, to 1e-12) and plot draws them."""
@@ -216,6 +220,7 @@ def test_straight_jump_condition_from_the_written_fields(tmp_path: Path) -> None
     assert checked == 8
 
 
+@pytest.mark.slow  # a sweep drawn for a name
 def test_a_figure_named_like_its_file_is_not_named_twice(tmp_path: Path) -> None:
     sweep = tmp_path / "sweep.h5"
     invoke("sweep", "--num", "5", "-o", sweep)
@@ -234,6 +239,7 @@ def test_a_bad_input_of_a_composition_config_is_named(tmp_path: Path) -> None:
     assert r.exit_code == 2 and "unknown key 'n'" in r.stderr
 
 
+@pytest.mark.slow  # figures + movie; GIF: test_animation
 def test_mp4_goes_through_matplotlibs_ffmpeg_writer(pair: list[Path], tmp_path: Path,
                                                    monkeypatch: pytest.MonkeyPatch) -> None:
     """With ffmpeg absent here, a stand-in for FFMpegWriter records what it is given: one

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cli_support import CONFIGS, files_in, invoke, strict_json
+from cli_support import CONFIGS, colours, files_in, invoke, strict_json
 from PIL import Image
 
 from stringsplice import io as ssio
@@ -21,7 +21,7 @@ def check_image(path: Path, fig: object, dpi: int = 150) -> None:
     with Image.open(path) as im:
         assert abs(im.size[0] - w) <= 1 and abs(im.size[1] - h) <= 1, (im.size, w, h)
         px = np.asarray(im.convert("RGB"), dtype=float)
-    assert px.std() > 10 and len(np.unique(px.reshape(-1, 3), axis=0)) > 50
+    assert px.std() > 10 and colours(px) > 50
 
 
 def lines_by_gid(fig: object) -> dict[str, np.ndarray]:
@@ -67,6 +67,7 @@ def check_figure1(c: ssio.Contents, got: dict[str, np.ndarray]) -> None:
         np.testing.assert_array_equal(joined, np.c_[snap["s"], snap[n][i]])
 
 
+@pytest.mark.slow  # draws at 150 dpi; test_figure_3_pulled, test_golden stay
 def test_figures_1_and_2_continuous(config_files: dict[str, Path]) -> None:
     c, figs = make(config_files, "fig12-continuous.toml")
     a = c.attrs
@@ -82,6 +83,7 @@ def test_figures_1_and_2_continuous(config_files: dict[str, Path]) -> None:
     assert bulk[0] > 10 * bulk[-1]
 
 
+@pytest.mark.slow  # draws at 150 dpi; test_figure_3_pulled, test_golden stay
 def test_figures_1_and_2_kinked(config_files: dict[str, Path]) -> None:
     c, figs = make(config_files, "fig12-kinked.toml")
     a = c.attrs
@@ -95,6 +97,7 @@ def test_figures_1_and_2_kinked(config_files: dict[str, Path]) -> None:
     assert a["phase_shift"] == pytest.approx(-2 * math.pi / 3, abs=0.1)
 
 
+@pytest.mark.slow  # draws at 150 dpi; test_golden checks the configs
 def test_figure_3_pulled(config_files: dict[str, Path]) -> None:
     c, figs = make(config_files, "fig3-pulled.toml")
     a = c.attrs
@@ -110,6 +113,7 @@ def test_figure_3_pulled(config_files: dict[str, Path]) -> None:
     assert traj["x"][-1] > traj["x"][0]
 
 
+@pytest.mark.slow  # draws at 150 dpi; test_figure_3_pulled, test_golden stay
 def test_sweep_of_E_against_kink(config_files: dict[str, Path], reference: dict) -> None:
     c, figs = make(config_files, "sweep-E.toml")
     g, a = c.groups["sweep"], c.attrs

@@ -234,6 +234,8 @@ def test_scenes():
         if kink == 0.0:  # b = 3 e: the end piece always moves along itself
             assert max(off) < 1e-15
         else:
+            # |t|^(1/3) over a factor 1000 in t, to the next term's relative O(|t|^(1/3)):
+            # 1e-2 at |t| = 1e-6 T (measured 7.4e-3)
             assert off[1] < 1e-3 and off[0] / off[1] == pytest.approx(10.0, rel=2e-2)
     custom = ss.Pseudosolution.from_kink(0.2, scene=(0.5, -1.0))
     assert (custom.scene.vx, custom.scene.vy) == (0.5, -1.0)
@@ -322,8 +324,9 @@ def test_params_validation_and_B():
     assert math.sqrt(2 * p.B**3 / 3) == pytest.approx(p.stress_coefficient, rel=1e-15)
 
 
-@pytest.mark.parametrize("kink", [0.0, 4 / 9])
-@pytest.mark.parametrize("frac", [-1.0, -1e-12, 1e-12, 1.0])
+@pytest.mark.parametrize("frac,kink", [  # kink 0 solves mpmath live, 1.5 s each
+    *[(f, 4 / 9) for f in (-1.0, -1e-12, 1e-12, 1.0)],
+    *[pytest.param(f, 0.0, marks=pytest.mark.slow) for f in (-1.0, -1e-12, 1e-12, 1.0)]])
 def test_fields_at_the_splice_against_live_mpmath(kink, frac):
     """Issue 4's extremes: t = ±1e-12 T and ±T, s = s_m(t) (for kink 0 also the critical s),
     against the independent mpmath bulk evaluated at the exact s_m of the float64 t."""

@@ -158,6 +158,7 @@ def test_solution_satisfies_the_jump_conditions(kink):
 
 
 @given(st.floats(min_value=1e-6, max_value=math.pi / 2 - 1e-6))
+@pytest.mark.slow  # mpmath live; the 40-digit reference table stays
 def test_live_mpmath_agrees(kink):
     """A few kinks at random, solved live by the independent mpmath reference."""
     import mp_paper

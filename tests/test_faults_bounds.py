@@ -4,8 +4,8 @@ names the option or key and the bound."""
 
 from __future__ import annotations
 
+import resource
 import shutil
-import time
 from pathlib import Path
 
 import h5py
@@ -13,14 +13,22 @@ import numpy as np
 import pytest
 from cli_support import files_in, invoke, run_exe
 
-#: Start-up (Python, click, numpy) is about 0.3 s here; a refusal must come right after.
+#: CPU seconds (user + system) of the refusing process: start-up (Python, click, numpy) takes
+#: 0.15 to 0.3 s here, and each case refused runs for minutes or exhausts memory when it is
+#: not. CPU, not wall time: other processes on the machine stretch the wall time (2.7 s
+#: once under a load of 9 on 2 cores), not the work done.
 LIMIT_S = 2.0
 
 
+def _children_cpu() -> float:
+    r = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return r.ru_utime + r.ru_stime
+
+
 def refused(args: list[str], cwd: Path, *words: str, code: int = 2) -> str:
-    start = time.perf_counter()
+    start = _children_cpu()
     r = run_exe(*args, cwd=cwd, timeout=30)
-    elapsed = time.perf_counter() - start
+    elapsed = _children_cpu() - start
     assert r.returncode == code, (args, r.stderr)
     assert elapsed < LIMIT_S, (args, elapsed)
     lines = r.stderr.splitlines()

@@ -78,6 +78,7 @@ def clean_env(tmp_path: Path) -> dict[str, str]:
 
 
 @needs_root
+@pytest.mark.slow  # a subprocess compiles; test_only_trusted_directories stays
 @pytest.mark.parametrize("setting", ["NUMBA_CACHE_DIR",
                                      pytest.param("XDG_CACHE_HOME", marks=pytest.mark.slow)])
 def test_a_cache_another_user_owns_is_not_loaded(tmp_path: Path, setting: str) -> None:
@@ -98,6 +99,7 @@ def test_a_cache_another_user_owns_is_not_loaded(tmp_path: Path, setting: str) -
 
 
 @needs_root
+@pytest.mark.slow  # a subprocess compiles; test_only_trusted_directories stays
 def test_a_cache_below_a_directory_others_can_write_is_not_loaded(tmp_path: Path) -> None:
     """Ours and 0700, but in a folder anyone can write (not sticky): they can rename ours
     away and put theirs in its place."""
@@ -113,6 +115,7 @@ def test_a_cache_below_a_directory_others_can_write_is_not_loaded(tmp_path: Path
 
 
 @needs_root
+@pytest.mark.slow  # a subprocess compiles; test_only_trusted_directories stays
 def test_a_foreign_file_in_our_cache_is_not_loaded(tmp_path: Path) -> None:
     """The directory is ours and private, but a file in numba's subfolder is not (left from
     a time it was open): checked when numba is about to load, not only the directory."""
@@ -146,7 +149,7 @@ def test_only_trusted_directories(tmp_path: Path) -> None:
 
 
 @pytest.mark.parametrize("damage", [
-    "garbage index",
+    pytest.param("garbage index", marks=pytest.mark.slow),
     pytest.param("truncated data", marks=pytest.mark.slow),  # each case compiles: 2.5 s
     pytest.param("truncated index", marks=pytest.mark.slow),
     pytest.param("empty data", marks=pytest.mark.slow)])
@@ -170,6 +173,7 @@ def test_a_damaged_cache_is_rebuilt(tmp_path: Path, damage: str) -> None:
         assert nbi.read_bytes() == data
 
 
+@pytest.mark.slow  # a subprocess simulates
 @pytest.mark.parametrize("value", ["0", pytest.param("abc", marks=pytest.mark.slow),
                                    pytest.param("-1", marks=pytest.mark.slow)])
 def test_a_bad_numba_thread_count_does_not_stop_simulate(tmp_path: Path, value: str,

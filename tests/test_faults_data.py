@@ -48,8 +48,9 @@ def huge(p: Path) -> None:
 
 @pytest.mark.parametrize("make, words", [
     (lambda p: os.mkfifo(p.with_suffix(".csv")), ("FIFO",)),
-    (lambda p: os.mkfifo(p), ("FIFO",)),
-    (lambda p: p.symlink_to("/dev/zero"), ("character device",)),
+    pytest.param(lambda p: os.mkfifo(p), ("FIFO",), marks=pytest.mark.slow),  # 2 processes
+    pytest.param(lambda p: p.symlink_to("/dev/zero"), ("character device",),
+                 marks=pytest.mark.slow),
     (huge, ("declares 1e+10 values", "more than the 1e+07")),
 ], ids=["FIFO .csv", "FIFO .h5", "link to /dev/zero", "declared huge"])
 def test_special_and_huge_inputs_are_refused_unread(tmp_path: Path,

@@ -61,7 +61,8 @@ def check_corpus(kind: str, sources: dict[str, Path], directory: Path, drawn: bo
     assert refused >= 30  # the corpus is not empty
 
 
-@pytest.mark.parametrize("kind", sorted(KINDS))
+@pytest.mark.parametrize("kind", [  # solve's, simulate's corpus: 2 s, 4 s
+    k if k == "sweep" else pytest.param(k, marks=pytest.mark.slow) for k in sorted(KINDS)])
 def test_every_damaged_file_is_one_line(kind: str, sources: dict[str, Path],
                                         tmp_path: Path) -> None:
     check_corpus(kind, sources, tmp_path, drawn=False)
@@ -97,8 +98,8 @@ def _slow(*args: str) -> object:
 
 
 @pytest.mark.parametrize("args", [
-    ("sweep", "--from", "1.5707963", "--to", TOP, "--num", "2"),
-    ("solve", "--kink", "5e-324", "--fields", "all", "--frames", "11", "--points", "21"),
+    _slow("sweep", "--from", "1.5707963", "--to", TOP, "--num", "2"),  # a figure each
+    _slow("solve", "--kink", "5e-324", "--fields", "all", "--frames", "11", "--points", "21"),
     _slow("sweep", "--from", "1.5", "--to", TOP, "--num", "50"),
     _slow("sweep", "--from", TOP, "--to", TOP, "--num", "3"),
     _slow("sweep", "--from", "0", "--to", "0", "--num", "1"),

@@ -88,7 +88,7 @@ def check_outcome(args: list[str], directory: Path) -> None:
 
 
 @pytest.mark.parametrize("command", sorted(COMMANDS))
-@settings(max_examples=150, deadline=None,
+@settings(max_examples=50, deadline=None,  # the slow stage's campaign draws 600
           suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow])
 @given(data=st.data())
 def test_inputs_campaign(tmp_path: Path, command: str, data: st.DataObject) -> None:

@@ -73,14 +73,17 @@ def refused(address: str, cwd: Path, *words: str) -> str:
     return lines[0]
 
 
+@pytest.mark.slow  # a process imports dask; the timeout refusals stay
 def test_an_address_that_says_nothing(tmp_path: Path, silent: str) -> None:
     refused(silent, tmp_path, "no answer within 1 s", "--scheduler-timeout")
 
 
+@pytest.mark.slow  # a process imports dask; the silent address stays
 def test_an_address_that_speaks_http(tmp_path: Path, http: str) -> None:
     refused(http, tmp_path, "not as a Dask scheduler")
 
 
+@pytest.mark.slow  # a process imports dask; the silent address stays
 def test_a_closed_port(tmp_path: Path) -> None:
     s = socket.socket()
     s.bind(("127.0.0.1", 0))

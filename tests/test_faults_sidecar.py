@@ -48,7 +48,7 @@ def clean(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
         with_header = side.read_text().split("\n") if side.exists() else []
         if len(with_header) > 1:
             header = with_header[0]
-        time.sleep(0.001)
+        time.sleep(0.01)  # 1 ms polling cost 2 s of CPU over the sweep's seconds
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == 0, err
     assert header is not None, "the sweep ended before its sidecar was seen"
@@ -101,6 +101,7 @@ def damaged(row: dict[str, Any]) -> list[bytes]:
     return out
 
 
+@pytest.mark.slow  # a sweep per case; the planted and good rows below stay
 @pytest.mark.parametrize("every", [3, pytest.param(1, marks=pytest.mark.slow)])
 def test_damaged_rows_are_computed_again(tmp_path: Path, clean: dict[str, Any],
                                          every: int) -> None:
@@ -202,6 +203,7 @@ def campaign(tmp_path: Path, clean: dict[str, Any], examples: int) -> None:
     trial()
 
 
+@pytest.mark.slow  # 8 sweeps; the planted and good rows stay
 def test_hostile_rows_never_reach_the_file(tmp_path: Path, clean: dict[str, Any]) -> None:
     campaign(tmp_path, clean, 8)
 
@@ -227,6 +229,7 @@ def refused_at_once(d: Path, *words: str, timeout: float = 30) -> str:
     return lines[0]
 
 
+@pytest.mark.slow  # a process; the FIFO sidecar stays
 def test_a_planted_lock_link_creates_nothing(tmp_path: Path) -> None:
     """On 0586305 the sweep opened the lock through the link and created its target."""
     (tmp_path / ".p.h5.partial.lock").symlink_to(tmp_path / "created-by-the-link")
@@ -234,12 +237,14 @@ def test_a_planted_lock_link_creates_nothing(tmp_path: Path) -> None:
     assert not (tmp_path / "created-by-the-link").exists()
 
 
-@pytest.mark.parametrize("name", [".p.h5.partial", ".p.h5.partial.lock"])
+@pytest.mark.parametrize("name", [".p.h5.partial", pytest.param(
+    ".p.h5.partial.lock", marks=pytest.mark.slow)])  # a process each
 def test_a_fifo_sidecar_or_lock_does_not_block(tmp_path: Path, name: str) -> None:
     os.mkfifo(tmp_path / name)
     refused_at_once(tmp_path, name, "FIFO")
 
 
+@pytest.mark.slow  # a process; the FIFO sidecar stays
 def test_a_sidecar_linked_to_dev_zero_is_not_read(tmp_path: Path) -> None:
     (tmp_path / ".p.h5.partial").symlink_to("/dev/zero")
     refused_at_once(tmp_path, ".p.h5.partial", "symbolic link")

@@ -98,7 +98,9 @@ def interrupt_worker_start_up(directory: Path, after: float) -> tuple[int, str]:
     return p.returncode, err
 
 
-@pytest.mark.parametrize("after", [0.05, 0.5, pytest.param(1.0, marks=pytest.mark.slow),
+@pytest.mark.slow  # a worker pool each; test_repeated_signals stays
+@pytest.mark.parametrize("after", [0.05, pytest.param(0.5, marks=pytest.mark.slow),
+                                   pytest.param(1.0, marks=pytest.mark.slow),
                                    pytest.param(1.5, marks=pytest.mark.slow)])
 def test_ctrl_c_while_the_workers_start(tmp_path: Path, after: float) -> None:
     """On 0586305 the forkserver printed a KeyboardInterrupt traceback from its imports,

@@ -33,8 +33,8 @@ SIM = ["simulate", "--kink", "0", "--n", "8", "--frames", "3"]
     (["solve", "--kink", "0.3", "-o", "f.h5"], "f.h5", 0),
     (["sweep", "--csv"], None, 1),
     (["sweep", "--num", "20", "-o", "f.h5"], "f.h5", 0),
-    (SIM, None, 1),
-    (SIM + ["-o", "f.h5"], "f.h5", 0),
+    pytest.param(SIM, None, 1, marks=pytest.mark.slow),  # simulate: the compiled step
+    pytest.param(SIM + ["-o", "f.h5"], "f.h5", 0, marks=pytest.mark.slow),
 ])
 def test_closed_stdout(tmp_path: Path, args: list[str], file: str | None, code: int) -> None:
     r = run(args, ">&-", tmp_path)
@@ -48,6 +48,7 @@ def test_closed_stdout(tmp_path: Path, args: list[str], file: str | None, code: 
         assert lines[-1] == f"wrote {file}" and files_in(tmp_path) == [file]
 
 
+@pytest.mark.slow  # a process draws; closed stdout of solve stays
 def test_closed_stdout_plot(tmp_path: Path, solved: Path) -> None:
     r = run(["plot", str(solved), "-o", str(tmp_path)], ">&-", tmp_path)
     assert r.returncode == 0 and r.stderr == ""
@@ -68,6 +69,7 @@ def test_closed_stderr_errors_never_reach_stdout(tmp_path: Path, args: list[str]
     assert files_in(tmp_path) == []
 
 
+@pytest.mark.slow  # two processes; errors with 2>&- stay
 def test_closed_stderr_success(tmp_path: Path) -> None:
     r = run(["solve", "--kink", "0.3", "--json", "-o", "f.h5"], "2>&-", tmp_path)
     assert r.returncode == 0 and r.stdout.startswith("{") and r.stdout.count("\n") == 1

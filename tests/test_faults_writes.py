@@ -22,7 +22,7 @@ def test_concurrent_writers_one_wins(tmp_path: Path) -> None:
     for trial in range(1):
         d = tmp_path / str(trial)
         d.mkdir()
-        t = race(5, d)  # 20 races of 30 in the slow stage
+        t = race(3, d)  # 6 races of 30 in the slow stage
         assert t.codes.count(0) == 1, t
         assert set(t.codes) == {0, 1} or set(t.codes) == {0, 1, 2}, t
         assert t.files == ["race.h5"], t  # no temporary file left
@@ -42,6 +42,7 @@ def test_concurrent_writers_one_wins_long(tmp_path: Path) -> None:
         assert t.file_kink == t.winner_kink
 
 
+@pytest.mark.slow  # 4 processes; test_concurrent_writers_one_wins stays
 def test_forced_writers_leave_a_whole_file(tmp_path: Path) -> None:
     procs = [subprocess.Popen([executable(), "solve", "--kink", f"0.{i}", "-o", "f.h5",
                                "--force"], cwd=tmp_path, stdout=subprocess.DEVNULL,
@@ -130,6 +131,7 @@ def test_plot_checks_every_output_before_writing_any(tmp_path: Path) -> None:
         assert len(r.stderr.splitlines()) == 1 and files_in(out) == []
 
 
+@pytest.mark.slow  # draws; the check before drawing stays
 def test_plot_warns_of_a_figure_from_another_scene(tmp_path: Path) -> None:
     a = tmp_path / "a.h5"
     invoke("solve", "--kink", "0.3", "--points", "21", "-o", a)  # scene sym

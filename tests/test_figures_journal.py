@@ -35,6 +35,7 @@ def _gid(fig: Figure, gid: str) -> object:
                 if a.get_gid() == gid)
 
 
+@pytest.mark.slow  # draws 3 composed figures; the in-memory layout tests stay
 def test_composed_figures_are_not_numbered_unless_asked(files: dict[str, Path],
                                                         tmp_path: Path) -> None:
     pair = [ssio.read(files["cont"]), ssio.read(files["kink"])]

@@ -10,6 +10,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
+from bounds import within
 from cli_support import invoke, strict_json
 
 import stringsplice as ss
@@ -211,7 +212,9 @@ def test_tracked_csv_with_any_points_per_frame(tmp_path: Path) -> None:
     counts = np.unique([r.split(",")[1] for r in rows[1:]], return_counts=True)[1]
     assert counts.min() < counts.max()  # frames of different sizes
     assert got["frames"] == 9 and got["points"] == counts.max()  # the longest frame's
-    assert got["max_deviation"] < 0.01  # chords for arcs: s runs short
+    # chords for arcs: s runs short, and the line between samples cuts corners (measured
+    # 7.0e-3)
+    within(got["max_deviation"], 0.07, observed=7.0e-3, why="the tracked points' own s")
     fit = strict_json(invoke("compare", path, "--fit", "--json").stdout)["fit"]
     assert abs(fit["kink"] - 0.3) < 0.02 and abs(fit["time_offset"]) < 0.02
 

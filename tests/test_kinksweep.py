@@ -190,6 +190,7 @@ def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     return _contents(d / "out.h5")
 
 
+@pytest.mark.slow  # three processes sweep; test_faults_sidecar resumes in-process
 @pytest.mark.parametrize("sig", [signal.SIGINT, pytest.param(signal.SIGKILL,
                                                                marks=pytest.mark.slow)])
 def test_an_interrupted_sweep_resumes_to_the_same_file(
@@ -304,6 +305,7 @@ def test_a_worker_that_dies_fails_its_kink_only() -> None:
     assert isinstance(out[1], KinkFailure) and "BrokenProcessPool" in out[1].error
 
 
+@pytest.mark.slow  # a process; test_cli start-up imports stay
 def test_nothing_imports_dask_unless_asked() -> None:
     import sys as _sys
 

@@ -17,6 +17,7 @@ import mp_paper
 import mpmath
 import numpy as np
 import pytest
+from bounds import close
 
 import stringsplice as ss
 from stringsplice import residuals
@@ -75,7 +76,10 @@ def test_E_range_below_045_and_at_pi_2_minus_1(reference):
     assert quoted(float(least), "0.153545") and quoted(float(least), "0.1535")
     assert quoted(float(most), "0.168247") and quoted(float(most), "0.1682")
     E = ss.solve(np.linspace(0, 0.45, 4501)).E
-    assert float(E.min()) == pytest.approx(float(least), rel=1e-9)  # grid step 1e-4
+    # a grid of step h = 1e-4 finds the least E to within E'' (h/2)^2 / 2 above it
+    k = float(reference["error_minimum"]["kink"])
+    d2E = float(np.diff(ss.solve(k + np.array([-1e-3, 0.0, 1e-3])).E, 2)[0]) / 1e-6  # 1.25
+    close(E.min(), float(least), atol=d2E * (1e-4 / 2) ** 2 / 2, why="the grid's least E")
     assert float(E.max()) == pytest.approx(float(most), rel=RTOL)
     far = row(reference, math.pi / 2 - 1)["E"]
     assert quoted(float(far), "0.232459") and quoted(float(far), "0.2325")
@@ -163,5 +167,8 @@ def test_the_papers_large_c_limit_fails_jumpy(c, jumpy):
         d2 = -mp_paper.jump_x(c, 0, 0) / (mp_paper.jump_x(c, 1, 0) - mp_paper.jump_x(c, 0, 0))
         jy = mp_paper.jump_y(c, d2, 0)
         assert float(mp_paper.jump_x(c, d2, 0)) == pytest.approx(0, abs=1e-25)
+        # the printed value's rounding: half a unit in its 4th digit, at most 5e-4 of it
+        # (20.16 is 20.1551)
         assert float(jy) == pytest.approx(jumpy, rel=5e-4)
-        assert float(jy / (c**2 + 1)) == pytest.approx(2 / float(c), rel=1e-2)
+        # the limit's next term is relative O(1/c^2) (-0.22/c^2)
+        assert float(jy / (c**2 + 1)) == pytest.approx(2 / float(c), rel=1 / float(c) ** 2)

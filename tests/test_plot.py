@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cli_support import files_in, invoke
+from cli_support import colours, files_in, invoke
 from matplotlib.figure import Figure
 from PIL import Image
 
@@ -37,7 +37,7 @@ def assert_image(path: Path, size: tuple[float, float]) -> None:
         assert abs(im.size[0] - size[0]) <= 1 and abs(im.size[1] - size[1]) <= 1, im.size
         pixels = np.asarray(im.convert("RGB"), dtype=float)
     assert pixels.std() > 10, "blank image"
-    assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 50  # lines, text, colour map
+    assert colours(pixels) > 50  # lines, text, colour map
     # not blank where the data go: the central region has ink too
     h, w = pixels.shape[:2]
     assert pixels[h // 4: 3 * h // 4, w // 4: 3 * w // 4].std() > 5
@@ -162,6 +162,7 @@ def test_arrows_mark_both_legs_and_never_overlap(pull_file: Path) -> None:
     assert any(a < st[0] for a in zat) and any(a > st[0] for a in zat)
 
 
+@pytest.mark.slow  # 2 figures; test_only_what_the_file_holds stays
 def test_splice_only_file_draws_the_trajectory(tmp_path: Path) -> None:
     # --fields splice holds the trajectory: "holds nothing to plot" was wrong
     src = tmp_path / "s.h5"
@@ -248,7 +249,9 @@ def test_sweep_title_counts_kinks(tmp_path: Path) -> None:
     assert "1 kink from" in ssplot.sweep_figure(ssio.read(src)).get_suptitle()
 
 
-@pytest.mark.parametrize("fmt", ["png", "pdf", "svg"])
+@pytest.mark.parametrize("fmt", [  # 2 figures each; test_sweep_plot_image writes a PNG
+    pytest.param("png", marks=pytest.mark.slow), pytest.param("pdf", marks=pytest.mark.slow),
+    pytest.param("svg", marks=pytest.mark.slow)])
 def test_plot_command_formats(tmp_path: Path, solve_file: Path, fmt: str) -> None:
     # both figures in PNG; the vector formats' properties on one (drawing is the cost)
     only = [] if fmt == "png" else ["--only", "snapshots"]
@@ -282,7 +285,8 @@ def test_sweep_plot_image(tmp_path: Path, sweep_file: Path) -> None:
 def test_animation(tmp_path: Path) -> None:
     src = tmp_path / "m.h5"
     invoke("solve", "--kink", "0", "--frames", "7", "--points", "60", "-o", src)
-    out = invoke("plot", src, "-o", tmp_path, "--animate", "--fps", "10").stdout.split()
+    out = invoke("plot", src, "-o", tmp_path, "--animate", "--fps", "10", "--only",
+                 "gif").stdout.split()  # the GIF alone: the figures cost 2 s
     gif = tmp_path / "m-motion.gif"
     assert str(gif) in out
     with Image.open(gif) as im:
@@ -293,6 +297,7 @@ def test_animation(tmp_path: Path) -> None:
     assert not [n for n in files_in(tmp_path) if n.endswith(".tmp") or ".tmp." in n]
 
 
+@pytest.mark.slow  # 25-frame GIF; test_animation stays
 def test_animation_keeps_only_the_last_snapshots(tmp_path: Path,
                                                 monkeypatch: pytest.MonkeyPatch) -> None:
     # all earlier snapshots stayed drawn: a grey mass, and a cost growing with frames^2
@@ -310,6 +315,7 @@ def test_animation_keeps_only_the_last_snapshots(tmp_path: Path,
         assert im.n_frames == 25
 
 
+@pytest.mark.slow  # draws; refusal: test_faults_writes
 def test_existing_figures_are_refused_before_anything_is_written(tmp_path: Path,
                                                                  solve_file: Path) -> None:
     (tmp_path / "k-stress-curvature.png").write_bytes(b"old")
@@ -321,6 +327,7 @@ def test_existing_figures_are_refused_before_anything_is_written(tmp_path: Path,
     assert (tmp_path / "k-stress-curvature.png").read_bytes() != b"old"
 
 
+@pytest.mark.slow  # draws; test_faults_writes refuses before drawing
 def test_only_what_the_file_holds(tmp_path: Path) -> None:
     src = tmp_path / "t.h5"
     invoke("solve", "--kink", "0", "--fields", "splice,snapshots", "--frames", "3",

@@ -32,6 +32,7 @@ def _same(memory: dict[str, Any], file: dict[str, Any]) -> None:
                                                                   sorted(file))]
 
 
+@pytest.mark.slow  # draws twice; the comparison stays
 def test_a_simulation_plots_from_memory_as_from_its_file(tmp_path: Path) -> None:
     from stringsplice.io.simulate import write_simulation
     from stringsplice.simulate import simulate_model
@@ -62,6 +63,7 @@ def test_a_comparison_plots_from_memory_as_from_its_file(tmp_path: Path) -> None
         figures(result)
 
 
+@pytest.mark.slow  # draws twice; the comparison stays
 def test_sweep_results_plot_from_memory_as_from_the_file(tmp_path: Path) -> None:
     from cli_support import invoke
 

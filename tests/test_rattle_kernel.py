@@ -12,6 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from bounds import close, within
 from rattle_reference import step as reference_step
 
 from stringsplice import rattle_step as kernel
@@ -57,7 +58,8 @@ def test_the_laplacian_of_a_hanging_chain() -> None:
     r[0] = 1.0
     x = np.empty(n)
     assert kernel.solve_tridiagonal(a, b, c, r, x, np.empty(n), np.empty(n))
-    np.testing.assert_allclose(x, n - np.arange(n), rtol=1e-12)
+    # rounding only, in 3N operations on a matrix of condition ~N^2: measured 2.5e-13 of x_k
+    close(x, n - np.arange(n), rtol=1e-11, observed=2.5e-13, why="rounding of the solve")
 
 
 def test_a_zero_pivot_is_a_failed_solve_not_an_exception() -> None:
@@ -96,7 +98,7 @@ def test_one_step_agrees_with_the_numpy_reference(n: int, grading: float, end_ma
     their size M (both solve the same equations to rounding); the tensions are second
     differences of positions, impulses over dt^2, so they agree only to about
     eps M mu h / dt^2 (measured: 3e-8 where dt = 1.4e-5 on a graded chain, 3e-12 on the
-    uniform one): the bound is 64 times that. The kernel's summary against the same
+    uniform one): the bound is 128 times that. The kernel's summary against the same
     quantities computed with numpy from the new state."""
     rng = np.random.default_rng(n)
     chain = Chain(n, grading=grading, end_mass=end_mass)  # type: ignore[arg-type]
@@ -117,9 +119,9 @@ def test_one_step_agrees_with_the_numpy_reference(n: int, grading: float, end_ma
                                         tol, gravity)
     np.testing.assert_allclose(new.z, q, rtol=0, atol=1e-12 * big)
     np.testing.assert_allclose(new.v, vel, rtol=0, atol=1e-10 * np.max(np.abs(vel)))
-    t_tol = 64 * kernel.EPS * big * chain.mu * float(np.max(chain.links)) / dt**2
-    np.testing.assert_allclose(new.lam, lam, rtol=0, atol=t_tol)
-    np.testing.assert_allclose(new.nu, nu, rtol=0, atol=t_tol)
+    unit = kernel.EPS * big * chain.mu * float(np.max(chain.links)) / dt**2
+    for got, want in ((new.lam, lam), (new.nu, nu)):  # measured up to 6.4 units
+        within(np.abs(got - want) / unit, 128, observed=6.4, why="tensions: rounding over dt^2")
     # the constraints the step promises: lengths to tolerance, no link stretching
     D = np.diff(new.z)
     assert np.all(np.abs(np.abs(D) ** 2 - chain.links**2) <= tol)

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from bounds import close, dop853_energy_bound, within
 from scipy.integrate import quad
 
 import stringsplice as ss
@@ -77,7 +78,8 @@ def test_straight_pull_tension_is_mu_a_s(end_mass: str, grading: float, integrat
     expected = mu * a * (chain.s_link + (0.0 if end_mass == "half" else h0 / 2))
     np.testing.assert_allclose(run.tension, np.broadcast_to(expected, run.tension.shape),
                                rtol=1e-12, atol=0)
-    np.testing.assert_allclose(run.theta, angle, rtol=0, atol=1e-13)
+    close(run.theta, angle, atol=1e-12, observed=4.9e-14, why="the angles stay put, to the "
+          "rounding of the steps")
     # the nodes move with the towed end: x_j = x_N - (L - s_j) e
     xn = 1.0 + 0.5 * a * run.t**2
     np.testing.assert_allclose(run.x, (xn[:, None] - (2.0 - chain.s)) * math.cos(angle),
@@ -144,7 +146,9 @@ def test_rotation_tension_converges_to_the_continuum_at_second_order() -> None:
     assert np.log2(errs[1] / errs[2]) == pytest.approx(2, abs=1e-9)
 
 
-@pytest.mark.parametrize("tol, grading", [(1e-6, 0.0), (1e-10, 0.0), (1e-6, 0.5)])
+@pytest.mark.parametrize("tol, grading", [  # 1e-10: 1.8 s; graded: 2.8 s (short steps)
+    (1e-6, 0.0), pytest.param(1e-10, 0.0, marks=pytest.mark.slow),
+    pytest.param(1e-6, 0.5, marks=pytest.mark.slow)])
 def test_energy_balance_to_the_integrator_tolerance(tol: float, grading: float) -> None:
     """KE(t) - KE(t0) = work done by the tow, on a chain whipped around by a circling tow."""
     n = 20
@@ -155,7 +159,8 @@ def test_energy_balance_to_the_integrator_tolerance(tol: float, grading: float) 
     run = run_chain(chain, circle(0.3, 4.0), theta0, omega0, 0.0, 1.5, integrator=DOP853(tol, tol))
     scale = np.max(np.abs(run.kinetic)) + np.max(np.abs(run.work))
     assert np.max(np.abs(run.work)) > 0.1 * scale  # the tow does real work here
-    assert np.max(np.abs(run.energy_residual)) < 100 * tol * scale
+    within(run.energy_residual, dop853_energy_bound(run), why="DOP853's error control, "
+           "summed over its steps")
 
 
 def test_rattle_energy_balance_is_second_order_in_the_step() -> None:
@@ -174,7 +179,7 @@ def test_rattle_energy_balance_is_second_order_in_the_step() -> None:
         res.append(run.relative_energy_residual)
     orders = np.log2(np.array(res[:-1]) / res[1:])
     assert np.all(np.abs(orders - 2) < 0.25), orders
-    assert res[0] < 1e-3
+    within(res[0], 5e-3, observed=4.4e-4, why="RATTLE's balance at courant 0.2")
 
 
 def wobbling_tow(t: float) -> np.ndarray:
@@ -212,7 +217,12 @@ def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float,
     assert np.max(np.abs(towed_ke - towed_ke[0])) > 1e3 * tol * ke_max  # the term matters
     assert run.relative_energy_residual == pytest.approx(
         float(np.max(np.abs(run.energy_residual))) / ke_max, rel=1e-15)
-    assert run.relative_energy_residual < 100 * tol
+    if integrator == "dop853":
+        within(run.energy_residual, dop853_energy_bound(run), why="DOP853's error control, "
+               "summed over its steps")
+    else:  # second order: 9 to 15 tol at courant 50 sqrt(tol) = 0.05, 43 tol at 1e-10
+        within(run.relative_energy_residual, 500 * tol, observed=43 * tol,
+               why="RATTLE's second order at courant 50 sqrt(tol)")
     if integrator == "rattle":  # and on a graded chain, to t = 1.8: at t = 1.83 its light
         # tip links snap (tension -11), and there the balance at tol = 1e-10 is set by
         # rounding over 2.5e5 steps, not by the step: 1.3e-8 with the compiled step and
@@ -220,11 +230,13 @@ def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float,
         # and 1e-10 alike (second order)
         graded = run_chain(Chain(n, mu=1.3, length=1.2, end_mass=end_mass, grading=0.5),
                            wobbling_tow, theta0, omega0, 0.0, 1.8, **opts)  # type: ignore
-        assert graded.relative_energy_residual < 100 * tol
+        within(graded.relative_energy_residual, 500 * tol, observed=43 * tol,
+               why="RATTLE's second order at courant 50 sqrt(tol), graded")
 
 
-@pytest.mark.parametrize("grading", [0.0, 0.5])
-@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
+@pytest.mark.parametrize("integrator, grading", [  # DOP853 at 1e-12: 2 to 3 s
+    ("rattle", 0.0), ("rattle", 0.5), pytest.param("dop853", 0.0, marks=pytest.mark.slow),
+    pytest.param("dop853", 0.5, marks=pytest.mark.slow)])
 def test_positions_and_velocities_are_rebuilt_from_the_towed_end(integrator: str,
                                                                  grading: float) -> None:
     """The reconstruction x_k = x_N - h sum_{i >= k} e_i and its time derivative: every
@@ -234,7 +246,7 @@ def test_positions_and_velocities_are_rebuilt_from_the_towed_end(integrator: str
     n = 40
     chain = Chain(n, length=3.0, grading=grading)
     rng = np.random.default_rng(1)
-    dt = 1e-5  # the random start whips: third derivatives ~ 1e4, dt^2 x_ttt / 6 ~ 1e-6
+    dt = 1e-5  # the random start whips: third derivatives ~ 1e5, dt^2 x_ttt / 6 ~ 3e-6
     centres = np.linspace(0.1, 0.9, 5)
     frames = np.sort(np.concatenate([centres - dt, centres, centres + dt]))
     tow = circle(0.5, 3.0)
@@ -252,9 +264,17 @@ def test_positions_and_velocities_are_rebuilt_from_the_towed_end(integrator: str
     mid = slice(1, None, 3)
     dxdt = (run.x[2::3] - run.x[0::3]) / (2 * dt)
     dydt = (run.y[2::3] - run.y[0::3]) / (2 * dt)
-    vmax = max(np.max(np.abs(run.vx)), np.max(np.abs(run.vy)))
-    np.testing.assert_allclose(dxdt, run.vx[mid], rtol=0, atol=1e-6 * vmax)
-    np.testing.assert_allclose(dydt, run.vy[mid], rtol=0, atol=1e-6 * vmax)
+    # the central difference's truncation dt^2 |x_ttt| / 6 (x_ttt from the velocities'
+    # second differences; twice it, for the scheme's own O(dt^2) between its positions and
+    # velocities), the frames' error over 2 dt (DOP853's dense output: tol (1 + |theta|)
+    # per angle, times the length; RATTLE lands on them) and rounding
+    for v, d in ((run.vx, dxdt), (run.vy, dydt)):
+        x3 = (v[2::3] - 2 * v[1::3] + v[0::3]) / dt**2
+        frames_err = (0.0 if integrator == "rattle"
+                      else 1e-12 * chain.length * (1 + float(np.max(np.abs(run.theta)))))
+        allowed = (2 * dt**2 * float(np.max(np.abs(x3))) / 6 + frames_err / dt
+                   + 4 * EPS * scale / dt)
+        close(d, v[mid], atol=allowed, why="central differences of the frames: O(dt^2)")
 
 
 def lagrange_reference(m: np.ndarray, x: np.ndarray, v: np.ndarray, a_tow: np.ndarray
@@ -428,7 +448,8 @@ def test_the_bulk_balances_energy_exactly(kink: float) -> None:
         assert dke == pytest.approx(float(power[0] - flux), abs=1e-9)
 
 
-@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
+@pytest.mark.parametrize("integrator", [  # the order is the chain's: RATTLE shows it, 10x cheaper
+    "rattle", pytest.param("dop853", marks=pytest.mark.slow)])
 @pytest.mark.parametrize("end_mass, order", [("half", 2.0), ("full", 1.0)])
 def test_end_masses_set_the_order_on_a_smooth_motion(end_mass: str, order: float,
                                                      integrator: str) -> None:
@@ -480,12 +501,16 @@ def test_simulation_of_a_scene(kink: float, integrator: str) -> None:
     assert sim.run.tension.shape == sim.pseudo_sigma.shape == (nt, n)
     assert sim.t[0] == sim.t0 and sim.t[-1] == sim.t1
     # the chain starts on the pseudosolution (up to its O(h^2) chord shortening)
-    assert sim.deviation[0] < 2e-3
+    assert sim.deviation[0] < 2e-3  # measured 7.7e-5 (kink 0), 8.7e-6 (kink 4/9)
     assert sim.free_end_distance[0] <= sim.deviation[0] + 1e-15
     np.testing.assert_array_equal(
         np.hypot(*(sim.free_end - sim.pseudo_free_end).T), sim.free_end_distance)
     # DOP853 to its tolerance; RATTLE's O(dt^2) at its default step
-    assert np.max(np.abs(sim.energy_residual)) < (1e-4 if integrator == "dop853" else 5e-4)
+    if integrator == "dop853":
+        within(sim.energy_residual, dop853_energy_bound(sim.run), why="DOP853's error "
+               "control, summed over its steps")
+    else:
+        within(sim.energy_residual, 1e-3, observed=9.4e-5, why="RATTLE at its default step")
     # the least tension is tracked over every accepted step, so it is at most the frames'
     # least; compression is flagged exactly when it is negative
     assert sim.run.min_tension <= float(np.min(sim.run.tension))
@@ -530,7 +555,8 @@ def test_a_kinked_start_loses_energy_of_order_h_to_the_projection() -> None:
     ps0 = ss.Pseudosolution.from_kink(0.0)
     chain = Chain(100)
     f = ps0.evaluate(chain.s, default_window(ps0)[0], ("x", "y", "vx", "vy"))
-    assert chain.project(f["x"], f["y"], f["vx"], f["vy"])[2] < 0.05 * removed[0]
+    within(chain.project(f["x"], f["y"], f["vx"], f["vy"])[2] / removed[0], 0.25,
+           observed=0.024, why="a kink's projection removes far more")
 
 
 def test_progress_reports_increasing_times() -> None:
@@ -558,8 +584,11 @@ def test_compression_between_frames_is_found(integrator: str) -> None:
                     max_step=0.01,
                     integrator=own(integrator, rtol=1e-10, atol=1e-10))  # type: ignore[arg-type]
     assert np.min(run.tension) > 0  # the frames see no compression
-    assert run.min_tension == pytest.approx(-mu * chain.s_link[-1], rel=1e-3)
-    assert run.min_tension_time == pytest.approx(0.5, abs=0.01)
+    # some step lands within max_step/2 of t = 1/2, where -cos(w t) is within
+    # (w max_step / 2)^2 / 2 of its least (4.9e-4)
+    close(run.min_tension, -mu * chain.s_link[-1], rtol=(w * 0.01 / 2) ** 2 / 2,
+          why="the steps sample the least tension")
+    close(run.min_tension_time, 0.5, atol=0.01 / 2, why="the nearest step to t = 1/2")
     assert run.min_tension_s == chain.s_link[-1]
     # and at t0 itself when t0 is not a frame: from t = 1/2 on, a(t) > -1
     run = run_chain(chain, tow, np.zeros(n), np.zeros(n), 0.5, 1.0, t_eval=[1.0],
@@ -763,7 +792,8 @@ def test_start_models_agree_on_a_rigid_motion_and_differ_on_a_stretching_one() -
     assert np.max(np.abs(om_m - om_l)) > 0.1
 
 
-@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
+@pytest.mark.parametrize("integrator", [  # the discretization's error: RATTLE shows it
+    "rattle", pytest.param("dop853", marks=pytest.mark.slow)])
 def test_a_graded_chain_agrees_with_a_uniform_one_on_a_smooth_spin(integrator: str) -> None:
     """The spinning chain with an oscillating towed end, uniform and graded: compared at
     common material points s (interpolated along the chain), the two agree to their

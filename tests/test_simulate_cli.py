@@ -196,6 +196,7 @@ def test_progress_goes_to_stderr_on_a_terminal_only(monkeypatch: pytest.MonkeyPa
     assert "simulating" not in r.stderr
 
 
+@pytest.mark.slow  # draws; test_plot_memory draws a simulation
 def test_plot_overlays_the_file_data(simfile: Path, tmp_path: Path) -> None:
     out = invoke("plot", simfile, "-o", tmp_path).output.split()
     assert sorted(Path(p).name for p in out) == ["kinked-diagnostics.png",

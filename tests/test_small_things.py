@@ -14,6 +14,7 @@ from stringsplice.cli.main import COMMANDS, cli
 from stringsplice.kinksweep import KinkTask, SimulateOptions
 
 
+@pytest.mark.slow  # draws; the plot tests of test_plot stay
 def test_plot_makes_its_output_directory(tmp_path: Path) -> None:
     # the README's `plot --config configs/paper-figures.toml -o figures` without mkdir
     src = tmp_path / "k.h5"
@@ -24,6 +25,7 @@ def test_plot_makes_its_output_directory(tmp_path: Path) -> None:
         "k-snapshots.png", "k-stress-curvature.png"]
 
 
+@pytest.mark.slow  # draws; the plot tests of test_plot stay
 def test_second_animate_names_only_gif(tmp_path: Path) -> None:
     # `plot F` then `plot F --animate`: --animate redraws the figures too, so it is refused
     # (never overwrite silently), and the message says how to add just the animation
@@ -37,6 +39,7 @@ def test_second_animate_names_only_gif(tmp_path: Path) -> None:
     assert (tmp_path / "k-motion.gif").stat().st_size > 0
 
 
+@pytest.mark.slow  # draws; the plot tests of test_plot stay
 def test_animate_skips_a_compare_file_among_others(tmp_path: Path) -> None:
     src, sim, cmp_ = tmp_path / "k.h5", tmp_path / "s.h5", tmp_path / "c.h5"
     invoke("solve", "--kink", "0", "--frames", "3", "--points", "10", "-o", src)

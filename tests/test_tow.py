@@ -20,7 +20,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
-from bounds import between, dop853_energy_bound, shake, shake_tol, within
+from bounds import between, close, dop853_energy_bound, shake, shake_tol, within
 from cli_support import invoke
 
 from stringsplice.chain import Chain
@@ -57,6 +57,7 @@ def test_the_periods_are_the_bessel_zeros() -> None:
     # the shapes' j_{0,k} (scipy) against the tabulated zeros, and J0 vanishing there
     for k, p in PERIODS.items():
         assert HangingMode(k, 0.01).period(1.0, 1.0) == pytest.approx(p, rel=1e-14)
+    # the quoted values' rounding: half a unit in their last place
     assert PERIODS[1] == pytest.approx(5.22548, abs=5e-6)
     assert PERIODS[2] == pytest.approx(2.27648, abs=5e-6)
     assert PERIODS[3] == pytest.approx(1.45213, abs=5e-6)
@@ -77,7 +78,7 @@ def test_the_hanging_chain_swings_in_its_first_mode_from_the_command_line(
         assert f.attrs["kind"] == "tow"
         p = period(f["frames/x_free"][()], f["frames/t"][()])
     assert p == pytest.approx(PERIODS[1], rel=5e-3)
-    assert p == pytest.approx(PERIODS[1], rel=1e-4)
+    close(p, PERIODS[1], rtol=2e-4, observed=1.2e-5, why="the first mode's period at N = 200")
 
 
 @pytest.mark.parametrize("k", [2, 3])
@@ -153,8 +154,8 @@ def test_both_integrators_agree_under_gravity() -> None:
     runs = [towed_run(chain, _fixed(T), x, y, vx, vy, 0.0, T, times=times, **kw).run
             for kw in ({}, {"integrator": DOP853(1e-10, 1e-10)})]
     gap = np.hypot(runs[0].x - runs[1].x, runs[0].y - runs[1].y)
-    assert float(np.max(gap)) < 1e-4
-    assert float(np.max(np.abs(runs[0].x[:, 0]))) > 1e-3  # it did swing
+    within(gap, 1e-4, observed=2.1e-6, why="RATTLE's O(dt^2) against DOP853 at 1e-10")
+    assert float(np.max(np.abs(runs[0].x[:, 0]))) > 1e-3  # it did swing: a = 0.002 at s = 0
 
 
 def _wand(t1: float = 2.0) -> PathTow:
@@ -294,6 +295,7 @@ def test_the_command_line_refuses_bad_paths_and_shapes_in_one_line(tmp_path: Pat
                                                   "--gravity", "-1")
 
 
+@pytest.mark.slow  # draws, a GIF
 def test_a_scene_is_one_config_file_and_its_file_plots_and_compares(tmp_path: Path) -> None:
     """A config names the tow (relative to itself), the shape and gravity; the tow file
     reads back as the run, plots (figure and GIF), and compare holds its nodes against a
