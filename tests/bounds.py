@@ -153,6 +153,16 @@ def dop853_energy_bound(run: Any) -> float:
     return float(run.nsteps * math.sqrt(2 * run.chain.n + 1) * np.max(per_step))
 
 
+def dop853_drift_bound(run: Any, values: np.ndarray) -> float:
+    """How far DOP853's error control lets state components ``values`` (angles or rates of
+    a ChainRun) drift from an exact solution over the run: an accepted step's error
+    estimate has |e_i| <= sqrt(2N + 1) sc_i (scipy's RMS norm at most 1), summed over the
+    steps without growth."""
+    integ = run.integrator
+    sc = integ.atol + integ.rtol * float(np.max(np.abs(values)))
+    return float(run.nsteps * math.sqrt(2 * run.chain.n + 1) * sc)
+
+
 # --- shaking ------------------------------------------------------------------------
 
 
@@ -171,10 +181,13 @@ def shaking() -> bool:
 
 
 def shake(x: Any, ulps: int = SHAKE_ULPS) -> Any:
-    """x with every nonzero element moved by up to ``ulps`` ulps (a float stays a float),
-    when shaking; x itself otherwise. Zeros stay zero: a state at rest stays at rest."""
+    """x with every nonzero element (real and imaginary parts apart) moved by up to ``ulps``
+    ulps (a float stays a float), when shaking; x itself otherwise. Zeros stay zero: a state
+    at rest stays at rest."""
     if _rng is None:
         return x
+    if np.iscomplexobj(x):
+        return shake(np.real(x), ulps) + 1j * shake(np.imag(x), ulps)
     a = np.asarray(x, dtype=np.float64)
     k = _rng.integers(-ulps, ulps + 1, size=a.shape)
     out = np.where(a == 0, a, a + k * np.spacing(a))

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from bounds import close, within
+from bounds import close, shake, within
 from rattle_reference import step as reference_step
 
 from stringsplice import rattle_step as kernel
@@ -88,6 +88,7 @@ def _random_state(chain: Chain, rng: np.random.Generator
     return st, tow, T
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize(("n", "grading", "end_mass", "gravity"), [
     (7, 0.0, "half", 0.0), (200, 0.0, "half", 0.0), (200, 0.5, "half", 0.0),
     (201, 1.0, "full", 0.0), (200, 0.0, "half", 9.81), (200, 0.5, "half", 1.0)])
@@ -97,14 +98,16 @@ def test_one_step_agrees_with_the_numpy_reference(n: int, grading: float, end_ma
     numpy/LAPACK step, from the same state, with the same tolerance. Positions to 1e-12 of
     their size M (both solve the same equations to rounding); the tensions are second
     differences of positions, impulses over dt^2, so they agree only to about
-    eps M mu h / dt^2 (measured: 3e-8 where dt = 1.4e-5 on a graded chain, 3e-12 on the
-    uniform one): the bound is 128 times that. The kernel's summary against the same
+    units of eps M mu h / dt^2 (3e-8 where dt = 1.4e-5 on a graded chain): measured up to
+    6.4 units, and 42 from starts shaken by ulps (.ci/run): the bound is 512 units. The
+    kernel's summary against the same
     quantities computed with numpy from the new state."""
     rng = np.random.default_rng(n)
     chain = Chain(n, grading=grading, end_mass=end_mass)  # type: ignore[arg-type]
     im = 1.0 / chain.node_mass[:-1]
     geo = Geometry(chain.links, im, chain.mu, gravity)
     st, tow, _ = _random_state(chain, rng)
+    st = State(shake(st.z), shake(st.v), st.lam, st.nu)
     dt = cfl_step(geo, st, 0.5, 0.1)
     tow_new = tow.copy()
     tow_new[0] = tow[0] + dt * tow[1]
@@ -120,8 +123,8 @@ def test_one_step_agrees_with_the_numpy_reference(n: int, grading: float, end_ma
     np.testing.assert_allclose(new.z, q, rtol=0, atol=1e-12 * big)
     np.testing.assert_allclose(new.v, vel, rtol=0, atol=1e-10 * np.max(np.abs(vel)))
     unit = kernel.EPS * big * chain.mu * float(np.max(chain.links)) / dt**2
-    for got, want in ((new.lam, lam), (new.nu, nu)):  # measured up to 6.4 units
-        within(np.abs(got - want) / unit, 128, observed=6.4, why="tensions: rounding over dt^2")
+    for got, want in ((new.lam, lam), (new.nu, nu)):
+        within(np.abs(got - want) / unit, 512, observed=42, why="tensions: rounding over dt^2")
     # the constraints the step promises: lengths to tolerance, no link stretching
     D = np.diff(new.z)
     assert np.all(np.abs(np.abs(D) ** 2 - chain.links**2) <= tol)

@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from bounds import close, dop853_energy_bound, within
+from bounds import close, dop853_drift_bound, dop853_energy_bound, shake, shake_tol, within
 from scipy.integrate import quad
 
 import stringsplice as ss
@@ -32,9 +32,10 @@ TIGHT = {"dop853": {"integrator": DOP853(rtol=1e-11, atol=1e-12)},
 
 def own(name: str, **settings: float) -> object:
     """The integrator ``name`` with those of ``settings`` that are its own (these tests
-    give both integrators one set of settings)."""
+    give both integrators one set of settings). Tolerances shaken in the shaking stage."""
     keep = {"rattle": ("courant", "max_turn"), "dop853": ("rtol", "atol")}[name]
-    return integrator_named(name, **{k: v for k, v in settings.items() if k in keep})
+    return integrator_named(name, **{k: shake_tol(v) if k in ("rtol", "atol") else v
+                                     for k, v in settings.items() if k in keep})
 
 
 def straight_pull(a: float, angle: float, x0: float = 1.0):
@@ -63,13 +64,15 @@ def circle(radius: float, rate: float):
 # --- exact problems ---------------------------------------------------------------------
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 @pytest.mark.parametrize("grading", [0.0, 0.5])
 @pytest.mark.parametrize("end_mass", ["half", "full"])
 def test_straight_pull_tension_is_mu_a_s(end_mass: str, grading: float, integrator: str) -> None:
     a, angle, mu = 0.7, 0.3, 1.3
     chain = Chain(16, mu=mu, length=2.0, end_mass=end_mass, grading=grading)
-    run = run_chain(chain, straight_pull(a, angle), np.full(16, angle), np.zeros(16), 0.0, 1.0,
+    run = run_chain(chain, straight_pull(a, angle), shake(np.full(16, angle)), np.zeros(16),
+                    0.0, 1.0,
                     t_eval=np.linspace(0, 1, 6),
                     integrator=own(integrator, rtol=1e-10, atol=1e-12))  # type: ignore[arg-type]
     # trapezoidal node masses: sigma = mu a s at every link midpoint, exactly; full end
@@ -78,8 +81,14 @@ def test_straight_pull_tension_is_mu_a_s(end_mass: str, grading: float, integrat
     expected = mu * a * (chain.s_link + (0.0 if end_mass == "half" else h0 / 2))
     np.testing.assert_allclose(run.tension, np.broadcast_to(expected, run.tension.shape),
                                rtol=1e-12, atol=0)
-    close(run.theta, angle, atol=1e-12, observed=4.9e-14, why="the angles stay put, to the "
-          "rounding of the steps")
+    # an exact solution: RATTLE keeps it to rounding (6e-14, shaken or not), DOP853 to
+    # what its error control allows (the unshaken start is symmetric: 4.9e-14 there)
+    if integrator == "rattle":
+        close(run.theta, angle, atol=1e-12, observed=6e-14, why="the angles stay put, to "
+              "the rounding of the steps")
+    else:
+        close(run.theta, angle, atol=dop853_drift_bound(run, run.theta), why="the angles "
+              "stay put, to DOP853's error control")
     # the nodes move with the towed end: x_j = x_N - (L - s_j) e
     xn = 1.0 + 0.5 * a * run.t**2
     np.testing.assert_allclose(run.x, (xn[:, None] - (2.0 - chain.s)) * math.cos(angle),
@@ -92,6 +101,7 @@ def test_straight_pull_tension_is_mu_a_s(end_mass: str, grading: float, integrat
     np.testing.assert_allclose(run.kinetic, 0.5 * mass * (a * run.t) ** 2, rtol=1e-12)
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 def test_rigid_rotation_about_the_towed_end(integrator: str) -> None:
     """A straight chain spinning about its fixed towed end at omega: steady tension.
@@ -104,7 +114,7 @@ def test_rigid_rotation_about_the_towed_end(integrator: str) -> None:
     """
     n, w, mu, L = 24, 2.5, 0.8, 1.5
     chain = Chain(n, mu=mu, length=L)
-    run = run_chain(chain, fixed, np.full(n, 0.4), np.full(n, w), 0.0, 2.0,
+    run = run_chain(chain, fixed, np.full(n, 0.4), shake(np.full(n, w)), 0.0, 2.0,
                     t_eval=np.linspace(0, 2, 9), **TIGHT[integrator])  # type: ignore[arg-type]
     rho = L - chain.s_link
     continuum = mu * w**2 * (L**2 - rho**2) / 2
@@ -120,13 +130,14 @@ def test_rigid_rotation_about_the_towed_end(integrator: str) -> None:
         mu * w**2 * chain.h**2 / 8, rel=1e-9)
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 def test_rigid_rotation_of_a_graded_chain(integrator: str) -> None:
     """The same spin on a graded chain: T_k = omega^2 sum_{j <= k} m_j rho_j (each node's
     centripetal force, summed from the free end), with the trapezoidal masses."""
     n, w, mu, L = 24, 2.5, 0.8, 1.5
     chain = Chain(n, mu=mu, length=L, grading=0.6)
-    run = run_chain(chain, fixed, np.full(n, 0.4), np.full(n, w), 0.0, 1.0,
+    run = run_chain(chain, fixed, np.full(n, 0.4), shake(np.full(n, w)), 0.0, 1.0,
                     t_eval=np.linspace(0, 1, 5), **TIGHT[integrator])  # type: ignore[arg-type]
     expected = w**2 * np.cumsum(chain.node_mass[:-1] * (L - chain.s[:-1]))
     np.testing.assert_allclose(run.tension, np.broadcast_to(expected, run.tension.shape),
@@ -146,6 +157,7 @@ def test_rotation_tension_converges_to_the_continuum_at_second_order() -> None:
     assert np.log2(errs[1] / errs[2]) == pytest.approx(2, abs=1e-9)
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("tol, grading", [  # 1e-10: 1.8 s; graded: 2.8 s (short steps)
     (1e-6, 0.0), pytest.param(1e-10, 0.0, marks=pytest.mark.slow),
     pytest.param(1e-6, 0.5, marks=pytest.mark.slow)])
@@ -156,6 +168,7 @@ def test_energy_balance_to_the_integrator_tolerance(tol: float, grading: float) 
     rng = np.random.default_rng(5)
     theta0 = 0.3 * rng.standard_normal(n).cumsum() / math.sqrt(n)
     omega0 = rng.standard_normal(n)
+    theta0, omega0, tol = shake(theta0), shake(omega0), shake_tol(tol)
     run = run_chain(chain, circle(0.3, 4.0), theta0, omega0, 0.0, 1.5, integrator=DOP853(tol, tol))
     scale = np.max(np.abs(run.kinetic)) + np.max(np.abs(run.work))
     assert np.max(np.abs(run.work)) > 0.1 * scale  # the tow does real work here
@@ -163,6 +176,7 @@ def test_energy_balance_to_the_integrator_tolerance(tol: float, grading: float) 
            "summed over its steps")
 
 
+@pytest.mark.numeric
 def test_rattle_energy_balance_is_second_order_in_the_step() -> None:
     """The same whipped chain with RATTLE: the balance error falls 4x per halved step
     (courant and max_turn halved together)."""
@@ -170,7 +184,7 @@ def test_rattle_energy_balance_is_second_order_in_the_step() -> None:
     chain = Chain(n)
     rng = np.random.default_rng(5)
     theta0 = 0.3 * rng.standard_normal(n).cumsum() / math.sqrt(n)
-    omega0 = rng.standard_normal(n)
+    omega0 = shake(rng.standard_normal(n))
     res = []
     for c in (0.2, 0.1, 0.05):
         run = run_chain(chain, circle(0.3, 4.0), theta0, omega0, 0.0, 1.5,
@@ -191,6 +205,7 @@ def wobbling_tow(t: float) -> np.ndarray:
     ])
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("end_mass", ["half", "full"])
 @pytest.mark.parametrize(("integrator", "tol"), [
     ("rattle", 1e-6), ("dop853", 1e-6), ("dop853", 1e-10),
@@ -205,9 +220,9 @@ def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float,
     chain = Chain(n, mu=1.3, length=1.2, end_mass=end_mass)
     rng = np.random.default_rng(6)
     theta0 = 0.4 * rng.standard_normal(n).cumsum() / math.sqrt(n)
-    omega0 = 0.5 * rng.standard_normal(n)
+    omega0 = shake(0.5 * rng.standard_normal(n))
     # RATTLE's balance is second order in the step: courant sqrt(tol) stands for tol
-    opts = {"integrator": DOP853(tol, tol) if integrator == "dop853"
+    opts = {"integrator": DOP853(shake_tol(tol), shake_tol(tol)) if integrator == "dop853"
             else Rattle(50 * math.sqrt(tol), 12 * math.sqrt(tol))}
     run = run_chain(chain, wobbling_tow, theta0, omega0, 0.0, 2.0,
                     t_eval=np.linspace(0, 2, 41), **opts)  # type: ignore[arg-type]
@@ -234,6 +249,7 @@ def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float,
                why="RATTLE's second order at courant 50 sqrt(tol), graded")
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("integrator, grading", [  # DOP853 at 1e-12: 2 to 3 s
     ("rattle", 0.0), ("rattle", 0.5), pytest.param("dop853", 0.0, marks=pytest.mark.slow),
     pytest.param("dop853", 0.5, marks=pytest.mark.slow)])
@@ -250,7 +266,7 @@ def test_positions_and_velocities_are_rebuilt_from_the_towed_end(integrator: str
     centres = np.linspace(0.1, 0.9, 5)
     frames = np.sort(np.concatenate([centres - dt, centres, centres + dt]))
     tow = circle(0.5, 3.0)
-    run = run_chain(chain, tow, rng.uniform(-3, 3, n), rng.standard_normal(n), 0.0, 1.0,
+    run = run_chain(chain, tow, shake(rng.uniform(-3, 3, n)), rng.standard_normal(n), 0.0, 1.0,
                     t_eval=frames,
                     integrator=own(integrator, rtol=1e-12, atol=1e-12))  # type: ignore[arg-type]
     scale = max(np.max(np.abs(run.x)), np.max(np.abs(run.y)))
@@ -448,6 +464,7 @@ def test_the_bulk_balances_energy_exactly(kink: float) -> None:
         assert dke == pytest.approx(float(power[0] - flux), abs=1e-9)
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("integrator", [  # the order is the chain's: RATTLE shows it, 10x cheaper
     "rattle", pytest.param("dop853", marks=pytest.mark.slow)])
 @pytest.mark.parametrize("end_mass, order", [("half", 2.0), ("full", 1.0)])
@@ -462,7 +479,7 @@ def test_end_masses_set_the_order_on_a_smooth_motion(end_mass: str, order: float
 
     X = {}
     for n in (25, 50, 100):
-        run = run_chain(Chain(n, end_mass=end_mass), tow, np.zeros(n), np.full(n, 2.0),
+        run = run_chain(Chain(n, end_mass=end_mass), tow, np.zeros(n), shake(np.full(n, 2.0)),
                         0.0, 1.0, t_eval=[0.5, 1.0],
                         integrator=own(integrator, rtol=1e-12, atol=1e-12, courant=0.1))  # type: ignore[arg-type]
         X[n] = np.stack([run.x[:, :: n // 25], run.y[:, :: n // 25]])
@@ -492,6 +509,7 @@ def test_an_odd_number_of_frames_has_t_equals_0_exactly() -> None:
     assert np.all(sim.t[~np.isnan(sim.free_end_acceleration_error)] != 0.0)
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 @pytest.mark.parametrize("kink", [0.0, 4 / 9])
 def test_simulation_of_a_scene(kink: float, integrator: str) -> None:
@@ -567,6 +585,7 @@ def test_progress_reports_increasing_times() -> None:
     assert seen and seen[-1] == -0.3 and np.all(np.diff(seen) > 0)
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 def test_compression_between_frames_is_found(integrator: str) -> None:
     """The least tension is tracked at every accepted step, not only at the frames: a
@@ -792,6 +811,7 @@ def test_start_models_agree_on_a_rigid_motion_and_differ_on_a_stretching_one() -
     assert np.max(np.abs(om_m - om_l)) > 0.1
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("integrator", [  # the discretization's error: RATTLE shows it
     "rattle", pytest.param("dop853", marks=pytest.mark.slow)])
 def test_a_graded_chain_agrees_with_a_uniform_one_on_a_smooth_spin(integrator: str) -> None:
@@ -806,7 +826,7 @@ def test_a_graded_chain_agrees_with_a_uniform_one_on_a_smooth_spin(integrator: s
     s_common = np.linspace(0, 1, 41)
     gaps = []
     for n in (40, 80):
-        runs = [run_chain(Chain(n, grading=g), tow, np.zeros(n), np.full(n, 2.0), 0.0, 1.0,
+        runs = [run_chain(Chain(n, grading=g), tow, np.zeros(n), shake(np.full(n, 2.0)), 0.0, 1.0,
                           t_eval=[1.0], **TIGHT[integrator])  # type: ignore[arg-type]
                 for g in (0.0, 0.8)]
         X = [np.interp(s_common, r.chain.s, r.x[-1]) + 1j * np.interp(s_common, r.chain.s,

@@ -81,6 +81,7 @@ def test_the_hanging_chain_swings_in_its_first_mode_from_the_command_line(
     close(p, PERIODS[1], rtol=2e-4, observed=1.2e-5, why="the first mode's period at N = 200")
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("k", [2, 3])
 def test_the_second_and_third_modes(k: int) -> None:
     """N = 200, amplitude scaled so every mode has the same largest slope (a j^2 / 4 =
@@ -91,11 +92,13 @@ def test_the_second_and_third_modes(k: int) -> None:
     chain = Chain(200, gravity=1.0)
     T = 2.2 * PERIODS[k]
     x, y, vx, vy = HangingMode(k, a).nodes(chain.s, 1.0, np.zeros(2))
+    x = shake(x)
     times = np.linspace(0.0, T, 1001)
     r = towed_run(chain, _fixed(T), x, y, vx, vy, 0.0, T, times=times)
     assert period(r.run.x[:, 0], times) == pytest.approx(PERIODS[k], rel=5e-3)
 
 
+@pytest.mark.numeric
 def test_the_period_converges_in_n() -> None:
     """Mode 1: the error shrinks as N grows (N = 25: 4e-4; N = 100: 3e-5)."""
     errs = []
@@ -103,12 +106,14 @@ def test_the_period_converges_in_n() -> None:
         chain = Chain(n, gravity=1.0)
         T = 1.6 * PERIODS[1]
         x, y, vx, vy = HangingMode(1, 0.01).nodes(chain.s, 1.0, np.zeros(2))
+        x = shake(x)
         times = np.linspace(0.0, T, 801)
         r = towed_run(chain, _fixed(T), x, y, vx, vy, 0.0, T, times=times)
         errs.append(abs(period(r.run.x[:, 0], times) / PERIODS[1] - 1))
     assert errs[1] < errs[0] / 4
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 def test_a_string_towed_along_its_tangent_stays_straight_and_slack(integrator: str) -> None:
     theta, v = 0.7, 1.3
@@ -117,6 +122,7 @@ def test_a_string_towed_along_its_tangent_stays_straight_and_slack(integrator: s
     tow = PathTow(t, v * t * e[0], v * t * e[1])
     chain = Chain(50)
     x, y, vx, vy = StraightShape(theta).nodes(chain.s, 1.0, np.zeros(2))
+    x, y = shake(x), shake(y)
     r = towed_run(chain, tow, x, y, vx, vy, 0.0, 2.0, times=np.linspace(0, 2, 11),
                   integrator=integrator).run
     assert np.max(np.abs(r.tension)) < 1e-10
@@ -127,6 +133,7 @@ def test_a_string_towed_along_its_tangent_stays_straight_and_slack(integrator: s
     np.testing.assert_allclose(r.vx[-1], v * e[0], atol=1e-12)
 
 
+@pytest.mark.numeric
 def test_gravity_is_the_falling_frame() -> None:
     """RATTLE with g and a fixed top against RATTLE without g, towed up at +g t^2/2 (the
     freely falling frame), shifted back: the same steps, positions to rounding."""
@@ -134,6 +141,7 @@ def test_gravity_is_the_falling_frame() -> None:
     t = np.linspace(0.0, T, 61)
     chain_g, chain_0 = Chain(60, gravity=g), Chain(60)
     x, y, vx, vy = HangingMode(1, 0.05).nodes(chain_g.s, 1.0, np.zeros(2))
+    x = shake(x)
     times = np.linspace(0.0, T, 7)
     lab = towed_run(chain_g, PathTow(t, 0 * t, 0 * t), x, y, vx, vy, 0.0, T, times=times).run
     up = PathTow(t, 0 * t, 0.5 * g * t * t, 0 * t, g * t, 0 * t, g + 0 * t)
@@ -144,15 +152,17 @@ def test_gravity_is_the_falling_frame() -> None:
     assert lab.nsteps == fall.nsteps
 
 
+@pytest.mark.numeric
 def test_both_integrators_agree_under_gravity() -> None:
     """The hanging chain's third mode at N = 30 for one period: DOP853 (1e-10) and RATTLE
     agree to RATTLE's second-order error (measured 2.1e-6 of L)."""
     chain = Chain(30, gravity=1.0)
     T = PERIODS[3]
     x, y, vx, vy = HangingMode(3, 0.002).nodes(chain.s, 1.0, np.zeros(2))
+    x, tol = shake(x), shake_tol(1e-10)
     times = np.linspace(0.0, T, 5)
     runs = [towed_run(chain, _fixed(T), x, y, vx, vy, 0.0, T, times=times, **kw).run
-            for kw in ({}, {"integrator": DOP853(1e-10, 1e-10)})]
+            for kw in ({}, {"integrator": DOP853(tol, tol)})]
     gap = np.hypot(runs[0].x - runs[1].x, runs[0].y - runs[1].y)
     within(gap, 1e-4, observed=2.1e-6, why="RATTLE's O(dt^2) against DOP853 at 1e-10")
     assert float(np.max(np.abs(runs[0].x[:, 0]))) > 1e-3  # it did swing: a = 0.002 at s = 0
