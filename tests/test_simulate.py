@@ -174,6 +174,10 @@ def test_energy_balance_to_the_integrator_tolerance(tol: float, grading: float) 
     assert np.max(np.abs(run.work)) > 0.1 * scale  # the tow does real work here
     within(run.energy_residual, dop853_energy_bound(run), why="DOP853's error control, "
            "summed over its steps")
+    # that bound is a worst case (0.12 at 1e-6): what it keeps is far tighter, 0.44 tol scale
+    # at 1e-6 and 0.17 at 1e-10
+    within(run.energy_residual, 100 * tol * scale, observed=0.44 * tol * scale,
+           why="DOP853's balance as it is")
 
 
 @pytest.mark.numeric
