@@ -12,8 +12,9 @@ came (value / bound, 1 at the bound):
   recording the worst |actual - desired| / (atol + rtol |desired|);
 * ``between(value, lo, hi, why)``: a window, as for a measured order of convergence.
 
-``pytest --margins FILE`` writes every record of the run to FILE (JSON, xdist workers
-included), and ``python tests/bounds.py FILE`` prints the tightest as a table.
+``pytest --margins=FILE`` (or ``STRINGSPLICE_MARGINS=FILE pytest``) writes every record of
+the run to FILE (JSON, xdist workers included), and ``python tests/bounds.py FILE`` prints the
+tightest as a table.
 
 Shaking (``STRINGSPLICE_SHAKE=SEED``, the shaking stage of .ci/run): in a test marked
 ``numeric``, ``shake(x)`` moves every nonzero element of a start state by a few ulps and
@@ -41,6 +42,8 @@ MEASURED_MARGIN = 10.0
 SHAKE_ULPS = 4
 TOL_SHAKE = 1e-3
 SHAKE_ENV = "STRINGSPLICE_SHAKE"
+#: Where pytest writes the records when --margins is not given (.ci/run sets it).
+MARGINS_ENV = "STRINGSPLICE_MARGINS"
 
 #: Records of the current test, moved into its report by tests/conftest.py.
 records: list[dict[str, Any]] = []
@@ -57,9 +60,10 @@ def _where() -> str:
 
 def _record(ratio: float, value: float, bound: float, why: str,
             observed: float | None) -> None:
-    records.append({"where": _where(), "ratio": ratio, "value": value, "bound": bound,
-                    "kind": "derived" if observed is None else "measured",
-                    "observed": observed, "why": why})
+    # plain floats: xdist sends the records to the controller, and cannot send numpy's
+    records.append({"where": _where(), "ratio": float(ratio), "value": float(value),
+                    "bound": float(bound), "kind": "derived" if observed is None else "measured",
+                    "observed": None if observed is None else float(observed), "why": str(why)})
 
 
 def _check_margin(bound: float, observed: float | None, why: str) -> None:

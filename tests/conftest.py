@@ -65,7 +65,8 @@ def config_files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
 def pytest_addoption(parser: pytest.Parser) -> None:
     parser.addoption("--margins", metavar="FILE", default=None,
                      help="write every bound check's value / bound (tests/bounds.py) to FILE "
-                          "as JSON; python tests/bounds.py FILE prints the tightest")
+                          "as JSON (or set STRINGSPLICE_MARGINS=FILE); python "
+                          "tests/bounds.py FILE prints the tightest")
 
 
 def _keep_records(item: pytest.Item) -> None:
@@ -105,6 +106,6 @@ def pytest_runtest_logreport(report: pytest.TestReport) -> None:
 
 
 def pytest_sessionfinish(session: pytest.Session) -> None:
-    path = session.config.getoption("margins")
+    path = session.config.getoption("margins") or os.environ.get(bounds.MARGINS_ENV)
     if path and not hasattr(session.config, "workerinput"):
         bounds.write(path, _MARGINS)

@@ -31,8 +31,9 @@ SIM = ["simulate", "--kink", "0", "--n", "8", "--frames", "3"]
 @pytest.mark.parametrize("args,file,code", [
     (["solve", "--kink", "0.3"], None, 1),
     (["solve", "--kink", "0.3", "-o", "f.h5"], "f.h5", 0),
-    (["sweep", "--csv"], None, 1),
-    (["sweep", "--num", "20", "-o", "f.h5"], "f.h5", 0),
+    pytest.param(["sweep", "--csv"], None, 1, marks=pytest.mark.slow),  # a process each:
+    pytest.param(["sweep", "--num", "20", "-o", "f.h5"], "f.h5", 0,  # solve's two stay
+                 marks=pytest.mark.slow),
     pytest.param(SIM, None, 1, marks=pytest.mark.slow),  # simulate: the compiled step
     pytest.param(SIM + ["-o", "f.h5"], "f.h5", 0, marks=pytest.mark.slow),
 ])
@@ -57,8 +58,8 @@ def test_closed_stdout_plot(tmp_path: Path, solved: Path) -> None:
 
 @pytest.mark.parametrize("args,code", [
     (["solve", "--kink", "9"], 2),
-    (["sweep", "--num", "0"], 2),
-    (SIM[:-2] + ["--frames", "0"], 2),
+    pytest.param(["sweep", "--num", "0"], 2, marks=pytest.mark.slow),  # a process each
+    pytest.param(SIM[:-2] + ["--frames", "0"], 2, marks=pytest.mark.slow),
     (["plot", "/dev/null"], 1),
 ])
 def test_closed_stderr_errors_never_reach_stdout(tmp_path: Path, args: list[str],

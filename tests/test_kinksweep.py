@@ -47,6 +47,7 @@ def test_one_and_two_workers_agree_bit_for_bit(serial: list[dict[str, Any]]) -> 
     assert all(set(SIMULATED_COLUMNS) <= set(r) for r in serial)
 
 
+@pytest.mark.slow  # a cluster, 2 s; the scheduler option's refusals stay
 @pytest.mark.parametrize("processes", [False, pytest.param(True, marks=pytest.mark.slow)])
 def test_a_local_dask_cluster_agrees(serial: list[dict[str, Any]], processes: bool) -> None:
     distributed = pytest.importorskip("distributed")

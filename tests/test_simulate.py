@@ -212,7 +212,8 @@ def wobbling_tow(t: float) -> np.ndarray:
 @pytest.mark.numeric
 @pytest.mark.parametrize("end_mass", ["half", "full"])
 @pytest.mark.parametrize(("integrator", "tol"), [
-    ("rattle", 1e-6), ("dop853", 1e-6), ("dop853", 1e-10),
+    ("rattle", 1e-6), ("dop853", 1e-6),
+    pytest.param("dop853", 1e-10, marks=pytest.mark.slow),  # 0.8 s; 1e-6 shows the bound
     # a step of 5e-4 of the CFL limit: too slow for the default suite
     pytest.param("rattle", 1e-10, marks=pytest.mark.slow)])
 def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float,
@@ -621,7 +622,8 @@ def test_compression_between_frames_is_found(integrator: str) -> None:
 
 
 @pytest.mark.filterwarnings("error")
-@pytest.mark.parametrize("first_turn", [FIRST_TURN, 2.7])
+@pytest.mark.parametrize("first_turn", [  # N = 3200, 1 s each: 2.7, the overflow, stays
+    pytest.param(FIRST_TURN, marks=pytest.mark.slow), 2.7])
 def test_a_fine_kinked_start_raises_no_floating_point_warnings(
         monkeypatch: pytest.MonkeyPatch, first_turn: float) -> None:
     """After a kinked start is projected, the link beside the kink spins at |omega| ~ 1/h;
