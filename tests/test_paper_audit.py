@@ -169,6 +169,6 @@ def test_the_papers_large_c_limit_fails_jumpy(c, jumpy):
         assert float(mp_paper.jump_x(c, d2, 0)) == pytest.approx(0, abs=1e-25)
         # the printed value's rounding: half a unit in its 4th digit, at most 5e-4 of it
         # (20.16 is 20.1551)
-        assert float(jy) == pytest.approx(jumpy, rel=5e-4)
+        close(float(jy), jumpy, rtol=5e-4, why="the paper's printed digits")
         # the limit's next term is relative O(1/c^2) (-0.22/c^2)
         assert float(jy / (c**2 + 1)) == pytest.approx(2 / float(c), rel=1 / float(c) ** 2)

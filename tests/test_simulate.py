@@ -6,7 +6,7 @@ import math
 
 import numpy as np
 import pytest
-from bounds import close, dop853_drift_bound, dop853_energy_bound, shake, shake_tol, within
+from bounds import between, close, dop853_drift_bound, dop853_energy_bound, shake, shake_tol, within
 from scipy.integrate import quad
 
 import stringsplice as ss
@@ -196,7 +196,7 @@ def test_rattle_energy_balance_is_second_order_in_the_step() -> None:
         assert np.max(np.abs(run.link_lengths - chain.links)) < 1e-14
         res.append(run.relative_energy_residual)
     orders = np.log2(np.array(res[:-1]) / res[1:])
-    assert np.all(np.abs(orders - 2) < 0.25), orders
+    close(orders, 2.0, atol=0.25, why="second order")
     within(res[0], 5e-3, observed=4.4e-4, why="RATTLE's balance at courant 0.2")
 
 
@@ -490,7 +490,7 @@ def test_end_masses_set_the_order_on_a_smooth_motion(end_mass: str, order: float
         X[n] = np.stack([run.x[:, :: n // 25], run.y[:, :: n // 25]])
     d1 = np.max(np.abs(X[50] - X[25]))
     d2 = np.max(np.abs(X[100] - X[50]))
-    assert math.log2(d1 / d2) == pytest.approx(order, abs=0.15)
+    close(math.log2(d1 / d2), order, atol=0.15, why="the end masses' order")
 
 
 def test_default_window_is_where_the_splice_point_is_at_0_8_L() -> None:
@@ -573,7 +573,8 @@ def test_a_kinked_start_loses_energy_of_order_h_to_the_projection() -> None:
         f = start_data(ps, chain.s, t0)  # as simulate starts: the splice node at the mean
         removed.append(chain.project(f["x"], f["y"], f["vx"], f["vy"])[2])
     ratios = np.array(removed[:-1]) / removed[1:]
-    assert np.all((ratios > 1.9) & (ratios < 2.05)), ratios  # first order, approaching 2
+    for r in ratios:  # first order, approaching 2 (2.00 to 2.02; second order would be 4)
+        between(r, 1.8, 2.2, why="first order in h")
     # continuous tangents: no velocity jump, much less to remove
     ps0 = ss.Pseudosolution.from_kink(0.0)
     chain = Chain(100)
@@ -839,7 +840,7 @@ def test_a_graded_chain_agrees_with_a_uniform_one_on_a_smooth_spin(integrator: s
                                                                       r.y[-1]) for r in runs]
         gaps.append(float(np.max(np.abs(X[0] - X[1]))))
     assert gaps[0] < 2e-3
-    assert 2.5 < gaps[0] / gaps[1] < 5.5, gaps
+    between(gaps[0] / gaps[1], 2.5, 5.5, why="O(h^2): 4x per doubled N")
 
 
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])

@@ -58,9 +58,8 @@ def test_the_periods_are_the_bessel_zeros() -> None:
     for k, p in PERIODS.items():
         assert HangingMode(k, 0.01).period(1.0, 1.0) == pytest.approx(p, rel=1e-14)
     # the quoted values' rounding: half a unit in their last place
-    assert PERIODS[1] == pytest.approx(5.22548, abs=5e-6)
-    assert PERIODS[2] == pytest.approx(2.27648, abs=5e-6)
-    assert PERIODS[3] == pytest.approx(1.45213, abs=5e-6)
+    for k, quoted in ((1, 5.22548), (2, 2.27648), (3, 1.45213)):
+        close(PERIODS[k], quoted, atol=5e-6, why="the quoted digits")
 
 
 def test_the_hanging_chain_swings_in_its_first_mode_from_the_command_line(
@@ -110,7 +109,7 @@ def test_the_period_converges_in_n() -> None:
         times = np.linspace(0.0, T, 801)
         r = towed_run(chain, _fixed(T), x, y, vx, vy, 0.0, T, times=times)
         errs.append(abs(period(r.run.x[:, 0], times) / PERIODS[1] - 1))
-    assert errs[1] < errs[0] / 4
+    within(errs[1] / errs[0], 1 / 4, why="second order: 1/16 from N = 25 to 100")
 
 
 @pytest.mark.numeric
