@@ -62,6 +62,19 @@ def config_files(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
     return out
 
 
+def pytest_configure(config: pytest.Config) -> None:
+    """Before xdist starts its workers, compile (or load) the RATTLE step once: in a fresh
+    clone every worker would compile it at the same moment, 10 s of CPU each here."""
+    if getattr(config.option, "numprocesses", None) and not hasattr(config, "workerinput"):
+        import numpy as np
+
+        from stringsplice.chain import Chain
+        from stringsplice.integrators import Rattle, run_chain
+
+        run_chain(Chain(4), lambda t: np.zeros((3, 2)), np.zeros(4), np.ones(4), 0.0, 0.01,
+                  integrator=Rattle())
+
+
 def pytest_addoption(parser: pytest.Parser) -> None:
     parser.addoption("--margins", metavar="FILE", default=None,
                      help="write every bound check's value / bound (tests/bounds.py) to FILE "

@@ -237,8 +237,9 @@ def test_a_planted_lock_link_creates_nothing(tmp_path: Path) -> None:
     assert not (tmp_path / "created-by-the-link").exists()
 
 
+@pytest.mark.slow  # a sweep's process each; a huge sidecar, in-process, stays
 @pytest.mark.parametrize("name", [".p.h5.partial", pytest.param(
-    ".p.h5.partial.lock", marks=pytest.mark.slow)])  # a process each
+    ".p.h5.partial.lock", marks=pytest.mark.slow)])
 def test_a_fifo_sidecar_or_lock_does_not_block(tmp_path: Path, name: str) -> None:
     os.mkfifo(tmp_path / name)
     refused_at_once(tmp_path, name, "FIFO")

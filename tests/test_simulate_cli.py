@@ -63,6 +63,7 @@ def test_file_holds_the_in_memory_run(simfile: Path) -> None:
             assert info.get("units") is not None and info.get("long_name"), (g, name)
 
 
+@pytest.mark.slow  # xarray, 1.5 s; test_io opens a solve file with it
 def test_xarray_reads_every_group(simfile: Path) -> None:
     xr = pytest.importorskip("xarray")
     nodes = xr.open_dataset(simfile, engine="h5netcdf", group="nodes")

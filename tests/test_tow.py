@@ -81,7 +81,7 @@ def test_the_hanging_chain_swings_in_its_first_mode_from_the_command_line(
 
 
 @pytest.mark.numeric
-@pytest.mark.parametrize("k", [2, 3])
+@pytest.mark.parametrize("k", [2, pytest.param(3, marks=pytest.mark.slow)])  # 0.5 s each
 def test_the_second_and_third_modes(k: int) -> None:
     """N = 200, amplitude scaled so every mode has the same largest slope (a j^2 / 4 =
     0.0145): periods within 0.5% (measured 4.6e-5 and 6.0e-5; docs/towing.md's table
