@@ -46,7 +46,8 @@ def test_random_time_interrupts(tmp_path: Path) -> None:
             old_or_whole(tmp_path / "sw.h5", 2_000_000)
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+@pytest.mark.parametrize("sig", [  # SIGINT: test_cli's interrupt test
+    pytest.param(signal.SIGINT, marks=pytest.mark.slow), signal.SIGTERM])
 def test_repeated_signals(tmp_path: Path, sig: int) -> None:
     for delay in (0.0, 0.8):
         run = signal_run(tmp_path, delay, sig=sig, num=2_000_000, repeat=5)

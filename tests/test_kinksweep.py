@@ -261,6 +261,7 @@ def test_simulate_options_are_typed_and_recorded_as_they_ran() -> None:
     assert "courant" not in out["simulate"]
 
 
+@pytest.mark.slow  # 1.1 s; the figures in memory: test_plot_memory
 def test_the_file_holds_the_rows_and_plots_them(tmp_path: Path,
                                                 serial: list[dict[str, Any]]) -> None:
     from stringsplice.io import read

@@ -133,6 +133,7 @@ def test_locate_finds_a_parabola_minimum_between_grid_points() -> None:
     assert all(0.0 <= k <= 0.2 for k in calls) and best.evaluated == len(calls)
 
 
+@pytest.mark.slow  # a sweep --refine, 1.6 s; simulate --refine stays
 def test_sweep_refine_rows_and_best(tmp_path: Path) -> None:
     out = strict_json(invoke("sweep", "--simulate", "--from", "0", "--to", "0.4", "--num",
                              "3", "--n", "12", "--frames", "11", "--refine", "--workers",
@@ -159,6 +160,7 @@ def test_sweep_refine_as_the_issue_asks() -> None:
     assert 0.0 < b["kink"] < 0.2 and b["value"] < 0.148
 
 
+@pytest.mark.slow  # a sweep --refine, 1.4 s; simulate --refine stays
 def test_sweep_file_holds_the_uncertainty_and_plot_draws_it(tmp_path: Path) -> None:
     path = tmp_path / "s.h5"
     invoke("sweep", "--simulate", "--from", "0", "--to", "0.4", "--num", "3", "--n", "12",
