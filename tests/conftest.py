@@ -14,7 +14,7 @@ import pytest
 
 def _plain_asserts_in(*packages: str) -> None:
     """Leave these installed packages' asserts as they are. pytest marks every module of a
-    plugin's distribution for assertion rewriting: hypothesis's 78 modules cost 5 s of CPU
+    plugin's distribution for assertion rewriting: hypothesis's 78 modules cost 2 s of CPU
     in every pytest process (each xdist worker) wherever the rewritten files are not cached
     (PYTHONDONTWRITEBYTECODE, a read-only site-packages, a fresh venv), and the tests never
     need hypothesis's own asserts explained."""
