@@ -47,6 +47,7 @@ def test_one_and_two_workers_agree_bit_for_bit(serial: list[dict[str, Any]]) -> 
     assert all(set(SIMULATED_COLUMNS) <= set(r) for r in serial)
 
 
+@pytest.mark.slow  # a cluster, 2 s; the scheduler option's refusals stay
 @pytest.mark.parametrize("processes", [False, pytest.param(True, marks=pytest.mark.slow)])
 def test_a_local_dask_cluster_agrees(serial: list[dict[str, Any]], processes: bool) -> None:
     distributed = pytest.importorskip("distributed")
@@ -196,6 +197,7 @@ def uninterrupted(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Any]:
     return _contents(d / "out.h5")
 
 
+@pytest.mark.slow  # three processes sweep; test_faults_sidecar resumes in-process
 @pytest.mark.parametrize("sig", [signal.SIGINT, pytest.param(signal.SIGKILL,
                                                                marks=pytest.mark.slow)])
 def test_an_interrupted_sweep_resumes_to_the_same_file(
@@ -265,6 +267,7 @@ def test_simulate_options_are_typed_and_recorded_as_they_ran() -> None:
     assert "courant" not in out["simulate"]
 
 
+@pytest.mark.slow  # 1.1 s; the figures in memory: test_plot_memory
 def test_the_file_holds_the_rows_and_plots_them(tmp_path: Path,
                                                 serial: list[dict[str, Any]]) -> None:
     from stringsplice.io import read
@@ -310,6 +313,7 @@ def test_a_worker_that_dies_fails_its_kink_only() -> None:
     assert isinstance(out[1], KinkFailure) and "BrokenProcessPool" in out[1].error
 
 
+@pytest.mark.slow  # a process; test_cli start-up imports stay
 def test_nothing_imports_dask_unless_asked() -> None:
     import sys as _sys
 

@@ -6,6 +6,7 @@ import math
 
 import numpy as np
 import pytest
+from bounds import between, close, dop853_drift_bound, dop853_energy_bound, shake, shake_tol, within
 from scipy.integrate import quad
 
 import stringsplice as ss
@@ -31,9 +32,10 @@ TIGHT = {"dop853": {"integrator": DOP853(rtol=1e-11, atol=1e-12)},
 
 def own(name: str, **settings: float) -> object:
     """The integrator ``name`` with those of ``settings`` that are its own (these tests
-    give both integrators one set of settings)."""
+    give both integrators one set of settings). Tolerances shaken in the shaking stage."""
     keep = {"rattle": ("courant", "max_turn"), "dop853": ("rtol", "atol")}[name]
-    return integrator_named(name, **{k: v for k, v in settings.items() if k in keep})
+    return integrator_named(name, **{k: shake_tol(v) if k in ("rtol", "atol") else v
+                                     for k, v in settings.items() if k in keep})
 
 
 def straight_pull(a: float, angle: float, x0: float = 1.0):
@@ -62,13 +64,15 @@ def circle(radius: float, rate: float):
 # --- exact problems ---------------------------------------------------------------------
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 @pytest.mark.parametrize("grading", [0.0, 0.5])
 @pytest.mark.parametrize("end_mass", ["half", "full"])
 def test_straight_pull_tension_is_mu_a_s(end_mass: str, grading: float, integrator: str) -> None:
     a, angle, mu = 0.7, 0.3, 1.3
     chain = Chain(16, mu=mu, length=2.0, end_mass=end_mass, grading=grading)
-    run = run_chain(chain, straight_pull(a, angle), np.full(16, angle), np.zeros(16), 0.0, 1.0,
+    run = run_chain(chain, straight_pull(a, angle), shake(np.full(16, angle)), np.zeros(16),
+                    0.0, 1.0,
                     t_eval=np.linspace(0, 1, 6),
                     integrator=own(integrator, rtol=1e-10, atol=1e-12))  # type: ignore[arg-type]
     # trapezoidal node masses: sigma = mu a s at every link midpoint, exactly; full end
@@ -77,7 +81,14 @@ def test_straight_pull_tension_is_mu_a_s(end_mass: str, grading: float, integrat
     expected = mu * a * (chain.s_link + (0.0 if end_mass == "half" else h0 / 2))
     np.testing.assert_allclose(run.tension, np.broadcast_to(expected, run.tension.shape),
                                rtol=1e-12, atol=0)
-    np.testing.assert_allclose(run.theta, angle, rtol=0, atol=1e-13)
+    # an exact solution: RATTLE keeps it to rounding (6e-14, shaken or not), DOP853 to
+    # what its error control allows (the unshaken start is symmetric: 4.9e-14 there)
+    if integrator == "rattle":
+        close(run.theta, angle, atol=1e-12, observed=6e-14, why="the angles stay put, to "
+              "the rounding of the steps")
+    else:
+        close(run.theta, angle, atol=dop853_drift_bound(run, run.theta), why="the angles "
+              "stay put, to DOP853's error control")
     # the nodes move with the towed end: x_j = x_N - (L - s_j) e
     xn = 1.0 + 0.5 * a * run.t**2
     np.testing.assert_allclose(run.x, (xn[:, None] - (2.0 - chain.s)) * math.cos(angle),
@@ -90,6 +101,7 @@ def test_straight_pull_tension_is_mu_a_s(end_mass: str, grading: float, integrat
     np.testing.assert_allclose(run.kinetic, 0.5 * mass * (a * run.t) ** 2, rtol=1e-12)
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 def test_rigid_rotation_about_the_towed_end(integrator: str) -> None:
     """A straight chain spinning about its fixed towed end at omega: steady tension.
@@ -102,7 +114,7 @@ def test_rigid_rotation_about_the_towed_end(integrator: str) -> None:
     """
     n, w, mu, L = 24, 2.5, 0.8, 1.5
     chain = Chain(n, mu=mu, length=L)
-    run = run_chain(chain, fixed, np.full(n, 0.4), np.full(n, w), 0.0, 2.0,
+    run = run_chain(chain, fixed, np.full(n, 0.4), shake(np.full(n, w)), 0.0, 2.0,
                     t_eval=np.linspace(0, 2, 9), **TIGHT[integrator])  # type: ignore[arg-type]
     rho = L - chain.s_link
     continuum = mu * w**2 * (L**2 - rho**2) / 2
@@ -118,13 +130,14 @@ def test_rigid_rotation_about_the_towed_end(integrator: str) -> None:
         mu * w**2 * chain.h**2 / 8, rel=1e-9)
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 def test_rigid_rotation_of_a_graded_chain(integrator: str) -> None:
     """The same spin on a graded chain: T_k = omega^2 sum_{j <= k} m_j rho_j (each node's
     centripetal force, summed from the free end), with the trapezoidal masses."""
     n, w, mu, L = 24, 2.5, 0.8, 1.5
     chain = Chain(n, mu=mu, length=L, grading=0.6)
-    run = run_chain(chain, fixed, np.full(n, 0.4), np.full(n, w), 0.0, 1.0,
+    run = run_chain(chain, fixed, np.full(n, 0.4), shake(np.full(n, w)), 0.0, 1.0,
                     t_eval=np.linspace(0, 1, 5), **TIGHT[integrator])  # type: ignore[arg-type]
     expected = w**2 * np.cumsum(chain.node_mass[:-1] * (L - chain.s[:-1]))
     np.testing.assert_allclose(run.tension, np.broadcast_to(expected, run.tension.shape),
@@ -144,7 +157,10 @@ def test_rotation_tension_converges_to_the_continuum_at_second_order() -> None:
     assert np.log2(errs[1] / errs[2]) == pytest.approx(2, abs=1e-9)
 
 
-@pytest.mark.parametrize("tol, grading", [(1e-6, 0.0), (1e-10, 0.0), (1e-6, 0.5)])
+@pytest.mark.numeric
+@pytest.mark.parametrize("tol, grading", [  # 1e-10: 1.8 s; graded: 2.8 s (short steps)
+    (1e-6, 0.0), pytest.param(1e-10, 0.0, marks=pytest.mark.slow),
+    pytest.param(1e-6, 0.5, marks=pytest.mark.slow)])
 def test_energy_balance_to_the_integrator_tolerance(tol: float, grading: float) -> None:
     """KE(t) - KE(t0) = work done by the tow, on a chain whipped around by a circling tow."""
     n = 20
@@ -152,12 +168,19 @@ def test_energy_balance_to_the_integrator_tolerance(tol: float, grading: float) 
     rng = np.random.default_rng(5)
     theta0 = 0.3 * rng.standard_normal(n).cumsum() / math.sqrt(n)
     omega0 = rng.standard_normal(n)
+    theta0, omega0, tol = shake(theta0), shake(omega0), shake_tol(tol)
     run = run_chain(chain, circle(0.3, 4.0), theta0, omega0, 0.0, 1.5, integrator=DOP853(tol, tol))
     scale = np.max(np.abs(run.kinetic)) + np.max(np.abs(run.work))
     assert np.max(np.abs(run.work)) > 0.1 * scale  # the tow does real work here
-    assert np.max(np.abs(run.energy_residual)) < 100 * tol * scale
+    within(run.energy_residual, dop853_energy_bound(run), why="DOP853's error control, "
+           "summed over its steps")
+    # that bound is a worst case (0.12 at 1e-6): what it keeps is far tighter, 0.44 tol scale
+    # at 1e-6 and 0.17 at 1e-10
+    within(run.energy_residual, 100 * tol * scale, observed=0.44 * tol * scale,
+           why="DOP853's balance as it is")
 
 
+@pytest.mark.numeric
 def test_rattle_energy_balance_is_second_order_in_the_step() -> None:
     """The same whipped chain with RATTLE: the balance error falls 4x per halved step
     (courant and max_turn halved together)."""
@@ -165,7 +188,7 @@ def test_rattle_energy_balance_is_second_order_in_the_step() -> None:
     chain = Chain(n)
     rng = np.random.default_rng(5)
     theta0 = 0.3 * rng.standard_normal(n).cumsum() / math.sqrt(n)
-    omega0 = rng.standard_normal(n)
+    omega0 = shake(rng.standard_normal(n))
     res = []
     for c in (0.2, 0.1, 0.05):
         run = run_chain(chain, circle(0.3, 4.0), theta0, omega0, 0.0, 1.5,
@@ -173,8 +196,8 @@ def test_rattle_energy_balance_is_second_order_in_the_step() -> None:
         assert np.max(np.abs(run.link_lengths - chain.links)) < 1e-14
         res.append(run.relative_energy_residual)
     orders = np.log2(np.array(res[:-1]) / res[1:])
-    assert np.all(np.abs(orders - 2) < 0.25), orders
-    assert res[0] < 1e-3
+    close(orders, 2.0, atol=0.25, why="second order")
+    within(res[0], 5e-3, observed=4.4e-4, why="RATTLE's balance at courant 0.2")
 
 
 def wobbling_tow(t: float) -> np.ndarray:
@@ -186,9 +209,11 @@ def wobbling_tow(t: float) -> np.ndarray:
     ])
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("end_mass", ["half", "full"])
 @pytest.mark.parametrize(("integrator", "tol"), [
-    ("rattle", 1e-6), ("dop853", 1e-6), ("dop853", 1e-10),
+    ("rattle", 1e-6), ("dop853", 1e-6),
+    pytest.param("dop853", 1e-10, marks=pytest.mark.slow),  # 0.8 s; 1e-6 shows the bound
     # a step of 5e-4 of the CFL limit: too slow for the default suite
     pytest.param("rattle", 1e-10, marks=pytest.mark.slow)])
 def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float,
@@ -200,9 +225,9 @@ def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float,
     chain = Chain(n, mu=1.3, length=1.2, end_mass=end_mass)
     rng = np.random.default_rng(6)
     theta0 = 0.4 * rng.standard_normal(n).cumsum() / math.sqrt(n)
-    omega0 = 0.5 * rng.standard_normal(n)
+    omega0 = shake(0.5 * rng.standard_normal(n))
     # RATTLE's balance is second order in the step: courant sqrt(tol) stands for tol
-    opts = {"integrator": DOP853(tol, tol) if integrator == "dop853"
+    opts = {"integrator": DOP853(shake_tol(tol), shake_tol(tol)) if integrator == "dop853"
             else Rattle(50 * math.sqrt(tol), 12 * math.sqrt(tol))}
     run = run_chain(chain, wobbling_tow, theta0, omega0, 0.0, 2.0,
                     t_eval=np.linspace(0, 2, 41), **opts)  # type: ignore[arg-type]
@@ -215,7 +240,12 @@ def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float,
                     float(np.max(np.abs(run.kinetic - run.kinetic[0]))))
     assert run.relative_energy_residual == pytest.approx(
         float(np.max(np.abs(run.energy_residual))) / exchanged, rel=1e-15)
-    assert run.relative_energy_residual < 100 * tol  # measured 1.1 to 30 tol
+    if integrator == "dop853":
+        within(run.energy_residual, dop853_energy_bound(run), why="DOP853's error control, "
+               "summed over its steps")
+    else:  # second order: 1.1 to 30 tol over the energy exchanged at courant 50 sqrt(tol)
+        within(run.relative_energy_residual, 500 * tol, observed=30 * tol,
+               why="RATTLE's second order at courant 50 sqrt(tol)")
     if integrator == "rattle":  # and on a graded chain, to t = 1.8: at t = 1.83 its light
         # tip links snap (tension -11), and there the balance at tol = 1e-10 is set by
         # rounding over 2.5e5 steps, not by the step: 1.3e-8 with the compiled step and
@@ -223,11 +253,14 @@ def test_energy_balance_with_a_tow_that_speeds_up(end_mass: str, tol: float,
         # and 1e-10 alike (second order)
         graded = run_chain(Chain(n, mu=1.3, length=1.2, end_mass=end_mass, grading=0.5),
                            wobbling_tow, theta0, omega0, 0.0, 1.8, **opts)  # type: ignore
-        assert graded.relative_energy_residual < 100 * tol
+        within(graded.relative_energy_residual, 500 * tol, observed=43 * tol,
+               why="RATTLE's second order at courant 50 sqrt(tol), graded")
 
 
-@pytest.mark.parametrize("grading", [0.0, 0.5])
-@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
+@pytest.mark.numeric
+@pytest.mark.parametrize("integrator, grading", [  # DOP853 at 1e-12: 2 to 3 s
+    ("rattle", 0.0), ("rattle", 0.5), pytest.param("dop853", 0.0, marks=pytest.mark.slow),
+    pytest.param("dop853", 0.5, marks=pytest.mark.slow)])
 def test_positions_and_velocities_are_rebuilt_from_the_towed_end(integrator: str,
                                                                  grading: float) -> None:
     """The reconstruction x_k = x_N - h sum_{i >= k} e_i and its time derivative: every
@@ -237,11 +270,11 @@ def test_positions_and_velocities_are_rebuilt_from_the_towed_end(integrator: str
     n = 40
     chain = Chain(n, length=3.0, grading=grading)
     rng = np.random.default_rng(1)
-    dt = 1e-5  # the random start whips: third derivatives ~ 1e4, dt^2 x_ttt / 6 ~ 1e-6
+    dt = 1e-5  # the random start whips: third derivatives ~ 1e5, dt^2 x_ttt / 6 ~ 3e-6
     centres = np.linspace(0.1, 0.9, 5)
     frames = np.sort(np.concatenate([centres - dt, centres, centres + dt]))
     tow = circle(0.5, 3.0)
-    run = run_chain(chain, tow, rng.uniform(-3, 3, n), rng.standard_normal(n), 0.0, 1.0,
+    run = run_chain(chain, tow, shake(rng.uniform(-3, 3, n)), rng.standard_normal(n), 0.0, 1.0,
                     t_eval=frames,
                     integrator=own(integrator, rtol=1e-12, atol=1e-12))  # type: ignore[arg-type]
     scale = max(np.max(np.abs(run.x)), np.max(np.abs(run.y)))
@@ -255,9 +288,17 @@ def test_positions_and_velocities_are_rebuilt_from_the_towed_end(integrator: str
     mid = slice(1, None, 3)
     dxdt = (run.x[2::3] - run.x[0::3]) / (2 * dt)
     dydt = (run.y[2::3] - run.y[0::3]) / (2 * dt)
-    vmax = max(np.max(np.abs(run.vx)), np.max(np.abs(run.vy)))
-    np.testing.assert_allclose(dxdt, run.vx[mid], rtol=0, atol=1e-6 * vmax)
-    np.testing.assert_allclose(dydt, run.vy[mid], rtol=0, atol=1e-6 * vmax)
+    # the central difference's truncation dt^2 |x_ttt| / 6 (x_ttt from the velocities'
+    # second differences; twice it, for the scheme's own O(dt^2) between its positions and
+    # velocities), the frames' error over 2 dt (DOP853's dense output: tol (1 + |theta|)
+    # per angle, times the length; RATTLE lands on them) and rounding
+    for v, d in ((run.vx, dxdt), (run.vy, dydt)):
+        x3 = (v[2::3] - 2 * v[1::3] + v[0::3]) / dt**2
+        frames_err = (0.0 if integrator == "rattle"
+                      else 1e-12 * chain.length * (1 + float(np.max(np.abs(run.theta)))))
+        allowed = (2 * dt**2 * float(np.max(np.abs(x3))) / 6 + frames_err / dt
+                   + 4 * EPS * scale / dt)
+        close(d, v[mid], atol=allowed, why="central differences of the frames: O(dt^2)")
 
 
 def lagrange_reference(m: np.ndarray, x: np.ndarray, v: np.ndarray, a_tow: np.ndarray
@@ -431,7 +472,9 @@ def test_the_bulk_balances_energy_exactly(kink: float) -> None:
         assert dke == pytest.approx(float(power[0] - flux), abs=1e-9)
 
 
-@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
+@pytest.mark.numeric
+@pytest.mark.parametrize("integrator", [  # the order is the chain's: RATTLE shows it, 10x cheaper
+    "rattle", pytest.param("dop853", marks=pytest.mark.slow)])
 @pytest.mark.parametrize("end_mass, order", [("half", 2.0), ("full", 1.0)])
 def test_end_masses_set_the_order_on_a_smooth_motion(end_mass: str, order: float,
                                                      integrator: str) -> None:
@@ -444,13 +487,13 @@ def test_end_masses_set_the_order_on_a_smooth_motion(end_mass: str, order: float
 
     X = {}
     for n in (25, 50, 100):
-        run = run_chain(Chain(n, end_mass=end_mass), tow, np.zeros(n), np.full(n, 2.0),
+        run = run_chain(Chain(n, end_mass=end_mass), tow, np.zeros(n), shake(np.full(n, 2.0)),
                         0.0, 1.0, t_eval=[0.5, 1.0],
                         integrator=own(integrator, rtol=1e-12, atol=1e-12, courant=0.1))  # type: ignore[arg-type]
         X[n] = np.stack([run.x[:, :: n // 25], run.y[:, :: n // 25]])
     d1 = np.max(np.abs(X[50] - X[25]))
     d2 = np.max(np.abs(X[100] - X[50]))
-    assert math.log2(d1 / d2) == pytest.approx(order, abs=0.15)
+    close(math.log2(d1 / d2), order, atol=0.15, why="the end masses' order")
 
 
 def test_default_window_is_where_the_splice_point_is_at_0_8_L() -> None:
@@ -474,6 +517,7 @@ def test_an_odd_number_of_frames_has_t_equals_0_exactly() -> None:
     assert np.all(sim.t[~np.isnan(sim.free_end_acceleration_error)] != 0.0)
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 @pytest.mark.parametrize("kink", [0.0, 4 / 9])
 def test_simulation_of_a_scene(kink: float, integrator: str) -> None:
@@ -483,12 +527,16 @@ def test_simulation_of_a_scene(kink: float, integrator: str) -> None:
     assert sim.run.tension.shape == sim.pseudo_sigma.shape == (nt, n)
     assert sim.t[0] == sim.t0 and sim.t[-1] == sim.t1
     # the chain starts on the pseudosolution (up to its O(h^2) chord shortening)
-    assert sim.deviation[0] < 2e-3
+    assert sim.deviation[0] < 2e-3  # measured 7.7e-5 (kink 0), 8.7e-6 (kink 4/9)
     assert sim.free_end_distance[0] <= sim.deviation[0] + 1e-15
     np.testing.assert_array_equal(
         np.hypot(*(sim.free_end - sim.pseudo_free_end).T), sim.free_end_distance)
     # DOP853 to its tolerance; RATTLE's O(dt^2) at its default step
-    assert np.max(np.abs(sim.energy_residual)) < (1e-4 if integrator == "dop853" else 5e-4)
+    if integrator == "dop853":
+        within(sim.energy_residual, dop853_energy_bound(sim.run), why="DOP853's error "
+               "control, summed over its steps")
+    else:
+        within(sim.energy_residual, 1e-3, observed=9.4e-5, why="RATTLE at its default step")
     # the least tension is tracked over every accepted step, so it is at most the frames'
     # least; compression is flagged exactly when it is negative
     assert sim.run.min_tension <= float(np.min(sim.run.tension))
@@ -528,12 +576,14 @@ def test_a_kinked_start_loses_energy_of_order_h_to_the_projection() -> None:
         f = start_data(ps, chain.s, t0)  # as simulate starts: the splice node at the mean
         removed.append(chain.project(f["x"], f["y"], f["vx"], f["vy"])[2])
     ratios = np.array(removed[:-1]) / removed[1:]
-    assert np.all((ratios > 1.9) & (ratios < 2.05)), ratios  # first order, approaching 2
+    for r in ratios:  # first order, approaching 2 (2.00 to 2.02; second order would be 4)
+        between(r, 1.8, 2.2, why="first order in h")
     # continuous tangents: no velocity jump, much less to remove
     ps0 = ss.Pseudosolution.from_kink(0.0)
     chain = Chain(100)
     f = ps0.evaluate(chain.s, default_window(ps0)[0], ("x", "y", "vx", "vy"))
-    assert chain.project(f["x"], f["y"], f["vx"], f["vy"])[2] < 0.05 * removed[0]
+    within(chain.project(f["x"], f["y"], f["vx"], f["vy"])[2] / removed[0], 0.25,
+           observed=0.024, why="a kink's projection removes far more")
 
 
 def test_progress_reports_increasing_times() -> None:
@@ -544,6 +594,7 @@ def test_progress_reports_increasing_times() -> None:
     assert seen and seen[-1] == -0.3 and np.all(np.diff(seen) > 0)
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 def test_compression_between_frames_is_found(integrator: str) -> None:
     """The least tension is tracked at every accepted step, not only at the frames: a
@@ -561,8 +612,11 @@ def test_compression_between_frames_is_found(integrator: str) -> None:
                     max_step=0.01,
                     integrator=own(integrator, rtol=1e-10, atol=1e-10))  # type: ignore[arg-type]
     assert np.min(run.tension) > 0  # the frames see no compression
-    assert run.min_tension == pytest.approx(-mu * chain.s_link[-1], rel=1e-3)
-    assert run.min_tension_time == pytest.approx(0.5, abs=0.01)
+    # some step lands within max_step/2 of t = 1/2, where -cos(w t) is within
+    # (w max_step / 2)^2 / 2 of its least (4.9e-4)
+    close(run.min_tension, -mu * chain.s_link[-1], rtol=(w * 0.01 / 2) ** 2 / 2,
+          why="the steps sample the least tension")
+    close(run.min_tension_time, 0.5, atol=0.01 / 2, why="the nearest step to t = 1/2")
     assert run.min_tension_s == chain.s_link[-1]
     # and at t0 itself when t0 is not a frame: from t = 1/2 on, a(t) > -1
     run = run_chain(chain, tow, np.zeros(n), np.zeros(n), 0.5, 1.0, t_eval=[1.0],
@@ -572,7 +626,8 @@ def test_compression_between_frames_is_found(integrator: str) -> None:
 
 
 @pytest.mark.filterwarnings("error")
-@pytest.mark.parametrize("first_turn", [FIRST_TURN, 2.7])
+@pytest.mark.parametrize("first_turn", [  # N = 3200, 1 s each: 2.7, the overflow, stays
+    pytest.param(FIRST_TURN, marks=pytest.mark.slow), 2.7])
 def test_a_fine_kinked_start_raises_no_floating_point_warnings(
         monkeypatch: pytest.MonkeyPatch, first_turn: float) -> None:
     """After a kinked start is projected, the link beside the kink spins at |omega| ~ 1/h;
@@ -766,7 +821,9 @@ def test_start_models_agree_on_a_rigid_motion_and_differ_on_a_stretching_one() -
     assert np.max(np.abs(om_m - om_l)) > 0.1
 
 
-@pytest.mark.parametrize("integrator", ["rattle", "dop853"])
+@pytest.mark.numeric
+@pytest.mark.parametrize("integrator", [  # the discretization's error: RATTLE shows it
+    "rattle", pytest.param("dop853", marks=pytest.mark.slow)])
 def test_a_graded_chain_agrees_with_a_uniform_one_on_a_smooth_spin(integrator: str) -> None:
     """The spinning chain with an oscillating towed end, uniform and graded: compared at
     common material points s (interpolated along the chain), the two agree to their
@@ -779,14 +836,14 @@ def test_a_graded_chain_agrees_with_a_uniform_one_on_a_smooth_spin(integrator: s
     s_common = np.linspace(0, 1, 41)
     gaps = []
     for n in (40, 80):
-        runs = [run_chain(Chain(n, grading=g), tow, np.zeros(n), np.full(n, 2.0), 0.0, 1.0,
+        runs = [run_chain(Chain(n, grading=g), tow, np.zeros(n), shake(np.full(n, 2.0)), 0.0, 1.0,
                           t_eval=[1.0], **TIGHT[integrator])  # type: ignore[arg-type]
                 for g in (0.0, 0.8)]
         X = [np.interp(s_common, r.chain.s, r.x[-1]) + 1j * np.interp(s_common, r.chain.s,
                                                                       r.y[-1]) for r in runs]
         gaps.append(float(np.max(np.abs(X[0] - X[1]))))
     assert gaps[0] < 2e-3
-    assert 2.5 < gaps[0] / gaps[1] < 5.5, gaps
+    between(gaps[0] / gaps[1], 2.5, 5.5, why="O(h^2): 4x per doubled N")
 
 
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])

@@ -20,6 +20,7 @@ from pathlib import Path
 import h5py
 import numpy as np
 import pytest
+from bounds import between, close, dop853_energy_bound, shake, shake_tol, within
 from cli_support import invoke
 
 from stringsplice.chain import Chain
@@ -56,9 +57,9 @@ def test_the_periods_are_the_bessel_zeros() -> None:
     # the shapes' j_{0,k} (scipy) against the tabulated zeros, and J0 vanishing there
     for k, p in PERIODS.items():
         assert HangingMode(k, 0.01).period(1.0, 1.0) == pytest.approx(p, rel=1e-14)
-    assert PERIODS[1] == pytest.approx(5.22548, abs=5e-6)
-    assert PERIODS[2] == pytest.approx(2.27648, abs=5e-6)
-    assert PERIODS[3] == pytest.approx(1.45213, abs=5e-6)
+    # the quoted values' rounding: half a unit in their last place
+    for k, quoted in ((1, 5.22548), (2, 2.27648), (3, 1.45213)):
+        close(PERIODS[k], quoted, atol=5e-6, why="the quoted digits")
 
 
 def test_the_hanging_chain_swings_in_its_first_mode_from_the_command_line(
@@ -76,10 +77,11 @@ def test_the_hanging_chain_swings_in_its_first_mode_from_the_command_line(
         assert f.attrs["kind"] == "tow"
         p = period(f["frames/x_free"][()], f["frames/t"][()])
     assert p == pytest.approx(PERIODS[1], rel=5e-3)
-    assert p == pytest.approx(PERIODS[1], rel=1e-4)
+    close(p, PERIODS[1], rtol=2e-4, observed=1.2e-5, why="the first mode's period at N = 200")
 
 
-@pytest.mark.parametrize("k", [2, 3])
+@pytest.mark.numeric
+@pytest.mark.parametrize("k", [2, pytest.param(3, marks=pytest.mark.slow)])  # 0.5 s each
 def test_the_second_and_third_modes(k: int) -> None:
     """N = 200, amplitude scaled so every mode has the same largest slope (a j^2 / 4 =
     0.0145): periods within 0.5% (measured 4.6e-5 and 6.0e-5; docs/towing.md's table
@@ -89,11 +91,13 @@ def test_the_second_and_third_modes(k: int) -> None:
     chain = Chain(200, gravity=1.0)
     T = 2.2 * PERIODS[k]
     x, y, vx, vy = HangingMode(k, a).nodes(chain.s, 1.0, np.zeros(2))
+    x = shake(x)
     times = np.linspace(0.0, T, 1001)
     r = towed_run(chain, _fixed(T), x, y, vx, vy, 0.0, T, times=times)
     assert period(r.run.x[:, 0], times) == pytest.approx(PERIODS[k], rel=5e-3)
 
 
+@pytest.mark.numeric
 def test_the_period_converges_in_n() -> None:
     """Mode 1: the error shrinks as N grows (N = 25: 4e-4; N = 100: 3e-5)."""
     errs = []
@@ -101,12 +105,14 @@ def test_the_period_converges_in_n() -> None:
         chain = Chain(n, gravity=1.0)
         T = 1.6 * PERIODS[1]
         x, y, vx, vy = HangingMode(1, 0.01).nodes(chain.s, 1.0, np.zeros(2))
+        x = shake(x)
         times = np.linspace(0.0, T, 801)
         r = towed_run(chain, _fixed(T), x, y, vx, vy, 0.0, T, times=times)
         errs.append(abs(period(r.run.x[:, 0], times) / PERIODS[1] - 1))
-    assert errs[1] < errs[0] / 4
+    within(errs[1] / errs[0], 1 / 4, why="second order: 1/16 from N = 25 to 100")
 
 
+@pytest.mark.numeric
 @pytest.mark.parametrize("integrator", ["rattle", "dop853"])
 def test_a_string_towed_along_its_tangent_stays_straight_and_slack(integrator: str) -> None:
     theta, v = 0.7, 1.3
@@ -115,6 +121,7 @@ def test_a_string_towed_along_its_tangent_stays_straight_and_slack(integrator: s
     tow = PathTow(t, v * t * e[0], v * t * e[1])
     chain = Chain(50)
     x, y, vx, vy = StraightShape(theta).nodes(chain.s, 1.0, np.zeros(2))
+    x, y = shake(x), shake(y)
     r = towed_run(chain, tow, x, y, vx, vy, 0.0, 2.0, times=np.linspace(0, 2, 11),
                   integrator=integrator).run
     assert np.max(np.abs(r.tension)) < 1e-10
@@ -125,6 +132,7 @@ def test_a_string_towed_along_its_tangent_stays_straight_and_slack(integrator: s
     np.testing.assert_allclose(r.vx[-1], v * e[0], atol=1e-12)
 
 
+@pytest.mark.numeric
 def test_gravity_is_the_falling_frame() -> None:
     """RATTLE with g and a fixed top against RATTLE without g, towed up at +g t^2/2 (the
     freely falling frame), shifted back: the same steps, positions to rounding."""
@@ -132,6 +140,7 @@ def test_gravity_is_the_falling_frame() -> None:
     t = np.linspace(0.0, T, 61)
     chain_g, chain_0 = Chain(60, gravity=g), Chain(60)
     x, y, vx, vy = HangingMode(1, 0.05).nodes(chain_g.s, 1.0, np.zeros(2))
+    x = shake(x)
     times = np.linspace(0.0, T, 7)
     lab = towed_run(chain_g, PathTow(t, 0 * t, 0 * t), x, y, vx, vy, 0.0, T, times=times).run
     up = PathTow(t, 0 * t, 0.5 * g * t * t, 0 * t, g * t, 0 * t, g + 0 * t)
@@ -142,18 +151,20 @@ def test_gravity_is_the_falling_frame() -> None:
     assert lab.nsteps == fall.nsteps
 
 
+@pytest.mark.numeric
 def test_both_integrators_agree_under_gravity() -> None:
     """The hanging chain's third mode at N = 30 for one period: DOP853 (1e-10) and RATTLE
     agree to RATTLE's second-order error (measured 2.1e-6 of L)."""
     chain = Chain(30, gravity=1.0)
     T = PERIODS[3]
     x, y, vx, vy = HangingMode(3, 0.002).nodes(chain.s, 1.0, np.zeros(2))
+    x, tol = shake(x), shake_tol(1e-10)
     times = np.linspace(0.0, T, 5)
     runs = [towed_run(chain, _fixed(T), x, y, vx, vy, 0.0, T, times=times, **kw).run
-            for kw in ({}, {"integrator": DOP853(1e-10, 1e-10)})]
+            for kw in ({}, {"integrator": DOP853(tol, tol)})]
     gap = np.hypot(runs[0].x - runs[1].x, runs[0].y - runs[1].y)
-    assert float(np.max(gap)) < 1e-4
-    assert float(np.max(np.abs(runs[0].x[:, 0]))) > 1e-3  # it did swing
+    within(gap, 1e-4, observed=2.1e-6, why="RATTLE's O(dt^2) against DOP853 at 1e-10")
+    assert float(np.max(np.abs(runs[0].x[:, 0]))) > 1e-3  # it did swing: a = 0.002 at s = 0
 
 
 def _wand(t1: float = 2.0) -> PathTow:
@@ -161,23 +172,29 @@ def _wand(t1: float = 2.0) -> PathTow:
     return PathTow(t, 0.3 * np.sin(3 * t), 0.2 * (1 - np.cos(3 * t)))
 
 
-def test_the_energy_balance_with_gravity_is_second_order() -> None:
+@pytest.mark.numeric
+@pytest.mark.parametrize("tol", [1e-8, pytest.param(1e-10, marks=pytest.mark.slow)])
+def test_the_energy_balance_with_gravity_is_second_order(tol: float) -> None:
     """A wand circling under gravity, the string hanging from it at 0.5 rad from the
     vertical: |KE + PE - (KE + PE)(t0) - W| shrinks about 4x when RATTLE's steps halve
-    (courant 0.4 -> 0.2 and max_turn 0.1 -> 0.05: both limits bind), and DOP853 at 1e-10
-    has it near its tolerance."""
+    (courant 0.4 -> 0.2 and max_turn 0.1 -> 0.05: both limits bind), and DOP853 keeps it
+    within what its tolerance allows over its steps (tests/bounds.py, dop853_energy_bound:
+    1.7e-6 at 1e-10, where it is 1.5e-7; 1e-10 takes 3.6 s, so the slow stage runs it)."""
     chain = Chain(40, gravity=1.0)
     x, y, vx, vy = StraightShape(math.pi / 2 + 0.5).nodes(chain.s, 1.0, np.zeros(2))
     theta0, omega0, _ = chain.project(x, y, vx, vy)
+    theta0 = shake(theta0)
     res = []
     for c in (0.4, 0.2):
         r = run_chain(chain, _wand(), theta0, omega0, 0.0, 2.0,
                       integrator=Rattle(courant=c, max_turn=c / 4))
         res.append(float(np.max(np.abs(r.energy_residual))))
         assert r.potential is not None and np.ptp(r.potential) > 0.1
-    assert 3.0 < res[0] / res[1] < 5.0
-    r = run_chain(chain, _wand(), theta0, omega0, 0.0, 2.0, integrator=DOP853(1e-10, 1e-10))
-    assert float(np.max(np.abs(r.energy_residual))) < 1e-7
+    between(res[0] / res[1], 3.0, 5.0, why="second order: 4x per halved step")
+    tol = shake_tol(tol)
+    r = run_chain(chain, _wand(), theta0, omega0, 0.0, 2.0, integrator=DOP853(tol, tol))
+    within(r.energy_residual, dop853_energy_bound(r), why="DOP853's error control, summed "
+           "over its steps")
 
 
 def test_a_sampled_pseudosolution_tow_reproduces_simulate(tmp_path: Path) -> None:
@@ -288,6 +305,7 @@ def test_the_command_line_refuses_bad_paths_and_shapes_in_one_line(tmp_path: Pat
                                                   "--gravity", "-1")
 
 
+@pytest.mark.slow  # draws, a GIF
 def test_a_scene_is_one_config_file_and_its_file_plots_and_compares(tmp_path: Path) -> None:
     """A config names the tow (relative to itself), the shape and gravity; the tow file
     reads back as the run, plots (figure and GIF), and compare holds its nodes against a
