@@ -477,6 +477,7 @@ def test_force_never_replaces_a_fifo(tmp_path: Path, command: list[str]) -> None
     assert files_in(tmp_path) == ["out.h5"]
 
 
+@pytest.mark.slow
 def test_force_never_replaces_a_symlink(tmp_path: Path) -> None:
     (tmp_path / "real.h5").write_bytes(b"old")
     link = tmp_path / "link.h5"

@@ -117,6 +117,7 @@ def test_a_long_output_name_has_a_sidecar_name_that_fits(tmp_path: Path) -> None
     side.write_text("")
 
 
+@pytest.mark.slow
 def test_plot_checks_every_output_before_writing_any(tmp_path: Path) -> None:
     a = tmp_path / "a.h5"
     invoke("solve", "--kink", "0.3", "--points", "21", "-o", a)

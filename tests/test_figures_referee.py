@@ -75,6 +75,7 @@ def _box(artist: object) -> object:
 # ------------------------------------------------------------------------------ figure 2
 
 
+@pytest.mark.slow
 def test_figure2_rows_sit_together_with_the_same_titles_and_ticks(files: dict[str, Path]
                                                                   ) -> None:
     fig = laid_out(ssplot.figure2([_read(files, "cont"), _read(files, "kink")]))
@@ -124,6 +125,7 @@ def _display_vertices(patch: ConnectionPatch) -> np.ndarray:
     return np.vstack([p.interpolated(50).vertices for p in paths])
 
 
+@pytest.mark.slow
 def test_figure3_keeps_every_snapshot_and_both_legs_apart(files: dict[str, Path]) -> None:
     c = _read(files, "pull")
     fig = laid_out(ssplot.snapshots_figure(c))
@@ -184,6 +186,7 @@ def test_kinked_snapshots_bar_under_both_pieces_apart_title_in_words(files: dict
     assert "scene" not in fig.get_suptitle() and "sym" not in fig.get_suptitle()
 
 
+@pytest.mark.slow
 def test_no_figure_says_scene_sym_or_sets_words_in_italic(files: dict[str, Path]) -> None:
     figs = {**ssplot.figures(_read(files, "kink")), **ssplot.figures(_read(files, "pull")),
             **ssplot.figures(_read(files, "sim")), **ssplot.figures(_read(files, "cmp"))}
@@ -202,6 +205,7 @@ def test_error_map_legend_off_the_map(files: dict[str, Path]) -> None:
     assert ax.get_legend() is not None and all(has_unit(colorbar_label(b)) for b in colorbars(fig))
 
 
+@pytest.mark.slow
 def test_diagnostics_dashed_tension_is_in_the_legend(files: dict[str, Path]) -> None:
     fig = laid_out(simulate_plot.diagnostics_figure(_read(files, "sim")))
     cx = _panel(fig, "(c)")
@@ -214,6 +218,7 @@ def test_diagnostics_dashed_tension_is_in_the_legend(files: dict[str, Path]) -> 
     assert overlapping_texts(fig) == []
 
 
+@pytest.mark.slow
 def test_compare_small_deviation_is_readable(files: dict[str, Path]) -> None:
     c = _read(files, "cmp")
     fig = laid_out(compare_plot.compare_figure(c))
@@ -231,6 +236,7 @@ def test_compare_small_deviation_is_readable(files: dict[str, Path]) -> None:
 # ------------------------------------------------------------------------- towed figure
 
 
+@pytest.mark.slow
 def test_towed_figure_paths_bar_difference_and_snapshots(files: dict[str, Path]) -> None:
     c = _read(files, "eight")
     fig = laid_out(tow_plot.towed_figure(c))
@@ -283,6 +289,7 @@ def test_hermite_path_follows_the_free_end_between_frames(tmp_path: Path) -> Non
 # -------------------------------------------------------------------------------- GIFs
 
 
+@pytest.mark.slow
 def test_gif_is_large_legible_and_fills_its_frame(files: dict[str, Path], tmp_path: Path
                                                   ) -> None:
     from stringsplice.plot.animate import MOVIE_BOX, MOVIE_RC, _solve_movie

@@ -58,6 +58,7 @@ def sweep_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_snapshot_lines_are_the_file(solve_file: Path) -> None:
     c = ssio.read(solve_file)
     got = lines(ssplot.snapshots_figure(c))
@@ -74,6 +75,7 @@ def test_snapshot_lines_are_the_file(solve_file: Path) -> None:
     assert hit.sum() == snap["t"].size
 
 
+@pytest.mark.slow
 def test_snapshot_axes_are_equal_and_shared(solve_file: Path) -> None:
     fig = ssplot.snapshots_figure(ssio.read(solve_file))
     a, b = fig.axes[:2]
@@ -94,6 +96,7 @@ def collections(fig: Figure) -> dict[str, object]:
     return {col.get_gid(): col for ax in fig.axes for col in ax.collections if col.get_gid()}
 
 
+@pytest.mark.slow
 def test_trajectory_is_coloured_by_t_like_the_snapshots(solve_file: Path) -> None:
     c = ssio.read(solve_file)
     fig = ssplot.snapshots_figure(c)
@@ -112,6 +115,7 @@ def test_trajectory_is_coloured_by_t_like_the_snapshots(solve_file: Path) -> Non
     assert first.get_color() == lc.cmap(lc.norm(c.groups["snapshots"]["t"][0]))  # type: ignore[attr-defined]
 
 
+@pytest.mark.slow
 def test_colour_bar_is_t_over_T(solve_file: Path) -> None:
     # "t [T]" beside a title naming T the half window read as t in units of T; under both
     # panels, the bar is horizontal
@@ -121,6 +125,7 @@ def test_colour_bar_is_t_over_T(solve_file: Path) -> None:
     assert bar.get_xlim() == (-1.0, 1.0)
 
 
+@pytest.mark.slow
 def test_reversal_is_found_and_drawn_against_time(pull_file: Path) -> None:
     c = ssio.read(pull_file)
     traj = c.groups["splice"]
@@ -191,6 +196,7 @@ def test_splice_only_file_draws_the_trajectory(tmp_path: Path) -> None:
     assert_image(tmp_path / "s-trajectory.png", (w, h))
 
 
+@pytest.mark.slow
 def test_tall_scene_has_no_wide_margins(tmp_path: Path) -> None:
     # scene none: the data are 3.4 times as tall as wide; the panels are made narrow
     src = tmp_path / "n.h5"

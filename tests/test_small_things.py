@@ -129,6 +129,7 @@ def test_a_failed_plot_leaves_no_empty_directory(tmp_path: Path) -> None:
 # --------------------------------------------------- issue 28, item 9: the small frictions
 
 
+@pytest.mark.slow
 def test_a_figure_is_redrawn_in_place_and_no_other_file_is(tmp_path: Path) -> None:
     """A researcher iterating on a figure needed --force every time: a figure plot drew (its
     metadata says so, in every format) is redrawn without it; a file plot did not write,
@@ -167,6 +168,7 @@ def test_a_figure_is_redrawn_in_place_and_no_other_file_is(tmp_path: Path) -> No
     assert r.exit_code == 2 and "exists; pass --force" in r.stderr
 
 
+@pytest.mark.slow
 def test_animation_says_its_progress(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """8-12 s of silence while a GIF was drawn: one line on a terminal, updated in place;
     said once elsewhere (a log gets one line, not a flood)."""
@@ -201,6 +203,7 @@ def test_animation_says_its_progress(tmp_path: Path, monkeypatch: pytest.MonkeyP
     assert out.count("\r") >= 2 and "frame 3 of 3" in out and out.endswith("\r\x1b[K")
 
 
+@pytest.mark.slow
 def test_a_compile_is_said_once_and_only_when_it_happens(tmp_path: Path) -> None:
     """The first simulate on a machine compiled the step for about 8 s in silence. The
     kernel tells its listener (the command line's note) just before a compile, that is
