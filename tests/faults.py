@@ -80,6 +80,11 @@ class SignalCampaign:
 PYTHON_STARTUP = "Fatal Python error: init_"
 #: ... or, later in Python's start-up, while it sets up __main__ (seen under heavy load)
 MAIN_LOADER = "python: failed to set __main__.__loader__"
+#: ... or in the entry script's first imports, before stringsplice.cli.main installs
+#: on_signal: Python's default handler raises KeyboardInterrupt inside the import system's
+#: module-lock callback, which Python discards ("Exception ignored in: <function
+#: _get_module_lock.<locals>.cb"), and the run goes on (seen once in 200 under CI's load)
+LOCK_CALLBACK = "Exception ignored in: <function _get_module_lock"
 
 
 def during_startup(run: object, sig: int) -> bool:
@@ -88,8 +93,8 @@ def during_startup(run: object, sig: int) -> bool:
     KeyboardInterrupt raised while Python itself initializes, never by our handler
     (``on_signal``)."""
     code, err = run.code, run.stderr  # type: ignore[attr-defined]
-    return ((code == -sig or PYTHON_STARTUP in err or MAIN_LOADER in err)
-            and "on_signal" not in err)
+    return ((code == -sig or PYTHON_STARTUP in err or MAIN_LOADER in err
+             or LOCK_CALLBACK in err) and "on_signal" not in err)
 
 
 def signal_run(directory: Path, delay: float, sig: int = signal.SIGINT,

@@ -219,7 +219,9 @@ def _stacked_figure(c: Contents, keep: slice) -> Figure:
     early, late = _early_late(t, idx)
     xl = padded(np.r_[np.ravel(snap["x"][late]), g["x"]])
     yb, yc = padded(np.ravel(snap["y"][late])), padded(g["y"])
-    hb, hc = (6.4 * float(np.ptp(v) / np.ptp(xl)) for v in (yb, yc))
+    # each row as tall as its data at the figure's width, within [0.8, 9] inches: a flat
+    # trajectory (a kink near pi/2) would otherwise get a row of zero height
+    hb, hc = (min(max(6.4 * float(np.ptp(v) / np.ptp(xl)), 0.8), 9.0) for v in (yb, yc))
     mosaic = [["b"] * 10, ["c"] * 10, ["d"] * 5 + ["k"] * 5]
     heights = [hb, hc, 1.9]
     if early.size:
