@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-import os
+import dataclasses
+from dataclasses import dataclass
 from typing import Any
 
 import click
 
-from .chainopts import check_counts, check_scales, refuse_foreign, simulate_options
+from .chainopts import ChainArgs, check_counts, check_scales
 from .config import config_opt, given, where
 from .errors import check_output, handle_errors
 from .options import (
@@ -59,6 +60,41 @@ TABLE_FRAMES = 21
 FROM_FILE = ("kink", "scene", "mu", "mu_tilde", "length")
 
 
+@dataclass(frozen=True)
+class CompareArgs:
+    """compare's own options, with a simulate file's kink, scene and string where the
+    command line does not give them (``_with_file_defaults``)."""
+
+    data: str
+    group: str | None
+    kink: float | None
+    scene: str
+    mu: float
+    mu_tilde: float
+    length: float
+    chain: bool
+    as_json: bool
+    output: str | None
+    force: bool
+
+    def string(self) -> Any:
+        """The string's ``StringParams``."""
+        from stringsplice.params import StringParams
+
+        return StringParams(float(self.mu), float(self.mu_tilde), float(self.length))
+
+
+@dataclass(frozen=True)
+class ChainOutcome:
+    """--chain's run beside the data: the comparison of the three motions
+    (``compare.compare_chain``), the options as they ran (N the finest), and its measures
+    as ``chain_<name>`` (with --refine their bars, with --accuracy its outcome)."""
+
+    comparison: Any
+    options: Any
+    measures: dict[str, Any]
+
+
 @click.command(short_help="Compare anyone's simulation of the string with the "
                           "pseudosolution.")
 @click.argument("data", type=click.Path(exists=True))
@@ -74,7 +110,7 @@ FROM_FILE = ("kink", "scene", "mu", "mu_tilde", "length")
 @click.option("--chain", is_flag=True, default=False,
               help="Also run our chain on the data's frames (evenly spaced) and compare all "
                    "three motions.")
-@chain_options("With --chain: ")
+@chain_options("With --chain: ", command="compare")
 @json_opt
 @output_opt
 @force_opt
@@ -83,10 +119,7 @@ FROM_FILE = ("kink", "scene", "mu", "mu_tilde", "length")
 @handle_errors
 def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | None,
             scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral, do_fit: bool,
-            chain: bool, n: int, refine: int | None, accuracy: Numeral | None,
-            accuracy_of: tuple[str, ...], budget: Numeral | None, integrator: str,
-            courant: Numeral, max_turn: Numeral, rtol: Numeral, atol: Numeral,
-            grading: Numeral, start: str, end_mass: str, as_json: bool, output: str | None,
+            chain: bool, settings: ChainArgs, as_json: bool, output: str | None,
             force: bool) -> None:
     """Compare the motion of the string in DATA with the pseudosolution of --kink at the
     same (t, s) points: the deviation max_s |X - X_pseudo| / L against t, at the free end
@@ -109,164 +142,151 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
       stringsplice compare tracked.csv --fit --json
       stringsplice plot cmp.h5 -o figures
     """
-    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, "1")  # as simulate: one BLAS thread for the chain
-    chain_opts: dict[str, Any] = {
-        "n": n, "refine": refine, "accuracy": accuracy, "accuracy_of": accuracy_of,
-        "budget": budget, "integrator": integrator, "courant": courant, "max_turn": max_turn,
-        "rtol": rtol, "atol": atol, "grading": grading, "start": start, "end_mass": end_mass}
-    _check_chain_usage(ctx, chain, chain_opts)
+    from .simulate import one_blas_thread
+
+    one_blas_thread()  # as simulate: one BLAS thread for the chain
+    _check_chain_usage(ctx, chain, settings)
     if do_fit and given(ctx, "kink"):
         raise click.UsageError(f"{where(ctx, 'kink')} and --fit: the fit finds the kink; "
                                "leave out --kink.")
     check_output(output, force)
-    o: dict[str, Any] = {
-        "data": data, "group": group, "kink": kink, "scene": scene, "mu": mu,
-        "mu_tilde": mu_tilde, "length": length, "chain": chain, "chain_opts": chain_opts,
-        "as_json": as_json, "output": output, "force": force, "fit": None}
+    a = _with_file_defaults(ctx, CompareArgs(data, group, kink, scene, mu, mu_tilde, length,
+                                             chain, as_json, output, force), do_fit)
+    model: Any = None if do_fit else _model(ctx, a)
+    options = None
+    if chain:
+        check_scales(ctx, {"mu": float(a.mu), "mu_tilde": float(a.mu_tilde),
+                           "length": float(a.length)})
+        options = settings.options(ctx, 2)
+    from stringsplice.compare import compare_motion
     from stringsplice.errors import DataError
 
-    _take_file_defaults(ctx, o, do_fit)
-    model = None if do_fit else _model(ctx, o)
-    if chain:
-        check_scales(ctx, {k: float(o[k]) for k in ("mu", "mu_tilde", "length")})
-        o["options"] = simulate_options(ctx, chain_opts, 2)
     try:
-        motion, points = _read(o)
+        motion, points = _read(a)
+        fit = None
         if do_fit:
-            model, motion = _fit(motion, points, o)
-        if chain:
-            _check_chain_levels(ctx, chain_opts, int(motion.t.size), o)
-        result, ours = _compare(model, motion, o)
+            fit, model, motion = _fit(motion, points, a)
+        acc = _chain_levels(ctx, settings, int(motion.t.size)) if chain else None
+        result = compare_motion(model, motion)
+        ours = _chain(model, motion, settings, options, acc) if chain else None
     except DataError as e:
         raise click.BadParameter(str(e), param_hint="'DATA'") from None
-    _report(result, ours, model, o)
+    _report(result, ours, model, fit, a)
 
 
-def _check_chain_levels(ctx: click.Context, c: dict[str, Any], frames: int,
-                        o: dict[str, Any]) -> None:
-    """The chain's levels within the bounds for the data's frames, and --accuracy's
-    setting (into ``o``)."""
-    check_counts(ctx, refine_levels(ctx, c["n"], c["refine"], c["accuracy"])[-1], frames,
-                 None)
-    o["accuracy"] = accuracy_setting(ctx, c["accuracy"], c["accuracy_of"], c["budget"],
-                                     max_links(frames))
-
-
-def _check_chain_usage(ctx: click.Context, chain: bool, chain_opts: dict[str, Any]) -> None:
+def _check_chain_usage(ctx: click.Context, chain: bool, settings: ChainArgs) -> None:
     """The chain's options only with --chain, each of the integrator's own, within bounds."""
-    chain_only = [k for k in chain_opts if given(ctx, k)]
+    chain_only = settings.given(ctx)
     if chain_only and not chain:
         raise click.UsageError(f"{where(ctx, chain_only[0])} applies to --chain only.")
     if chain:
-        refuse_foreign(ctx, chain_opts["integrator"])  # --refine: the finest, 2N or 4N
-        check_counts(ctx, refine_levels(ctx, chain_opts["n"], chain_opts["refine"],
-                                        chain_opts["accuracy"])[-1], None)
+        settings.check(ctx)  # --refine: the finest, 2N or 4N
+        check_counts(ctx, refine_levels(ctx, settings.n, settings.refine,
+                                        settings.accuracy)[-1], None)
 
 
-def _take_file_defaults(ctx: click.Context, o: dict[str, Any], do_fit: bool) -> None:
+def _with_file_defaults(ctx: click.Context, a: CompareArgs, do_fit: bool) -> CompareArgs:
     """A simulate file's kink, scene and string, for what the command line does not give;
     a kink from one or the other unless --fit finds it."""
     from stringsplice.errors import DataError
     from stringsplice.io.external import file_defaults
 
     try:
-        defaults = file_defaults(o["data"])
+        defaults = file_defaults(a.data)
     except DataError as e:  # not a regular file: a FIFO, a device
         raise click.BadParameter(str(e), param_hint="'DATA'") from None
-    for k, v in defaults.items():
-        if not given(ctx, k):
-            o[k] = v
-    if o["kink"] is None and not do_fit:
+    a = dataclasses.replace(a, **{k: v for k, v in defaults.items() if not given(ctx, k)})
+    if a.kink is None and not do_fit:
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config; or "
                                "--fit); only a stringsplice simulate file carries its own.")
+    return a
 
 
-def _read(o: dict[str, Any]) -> tuple[Any, Any]:
+def _read(a: CompareArgs) -> tuple[Any, Any]:
     """The motion on a (t, s) grid, and the data's own points: a tracked CSV (t,x,y)
     resampled onto s over [0, L], its points with their (scaled) polyline arc lengths; any other
     file's grid, its points the grid's."""
     from stringsplice.fit import Points
     from stringsplice.io.tracked import is_tracked_csv, read_tracked
 
-    if is_tracked_csv(o["data"]):
+    if is_tracked_csv(a.data):
         from stringsplice.errors import DataError
         from stringsplice.tracked import resample
 
-        if o["group"] is not None:
-            raise DataError(f"{o['data']}: --group applies to HDF5 and xarray files, not CSV")
-        track = read_tracked(o["data"])
-        return resample(track, float(o["length"])), track.points(float(o["length"]))
+        if a.group is not None:
+            raise DataError(f"{a.data}: --group applies to HDF5 and xarray files, not CSV")
+        track = read_tracked(a.data)
+        return resample(track, float(a.length)), track.points(float(a.length))
     from stringsplice.io.external import read_motion
 
-    motion = read_motion(o["data"], o["group"])
+    motion = read_motion(a.data, a.group)
     return motion, Points.from_motion(motion)
 
 
-def _fit(motion: Any, points: Any, o: dict[str, Any]) -> tuple[Any, Any]:
-    """--fit: the fitted pseudosolution, and the data moved into its frame (o["fit"])."""
+def _fit(motion: Any, points: Any, a: CompareArgs) -> tuple[Any, Any, Any]:
+    """--fit: the fit, its pseudosolution, and the data moved into its frame."""
     from stringsplice.fit import fit_points
-    from stringsplice.params import StringParams
     from stringsplice.pseudosolution import Pseudosolution
 
-    params = StringParams(float(o["mu"]), float(o["mu_tilde"]), float(o["length"]))
-    fit = fit_points(points, params, o["scene"])
-    o["fit"] = fit
-    return Pseudosolution.from_kink(fit.kink, params, o["scene"]), fit.align(motion)
+    params = a.string()
+    fit = fit_points(points, params, a.scene)
+    return fit, Pseudosolution.from_kink(fit.kink, params, a.scene), fit.align(motion)
 
 
-def _model(ctx: click.Context, o: dict[str, Any]) -> Any:
+def _model(ctx: click.Context, a: CompareArgs) -> Any:
     from stringsplice.errors import KinkOutOfRange
-    from stringsplice.params import StringParams
     from stringsplice.pseudosolution import Pseudosolution
 
-    params = StringParams(float(o["mu"]), float(o["mu_tilde"]), float(o["length"]))
     try:
-        return Pseudosolution.from_kink(float(o["kink"]), params, o["scene"])
+        return Pseudosolution.from_kink(float(a.kink), a.string(), a.scene)  # type: ignore[arg-type]
     except KinkOutOfRange as e:
         hint = where(ctx, "kink") if given(ctx, "kink") else "the file's 'kink'"
         raise click.BadParameter(str(e), param_hint=hint) from None
 
 
-def _compare(model: Any, motion: Any, o: dict[str, Any]) -> tuple[Any, Any]:
-    """The comparison, and with --chain our chain's run on the same frames beside it."""
-    from stringsplice.compare import check_even_frames, compare_chain, compare_motion
+def _chain_levels(ctx: click.Context, settings: ChainArgs, frames: int) -> Any:
+    """The chain's levels within the bounds for the data's frames; --accuracy's setting."""
+    check_counts(ctx, refine_levels(ctx, settings.n, settings.refine, settings.accuracy)[-1],
+                 frames, None)
+    return accuracy_setting(ctx, settings.accuracy, settings.accuracy_of, settings.budget,
+                            max_links(frames))
 
-    result = compare_motion(model, motion)
-    if not o["chain"]:
-        return result, None
-    import dataclasses
 
+def _chain(model: Any, motion: Any, settings: ChainArgs, options: Any,
+           acc: Any) -> ChainOutcome:
+    """--chain: our chain on the data's frames (--refine, --accuracy ``acc``: the same
+    settings at N, 2N, ...), beside the data and the pseudosolution."""
+    from stringsplice.compare import check_even_frames, compare_chain
     from stringsplice.measures import of_simulation
     from stringsplice.simulate import simulate_model
 
     from .refine import accuracy_values, measured, run_levels
 
+    frames = int(motion.t.size)
     check_even_frames(motion.t, model.half_window)
-    n, refine = o["chain_opts"]["n"], o["chain_opts"]["refine"] or 1
-    levels = [n * 2**k for k in range(refine)]  # checked by refine_levels in compare()
-    opts = o["options"] = dataclasses.replace(o["options"], frames=int(motion.t.size))
+    levels = [settings.n * 2**k for k in range(settings.refine or 1)]  # refine_levels'
+    opts = dataclasses.replace(options, frames=frames)
 
-    def run(links: int) -> Any:  # --refine, --accuracy: the same settings at N, 2N, ...
+    def run(links: int) -> Any:
         return simulate_model(model, **{**opts.kwargs(), "n": links}, t0=float(motion.t[0]),
                               t1=float(motion.t[-1]))
 
-    acc = o.get("accuracy")
     sims, outcome = run_levels(levels, acc, run, lambda s: of_simulation(model, s).values())
     sim = sims[-1]
-    o["options"] = dataclasses.replace(opts, n=sim.n)
-    o["chain_measures"] = {f"chain_{k}": v for k, v in measured(
+    measures = {f"chain_{k}": v for k, v in measured(
         [of_simulation(model, x).values() for x in sims], [x.n for x in sims]).items()}
     if outcome is not None:
-        o["chain_measures"].update({f"chain_{k}": v for k, v in
-                                    accuracy_values(outcome, acc, sims).items()})
+        measures.update({f"chain_{k}": v for k, v in
+                         accuracy_values(outcome, acc, sims).items()})
         click.echo(("" if outcome.met else "warning: ") + outcome.message, err=True)
-    run = sim.run
-    return result, compare_chain(motion, run.chain.s, run.x, run.y, sim.deviation,
-                                 model.params.length)
+    r = sim.run
+    return ChainOutcome(compare_chain(motion, r.chain.s, r.x, r.y, sim.deviation,
+                                      model.params.length),
+                        dataclasses.replace(opts, n=sim.n), measures)
 
 
-def summary(result: Any, chain: Any, model: Any, o: dict[str, Any]) -> dict[str, Any]:
+def summary(result: Any, ours: ChainOutcome | None, model: Any, fit: Any,
+            a: CompareArgs) -> dict[str, Any]:
     """The numbers the command prints and puts in --json: the summary, the string, and
     per frame the deviation (max over s and at s = 0), tension and acceleration errors."""
     from stringsplice.io.compare import compare_summary
@@ -274,9 +294,10 @@ def summary(result: Any, chain: Any, model: Any, o: dict[str, Any]) -> dict[str,
     def listed(v: Any) -> Any:
         return None if v is None else [float(x) for x in v]
 
-    values = {**compare_summary(result, chain, model), **o.get("chain_measures", {})}
+    chain: Any = None if ours is None else ours.comparison
+    values = {**compare_summary(result, chain, model), **(ours.measures if ours else {})}
     values.update(
-        data=o["data"], group=o["group"], scene=model.scene.name, mu=model.params.mu,
+        data=a.data, group=a.group, scene=model.scene.name, mu=model.params.mu,
         mu_tilde=model.params.mu_tilde, length=model.params.length,
         half_window=model.half_window,
         frames_t=listed(result.t), deviation=listed(result.deviation),
@@ -285,59 +306,64 @@ def summary(result: Any, chain: Any, model: Any, o: dict[str, Any]) -> dict[str,
         acceleration_t=listed(result.acceleration_t),
         acceleration_error=listed(result.free_end_acceleration_error),
     )
-    if chain is not None:
+    if ours is not None:
         values.update(chain_deviation=listed(chain.deviation),
                       data_chain_deviation=listed(chain.data_deviation))
-        values.update(chain_settings(o))
-    if o["fit"] is not None:
-        values["fit"] = o["fit"].as_dict()
+        values.update(chain_settings(ours))
+    if fit is not None:
+        values["fit"] = fit.as_dict()
     return values
 
 
-def chain_settings(o: dict[str, Any]) -> dict[str, Any]:
+def chain_settings(ours: ChainOutcome) -> dict[str, Any]:
     """With --chain, the chain's options as they ran (``SimulateOptions.described``), each
     as ``chain_<name>``: in --json and the file's root attributes."""
-    return {f"chain_{k}": v for k, v in o["options"].described().items()}
+    return {f"chain_{k}": v for k, v in ours.options.described().items()}
 
 
-def _report(result: Any, chain: Any, model: Any, o: dict[str, Any]) -> None:
-    values = summary(result, chain, model, o)
-    if o["output"] is not None:
+def _attrs(ours: ChainOutcome | None, values: dict[str, Any]) -> dict[str, Any]:
+    """The compare file's root attributes: the command line, the chain's settings and
+    measures, and --fit's parameters (those determined)."""
+    attrs: dict[str, Any] = {"command_line": command_line()}
+    if ours is not None:
+        from .refine import file_attrs
+
+        refined = file_attrs(ours.measures)
+        attrs.update({**chain_settings(ours), **refined,
+                      **{k: v for k, v in ours.measures.items() if k not in refined}})
+    for k, v in values.get("fit", {}).items():  # fit_kink, fit_translation_x, ...
+        if k == "undetermined":
+            continue
+        pairs = zip(("_x", "_y"), v, strict=True) if isinstance(v, list) else [("", v)]
+        attrs.update({f"fit_{k}{xy}": w for xy, w in pairs if w is not None})
+    return attrs
+
+
+def _report(result: Any, ours: ChainOutcome | None, model: Any, fit: Any,
+            a: CompareArgs) -> None:
+    values = summary(result, ours, model, fit, a)
+    if a.output is not None:
         from stringsplice.io.compare import write_compare
 
-        attrs: dict[str, Any] = {"command_line": command_line()}
-        if chain is not None:
-            from .refine import file_attrs
-
-            measures = o.get("chain_measures", {})
-            refined = file_attrs(measures)
-            attrs.update({**chain_settings(o), **refined,
-                          **{k: v for k, v in measures.items() if k not in refined}})
-        if o["fit"] is not None:  # fit_kink, fit_translation_x, ...: those determined
-            for k, v in values["fit"].items():
-                if k == "undetermined":
-                    continue
-                pairs = zip(("_x", "_y"), v, strict=True) if isinstance(v, list) else [("", v)]
-                attrs.update({f"fit_{k}{xy}": w for xy, w in pairs if w is not None})
-        write_compare(o["output"], result, model, chain, attrs=attrs, force=o["force"])
-        values["output"] = o["output"]
-    click.echo(dumps(values) if o["as_json"] else table(values))
-    _warn_fit(result, o)
+        write_compare(a.output, result, model, None if ours is None else ours.comparison,
+                      attrs=_attrs(ours, values), force=a.force)
+        values["output"] = a.output
+    click.echo(dumps(values) if a.as_json else table(values))
+    _warn_fit(result, fit)
     if result.E > 1.0:
         click.echo(f"warning: E = {result.E:.3g} > 1: the pseudosolution's end piece is "
                    "wrong by more than its own acceleration at this kink", err=True)
-    if o["output"] is not None:
-        click.echo(f"wrote {o['output']}", err=True)
+    if a.output is not None:
+        click.echo(f"wrote {a.output}", err=True)
 
 
-def _warn_fit(result: Any, o: dict[str, Any]) -> None:
+def _warn_fit(result: Any, fit: Any) -> None:
     """With --fit, a note on stderr naming what the data cannot determine; without, a
     warning when the towed end is far from the pseudosolution's (fit.TOWED_END_TOLERANCE)."""
     import numpy as np
 
     from stringsplice.fit import TOWED_END_TOLERANCE, towed_end_distance
 
-    fit = o["fit"]
     if fit is not None:
         if fit.undetermined:
             click.echo(f"note: the data cannot determine {', '.join(fit.undetermined)} "

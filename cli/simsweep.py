@@ -16,12 +16,46 @@ import signal
 import sys
 import time
 from collections.abc import Iterator, Sequence
+from dataclasses import dataclass
 from typing import Any
 
 import click
 
+from .chainopts import ChainArgs
+
 #: Columns of the simulated sweep's table, CSV and JSON rows, in order.
 SPLICE_COLUMNS = ("kink", "c", "d2", "phi_e", "E")
+
+
+@dataclass(frozen=True)
+class SimArgs:
+    """sweep's --simulate options: the string and scene, the frames, where the kinks run,
+    and the chain's options (``settings``)."""
+
+    simulate: bool
+    num: int
+    scene: str
+    mu: float
+    mu_tilde: float
+    length: float
+    frames: int
+    workers: int | None
+    scheduler: str | None
+    scheduler_timeout: float | None
+    settings: ChainArgs
+
+    @property
+    def refine(self) -> int:
+        return self.settings.refine or 1
+
+
+@dataclass(frozen=True)
+class Plan:
+    """What --simulate runs at each kink, checked before any work (``plan``): the chain's
+    options and --accuracy's setting (None without it)."""
+
+    options: Any
+    accuracy: Any = None
 
 
 def _worker_init(lifeline: Any) -> None:
@@ -279,7 +313,7 @@ def columns(refine: int = 1, accuracy: bool = False) -> tuple[str, ...]:
     return SPLICE_COLUMNS + SIMULATED_COLUMNS + refined_columns(refine, accuracy)
 
 
-def best_kinks(tasks: Sequence[Any], table: list[dict[str, Any]], o: dict[str, Any]
+def best_kinks(tasks: Sequence[Any], table: list[dict[str, Any]], sim: SimArgs
                ) -> dict[str, Any]:
     """For each measure, its least kink located between the grid's points by running the
     chain at new kinks (``stringsplice.bestkink``), on the sweep's executor."""
@@ -292,9 +326,9 @@ def best_kinks(tasks: Sequence[Any], table: list[dict[str, Any]], o: dict[str, A
     grid = [r["kink"] for r in table]
     rows: dict[float, Any] = {r["kink"]: r for r in table}
     count = [len(tasks)]
-    workers = o["workers"] or default_workers()
+    workers = sim.workers or default_workers()
 
-    with executor(workers, o["scheduler"], o.get("scheduler_timeout")) as pool:  # all rounds
+    with executor(workers, sim.scheduler, sim.scheduler_timeout) as pool:  # all rounds
 
         def evaluate(kinks: list[float]) -> dict[float, Any]:
             new = []
@@ -381,29 +415,29 @@ def least(table: list[dict[str, Any]]) -> dict[str, Any]:
     return out
 
 
-def options_of(ctx: click.Context, o: dict[str, Any]) -> Any:
-    """The SimulateOptions the chain's options give (``chainopts.simulate_options``, every
-    value checked with its option named) and the string, checked before any kink runs."""
-    from .chainopts import check_counts, check_scales, simulate_options
+def plan(ctx: click.Context, sim: SimArgs) -> Plan:
+    """The chain's options (every value checked with its option named) and --accuracy's
+    setting, and the string, checked before any kink runs."""
+    from .chainopts import check_counts, check_scales
     from .refine import accuracy_setting, max_links, refine_levels
 
-    c = o["chain"]
-    check_counts(ctx, refine_levels(ctx, c["n"], c["refine"], c["accuracy"])[-1],
-                 o["frames"])
-    o["accuracy"] = accuracy_setting(ctx, c["accuracy"], c["accuracy_of"], c["budget"],
-                                     max_links(o["frames"]))
-    check_scales(ctx, {k: float(o[k]) for k in ("mu", "mu_tilde", "length")})
-    return simulate_options(ctx, o["chain"], o["frames"], sweep=True)
+    c = sim.settings
+    check_counts(ctx, refine_levels(ctx, c.n, c.refine, c.accuracy)[-1], sim.frames)
+    acc = accuracy_setting(ctx, c.accuracy, c.accuracy_of, c.budget, max_links(sim.frames))
+    check_scales(ctx, {"mu": float(sim.mu), "mu_tilde": float(sim.mu_tilde),
+                       "length": float(sim.length)})
+    return Plan(c.options(ctx, sim.frames), acc)
 
 
-def identity(o: dict[str, Any], options: Any) -> dict[str, Any]:
+def identity(args: Any, sim: SimArgs, planned: Plan) -> dict[str, Any]:
     """What makes two simulated sweeps the same sweep (the sidecar's header)."""
-    return {"grid": {"from": float(o["kink_from"]), "to": float(o["kink_to"]),
-                     "num": o["num"]},
-            "scene": o["scene"], "mu": float(o["mu"]), "mu_tilde": float(o["mu_tilde"]),
-            "length": float(o["length"]), "simulate": options.described(),
-            **({"refine": o["chain"]["refine"]} if o["chain"]["refine"] else {}),
-            **({"accuracy": _accuracy_identity(o["accuracy"])} if o.get("accuracy") else {})}
+    return {"grid": {"from": float(args.kink_from), "to": float(args.kink_to),
+                     "num": args.num},
+            "scene": sim.scene, "mu": float(sim.mu), "mu_tilde": float(sim.mu_tilde),
+            "length": float(sim.length), "simulate": planned.options.described(),
+            **({"refine": sim.settings.refine} if sim.settings.refine else {}),
+            **({"accuracy": _accuracy_identity(planned.accuracy)} if planned.accuracy
+               else {})}
 
 
 def _accuracy_identity(acc: Any) -> dict[str, Any]:
@@ -413,65 +447,67 @@ def _accuracy_identity(acc: Any) -> dict[str, Any]:
             "budget": acc.budget}
 
 
-def simulated_sweep(args: Any, sim: dict[str, Any], kinks: Any, header: dict[str, Any],
-                    minimum_attrs: dict[str, Any], options: Any) -> None:
+def simulated_sweep(args: Any, sim: SimArgs, kinks: Any, header: dict[str, Any],
+                    minimum_attrs: dict[str, Any], planned: Plan) -> None:
     """The body of ``sweep --simulate`` once the grid (``args``, cli.sweep.SweepArgs; the
-    kinks), E's minimum and the chain's options (``options_of``) are known: ``header`` is
-    the plain sweep's JSON header, ``minimum_attrs`` its file attributes for the minimum."""
+    kinks), E's minimum and the plan (``plan``) are known: ``header`` is the plain sweep's
+    JSON header, ``minimum_attrs`` its file attributes for the minimum."""
     from stringsplice.kinksweep import KinkTasks, preflight
-    from stringsplice.params import StringParams
 
-    o = {**sim, "kink_from": args.kink_from, "kink_to": args.kink_to, "num": args.num,
-         "output": args.output, "force": args.force}
-    params = StringParams(float(o["mu"]), float(o["mu_tilde"]), float(o["length"]))
-    refine = o["chain"]["refine"] or 1
-    tasks = KinkTasks(kinks, params, o["scene"], options, refine=refine,
-                      accuracy=o.get("accuracy"))  # made as run
+    tasks = KinkTasks(kinks, string_of(sim), sim.scene, planned.options,
+                      refine=sim.refine, accuracy=planned.accuracy)  # made as run
     preflight(tasks[-1])  # the largest kink, the costliest run: refused before any runs
-    ident = identity(o, options)
-    rows, failures = run(tasks, workers=o["workers"] or default_workers(),
-                         scheduler=o["scheduler"], output=o["output"], force=o["force"],
-                         header=ident, scheduler_timeout=o.get("scheduler_timeout"))
-    table = table_rows(kinks, rows, refine, o.get("accuracy") is not None)
+    ident = identity(args, sim, planned)
+    rows, failures = run(tasks, workers=sim.workers or default_workers(),
+                         scheduler=sim.scheduler, output=args.output, force=args.force,
+                         header=ident, scheduler_timeout=sim.scheduler_timeout)
+    table = table_rows(kinks, rows, sim.refine, planned.accuracy is not None)
     header = {**header, **{k: v for k, v in ident.items() if k != "grid"},
-              "simulate": options.described(), "least": least(table),
+              "simulate": planned.options.described(), "least": least(table),
               "failed": [f.kink for f in failures]}
     if not failures:
-        header["best"] = best_kinks(tasks, table, o)
-    if failures and o["output"] is not None:
+        header["best"] = best_kinks(tasks, table, sim)
+    if failures and args.output is not None:
         from stringsplice.io.partial import sidecar_path
 
         raise click.ClickException(
             f"{len(failures)} of {len(tasks)} kinks failed (on stderr above); the "
-            f"{len(rows)} finished are kept in {str(sidecar_path(o['output']))!r}: rerun "
+            f"{len(rows)} finished are kept in {str(sidecar_path(args.output))!r}: rerun "
             "the same command to retry the others")
-    if o["output"] is not None:
+    if args.output is not None:
         best = {f"best_{m}_{k}": b[k] for m, b in header.get("best", {}).items()
                 for k in ("kink", "value", "uncertainty")}
-        write_file(o["output"], table, kinks,
-                   {**file_attrs(o, options, minimum_attrs), **best}, o["force"])
+        write_file(args.output, table, kinks,
+                   {**file_attrs(args, sim, planned, minimum_attrs), **best}, args.force)
     how = "json" if args.as_json else "csv" if args.as_csv else "table"
-    if o["output"] is None or how != "table":
+    if args.output is None or how != "table":
         emit(table, header, how)
     else:  # as the plain sweep: a summary line
         click.echo(summary_line(header))
-    if o["output"] is not None:
-        click.echo(f"wrote {o['output']}", err=True)
+    if args.output is not None:
+        click.echo(f"wrote {args.output}", err=True)
     if failures:
         raise click.ClickException(f"{len(failures)} of {len(tasks)} kinks failed "
                                    "(on stderr above; their values are NaN)")
 
 
-def file_attrs(o: dict[str, Any], options: Any, minimum_attrs: dict[str, Any]
+def string_of(sim: SimArgs) -> Any:
+    """The string of ``sim`` (``stringsplice.params.StringParams``)."""
+    from stringsplice.params import StringParams
+
+    return StringParams(float(sim.mu), float(sim.mu_tilde), float(sim.length))
+
+
+def file_attrs(args: Any, sim: SimArgs, planned: Plan, minimum_attrs: dict[str, Any]
                ) -> dict[str, Any]:
     """The sweep file's root attributes: the plain sweep's, the string, simulate's options."""
     from .output import command_line
 
     return {"command_line": command_line(), "precision": "double",
-            "kink_from": o["kink_from"], "kink_to": o["kink_to"], "num": o["num"],
-            **minimum_attrs, "scene": o["scene"], "mu": float(o["mu"]),
-            "mu_tilde": float(o["mu_tilde"]), "length": float(o["length"]),
-            **{f"simulate_{k}": v for k, v in options.described().items()}}
+            "kink_from": args.kink_from, "kink_to": args.kink_to, "num": args.num,
+            **minimum_attrs, "scene": sim.scene, "mu": float(sim.mu),
+            "mu_tilde": float(sim.mu_tilde), "length": float(sim.length),
+            **{f"simulate_{k}": v for k, v in planned.options.described().items()}}
 
 
 #: The most kinks a simulated sweep runs (a chain run each: about 40 minutes on 2 cores at
@@ -494,7 +530,7 @@ def simulate_options(f: Any) -> Any:
                           "(deviation at t = 0, over the window, free-end acceleration "
                           "error) beside E; see docs/kinks.md."),
         scene_opt, mu_opt, mu_tilde_opt, length_opt,
-        chain_options("With --simulate: ", sweep=True),
+        chain_options("With --simulate: ", sweep=True, command="sweep"),
         click.option("--frames", type=click.IntRange(min=3), default=101, show_default=True,
                      help="With --simulate: frames over each kink's window (odd, so that "
                           "t = 0 is one)."),
@@ -516,14 +552,13 @@ def simulate_options(f: Any) -> Any:
     return f
 
 
-def check_usage(ctx: click.Context, o: dict[str, Any], precision: str) -> None:
+def check_usage(ctx: click.Context, sim: SimArgs, precision: str) -> None:
     """Refuse simulate's options without --simulate, and --simulate with what it cannot
     do; with --simulate, one BLAS thread per process (set before numpy loads)."""
-    from .chainopts import refuse_foreign
     from .config import given, where
 
-    if not o["simulate"]:
-        stray = [name for name in (*SIMULATE_ONLY, *o["chain"]) if given(ctx, name)]
+    if not sim.simulate:
+        stray = [name for name in (*SIMULATE_ONLY, *sim.settings.params) if given(ctx, name)]
         if stray:
             raise click.UsageError(f"{where(ctx, stray[0])} applies to --simulate only.")
         return
@@ -531,19 +566,19 @@ def check_usage(ctx: click.Context, o: dict[str, Any], precision: str) -> None:
         os.environ.setdefault(var, "1")  # the processes are the parallelism
     if precision != "double":
         raise click.UsageError("--simulate runs in double precision: leave out --precision.")
-    if o["frames"] % 2 == 0:
+    if sim.frames % 2 == 0:
         raise click.UsageError(f"--frames must be odd with --simulate (t = 0 is the middle "
-                               f"frame), got {o['frames']}.")
-    if o["num"] > MAX_SIMULATED:
+                               f"frame), got {sim.frames}.")
+    if sim.num > MAX_SIMULATED:
         raise click.BadParameter(
-            f"{o['num']} kinks with --simulate is more than {MAX_SIMULATED:.0e}: each is a "
+            f"{sim.num} kinks with --simulate is more than {MAX_SIMULATED:.0e}: each is a "
             "chain run (the smallest about 0.05 s, a row kept in the sidecar and the "
             "file); sweep fewer, or a narrower --from/--to", param_hint=where(ctx, "num"))
-    refuse_foreign(ctx, o["chain"]["integrator"], sweep=True)
-    if o["workers"] is not None and o["scheduler"] is not None:
+    sim.settings.check(ctx)  # another integrator's settings refused, every bound
+    if sim.workers is not None and sim.scheduler is not None:
         raise click.UsageError("--workers and --scheduler are exclusive: the scheduler's "
                                "cluster decides how many workers run.")
-    if o["scheduler"] is not None:
-        _check_address(o["scheduler"])
-    elif o.get("scheduler_timeout") is not None:
+    if sim.scheduler is not None:
+        _check_address(sim.scheduler)
+    elif sim.scheduler_timeout is not None:
         raise click.UsageError("--scheduler-timeout applies to --scheduler only.")

@@ -11,7 +11,7 @@ from typing import Any
 
 import click
 
-from .chainopts import check_counts, check_scales, refuse_foreign, simulate_options
+from .chainopts import ChainArgs, check_counts, check_scales
 from .config import config_opt, given, where
 from .errors import check_output, handle_errors
 from .options import (
@@ -42,7 +42,7 @@ SUMMARY_TIMES = ("t0", "t1", "free_end_acceleration_from", "min_tension_t",
 @kink_opt
 @scene_opt
 @string_opts
-@chain_options()
+@chain_options(command="simulate")
 @click.option("--t0", type=NUMBER, default=None,
               help="Start, in tau (the time unit; not t/T_half as --times), inside "
                    "(-T_half, T_half) [default: t = -0.846 T_half, when s_m = 0.8 L].")
@@ -70,12 +70,9 @@ SUMMARY_TIMES = ("t0", "t1", "free_end_acceleration_from", "min_tension_t",
 @click.pass_context
 @handle_errors
 def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, mu: Numeral,
-             mu_tilde: Numeral, length: Numeral, t0: Numeral | None, t1: Numeral | None,
-             frames: int, times: tuple[float, ...] | None, n: int, refine: int | None,
-             accuracy: Numeral | None, accuracy_of: tuple[str, ...], budget: Numeral | None,
-             integrator: str, courant: Numeral, max_turn: Numeral, rtol: Numeral, atol: Numeral,
-             grading: Numeral, start: str, end_mass: str, tow: str | None,
-             shape: str | None, gravity: Numeral, as_json: bool,
+             mu_tilde: Numeral, length: Numeral, settings: ChainArgs, t0: Numeral | None,
+             t1: Numeral | None, frames: int, times: tuple[float, ...] | None,
+             tow: str | None, shape: str | None, gravity: Numeral, as_json: bool,
              output: str | None, force: bool) -> None:
     """Integrate the string itself, as a chain of --n rigid links, and compare its motion
     with the pseudosolution of KINK.
@@ -99,26 +96,19 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
       stringsplice plot kinked-sim.h5 -o figures --animate
       stringsplice simulate --tow wand.csv --shape hanging --gravity 1 -o wand.h5
     """
-    # One BLAS thread unless the user chose otherwise (numpy is not loaded yet when run as a
-    # command): DOP853's stage products on (13, 2N) arrays gain nothing from threads and
-    # ran 5x slower at N = 6400 with OpenBLAS threads competing for two busy cores.
-    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-        os.environ.setdefault(var, "1")
+    one_blas_thread()
     towing = tow not in (None, "pseudosolution") or shape is not None or gravity != 0
     if kink is None and not towing:
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config).")
     _refuse_combinations(ctx, model)
     refuse_ignored(ctx, kink is not None, tow not in (None, "pseudosolution"))
-    chain = {"n": n, "integrator": integrator, "courant": courant, "max_turn": max_turn,
-             "rtol": rtol, "atol": atol, "grading": grading, "start": start,
-             "end_mass": end_mass}
-    refuse_foreign(ctx, integrator)
-    levels = refine_levels(ctx, n, refine, accuracy)
+    settings.check(ctx)  # another integrator's settings refused, every bound (no numpy)
+    levels = refine_levels(ctx, settings.n, settings.refine, settings.accuracy)
     check_counts(ctx, levels[-1], frames)
-    acc = accuracy_setting(ctx, accuracy, accuracy_of, budget, max_links(frames if times is None
-                                                                    else len(times)))
+    acc = accuracy_setting(ctx, settings.accuracy, settings.accuracy_of, settings.budget,
+                           max_links(frames if times is None else len(times)))
     check_scales(ctx, {"mu": mu, "mu_tilde": mu_tilde, "length": length})
-    opts = simulate_options(ctx, chain, frames)
+    opts = settings.options(ctx, frames)
     check_output(output, force)
     if towing or kink is None:  # any path, shape or gravity (docs/towing.md)
         if acc is not None:
@@ -128,6 +118,14 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
     ps, window, at = validate(ctx, kink, scene, (mu, mu_tilde, length), t0, t1, times)
     sims, extra = _runs(ps, window, at, opts, levels, acc)
     emit(sims, ps, as_json, output, force, accuracy=extra)
+
+
+def one_blas_thread() -> None:
+    """One BLAS thread unless the user chose otherwise (numpy is not loaded yet when run as
+    a command): DOP853's stage products on (13, 2N) arrays gain nothing from threads and
+    ran 5x slower at N = 6400 with OpenBLAS threads competing for two busy cores."""
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        os.environ.setdefault(var, "1")
 
 
 def _runs(ps: Any, window: tuple[float, float], at: Any, opts: Any, levels: list[int],

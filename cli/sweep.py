@@ -13,11 +13,12 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
+from .chainopts import ChainArgs
 from .config import config_opt, where
 from .errors import check_kink, check_output, handle_errors, needs
 from .options import digits_opt, force_opt, output_opt, precision_opt
 from .output import columns, command_line, format_value, json_rows, stream_json
-from .simsweep import check_usage, options_of, simulate_options, simulated_sweep
+from .simsweep import SimArgs, check_usage, plan, simulate_options, simulated_sweep
 from .types import NUMBER, POSITIVE, Numeral, PrecisionArgs
 
 if TYPE_CHECKING:
@@ -77,12 +78,8 @@ class SweepArgs(PrecisionArgs):
 def sweep(ctx: click.Context, kink_from: Numeral, kink_to: Numeral, num: int,
           rtol: Numeral | None, precision: Precision, digits: int, as_json: bool, as_csv: bool,
           simulate: bool, scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral,
-          n: int, refine: int | None, accuracy: Numeral | None, accuracy_of: tuple[str, ...],
-          budget: Numeral | None, integrator: str, courant: Numeral, max_turn: Numeral,
-          sim_rtol: Numeral,
-          sim_atol: Numeral, grading: Numeral, start: str, end_mass: str, frames: int,
-          workers: int | None, scheduler: str | None, scheduler_timeout: float | None,
-          output: str | None, force: bool) -> None:
+          settings: ChainArgs, frames: int, workers: int | None, scheduler: str | None,
+          scheduler_timeout: float | None, output: str | None, force: bool) -> None:
     """Solve every kink of an evenly spaced grid from --from to --to (inclusive) for c, d^2,
     phi_e and E, and locate the kink where E is least (by root-finding dE/dkink = 0, not
     the best grid point) to --rtol.
@@ -107,21 +104,16 @@ def sweep(ctx: click.Context, kink_from: Numeral, kink_to: Numeral, num: int,
     """
     args = SweepArgs(kink_from, kink_to, num, rtol, precision, digits, as_json, as_csv,
                      output, force)
-    sim = {"simulate": simulate, "num": num, "scene": scene, "mu": mu, "mu_tilde": mu_tilde,
-           "length": length, "frames": frames, "workers": workers, "scheduler": scheduler,
-           "scheduler_timeout": scheduler_timeout,
-           "chain": {"n": n, "refine": refine, "accuracy": accuracy, "accuracy_of": accuracy_of,
-                     "budget": budget, "integrator": integrator, "courant": courant,
-                     "max_turn": max_turn, "sim_rtol": sim_rtol, "sim_atol": sim_atol,
-                     "grading": grading, "start": start, "end_mass": end_mass}}
+    sim = SimArgs(simulate, num, scene, mu, mu_tilde, length, frames, workers, scheduler,
+                  scheduler_timeout, settings)
     check_usage(ctx, sim, precision)  # --simulate's options (cli/simsweep.py)
     validate(ctx, args)
-    options = options_of(ctx, sim) if simulate else None  # before any work, too
+    planned = plan(ctx, sim) if simulate else None  # before any work, too
     minimum = locate_minimum(ctx, args)
-    if simulate:
+    if planned is not None:
         kinks = grid(args.kink_from, args.kink_to, args.num, 0, args.num)
         return simulated_sweep(args, sim, kinks, _header(args, minimum),
-                               _minimum_attrs(minimum, None), options)
+                               _minimum_attrs(minimum, None), planned)
     emit(args, minimum, solve_chunks(args))
 
 

@@ -41,10 +41,19 @@ from .integrators import (
     as_integrator,
     described,
     integrator_named,
-    owner,
+    owners,
     run_chain,
 )
 from .model import evenly_spaced
+from .options import (
+    DEFAULT_END_MASS,
+    DEFAULT_FRAMES,
+    DEFAULT_GRADING,
+    DEFAULT_N,
+    DEFAULT_START,
+    SimulateOptions,
+    check_frames,
+)
 from .params import StringParams
 from .pseudosolution import Pseudosolution, Scene
 from .reprs import summary_repr
@@ -55,14 +64,6 @@ FloatArray = NDArray[np.float64]
 DEFAULT_START_SPLICE = 0.8
 #: ... that is, (t0, t1) = (-f T, f T), f = 0.8^(3/4) (s_m = L |t/T|^(4/3), eq. sm).
 DEFAULT_WINDOW_FRACTION = DEFAULT_START_SPLICE**0.75
-#: Links in the chain, for every command and the library alike.
-DEFAULT_N = 400
-DEFAULT_FRAMES = 101
-#: Uniform links by default (docs/simulation.md measures graded ones).
-DEFAULT_GRADING = 0.0
-DEFAULT_START: StartModel = "mass"
-DEFAULT_END_MASS: EndMass = "half"
-
 __all__ = [
     "DEFAULT_END_MASS", "DEFAULT_FRAMES", "DEFAULT_GRADING", "DEFAULT_INTEGRATOR",
     "DEFAULT_START", "DEFAULT_N", "DEFAULT_START_SPLICE",
@@ -71,57 +72,6 @@ __all__ = [
     "check_window", "default_window",
     "pseudo_energy", "run_summary", "simulate", "simulate_model", "start_data", "SPLICE_NODE_TOL",
 ]
-
-
-def check_frames(frames: object) -> int:
-    """``frames`` as an int of at least 2, or ParameterError."""
-    if isinstance(frames, bool) or not isinstance(frames, (int, np.integer)) or frames < 2:
-        raise ParameterError(f"frames must be an integer of at least 2, got {plain(frames)}")
-    return int(frames)
-
-
-@dataclass(frozen=True)
-class SimulateOptions:
-    """The chain's settings, said once: what ``simulate_model`` takes besides the model
-    and the window, checked when made (``Chain`` checks n, end_mass and grading).
-
-    ``n`` links, ``frames`` recorded instants (or the increasing instants ``times``), the
-    ``integrator`` with its settings (``Rattle()``, ``DOP853(rtol, atol)``), ``grading``,
-    ``start`` ("mass" or "links") and ``end_mass`` ("half" or "full").
-    """
-
-    n: int = DEFAULT_N
-    frames: int = DEFAULT_FRAMES
-    integrator: Integrator = DEFAULT_INTEGRATOR
-    grading: float = DEFAULT_GRADING
-    start: StartModel = DEFAULT_START
-    end_mass: EndMass = DEFAULT_END_MASS
-    times: tuple[float, ...] | None = None
-
-    def __post_init__(self) -> None:
-        chain = Chain(self.n, 1.0, 1.0, self.end_mass, self.grading)
-        object.__setattr__(self, "n", chain.n)
-        object.__setattr__(self, "grading", chain.grading)
-        object.__setattr__(self, "frames", check_frames(self.frames))
-        object.__setattr__(self, "integrator", as_integrator(self.integrator))
-        if self.start not in STARTS:
-            raise ParameterError(f"start must be one of {STARTS}, got {self.start!r}")
-
-    def kwargs(self) -> dict[str, Any]:
-        """The keyword arguments of ``simulate_model``."""
-        return {"n": self.n, "frames": self.frames, "integrator": self.integrator,
-                "grading": self.grading, "start": self.start, "end_mass": self.end_mass,
-                "times": self.times}
-
-    def described(self) -> dict[str, Any]:
-        """The settings as plain values, for JSON and file attributes: the integrator as
-        its name and its own settings only (``integrators.described``)."""
-        out: dict[str, Any] = {"n": self.n, "frames": self.frames,
-                               **described(self.integrator), "grading": self.grading,
-                               "start": self.start, "end_mass": self.end_mass}
-        if self.times is not None:
-            out["times"] = list(self.times)
-        return out
 
 
 def default_window(model: Pseudosolution) -> tuple[float, float]:
@@ -525,12 +475,12 @@ def simulate(
     >>> sim = simulate(0.0, n=40, frames=5, integrator=DOP853(1e-6, 1e-6))  # doctest: +SKIP
     """
     if options is None:
-        stray = [k for k in settings if owner(k) is not None]
+        stray = [k for k in settings if owners(k)]
         if stray:
+            first = owners(stray[0])[0]
             raise ParameterError(
-                f"{stray[0]} is a setting of the {owner(stray[0])} integrator: pass "
-                f"integrator={type(integrator_named(owner(stray[0]) or '')).__name__}"
-                f"({stray[0]}=...)")
+                f"{stray[0]} is a setting of the {first} integrator: pass "
+                f"integrator={type(integrator_named(first)).__name__}({stray[0]}=...)")
         options = SimulateOptions(**settings)
     elif settings:
         raise ParameterError("give options or keyword settings, not both")

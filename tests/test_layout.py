@@ -148,9 +148,11 @@ def test_the_cli_lists_are_the_engines() -> None:
 
 
 def test_commands_take_explicit_parameters() -> None:
-    # typed signatures, no **kwargs: a misspelt option name is an error mypy sees
+    # typed signatures, no **kwargs: a misspelt option name is an error mypy sees; the
+    # chain's options arrive as one typed object (cli/chainopts.py's ChainArgs)
     import inspect
 
+    from stringsplice.cli.chainopts import ChainArgs
     from stringsplice.cli.main import COMMANDS, cli
 
     ctx = cli.make_context("stringsplice", ["--help"], resilient_parsing=True)
@@ -160,30 +162,38 @@ def test_commands_take_explicit_parameters() -> None:
         sig = inspect.signature(inspect.unwrap(command.callback))
         kinds = {p.kind for p in sig.parameters.values()}
         assert inspect.Parameter.VAR_KEYWORD not in kinds, name
-        exposed = {p.name for p in command.params if p.expose_value}
+        chain = set(getattr(command.callback, "chain_params", ()))
+        exposed = {p.name for p in command.params if p.expose_value} - chain
         assert exposed <= set(sig.parameters), (name, exposed - set(sig.parameters))
+        if chain:
+            hints = inspect.get_annotations(inspect.unwrap(command.callback))
+            assert hints["settings"] == ChainArgs.__name__, name  # postponed annotations
+            assert not chain & set(sig.parameters), name
 
 
-def test_the_chain_options_are_the_integrator_registry() -> None:
-    """The command line's --integrator choices, each integrator's settings and their
-    defaults, and the chain's other defaults are copies (--help imports no numpy): each
-    equals the engine's (issue 18)."""
-    from stringsplice.chain import END_MASSES, STARTS
-    from stringsplice.cli import options
+def test_the_chain_options_are_the_declarations() -> None:
+    """The command line's --integrator choices, each integrator's settings with their
+    defaults and the chain's settings are made from the declarations (issue 26): no copy.
+    Every registered integrator's declared setting is an option, with its default."""
+    import click
+
+    from stringsplice.cli.main import cli
     from stringsplice.integrators import DEFAULT_INTEGRATOR, INTEGRATORS
-    from stringsplice.simulate import (
-        DEFAULT_END_MASS,
-        DEFAULT_GRADING,
-        DEFAULT_N,
-        DEFAULT_START,
-    )
+    from stringsplice.options import chain_settings
+    from stringsplice.settings import declared
 
-    assert options.INTEGRATOR_SETTINGS == {name: cls().settings()
-                                           for name, cls in INTEGRATORS.items()}
-    assert all(cls.name == name for name, cls in INTEGRATORS.items())
-    assert options.CHAIN_DEFAULTS == {"n": DEFAULT_N, "integrator": DEFAULT_INTEGRATOR.name,
-                                      "grading": DEFAULT_GRADING, "start": DEFAULT_START,
-                                      "end_mass": DEFAULT_END_MASS}
-    assert (options.STARTS, options.END_MASSES) == (STARTS, END_MASSES)
-    assert set(options.SETTING_HELP) == {k for s in options.INTEGRATOR_SETTINGS.values()
-                                         for k in s}
+    ctx = cli.make_context("stringsplice", ["--help"], resilient_parsing=True)
+    command = cli.get_command(ctx, "simulate")
+    assert command is not None
+    params = {p.name: p for p in command.params if isinstance(p, click.Option)}
+    integrator = params["integrator"]
+    assert isinstance(integrator.type, click.Choice)
+    assert tuple(integrator.type.choices) == tuple(INTEGRATORS) == ("rattle", "dop853")
+    assert integrator.default == DEFAULT_INTEGRATOR.name == "rattle"
+    for name, cls in INTEGRATORS.items():
+        assert cls.name == name
+        for s in declared(cls):
+            assert params[s.name].default == s.default == getattr(cls(), s.name)
+    for s in chain_settings():
+        assert params[s.name].default == s.default
+    assert [s.name for s in chain_settings()] == ["n", "grading", "start", "end_mass"]

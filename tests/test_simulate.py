@@ -582,7 +582,7 @@ def test_a_fine_kinked_start_raises_no_floating_point_warnings(
     DOP853's own choice, overflows on x86-64) is rejected silently."""
     import scipy.integrate
 
-    import stringsplice.integrators as integrators_module
+    import stringsplice.integrators.engine as integrators_module
 
     monkeypatch.setattr(integrators_module, "FIRST_TURN", first_turn)
     seen: dict[str, object] = {}

@@ -11,6 +11,28 @@ powers by ``^``, a fractional power in parentheses (``tau^(-4/3)``), "1" for a p
 
 from __future__ import annotations
 
+from ..integrators.registry import INTEGRATORS, integrator_settings, owner_text
+from ..options import CHAIN, chain_settings
+
+
+def setting_rows() -> tuple[dict[str, tuple[str, str]], dict[str, tuple[str, str]]]:
+    """The declared settings' rows (``stringsplice.settings``): the chain's (by name) and
+    every integrator's, each meaning prefixed with the integrators that own it."""
+    chain = {s.name: (s.meaning or s.help, s.unit) for s in chain_settings()}
+    own = {s.name: (f"{owner_text(s.owners)}: {s.meaning or s.help}", s.unit)
+           for s in integrator_settings().values() if s.owners != (CHAIN,)}
+    return chain, own
+
+
+def integrator_row() -> tuple[str, str]:
+    """The ``integrator`` row: each registered one's brief."""
+    briefs = {n: str(getattr(c, "brief", "")) for n, c in INTEGRATORS.items()}
+    said = "; ".join(f"{n}: {b}" if b else n for n, b in briefs.items())
+    return f"time stepper ({said})", ""
+
+
+_CHAIN, _OWN = setting_rows()
+
 #: The pint definitions under which every units string here parses (docs/hdf5-format.md):
 #: ``ureg = pint.UnitRegistry(None)``, then ``ureg.define(d)`` for each.
 UNIT_DEFINITIONS = ("L = [length]", "M = [mass]", "tau = [time]", "rad = []")
@@ -100,16 +122,12 @@ SUMMARY_INFO: dict[str, tuple[str, str]] = {
     "kink": ("jump in tangent angle at the splice", "rad"),
     "E": ("the pseudosolution's relative error (eq. properr)", "1"),
     "half_window": ("T_half: the pseudosolution exists for |t| <= T_half", "tau"),
-    "n": ("links in the chain", "1"),
+    "n": _CHAIN["n"],
     "t0": ("start", "tau"),
     "t1": ("end", "tau"),
-    "integrator": ("time stepper (rattle: CFL steps; dop853: adaptive)", ""),
-    "grading": ("links ~ sqrt(s) for s < grading L (0: uniform)", "1"),
-    "start": ("how the start's velocity was made consistent with rigid links", ""),
-    "courant": ("rattle: step over the CFL limit h_k / sqrt(T_k / mu)", "1"),
-    "max_turn": ("rattle: most a link may turn in one step", "rad"),
-    "rtol": ("dop853: relative tolerance", "1"),
-    "atol": ("dop853: absolute tolerance", "1"),
+    "integrator": integrator_row(),
+    **{k: v for k, v in _CHAIN.items() if k != "n"},
+    **_OWN,
     "nsteps": ("accepted steps", "1"),
     "nsolves": ("tridiagonal solves (dop853: one per right-hand side)", "1"),
     "wall_time": ("integration time (wall clock, seconds)", "s"),
@@ -229,10 +247,9 @@ TOW_SUMMARY_INFO: dict[str, tuple[str, str]] = {
     "tow": ("what moves the towed end s = L (a path file)", ""),
     "shape": ("the start (a shape file or a built-in shape)", ""),
     "gravity": ("g, pulling along -y", "L tau^-2"),
-    **{k: SUMMARY_INFO[k] for k in ("n", "t0", "t1", "integrator", "courant", "max_turn",
-                                     "rtol", "atol", "nsteps", "nsolves", "wall_time",
-                                     "min_tension", "min_tension_t", "min_tension_s",
-                                     "tension_rounding", "compression")},
+    **{k: SUMMARY_INFO[k] for k in ("n", "t0", "t1", "integrator", *_OWN, "nsteps",
+                                     "nsolves", "wall_time", "min_tension", "min_tension_t",
+                                     "min_tension_s", "tension_rounding", "compression")},
     "max_tip_speed": ("the free end's greatest speed, over every step", "L tau^-1"),
     "max_tip_speed_t": ("when", "tau"),
     "max_energy_residual": ("max |KE + PE - (KE + PE)(t0) - tow work|, chain",
@@ -244,7 +261,5 @@ TOW_SUMMARY_INFO: dict[str, tuple[str, str]] = {
     "mu": ("line density", "M L^-1"),
     "length": ("string length", "L"),
     "frames": ("recorded instants", "1"),
-    "end_mass": ("end nodes' masses (half: mu h / 2)", ""),
-    "grading": SUMMARY_INFO["grading"],
-    "start": SUMMARY_INFO["start"],
+    **{k: v for k, v in _CHAIN.items() if k != "n"},
 }

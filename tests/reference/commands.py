@@ -234,7 +234,11 @@ def _walk(a: Any, b: Any, where: str, diffs: list[str], worst: list[float]) -> N
             diffs.append(f"{where}: {a!r} before, {b!r} after ({u:.3g} ulps)")
     elif isinstance(a, str) and isinstance(b, str) and where.endswith(("stderr", "stdout")):
         if _text(a) != _text(b):
-            diffs.append(f"{where}: text differs\n--- before\n{a}\n--- after\n{b}")
+            import difflib
+
+            lines = difflib.unified_diff(_text(a).splitlines(), _text(b).splitlines(),
+                                         "before", "after", lineterm="", n=0)
+            diffs.append(f"{where}: text differs\n" + "\n".join(lines))
     elif a != b or type(a) is not type(b):
         diffs.append(f"{where}: {a!r} before, {b!r} after")
 

@@ -1,138 +1,58 @@
-"""The chain's integrators, as a family (emcee's ``moves/``): one frozen class each.
+"""The integrators' numerics: their runs, the work bound, ``run_chain`` and ``ChainRun``.
 
-An integrator is a frozen dataclass whose fields are its settings, with a class attribute
-``name`` and a method ``run`` that takes the chain from a state at t0 through the frames
-(:class:`Integrator`, the protocol). ``run_chain(..., integrator=Rattle())`` takes any of
-them, and its :class:`ChainRun` keeps the object, so what a file or a table records
-(``described``: the name and ``settings()``) is what ran.
-
-* :class:`Rattle` (the default; module ``rattle``): RATTLE in node coordinates, steps of
-  ``courant`` times the chain's CFL limit, no link turning by more than ``max_turn`` rad a
-  step (module ``chain``'s docstring says why it is the default).
-* :class:`DOP853`: scipy's adaptive 8th-order Runge-Kutta on (theta, omega, W) with
-  tolerances ``rtol``, ``atol``, one tension solve per right-hand side; kept for comparison.
-
-``INTEGRATORS`` maps each name to its class; the command line's ``--integrator`` choices and
-each integrator's options are checked against it (tests/test_layout.py). Adding an
-integrator is one class here and one line in ``INTEGRATORS`` (docs/architecture.md).
+The declarations (the classes ``Rattle`` and ``DOP853``, whose fields are their settings)
+are light modules of this package (``rattle``, ``dop853``); their ``run`` calls
+:class:`RattleRun` or :class:`DOP853Run` here (``self`` the declaration), so that the
+command line reads them without numpy. ``run.run_chain`` takes any integrator (the
+protocol ``protocol.Integrator``) and makes the :class:`ChainRun` (``chain_run``), which
+keeps the object, so what a file or a table records (``registry.described``) is what ran.
+This module imports no declaration and not the registry (they import it, lazily).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
-from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, ClassVar, Protocol
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .chain import FIRST_TURN, Chain, SimulationFailed, TowMotion, chain_rhs, tow_array
-from .errors import DomainError, ParameterError, plain
-from .model import evenly_spaced
-from .params import positive
-from .rattle import (
-    DEFAULT_COURANT,
-    DEFAULT_MAX_TURN,
-    Geometry,
-    State,
-    StepFailed,
-    cfl_step,
-    check_courant,
-    check_max_turn,
-    integrate,
-)
-from .reprs import summary_repr
+from ..chain import FIRST_TURN, Chain, SimulationFailed, TowMotion, chain_rhs, tow_array
+from ..errors import DomainError, ParameterError, plain
+from ..model import evenly_spaced
+from ..rattle import Geometry, State, StepFailed, cfl_step, integrate
+from ..reprs import summary_repr
+from .protocol import Integrator, Progress, RunStats
 
 if TYPE_CHECKING:
     from scipy.integrate import DOP853 as ScipyDOP853
 
 FloatArray = NDArray[np.float64]
-Progress = Callable[[float], None] | None
 
 #: The most work a chain run may take, in link-steps: estimated steps x (N + STEP_OVERHEAD)
-#: x the integrator's STEP_COST (``check_work``). 2e9 is about 5 times the largest
+#: x the integrator's ``step_cost`` (``check_work``). 2e9 is about 5 times the largest
 #: default-window run the command line allows (N = 10^4: 4.6e8) and about 6 minutes at the
 #: 1.7e-7 s a link-step RATTLE takes on the shared 2-core machine (N = 1600).
 MAX_WORK = 2e9
 #: What a step costs besides its links, in links: the driver and the tow's evaluation
 #: (measured 1.3e-4 s a RATTLE step at N = 10 to 400, against 1.7e-7 s a link).
 STEP_OVERHEAD = 800
-#: A step's cost in RATTLE steps, the steps estimated at the integrator's own limit:
-#: DOP853's at its stability limit (the wave's CFL step, courant 1), which it takes about
-#: 2.5 times as often as that, each of 12 right-hand sides: 60 (measured at N = 200: 1083
-#: steps in 4.5 s).
-STEP_COST = {"rattle": 1.0, "dop853": 60.0}
 #: The coarsest float64 spacing of the run's times, as a fraction of its step (or of the
 #: frames' spacing, if finer): above it each step's t + dt is rounded by more than 0.1%
 #: (at t ~ 1e15 tau, spacing 0.125, RATTLE said "lower courant", DOP853 ran on t + dt ==
 #: t).
 CLOCK_RESOLUTION = 1e-3
 EPS = float(np.finfo(np.float64).eps)
-#: DOP853's default tolerances.
-DEFAULT_RTOL = 1e-8
-DEFAULT_ATOL = 1e-8
 
 
-@dataclass(frozen=True)
-class RunStats:
-    """What an integrator reports besides the states: the least tension (value, time, s),
-    the free end's greatest speed (speed, t, x, y), the tridiagonal solves (DOP853: one per
-    right-hand side; RATTLE: its Newton and projection solves), accepted steps, seconds,
-    and the rounding of the tensions it took the least from (RATTLE's multipliers,
-    ``rattle.Geometry.tension_rounding``; 0 for tensions from the tension solve)."""
+class RattleRun:
+    """``integrators.rattle.Rattle.run``: RATTLE (module ``rattle``) landing on the frames,
+    ``self`` the Rattle with its settings."""
 
-    min_tension: tuple[float, float, float]
-    tip_max: tuple[float, float, float, float]
-    nsolves: int
-    nsteps: int
-    wall_time: float
-    cpu_time: float
-    tension_rounding: float = 0.0
-
-
-class Integrator(Protocol):
-    """What ``run_chain`` calls: a frozen dataclass whose fields are its settings."""
-
-    #: The registry's key (``INTEGRATORS``), recorded in files as ``integrator``.
-    name: ClassVar[str]
-
-    def settings(self) -> dict[str, float]:
-        """The settings by name, as files, tables and JSON record them."""
-        ...
-
-    def run(self, chain: Chain, tow: TowMotion, theta0: FloatArray, omega0: FloatArray,
-            t0: float, t1: float, frames: FloatArray, max_step: float,
-            progress: Progress) -> tuple[FloatArray, RunStats]:
-        """The states (theta, omega, W) at the frames, (nt, 2N+1), W the tow's work since
-        t0 (the towed node's kinetic energy included), and the run's statistics."""
-        ...
-
-
-def _settings(obj: object) -> dict[str, float]:
-    return {f.name: float(getattr(obj, f.name)) for f in dataclasses.fields(obj)}  # type: ignore[arg-type]
-
-
-@dataclass(frozen=True)
-class Rattle:
-    """RATTLE (module ``rattle``): steps of ``courant`` (0, 1] times the CFL limit
-    h_k / sqrt(T_k / mu), no link turning by more than ``max_turn`` (0, 1] rad a step,
-    landing on the frames. Second order, symplectic, time-reversible, exact link lengths."""
-
-    name: ClassVar[str] = "rattle"
-    courant: float = DEFAULT_COURANT
-    max_turn: float = DEFAULT_MAX_TURN
-
-    def __post_init__(self) -> None:
-        object.__setattr__(self, "courant", check_courant(self.courant))
-        object.__setattr__(self, "max_turn", check_max_turn(self.max_turn))
-
-    def settings(self) -> dict[str, float]:
-        return _settings(self)
-
-    def run(self, chain: Chain, tow: TowMotion, theta0: FloatArray, omega0: FloatArray,
+    @staticmethod
+    def run(self: Any, chain: Chain, tow: TowMotion, theta0: FloatArray, omega0: FloatArray,
             t0: float, t1: float, frames: FloatArray, max_step: float,
             progress: Progress) -> tuple[FloatArray, RunStats]:
         tw0 = tow_array(tow, t0)
@@ -189,7 +109,8 @@ def check_work(chain: Chain, tow: TowMotion, state: State, t0: float, frames: Fl
     window over the least of the start's step at the integrator's limits (RATTLE's courant
     and max_turn; DOP853's stability, courant and max_turn 1), the tow's CFL step
     (``tow_step``, at up to 1001 of the frames) and ``max_step``, plus the frames; work =
-    steps x (N + STEP_OVERHEAD) x STEP_COST. ParameterError saying what to change."""
+    steps x (N + STEP_OVERHEAD) x the integrator's ``step_cost`` (1 if it has none).
+    ParameterError saying what to change."""
     span = float(frames[-1]) - t0
     if not span > 0:
         return
@@ -209,7 +130,7 @@ def check_work(chain: Chain, tow: TowMotion, state: State, t0: float, frames: Fl
             f"{fine:.2g} (t + dt rounds): shift the clock, so that the run's times are "
             "near 0")
     steps = span / step + frames.size if step > 0 else math.inf
-    work = steps * (chain.n + STEP_OVERHEAD) * STEP_COST.get(name, 1.0)
+    work = steps * (chain.n + STEP_OVERHEAD) * float(getattr(integrator, "step_cost", 1.0))
     if not work <= MAX_WORK:
         fix = "fewer links, a smaller grading or the rattle integrator" if name != "rattle" \
             else "fewer links or a smaller grading"
@@ -221,14 +142,14 @@ def check_work(chain: Chain, tow: TowMotion, state: State, t0: float, frames: Fl
 
 
 def check_run_work(chain: Chain, tow: TowMotion, theta0: FloatArray, omega0: FloatArray,
-                   t0: float, frames: FloatArray, integrator: Integrator | str,
+                   t0: float, frames: FloatArray, integrator: Integrator,
                    max_step: float = math.inf) -> None:
     """``check_work`` for the start (theta0, omega0) (N,) at t0: what every integrator
     checks before it runs, and a sweep before its first kink (``kinksweep.preflight``)."""
     state = _rattle_state(chain, np.asarray(theta0, dtype=np.float64),
                           np.asarray(omega0, dtype=np.float64), tow_array(tow, t0))
     check_work(chain, tow, state, t0, np.asarray(frames, dtype=np.float64),
-               as_integrator(integrator), max_step)
+               integrator, max_step)
 
 
 def _rattle_state(chain: Chain, theta0: FloatArray, omega0: FloatArray,
@@ -240,40 +161,19 @@ def _rattle_state(chain: Chain, theta0: FloatArray, omega0: FloatArray,
     return State(x + 1j * y, vx + 1j * vy, tension.copy(), tension.copy())
 
 
-def check_tolerances(rtol: float, atol: float) -> tuple[float, float]:
-    """Both tolerances positive and finite, rtol at least scipy's floor (100 eps)."""
-    rtol, atol = positive("rtol", rtol), positive("atol", atol)
-    floor = 100 * np.finfo(np.float64).eps  # scipy's RK solvers raise rtol to this anyway
-    if rtol < floor:
-        raise ParameterError(f"rtol must be at least 100*eps = {plain(floor)}, got {plain(rtol)}")
-    return rtol, atol
+class DOP853Run:
+    """``integrators.dop853.DOP853.run``: scipy's DOP853 on (theta, omega, W), ``self``
+    the DOP853 with its tolerances."""
 
-
-@dataclass(frozen=True)
-class DOP853:
-    """scipy's DOP853 on (theta, omega, W), tolerances ``rtol`` (>= 100 eps) and ``atol``
-    on every state, one tension solve per right-hand side (``chain.chain_rhs``)."""
-
-    name: ClassVar[str] = "dop853"
-    rtol: float = DEFAULT_RTOL
-    atol: float = DEFAULT_ATOL
-
-    def __post_init__(self) -> None:
-        rtol, atol = check_tolerances(self.rtol, self.atol)
-        object.__setattr__(self, "rtol", rtol)
-        object.__setattr__(self, "atol", atol)
-
-    def settings(self) -> dict[str, float]:
-        return _settings(self)
-
-    def run(self, chain: Chain, tow: TowMotion, theta0: FloatArray, omega0: FloatArray,
+    @staticmethod
+    def run(self: Any, chain: Chain, tow: TowMotion, theta0: FloatArray, omega0: FloatArray,
             t0: float, t1: float, frames: FloatArray, max_step: float,
             progress: Progress) -> tuple[FloatArray, RunStats]:
         """The loop ``solve_ivp(method="DOP853", t_eval=...)`` runs, written out to report
         progress, count steps, track the least tension at every step and stop at the
         first non-finite state."""
         check_run_work(chain, tow, theta0, omega0, t0, frames, self, max_step)
-        solver = self._solver(chain, tow, theta0, omega0, t0, t1, max_step)
+        solver = DOP853Run.solver(self, chain, tow, theta0, omega0, t0, t1, max_step)
         y0 = solver.y.copy()
         states = np.empty((frames.size, 2 * chain.n + 1))
         k = 0
@@ -302,8 +202,9 @@ class DOP853:
         return states, RunStats(low, tip, int(solver.nfev), nsteps,
                                 time.perf_counter() - start, time.process_time() - cpu)
 
-    def _solver(self, chain: Chain, tow: TowMotion, theta0: FloatArray, omega0: FloatArray,
-                t0: float, t1: float, max_step: float) -> ScipyDOP853:
+    @staticmethod
+    def solver(self: Any, chain: Chain, tow: TowMotion, theta0: FloatArray,
+               omega0: FloatArray, t0: float, t1: float, max_step: float) -> ScipyDOP853:
         y0 = np.concatenate([theta0, omega0, [0.0]])
         # DOP853's own first step (Hairer's estimate from |y| and |f|) ignores how fast the
         # links turn: after a kinked start is projected, the link beside the kink spins at
@@ -363,65 +264,6 @@ def _least_tension(chain: Chain, tow: TowMotion, t: float, y: FloatArray,
     if tension[i] < low[0]:
         return float(tension[i]), t, float(chain.s_link[i])
     return low
-
-
-#: Every integrator by name: adding one is its class and one line here.
-INTEGRATORS: dict[str, type[Integrator]] = {
-    Rattle.name: Rattle,
-    DOP853.name: DOP853,
-}
-DEFAULT_INTEGRATOR: Integrator = Rattle()
-
-
-def owner(setting: str) -> str | None:
-    """The name of the integrator that has ``setting`` (None if none has)."""
-    return next((name for name, cls in INTEGRATORS.items()
-                 if setting in {f.name for f in dataclasses.fields(cls)}),  # type: ignore[arg-type]
-                None)
-
-
-def integrator_named(name: str, **settings: float) -> Integrator:
-    """The integrator ``name`` with ``settings`` (the others at their defaults), or
-    ParameterError for an unknown name or a setting of another integrator."""
-    if name not in INTEGRATORS:
-        raise ParameterError(f"integrator must be one of {tuple(INTEGRATORS)}, got {name!r}")
-    cls = INTEGRATORS[name]
-    own = {f.name for f in dataclasses.fields(cls)}  # type: ignore[arg-type]
-    for k in settings:
-        if k not in own:
-            other = owner(k)
-            where = f"a setting of {other}" if other else "no integrator's setting"
-            raise ParameterError(f"{k} is {where}, not of {name}")
-    return cls(**settings)
-
-
-def described(integrator: Integrator) -> dict[str, Any]:
-    """``{"integrator": name, **settings}``: what files, tables and JSON record of it."""
-    return {"integrator": integrator.name, **integrator.settings()}
-
-
-def recorded(values: Mapping[str, Any]) -> Integrator:
-    """The integrator a file's attributes (or a summary) describe (``described``): its
-    name and those of its settings present. A file written before the settings were
-    recorded gives the defaults for the ones it lacks (rattle's courant and max_turn,
-    which no command could change then); another integrator's settings (rtol and atol,
-    which such files held under rattle too) are ignored."""
-    name = str(values.get("integrator", DEFAULT_INTEGRATOR.name))
-    if name not in INTEGRATORS:
-        raise ParameterError(f"integrator must be one of {tuple(INTEGRATORS)}, got {name!r}")
-    own = [f.name for f in dataclasses.fields(INTEGRATORS[name])]  # type: ignore[arg-type]
-    return integrator_named(name, **{k: float(values[k]) for k in own if k in values})
-
-
-def as_integrator(integrator: Integrator | str) -> Integrator:
-    """An integrator object, or a registered name for that integrator's defaults."""
-    if isinstance(integrator, str):
-        return integrator_named(integrator)
-    if not (callable(getattr(integrator, "run", None))
-            and callable(getattr(integrator, "settings", None))):
-        raise ParameterError(f"integrator must be one of {tuple(INTEGRATORS)} or an object "
-                             f"like stringsplice.integrators.Rattle(), got {integrator!r}")
-    return integrator
 
 
 @dataclass(frozen=True)
@@ -592,7 +434,7 @@ def frame_tension_rounding(chain: Chain, tow: TowMotion, tows: FloatArray,
     return TENSION_ROUNDING * (chain.n + 1) * EPS * scale + mass * a_r
 
 
-def _check_state(chain: Chain, theta0: ArrayLike, omega0: ArrayLike, t0: float, t1: float,
+def checked_state(chain: Chain, theta0: ArrayLike, omega0: ArrayLike, t0: float, t1: float,
                  t_eval: ArrayLike | None) -> tuple[float, float, FloatArray, FloatArray,
                                                     FloatArray]:
     """(t0, t1, theta0, omega0, frames) as checked copies (never alias the caller's)."""
@@ -614,40 +456,7 @@ def _check_state(chain: Chain, theta0: ArrayLike, omega0: ArrayLike, t0: float, 
     return t0, t1, th0, om0, frames
 
 
-def run_chain(
-    chain: Chain,
-    tow: TowMotion,
-    theta0: ArrayLike,
-    omega0: ArrayLike,
-    t0: float,
-    t1: float,
-    *,
-    t_eval: ArrayLike | None = None,
-    integrator: Integrator | str = DEFAULT_INTEGRATOR,
-    max_step: float = math.inf,
-    progress: Progress = None,
-) -> ChainRun:
-    """Integrate the chain from the state (theta0, omega0) at t0 to t1.
-
-    Parameters
-    ----------
-    tow : the towed end's motion, t -> (3, 2) array (position, velocity, acceleration).
-    theta0, omega0 : initial link angles and rates, (N,) each (see ``Chain.project``).
-    t_eval : frame times in [t0, t1], increasing; default 101 evenly spaced.
-    integrator : ``Rattle()`` (default) or ``DOP853()``, with their settings (or the name
-        of one, for its defaults); the run keeps it.
-    max_step : the longest step it may take.
-    progress : called with the simulated time after every accepted step.
-    """
-    t0, t1, th0, om0, frames = _check_state(chain, theta0, omega0, t0, t1, t_eval)
-    integrator = as_integrator(integrator)
-    if not float(max_step) > 0:
-        raise ParameterError(f"max_step must be positive, got {plain(max_step)}")
-    states, stats = integrator.run(chain, tow, th0, om0, t0, t1, frames, max_step, progress)
-    return _chain_run(chain, tow, frames, states, stats, integrator)
-
-
-def _chain_run(chain: Chain, tow: TowMotion, frames: FloatArray, states: FloatArray,
+def chain_run(chain: Chain, tow: TowMotion, frames: FloatArray, states: FloatArray,
                stats: RunStats, integrator: Integrator) -> ChainRun:
     """The ChainRun of states (nt, 2N+1) = (theta, omega, W) at the frames."""
     n = chain.n

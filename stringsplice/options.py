@@ -1,0 +1,110 @@
+"""The chain's settings, said once: ``SimulateOptions``, what ``simulate_model`` takes
+besides the model and the window, each field declared (``stringsplice.settings``).
+
+A chain setting is one declared field here (its default, bounds, choices, unit, help and
+meaning) plus its use in the engine: the command line's options of ``simulate``,
+``compare --chain`` and ``sweep --simulate``, their checks, the names table's rows, the
+summaries and the files' attributes all come from the declaration (docs/architecture.md,
+"Adding a setting"). Light: no numpy at import (the command line reads the declarations
+while it parses; the chain's own check, that a graded chain is long enough, loads
+``stringsplice.chain`` when an object is made).
+"""
+
+from __future__ import annotations
+
+import numbers
+from dataclasses import dataclass, field
+from typing import Any, Literal
+
+from .errors import ParameterError, plain
+from .integrators.protocol import Integrator
+from .integrators.registry import DEFAULT_INTEGRATOR, as_integrator, described
+from .settings import check_declared, declared, setting
+
+EndMass = Literal["half", "full"]
+StartModel = Literal["mass", "links"]
+#: Links in the chain, for every command and the library alike.
+DEFAULT_N = 400
+DEFAULT_FRAMES = 101
+#: Uniform links by default (docs/simulation.md measures graded ones).
+DEFAULT_GRADING = 0.0
+DEFAULT_START: StartModel = "mass"
+DEFAULT_END_MASS: EndMass = "half"
+#: Who owns the chain's settings (an integrator's are owned by their integrators).
+CHAIN = "chain"
+
+
+def check_frames(frames: object) -> int:
+    """``frames`` as an int of at least 2, or ParameterError."""
+    if isinstance(frames, bool) or not isinstance(frames, numbers.Integral) or frames < 2:
+        raise ParameterError(f"frames must be an integer of at least 2, got {plain(frames)}")
+    return int(frames)
+
+
+@dataclass(frozen=True)
+class SimulateOptions:
+    """The chain's settings, checked when made (``Chain`` checks a graded chain's length).
+
+    ``n`` links, ``frames`` recorded instants (or the increasing instants ``times``), the
+    ``integrator`` with its settings (``Rattle()``, ``DOP853(rtol, atol)``), ``grading``,
+    ``start`` ("mass" or "links") and ``end_mass`` ("half" or "full"). The declared fields
+    (``chain_settings()``) are the chain's options on the command line.
+    """
+
+    n: int = setting(DEFAULT_N, kind="int", low=2, owners=(CHAIN,),
+                     help="Links in the chain, at most 10^4 (a run costs O(N^2)).",
+                     meaning="links in the chain")
+    frames: int = DEFAULT_FRAMES
+    integrator: Integrator = DEFAULT_INTEGRATOR
+    grading: float = setting(
+        DEFAULT_GRADING, low=0.0, high=1.0, owners=(CHAIN,),
+        why="0: uniform links; g: links ~ sqrt(s) for s < g L",
+        help="Links shrink like sqrt(s) toward the free end over s < GRADING L, "
+             "0 <= GRADING <= 1 (0: uniform links).",
+        meaning="links ~ sqrt(s) for s < grading L (0: uniform)")
+    start: StartModel = setting(
+        DEFAULT_START, kind="choice", choices=("mass", "links"), unit="", owners=(CHAIN,),
+        help="Make the start's velocity consistent with rigid links by impulsive tensions "
+             "(mass: the mass-metric projection) or per link (links: keep each link's "
+             "normal relative velocity).",
+        meaning="how the start's velocity was made consistent with rigid links")
+    end_mass: EndMass = setting(
+        DEFAULT_END_MASS, kind="choice", choices=("half", "full"), unit="", owners=(CHAIN,),
+        help="Mass of the end nodes: half (mu h / 2, second order) or full (mu h, first "
+             "order).",
+        meaning="end nodes' masses (half: mu h / 2)")
+    times: tuple[float, ...] | None = field(default=None)
+
+    def __post_init__(self) -> None:
+        check_declared(self)
+        from .chain import Chain
+
+        chain = Chain(self.n, 1.0, 1.0, self.end_mass, self.grading)
+        object.__setattr__(self, "n", chain.n)
+        object.__setattr__(self, "grading", chain.grading)
+        object.__setattr__(self, "frames", check_frames(self.frames))
+        object.__setattr__(self, "integrator", as_integrator(self.integrator))
+
+    def chain_values(self) -> dict[str, Any]:
+        """The declared chain settings by name (``chain_settings()``)."""
+        return {s.name: getattr(self, s.name) for s in chain_settings()}
+
+    def kwargs(self) -> dict[str, Any]:
+        """The keyword arguments of ``simulate_model``."""
+        return {**self.chain_values(), "frames": self.frames, "integrator": self.integrator,
+                "times": self.times}
+
+    def described(self) -> dict[str, Any]:
+        """The settings as plain values, for JSON and file attributes: the integrator as
+        its name and its own settings only (``integrators.described``)."""
+        values = self.chain_values()
+        out: dict[str, Any] = {"n": values.pop("n"), "frames": self.frames,
+                               **described(self.integrator), **values}
+        if self.times is not None:
+            out["times"] = list(self.times)
+        return out
+
+
+def chain_settings() -> tuple[Any, ...]:
+    """The chain's declared settings (``stringsplice.settings.Setting``), in order."""
+    return declared(SimulateOptions, owner=CHAIN)
