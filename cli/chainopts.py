@@ -68,8 +68,9 @@ def _type(s: Setting) -> click.ParamType:
     if s.kind == "choice":
         return click.Choice(s.choices)
     if s.kind == "int":
-        return click.IntRange(min=int(s.low), min_open=s.low_open) if s.low is not None \
-            else click.INT
+        return click.IntRange(min=None if s.low is None else int(s.low),
+                              max=None if s.high is None else int(s.high),
+                              min_open=s.low_open, max_open=s.high_open)
     if s.kind == "text":
         return click.STRING
     return NUMBER

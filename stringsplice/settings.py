@@ -82,8 +82,11 @@ class Setting:
     @property
     def interval(self) -> str:
         """The bounds as text: ``(0, 1]``, ``[100*eps, 0.1]``, ``>= 0``; "" if none."""
-        lo = self.low_text or ("" if self.low is None else f"{self.low:g}")
-        hi = self.high_text or ("" if self.high is None else f"{self.high:g}")
+        def text(x: float) -> str:
+            return str(int(x)) if self.kind == "int" else f"{x:g}"
+
+        lo = self.low_text or ("" if self.low is None else text(self.low))
+        hi = self.high_text or ("" if self.high is None else text(self.high))
         if lo and hi:
             return f"{'(' if self.low_open else '['}{lo}, {hi}{')' if self.high_open else ']'}"
         if lo:

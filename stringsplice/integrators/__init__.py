@@ -24,7 +24,7 @@ from __future__ import annotations
 from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
-from ..settings import Setting, setting
+from ..settings import Setting, check_declared, setting
 from .dop853 import DOP853
 from .protocol import Integrator, Progress, RunStats
 from .rattle import Rattle
@@ -86,7 +86,7 @@ def __dir__() -> list[str]:
 __all__ = [
     "DEFAULT_INTEGRATOR", "DOP853", "ENTRY_POINT_GROUP", "INTEGRATORS", "PLUGINS_VARIABLE",
     "Integrator", "PluginError", "Progress", "Rattle", "RunStats", "Setting",
-    "as_integrator", "described", "integrator_named", "integrator_settings", "owners",
+    "as_integrator", "check_declared", "described", "integrator_named", "integrator_settings", "owners",
     "recorded", "register", "setting",
     # the numerics (_ENGINE)
     "CLOCK_RESOLUTION", "ENERGY_ROUNDING", "MAX_WORK", "STEP_OVERHEAD", "TENSION_ROUNDING",
