@@ -190,16 +190,22 @@ class ChainArgs:
             raise click.UsageError(str(e)) from None
 
     def check(self, ctx: click.Context) -> None:
-        """Every setting within its bounds (another integrator's refused), before any
-        work and before numpy is imported."""
+        """Every setting within its bounds (another integrator's refused, and a chain
+        setting the integrator cannot run), before any work and before numpy is imported."""
         self.integrator_object(ctx)
         for s in self.settings:
             if s.owners == (CHAIN,):
-                self._checked(ctx, s)
+                value = self._checked(ctx, s)
+                if s.integrators and self.integrator not in s.integrators \
+                        and value != s.default:
+                    raise click.BadParameter(
+                        f"{s.name} runs with --integrator {owner_text(s.integrators)}, not "
+                        f"{self.integrator}", param_hint=where(ctx, param_of(s, self.sweep)))
 
     def options(self, ctx: click.Context, frames: int, times: Any = None) -> SimulateOptions:
         """``stringsplice.options.SimulateOptions`` from these options, every one checked
         with its option named."""
+        self.check(ctx)
         integrator = self.integrator_object(ctx)
         chain = {s.name: self._checked(ctx, s) for s in self.settings if s.owners == (CHAIN,)}
         try:

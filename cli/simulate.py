@@ -24,7 +24,7 @@ from .options import (
     string_opts,
     times_opt,
 )
-from .output import command_line, dumps, energy_line, table
+from .output import BENT_COMPRESSION, command_line, dumps, energy_line, table
 from .refine import accuracy_setting, accuracy_values, max_links, refine_levels, run_levels
 from .types import NAME, NUMBER, Numeral
 
@@ -313,6 +313,8 @@ def compression_line(sims: list[Any]) -> str:
 
     seen = "; ".join(f"{s.min_tension:.3g} at t = {s.run.min_tension_time:.4g}, "
                      f"s = {s.run.min_tension_s:.3g} (N = {s.n})" for s in sims)
+    if all(s.run.chain.bending > 0 for s in sims):
+        return BENT_COMPRESSION.format(seen)
     if all(compression_at_tip(s.run) for s in sims if s.compression):
         return (f"compression at the free end's links (min tension {seen}): the chain's tip "
                 "after the crack, whose compression grows or shrinks with N and grading "

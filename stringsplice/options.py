@@ -19,10 +19,11 @@ from typing import Any, Literal
 from .errors import ParameterError, plain
 from .integrators.protocol import Integrator
 from .integrators.registry import DEFAULT_INTEGRATOR, as_integrator, described
-from .settings import check_declared, declared, setting
+from .settings import check_declared, declared, recorded, setting
 
 EndMass = Literal["half", "full"]
 StartModel = Literal["mass", "links"]
+TowedEnd = Literal["hinge", "clamped"]
 #: Links in the chain, for every command and the library alike.
 DEFAULT_N = 400
 DEFAULT_FRAMES = 101
@@ -74,16 +75,48 @@ class SimulateOptions:
              "order).",
         meaning="end nodes' masses (half: mu h / 2)")
     times: tuple[float, ...] | None = field(default=None)
+    # the elastic rod (issue 29; module ``forces``): by default the flexible, inextensible
+    # chain with a hinged towed end, and then recorded nowhere (``recorded``)
+    bending: float = setting(
+        0.0, low=0.0, owners=(CHAIN,), unit="M L^3 tau^-2", metavar="EI", group="elastic",
+        why="0: perfectly flexible",
+        help="Bending stiffness EI >= 0, in mu L^3 tau^-2 (0: perfectly flexible). "
+             "Explicit: the step shrinks to about h^2 / (4 sqrt(EI/mu)).",
+        meaning="bending stiffness EI (0: perfectly flexible)")
+    towed_end: TowedEnd = setting(
+        "hinge", kind="choice", choices=("hinge", "clamped"), unit="", owners=(CHAIN,),
+        group="elastic",
+        help="With --bending: hinge (moment-free) or clamped (the last link held toward "
+             "--clamp-angle, or the tow's velocity).",
+        meaning="the towed end: hinge (moment-free) or clamped")
+    clamp_angle: float | None = setting(
+        None, unit="rad", owners=(CHAIN,), metavar="RAD", group="elastic",
+        help="The clamped end's direction, rad (the chain's tangent toward the towed end; "
+             "default: along the tow's velocity).",
+        meaning="the clamped end's direction (absent: the tow's velocity)")
+    stretch: float | None = setting(
+        None, low=0.0, low_open=True, owners=(CHAIN,), unit="M L tau^-2", metavar="EA",
+        group="elastic", integrators=("rattle",), why="absent: inextensible",
+        help="Axial stiffness EA > 0, in mu L tau^-2 (default: inextensible). Links "
+             "become springs, integrated by velocity Verlet (rattle) at steps below "
+             "h / sqrt(EA/mu).",
+        meaning="axial stiffness EA (absent: inextensible)")
 
     def __post_init__(self) -> None:
         check_declared(self)
         from .chain import Chain
 
-        chain = Chain(self.n, 1.0, 1.0, self.end_mass, self.grading)
+        chain = Chain(self.n, 1.0, 1.0, self.end_mass, self.grading, 0.0, **self.elastic())
         object.__setattr__(self, "n", chain.n)
         object.__setattr__(self, "grading", chain.grading)
+        for k in self.elastic():
+            object.__setattr__(self, k, getattr(chain, k))
         object.__setattr__(self, "frames", check_frames(self.frames))
         object.__setattr__(self, "integrator", as_integrator(self.integrator))
+
+    def elastic(self) -> dict[str, Any]:
+        """The elastic rod's settings as ``Chain``'s keyword arguments."""
+        return {s.name: getattr(self, s.name) for s in chain_settings() if s.group == "elastic"}
 
     def chain_values(self) -> dict[str, Any]:
         """The declared chain settings by name (``chain_settings()``)."""
@@ -96,8 +129,9 @@ class SimulateOptions:
 
     def described(self) -> dict[str, Any]:
         """The settings as plain values, for JSON and file attributes: the integrator as
-        its name and its own settings only (``integrators.described``)."""
-        values = self.chain_values()
+        its name and its own settings only (``integrators.described``), the elastic rod's
+        only where given (``chain_recorded``)."""
+        values = chain_recorded(self)
         out: dict[str, Any] = {"n": values.pop("n"), "frames": self.frames,
                                **described(self.integrator), **values}
         if self.times is not None:
@@ -108,3 +142,17 @@ class SimulateOptions:
 def chain_settings() -> tuple[Any, ...]:
     """The chain's declared settings (``stringsplice.settings.Setting``), in order."""
     return declared(SimulateOptions, owner=CHAIN)
+
+
+def chain_recorded(obj: object) -> dict[str, Any]:
+    """The chain settings of ``obj`` (a ``SimulateOptions`` or a ``chain.Chain``: the
+    attributes by name) as summaries and files record them (``settings.recorded``: the
+    elastic rod's only where one is given)."""
+    decls = [s for s in chain_settings() if hasattr(obj, s.name)]
+    return recorded(decls, {s.name: getattr(obj, s.name) for s in decls})
+
+
+def elastic_recorded(obj: object) -> dict[str, Any]:
+    """Only the elastic rod's settings of ``obj`` as recorded (``chain_recorded``)."""
+    return {k: v for k, v in chain_recorded(obj).items()
+            if k in {s.name for s in chain_settings() if s.group == "elastic"}}

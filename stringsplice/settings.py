@@ -23,7 +23,7 @@ from __future__ import annotations
 import dataclasses
 import math
 import numbers
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any, Literal
 
@@ -31,7 +31,8 @@ from .errors import ParameterError, plain
 
 Kind = Literal["float", "int", "choice", "flag", "text"]
 
-__all__ = ["Kind", "Setting", "check_declared", "declared", "setting", "settings_of"]
+__all__ = ["Kind", "Setting", "check_declared", "declared", "defaults_text", "merged",
+           "recorded", "setting", "settings_of"]
 
 
 @dataclass(frozen=True)
@@ -51,6 +52,11 @@ class Setting:
     commands : the commands that offer it (empty: every command that runs the chain).
     why, fix : said in a refusal, after the bounds and after the value.
     metavar : the option's metavar in --help.
+    group : settings recorded together (``recorded``): a group whose members are all at
+        their defaults is left out of summaries and files (which then read as before the
+        group existed); "" records the setting always.
+    integrators : a chain setting's integrators, when it works under some only (empty:
+        all); another is refused when the setting is not at its default.
     """
 
     name: str = ""
@@ -73,6 +79,8 @@ class Setting:
     why: str = ""
     fix: str = ""
     metavar: str = ""
+    group: str = ""
+    integrators: tuple[str, ...] = ()
 
     @property
     def cli_flag(self) -> str:
@@ -107,7 +115,7 @@ class Setting:
     def refusal(self, value: object) -> str:
         """The message for a value outside the bounds (or of the wrong kind)."""
         where = self.interval
-        unit = f" {self.unit}" if self.unit not in ("1", "") else ""
+        unit = f" {self.unit}" if self.unit == "rad" else ""
         if self.kind == "choice":
             return f"{self.name} must be one of {self.choices}, got {value!r}"
         what = "an integer" if self.kind == "int" else "a number"
@@ -141,7 +149,7 @@ class Setting:
             number: float | int = int(value) if self.kind == "int" else float(value)
         except (TypeError, ValueError):
             raise ParameterError(self.refusal(value)) from None
-        if not self.within(float(number)):
+        if not (math.isfinite(number) and self.within(float(number))):
             raise ParameterError(self.refusal(value))
         return number
 
@@ -182,6 +190,15 @@ def check_declared(obj: object, skip: Sequence[str] = ()) -> None:
 def settings_of(obj: object) -> dict[str, Any]:
     """An object's declared settings by name, as files, tables and JSON record them."""
     return {s.name: getattr(obj, s.name) for s in declared(type(obj))}
+
+
+def recorded(settings: Sequence[Setting], values: Mapping[str, Any]) -> dict[str, Any]:
+    """The settings as summaries and files record them: each by name, but a group
+    (``Setting.group``) only if one of its members is not at its default, and then its
+    members that are not None."""
+    changed = {s.group for s in settings if s.group and values[s.name] != s.default}
+    return {s.name: values[s.name] for s in settings
+            if not s.group or (s.group in changed and values[s.name] is not None)}
 
 
 def merged(groups: Sequence[Sequence[Setting]]) -> dict[str, Setting]:

@@ -31,7 +31,7 @@ from typing import Any
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from .chain import STARTS, Chain, EndMass, SimulationFailed, StartModel
+from .chain import STARTS, Chain, EndMass, SimulationFailed, StartModel, TowedEnd
 from .errors import DomainError, ParameterError, plain
 from .integrators import (
     DEFAULT_INTEGRATOR,
@@ -53,6 +53,7 @@ from .options import (
     DEFAULT_START,
     SimulateOptions,
     check_frames,
+    elastic_recorded,
 )
 from .params import StringParams
 from .pseudosolution import Pseudosolution, Scene
@@ -345,9 +346,11 @@ def run_summary(sim: Simulation, model: Pseudosolution) -> dict[str, Any]:
         "max_pseudo_energy_residual": float(np.max(np.abs(sim.pseudo_energy_residual))),
         "max_relative_pseudo_energy_residual": sim.pseudo_relative_energy_residual,
         "projection_energy": sim.projection_energy,
+        "max_tip_speed": r.tip_max_speed, "max_tip_speed_t": r.tip_max_time,
         "scene": sim.scene.name, "mu": sim.params.mu, "mu_tilde": sim.params.mu_tilde,
         "length": sim.params.length, "frames": int(sim.t.size),
         "end_mass": r.chain.end_mass, "grading": r.chain.grading, "start": sim.start,
+        **elastic_recorded(r.chain),
     }
 
 
@@ -391,6 +394,10 @@ def simulate_model(
     end_mass: EndMass = DEFAULT_END_MASS,
     progress: Callable[[float], None] | None = None,
     times: ArrayLike | None = None,
+    bending: float = 0.0,
+    towed_end: TowedEnd = "hinge",
+    clamp_angle: float | None = None,
+    stretch: float | None = None,
 ) -> Simulation:
     """Simulate an N-link chain towed by ``model``'s towed end from t0 to t1.
 
@@ -398,7 +405,8 @@ def simulate_model(
     [t0, t1] (both included) are recorded, or the increasing instants ``times`` (inside
     [t0, t1]; then ``frames`` is ignored). ``integrator`` ``Rattle()`` (default) or
     ``DOP853(rtol, atol)`` (module ``integrators``; a name gives its defaults);
-    ``grading`` in [0, 1] (``Chain``); ``start`` "mass" or "links" (``Chain.project``).
+    ``grading`` in [0, 1] (``Chain``); ``start`` "mass" or "links" (``Chain.project``);
+    ``bending``, ``towed_end``, ``clamp_angle``, ``stretch``: the elastic rod (``Chain``).
     ``SimulateOptions(...).kwargs()`` gives these, checked. Raises ParameterError or
     DomainError before any work, and SimulationFailed if the integrator cannot go on.
     """
@@ -409,7 +417,8 @@ def simulate_model(
             "motion is singular at t = 0, velocity ~ |t|^(-1/2), which a run across the "
             "window crosses)")
     p = model.params
-    chain = Chain(n, p.mu, p.length, end_mass, grading)
+    chain = Chain(n, p.mu, p.length, end_mass, grading, 0.0, bending, towed_end,
+                  clamp_angle, stretch)
     d0, d1 = default_window(model)
     t0, t1 = check_window(model, d0 if t0 is None else t0, d1 if t1 is None else t1)
     check_frames(frames)

@@ -196,4 +196,4 @@ def test_the_chain_options_are_the_declarations() -> None:
             assert params[s.name].default == s.default == getattr(cls(), s.name)
     for s in chain_settings():
         assert params[s.name].default == s.default
-    assert [s.name for s in chain_settings()] == ["n", "grading", "start", "end_mass"]
+    assert [s.name for s in chain_settings()][:4] == ["n", "grading", "start", "end_mass"]

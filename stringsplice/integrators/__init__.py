@@ -86,8 +86,8 @@ def __dir__() -> list[str]:
 __all__ = [
     "DEFAULT_INTEGRATOR", "DOP853", "ENTRY_POINT_GROUP", "INTEGRATORS", "PLUGINS_VARIABLE",
     "Integrator", "PluginError", "Progress", "Rattle", "RunStats", "Setting",
-    "as_integrator", "check_declared", "described", "integrator_named", "integrator_settings", "owners",
-    "recorded", "register", "setting",
+    "as_integrator", "check_declared", "described", "integrator_named",
+    "integrator_settings", "owners", "recorded", "register", "setting",
     # the numerics (_ENGINE)
     "CLOCK_RESOLUTION", "ENERGY_ROUNDING", "MAX_WORK", "STEP_OVERHEAD", "TENSION_ROUNDING",
     "ChainRun", "DOP853Run", "EnergyBalance", "RattleRun", "check_run_work", "check_work",

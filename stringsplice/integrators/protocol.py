@@ -44,5 +44,6 @@ class Integrator(Protocol):
             t0: float, t1: float, frames: FloatArray, max_step: float,
             progress: Progress) -> tuple[FloatArray, RunStats]:
         """The states (theta, omega, W) at the frames, (nt, 2N+1), W the tow's work since
-        t0 (the towed node's kinetic energy included), and the run's statistics."""
+        t0 (the towed node's kinetic energy included), or, for an extensible chain, its
+        ``engine.NodeStates``; and the run's statistics."""
         ...

@@ -95,6 +95,10 @@ SIM_INFO: dict[str, tuple[str, str]] = {
     "tension": ("chain link tension", "M L tau^-2"),
     "sigma_pseudo": ("pseudosolution stress (tension)", "M L tau^-2"),
     "theta": ("chain link angle", "rad"),
+    "curvature": ("chain curvature 2 sin(psi_j / 2) / lbar_j at the nodes (with bending)",
+                  "L^-1"),
+    "bending_moment": ("chain bending moment EI sin(psi_j) / lbar_j at the nodes (with "
+                       "bending)", "M L^2 tau^-2"),
     "x_free": ("chain free end X", "L"),
     "y_free": ("chain free end Y", "L"),
     "x_free_pseudo": ("pseudosolution free end X", "L"),
@@ -171,6 +175,9 @@ SUMMARY_INFO: dict[str, tuple[str, str]] = {
     "max_relative_pseudo_energy_residual": ("the same over its largest KE", "1"),
     "projection_energy": ("KE(t0) - KE of the start's data, all N+1 nodes: what the start's "
                           "impulse gave (> 0) or took (< 0)", "M L^2 tau^-2"),
+    "max_tip_speed": ("the free end's greatest speed, over every step (the crack)",
+                      "L tau^-1"),
+    "max_tip_speed_t": ("when", "tau"),
 }
 
 #: long_name and units of every dataset a compare file holds ("x" there is the data's).
