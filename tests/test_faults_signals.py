@@ -46,7 +46,8 @@ def test_random_time_interrupts(tmp_path: Path) -> None:
             old_or_whole(tmp_path / "sw.h5", 2_000_000)
 
 
-@pytest.mark.parametrize("sig", [signal.SIGINT, signal.SIGTERM])
+@pytest.mark.parametrize("sig", [  # SIGINT: test_cli's interrupt test
+    pytest.param(signal.SIGINT, marks=pytest.mark.slow), signal.SIGTERM])
 def test_repeated_signals(tmp_path: Path, sig: int) -> None:
     for delay in (0.0, 0.8):
         run = signal_run(tmp_path, delay, sig=sig, num=2_000_000, repeat=5)
@@ -98,7 +99,9 @@ def interrupt_worker_start_up(directory: Path, after: float) -> tuple[int, str]:
     return p.returncode, err
 
 
-@pytest.mark.parametrize("after", [0.05, 0.5, pytest.param(1.0, marks=pytest.mark.slow),
+@pytest.mark.slow  # a worker pool each; test_repeated_signals stays
+@pytest.mark.parametrize("after", [0.05, pytest.param(0.5, marks=pytest.mark.slow),
+                                   pytest.param(1.0, marks=pytest.mark.slow),
                                    pytest.param(1.5, marks=pytest.mark.slow)])
 def test_ctrl_c_while_the_workers_start(tmp_path: Path, after: float) -> None:
     """On 0586305 the forkserver printed a KeyboardInterrupt traceback from its imports,

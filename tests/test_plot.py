@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from cli_support import files_in, invoke
+from cli_support import colours, files_in, invoke
 from figure_checks import snapshot_xy
 from matplotlib.figure import Figure
 from PIL import Image
@@ -38,7 +38,7 @@ def assert_image(path: Path, size: tuple[float, float]) -> None:
         assert abs(im.size[0] - size[0]) <= 1 and abs(im.size[1] - size[1]) <= 1, im.size
         pixels = np.asarray(im.convert("RGB"), dtype=float)
     assert pixels.std() > 10, "blank image"
-    assert len(np.unique(pixels.reshape(-1, 3), axis=0)) > 50  # lines, text, colour map
+    assert colours(pixels) > 50  # lines, text, colour map
     # not blank where the data go: the central region has ink too
     h, w = pixels.shape[:2]
     assert pixels[h // 4: 3 * h // 4, w // 4: 3 * w // 4].std() > 5
@@ -58,6 +58,7 @@ def sweep_file(tmp_path_factory: pytest.TempPathFactory) -> Path:
     return path
 
 
+@pytest.mark.slow
 def test_snapshot_lines_are_the_file(solve_file: Path) -> None:
     c = ssio.read(solve_file)
     got = lines(ssplot.snapshots_figure(c))
@@ -74,6 +75,7 @@ def test_snapshot_lines_are_the_file(solve_file: Path) -> None:
     assert hit.sum() == snap["t"].size
 
 
+@pytest.mark.slow
 def test_snapshot_axes_are_equal_and_shared(solve_file: Path) -> None:
     fig = ssplot.snapshots_figure(ssio.read(solve_file))
     a, b = fig.axes[:2]
@@ -94,6 +96,7 @@ def collections(fig: Figure) -> dict[str, object]:
     return {col.get_gid(): col for ax in fig.axes for col in ax.collections if col.get_gid()}
 
 
+@pytest.mark.slow
 def test_trajectory_is_coloured_by_t_like_the_snapshots(solve_file: Path) -> None:
     c = ssio.read(solve_file)
     fig = ssplot.snapshots_figure(c)
@@ -112,6 +115,7 @@ def test_trajectory_is_coloured_by_t_like_the_snapshots(solve_file: Path) -> Non
     assert first.get_color() == lc.cmap(lc.norm(c.groups["snapshots"]["t"][0]))  # type: ignore[attr-defined]
 
 
+@pytest.mark.slow
 def test_colour_bar_is_t_over_T(solve_file: Path) -> None:
     # "t [T]" beside a title naming T the half window read as t in units of T; under both
     # panels, the bar is horizontal
@@ -121,6 +125,7 @@ def test_colour_bar_is_t_over_T(solve_file: Path) -> None:
     assert bar.get_xlim() == (-1.0, 1.0)
 
 
+@pytest.mark.slow
 def test_reversal_is_found_and_drawn_against_time(pull_file: Path) -> None:
     c = ssio.read(pull_file)
     traj = c.groups["splice"]
@@ -177,6 +182,7 @@ def test_arrows_mark_both_legs_and_never_overlap(pull_file: Path) -> None:
     assert any(a < st[0] for a in zat) and any(a > st[0] for a in zat)
 
 
+@pytest.mark.slow  # 2 figures; test_only_what_the_file_holds stays
 def test_splice_only_file_draws_the_trajectory(tmp_path: Path) -> None:
     # --fields splice holds the trajectory: "holds nothing to plot" was wrong
     src = tmp_path / "s.h5"
@@ -190,6 +196,7 @@ def test_splice_only_file_draws_the_trajectory(tmp_path: Path) -> None:
     assert_image(tmp_path / "s-trajectory.png", (w, h))
 
 
+@pytest.mark.slow
 def test_tall_scene_has_no_wide_margins(tmp_path: Path) -> None:
     # scene none: the data are 3.4 times as tall as wide; the panels are made narrow
     src = tmp_path / "n.h5"
@@ -263,7 +270,9 @@ def test_sweep_title_counts_kinks(tmp_path: Path) -> None:
     assert "1 kink from" in ssplot.sweep_figure(ssio.read(src)).get_suptitle()
 
 
-@pytest.mark.parametrize("fmt", ["png", "pdf", "svg"])
+@pytest.mark.parametrize("fmt", [  # 2 figures each; test_sweep_plot_image writes a PNG
+    pytest.param("png", marks=pytest.mark.slow), pytest.param("pdf", marks=pytest.mark.slow),
+    pytest.param("svg", marks=pytest.mark.slow)])
 def test_plot_command_formats(tmp_path: Path, solve_file: Path, fmt: str) -> None:
     # both figures in PNG; the vector formats' properties on one (drawing is the cost)
     only = [] if fmt == "png" else ["--only", "snapshots"]
@@ -297,7 +306,8 @@ def test_sweep_plot_image(tmp_path: Path, sweep_file: Path) -> None:
 def test_animation(tmp_path: Path) -> None:
     src = tmp_path / "m.h5"
     invoke("solve", "--kink", "0", "--frames", "7", "--points", "60", "-o", src)
-    out = invoke("plot", src, "-o", tmp_path, "--animate", "--fps", "10").stdout.split()
+    out = invoke("plot", src, "-o", tmp_path, "--animate", "--fps", "10", "--only",
+                 "gif").stdout.split()  # the GIF alone: the figures cost 2 s
     gif = tmp_path / "m-motion.gif"
     assert str(gif) in out
     with Image.open(gif) as im:
@@ -309,6 +319,7 @@ def test_animation(tmp_path: Path) -> None:
     assert not [n for n in files_in(tmp_path) if n.endswith(".tmp") or ".tmp." in n]
 
 
+@pytest.mark.slow  # 25-frame GIF; test_animation stays
 def test_animation_keeps_only_the_last_snapshots(tmp_path: Path,
                                                 monkeypatch: pytest.MonkeyPatch) -> None:
     # all earlier snapshots stayed drawn: a grey mass, and a cost growing with frames^2
@@ -326,6 +337,7 @@ def test_animation_keeps_only_the_last_snapshots(tmp_path: Path,
         assert im.n_frames == 25
 
 
+@pytest.mark.slow  # draws; refusal: test_faults_writes
 def test_existing_figures_are_refused_before_anything_is_written(tmp_path: Path,
                                                                  solve_file: Path) -> None:
     (tmp_path / "k-stress-curvature.png").write_bytes(b"old")
@@ -337,6 +349,7 @@ def test_existing_figures_are_refused_before_anything_is_written(tmp_path: Path,
     assert (tmp_path / "k-stress-curvature.png").read_bytes() != b"old"
 
 
+@pytest.mark.slow  # draws; test_faults_writes refuses before drawing
 def test_only_what_the_file_holds(tmp_path: Path) -> None:
     src = tmp_path / "t.h5"
     invoke("solve", "--kink", "0", "--fields", "splice,snapshots", "--frames", "3",

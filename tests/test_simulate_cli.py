@@ -63,6 +63,7 @@ def test_file_holds_the_in_memory_run(simfile: Path) -> None:
             assert info.get("units") is not None and info.get("long_name"), (g, name)
 
 
+@pytest.mark.slow  # xarray, 1.5 s; test_io opens a solve file with it
 def test_xarray_reads_every_group(simfile: Path) -> None:
     xr = pytest.importorskip("xarray")
     nodes = xr.open_dataset(simfile, engine="h5netcdf", group="nodes")
@@ -203,6 +204,7 @@ def test_progress_goes_to_stderr_on_a_terminal_only(monkeypatch: pytest.MonkeyPa
     assert "simulating" not in r.stderr
 
 
+@pytest.mark.slow  # draws; test_plot_memory draws a simulation
 def test_plot_overlays_the_file_data(simfile: Path, tmp_path: Path) -> None:
     out = invoke("plot", simfile, "-o", tmp_path).output.split()
     assert sorted(Path(p).name for p in out) == ["kinked-diagnostics.png",

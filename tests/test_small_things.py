@@ -14,6 +14,7 @@ from stringsplice.cli.main import COMMANDS, cli
 from stringsplice.kinksweep import KinkTask, SimulateOptions
 
 
+@pytest.mark.slow  # draws; the plot tests of test_plot stay
 def test_plot_makes_its_output_directory(tmp_path: Path) -> None:
     # the README's `plot --config configs/paper-figures.toml -o figures` without mkdir
     src = tmp_path / "k.h5"
@@ -24,6 +25,7 @@ def test_plot_makes_its_output_directory(tmp_path: Path) -> None:
         "k-snapshots.png", "k-stress-curvature.png"]
 
 
+@pytest.mark.slow  # draws; the plot tests of test_plot stay
 def test_second_animate_names_only_gif(tmp_path: Path) -> None:
     # `plot F` then `plot F --animate`: the figures plot drew are redrawn in place (issue 28
     # item 9); a file of a figure's name that plot did not draw is refused (never
@@ -41,6 +43,7 @@ def test_second_animate_names_only_gif(tmp_path: Path) -> None:
     assert (tmp_path / "k-motion.gif").stat().st_size > 0
 
 
+@pytest.mark.slow  # draws; the plot tests of test_plot stay
 def test_animate_skips_a_compare_file_among_others(tmp_path: Path) -> None:
     src, sim, cmp_ = tmp_path / "k.h5", tmp_path / "s.h5", tmp_path / "c.h5"
     invoke("solve", "--kink", "0", "--frames", "3", "--points", "10", "-o", src)
@@ -126,6 +129,7 @@ def test_a_failed_plot_leaves_no_empty_directory(tmp_path: Path) -> None:
 # --------------------------------------------------- issue 28, item 9: the small frictions
 
 
+@pytest.mark.slow
 def test_a_figure_is_redrawn_in_place_and_no_other_file_is(tmp_path: Path) -> None:
     """A researcher iterating on a figure needed --force every time: a figure plot drew (its
     metadata says so, in every format) is redrawn without it; a file plot did not write,
@@ -164,6 +168,7 @@ def test_a_figure_is_redrawn_in_place_and_no_other_file_is(tmp_path: Path) -> No
     assert r.exit_code == 2 and "exists; pass --force" in r.stderr
 
 
+@pytest.mark.slow
 def test_animation_says_its_progress(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """8-12 s of silence while a GIF was drawn: one line on a terminal, updated in place;
     said once elsewhere (a log gets one line, not a flood)."""
@@ -198,6 +203,7 @@ def test_animation_says_its_progress(tmp_path: Path, monkeypatch: pytest.MonkeyP
     assert out.count("\r") >= 2 and "frame 3 of 3" in out and out.endswith("\r\x1b[K")
 
 
+@pytest.mark.slow
 def test_a_compile_is_said_once_and_only_when_it_happens(tmp_path: Path) -> None:
     """The first simulate on a machine compiled the step for about 8 s in silence. The
     kernel tells its listener (the command line's note) just before a compile, that is
