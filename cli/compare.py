@@ -8,6 +8,8 @@ from typing import Any
 
 import click
 
+from stringsplice.measure_table import TABLE as MEASURE_TABLE
+
 from .chainopts import ChainArgs, check_counts, check_scales
 from .config import config_opt, given, where
 from .errors import check_output, handle_errors
@@ -24,7 +26,8 @@ from .output import command_line, dumps, format_value
 from .refine import accuracy_setting, max_links, refine_levels, with_uncertainty
 from .types import Numeral
 
-#: What the summary reports, in order, with units (the names simulate uses where they match).
+#: What the summary reports, in order, with units (the names simulate uses where they
+#: match; the measures' rows from their declarations, ``stringsplice.measure_table``).
 SUMMARY: tuple[tuple[str, str, str], ...] = (
     ("kink", "rad", "jump in tangent angle at the splice"),
     ("E", "1", "the pseudosolution's relative error (eq. properr)"),
@@ -32,14 +35,8 @@ SUMMARY: tuple[tuple[str, str, str], ...] = (
     ("points", "1", "arc lengths s in the data"),
     ("t0", "tau", "first frame"),
     ("t1", "tau", "last frame"),
-    ("max_deviation", "1", "max over frames and s of |X - X_pseudo| / L"),
-    ("final_deviation", "1", "the same at the last frame"),
+    *((m.name, m.unit, m.data) for m in MEASURE_TABLE if m.data),
     ("max_free_end_distance", "L", "max over frames of |X(0) - X_pseudo(0)| (needs s = 0)"),
-    ("deviation_at_zero", "1", "max over s of |X - X_pseudo| / L at t = 0 (NaN: no such "
-     "frame)"),
-    ("free_end_acceleration_error", "1",
-     "median |a - a_pseudo| / |a_pseudo| at s = 0 over the frames t_c <= t < 0, t_c when the "
-     "start's wave has crossed the bulk (the analogue of E; docs/simulation.md)"),
     ("max_free_end_acceleration_error", "1",
      "max |a - a_pseudo| / |a_pseudo| at s = 0, second differences in t (the crack's)"),
     ("acceleration_frames", "1", "frames where that was compared"),
@@ -48,10 +45,7 @@ SUMMARY: tuple[tuple[str, str, str], ...] = (
 )
 CHAIN_SUMMARY: tuple[tuple[str, str, str], ...] = (
     ("n", "1", "links in our chain (--chain)"),
-    ("chain_deviation_at_zero", "1", "max over s of |X_chain - X_pseudo| / L at t = 0"),
-    ("chain_max_deviation", "1", "max over frames and s of |X_chain - X_pseudo| / L"),
-    ("chain_final_deviation", "1", "the same at the last frame"),
-    ("chain_free_end_acceleration_error", "1", "the chain's analogue of E, as above"),
+    *((f"chain_{m.name}", m.unit, m.meaning) for m in MEASURE_TABLE if m.kind == "measure"),
     ("data_chain_max_deviation", "1", "max over frames and s of |X - X_chain| / L"),
 )
 #: At most this many frames in the printed per-frame table (evenly chosen).

@@ -11,6 +11,8 @@ from typing import Any
 
 import click
 
+from stringsplice import measure_table
+
 from .config import given, where
 from .output import format_value
 
@@ -21,14 +23,10 @@ SUFFIXES = ("_uncertainty", "_converged", "_convergence", "_order", "_richardson
 #: What --accuracy adds to the summary (and the file's attributes).
 ACCURACY_KEYS = ("accuracy", "accuracy_of", "accuracy_met", "accuracy_message",
                  "accuracy_wall_time", "accuracy_nsteps")
-#: The names refinement gives a bar, as ``stringsplice.measures.REFINED`` (kept here as
-#: text: the command line is parsed before numpy is imported; tests/test_accuracy.py checks
-#: that the two agree).
-REFINED = ("deviation_at_zero", "max_deviation", "final_deviation",
-           "free_end_acceleration_error", "extent_10_at_zero", "extent_1_at_zero",
-           "extent_10_median", "extent_1_median")
-#: What --accuracy judges by default (every converged one of these): the true errors.
-MEASURES = REFINED[:4]
+#: The names refinement gives a bar, and what --accuracy judges by default (every converged
+#: one of these: the true errors): the measures' declarations (light, no numpy).
+REFINED = measure_table.REFINED
+MEASURES = measure_table.JUDGED
 
 
 def refine_levels(ctx: click.Context, n: int, refine: int | None,

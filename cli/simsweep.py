@@ -21,6 +21,8 @@ from typing import Any
 
 import click
 
+from stringsplice.measure_table import TABLE as MEASURE_TABLE
+
 from .chainopts import ChainArgs
 
 #: Columns of the simulated sweep's table, CSV and JSON rows, in order.
@@ -231,10 +233,10 @@ class Progress:
             click.echo(f"{head}; error: kink {plain(result.kink)} (index {result.index}): "
                        f"{result.error}", err=True)
         else:
-            click.echo(f"{head}; kink {plain(result.kink)}: deviation at t = 0 "
-                       f"{result.deviation_at_zero:.4g}, max {result.max_deviation:.4g}, "
-                       f"free-end acceleration error {result.free_end_acceleration_error:.4g}"
-                       f" (E = {result.E:.4g})", err=True)
+            said = ", ".join(f"{m.progress or m.label} {getattr(result, m.name):.4g}"
+                             for m in MEASURE_TABLE if m.headline)
+            click.echo(f"{head}; kink {plain(result.kink)}: {said} (E = {result.E:.4g})",
+                       err=True)
         sys.stderr.flush()
 
 
@@ -320,8 +322,8 @@ def best_kinks(tasks: Sequence[Any], table: list[dict[str, Any]], sim: SimArgs
     import dataclasses
 
     from stringsplice.bestkink import locate
-    from stringsplice.kinksweep import sweep_kinks
-    from stringsplice.measures import MEASURES
+    from stringsplice.kinksweep import KinkFailure, sweep_kinks
+    from stringsplice.measure_table import JUDGED
 
     grid = [r["kink"] for r in table]
     rows: dict[float, Any] = {r["kink"]: r for r in table}
@@ -337,13 +339,13 @@ def best_kinks(tasks: Sequence[Any], table: list[dict[str, Any]], sim: SimArgs
                 count[0] += 1
             out = {}
             for r in sweep_kinks(new, pool, in_flight=2 * max(1, workers)):
-                if hasattr(r, "error"):
+                if isinstance(r, KinkFailure):
                     raise click.ClickException(f"kink {r.kink!r}, run to locate the best "
                                                f"kink: {r.error}")
                 out[r.kink] = {**r.row(), "kink": r.kink}
             return out
 
-        found = {m: locate(grid, rows, m, evaluate) for m in MEASURES}
+        found = {m: locate(grid, rows, m, evaluate) for m in JUDGED}
     return {m: b.as_dict() for m, b in found.items() if b is not None}
 
 
@@ -403,11 +405,14 @@ def summary_line(header: dict[str, Any]) -> str:
 
 
 def least(table: list[dict[str, Any]]) -> dict[str, Any]:
-    """For each simulated error, the grid kink where it is least (and the value)."""
+    """For each headline measure (``measure_table.HEADLINE``), the grid kink where it is
+    least (and the value)."""
     import math
 
+    from stringsplice.measure_table import HEADLINE
+
     out = {}
-    for n in ("deviation_at_zero", "max_deviation", "free_end_acceleration_error"):
+    for n in HEADLINE:
         ok = [r for r in table if math.isfinite(r[n])]
         if ok:
             best = min(ok, key=lambda r: r[n])

@@ -37,7 +37,8 @@ from numpy.typing import ArrayLike
 
 from .accuracy import Accuracy, refine_until
 from .errors import ParameterError, plain
-from .measures import EXTENTS, MEASURES, REFINED, of_simulation, refined
+from .measure_table import EXTENTS, JUDGED, MEASURES, REFINED, TABLE
+from .measures import of_simulation, refined
 from .params import StringParams
 from .pseudosolution import Pseudosolution
 from .simulate import SimulateOptions, simulate_model
@@ -152,30 +153,33 @@ def preflight(task: KinkTask) -> None:
 
 @dataclass(frozen=True)
 class KinkResult:
-    """What a kink's simulation measured (module docstring); ``nsteps`` its cost.
-    ``max_deviation_time`` and ``nsteps`` are diagnostics, not sweep columns."""
+    """What a kink's simulation measured (module docstring): every declared measure
+    (``measure_table``) by name in ``measured`` (also as attributes:
+    ``result.max_deviation``); ``nsteps`` its cost. ``max_deviation_time`` and ``nsteps``
+    are diagnostics, not sweep columns."""
 
     index: int
     kink: float
     E: float
-    deviation_at_zero: float
-    max_deviation: float
-    final_deviation: float
-    free_end_acceleration_error: float
+    measured: tuple[tuple[str, float], ...]
     min_tension: float
     relative_energy_residual: float
-    extent_10_at_zero: float
-    extent_1_at_zero: float
-    extent_10_median: float
-    extent_1_median: float
     nsteps: int
     max_deviation_time: float
     #: with refinement: (name, value) of refined_columns(refine)
     uncertainty: tuple[tuple[str, float], ...] = ()
 
+    def __getattr__(self, name: str) -> float:
+        for key, value in self.__dict__.get("measured", ()):
+            if key == name:
+                return value
+        raise AttributeError(f"{type(self).__name__!r} has no attribute {name!r}")
+
     def row(self) -> dict[str, float]:
         """The simulated columns (SIMULATED_COLUMNS, then any refined ones) by name."""
-        return {**{n: getattr(self, n) for n in SIMULATED_COLUMNS}, **dict(self.uncertainty)}
+        values = {**dict(self.measured), "min_tension": self.min_tension,
+                  "relative_energy_residual": self.relative_energy_residual}
+        return {**{n: values[n] for n in SIMULATED_COLUMNS}, **dict(self.uncertainty)}
 
 
 @dataclass(frozen=True)
@@ -187,10 +191,9 @@ class KinkFailure:
     error: str
 
 
-#: Simulated columns that are never negative (maxima, medians of magnitudes).
-#: (deviations and the acceleration error are distances; the energy residual a magnitude;
-#: the extents arc lengths)
-NON_NEGATIVE = (*MEASURES, "relative_energy_residual", *EXTENTS)
+#: Simulated columns that are never negative (the measures declared so: maxima, medians of
+#: magnitudes, arc lengths; the energy residual a magnitude).
+NON_NEGATIVE = (*(m.name for m in TABLE if m.non_negative), "relative_energy_residual")
 
 
 def checked_row(row: Any, tasks: Sequence[KinkTask]) -> dict[str, Any] | None:
@@ -258,7 +261,7 @@ def _levels(task: KinkTask, model: Pseudosolution) -> tuple[list[Mapping[str, fl
         levels: list[Mapping[str, float]] = [run(task.options.n * 2**k)[0]
                                               for k in range(max(1, task.refine))]
         return levels, sims[-1], {}
-    out = refine_until(run, task.options.n, task.accuracy, MEASURES)
+    out = refine_until(run, task.options.n, task.accuracy, JUDGED)
     return list(out.values), sims[-1], {
         "accuracy_n": float(sims[-1].n), "accuracy_met": float(out.met),
         "accuracy_wall_time": float(sum(x.run.wall_time for x in sims)),
@@ -274,7 +277,8 @@ def measure(task: KinkTask) -> KinkResult:
     worst = float(np.max(dev))
     extra = {**(refined(levels) if len(levels) > 1 else {}), **acc}
     return KinkResult(
-        index=task.index, kink=sim.kink, E=sim.E, **levels[-1],
+        index=task.index, kink=sim.kink, E=sim.E,
+        measured=tuple((n, float(levels[-1][n])) for n in REFINED),
         min_tension=float(sim.min_tension),
         relative_energy_residual=float(sim.relative_energy_residual),
         nsteps=int(sim.run.nsteps),

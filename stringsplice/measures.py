@@ -1,6 +1,10 @@
 """The true-error measures of the pseudosolution, defined once (docs/simulation.md, "The
 measures"), the influence extents, and their uncertainty from refinement.
 
+Each is declared in ``stringsplice.measure_table`` (name, unit, meanings, where it shows)
+and computed here by the function registered under its name (``@computes("name")``, from
+a :class:`Motion`); :func:`measures` runs them all, in the table's order.
+
 From a motion's deviation d(t) = max_s |X - X_ps| / L on frames t and the free end's
 positions X(0, t), X_ps(0, t) on the same frames:
 
@@ -45,8 +49,9 @@ levels the observed order ``<name>_order`` and the Richardson estimate ``<name>_
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, field
+from functools import cached_property
 from typing import Any
 
 import numpy as np
@@ -55,17 +60,11 @@ from numpy.typing import NDArray
 from .compare import acceleration_frames, second_difference
 from .gci import convergence
 from .localization import distance_map, influence_extent
+from .measure_table import BY_NAME, EXTENTS, MEASURES, REFINED, TABLE
 from .pseudosolution import Pseudosolution
 
 FloatArray = NDArray[np.float64]
 
-#: The measures, in order: their names are the same in simulate, compare, sweep --simulate.
-MEASURES = ("deviation_at_zero", "max_deviation", "final_deviation",
-            "free_end_acceleration_error")
-#: The influence extents, in order (module docstring).
-EXTENTS = ("extent_10_at_zero", "extent_1_at_zero", "extent_10_median", "extent_1_median")
-#: Everything refinement gives a bar: the measures, then the extents.
-REFINED = (*MEASURES, *EXTENTS)
 #: The fractions of the extents, by name.
 EXTENT_FRACTIONS = {"extent_10": 0.1, "extent_1": 0.01}
 #: A frame within this fraction of T of t = 0 is the t = 0 frame (given frames may round).
@@ -93,24 +92,132 @@ def transient_end(model: Pseudosolution, t0: float) -> float:
 
 @dataclass(frozen=True)
 class Measures:
-    """The measures of one motion (module docstring). ``transient_end`` is t_c and
-    ``acceleration_frames`` how many frames the acceleration error's median took; the
-    extents are NaN where no distance map was given."""
+    """The measures of one motion (module docstring), each by name in the order of
+    ``measure_table.TABLE`` (``values()``; also as attributes: ``m.max_deviation``).
+    ``transient_end`` is t_c and ``acceleration_frames`` how many frames the acceleration
+    error's median took; the extents are NaN where no distance map was given."""
 
-    deviation_at_zero: float
-    max_deviation: float
-    final_deviation: float
-    free_end_acceleration_error: float
+    by_name: tuple[tuple[str, float], ...]
     transient_end: float
     acceleration_frames: int
-    extent_10_at_zero: float = math.nan
-    extent_1_at_zero: float = math.nan
-    extent_10_median: float = math.nan
-    extent_1_median: float = math.nan
 
     def values(self) -> dict[str, float]:
         """The measures and the extents by name (REFINED)."""
-        return {n: float(getattr(self, n)) for n in REFINED}
+        return dict(self.by_name)
+
+    def __getattr__(self, name: str) -> float:
+        for key, value in self.__dict__.get("by_name", ()):
+            if key == name:
+                return value
+        raise AttributeError(f"{type(self).__name__!r} has no attribute {name!r}")
+
+
+@dataclass(frozen=True)
+class Motion:
+    """What a measure is computed from: the deviation d(t) on frames t, the free end's
+    acceleration error on its frames, the run's start t0, and (for the extents) the
+    distance map |X - X_ps|(s, t) at arc lengths s."""
+
+    model: Pseudosolution
+    t: FloatArray
+    deviation: FloatArray
+    acceleration_t: FloatArray
+    acceleration_error: FloatArray
+    t0: float
+    distance: FloatArray | None = None
+    s: FloatArray | None = None
+    _extents: dict[float, FloatArray] = field(default_factory=dict, repr=False,
+                                              compare=False)
+
+    @cached_property
+    def zero(self) -> Any:
+        """The index of the frame at t = 0 (empty if none)."""
+        return np.nonzero(np.abs(self.t) <= ZERO_TOL * float(self.model.half_window))[0]
+
+    @cached_property
+    def transient_end(self) -> float:
+        return transient_end(self.model, self.t0)
+
+    @cached_property
+    def kept(self) -> Any:
+        """The acceleration frames of the median: t_c <= t < 0, finite."""
+        T = float(self.model.half_window)
+        return ((self.acceleration_t >= self.transient_end)
+                & (self.acceleration_t < -ZERO_TOL * T) & np.isfinite(self.acceleration_error))
+
+    def extent(self, fraction: float) -> FloatArray | None:
+        """The influence extent at each frame (``localization.influence_extent``)."""
+        if self.distance is None or self.s is None:
+            return None
+        if fraction not in self._extents:
+            self._extents[fraction] = influence_extent(self.distance, self.s, fraction,
+                                                       between_nodes=True)
+        return self._extents[fraction]
+
+
+#: Each measure's function by name (``computes``).
+COMPUTE: dict[str, Callable[[Motion], float]] = {}
+
+
+def computes(name: str) -> Callable[[Callable[[Motion], float]], Callable[[Motion], float]]:
+    """Register the function that computes measure ``name`` (declared in
+    ``measure_table``) from a :class:`Motion`."""
+    if name not in BY_NAME:
+        raise KeyError(f"{name!r} is not declared in stringsplice.measure_table")
+
+    def register(f: Callable[[Motion], float]) -> Callable[[Motion], float]:
+        COMPUTE[name] = f
+        return f
+
+    return register
+
+
+@computes("deviation_at_zero")
+def deviation_at_zero(m: Motion) -> float:
+    """d at the frame t = 0 (NaN if no frame is there)."""
+    return float(m.deviation[m.zero[0]]) if m.zero.size else math.nan
+
+
+@computes("max_deviation")
+def max_deviation(m: Motion) -> float:
+    return float(np.max(m.deviation))
+
+
+@computes("final_deviation")
+def final_deviation(m: Motion) -> float:
+    return float(m.deviation[-1])
+
+
+@computes("free_end_acceleration_error")
+def median_acceleration_error(m: Motion) -> float:
+    """The median of e_i over the frames t_c <= t_i < 0 (module docstring)."""
+    keep = m.kept
+    return float(np.median(m.acceleration_error[keep])) if keep.any() else math.nan
+
+
+def _extent_at_zero(fraction: float) -> Callable[[Motion], float]:
+    def at_zero(m: Motion) -> float:
+        e = m.extent(fraction)
+        return float(e[m.zero[0]]) if e is not None and m.zero.size else math.nan
+
+    return at_zero
+
+
+def _extent_median(fraction: float) -> Callable[[Motion], float]:
+    def median(m: Motion) -> float:
+        e = m.extent(fraction)
+        if e is None:
+            return math.nan
+        T = float(m.model.half_window)
+        ok = (m.t > m.t0) & (m.t < -ZERO_TOL * T) & np.isfinite(e)
+        return float(np.median(e[ok])) if ok.any() else math.nan
+
+    return median
+
+
+for _key, _fraction in EXTENT_FRACTIONS.items():
+    computes(f"{_key}_at_zero")(_extent_at_zero(_fraction))
+    computes(f"{_key}_median")(_extent_median(_fraction))
 
 
 def free_end_acceleration_error(t: FloatArray, free_end: FloatArray,
@@ -131,42 +238,21 @@ def free_end_acceleration_error(t: FloatArray, free_end: FloatArray,
     return t[keep + 1], err
 
 
-def extents(model: Pseudosolution, t: FloatArray, distance: FloatArray, s: FloatArray,
-            t0: float) -> dict[str, float]:
-    """The influence extents (EXTENTS) of |X - X_ps| (nt, ns) at arc lengths s (ns,) on
-    frames t (nt,) of a run that started at t0 (module docstring)."""
-    T = float(model.half_window)
-    zero = np.nonzero(np.abs(t) <= ZERO_TOL * T)[0]
-    before = (t > t0) & (t < -ZERO_TOL * T)
-    out: dict[str, float] = {}
-    for name, f in EXTENT_FRACTIONS.items():
-        e = influence_extent(distance, s, f, between_nodes=True)
-        out[f"{name}_at_zero"] = float(e[zero[0]]) if zero.size else math.nan
-        ok = before & np.isfinite(e)
-        out[f"{name}_median"] = float(np.median(e[ok])) if ok.any() else math.nan
-    return out
-
-
 def measures(model: Pseudosolution, t: FloatArray, deviation: FloatArray,
              acceleration_t: FloatArray, acceleration_error: FloatArray, *,
-             t0: float | None = None, extent: Mapping[str, float] | None = None) -> Measures:
-    """The measures from the deviation on frames t (nt,) and the acceleration error on
-    the frames acceleration_t (m,) (module docstring) of a run that started at ``t0``
-    (default t[0]); ``extent``: the extents (:func:`extents`), if known."""
+             t0: float | None = None, distance: FloatArray | None = None,
+             s: FloatArray | None = None) -> Measures:
+    """Every declared measure (``measure_table.TABLE``, each by its registered function)
+    from the deviation on frames t (nt,) and the acceleration error on the frames
+    acceleration_t (m,) (module docstring) of a run that started at ``t0`` (default
+    t[0]); the extents from ``distance`` (nt, ns) at arc lengths ``s``, if given."""
     t = np.asarray(t, dtype=np.float64)
-    dev = np.asarray(deviation, dtype=np.float64)
-    at = np.asarray(acceleration_t, dtype=np.float64)
-    err = np.asarray(acceleration_error, dtype=np.float64)
-    T = float(model.half_window)
-    zero = np.nonzero(np.abs(t) <= ZERO_TOL * T)[0]
-    tc = transient_end(model, float(t[0]) if t0 is None else float(t0))
-    keep = (at >= tc) & (at < -ZERO_TOL * T) & np.isfinite(err)
-    return Measures(
-        deviation_at_zero=float(dev[zero[0]]) if zero.size else math.nan,
-        max_deviation=float(np.max(dev)), final_deviation=float(dev[-1]),
-        free_end_acceleration_error=float(np.median(err[keep])) if keep.any() else math.nan,
-        transient_end=tc, acceleration_frames=int(np.count_nonzero(keep)),
-        **dict(extent or {}))
+    m = Motion(model, t, np.asarray(deviation, dtype=np.float64),
+               np.asarray(acceleration_t, dtype=np.float64),
+               np.asarray(acceleration_error, dtype=np.float64),
+               float(t[0]) if t0 is None else float(t0), distance, s)
+    return Measures(tuple((d.name, COMPUTE[d.name](m)) for d in TABLE), m.transient_end,
+                    int(np.count_nonzero(m.kept)))
 
 
 def of_simulation(model: Pseudosolution, sim: object) -> Measures:
@@ -175,17 +261,9 @@ def of_simulation(model: Pseudosolution, sim: object) -> Measures:
     t = sim.t  # type: ignore[attr-defined]
     at, err = free_end_acceleration_error(t, sim.free_end,  # type: ignore[attr-defined]
                                           sim.pseudo_free_end)  # type: ignore[attr-defined]
-    t0 = float(sim.t0)  # type: ignore[attr-defined]
-    ext = extents(model, t, distance_map(sim), sim.run.chain.s, t0)  # type: ignore[attr-defined]
-    return measures(model, t, sim.deviation, at, err, t0=t0,  # type: ignore[attr-defined]
-                    extent=ext)
-
-
-def of_comparison(model: Pseudosolution, cmp: object) -> Measures:
-    """The measures of a ``compare.Comparison`` (anyone's motion against ``model``; its
-    acceleration error is from second differences in t, as the chain's)."""
-    return measures(model, cmp.t, cmp.deviation,  # type: ignore[attr-defined]
-                    cmp.acceleration_t, cmp.free_end_acceleration_error)  # type: ignore[attr-defined]
+    return measures(model, t, sim.deviation, at, err,  # type: ignore[attr-defined]
+                    t0=float(sim.t0),  # type: ignore[attr-defined]
+                    distance=distance_map(sim), s=sim.run.chain.s)  # type: ignore[attr-defined]
 
 
 #: Compression in one of the free end's first TIP_LINKS links, or within TIP_REACH L of it,
@@ -224,7 +302,7 @@ def refined(levels: Sequence[Mapping[str, float]], names: Sequence[str] = REFINE
     return out
 
 
-__all__ = ["EXTENTS", "EXTENT_FRACTIONS", "MEASURES", "REFINED", "TIP_LINKS", "TIP_REACH",
-           "ZERO_TOL", "Measures", "bulk_crossing_time", "compression_at_tip", "extents",
-           "free_end_acceleration_error", "measures", "of_comparison", "of_simulation",
-           "refined", "transient_end"]
+__all__ = ["COMPUTE", "EXTENTS", "EXTENT_FRACTIONS", "MEASURES", "REFINED", "TIP_LINKS",
+           "TIP_REACH", "ZERO_TOL", "Measures", "Motion", "bulk_crossing_time",
+           "compression_at_tip", "computes", "free_end_acceleration_error", "measures",
+           "of_simulation", "refined", "transient_end"]

@@ -44,6 +44,7 @@ from stringsplice.kinksweep import (  # noqa: E402
     SimulateOptions,
     sweep_kinks,
 )
+from stringsplice.measure_table import BY_NAME, HEADLINE  # noqa: E402
 from stringsplice.rattle import DEFAULT_COURANT, DEFAULT_MAX_TURN  # noqa: E402
 from stringsplice.simulate import DEFAULT_GRADING  # noqa: E402
 
@@ -51,7 +52,9 @@ ROOT = Path(__file__).resolve().parents[1]
 JSON_OUT = ROOT / "studies" / "kinks.json"
 DOC = ROOT / "docs" / "kinks.md"
 FIG = ROOT / "docs" / "img" / "kinks-true-error.png"
-MEASURES = ("deviation_at_zero", "max_deviation", "free_end_acceleration_error")
+#: The measures the study reports, and how it names them: the headline measures'
+#: declarations (stringsplice.measure_table).
+MEASURES = HEADLINE
 #: The factor on the bars in every verdict: 1, the bars being the grid-convergence index
 #: (stringsplice.gci), which holds the observed order and a safety factor already.
 CONSERVATIVE = 1.0
@@ -259,9 +262,9 @@ def _pm(v: float, bar: float) -> str:
     return f"{v:.4f} ± {bar:.1g}"
 
 
-NAMES = {"deviation_at_zero": "deviation at t = 0",
-         "max_deviation": "deviation, max over the window",
-         "free_end_acceleration_error": "free-end acceleration error"}
+NAMES = {m: BY_NAME[m].label for m in MEASURES}
+#: The two the start-window table shows (studies/localization.json holds them).
+WINDOW_MEASURES = ("deviation_at_zero", "free_end_acceleration_error")
 START_TEXT = {"mass": "the mass-metric projection: impulsive tensions, the default",
               "links": "each link's own normal projection"}
 
@@ -321,13 +324,13 @@ def _windows() -> list[str]:
             "located between grid points (`stringsplice.bestkink`, one round at spacing "
             "0.0125 rad); \"at 0.35\" is the grid kink nearest E's minimum:", "",
             "| s_m(t0) | " + " | ".join(f"least {NAMES[m]} (kink: value)" for m in
-                                        ("deviation_at_zero", "free_end_acceleration_error"))
+                                        WINDOW_MEASURES)
             + " | at 0.35 (deviation at t = 0; acceleration error) | the least below E's "
             "minimum? |", "|---|---|---|---|---|"]
     for start, r in w["start_windows"].items():
         cells, said = [], []
         e = r["at_E_minimum"]
-        for m in ("deviation_at_zero", "free_end_acceleration_error"):
+        for m in WINDOW_MEASURES:
             b = r["best"].get(m)
             if b is None:
                 cells.append("undefined: the start's wave has not crossed the bulk by t = 0")
@@ -339,7 +342,7 @@ def _windows() -> list[str]:
                          "beyond the bars" if e[m] - b["value"] > CONSERVATIVE * u else
                          "within the bars"))
         at = "; ".join(_pm(e[m], e[f"{m}_uncertainty"]) if math.isfinite(e[m]) else "n/a"
-                       for m in ("deviation_at_zero", "free_end_acceleration_error"))
+                       for m in WINDOW_MEASURES)
         rows.append(f"| {float(start):g} L | {cells[0]} | {cells[1]} | {at} | "
                     + "; ".join(f"{w}: {name}" for name, w in said) + " |")
     return rows + ["", "\"no bar\": the levels do not converge at the least kink or at 0.35 "

@@ -15,7 +15,7 @@ import stringsplice as ss
 from stringsplice.accuracy import Accuracy, refine_until
 from stringsplice.cli import refine as cli_refine
 from stringsplice.errors import ParameterError
-from stringsplice.measures import REFINED, measures, of_simulation
+from stringsplice.measures import measures, of_simulation
 from stringsplice.simulate import simulate_model
 
 
@@ -74,10 +74,6 @@ def test_an_accuracy_is_a_positive_number() -> None:
             Accuracy(bad)  # type: ignore[arg-type]
     with pytest.raises(ParameterError):
         Accuracy(1e-3, budget=0.0)
-
-
-def test_the_command_line_knows_the_library_s_names() -> None:
-    assert cli_refine.REFINED == REFINED
 
 
 def test_simulate_accuracy_reports_n_time_steps_and_meets_its_bars() -> None:

@@ -17,6 +17,7 @@ from stringsplice.measures import (
     REFINED,
     bulk_crossing_time,
     compression_at_tip,
+    measures,
     of_simulation,
     refined,
     transient_end,
@@ -207,3 +208,46 @@ def json_round_trip(row: dict) -> dict:
     import json
 
     return json.loads(json.dumps(row))
+
+
+def test_each_declared_measure_has_its_function_and_every_output_its_row() -> None:
+    # the one table (stringsplice.measure_table) drives every place a measure appears
+    import ast
+
+    from stringsplice import measure_table
+    from stringsplice.cli import compare as cli_compare
+    from stringsplice.cli import refine as cli_refine
+    from stringsplice.io.names import SIMULATED_SWEEP_INFO, SUMMARY_INFO
+    from stringsplice.kinksweep import SIMULATED_COLUMNS
+    from stringsplice.measures import COMPUTE
+    from stringsplice.plot.kinks import PANEL_B, PANELS
+
+    tree = ast.parse(Path(measure_table.__file__).read_text())
+    imported = {n.module for n in ast.walk(tree) if isinstance(n, ast.ImportFrom)}
+    assert imported <= {"__future__", "dataclasses", "typing"}  # light: parsed without numpy
+    names = [m.name for m in measure_table.TABLE]
+    assert len(set(names)) == len(names) and set(COMPUTE) == set(names)
+    assert cli_refine.REFINED == measure_table.REFINED == tuple(names)
+    summary = {n: u for n, u, _ in cli_compare.SUMMARY}
+    chain = {n: u for n, u, _ in cli_compare.CHAIN_SUMMARY}
+    for m in measure_table.TABLE:
+        assert SUMMARY_INFO[m.name][1] == SIMULATED_SWEEP_INFO[m.name][1] == m.unit
+        assert SIMULATED_SWEEP_INFO[f"{m.name}_uncertainty"][1] == m.unit
+        assert m.name in SIMULATED_COLUMNS
+        assert (m.name in summary) == bool(m.data)
+        assert (f"chain_{m.name}" in chain) == (m.kind == "measure")
+        assert (m.name in cli_refine.MEASURES) == m.judged
+        assert (m.name in [p[0] for p in (*PANELS, *PANEL_B)]) == bool(m.panel)
+    # each function against its definition (module docstring) on a hand-made motion
+    model = ss.Pseudosolution.from_kink(0.3)
+    T = float(model.half_window)
+    t = np.linspace(-T, 0.5 * T, 7)  # t = 0 is frame 4
+    dev = np.array([0.1, 0.5, 0.2, 0.3, 0.25, 0.4, 0.05])
+    err = np.arange(7.0)
+    got = measures(model, t, dev, t, err, t0=-T).values()
+    assert list(got) == names
+    keep = (t >= transient_end(model, -T)) & (t < 0)  # t_c <= t < 0
+    assert keep.sum() >= 2 and got["free_end_acceleration_error"] == np.median(err[keep])
+    assert got["deviation_at_zero"] == 0.25 and got["max_deviation"] == 0.5
+    assert got["final_deviation"] == 0.05
+    assert math.isnan(got["extent_10_at_zero"])  # no distance map given

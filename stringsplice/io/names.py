@@ -12,6 +12,7 @@ powers by ``^``, a fractional power in parentheses (``tau^(-4/3)``), "1" for a p
 from __future__ import annotations
 
 from ..integrators.registry import INTEGRATORS, integrator_settings, owner_text
+from ..measure_table import TABLE as MEASURE_TABLE
 from ..options import CHAIN, chain_settings
 
 
@@ -135,15 +136,8 @@ SUMMARY_INFO: dict[str, tuple[str, str]] = {
     "nsteps": ("accepted steps", "1"),
     "nsolves": ("tridiagonal solves (dop853: one per right-hand side)", "1"),
     "wall_time": ("integration time (wall clock, seconds)", "s"),
-    "deviation_at_zero": ("max over s of |X_chain - X_pseudo| / L at t = 0 (NaN: no such "
-                          "frame)", "1"),
-    "max_deviation": ("max over frames and s of |X_chain - X_pseudo| / L", "1"),
-    "final_deviation": ("the same at t1", "1"),
+    **{m.name: (m.meaning, m.unit) for m in MEASURE_TABLE if m.kind == "measure"},
     "max_free_end_distance": ("max over frames of |X_chain(0) - X_pseudo(0)|", "L"),
-    "free_end_acceleration_error": (
-        "median of |a_chain - a_pseudo| / |a_pseudo| at s = 0 over the frames "
-        "free_end_acceleration_from <= t < 0, a from second differences in t over the "
-        "frames: the analogue of E", "1"),
     "free_end_acceleration_from": (
         "t0 + the start's wave time across the bulk, sqrt(mu / sigma) from s_m(t0) to L",
         "tau"),
@@ -151,11 +145,7 @@ SUMMARY_INFO: dict[str, tuple[str, str]] = {
     "free_end_acceleration_error_t0": (
         "the chain's instantaneous |a - a_pseudo| / |a_pseudo| at t0 alone: the start's "
         "impulse, not the analogue of E", "1"),
-    **{f"{_e}_{_at}": (f"largest s where |X_chain - X_pseudo| > {_f} of its max over s, "
-                       + ("at t = 0" if _at == "at_zero" else
-                          "median over the frames t0 < t < 0"), "L")
-       for _e, _f in (("extent_10", "10%"), ("extent_1", "1%"))
-       for _at in ("at_zero", "median")},
+    **{m.name: (m.meaning, m.unit) for m in MEASURE_TABLE if m.kind != "measure"},
     "min_tension": ("least link tension (negative: compression)", "M L tau^-2"),
     "min_tension_t": ("when", "tau"),
     "min_tension_s": ("where", "L"),
@@ -209,33 +199,25 @@ COMPARE_INFO: dict[str, tuple[str, str]] = {
         "|a(0, t) - a_pseudo(0, t)| / |a_pseudo(0, t)|, compare E", "1"),
 }
 
-#: The columns ``sweep --simulate`` adds to a sweep: one chain simulation per kink.
+#: The columns ``sweep --simulate`` adds to a sweep: one chain simulation per kink (the
+#: measures' from ``measure_table``), and refinement's for each measure.
 SIMULATED_SWEEP_INFO: dict[str, tuple[str, str]] = {
-    "deviation_at_zero": ("chain against pseudosolution at t = 0, max over s of |dX| / L",
-                          "1"),
-    "max_deviation": ("max over frames and s of |X_chain - X_pseudo| / L", "1"),
-    "final_deviation": ("chain against pseudosolution at t1, max over s of |dX| / L", "1"),
-    "free_end_acceleration_error": (
-        "median over the frames t_c <= t < 0 (t_c: the start's wave has crossed the bulk) "
-        "of |a_chain - a_pseudo| / |a_pseudo| at s = 0 (second differences in t), compare "
-        "E", "1"),
+    **{m.name: (m.sweep or m.meaning, m.unit) for m in MEASURE_TABLE},
     "min_tension": ("least chain link tension (negative: compression)", "M L tau^-2"),
     "relative_energy_residual": ("chain max |KE - KE(t0) - work| over the energy "
                                  "exchanged (max |work|, |KE - KE(t0)|)", "1"),
-    **{k: SUMMARY_INFO[k] for k in ("extent_10_at_zero", "extent_1_at_zero",
-                                     "extent_10_median", "extent_1_median")},
 }
-for _m, _u in (("deviation_at_zero", "1"), ("max_deviation", "1"), ("final_deviation", "1"),
-               ("free_end_acceleration_error", "1"), ("extent_10_at_zero", "L"),
-               ("extent_1_at_zero", "L"), ("extent_10_median", "L"), ("extent_1_median", "L")):
-    SIMULATED_SWEEP_INFO[f"{_m}_uncertainty"] = (
-        f"bar of {_m} at the finest N (--refine; grid-convergence index, NaN: not "
-        "converged)", _u)
-    SIMULATED_SWEEP_INFO[f"{_m}_converged"] = (
-        f"1 if {_m} converged over the levels of --refine, else 0", "1")
-    SIMULATED_SWEEP_INFO[f"{_m}_order"] = (f"observed order of {_m} (--refine 3)", "1")
-    SIMULATED_SWEEP_INFO[f"{_m}_richardson"] = (
-        f"Richardson estimate of {_m} (--refine 3; NaN: not monotone and converged)", _u)
+for _m in MEASURE_TABLE:
+    SIMULATED_SWEEP_INFO[f"{_m.name}_uncertainty"] = (
+        f"bar of {_m.name} at the finest N (--refine; grid-convergence index, NaN: not "
+        "converged)", _m.unit)
+    SIMULATED_SWEEP_INFO[f"{_m.name}_converged"] = (
+        f"1 if {_m.name} converged over the levels of --refine, else 0", "1")
+    SIMULATED_SWEEP_INFO[f"{_m.name}_order"] = (f"observed order of {_m.name} (--refine 3)",
+                                                "1")
+    SIMULATED_SWEEP_INFO[f"{_m.name}_richardson"] = (
+        f"Richardson estimate of {_m.name} (--refine 3; NaN: not monotone and converged)",
+        _m.unit)
 
 #: long_name and units of every dataset a tow file holds (a chain towed along any path,
 #: ``kind = "tow"``): a simulate file's own names without the pseudosolution's, and gravity's

@@ -17,9 +17,15 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from ..io.reader import Contents
+from ..measure_table import HEADLINE, TABLE
 from .style import label, style
 
-PANELS = (("deviation_at_zero", "C0", "at t = 0"), ("max_deviation", "C1", "max over the window"))
+#: Panel (a)'s curves and panel (b)'s, from the measures' declarations (``measure_table``):
+#: (name, colour, legend, legend beside a start model).
+PANELS = tuple((m.name, m.color, m.legend, m.short or m.legend) for m in TABLE
+               if m.panel == "a")
+PANEL_B = tuple((m.name, m.color, m.legend, m.short or m.legend) for m in TABLE
+                if m.panel == "b")
 
 
 def true_error_figure(kink: np.ndarray, E: np.ndarray, cols: Mapping[str, np.ndarray],
@@ -31,20 +37,16 @@ def true_error_figure(kink: np.ndarray, E: np.ndarray, cols: Mapping[str, np.nda
     with style():
         fig = Figure(figsize=(9.0, 3.8), layout="constrained")
         ax, bx = fig.subplots(1, 2)
-        for name, col, text in PANELS:
-            ax.errorbar(kink, cols[name], yerr=bars.get(name), color=col, marker=".",
-                        capsize=2, lw=1.0, gid=name, label=text)
+        for a, panel in ((ax, PANELS), (bx, PANEL_B)):
+            for name, col, text, _ in panel:
+                a.errorbar(kink, cols[name], yerr=bars.get(name), color=col, marker=".",
+                           capsize=2, lw=1.0, gid=name, label=text)
         ax.set_ylabel(r"$\max_s |X_\mathrm{chain} - X_\mathrm{pseudo}| / L$")
         ax.set_title("(a) the chain against the pseudosolution", loc="left")
-        name = "free_end_acceleration_error"
-        bx.errorbar(kink, cols[name], yerr=bars.get(name), color="C2", marker=".",
-                    capsize=2, lw=1.0, gid=name,
-                    label=r"$|a_\mathrm{chain} - a_\mathrm{pseudo}| / |a_\mathrm{pseudo}|$"
-                          " at $s = 0$")
         bx.plot(kink, E, color="k", lw=1.2, gid="E", label="E (eq. properr)")
         bx.set_yscale("log")
         bx.set_title("(b) the free end's acceleration error, and E", loc="left")
-        for a, names in ((ax, [p[0] for p in PANELS]), (bx, [name])):
+        for a, names in ((ax, [p[0] for p in PANELS]), (bx, [p[0] for p in PANEL_B])):
             for n in names:
                 v = np.asarray(cols[n])
                 if np.isfinite(v).any():
@@ -75,8 +77,8 @@ def start_models_figure(kink: np.ndarray, E: np.ndarray,
     with style():
         fig = Figure(figsize=(10.0, 4.2), layout="constrained")
         ax, bx = fig.subplots(1, 2)
-        curves = [*((ax, n, c, t) for n, c, t in PANELS),
-                  (bx, "free_end_acceleration_error", "C2", "acceleration error")]
+        curves = [*((ax, n, c, t) for n, c, _, t in PANELS),
+                  *((bx, n, c, t) for n, c, _, t in PANEL_B)]
         for (start, (cols, bars)), st in zip(runs.items(), STYLES, strict=False):
             for a, name, col, text in curves:
                 v = np.asarray(cols[name])
@@ -110,12 +112,10 @@ def start_models_figure(kink: np.ndarray, E: np.ndarray,
 def figures(c: Contents) -> dict[str, Figure]:
     """{"true-error": the figure}, if the sweep file holds simulated columns."""
     g = c.groups.get("sweep", {})
-    if "deviation_at_zero" not in g:
+    if not all(n in g for n in HEADLINE):
         return {}
     a = c.attrs
-    bars = {n: g[f"{n}_uncertainty"] for n in ("deviation_at_zero", "max_deviation",
-                                                "free_end_acceleration_error")
-            if f"{n}_uncertainty" in g}
+    bars = {n: g[f"{n}_uncertainty"] for n in HEADLINE if f"{n}_uncertainty" in g}
     title = (f"True error against the kink: chains of N = {a.get('simulate_n')} links, "
              f"scene {a.get('scene')}"
              + (" (bars: |v_2N - v_N|, --refine)" if bars else ""))
