@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
 
@@ -15,6 +15,7 @@ from .config import config_opt, given, where
 from .errors import check_output, handle_errors
 from .options import (
     chain_options,
+    collected,
     force_opt,
     json_opt,
     kink_opt,
@@ -24,7 +25,14 @@ from .options import (
 )
 from .output import command_line, dumps, format_value
 from .refine import accuracy_setting, max_links, refine_levels, with_uncertainty
-from .types import Numeral
+
+if TYPE_CHECKING:  # the engine's types, for mypy only (the command line loads no numpy)
+    from stringsplice.accuracy import Accuracy
+    from stringsplice.compare import ChainComparison, Comparison, Motion
+    from stringsplice.fit import Fit, Points
+    from stringsplice.options import SimulateOptions
+    from stringsplice.pseudosolution import Pseudosolution
+    from stringsplice.simulate import Simulation
 
 #: What the summary reports, in order, with units (the names simulate uses where they
 #: match; the measures' rows from their declarations, ``stringsplice.measure_table``).
@@ -66,6 +74,7 @@ class CompareArgs:
     mu: float
     mu_tilde: float
     length: float
+    do_fit: bool
     chain: bool
     as_json: bool
     output: str | None
@@ -84,8 +93,8 @@ class ChainOutcome:
     (``compare.compare_chain``), the options as they ran (N the finest), and its measures
     as ``chain_<name>`` (with --refine their bars, with --accuracy its outcome)."""
 
-    comparison: Any
-    options: Any
+    comparison: ChainComparison
+    options: SimulateOptions
     measures: dict[str, Any]
 
 
@@ -111,10 +120,8 @@ class ChainOutcome:
 @config_opt
 @click.pass_context
 @handle_errors
-def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | None,
-            scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral, do_fit: bool,
-            chain: bool, settings: ChainArgs, as_json: bool, output: str | None,
-            force: bool) -> None:
+@collected(CompareArgs)
+def compare(ctx: click.Context, a: CompareArgs, settings: ChainArgs) -> None:
     """Compare the motion of the string in DATA with the pseudosolution of --kink at the
     same (t, s) points: the deviation max_s |X - X_pseudo| / L against t, at the free end
     too, the free end's acceleration error beside E, and the tension error if DATA holds
@@ -139,33 +146,40 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
     from .simulate import one_blas_thread
 
     one_blas_thread()  # as simulate: one BLAS thread for the chain
-    _check_chain_usage(ctx, chain, settings)
-    if do_fit and given(ctx, "kink"):
+    _check_chain_usage(ctx, a.chain, settings)
+    if a.do_fit and given(ctx, "kink"):
         raise click.UsageError(f"{where(ctx, 'kink')} and --fit: the fit finds the kink; "
                                "leave out --kink.")
-    check_output(output, force)
-    a = _with_file_defaults(ctx, CompareArgs(data, group, kink, scene, mu, mu_tilde, length,
-                                             chain, as_json, output, force), do_fit)
-    model: Any = None if do_fit else _model(ctx, a)
+    check_output(a.output, a.force)
+    a = _with_file_defaults(ctx, a)
+    model = None if a.do_fit else _model(ctx, a)
     options = None
-    if chain:
+    if a.chain:
         check_scales(ctx, {"mu": float(a.mu), "mu_tilde": float(a.mu_tilde),
                            "length": float(a.length)})
         options = settings.options(ctx, 2)
+    _report(*_compared(ctx, a, settings, model, options), a)
+
+
+def _compared(ctx: click.Context, a: CompareArgs, settings: ChainArgs,
+              model: Pseudosolution | None, options: SimulateOptions | None
+              ) -> tuple[Comparison, ChainOutcome | None, Pseudosolution, Fit | None]:
+    """The data read (and with --fit aligned, ``model`` then the fit's), compared with the
+    pseudosolution, and with --chain our chain's run beside it (``options``)."""
     from stringsplice.compare import compare_motion
     from stringsplice.errors import DataError
 
     try:
         motion, points = _read(a)
         fit = None
-        if do_fit:
+        if model is None:
             fit, model, motion = _fit(motion, points, a)
-        acc = _chain_levels(ctx, settings, int(motion.t.size)) if chain else None
+        acc = _chain_levels(ctx, settings, int(motion.t.size)) if a.chain else None
         result = compare_motion(model, motion)
-        ours = _chain(model, motion, settings, options, acc) if chain else None
+        ours = None if options is None else _chain(model, motion, settings, options, acc)
     except DataError as e:
         raise click.BadParameter(str(e), param_hint="'DATA'") from None
-    _report(result, ours, model, fit, a)
+    return result, ours, model, fit
 
 
 def _check_chain_usage(ctx: click.Context, chain: bool, settings: ChainArgs) -> None:
@@ -179,7 +193,7 @@ def _check_chain_usage(ctx: click.Context, chain: bool, settings: ChainArgs) -> 
                                         settings.accuracy)[-1], None)
 
 
-def _with_file_defaults(ctx: click.Context, a: CompareArgs, do_fit: bool) -> CompareArgs:
+def _with_file_defaults(ctx: click.Context, a: CompareArgs) -> CompareArgs:
     """A simulate file's kink, scene and string, for what the command line does not give;
     a kink from one or the other unless --fit finds it."""
     from stringsplice.errors import DataError
@@ -190,13 +204,13 @@ def _with_file_defaults(ctx: click.Context, a: CompareArgs, do_fit: bool) -> Com
     except DataError as e:  # not a regular file: a FIFO, a device
         raise click.BadParameter(str(e), param_hint="'DATA'") from None
     a = dataclasses.replace(a, **{k: v for k, v in defaults.items() if not given(ctx, k)})
-    if a.kink is None and not do_fit:
+    if a.kink is None and not a.do_fit:
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config; or "
                                "--fit); only a stringsplice simulate file carries its own.")
     return a
 
 
-def _read(a: CompareArgs) -> tuple[Any, Any]:
+def _read(a: CompareArgs) -> tuple[Motion, Points]:
     """The motion on a (t, s) grid, and the data's own points: a tracked CSV (t,x,y)
     resampled onto s over [0, L], its points with their (scaled) polyline arc lengths; any other
     file's grid, its points the grid's."""
@@ -217,7 +231,8 @@ def _read(a: CompareArgs) -> tuple[Any, Any]:
     return motion, Points.from_motion(motion)
 
 
-def _fit(motion: Any, points: Any, a: CompareArgs) -> tuple[Any, Any, Any]:
+def _fit(motion: Motion, points: Points, a: CompareArgs
+         ) -> tuple[Fit, Pseudosolution, Motion]:
     """--fit: the fit, its pseudosolution, and the data moved into its frame."""
     from stringsplice.fit import fit_points
     from stringsplice.pseudosolution import Pseudosolution
@@ -227,7 +242,7 @@ def _fit(motion: Any, points: Any, a: CompareArgs) -> tuple[Any, Any, Any]:
     return fit, Pseudosolution.from_kink(fit.kink, params, a.scene), fit.align(motion)
 
 
-def _model(ctx: click.Context, a: CompareArgs) -> Any:
+def _model(ctx: click.Context, a: CompareArgs) -> Pseudosolution:
     from stringsplice.errors import KinkOutOfRange
     from stringsplice.pseudosolution import Pseudosolution
 
@@ -238,7 +253,8 @@ def _model(ctx: click.Context, a: CompareArgs) -> Any:
         raise click.BadParameter(str(e), param_hint=hint) from None
 
 
-def _chain_levels(ctx: click.Context, settings: ChainArgs, frames: int) -> Any:
+def _chain_levels(ctx: click.Context, settings: ChainArgs, frames: int
+                  ) -> Accuracy | None:
     """The chain's levels within the bounds for the data's frames; --accuracy's setting."""
     check_counts(ctx, refine_levels(ctx, settings.n, settings.refine, settings.accuracy)[-1],
                  frames, None)
@@ -246,8 +262,8 @@ def _chain_levels(ctx: click.Context, settings: ChainArgs, frames: int) -> Any:
                             max_links(frames))
 
 
-def _chain(model: Any, motion: Any, settings: ChainArgs, options: Any,
-           acc: Any) -> ChainOutcome:
+def _chain(model: Pseudosolution, motion: Motion, settings: ChainArgs,
+           options: SimulateOptions, acc: Accuracy | None) -> ChainOutcome:
     """--chain: our chain on the data's frames (--refine, --accuracy ``acc``: the same
     settings at N, 2N, ...), beside the data and the pseudosolution."""
     from stringsplice.compare import check_even_frames, compare_chain
@@ -261,7 +277,7 @@ def _chain(model: Any, motion: Any, settings: ChainArgs, options: Any,
     levels = [settings.n * 2**k for k in range(settings.refine or 1)]  # refine_levels'
     opts = dataclasses.replace(options, frames=frames)
 
-    def run(links: int) -> Any:
+    def run(links: int) -> Simulation:
         return simulate_model(model, **{**opts.kwargs(), "n": links}, t0=float(motion.t[0]),
                               t1=float(motion.t[-1]))
 
@@ -269,7 +285,7 @@ def _chain(model: Any, motion: Any, settings: ChainArgs, options: Any,
     sim = sims[-1]
     measures = {f"chain_{k}": v for k, v in measured(
         [of_simulation(model, x).values() for x in sims], [x.n for x in sims]).items()}
-    if outcome is not None:
+    if outcome is not None and acc is not None:
         measures.update({f"chain_{k}": v for k, v in
                          accuracy_values(outcome, acc, sims).items()})
         click.echo(("" if outcome.met else "warning: ") + outcome.message, err=True)
@@ -279,8 +295,8 @@ def _chain(model: Any, motion: Any, settings: ChainArgs, options: Any,
                         dataclasses.replace(opts, n=sim.n), measures)
 
 
-def summary(result: Any, ours: ChainOutcome | None, model: Any, fit: Any,
-            a: CompareArgs) -> dict[str, Any]:
+def summary(result: Comparison, ours: ChainOutcome | None, model: Pseudosolution,
+            fit: Fit | None, a: CompareArgs) -> dict[str, Any]:
     """The numbers the command prints and puts in --json: the summary, the string, and
     per frame the deviation (max over s and at s = 0), tension and acceleration errors."""
     from stringsplice.io.compare import compare_summary
@@ -333,8 +349,8 @@ def _attrs(ours: ChainOutcome | None, values: dict[str, Any]) -> dict[str, Any]:
     return attrs
 
 
-def _report(result: Any, ours: ChainOutcome | None, model: Any, fit: Any,
-            a: CompareArgs) -> None:
+def _report(result: Comparison, ours: ChainOutcome | None, model: Pseudosolution,
+            fit: Fit | None, a: CompareArgs) -> None:
     values = summary(result, ours, model, fit, a)
     if a.output is not None:
         from stringsplice.io.compare import write_compare
@@ -351,7 +367,7 @@ def _report(result: Any, ours: ChainOutcome | None, model: Any, fit: Any,
         click.echo(f"wrote {a.output}", err=True)
 
 
-def _warn_fit(result: Any, fit: Any) -> None:
+def _warn_fit(result: Comparison, fit: Fit | None) -> None:
     """With --fit, a note on stderr naming what the data cannot determine; without, a
     warning when the towed end is far from the pseudosolution's (fit.TOWED_END_TOLERANCE)."""
     import numpy as np

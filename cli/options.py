@@ -13,7 +13,8 @@ command takes its kink, scene, string parameters and output from here, e.g.::
     @config_opt
     @click.pass_context
     @handle_errors
-    def compare(ctx, kink, scene, mu, mu_tilde, length, as_json, output, force): ...
+    @collected(CompareArgs)  # a frozen dataclass: kink, scene, mu, ..., force
+    def compare(ctx, a: CompareArgs): ...
 
 The lists the options offer are the engine's: the scenes are stringsplice.pseudosolution's
 SCENES and mu_tilde's default is stringsplice.params' MU_TILDE_PAPER. pseudosolution imports
@@ -23,6 +24,8 @@ tests/test_layout.py asserts the copy equals the engine's; params is light and i
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 from collections.abc import Callable
 from typing import Any, TypeVar
 
@@ -42,7 +45,7 @@ SCENES = ("sym", "pull", "none")
 MU_TILDE_TEXT = "{}/{}".format(*MU_TILDE_PAPER_FRACTION)
 
 __all__ = [
-    "chain_options", "config_opt", "digits_opt", "force_opt", "json_opt", "kink_opt",
+    "chain_options", "collected", "config_opt", "digits_opt", "force_opt", "json_opt", "kink_opt",
     "length_opt", "mu_opt", "mu_tilde_opt", "output_opt", "precision_opt", "scene_opt",
     "string_opts", "times_opt",
 ]
@@ -87,6 +90,26 @@ times_opt = click.option(
     "--times", type=TimeList(), default=None,
     help="Explicit instants instead of --frames, as t/T_half (in units of the half "
          "window T_half, not tau; -1 to 1), comma-separated: --times -1,-0.5,0.2.")
+
+
+def collected(cls: type[Any], into: str = "a") -> Callable[[F], F]:
+    """Hand the decorated command one frozen ``cls`` as the keyword ``into``, made of the
+    click parameters named as its fields, instead of a parameter per option (the command's
+    options typed from the callback down; tests/test_layout.py checks the names).
+    Decorate the function itself, below ``click.pass_context`` and ``handle_errors``."""
+    names = tuple(f.name for f in dataclasses.fields(cls))
+
+    def apply(f: F) -> F:
+        @functools.wraps(f)
+        def wrapper(*args: Any, **kwargs: Any) -> Any:
+            kwargs[into] = cls(**{n: kwargs.pop(n) for n in names})
+            return f(*args, **kwargs)
+
+        wrapper.collected_params = names  # type: ignore[attr-defined]
+        wrapper.collected_into = (into, cls.__name__)  # type: ignore[attr-defined]
+        return wrapper  # type: ignore[return-value]
+
+    return apply
 
 
 def string_opts(f: F) -> F:

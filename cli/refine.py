@@ -7,7 +7,7 @@ doubles N from --n until the bars asked for are at most TOL (``stringsplice.accu
 from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import click
 
@@ -15,6 +15,12 @@ from stringsplice import measure_table
 
 from .config import given, where
 from .output import format_value
+
+if TYPE_CHECKING:
+    from stringsplice.accuracy import Accuracy, Outcome
+
+#: A run of one level (a Simulation).
+S = TypeVar("S")
 
 #: The finest chain --refine may ask for (simulate's bound on N).
 MAX_N = 10_000
@@ -59,7 +65,7 @@ def max_links(frames: int) -> int:
 
 
 def accuracy_setting(ctx: click.Context, accuracy: float | None, names: Sequence[str],
-                budget: float | None, n_max: int = MAX_N) -> Any:
+                budget: float | None, n_max: int = MAX_N) -> Accuracy | None:
     """The ``stringsplice.accuracy.Accuracy`` of --accuracy, --accuracy-of, --budget (None
     without --accuracy; the other two refused without it). ``names`` may be repeated or
     comma-separated."""
@@ -79,8 +85,8 @@ def accuracy_setting(ctx: click.Context, accuracy: float | None, names: Sequence
                     None if budget is None else float(budget))
 
 
-def run_levels(levels: list[int], acc: Any, run: Callable[[int], Any],
-               values: Callable[[Any], Mapping[str, float]]) -> tuple[list[Any], Any]:
+def run_levels(levels: list[int], acc: Accuracy | None, run: Callable[[int], S],
+               values: Callable[[S], Mapping[str, float]]) -> tuple[list[S], Outcome | None]:
     """The runs at ``levels`` (``run(n)``: one simulation), or with ``acc`` (an Accuracy)
     doubling from levels[0] as ``stringsplice.accuracy.refine_until`` decides; returns the
     runs and the Outcome (None without --accuracy). ``values(sim)``: its measures."""
@@ -90,7 +96,7 @@ def run_levels(levels: list[int], acc: Any, run: Callable[[int], Any],
 
     from stringsplice.accuracy import refine_until
 
-    sims: list[Any] = []
+    sims: list[S] = []
 
     def one(links: int) -> tuple[Mapping[str, float], float]:
         start = time.perf_counter()
@@ -100,7 +106,7 @@ def run_levels(levels: list[int], acc: Any, run: Callable[[int], Any],
     return sims, refine_until(one, levels[0], acc, MEASURES)
 
 
-def accuracy_values(outcome: Any, acc: Any, sims: Sequence[Any]) -> dict[str, Any]:
+def accuracy_values(outcome: Outcome, acc: Accuracy, sims: Sequence[Any]) -> dict[str, Any]:
     """What --accuracy reports: the tolerance, the names judged, whether it was met, the
     one-line message, and the wall time and steps of all levels' integrations."""
     return {"refine_n": list(outcome.links), "accuracy": acc.tolerance,

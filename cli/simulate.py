@@ -7,15 +7,18 @@ import sys
 import time
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import click
+
+from stringsplice.options import SimulateOptions
 
 from .chainopts import ChainArgs, check_counts, check_scales
 from .config import config_opt, given, where
 from .errors import check_output, handle_errors
 from .options import (
     chain_options,
+    collected,
     force_opt,
     json_opt,
     kink_opt,
@@ -26,7 +29,15 @@ from .options import (
 )
 from .output import BENT_COMPRESSION, command_line, dumps, energy_line, table
 from .refine import accuracy_setting, accuracy_values, max_links, refine_levels, run_levels
+from .simulate_args import SimulateArgs
 from .types import NAME, NUMBER, Numeral
+
+if TYPE_CHECKING:  # the engine's types, for mypy only (the command line loads no numpy)
+    from numpy.typing import NDArray
+
+    from stringsplice.accuracy import Accuracy
+    from stringsplice.pseudosolution import Pseudosolution
+    from stringsplice.simulate import Simulation
 
 #: Times in the summary, shown also as t / T_half (the one convention for time).
 SUMMARY_TIMES = ("t0", "t1", "free_end_acceleration_from", "min_tension_t",
@@ -69,11 +80,8 @@ SUMMARY_TIMES = ("t0", "t1", "free_end_acceleration_from", "min_tension_t",
 @config_opt
 @click.pass_context
 @handle_errors
-def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, mu: Numeral,
-             mu_tilde: Numeral, length: Numeral, settings: ChainArgs, t0: Numeral | None,
-             t1: Numeral | None, frames: int, times: tuple[float, ...] | None,
-             tow: str | None, shape: str | None, gravity: Numeral, as_json: bool,
-             output: str | None, force: bool) -> None:
+@collected(SimulateArgs)
+def simulate(ctx: click.Context, a: SimulateArgs, settings: ChainArgs) -> None:
     """Integrate the string itself, as a chain of --n rigid links, and compare its motion
     with the pseudosolution of KINK.
 
@@ -97,27 +105,26 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
       stringsplice simulate --tow wand.csv --shape hanging --gravity 1 -o wand.h5
     """
     one_blas_thread()
-    towing = tow not in (None, "pseudosolution") or shape is not None or gravity != 0
-    if kink is None and not towing:
+    if a.kink is None and not a.towing:
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config).")
-    _refuse_combinations(ctx, model)
-    refuse_ignored(ctx, kink is not None, tow not in (None, "pseudosolution"))
+    _refuse_combinations(ctx, a.model)
+    refuse_ignored(ctx, a.kink is not None, a.path)
     settings.check(ctx)  # another integrator's settings refused, every bound (no numpy)
     levels = refine_levels(ctx, settings.n, settings.refine, settings.accuracy)
-    check_counts(ctx, levels[-1], frames)
+    check_counts(ctx, levels[-1], a.frames)
     acc = accuracy_setting(ctx, settings.accuracy, settings.accuracy_of, settings.budget,
-                           max_links(frames if times is None else len(times)))
-    check_scales(ctx, {"mu": mu, "mu_tilde": mu_tilde, "length": length})
-    opts = settings.options(ctx, frames)
-    check_output(output, force)
-    if towing or kink is None:  # any path, shape or gravity (docs/towing.md)
+                           max_links(a.frames if a.times is None else len(a.times)))
+    check_scales(ctx, {"mu": a.mu, "mu_tilde": a.mu_tilde, "length": a.length})
+    opts = settings.options(ctx, a.frames)
+    check_output(a.output, a.force)
+    if a.towing or a.kink is None:  # any path, shape or gravity (docs/towing.md)
         if acc is not None:
             raise click.UsageError("--accuracy refines the pseudosolution's true error: it "
                                    "needs --kink, not --tow, --shape or --gravity.")
-        return _towed(ctx, opts, levels)
-    ps, window, at = validate(ctx, kink, scene, (mu, mu_tilde, length), t0, t1, times)
+        return _towed(ctx, a, opts, levels)
+    ps, window, at = validate(ctx, a.kink, a.scene, a.string, a.t0, a.t1, a.times)
     sims, extra = _runs(ps, window, at, opts, levels, acc)
-    emit(sims, ps, as_json, output, force, accuracy=extra)
+    emit(sims, ps, a.as_json, a.output, a.force, accuracy=extra)
 
 
 def one_blas_thread() -> None:
@@ -128,20 +135,21 @@ def one_blas_thread() -> None:
         os.environ.setdefault(var, "1")
 
 
-def _runs(ps: Any, window: tuple[float, float], at: Any, opts: Any, levels: list[int],
-          acc: Any) -> tuple[list[Any], dict[str, Any] | None]:
+def _runs(ps: Pseudosolution, window: tuple[float, float], at: NDArray[Any] | None,
+          opts: SimulateOptions, levels: list[int], acc: Accuracy | None
+          ) -> tuple[list[Simulation], dict[str, Any] | None]:
     """The chains of ``levels`` (--refine: the same settings at N, 2N, ...) or as
     --accuracy (``acc``) decides, and --accuracy's summary (None without it)."""
     from stringsplice.measures import of_simulation
     from stringsplice.simulate import simulate_model
 
-    def run(links: int) -> Any:
+    def run(links: int) -> Simulation:
         with progress(*window) as report, _numerics_refused():
             return simulate_model(ps, **{**opts.kwargs(), "times": at, "n": links},
                                   t0=window[0], t1=window[1], progress=report)
 
     sims, outcome = run_levels(levels, acc, run, lambda s: of_simulation(ps, s).values())
-    return sims, None if outcome is None else accuracy_values(outcome, acc, sims)
+    return sims, None if outcome is None or acc is None else accuracy_values(outcome, acc, sims)
 
 
 #: What a run does not use, and why, by the kind of run: given (typed or in a config) such
@@ -171,12 +179,13 @@ def refuse_ignored(ctx: click.Context, kink: bool, path: bool) -> None:
             raise click.UsageError(f"{where(ctx, name)} {why}: leave it out.")
 
 
-def _towed(ctx: click.Context, opts: Any, levels: list[int]) -> None:
+def _towed(ctx: click.Context, a: SimulateArgs, opts: SimulateOptions,
+           levels: list[int]) -> None:
     """``simulate --tow/--shape/--gravity`` (cli/tow.py), with this module's checks, the
-    chain's settings ``opts`` (a ``SimulateOptions``) and --refine's ``levels``."""
+    chain's settings ``opts`` and --refine's ``levels``."""
     from .tow import run_towed
 
-    run_towed(ctx, opts, levels, validate=validate, emit=emit, numerics=_numerics_refused,
+    run_towed(ctx, a, opts, levels, validate=validate, emit=emit, numerics=_numerics_refused,
               progress=progress)
 
 
@@ -210,7 +219,8 @@ def _refuse_combinations(ctx: click.Context, model: str) -> None:
 
 def validate(ctx: click.Context, kink: Numeral, scene: str,
              params: tuple[float, float, float], t0: float | None, t1: float | None,
-             times: tuple[float, ...] | None) -> tuple[Any, tuple[float, float], Any]:
+             times: tuple[float, ...] | None
+             ) -> tuple[Pseudosolution, tuple[float, float], NDArray[Any] | None]:
     """The pseudosolution to compare with, the window [t0, t1] inside its (-T, T), and
     the recorded instants of --times (None: --frames), which t0 and t1 default to span."""
     import numpy as np
@@ -244,8 +254,9 @@ def validate(ctx: click.Context, kink: Numeral, scene: str,
     return model, window, at
 
 
-def emit(sims: list[Any], model: Any, as_json: bool, output: str | None, force: bool,
-         scene: dict[str, Any] | None = None, accuracy: dict[str, Any] | None = None) -> None:
+def emit(sims: list[Simulation], model: Pseudosolution, as_json: bool, output: str | None,
+         force: bool, scene: dict[str, Any] | None = None,
+         accuracy: dict[str, Any] | None = None) -> None:
     """Write the file (with -o), print the summary (table or JSON), then the warnings:
     the finest run's, with --refine each measure's bar from all of ``sims``; ``scene`` (a
     towed run's tow, shape and gravity) joins the JSON and the attributes, and so does
@@ -276,7 +287,7 @@ def emit(sims: list[Any], model: Any, as_json: bool, output: str | None, force: 
         click.echo(f"wrote {output}", err=True)
 
 
-def summary(sim: Any, model: Any) -> dict[str, Any]:
+def summary(sim: Simulation, model: Pseudosolution) -> dict[str, Any]:
     """The numbers the command prints (and puts in --json): the run's summary, built once
     in the library (``stringsplice.simulate.run_summary``; the file's attributes too)."""
     from stringsplice.simulate import run_summary
@@ -288,7 +299,7 @@ def summary(sim: Any, model: Any) -> dict[str, Any]:
 E_WARN = 1.0
 
 
-def warning_lines(sims: list[Any]) -> list[str]:
+def warning_lines(sims: list[Simulation]) -> list[str]:
     """One line per thing the user should not miss (printed to stderr), once per run: the
     finest of ``sims`` (--refine), the least tension of each."""
     sim = sims[-1]
@@ -305,7 +316,7 @@ def warning_lines(sims: list[Any]) -> list[str]:
     return lines
 
 
-def compression_line(sims: list[Any]) -> str:
+def compression_line(sims: list[Simulation]) -> str:
     """The compression warning: where and when, at each N, and whose it is: at the free
     end's links (the chain's tip at the crack, which converges in neither size nor time:
     docs/simulation.md, "Compression") or elsewhere (the string's)."""

@@ -8,6 +8,7 @@ own numbers are printed and ``-o`` writes a ``kind = "tow"`` file (stringsplice.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Callable
 from pathlib import Path
@@ -15,11 +16,12 @@ from typing import Any
 
 import click
 
+from stringsplice.options import SimulateOptions
+
 from .config import config_relative, given, where
 from .output import BENT_COMPRESSION, command_line, dumps, energy_line, format_value, table
+from .simulate_args import PSEUDO, SimulateArgs
 
-#: --tow's default with --kink: the pseudosolution's own towed end.
-PSEUDO = "pseudosolution"
 SHAPE_HELP = "a file s,x,y[,vx,vy] or straight:THETA, hanging, hanging:K:A"
 
 
@@ -66,26 +68,23 @@ def _shape(ctx: click.Context, text: str | None, length: float) -> Any:
         raise _bad(ctx, "shape", e) from None
 
 
-def _window(ctx: click.Context, text: str, p: dict[str, Any], validate: Callable[..., Any]
+def _window(ctx: click.Context, text: str, a: SimulateArgs, validate: Callable[..., Any]
             ) -> tuple[Any, Any, tuple[float, float], Any]:
     """(pseudosolution or None, the tow, (t0, t1), recorded instants or None)."""
     from stringsplice.errors import DomainError
     from stringsplice.tow import PathTow
 
-    if p["kink"] is not None:
-        ps, window, at = validate(ctx, p["kink"], p["scene"],
-                                  (p["mu"], p["mu_tilde"], p["length"]), p["t0"], p["t1"],
-                                  p["times"])
+    if a.kink is not None:
+        ps, window, at = validate(ctx, a.kink, a.scene, a.string, a.t0, a.t1, a.times)
         tow = _tow(ctx, text, ps)
     else:
         if given(ctx, "times"):
             raise click.UsageError(f"{where(ctx, 'times')} are instants as t / T_half, which "
                                    "needs --kink; give --frames (with --t0, --t1) instead")
         tow = _tow(ctx, text, None)
-        a, b = tow.window
+        t0, t1 = tow.window
         ps, at = None, None
-        window = (a if p["t0"] is None else float(p["t0"]),
-                  b if p["t1"] is None else float(p["t1"]))
+        window = (t0 if a.t0 is None else float(a.t0), t1 if a.t1 is None else float(a.t1))
         if not (math.isfinite(window[0]) and math.isfinite(window[1])
                 and window[0] < window[1]):
             raise click.UsageError(f"need t0 < t1, got t0 = {window[0]!r}, t1 = {window[1]!r}")
@@ -97,57 +96,62 @@ def _window(ctx: click.Context, text: str, p: dict[str, Any], validate: Callable
     return ps, tow, window, at
 
 
-def run_towed(ctx: click.Context, opts: Any, levels: list[int], *,
-              validate: Callable[..., Any], emit: Callable[..., Any],
-              numerics: Callable[[], Any], progress: Callable[..., Any]) -> None:
-    """The run ``simulate`` asked for (ctx.params; the chain's settings ``opts``, a
-    ``SimulateOptions``; --refine's ``levels`` of links, with --kink), with ``simulate``'s
-    own ``validate`` (the pseudosolution and window), ``emit`` (its outputs), ``numerics``
-    (numerical warnings as one line) and ``progress``."""
+def _relative(ctx: click.Context, a: SimulateArgs) -> SimulateArgs:
+    """``a`` with --tow's and --shape's files relative to a scene's config that names them
+    (``config.config_relative``); a new object, the parsed values left as they were."""
     from stringsplice.shapes import is_builtin
 
-    p = ctx.params
-    for name in ("tow", "shape"):  # a scene's config names its files relative to itself
-        if p[name] is not None and p[name] != PSEUDO and not (
-                name == "shape" and is_builtin(p[name])):
-            p[name] = config_relative(ctx, name, p[name])
-    text = p["tow"] or PSEUDO
-    if p["kink"] is None and text == PSEUDO:
+    def moved(name: str, text: str | None) -> str | None:
+        if text is None or text == PSEUDO or (name == "shape" and is_builtin(text)):
+            return text
+        return config_relative(ctx, name, text)
+
+    return dataclasses.replace(a, tow=moved("tow", a.tow), shape=moved("shape", a.shape))
+
+
+def run_towed(ctx: click.Context, a: SimulateArgs, opts: SimulateOptions, levels: list[int],
+              *, validate: Callable[..., Any], emit: Callable[..., Any],
+              numerics: Callable[[], Any], progress: Callable[..., Any]) -> None:
+    """The run ``simulate`` asked for (``a``; the chain's settings ``opts``; --refine's
+    ``levels`` of links, with --kink), with ``simulate``'s own ``validate`` (the
+    pseudosolution and window), ``emit`` (its outputs), ``numerics`` (numerical warnings as
+    one line) and ``progress``."""
+    a = _relative(ctx, a)
+    text = a.tow or PSEUDO
+    if a.kink is None and text == PSEUDO:
         raise click.UsageError("--tow pseudosolution needs --kink: give --kink, or a path "
                                "file to --tow")
-    if p["kink"] is None and p["shape"] is None:
+    if a.kink is None and a.shape is None:
         raise click.UsageError(f"without --kink, give {where(ctx, 'shape')} to start from "
                                f"({SHAPE_HELP})")
-    g = float(p["gravity"])
+    g = float(a.gravity)
     if not (math.isfinite(g) and g >= 0):
         raise click.BadParameter(f"{g!r} is not a finite number >= 0 (g pulls along -y)",
                                  param_hint=where(ctx, "gravity"))
-    ps, tow, window, at = _window(ctx, text, p, validate)
-    shape = _shape(ctx, p["shape"], float(p["length"]))
-    sims = [_run(ctx, opts, links, (tow, shape, ps), window, at, (numerics, progress))
+    ps, tow, window, at = _window(ctx, text, a, validate)
+    shape = _shape(ctx, a.shape, float(a.length))
+    sims = [_run(ctx, a, opts, links, (tow, shape, ps), window, at, (numerics, progress))
             for links in reversed(levels)][::-1]  # the finest first: its work is checked
     if ps is not None:  # before any other level runs
-        scene = {"tow": text, "shape": p["shape"] or "the pseudosolution at t0",
-                 "gravity": float(p["gravity"])}
-        emit(sims, ps, p["as_json"], p["output"], p["force"], scene)
+        scene = {"tow": text, "shape": a.shape or "the pseudosolution at t0", "gravity": g}
+        emit(sims, ps, a.as_json, a.output, a.force, scene)
     else:
-        _emit(sims[-1], p["as_json"], p["output"], p["force"])
+        _emit(sims[-1], a.as_json, a.output, a.force)
 
 
-def _run(ctx: click.Context, opts: Any, links: int, scene: tuple[Any, Any, Any],
-         window: tuple[float, float], at: Any,
+def _run(ctx: click.Context, a: SimulateArgs, opts: SimulateOptions, links: int,
+         scene: tuple[Any, Any, Any], window: tuple[float, float], at: Any,
          hooks: tuple[Callable[..., Any], Callable[..., Any]]) -> Any:
     from stringsplice.chain import Chain
     from stringsplice.errors import DataError, ParameterError
     from stringsplice.model import evenly_spaced
     from stringsplice.tow import simulate_towed
 
-    p = ctx.params
     tow, shape, ps = scene
-    chain = Chain(links, float(p["mu"]), float(p["length"]), opts.end_mass, opts.grading,
-                  float(p["gravity"]), **opts.elastic())
+    chain = Chain(links, float(a.mu), float(a.length), opts.end_mass, opts.grading,
+                  float(a.gravity), **opts.elastic())
     times = evenly_spaced(*window, opts.frames) if at is None else at
-    names = (p["tow"] or PSEUDO, p["shape"] or "the pseudosolution at t0")
+    names = (a.tow or PSEUDO, a.shape or "the pseudosolution at t0")
     numerics, progress = hooks
     with progress(*window) as report, numerics():
         try:

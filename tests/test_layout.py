@@ -170,10 +170,15 @@ def test_commands_take_explicit_parameters() -> None:
         kinds = {p.kind for p in sig.parameters.values()}
         assert inspect.Parameter.VAR_KEYWORD not in kinds, name
         chain = set(getattr(command.callback, "chain_params", ()))
-        exposed = {p.name for p in command.params if p.expose_value} - chain
+        # options.collected: a frozen dataclass of the named parameters, one argument
+        own = set(getattr(command.callback, "collected_params", ()))
+        hints = inspect.get_annotations(inspect.unwrap(command.callback))
+        if own:
+            into, cls = command.callback.collected_into  # type: ignore[attr-defined]
+            assert hints[into] == cls and not own & set(sig.parameters), name
+        exposed = {p.name for p in command.params if p.expose_value} - chain - own
         assert exposed <= set(sig.parameters), (name, exposed - set(sig.parameters))
         if chain:
-            hints = inspect.get_annotations(inspect.unwrap(command.callback))
             assert hints["settings"] == ChainArgs.__name__, name  # postponed annotations
             assert not chain & set(sig.parameters), name
 
