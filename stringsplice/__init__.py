@@ -7,10 +7,22 @@ string". The core is pure numerics: no files, no terminal.
 >>> sol = ss.solve(0.0)
 >>> float(sol.d2), float(sol.E)
 (2.4, 0.16666666666666669)
+
+Both halves are here: the solver (``solve``, ``Pseudosolution``, ``error_minimum``, ...)
+and the simulation (``simulate``, ``simulate_model``, ``Simulation``, the integrators
+``Rattle`` and ``DOP853`` with ``register`` for one's own, ``run_chain``, ``Chain``,
+``compare_motion``, ``fit_points``, ``PathTow``, ...), each loaded on first use, so that
+``import stringsplice`` loads neither numpy nor numba. ``stringsplice.simulate`` is the
+function ``simulate`` (its module, of the same name, stays importable:
+``from stringsplice.simulate import start_data``).
+
+>>> sim = ss.simulate(0.3, n=40, frames=5, integrator=ss.DOP853(1e-8, 1e-8))  # doctest: +SKIP
 """
 
 from __future__ import annotations
 
+import sys
+import types
 from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
@@ -35,15 +47,67 @@ _LAZY = {
     "KINK_MAX": "splice", "Conditions": "splice", "Splice": "splice",
     "check_kink": "splice", "conditions": "splice", "solve": "splice",
     "StraightSplice": "straight",
+    # the simulation half
+    "simulate_model": "simulate", "Simulation": "simulation", "compared": "simulation",
+    "SimulateOptions": "options", "default_window": "window", "check_window": "window",
+    "PseudosolutionTow": "pseudotow", "run_summary": "summary",
+    "Chain": "chain", "SimulationFailed": "chain",
+    "Integrator": "integrators", "INTEGRATORS": "integrators", "Rattle": "integrators",
+    "DOP853": "integrators", "RunStats": "integrators", "register": "integrators",
+    "setting": "integrators", "run_chain": "integrators", "ChainRun": "integrators",
+    "PathTow": "tow", "Towed": "tow", "simulate_towed": "tow",
+    "Motion": "compare", "Comparison": "compare", "ChainComparison": "compare",
+    "compare_motion": "compare", "compare_chain": "compare",
+    "Fit": "fit", "Points": "fit", "fit_points": "fit",
+    "Measures": "measures", "of_simulation": "measures",
 }
 
 if TYPE_CHECKING:
+    from .chain import Chain, SimulationFailed
+    from .compare import ChainComparison, Comparison, Motion, compare_chain, compare_motion
     from .fields import FIELD_NAMES, Fields
+    from .fit import Fit, Points, fit_points
+    from .integrators import (
+        DOP853,
+        INTEGRATORS,
+        ChainRun,
+        Integrator,
+        Rattle,
+        RunStats,
+        register,
+        run_chain,
+        setting,
+    )
+    from .measures import Measures, of_simulation
     from .optimum import DEFAULT_RTOL, ErrorMinimum, error_minimum
+    from .options import SimulateOptions
     from .params import MU_TILDE_PAPER, StringParams
     from .pseudosolution import SCENES, Pseudosolution, Scene, make_scene
+    from .pseudotow import PseudosolutionTow
+    from .simulate import simulate_model
+    from .simulation import Simulation, compared
     from .splice import KINK_MAX, Conditions, Splice, check_kink, conditions, solve
     from .straight import StraightSplice
+    from .summary import run_summary
+    from .tow import PathTow, Towed, simulate_towed
+    from .window import check_window, default_window
+
+
+class _Package(types.ModuleType):
+    """The package's own module type, for one name: ``stringsplice.simulate`` is the
+    function ``simulate.simulate``, though a submodule has that name too (importing a
+    submodule sets its name on the package: here the module stays in sys.modules only)."""
+
+    @property
+    def simulate(self) -> Any:
+        return import_module(".simulate", __name__).simulate
+
+    @simulate.setter
+    def simulate(self, module: Any) -> None:  # the import system binding the submodule
+        pass
+
+
+sys.modules[__name__].__class__ = _Package
 
 
 def __getattr__(name: str) -> Any:
@@ -56,7 +120,7 @@ def __getattr__(name: str) -> Any:
 
 
 def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(_LAZY))
+    return sorted(set(globals()) | set(_LAZY) | {"simulate"})
 
 
 __all__ = [
@@ -66,4 +130,11 @@ __all__ = [
     "StraightSplice", "StringspliceError", "check_kink", "conditions", "error_minimum",
     "make_scene", "solve",
     "__version__",
+    # the simulation half
+    "DOP853", "INTEGRATORS", "Chain", "ChainComparison", "ChainRun", "Comparison", "Fit",
+    "Integrator", "Measures", "Motion", "PathTow", "Points", "PseudosolutionTow", "Rattle",
+    "RunStats", "SimulateOptions", "Simulation", "SimulationFailed", "Towed",
+    "check_window", "compare_chain", "compare_motion", "compared", "default_window",
+    "fit_points", "of_simulation", "register", "run_chain", "run_summary", "setting",
+    "simulate", "simulate_model", "simulate_towed",
 ]
