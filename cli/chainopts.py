@@ -168,8 +168,8 @@ class ChainArgs:
                     and self.integrator not in s.owners:
                 raise click.UsageError(
                     f"{where(ctx, param_of(s, self.sweep))} is a setting of the "
-                    f"{owner_text(s.owners)} integrator, not of {self.integrator}: add "
-                    f"--integrator {s.owners[0]} or leave it out.")
+                    f"{owner_text(s.owners)} integrator{'s' * (len(s.owners) > 1)}, not of "
+                    f"{self.integrator}: add --integrator {s.owners[0]} or leave it out.")
 
     def _checked(self, ctx: click.Context, s: Setting) -> Any:
         try:

@@ -41,7 +41,7 @@ def test_the_three_commands_share_the_chain_options() -> None:
     renamed = {k: (tuple(o.replace("--rtol", "--sim-rtol").replace("--atol", "--sim-atol")
                          for o in v[0]), *v[1:]) for k, v in simulate.items()}
     assert sweep == renamed
-    assert simulate["n"][1] == 400 and simulate["integrator"][2] == ("rattle", "dop853")
+    assert simulate["n"][1] == 400 and simulate["integrator"][2][:2] == ("rattle", "dop853")
 
 
 def _option_blocks(help_text: str) -> dict[str, str]:
@@ -66,7 +66,9 @@ def test_help_lists_the_chain_options_with_their_defaults(command: str) -> None:
                           ("--max-turn", "0.1"), ("--grading", "0.0"), ("--start", "mass"),
                           ("--end-mass", "half"), (tol + "rtol", "1e-08"),
                           (tol + "atol", "1e-08")):
-        assert f"[default: {default}" in blocks[flag], (command, flag, blocks[flag])
+        # dop853's tolerances: "1e-08", or "dop853: 1e-08, ..." beside another owner's
+        words = ("[default: ", "[default: (dop853: ") if tol in flag else ("[default: ",)
+        assert any(w + default in blocks[flag] for w in words), (command, flag, blocks[flag])
 
 
 def _refused(*args: str) -> str:

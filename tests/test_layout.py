@@ -190,7 +190,8 @@ def test_the_chain_options_are_the_declarations() -> None:
     import click
 
     from stringsplice.cli.main import cli
-    from stringsplice.integrators import DEFAULT_INTEGRATOR, INTEGRATORS
+    from stringsplice.integrators import DEFAULT_INTEGRATOR, INTEGRATORS, integrator_settings
+    from stringsplice.integrators.registry import default_of
     from stringsplice.options import chain_settings
     from stringsplice.settings import declared
 
@@ -200,12 +201,19 @@ def test_the_chain_options_are_the_declarations() -> None:
     params = {p.name: p for p in command.params if isinstance(p, click.Option)}
     integrator = params["integrator"]
     assert isinstance(integrator.type, click.Choice)
-    assert tuple(integrator.type.choices) == tuple(INTEGRATORS) == ("rattle", "dop853")
+    assert tuple(integrator.type.choices) == tuple(INTEGRATORS)
+    assert tuple(INTEGRATORS)[:2] == ("rattle", "dop853")  # the built-ins first
     assert integrator.default == DEFAULT_INTEGRATOR.name == "rattle"
+    shared = integrator_settings()
     for name, cls in INTEGRATORS.items():
         assert cls.name == name
         for s in declared(cls):
-            assert params[s.name].default == s.default == getattr(cls(), s.name)
+            assert s.default == getattr(cls(), s.name)
+            # a name several integrators share with different defaults: no click default
+            # (the chosen integrator's own applies); else that default
+            owners = shared[s.name].owners
+            one = len({repr(default_of(o, s.name)) for o in owners}) == 1
+            assert params[s.name].default == (s.default if one else None), s.name
     for s in chain_settings():
         assert params[s.name].default == s.default
     assert [s.name for s in chain_settings()][:4] == ["n", "grading", "start", "end_mass"]

@@ -140,7 +140,9 @@ def test_an_entry_point_registers_an_integrator(tmp_path: Path) -> None:
         assert a[key] == b[key], key
     help_text = subprocess.run([sys.executable, "-c", LAUNCH, "sweep", "--help"], env=env,
                                capture_output=True, text=True, timeout=120).stdout
-    assert "--fake-courant" in help_text and "[rattle|dop853|fake]" in help_text
+    choices = help_text.split("--integrator [", 1)[1].split("]", 1)[0].split("|")
+    assert "--fake-courant" in help_text and choices[:2] == ["rattle", "dop853"]
+    assert choices[-1] == "fake"  # after the built-ins
 
 
 def test_a_plugin_that_cannot_load_is_one_line(tmp_path: Path) -> None:
