@@ -13,16 +13,14 @@ and the simulation (``simulate``, ``simulate_model``, ``Simulation``, the integr
 ``Rattle`` and ``DOP853`` with ``register`` for one's own, ``run_chain``, ``Chain``,
 ``compare_motion``, ``fit_points``, ``PathTow``, ...), each loaded on first use, so that
 ``import stringsplice`` loads neither numpy nor numba. ``stringsplice.simulate`` is the
-function ``simulate`` (its module, of the same name, stays importable:
-``from stringsplice.simulate import start_data``).
+module of that name, and calling it calls its function ``simulate`` (so
+``ss.simulate(0.3, n=200)`` and ``from stringsplice.simulate import start_data`` both work).
 
 >>> sim = ss.simulate(0.3, n=40, frames=5, integrator=ss.DOP853(1e-8, 1e-8))  # doctest: +SKIP
 """
 
 from __future__ import annotations
 
-import sys
-import types
 from importlib import import_module
 from typing import TYPE_CHECKING, Any
 
@@ -93,24 +91,9 @@ if TYPE_CHECKING:
     from .window import check_window, default_window
 
 
-class _Package(types.ModuleType):
-    """The package's own module type, for one name: ``stringsplice.simulate`` is the
-    function ``simulate.simulate``, though a submodule has that name too (importing a
-    submodule sets its name on the package: here the module stays in sys.modules only)."""
-
-    @property
-    def simulate(self) -> Any:
-        return import_module(".simulate", __name__).simulate
-
-    @simulate.setter
-    def simulate(self, module: Any) -> None:  # the import system binding the submodule
-        pass
-
-
-sys.modules[__name__].__class__ = _Package
-
-
 def __getattr__(name: str) -> Any:
+    if name == "simulate":  # the module, callable as its function simulate()
+        return import_module(".simulate", __name__)
     module = _LAZY.get(name)
     if module is None:
         raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

@@ -12,11 +12,13 @@ The simulation's parts, one focus each: the window (``window``), the tow
 result (``simulation.Simulation``), its numbers by name (``summary.run_summary``) and the
 options (``options.SimulateOptions``); this module holds the start (``start_data``) and
 the two entry points, ``simulate_model`` and ``simulate``, and names the parts again for
-their callers.
+their callers. The module is callable: ``stringsplice.simulate(...)`` calls ``simulate``.
 """
 
 from __future__ import annotations
 
+import sys
+import types
 from collections.abc import Callable
 from typing import Any
 
@@ -188,3 +190,14 @@ def simulate(
     elif settings:
         raise ParameterError("give options or keyword settings, not both")
     return simulate_model(Pseudosolution.from_kink(kink, params, scene), **options.kwargs())
+
+
+class _CallableModule(types.ModuleType):
+    """This module, callable: ``stringsplice.simulate(...)`` is :func:`simulate` (the
+    package's public name for it is the module's own)."""
+
+    def __call__(self, *args: Any, **kwargs: Any) -> Simulation:
+        return simulate(*args, **kwargs)
+
+
+sys.modules[__name__].__class__ = _CallableModule

@@ -34,18 +34,20 @@ def test_every_exported_name_is_its_module_s_object() -> None:
     lazy = ss._LAZY  # noqa: SLF001 - the table the package's __getattr__ reads
     for name in names:
         value = getattr(ss, name)
-        if name in lazy:
+        if name in lazy and name != "simulate":  # the module (next test)
             assert value is getattr(import_module(f"stringsplice.{lazy[name]}"), name), name
 
 
-def test_simulate_is_the_function_and_its_module_stays_importable() -> None:
-    import stringsplice.kinksweep  # noqa: F401 - imports the submodule stringsplice.simulate
-    from stringsplice.simulate import simulate, simulate_model, start_data
+def test_simulate_is_callable_and_stays_the_module() -> None:
+    from stringsplice import simulate as module
+    from stringsplice.simulate import simulate, simulate_model
 
-    assert ss.simulate is simulate and callable(start_data)
-    assert type(sys.modules["stringsplice.simulate"]).__name__ == "module"
-    # the public API runs what the module path runs, bit for bit
+    assert ss.simulate is module is sys.modules["stringsplice.simulate"]
+    assert callable(module.start_data)  # the module, as every import of it expects
+    # calling it calls its function: the public API runs what the module path runs
     a = ss.simulate(0.3, n=20, frames=5)
     b = simulate_model(ss.Pseudosolution.from_kink(0.3), n=20, frames=5)
+    c = simulate(0.3, n=20, frames=5)
     assert isinstance(a, ss.Simulation) and isinstance(a.run.integrator, ss.Rattle)
-    assert np.array_equal(a.run.x, b.run.x) and np.array_equal(a.run.y, b.run.y)
+    for other in (b, c):
+        assert np.array_equal(a.run.x, other.run.x) and np.array_equal(a.run.y, other.run.y)
