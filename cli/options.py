@@ -33,7 +33,6 @@ import click
 
 from stringsplice.params import MU_TILDE_PAPER_FRACTION
 
-from .chainopts import chain_options
 from .config import config_opt
 from .types import NUMBER, POSITIVE, TimeList
 
@@ -90,6 +89,16 @@ times_opt = click.option(
     "--times", type=TimeList(), default=None,
     help="Explicit instants instead of --frames, as t/T_half (in units of the half "
          "window T_half, not tau; -1 to 1), comma-separated: --times -1,-0.5,0.2.")
+
+
+def chain_options(when: str = "", sweep: bool = False, command: str = "simulate"
+                  ) -> Callable[[F], F]:
+    """``chainopts.chain_options``, imported when a command uses it: the declarations it
+    reads (the integrators, their plugins) are not loaded for the commands that have no
+    chain (``solve``'s start-up)."""
+    from .chainopts import chain_options as made
+
+    return made(when, sweep, command)
 
 
 def collected(cls: type[Any], into: str = "a") -> Callable[[F], F]:

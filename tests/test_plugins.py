@@ -122,6 +122,32 @@ def _fake_distribution(site: Path, target: str = "fake_plugin:Fake") -> None:
     (info / "entry_points.txt").write_text(f"[stringsplice.integrators]\nfake = {target}\n")
 
 
+def test_the_quick_look_for_entry_points_misses_none(tmp_path: Path) -> None:
+    """registry.may_have_entry_points: True where a distribution names the group (or a
+    path entry is a file it does not look into), False where none does, as
+    importlib.metadata's own answer."""
+    from importlib.metadata import distributions
+
+    from stringsplice.integrators.registry import ENTRY_POINT_GROUP, may_have_entry_points
+
+    other = tmp_path / "other"
+    (other / "tool-1.0.dist-info").mkdir(parents=True)
+    (other / "tool-1.0.dist-info" / "entry_points.txt").write_text(
+        "[console_scripts]\ntool = tool:main\n")
+    ours = tmp_path / "ours"
+    ours.mkdir()
+    _fake_distribution(ours)
+    (tmp_path / "lib.zip").write_bytes(b"")
+    for path, want in (([str(other)], False), ([str(ours)], True), ([str(other), str(ours)],
+                       True), ([str(tmp_path / "lib.zip")], True), ([str(tmp_path / "no")],
+                                                                    False)):
+        assert may_have_entry_points(path) is want, path
+        if path[-1].endswith(("other", "ours")):  # importlib.metadata agrees
+            eps = [e for d in distributions(path=path) for e in d.entry_points
+                   if e.group == ENTRY_POINT_GROUP]
+            assert bool(eps) is want, path
+
+
 def test_an_entry_point_registers_an_integrator(tmp_path: Path) -> None:
     """Group stringsplice.integrators: its class's setting is an option, runs (bit for bit
     rattle at that courant: it is rattle), and is recorded in the summary."""

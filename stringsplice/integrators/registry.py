@@ -83,6 +83,36 @@ class Registry(Mapping[str, type]):
         return cls
 
 
+def may_have_entry_points(path: list[str] | None = None) -> bool:
+    """Whether a distribution on ``path`` (default sys.path) may declare an entry point of
+    ENTRY_POINT_GROUP: its ``*.dist-info`` or ``*.egg-info`` folder's entry_points.txt
+    names the group, or an entry is not a plain folder (a zip: not looked into). Reading
+    those few files costs a millisecond; importing ``importlib.metadata`` to ask costs 30
+    (email, zipfile, csv, ...): the command line's start-up, at every ``--help``."""
+    import sys
+
+    header = f"[{ENTRY_POINT_GROUP}]"
+    for entry in sys.path if path is None else path:
+        folder = entry or "."
+        if not os.path.isdir(folder):
+            if os.path.exists(folder):  # a zip or an egg file
+                return True
+            continue
+        try:
+            names = os.listdir(folder)
+        except OSError:
+            continue
+        for name in names:
+            if name.endswith((".dist-info", ".egg-info")):
+                try:
+                    with open(os.path.join(folder, name, "entry_points.txt")) as f:
+                        if header in f.read():
+                            return True
+                except OSError:
+                    continue
+    return False
+
+
 def load_plugins(registry: Registry) -> None:
     """Import the modules of ``STRINGSPLICE_PLUGINS`` and load the entry points of
     ``stringsplice.integrators`` (module docstring); PluginError names the one that fails."""
@@ -93,6 +123,8 @@ def load_plugins(registry: Registry) -> None:
         except Exception as e:
             raise PluginError(f"{PLUGINS_VARIABLE}: cannot import {module!r}: "
                               f"{type(e).__name__}: {e}") from e
+    if not may_have_entry_points():
+        return
     from importlib.metadata import entry_points
 
     for ep in entry_points(group=ENTRY_POINT_GROUP):
