@@ -24,6 +24,7 @@ import click
 from stringsplice.measure_table import TABLE as MEASURE_TABLE
 
 from .chainopts import ChainArgs
+from .types import SweepArgs
 
 #: Columns of the simulated sweep's table, CSV and JSON rows, in order.
 SPLICE_COLUMNS = ("kink", "c", "d2", "phi_e", "E")
@@ -434,7 +435,7 @@ def plan(ctx: click.Context, sim: SimArgs) -> Plan:
     return Plan(c.options(ctx, sim.frames), acc)
 
 
-def identity(args: Any, sim: SimArgs, planned: Plan) -> dict[str, Any]:
+def identity(args: SweepArgs, sim: SimArgs, planned: Plan) -> dict[str, Any]:
     """What makes two simulated sweeps the same sweep (the sidecar's header)."""
     return {"grid": {"from": float(args.kink_from), "to": float(args.kink_to),
                      "num": args.num},
@@ -452,9 +453,9 @@ def _accuracy_identity(acc: Any) -> dict[str, Any]:
             "budget": acc.budget}
 
 
-def simulated_sweep(args: Any, sim: SimArgs, kinks: Any, header: dict[str, Any],
+def simulated_sweep(args: SweepArgs, sim: SimArgs, kinks: Any, header: dict[str, Any],
                     minimum_attrs: dict[str, Any], planned: Plan) -> None:
-    """The body of ``sweep --simulate`` once the grid (``args``, cli.sweep.SweepArgs; the
+    """The body of ``sweep --simulate`` once the grid (``args``, a SweepArgs; the
     kinks), E's minimum and the plan (``plan``) are known: ``header`` is the plain sweep's
     JSON header, ``minimum_attrs`` its file attributes for the minimum."""
     from stringsplice.kinksweep import KinkTasks, preflight
@@ -503,7 +504,7 @@ def string_of(sim: SimArgs) -> Any:
     return StringParams(float(sim.mu), float(sim.mu_tilde), float(sim.length))
 
 
-def file_attrs(args: Any, sim: SimArgs, planned: Plan, minimum_attrs: dict[str, Any]
+def file_attrs(args: SweepArgs, sim: SimArgs, planned: Plan, minimum_attrs: dict[str, Any]
                ) -> dict[str, Any]:
     """The sweep file's root attributes: the plain sweep's, the string, simulate's options."""
     from .output import command_line

@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import sys
 from collections.abc import Iterator
-from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import click
@@ -19,7 +18,7 @@ from .errors import check_kink, check_output, handle_errors, needs
 from .options import digits_opt, force_opt, output_opt, precision_opt
 from .output import columns, command_line, format_value, json_rows, stream_json
 from .simsweep import SimArgs, check_usage, plan, simulate_options, simulated_sweep
-from .types import NUMBER, POSITIVE, Numeral, PrecisionArgs
+from .types import NUMBER, POSITIVE, Numeral, SweepArgs
 
 if TYPE_CHECKING:
     from stringsplice.splice import Precision
@@ -35,22 +34,6 @@ MAX_NUM = 1_000_000_000
 MAX_NUM_HIGH = 1_000_000
 
 Chunks = Iterator[tuple[int, Any]]
-
-
-@dataclass(frozen=True)
-class SweepArgs(PrecisionArgs):
-    """The command's options, checked (see :func:`validate`)."""
-
-    kink_from: Numeral
-    kink_to: Numeral
-    num: int
-    rtol: Numeral | None
-    precision: Precision
-    digits: int
-    as_json: bool
-    as_csv: bool
-    output: str | None
-    force: bool
 
 
 @click.command(short_help="Solve a grid of kinks and locate the minimum of E.")

@@ -11,9 +11,13 @@ the copy equals the engine's.
 from __future__ import annotations
 
 import math
-from typing import Any
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
 
 import click
+
+if TYPE_CHECKING:
+    from stringsplice.splice import Precision
 
 
 def parse_number(text: str) -> float:
@@ -183,3 +187,21 @@ class PrecisionArgs:
     def shown_digits(self) -> int | None:
         """Digits of the printed values: None (repr of float64) unless --precision high."""
         return self.digits if self.high else None
+
+
+@dataclass(frozen=True)
+class SweepArgs(PrecisionArgs):
+    """``sweep``'s own options, checked (``cli.sweep.validate``); here, beside the other
+    argument types, so that ``cli/simsweep.py`` takes them typed too."""
+
+    kink_from: Numeral
+    kink_to: Numeral
+    num: int
+    rtol: Numeral | None
+    precision: Precision
+    digits: int
+    as_json: bool
+    as_csv: bool
+    output: str | None
+    force: bool
+
