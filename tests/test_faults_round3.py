@@ -369,6 +369,7 @@ def test_the_work_estimate_refuses_what_it_should_and_no_more() -> None:
     studies/simulation runs), the long hanging chain above does not, under either."""
     from stringsplice import integrators as it
     from stringsplice.chain import Chain
+    from stringsplice.errors import ParameterError
     from stringsplice.model import evenly_spaced
     from stringsplice.params import StringParams
     from stringsplice.pseudosolution import Pseudosolution
@@ -388,7 +389,7 @@ def test_the_work_estimate_refuses_what_it_should_and_no_more() -> None:
         return np.zeros((3, 2))
 
     for integrator in (it.Rattle(), it.DOP853()):
-        with pytest.raises(it.ParameterError, match="more than the 2e\\+09"):
+        with pytest.raises(ParameterError, match="more than the 2e\\+09"):
             it.check_run_work(hanging, fixed, np.full(400, np.pi / 2), np.zeros(400), 0.0,
                               np.linspace(0.0, 1e4, 11), integrator)
 
@@ -434,9 +435,9 @@ def test_a_sweep_too_costly_is_refused_before_its_first_kink(
         monkeypatch: pytest.MonkeyPatch) -> None:
     """The costliest kink's work is estimated before any kink runs (kinksweep.preflight):
     one usage error, not the same failure for every kink."""
-    from stringsplice import integrators
+    from stringsplice.integrators import engine  # where check_work reads it
 
-    monkeypatch.setattr(integrators, "MAX_WORK", 1e5, raising=False)
+    monkeypatch.setattr(engine, "MAX_WORK", 1e5)
     r = invoke("sweep", "--simulate", "--num", "3", "--n", "10", "--frames", "5",
                "--workers", "1", ok=False)
     assert r.exit_code == 2, r.output
