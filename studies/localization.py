@@ -154,7 +154,8 @@ SUMMARY_KEYS = ("extent_10", "extent_1", "peak_s", "end_piece_fraction")
 
 
 def _median_before(v: list[float], t: list[float]) -> float:
-    """The median over the frames t0 < t < 0 (as ``measures.extents``; t in units of T)."""
+    """The median over the frames t0 < t < 0 (as the extents' medians in ``measures``; t in
+    units of T)."""
     x, tt = np.asarray(v), np.asarray(t)
     ok = (tt > tt[0]) & (tt < 0) & np.isfinite(x)
     return float(np.median(x[ok]))
