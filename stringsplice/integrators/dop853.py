@@ -34,6 +34,9 @@ class DOP853:
     #: 1), which it takes about 2.5 times as often as that, each of 12 right-hand sides:
     #: 60 RATTLE steps (measured at N = 200: 1083 steps in 4.5 s).
     step_cost: ClassVar[float] = 60.0
+    #: The scipy.integrate solver ``engine.DOP853Run`` drives (any of its adaptive
+    #: methods taking rtol, atol, max_step, first_step).
+    scipy_method: ClassVar[str] = "DOP853"
     rtol: float = setting(1e-8, low=RTOL_MIN, high=TOL_MAX, low_text="100*eps", why=SHRINK,
                           help="relative tolerance", meaning="relative tolerance",
                           sweep_flag="sim-rtol")

@@ -14,7 +14,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -268,10 +268,14 @@ class DOP853Run:
         first_step = min(FIRST_TURN / w_max, t1 - t0, max_step) if w_max > 0 else None
         # imported here: scipy.integrate takes 0.7 s to import (scipy.special, sparse,
         # optimize), a third of a RATTLE run's start-up, and only this integrator uses it
-        from scipy.integrate import DOP853 as ScipyDOP853
+        import scipy.integrate
 
-        return ScipyDOP853(chain_rhs(chain, tow), t0, y0, t1, rtol=self.rtol, atol=self.atol,
-                           max_step=max_step, first_step=first_step)
+        # the class's scipy solver (DOP853's: "DOP853"): another of scipy's adaptive
+        # methods with rtol and atol is its declaration alone (docs/architecture.md)
+        method = getattr(scipy.integrate, self.scipy_method)
+        return cast("ScipyDOP853", method(chain_rhs(chain, tow), t0, y0, t1, rtol=self.rtol,
+                                          atol=self.atol, max_step=max_step,
+                                          first_step=first_step))
 
 
 def _dop853_step(solver: ScipyDOP853) -> None:
