@@ -152,12 +152,13 @@ class LazyGroup(click.Group):
 
     def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
         if name in self.lazy:
-            from stringsplice.integrators.registry import PluginError
-
             module_name, attr = self.lazy[name].split(":")
             try:  # a command's options may come from plugins' integrators
                 module = importlib.import_module(f".{module_name}", __package__)
-            except PluginError as e:
+            except ImportError as e:  # a PluginError (then its registry is loaded)?
+                registry = sys.modules.get("stringsplice.integrators.registry")
+                if registry is None or not isinstance(e, registry.PluginError):
+                    raise
                 raise click.ClickException(str(e)) from None
             command: click.Command = getattr(module, attr)
             return command
