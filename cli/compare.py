@@ -13,6 +13,7 @@ from stringsplice.measure_table import TABLE as MEASURE_TABLE
 from .chainopts import ChainArgs, check_counts, check_scales
 from .config import config_opt, given, where
 from .errors import check_output, handle_errors
+from .main import SHORT_HELP
 from .options import (
     chain_options,
     collected,
@@ -98,8 +99,7 @@ class ChainOutcome:
     measures: dict[str, Any]
 
 
-@click.command(short_help="Compare anyone's simulation of the string with the "
-                          "pseudosolution.")
+@click.command(short_help=SHORT_HELP["compare"])
 @click.argument("data", type=click.Path(exists=True))
 @click.option("--group", default=None,
               help="HDF5 (or netCDF) group holding t, s, x, y [, sigma] (default: the root).")

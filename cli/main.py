@@ -4,7 +4,8 @@ Each command lives in its own module of this package and imports what it needs (
 h5py, matplotlib, scipy) inside its body, so ``stringsplice --help``, ``--version`` and
 usage errors cost about as much as importing click.
 
-To add a command, add one line to COMMANDS: ``"name": "module:function"``.
+To add a command, add one line to COMMANDS: ``"name": "module:function"``, and its line
+of ``stringsplice --help`` to SHORT_HELP (the command's ``short_help``).
 """
 
 from __future__ import annotations
@@ -36,6 +37,16 @@ COMMANDS: dict[str, str] = {
     "plot": "plot:plot",
     "simulate": "simulate:simulate",
     "compare": "compare:compare",
+}
+#: Each command's line in ``stringsplice --help`` (its ``short_help``, said here so that
+#: the group's help imports no command module, nor the declarations their options come
+#: from).
+SHORT_HELP: dict[str, str] = {
+    "solve": "Solve the splice for one kink; optionally write the scene.",
+    "sweep": "Solve a grid of kinks and locate the minimum of E.",
+    "plot": "Render the paper's figures (and animations) from stringsplice files.",
+    "simulate": "Simulate the real string (a chain) and compare it with the pseudosolution.",
+    "compare": "Compare anyone's simulation of the string with the pseudosolution.",
 }
 
 
@@ -149,6 +160,15 @@ class LazyGroup(click.Group):
 
     def list_commands(self, ctx: click.Context) -> list[str]:
         return sorted(set(super().list_commands(ctx)) | set(self.lazy))
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        """The group's list of commands, from SHORT_HELP: no command module imported."""
+        rows = [(name, SHORT_HELP[name]) for name in self.list_commands(ctx)
+                if name in SHORT_HELP]
+        if len(rows) < len(self.list_commands(ctx)):  # one without a line here: click's way
+            return super().format_commands(ctx, formatter)
+        with formatter.section("Commands"):
+            formatter.write_dl(rows)
 
     def get_command(self, ctx: click.Context, name: str) -> click.Command | None:
         if name in self.lazy:

@@ -18,6 +18,7 @@ import click
 
 from .config import typed
 from .errors import handle_errors
+from .main import SHORT_HELP
 from .options import force_opt
 
 #: The paper's figures composed from several files (stringsplice.plot.compose.COMPOSED).
@@ -43,8 +44,7 @@ class FigureList(click.ParamType):
         return items
 
 
-@click.command(short_help="Render the paper's figures (and animations) from stringsplice "
-                          "files.")
+@click.command(short_help=SHORT_HELP["plot"])
 @click.argument("files", nargs=-1, type=click.Path(exists=True, dir_okay=False))
 @click.option("-o", "--output", "outdir", type=click.Path(file_okay=False), default=".",
               show_default=True,

@@ -16,6 +16,7 @@ from stringsplice.options import SimulateOptions
 from .chainopts import ChainArgs, check_counts, check_scales
 from .config import config_opt, given, where
 from .errors import check_output, handle_errors
+from .main import SHORT_HELP
 from .options import (
     chain_options,
     collected,
@@ -44,8 +45,7 @@ SUMMARY_TIMES = ("t0", "t1", "free_end_acceleration_from", "min_tension_t",
                  "max_energy_jump_t0", "max_energy_jump_t1")
 
 
-@click.command(short_help="Simulate the real string (a chain) and compare it with the "
-                          "pseudosolution.")
+@click.command(short_help=SHORT_HELP["simulate"])
 @click.option("--model", type=click.Choice(["pseudosolution", "straight"]),
               default="pseudosolution", show_default=True,
               help="The motion that tows the chain; only the pseudosolution is supported "

@@ -13,6 +13,7 @@ import click
 
 from .config import config_opt, given, typed, where
 from .errors import bad_kink, check_kink, check_output, handle_errors, needs
+from .main import SHORT_HELP
 from .options import (
     digits_opt,
     force_opt,
@@ -73,7 +74,7 @@ class SolveArgs(PrecisionArgs):
     times: tuple[float, ...] | None = None
 
 
-@click.command(short_help="Solve the splice for one kink; optionally write the scene.")
+@click.command(short_help=SHORT_HELP["solve"])
 @click.option("--model", type=click.Choice(MODELS), default="pseudosolution",
               show_default=True,
               help="pseudosolution: the paper's splice (eqs. fisheq, pulleq). straight: "

@@ -15,6 +15,7 @@ import click
 from .chainopts import ChainArgs
 from .config import config_opt, where
 from .errors import check_kink, check_output, handle_errors, needs
+from .main import SHORT_HELP
 from .options import digits_opt, force_opt, output_opt, precision_opt
 from .output import columns, command_line, format_value, json_rows, stream_json
 from .simsweep import SimArgs, check_usage, plan, simulate_options, simulated_sweep
@@ -36,7 +37,7 @@ MAX_NUM_HIGH = 1_000_000
 Chunks = Iterator[tuple[int, Any]]
 
 
-@click.command(short_help="Solve a grid of kinks and locate the minimum of E.")
+@click.command(short_help=SHORT_HELP["sweep"])
 @click.option("--from", "kink_from", type=NUMBER, default=0.0, show_default=True,
               help="First kink of the grid (rad, >= 0).")
 @click.option("--to", "kink_to", type=NUMBER, default=KINK_TO_DEFAULT, show_default=True,

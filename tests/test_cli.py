@@ -675,3 +675,23 @@ def test_files_record_the_command_line(tmp_path: Path) -> None:
     invoke("solve", "--kink", "4/9", "--frames", "3", "--points", "5", "-o", out)
     assert read(out).attrs["command_line"] == (
         f"stringsplice solve --kink 4/9 --frames 3 --points 5 -o '{out}'")
+
+
+def test_the_group_s_help_imports_no_command(tmp_path: Path) -> None:
+    """``stringsplice --help`` lists the commands from cli/main.py's SHORT_HELP (each
+    command's own short_help), importing none of their modules nor the declarations
+    their options come from."""
+    from stringsplice.cli.main import COMMANDS, SHORT_HELP, cli
+
+    code = ("import sys\nfrom click.testing import CliRunner\n"
+            "from stringsplice.cli.main import cli\n"
+            "r = CliRunner().invoke(cli, ['--help'])\n"
+            "print(sorted(m for m in sys.modules if m.startswith('stringsplice')))\n")
+    out = subprocess.run([sys.executable, "-c", code], cwd=tmp_path, capture_output=True,
+                         text=True, timeout=60, check=True)
+    assert "cli.simulate" not in out.stdout and "integrators" not in out.stdout, out.stdout
+    assert set(SHORT_HELP) == set(COMMANDS)
+    ctx = cli.make_context("stringsplice", ["--help"], resilient_parsing=True)
+    for name in COMMANDS:
+        command = cli.get_command(ctx, name)
+        assert command is not None and command.short_help == SHORT_HELP[name], name
