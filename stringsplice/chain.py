@@ -645,21 +645,6 @@ class Chain:
         return 1.0 / self.node_mass[:-1]
 
 
-def elastic_settings(chain: Chain) -> dict[str, float | str]:
-    """The chain's elastic settings as files, tables and JSON record them: nothing for
-    the flexible, inextensible chain with a hinged towed end (so those outputs are what
-    they were); else ``bending``, ``towed_end``, and ``clamp_angle``, ``stretch`` where
-    given."""
-    if not chain.elastic and chain.towed_end == "hinge":
-        return {}
-    out: dict[str, float | str] = {"bending": chain.bending, "towed_end": chain.towed_end}
-    if chain.clamp_angle is not None:
-        out["clamp_angle"] = chain.clamp_angle
-    if chain.stretch is not None:
-        out["stretch"] = chain.stretch
-    return out
-
-
 def tow_array(tow: TowMotion, t: float) -> FloatArray:
     """``tow(t)`` as a checked (3, 2) array: position, velocity, acceleration."""
     arr = np.asarray(tow(t), dtype=np.float64)

@@ -155,9 +155,11 @@ def test_the_cli_lists_are_the_engines() -> None:
 
 
 def test_commands_take_explicit_parameters() -> None:
-    # typed signatures, no **kwargs: a misspelt option name is an error mypy sees
+    # typed signatures, no **kwargs: a misspelt option name is an error mypy sees; the
+    # chain's options arrive as one typed object (cli/chainopts.py's ChainArgs)
     import inspect
 
+    from stringsplice.cli.chainopts import ChainArgs
     from stringsplice.cli.main import COMMANDS, cli
 
     ctx = cli.make_context("stringsplice", ["--help"], resilient_parsing=True)
@@ -167,30 +169,51 @@ def test_commands_take_explicit_parameters() -> None:
         sig = inspect.signature(inspect.unwrap(command.callback))
         kinds = {p.kind for p in sig.parameters.values()}
         assert inspect.Parameter.VAR_KEYWORD not in kinds, name
-        exposed = {p.name for p in command.params if p.expose_value}
+        chain = set(getattr(command.callback, "chain_params", ()))
+        # options.collected: a frozen dataclass of the named parameters, one argument
+        own = set(getattr(command.callback, "collected_params", ()))
+        hints = inspect.get_annotations(inspect.unwrap(command.callback))
+        if own:
+            into, cls = command.callback.collected_into  # type: ignore[attr-defined]
+            assert hints[into] == cls and not own & set(sig.parameters), name
+        exposed = {p.name for p in command.params if p.expose_value} - chain - own
         assert exposed <= set(sig.parameters), (name, exposed - set(sig.parameters))
+        if chain:
+            assert hints["settings"] == ChainArgs.__name__, name  # postponed annotations
+            assert not chain & set(sig.parameters), name
 
 
-def test_the_chain_options_are_the_integrator_registry() -> None:
-    """The command line's --integrator choices, each integrator's settings and their
-    defaults, and the chain's other defaults are copies (--help imports no numpy): each
-    equals the engine's (issue 18)."""
-    from stringsplice.chain import END_MASSES, STARTS
-    from stringsplice.cli import options
-    from stringsplice.integrators import DEFAULT_INTEGRATOR, INTEGRATORS
-    from stringsplice.simulate import (
-        DEFAULT_END_MASS,
-        DEFAULT_GRADING,
-        DEFAULT_N,
-        DEFAULT_START,
-    )
+def test_the_chain_options_are_the_declarations() -> None:
+    """The command line's --integrator choices, each integrator's settings with their
+    defaults and the chain's settings are made from the declarations (issue 26): no copy.
+    Every registered integrator's declared setting is an option, with its default."""
+    import click
 
-    assert options.INTEGRATOR_SETTINGS == {name: cls().settings()
-                                           for name, cls in INTEGRATORS.items()}
-    assert all(cls.name == name for name, cls in INTEGRATORS.items())
-    assert options.CHAIN_DEFAULTS == {"n": DEFAULT_N, "integrator": DEFAULT_INTEGRATOR.name,
-                                      "grading": DEFAULT_GRADING, "start": DEFAULT_START,
-                                      "end_mass": DEFAULT_END_MASS}
-    assert (options.STARTS, options.END_MASSES) == (STARTS, END_MASSES)
-    assert set(options.SETTING_HELP) == {k for s in options.INTEGRATOR_SETTINGS.values()
-                                         for k in s}
+    from stringsplice.cli.main import cli
+    from stringsplice.integrators import DEFAULT_INTEGRATOR, INTEGRATORS, integrator_settings
+    from stringsplice.integrators.registry import default_of
+    from stringsplice.options import chain_settings
+    from stringsplice.settings import declared
+
+    ctx = cli.make_context("stringsplice", ["--help"], resilient_parsing=True)
+    command = cli.get_command(ctx, "simulate")
+    assert command is not None
+    params = {p.name: p for p in command.params if isinstance(p, click.Option)}
+    integrator = params["integrator"]
+    assert isinstance(integrator.type, click.Choice)
+    assert tuple(integrator.type.choices) == tuple(INTEGRATORS)
+    assert tuple(INTEGRATORS)[:2] == ("rattle", "dop853")  # the built-ins first
+    assert integrator.default == DEFAULT_INTEGRATOR.name == "rattle"
+    shared = integrator_settings()
+    for name, cls in INTEGRATORS.items():
+        assert cls.name == name
+        for s in declared(cls):
+            assert s.default == getattr(cls(), s.name)
+            # a name several integrators share with different defaults: no click default
+            # (the chosen integrator's own applies); else that default
+            owners = shared[s.name].owners
+            one = len({repr(default_of(o, s.name)) for o in owners}) == 1
+            assert params[s.name].default == (s.default if one else None), s.name
+    for s in chain_settings():
+        assert params[s.name].default == s.default
+    assert [s.name for s in chain_settings()][:4] == ["n", "grading", "start", "end_mass"]

@@ -11,6 +11,29 @@ powers by ``^``, a fractional power in parentheses (``tau^(-4/3)``), "1" for a p
 
 from __future__ import annotations
 
+from ..integrators.registry import INTEGRATORS, integrator_settings, owner_text
+from ..measure_table import TABLE as MEASURE_TABLE
+from ..options import CHAIN, chain_settings
+
+
+def setting_rows() -> tuple[dict[str, tuple[str, str]], dict[str, tuple[str, str]]]:
+    """The declared settings' rows (``stringsplice.settings``): the chain's (by name) and
+    every integrator's, each meaning prefixed with the integrators that own it."""
+    chain = {s.name: (s.meaning or s.help, s.unit) for s in chain_settings()}
+    own = {s.name: (f"{owner_text(s.owners)}: {s.meaning or s.help}", s.unit)
+           for s in integrator_settings().values() if s.owners != (CHAIN,)}
+    return chain, own
+
+
+def integrator_row() -> tuple[str, str]:
+    """The ``integrator`` row: each registered one's brief."""
+    briefs = {n: str(getattr(c, "brief", "")) for n, c in INTEGRATORS.items()}
+    said = "; ".join(f"{n}: {b}" if b else n for n, b in briefs.items())
+    return f"time stepper ({said})", ""
+
+
+_CHAIN, _OWN = setting_rows()
+
 #: The pint definitions under which every units string here parses (docs/hdf5-format.md):
 #: ``ureg = pint.UnitRegistry(None)``, then ``ureg.define(d)`` for each.
 UNIT_DEFINITIONS = ("L = [length]", "M = [mass]", "tau = [time]", "rad = []")
@@ -99,41 +122,22 @@ SIM_INFO: dict[str, tuple[str, str]] = {
     "work_pseudo": ("work done by the pseudosolution's towed end since t0", "M L^2 tau^-2"),
 }
 
-#: The elastic rod's settings (issue 29), in a summary only when given.
-ELASTIC_INFO: dict[str, tuple[str, str]] = {
-    "bending": ("bending stiffness EI (0: perfectly flexible)", "M L^3 tau^-2"),
-    "towed_end": ("the towed end: hinge (moment-free) or clamped", ""),
-    "clamp_angle": ("the clamped end's direction (absent: the tow's velocity)", "rad"),
-    "stretch": ("axial stiffness EA (absent: inextensible)", "M L tau^-2"),
-}
-
 #: What ``stringsplice simulate`` prints, in order: meaning and units (the run's summary).
 SUMMARY_INFO: dict[str, tuple[str, str]] = {
     "kink": ("jump in tangent angle at the splice", "rad"),
     "E": ("the pseudosolution's relative error (eq. properr)", "1"),
     "half_window": ("T_half: the pseudosolution exists for |t| <= T_half", "tau"),
-    "n": ("links in the chain", "1"),
+    "n": _CHAIN["n"],
     "t0": ("start", "tau"),
     "t1": ("end", "tau"),
-    "integrator": ("time stepper (rattle: CFL steps; dop853: adaptive)", ""),
-    "grading": ("links ~ sqrt(s) for s < grading L (0: uniform)", "1"),
-    "start": ("how the start's velocity was made consistent with rigid links", ""),
-    "courant": ("rattle: step over the CFL limit h_k / sqrt(T_k / mu)", "1"),
-    "max_turn": ("rattle: most a link may turn in one step", "rad"),
-    "rtol": ("dop853: relative tolerance", "1"),
-    "atol": ("dop853: absolute tolerance", "1"),
+    "integrator": integrator_row(),
+    **{k: v for k, v in _CHAIN.items() if k != "n"},
+    **_OWN,
     "nsteps": ("accepted steps", "1"),
     "nsolves": ("tridiagonal solves (dop853: one per right-hand side)", "1"),
     "wall_time": ("integration time (wall clock, seconds)", "s"),
-    "deviation_at_zero": ("max over s of |X_chain - X_pseudo| / L at t = 0 (NaN: no such "
-                          "frame)", "1"),
-    "max_deviation": ("max over frames and s of |X_chain - X_pseudo| / L", "1"),
-    "final_deviation": ("the same at t1", "1"),
+    **{m.name: (m.meaning, m.unit) for m in MEASURE_TABLE if m.kind == "measure"},
     "max_free_end_distance": ("max over frames of |X_chain(0) - X_pseudo(0)|", "L"),
-    "free_end_acceleration_error": (
-        "median of |a_chain - a_pseudo| / |a_pseudo| at s = 0 over the frames "
-        "free_end_acceleration_from <= t < 0, a from second differences in t over the "
-        "frames: the analogue of E", "1"),
     "free_end_acceleration_from": (
         "t0 + the start's wave time across the bulk, sqrt(mu / sigma) from s_m(t0) to L",
         "tau"),
@@ -141,11 +145,7 @@ SUMMARY_INFO: dict[str, tuple[str, str]] = {
     "free_end_acceleration_error_t0": (
         "the chain's instantaneous |a - a_pseudo| / |a_pseudo| at t0 alone: the start's "
         "impulse, not the analogue of E", "1"),
-    **{f"{_e}_{_at}": (f"largest s where |X_chain - X_pseudo| > {_f} of its max over s, "
-                       + ("at t = 0" if _at == "at_zero" else
-                          "median over the frames t0 < t < 0"), "L")
-       for _e, _f in (("extent_10", "10%"), ("extent_1", "1%"))
-       for _at in ("at_zero", "median")},
+    **{m.name: (m.meaning, m.unit) for m in MEASURE_TABLE if m.kind != "measure"},
     "min_tension": ("least link tension (negative: compression)", "M L tau^-2"),
     "min_tension_t": ("when", "tau"),
     "min_tension_s": ("where", "L"),
@@ -168,7 +168,6 @@ SUMMARY_INFO: dict[str, tuple[str, str]] = {
     "max_tip_speed": ("the free end's greatest speed, over every step (the crack)",
                       "L tau^-1"),
     "max_tip_speed_t": ("when", "tau"),
-    **ELASTIC_INFO,
 }
 
 #: long_name and units of every dataset a compare file holds ("x" there is the data's).
@@ -200,33 +199,25 @@ COMPARE_INFO: dict[str, tuple[str, str]] = {
         "|a(0, t) - a_pseudo(0, t)| / |a_pseudo(0, t)|, compare E", "1"),
 }
 
-#: The columns ``sweep --simulate`` adds to a sweep: one chain simulation per kink.
+#: The columns ``sweep --simulate`` adds to a sweep: one chain simulation per kink (the
+#: measures' from ``measure_table``), and refinement's for each measure.
 SIMULATED_SWEEP_INFO: dict[str, tuple[str, str]] = {
-    "deviation_at_zero": ("chain against pseudosolution at t = 0, max over s of |dX| / L",
-                          "1"),
-    "max_deviation": ("max over frames and s of |X_chain - X_pseudo| / L", "1"),
-    "final_deviation": ("chain against pseudosolution at t1, max over s of |dX| / L", "1"),
-    "free_end_acceleration_error": (
-        "median over the frames t_c <= t < 0 (t_c: the start's wave has crossed the bulk) "
-        "of |a_chain - a_pseudo| / |a_pseudo| at s = 0 (second differences in t), compare "
-        "E", "1"),
+    **{m.name: (m.sweep or m.meaning, m.unit) for m in MEASURE_TABLE},
     "min_tension": ("least chain link tension (negative: compression)", "M L tau^-2"),
     "relative_energy_residual": ("chain max |KE - KE(t0) - work| over the energy "
                                  "exchanged (max |work|, |KE - KE(t0)|)", "1"),
-    **{k: SUMMARY_INFO[k] for k in ("extent_10_at_zero", "extent_1_at_zero",
-                                     "extent_10_median", "extent_1_median")},
 }
-for _m, _u in (("deviation_at_zero", "1"), ("max_deviation", "1"), ("final_deviation", "1"),
-               ("free_end_acceleration_error", "1"), ("extent_10_at_zero", "L"),
-               ("extent_1_at_zero", "L"), ("extent_10_median", "L"), ("extent_1_median", "L")):
-    SIMULATED_SWEEP_INFO[f"{_m}_uncertainty"] = (
-        f"bar of {_m} at the finest N (--refine; grid-convergence index, NaN: not "
-        "converged)", _u)
-    SIMULATED_SWEEP_INFO[f"{_m}_converged"] = (
-        f"1 if {_m} converged over the levels of --refine, else 0", "1")
-    SIMULATED_SWEEP_INFO[f"{_m}_order"] = (f"observed order of {_m} (--refine 3)", "1")
-    SIMULATED_SWEEP_INFO[f"{_m}_richardson"] = (
-        f"Richardson estimate of {_m} (--refine 3; NaN: not monotone and converged)", _u)
+for _m in MEASURE_TABLE:
+    SIMULATED_SWEEP_INFO[f"{_m.name}_uncertainty"] = (
+        f"bar of {_m.name} at the finest N (--refine; grid-convergence index, NaN: not "
+        "converged)", _m.unit)
+    SIMULATED_SWEEP_INFO[f"{_m.name}_converged"] = (
+        f"1 if {_m.name} converged over the levels of --refine, else 0", "1")
+    SIMULATED_SWEEP_INFO[f"{_m.name}_order"] = (f"observed order of {_m.name} (--refine 3)",
+                                                "1")
+    SIMULATED_SWEEP_INFO[f"{_m.name}_richardson"] = (
+        f"Richardson estimate of {_m.name} (--refine 3; NaN: not monotone and converged)",
+        _m.unit)
 
 #: long_name and units of every dataset a tow file holds (a chain towed along any path,
 #: ``kind = "tow"``): a simulate file's own names without the pseudosolution's, and gravity's
@@ -245,10 +236,9 @@ TOW_SUMMARY_INFO: dict[str, tuple[str, str]] = {
     "tow": ("what moves the towed end s = L (a path file)", ""),
     "shape": ("the start (a shape file or a built-in shape)", ""),
     "gravity": ("g, pulling along -y", "L tau^-2"),
-    **{k: SUMMARY_INFO[k] for k in ("n", "t0", "t1", "integrator", "courant", "max_turn",
-                                     "rtol", "atol", "nsteps", "nsolves", "wall_time",
-                                     "min_tension", "min_tension_t", "min_tension_s",
-                                     "tension_rounding", "compression")},
+    **{k: SUMMARY_INFO[k] for k in ("n", "t0", "t1", "integrator", *_OWN, "nsteps",
+                                     "nsolves", "wall_time", "min_tension", "min_tension_t",
+                                     "min_tension_s", "tension_rounding", "compression")},
     "max_tip_speed": ("the free end's greatest speed, over every step", "L tau^-1"),
     "max_tip_speed_t": ("when", "tau"),
     "max_energy_residual": ("max |KE + PE - (KE + PE)(t0) - tow work|, chain",
@@ -260,8 +250,5 @@ TOW_SUMMARY_INFO: dict[str, tuple[str, str]] = {
     "mu": ("line density", "M L^-1"),
     "length": ("string length", "L"),
     "frames": ("recorded instants", "1"),
-    "end_mass": ("end nodes' masses (half: mu h / 2)", ""),
-    "grading": SUMMARY_INFO["grading"],
-    "start": SUMMARY_INFO["start"],
-    **ELASTIC_INFO,
+    **{k: v for k, v in _CHAIN.items() if k != "n"},
 }
