@@ -11,6 +11,7 @@ import click
 from .chainopts import ChainArgs, check_counts, check_scales
 from .config import config_opt, given, where
 from .errors import check_output, handle_errors
+from .fitopts import FitArgs, fit_options
 from .options import (
     chain_options,
     force_opt,
@@ -103,10 +104,7 @@ class ChainOutcome:
 @kink_opt
 @scene_opt
 @string_opts
-@click.option("--fit", "do_fit", is_flag=True, default=False,
-              help="Find the kink, a time offset (tau) and the data's rotation (rad, "
-                   "counter-clockwise) and translation (L) by least squares, each with its "
-                   "uncertainty, and compare at them (instead of --kink).")
+@fit_options
 @click.option("--chain", is_flag=True, default=False,
               help="Also run our chain on the data's frames (evenly spaced) and compare all "
                    "three motions.")
@@ -118,7 +116,7 @@ class ChainOutcome:
 @click.pass_context
 @handle_errors
 def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | None,
-            scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral, do_fit: bool,
+            scene: str, mu: Numeral, mu_tilde: Numeral, length: Numeral, fitting: FitArgs,
             chain: bool, settings: ChainArgs, as_json: bool, output: str | None,
             force: bool) -> None:
     """Compare the motion of the string in DATA with the pseudosolution of --kink at the
@@ -129,8 +127,9 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
     DATA is HDF5 with datasets t (nt), s (ns), x, y (nt, ns) and optionally sigma (nt, ns)
     at the root or in --group; a CSV with columns t,s,x,y[,sigma], one row per point; a
     tracked CSV t,x,y (no s: each frame's points in order from the free end, any number,
-    s their polyline's arc length scaled to L); or anything xarray opens with those names.
-    --fit finds the kink, the clock's offset and the camera's frame instead. A file
+    each point's s its projection onto the pseudosolution); or anything xarray opens with
+    those names. --fit finds the kink, the clock's offset and the camera's frame instead
+    (--fix holds what is known); --scale and --flip-y take image coordinates. A file
     written by `stringsplice simulate -o` is read as its chain, with its kink, scene and
     string as the defaults. Times are in tau (not t/T_half).
 
@@ -140,12 +139,14 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
       stringsplice compare theirs.h5 --group run3 --kink 0.3 --json
       stringsplice compare theirs.csv --kink 0 --chain --n 200 -o cmp.h5
       stringsplice compare tracked.csv --fit --json
+      stringsplice compare video.csv --fit --scale 480px --flip-y --fix rotation=0
       stringsplice plot cmp.h5 -o figures
     """
     from .simulate import one_blas_thread
 
     one_blas_thread()  # as simulate: one BLAS thread for the chain
     _check_chain_usage(ctx, chain, settings)
+    do_fit = fitting.fit
     if do_fit and given(ctx, "kink"):
         raise click.UsageError(f"{where(ctx, 'kink')} and --fit: the fit finds the kink; "
                                "leave out --kink.")
@@ -158,19 +159,21 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
         check_scales(ctx, {"mu": float(a.mu), "mu_tilde": float(a.mu_tilde),
                            "length": float(a.length)})
         options = settings.options(ctx, 2)
-    from stringsplice.compare import compare_motion
-    from stringsplice.errors import DataError
+    from stringsplice.errors import DataError, ParameterError
 
     try:
-        motion, points = _read(a)
+        motion, points = _read(a, fitting)
         fit = None
         if do_fit:
-            fit, model, motion = _fit(motion, points, a)
+            fit, model = _fit(points, a, fitting)
+        result = _compared(model, motion, points, fit, a.data)
+        motion = result.motion
         acc = _chain_levels(ctx, settings, int(motion.t.size)) if chain else None
-        result = compare_motion(model, motion)
         ours = _chain(model, motion, settings, options, acc) if chain else None
     except DataError as e:
         raise click.BadParameter(str(e), param_hint="'DATA'") from None
+    except ParameterError as e:  # a --fix the library refuses
+        raise click.BadParameter(str(e), param_hint="'--fix'") from None
     _report(result, ours, model, fit, a)
 
 
@@ -202,35 +205,56 @@ def _with_file_defaults(ctx: click.Context, a: CompareArgs, do_fit: bool) -> Com
     return a
 
 
-def _read(a: CompareArgs) -> tuple[Any, Any]:
-    """The motion on a (t, s) grid, and the data's own points: a tracked CSV (t,x,y)
-    resampled onto s over [0, L], its points with their (scaled) polyline arc lengths; any other
-    file's grid, its points the grid's."""
+def _read(a: CompareArgs, fitting: FitArgs) -> tuple[Any, Any]:
+    """The motion on a (t, s) grid and its points; for a tracked CSV (t,x,y) no grid (None)
+    and its usable frames' points (their polyline arc lengths, scaled to L, as the guess),
+    with a note counting the frames dropped. Coordinates in the string's units (--scale,
+    --flip-y)."""
     from stringsplice.fit import Points
     from stringsplice.io.tracked import is_tracked_csv, read_tracked
 
+    k, sign = fitting.factor(float(a.length)), -1.0 if fitting.flip_y else 1.0
     if is_tracked_csv(a.data):
         from stringsplice.errors import DataError
-        from stringsplice.tracked import resample
+        from stringsplice.tracked import Track, usable
 
         if a.group is not None:
             raise DataError(f"{a.data}: --group applies to HDF5 and xarray files, not CSV")
-        track = read_tracked(a.data)
-        return resample(track, float(a.length)), track.points(float(a.length))
+        raw = read_tracked(a.data)
+        track, dropped = usable(Track(raw.t, k * raw.x, sign * k * raw.y, raw.source),
+                                float(a.length))
+        if dropped:
+            click.echo(f"note: {dropped} of {dropped + len(track.frames())} frames dropped "
+                       "(fewer than 2 points, or a polyline not L long to 25 %)", err=True)
+        return None, track.points(float(a.length))
     from stringsplice.io.external import read_motion
 
     motion = read_motion(a.data, a.group)
+    if k != 1.0 or sign != 1.0:
+        motion = dataclasses.replace(motion, x=k * motion.x, y=sign * k * motion.y)
     return motion, Points.from_motion(motion)
 
 
-def _fit(motion: Any, points: Any, a: CompareArgs) -> tuple[Any, Any, Any]:
-    """--fit: the fit, its pseudosolution, and the data moved into its frame."""
+def _fit(points: Any, a: CompareArgs, fitting: FitArgs) -> tuple[Any, Any]:
+    """--fit: the fit (--fix, --noise) and its pseudosolution."""
     from stringsplice.fit import fit_points
     from stringsplice.pseudosolution import Pseudosolution
 
     params = a.string()
-    fit = fit_points(points, params, a.scene)
-    return fit, Pseudosolution.from_kink(fit.kink, params, a.scene), fit.align(motion)
+    fit = fit_points(points, params, a.scene, fitting.fixed_values(), fitting.noise)
+    return fit, Pseudosolution.from_kink(fit.kink, params, a.scene)
+
+
+def _compared(model: Any, motion: Any, points: Any, fit: Any, source: str) -> Any:
+    """The comparison at the data's points (moved into the fit's frame, with --fit): a grid
+    by ``compare_motion``, tracked points (no grid) by ``compare_track``."""
+    from stringsplice.compare import compare_motion
+    from stringsplice.tracked import compare_track
+
+    if motion is None:
+        return compare_track(model, points if fit is None else fit.align_points(points),
+                             source=source)
+    return compare_motion(model, motion if fit is None else fit.align(motion))
 
 
 def _model(ctx: click.Context, a: CompareArgs) -> Any:
@@ -332,7 +356,9 @@ def _attrs(ours: ChainOutcome | None, values: dict[str, Any]) -> dict[str, Any]:
         attrs.update({**chain_settings(ours), **refined,
                       **{k: v for k, v in ours.measures.items() if k not in refined}})
     for k, v in values.get("fit", {}).items():  # fit_kink, fit_translation_x, ...
-        if k == "undetermined":
+        if k in ("undetermined", "fixed"):
+            if k == "fixed" and v:
+                attrs["fit_fixed"] = ",".join(v)
             continue
         pairs = zip(("_x", "_y"), v, strict=True) if isinstance(v, list) else [("", v)]
         attrs.update({f"fit_{k}{xy}": w for xy, w in pairs if w is not None})

@@ -97,11 +97,11 @@ def check_motion(m: Motion) -> None:
                             f"s = {plain(s[j])}")
 
 
-def check_domain(m: Motion, model: Model) -> None:
+def check_domain(m: Motion, model: Model, inextensible: bool = True) -> None:
     """Raise DataError unless every s is in [0, L] and t in (-T, T), and the data are a
     string of length L: they reach the towed end (s[-1] >= L - max(LENGTH_TOLERANCE L,
-    the last spacing of s)), and at every frame the polygon through the points is as long
-    as the arc s[0]..s[-1] it samples, to LENGTH_TOLERANCE L (inextensibility)."""
+    the last spacing of s)), and (``inextensible``) at every frame the polygon through the
+    points is as long as the arc s[0]..s[-1] it samples, to LENGTH_TOLERANCE L."""
     L, T = model.params.length, model.half_window
     for name, s in (("s", m.s), ("s of sigma", m.s_sigma)):
         if s is not None and (s[0] < -S_SLACK * L or s[-1] > L * (1 + S_SLACK)):
@@ -115,6 +115,8 @@ def check_domain(m: Motion, model: Model) -> None:
         raise DataError(f"{m.source}: s ends at {plain(m.s[-1])}, short of the towed end s = L "
                         f"= {plain(L)}: the data are not a string of length L (is --length "
                         "right?)")
+    if not inextensible:
+        return
     err = length_error(m, L)
     i = int(np.argmax(np.abs(err)))
     if abs(err[i]) > LENGTH_TOLERANCE:
@@ -230,10 +232,12 @@ def _free_end(m: Motion, px: FloatArray, py: FloatArray) -> tuple[FloatArray, ..
     return m.t[keep + 1], a, a_ps, err
 
 
-def compare_motion(model: Pseudosolution, m: Motion) -> Comparison:
+def compare_motion(model: Pseudosolution, m: Motion, inextensible: bool = True
+                   ) -> Comparison:
     """``m`` against ``model`` on m's points (module docstring). Raises DataError for data
-    outside the model's domain (``check_domain``)."""
-    check_domain(m, model)
+    outside the model's domain (``check_domain``; without its polygon check unless
+    ``inextensible``: tracked data, whose noise lengthens the polygon)."""
+    check_domain(m, model, inextensible)
     L = model.params.length
     f = model.fields(m.s, m.t, ("x", "y"))
     px, py = f.values["x"], f.values["y"]

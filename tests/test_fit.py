@@ -28,7 +28,7 @@ from stringsplice.fit import (
     window,
 )
 from stringsplice.params import StringParams
-from stringsplice.tracked import Track, resample
+from stringsplice.tracked import Track, resample, usable
 
 FAST = ("--n", "12", "--frames", "9")
 
@@ -212,39 +212,48 @@ def test_tracked_csv_with_any_points_per_frame(tmp_path: Path) -> None:
     counts = np.unique([r.split(",")[1] for r in rows[1:]], return_counts=True)[1]
     assert counts.min() < counts.max()  # frames of different sizes
     assert got["frames"] == 9 and got["points"] == counts.max()  # the longest frame's
-    # chords for arcs: s runs short, and the line between samples cuts corners (measured
-    # 7.0e-3)
-    within(got["max_deviation"], 0.07, observed=7.0e-3, why="the tracked points' own s")
+    # exact points, each at its projected s: the distance is the projection's rounding
+    # (Newton from 2e-5 L: measured 5.0e-16; the linear resampling of main gave 7.0e-3)
+    within(got["max_deviation"], 1e-12, why="exact points: Newton to rounding")
     fit = strict_json(invoke("compare", path, "--fit", "--json").stdout)["fit"]
-    assert abs(fit["kink"] - 0.3) < 0.02 and abs(fit["time_offset"]) < 0.02
+    assert abs(fit["kink"] - 0.3) < 1e-6 and abs(fit["time_offset"]) < 1e-6  # exact data
 
 
 def test_tracked_resampling_and_arc_length() -> None:
     tr = Track(np.array([1.0, 0.0, 1.0, 0.0, 1.0]), np.array([0.0, 0.0, 0.6, 1.0, 0.6]),
                np.array([0.0, 0.0, 0.0, 0.0, 0.4]))
     np.testing.assert_allclose(tr.arc_length(), [0.0, 0.0, 0.6, 1.0, 1.0])
-    m = resample(tr, 1.0, points=3)
+    p = tr.points(1.0)  # frame by frame, the polyline's s scaled to L as the guess
+    assert p.free_s
+    np.testing.assert_allclose(p.t, [0.0, 0.0, 1.0, 1.0, 1.0])
+    np.testing.assert_allclose(p.s, [0.0, 1.0, 0.0, 0.6, 1.0])
+    m = resample(p, 1.0, 3)
     np.testing.assert_allclose(m.t, [0.0, 1.0])
     np.testing.assert_allclose(m.x, [[0.0, 0.5, 1.0], [0.0, 0.5, 0.6]])
     np.testing.assert_allclose(m.y, [[0.0, 0.0, 0.0], [0.0, 0.0, 0.4]])
     # a polyline 1 % long (noise): s scaled to end at L, the points where they were
     tr = Track(np.zeros(3), np.array([0.0, 0.505, 1.01]), np.zeros(3))
     np.testing.assert_allclose(tr.arc_lengths(1.0), [0.0, 0.5, 1.0])
-    np.testing.assert_allclose(resample(tr, 1.0, points=5).x, [[0.0, 0.2525, 0.505,
-                                                                 0.7575, 1.01]])
-    with pytest.raises(ss.errors.DataError, match="one point"):
-        Track(np.array([0.0, 1.0]), np.zeros(2), np.zeros(2))
-    with pytest.raises(ss.errors.DataError, match="not L"):
-        resample(Track(np.zeros(2), np.array([0.0, 0.5]), np.zeros(2)), 1.0)
-    with pytest.raises(ss.errors.DataError, match="not L"):
-        Track(np.zeros(2), np.array([0.0, 1.05]), np.zeros(2)).points(1.0)
+    np.testing.assert_allclose(resample(tr.points(1.0), 1.0, 5).x,
+                               [[0.0, 0.2525, 0.505, 0.7575, 1.01]])
+    # frames of one point, or a polyline not L long to 25 %: dropped, counted
+    t = np.repeat(np.arange(5.0), 2)
+    x = np.tile([0.0, 1.0], 5)
+    x[3] = 0.5  # frame 1: 0.5 L long
+    kept, dropped = usable(Track(t, x, np.zeros(10)), 1.0)
+    assert dropped == 1 and np.unique(kept.t).tolist() == [0.0, 2.0, 3.0, 4.0]
+    x[[5, 7]] = 1.3  # frames 2, 3 too: 2 of 5 usable, fewer than MIN_FRAMES
+    with pytest.raises(ss.errors.DataError, match="2 of 5 frames usable"):
+        usable(Track(t, x, np.zeros(10)), 1.0)
+    with pytest.raises(ss.errors.DataError, match="0 of 2 frames usable"):
+        usable(Track(np.array([0.0, 1.0]), np.zeros(2), np.zeros(2)), 1.0)
 
 
 def test_bad_tracked_csv_is_one_line(tmp_path: Path) -> None:
     for text, want in (("t,x,y\n0,0,0\n0,1,x\n", "not a number"),
                        ("t,x,y\n0,0,0\n0,1\n", "fields"),
-                       ("t,x,y\n0,0,0\n0.1,1,0\n", "one point"),
-                       ("t,x,y\n0,0,0\n0,0.5,0\n", "not L")):
+                       ("t,x,y\n0,0,0\n0.1,1,0\n", "0 of 2 frames usable"),
+                       ("t,x,y\n0,0,0\n0,0.5,0\n", "0 of 1 frames usable")):
         (tmp_path / "b.csv").write_text(text)
         r = invoke("compare", tmp_path / "b.csv", "--kink", "0.3", ok=False)
         assert r.exit_code == 2 and want in r.stderr and r.stderr.count("\n") == 1, r.stderr

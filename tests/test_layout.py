@@ -170,7 +170,8 @@ def test_commands_take_explicit_parameters() -> None:
         kinds = {p.kind for p in sig.parameters.values()}
         assert inspect.Parameter.VAR_KEYWORD not in kinds, name
         chain = set(getattr(command.callback, "chain_params", ()))
-        exposed = {p.name for p in command.params if p.expose_value} - chain
+        fitting = set(getattr(command.callback, "fit_params", ()))  # cli/fitopts.FitArgs
+        exposed = {p.name for p in command.params if p.expose_value} - chain - fitting
         assert exposed <= set(sig.parameters), (name, exposed - set(sig.parameters))
         if chain:
             hints = inspect.get_annotations(inspect.unwrap(command.callback))

@@ -1,0 +1,177 @@
+"""Tracked data (t, x, y) with arc lengths as unknowns (issue 28): the fit projects each
+point onto the model curve (errors in variables), so chords and noise no longer bias it;
+unusable frames are dropped and counted; the comparison measures each point's distance
+from the curve, not a linear resampling's; known parameters held fixed (--fix); the misfit
+verdict; camera coordinates (--scale, --flip-y)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from bounds import within
+from cli_support import invoke, strict_json
+
+import stringsplice as ss
+from stringsplice.fit import fit_points, rotate
+from stringsplice.projection import project
+from stringsplice.tracked import Track, compare_track, usable
+
+TRUTH = (4 / 9, 0.12, 0.7, (0.3, -0.2))
+
+
+def tracked(kink: float, tau: float, theta: float, b: tuple[float, float], sigma: float,
+            counts: tuple[int, int], rng: np.random.Generator, nt: int = 9) -> Track:
+    """The pseudosolution on nt frames over +-0.75 T (shifted by tau), each with a random
+    number of points in ``counts`` at random s, rotated, translated, with noise sigma."""
+    ps = ss.Pseudosolution.from_kink(kink)
+    ts, xs, ys = [], [], []
+    for ti in np.linspace(-0.75, 0.75, nt) * ps.half_window:
+        n = int(rng.integers(counts[0], counts[1] + 1))
+        s = np.sort(rng.uniform(0, 1, n))
+        f = ps.evaluate(s, np.full(n, ti), ("x", "y"))
+        x, y = rotate(theta, f["x"], f["y"])
+        ts.append(np.full(n, ti + tau))
+        xs.append(x + b[0] + sigma * rng.standard_normal(n))
+        ys.append(y + b[1] + sigma * rng.standard_normal(n))
+    return Track(np.concatenate(ts), np.concatenate(xs), np.concatenate(ys))
+
+
+def write(track: Track, path: Path, x_of: float = 1.0, y_of: float = 1.0) -> Path:
+    rows = [f"{t!r},{x * x_of!r},{y * y_of!r}" for t, x, y in
+            zip(track.t.tolist(), track.x.tolist(), track.y.tolist(), strict=True)]
+    path.write_text("\n".join(["t,x,y", *rows]) + "\n")
+    return path
+
+
+def values(fit: ss.fit.Fit) -> list[float]:
+    return [fit.kink, fit.time_offset, fit.rotation, *fit.translation]
+
+
+def test_projection_finds_the_arc_length_of_points_on_the_curve() -> None:
+    """Points on the curve come back at their own s (to rounding); the guess may be off by
+    5 % of L (the polyline's error)."""
+    ps = ss.Pseudosolution.from_kink(4 / 9)
+    rng = np.random.default_rng(3)
+    t = np.repeat(np.linspace(-0.8, 0.8, 7) * ps.half_window, 40)
+    s = rng.uniform(0, 1, t.size)
+    f = ps.evaluate(s, t, ("x", "y"))
+    p = project(ps, t, f["x"], f["y"], np.clip(s + rng.uniform(-0.05, 0.05, s.size), 0, 1),
+                1.0)
+    within(np.abs(p.s - s), 1e-12, why="Newton's quadratic convergence from 2e-5 L")
+    within(np.hypot(p.x - f["x"], p.y - f["y"]), 1e-12, why="the same")
+
+
+def test_exact_tracked_points_give_the_truth_not_a_chord_bias() -> None:
+    """Random spacing and no noise: the polyline's s are chords (main's fit was biased by
+    4 to 6 of its uncertainties); projected, every parameter comes back to rounding."""
+    track = tracked(*TRUTH, 0.0, (25, 25), np.random.default_rng(1))
+    fit = fit_points(track.points(1.0))
+    truth = [TRUTH[0], TRUTH[1], TRUTH[2], *TRUTH[3]]
+    within(np.subtract(values(fit), truth), 1e-9, why="exact data: the fit's tolerances "
+           "(1e-12) through the conditioning; measured 1.1e-16")
+    assert not fit.misfit
+
+
+def test_noisy_tracked_points_are_fitted_within_their_uncertainties() -> None:
+    """30 points a frame at 3e-3 L (main refused every frame: its polyline 2 % rule): each
+    parameter within 4 of its uncertainty, the scatter and the noise estimate within 30 %
+    of the noise, no misfit."""
+    sigma = 3e-3
+    track = tracked(*TRUTH, sigma, (30, 30), np.random.default_rng(2))
+    kept, dropped = usable(track, 1.0)
+    assert dropped == 0
+    fit = fit_points(kept.points(1.0))
+    truth = [TRUTH[0], TRUTH[1], TRUTH[2], *TRUTH[3]]
+    errs = [fit.kink_uncertainty, fit.time_offset_uncertainty, fit.rotation_uncertainty,
+            *fit.translation_uncertainty]
+    assert all(e is not None and e > 0 for e in errs)
+    pulls = [(v - w) / e for v, w, e in zip(values(fit), truth, errs, strict=True)]  # type: ignore[operator]
+    assert max(abs(p) for p in pulls) < 4, pulls  # a normal pull beyond 4: p = 6e-5
+    # the scatter estimates sigma to 1/sqrt(2 dof) = 3 %; the data-only estimate is high
+    # by the curve's bending between sparse points (docs/compare.md)
+    assert fit.scatter is not None and fit.noise is not None
+    assert abs(fit.scatter / sigma - 1) < 0.3 and abs(fit.noise / sigma - 1) < 0.3
+    assert not fit.misfit
+
+
+def test_tracked_data_is_compared_at_its_own_points(tmp_path: Path) -> None:
+    """Issue 28: on the pseudosolution with noise 1e-4 L at 30-50 random points a frame,
+    main's linear resampling reported max_deviation 0.0083 (chords across the curve and the
+    kink); each point's distance from the curve is of the order of the noise."""
+    sigma = 1e-4
+    track = tracked(0.3, 0.0, 0.0, (0.0, 0.0), sigma, (30, 50), np.random.default_rng(4))
+    got = strict_json(invoke("compare", write(track, tmp_path / "tr.csv"), "--kink", "0.3",
+                             "--json").stdout)
+    # the largest normal distance of 379 points (measured 3.4e-4 L): P(|N| > 5 sigma) 379
+    # times is 2e-4
+    assert sigma < got["max_deviation"] < 5 * sigma, got["max_deviation"]
+    c = compare_track(ss.Pseudosolution.from_kink(0.3), track.points(1.0))
+    assert c.max_deviation == got["max_deviation"]
+
+
+def test_unusable_frames_are_dropped_with_a_note(tmp_path: Path) -> None:
+    """A frame that is half the string (a polyline 0.5 L long) is dropped and counted; the
+    fit runs on the rest."""
+    track = tracked(*TRUTH, 1e-3, (30, 30), np.random.default_rng(5), nt=6)
+    idx = track.frames()
+    cut = np.setdiff1d(np.arange(track.t.size), idx[2][15:])  # frame 3 stops half way
+    path = write(Track(track.t[cut], track.x[cut], track.y[cut]), tmp_path / "cut.csv")
+    r = invoke("compare", path, "--fit", "--json")
+    assert "note: 1 of 6 frames dropped" in r.stderr and r.stderr.count("\n") == 1, r.stderr
+    got = strict_json(r.stdout)
+    assert got["frames"] == 5
+    assert abs(got["fit"]["kink"] - TRUTH[0]) < 4 * got["fit"]["kink_uncertainty"]
+
+
+def test_known_parameters_held_fixed_in_the_library_and_the_command(tmp_path: Path) -> None:
+    """--fix (lmfit's vary=False): a fixed parameter keeps its value exactly, has no
+    uncertainty, is named in ``fixed``; the others are fitted as before."""
+    track = tracked(*TRUTH, 2e-3, (30, 40), np.random.default_rng(6))
+    kept, _ = usable(track, 1.0)
+    fixed = {"rotation": TRUTH[2], "translation": TRUTH[3], "time_offset": TRUTH[1]}
+    fit = fit_points(kept.points(1.0), fixed=fixed)
+    assert fit.fixed == ("time_offset", "rotation", "translation_x", "translation_y")
+    assert (fit.rotation, fit.translation) == (TRUTH[2], TRUTH[3])
+    assert abs(fit.time_offset - TRUTH[1]) < 1e-15  # the clock's origin added back
+    assert fit.rotation_uncertainty is None and fit.kink_uncertainty is not None
+    assert abs(fit.kink - TRUTH[0]) < 4 * fit.kink_uncertainty
+    path = write(track, tmp_path / "tr.csv")
+    got = strict_json(invoke("compare", path, "--fit", "--fix", "rotation=0.7", "--fix",
+                             "translation=0.3,-0.2", "--fix", "time_offset=0.12",
+                             "--json").stdout)["fit"]
+    assert got["kink"] == fit.kink and got["fixed"] == list(fit.fixed)
+    every = strict_json(invoke("compare", path, "--fit", "--fix", "kink=4/9", "--fix",
+                               "rotation=0.7", "--fix", "translation=0.3,-0.2", "--fix",
+                               "time_offset=0.12", "--json").stdout)["fit"]
+    assert every["kink"] == 4 / 9 and every["kink_uncertainty"] is None
+    assert every["scatter"] == pytest.approx(2e-3, rel=0.3)  # nothing fitted: the noise
+
+
+@pytest.mark.parametrize("args, want", [
+    (("--fix", "spin=0"), "NAME one of kink, time_offset, rotation, translation"),
+    (("--fix", "rotation"), "write NAME=VALUE"),
+    (("--fix", "rotation=abc"), "'rotation=abc'"),
+    (("--fix", "translation=1"), "translation takes 2 numbers"),
+    (("--fix", "kink=2"), "the kink must be in [0, pi/2)"),
+    (("--fix", "rotation=0", "--fix", "rotation=1"), "rotation is fixed twice"),
+    (("--noise", "0"), "is not positive"),
+    (("--scale", "-3px"), "must be > 0"),
+])
+def test_bad_fixes_are_one_line(tmp_path: Path, args: tuple[str, ...], want: str) -> None:
+    path = write(tracked(*TRUTH, 0.0, (10, 10), np.random.default_rng(0), nt=3),
+                 tmp_path / "tr.csv")
+    r = invoke("compare", path, "--fit", *args, ok=False)
+    assert r.exit_code == 2 and want in r.stderr and r.stderr.count("\n") == 1, r.stderr
+
+
+def test_fix_and_noise_apply_to_fit_only(tmp_path: Path) -> None:
+    path = write(tracked(*TRUTH, 0.0, (10, 10), np.random.default_rng(0), nt=3),
+                 tmp_path / "tr.csv")
+    for args in (("--fix", "rotation=0"), ("--noise", "1e-3")):
+        r = invoke("compare", path, "--kink", "0.3", *args, ok=False)
+        assert r.exit_code == 2 and "applies to --fit only" in r.stderr, r.stderr
+    with pytest.raises(ss.errors.ParameterError, match="cannot fix 'spin'"):
+        fit_points(Track(np.zeros(3), np.arange(3.0), np.zeros(3)).points(1.0),
+                   fixed={"spin": 0.0})
