@@ -146,8 +146,7 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
 
     one_blas_thread()  # as simulate: one BLAS thread for the chain
     _check_chain_usage(ctx, chain, settings)
-    do_fit = fitting.fit
-    if do_fit and given(ctx, "kink"):
+    if (do_fit := fitting.fit) and given(ctx, "kink"):
         raise click.UsageError(f"{where(ctx, 'kink')} and --fit: the fit finds the kink; "
                                "leave out --kink.")
     check_output(output, force)
@@ -163,13 +162,10 @@ def compare(ctx: click.Context, data: str, group: str | None, kink: Numeral | No
 
     try:
         motion, points = _read(a, fitting)
-        fit = None
-        if do_fit:
-            fit, model = _fit(points, a, fitting)
+        fit, model = _fit(points, a, fitting) if do_fit else (None, model)
         result = _compared(model, motion, points, fit, a.data)
-        motion = result.motion
-        acc = _chain_levels(ctx, settings, int(motion.t.size)) if chain else None
-        ours = _chain(model, motion, settings, options, acc) if chain else None
+        acc = _chain_levels(ctx, settings, int(result.t.size)) if chain else None
+        ours = _chain(model, result.motion, settings, options, acc) if chain else None
     except DataError as e:
         raise click.BadParameter(str(e), param_hint="'DATA'") from None
     except ParameterError as e:  # a --fix the library refuses
@@ -388,9 +384,15 @@ def _warn_fit(result: Any, fit: Any) -> None:
     warning when the towed end is far from the pseudosolution's (fit.TOWED_END_TOLERANCE)."""
     import numpy as np
 
-    from stringsplice.fit import TOWED_END_TOLERANCE, towed_end_distance
+    from stringsplice.fit import MISFIT_RATIO, TOWED_END_TOLERANCE, towed_end_distance
 
     if fit is not None:
+        if fit.misfit:
+            click.echo(f"warning: the data does not follow a pseudosolution: residual "
+                       f"{fit.scatter:.2g} L, noise {fit.noise:.2g} L ("
+                       f"{'--noise' if fit.noise_given else 'estimated from the data'}; "
+                       f"more than {MISFIT_RATIO:g} times): the uncertainties are too small; "
+                       "--fix what is known (rotation, translation, time_offset)", err=True)
         if fit.undetermined:
             click.echo(f"note: the data cannot determine {', '.join(fit.undetermined)} "
                        "(too few frames, or all at one instant): reported as null / n/a",
@@ -443,7 +445,12 @@ def _fit_lines(fit: dict[str, Any] | None) -> list[str]:
             ("fit rotation", pm(fit["rotation"], fit["rotation_uncertainty"]),
              "rad, counter-clockwise"),
             ("fit translation x", pm(bx, ex), "L"), ("fit translation y", pm(by, ey), "L"),
-            ("fit residual", format_value(fit["residual"]), "L, RMS of |X - X_fit|")]
+            ("fit residual", format_value(fit["residual"]), "L, RMS of |X - X_fit|"),
+            ("fit scatter", "n/a" if fit["scatter"] is None else format_value(fit["scatter"]),
+             "L, per coordinate and degree of freedom"),
+            ("fit noise", "n/a" if fit["noise"] is None else format_value(fit["noise"]),
+             "L, per coordinate, " + ("--noise" if fit["noise_given"] else
+                                      "estimated from the data"))]
     w = [max(len(r[i]) for r in rows) for i in range(2)]
     return [f"{n:<{w[0]}}  {v:<{w[1]}}  {u}" for n, v, u in rows]
 

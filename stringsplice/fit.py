@@ -82,10 +82,11 @@ MAX_POINTS = 200_000
 #: the data's and the pseudosolution's last point, as a fraction of L (docs/compare.md).
 TOWED_END_TOLERANCE = 0.01
 #: The misfit verdict: the fit's scatter s (per coordinate) above this many times the noise.
-#: Data that follow a pseudosolution give s / noise near 1 (s estimates the noise; the
-#: data-only estimate runs high on sparse points of a curved string); over the calibration
-#: (python -m studies.fit_calibration: 24 seeds, 20-60 points, noise 1e-3 to 5e-3 L) the
-#: largest ratio was 1.3; a chain's data gave 5 to 14 (docs/compare.md).
+#: Data that follow a pseudosolution give s / noise near 1 (s estimates the noise to
+#: 1/sqrt(2 dof), a few %; the data-only estimate is off by the curve's bending between
+#: sparse points): over the calibration (python -m studies.fit_calibration: 24 seeds, 20-60
+#: points, noise 1e-3 to 5e-3 L) the ratio was 0.87 to 1.21, so 3 leaves a margin of 2.5;
+#: a chain's data (kink 4/9, noise 2e-3 L) gave 10, and 31 with its frame fixed.
 MISFIT_RATIO = 3.0
 #: ... and above this (L): exact data's scatter and noise are both rounding (1e-16 L).
 MISFIT_FLOOR = 1e-9

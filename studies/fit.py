@@ -7,7 +7,9 @@
    re-timed and noisy, written to HDF5, and ``stringsplice compare FILE --fit --json`` run
    as a user would (a subprocess); and the same as a tracked CSV t,x,y.
 2. Tracking noise: kink 4/9, 21 frames over +-0.8 T, points at random s, 5 seeds: what the
-   noise does to the polyline's length, the measures at the true kink, and the fitted kink.
+   noise does to the polyline's length, the measures at the true kink (each point at its
+   projected s), and the fitted kink, s projected (the fit) or held at the polyline's
+   scaled arc length (main's fit before issue 28).
 3. The towed-end warning: the RMS over frames of the towed end's distance, for a clock in
    T_half, an offset clock, a rotated camera, a wrong scene, a wrong kink.
 
@@ -26,9 +28,8 @@ import numpy as np
 
 import stringsplice as ss
 from stringsplice.compare import Motion, compare_motion
-from stringsplice.errors import DataError
 from stringsplice.fit import Points, fit_points, rotate, towed_end_distance
-from stringsplice.tracked import Track, resample
+from stringsplice.tracked import Track, compare_track
 
 HIDDEN = [(0.3, 0.12, 0.4, (0.25, -0.6), 2e-3, 1), (4 / 9, -0.2, -2.0, (1.5, 0.7), 4e-3, 2),
           (0.8, 0.05, 1.1, (-0.3, 0.2), 1e-3, 3), (0.05, 0.3, 3.0, (0.0, 2.0), 3e-3, 4)]
@@ -86,34 +87,21 @@ def noise() -> None:
     t = np.linspace(-0.8, 0.8, 21) * ps.half_window
     for n in (25, 50):
         for sig in (0.0, 1e-3, 2e-3, 3e-3):
-            rows, refused = [], 0
+            rows = []
             for seed in range(5):
                 tr = track(ps, t, np.random.default_rng(seed), sig, n)
                 s = tr.arc_length()
                 excess = float(np.mean([s[i[-1]] for i in tr.frames()])) - 1.0
-                try:
-                    c = compare_motion(ps, resample(tr, 1.0))
-                    dev, acc = c.max_deviation, c.max_free_end_acceleration_error
-                except DataError:
-                    dev = acc = np.nan
-                    refused += 1
-                fit = fit_points(Points(tr.t, tr.arc_length(), tr.x, tr.y))  # unscaled s
-                try:
-                    scaled = fit_points(tr.points(1.0))
-                    ks, ke = scaled.kink - 4 / 9, scaled.kink_uncertainty
-                except DataError:
-                    ks = ke = np.nan
-                rows.append((excess, dev, acc, fit.kink - 4 / 9, fit.kink_uncertainty, ks, ke))
+                c = compare_track(ps, tr.points(1.0))
+                held = fit_points(Points(tr.t, tr.arc_lengths(1.0), tr.x, tr.y))  # s fixed
+                fit = fit_points(tr.points(1.0))  # s projected
+                rows.append((excess, c.max_deviation, c.max_free_end_acceleration_error,
+                             fit.kink - 4 / 9, fit.kink_uncertainty, held.kink - 4 / 9,
+                             held.kink_uncertainty))
             r = np.array(rows, dtype=np.float64)
-            ok = ~np.isnan(r[:, 1])
-            measures = (f"{r[ok, 1].mean():.2g} | {r[ok, 2].mean():.2g}" if ok.any()
-                        else "refused | —")
-            ok = ~np.isnan(r[:, 5])
-            scaled = (f"{r[ok, 5].mean():+.2g} ({r[ok, 6].mean():.1g})" if ok.any()
-                      else "refused")
-            print(f"| {n}, {sig:g} | {r[:, 0].mean():+.2g} L | {measures} "
-                  f"({refused} of 5 refused) | {scaled} | {r[:, 3].mean():+.2g} "
-                  f"({r[:, 4].mean():.1g}) |")
+            print(f"| {n}, {sig:g} | {r[:, 0].mean():+.2g} L | {r[:, 1].mean():.2g} | "
+                  f"{r[:, 2].mean():.2g} | {r[:, 3].mean():+.2g} ({r[:, 4].mean():.1g}) | "
+                  f"{r[:, 5].mean():+.2g} ({r[:, 6].mean():.1g}) |")
 
 
 def towed() -> None:

@@ -175,3 +175,39 @@ def test_fix_and_noise_apply_to_fit_only(tmp_path: Path) -> None:
     with pytest.raises(ss.errors.ParameterError, match="cannot fix 'spin'"):
         fit_points(Track(np.zeros(3), np.arange(3.0), np.zeros(3)).points(1.0),
                    fixed={"spin": 0.0})
+
+
+def test_the_misfit_warning_fires_on_model_error_not_on_noise(tmp_path: Path) -> None:
+    """Noise alone: the scatter is the noise, no warning. A smooth distortion of 0.02 L
+    (model error, as a real string's) under the same noise: the one-line warning with the
+    residual and the noise (the calibration's largest ratio on true data: 1.21, against
+    MISFIT_RATIO = 3)."""
+    track = tracked(*TRUTH, 1e-3, (30, 40), np.random.default_rng(8), nt=5)
+    r = invoke("compare", write(track, tmp_path / "ok.csv"), "--fit", "--json")
+    assert "warning" not in r.stderr and not strict_json(r.stdout)["fit"]["misfit"]
+    s = track.arc_lengths(1.0)
+    bent = Track(track.t, track.x + 0.02 * np.sin(3 * s), track.y)
+    r = invoke("compare", write(bent, tmp_path / "bent.csv"), "--fit", "--json")
+    fit = strict_json(r.stdout)["fit"]
+    assert fit["misfit"] and fit["scatter"] > 3 * fit["noise"]
+    line = [x for x in r.stderr.splitlines() if x.startswith("warning")]
+    assert len(line) == 1 and line[0].startswith(
+        "warning: the data does not follow a pseudosolution: residual "), r.stderr
+    given = strict_json(invoke("compare", tmp_path / "bent.csv", "--fit", "--noise", "0.5",
+                               "--json").stdout)["fit"]
+    assert given["noise"] == 0.5 and given["noise_given"] and not given["misfit"]
+
+
+def test_camera_coordinates_scale_and_flip(tmp_path: Path) -> None:
+    """Pixels with y down: --scale 0.002 --flip-y, or --scale 500px --flip-y (L = 1 is 500
+    px), give the fit of the data in L (to rounding: 1e-9 of the unit's conversion)."""
+    track = tracked(*TRUTH, 1e-3, (20, 30), np.random.default_rng(9), nt=4)
+    plain = strict_json(invoke("compare", write(track, tmp_path / "l.csv"), "--fit",
+                               "--json").stdout)["fit"]
+    px = write(track, tmp_path / "px.csv", x_of=500.0, y_of=-500.0)
+    for scale in ("0.002", "500px"):
+        got = strict_json(invoke("compare", px, "--fit", "--scale", scale, "--flip-y",
+                                 "--json").stdout)["fit"]
+        for name in ("kink", "time_offset", "rotation"):
+            assert got[name] == pytest.approx(plain[name], abs=1e-9), (scale, name)
+        np.testing.assert_allclose(got["translation"], plain["translation"], atol=1e-9)
