@@ -74,9 +74,10 @@ NULL_SHARE = 0.1
 RANGES = {"kink": KINK_RANGE[1] - KINK_RANGE[0], "rotation": np.pi}
 #: The kink's finite-difference step (rad), central where both sides are in range.
 KINK_STEP = 1e-6
-#: The most points a fit takes: its cost is about 0.4 ms a point (the grid search's 208
-#: evaluations of every point, then up to 4 x 200 of the polish), 80 s here at this bound;
-#: 10^6 frames of tracked data ran for hours, silently.
+#: The most points a fit takes: its cost is about 0.15 ms a point with s known and 0.8 ms
+#: with s projected (tracked: the projection at every step; measured at 2e3 and 1e4
+#: points here), 30 s and 160 s at this bound; 10^6 frames of tracked data ran for hours,
+#: silently.
 MAX_POINTS = 200_000
 #: The towed-end check of ``compare`` without --fit: RMS over frames of the distance between
 #: the data's and the pseudosolution's last point, as a fraction of L (docs/compare.md).
@@ -274,8 +275,8 @@ class Problem:
         fix = check_fixed(fixed)
         if points.t.size > MAX_POINTS:
             raise DataError(f"the data hold {points.t.size} points, more than the "
-                            f"{MAX_POINTS:.0e} a fit takes (about 0.4 ms a point, 80 s at "
-                            "the bound): fit every k-th frame, or fewer points a frame")
+                            f"{MAX_POINTS:.0e} a fit takes (up to about 0.8 ms a point, 160 "
+                            "s at the bound): fit every k-th frame, or fewer points a frame")
         origin = 0.5 * (float(np.min(points.t)) + float(np.max(points.t)))
         points = Points(points.t - origin, points.s, points.x, points.y, points.free_s)
         t0, t1 = float(np.min(points.t)), float(np.max(points.t))
