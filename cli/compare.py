@@ -207,28 +207,21 @@ def _read(a: CompareArgs, fitting: FitArgs) -> tuple[Any, Any]:
     with a note counting the frames dropped. Coordinates in the string's units (--scale,
     --flip-y)."""
     from stringsplice.fit import Points
-    from stringsplice.io.tracked import is_tracked_csv, read_tracked
+    from stringsplice.io.external import read_data
+    from stringsplice.tracked import Track, usable
 
     k, sign = fitting.factor(float(a.length)), -1.0 if fitting.flip_y else 1.0
-    if is_tracked_csv(a.data):
-        from stringsplice.errors import DataError
-        from stringsplice.tracked import Track, usable
-
-        if a.group is not None:
-            raise DataError(f"{a.data}: --group applies to HDF5 and xarray files, not CSV")
-        raw = read_tracked(a.data)
-        track, dropped = usable(Track(raw.t, k * raw.x, sign * k * raw.y, raw.source),
+    data = read_data(a.data, a.group)  # formats.sniff says which kind
+    if isinstance(data, Track):
+        track, dropped = usable(Track(data.t, k * data.x, sign * k * data.y, data.source),
                                 float(a.length))
         if dropped:
             click.echo(f"note: {dropped} of {dropped + len(track.frames())} frames dropped "
                        "(fewer than 2 points, or a polyline not L long to 25 %)", err=True)
         return None, track.points(float(a.length))
-    from stringsplice.io.external import read_motion
-
-    motion = read_motion(a.data, a.group)
     if k != 1.0 or sign != 1.0:
-        motion = dataclasses.replace(motion, x=k * motion.x, y=sign * k * motion.y)
-    return motion, Points.from_motion(motion)
+        data = dataclasses.replace(data, x=k * data.x, y=sign * k * data.y)
+    return data, Points.from_motion(data)
 
 
 def _fit(points: Any, a: CompareArgs, fitting: FitArgs) -> tuple[Any, Any]:

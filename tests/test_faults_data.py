@@ -134,9 +134,9 @@ def test_malformed_csv_is_one_line(tmp_path: Path, case: str) -> None:
 
 def test_a_csv_larger_than_the_bound_is_not_read(tmp_path: Path,
                                                  monkeypatch: pytest.MonkeyPatch) -> None:
-    from stringsplice.io import external
+    from stringsplice.io import formats
 
-    monkeypatch.setattr(external, "CSV_MAX_BYTES", 100)
+    monkeypatch.setattr(formats, "CSV_MAX_BYTES", 100)
     p = tmp_path / "d.csv"
     p.write_text("t,s,x,y\n" + "0,0,0,0\n" * 20)
     r = invoke("compare", p, "--kink", "0.3", ok=False)

@@ -119,9 +119,9 @@ def test_a_compressed_file_is_bounded_as_it_decompresses(tmp_path: Path,
     """A zip bomb (a 1 MB gzip of 10^9 bytes) is refused after CSV_MAX_BYTES are
     decompressed, not decompressed whole; a damaged or truncated one, or an HDF5 file
     compressed, is one line that does not send the user to xarray."""
-    from stringsplice.io import external
+    from stringsplice.io import formats
 
-    monkeypatch.setattr(external, "CSV_MAX_BYTES", 10_000)
+    monkeypatch.setattr(formats, "CSV_MAX_BYTES", 10_000)
     bomb = gzip.compress(b"t,s,x,y\n" + b"0,0,0,0\n" * 1_000_000)
     (tmp_path / "bomb.csv.gz").write_bytes(bomb)
     r = invoke("compare", tmp_path / "bomb.csv.gz", "--kink", "0", ok=False)
@@ -145,7 +145,7 @@ def test_tracked_csv_is_bounded_and_its_bom_is_not_a_column(tmp_path: Path,
                                                             ) -> None:
     """On main io/tracked.read_tracked read a file of any size (328 MB was read whole), and
     a BOM before t,x,y made the header "\\ufefft", so the file was a grid that "lacks s"."""
-    from stringsplice.io import external
+    from stringsplice.io import formats
 
     grid = grid_csv(tmp_path / "d.csv").decode().splitlines()
     tracked = "t,x,y\n" + "".join(",".join(r.split(",")[i] for i in (0, 2, 3)) + "\n"
@@ -153,7 +153,7 @@ def test_tracked_csv_is_bounded_and_its_bom_is_not_a_column(tmp_path: Path,
     (tmp_path / "bom.csv").write_bytes(b"\xef\xbb\xbf" + tracked.encode())
     out = json.loads(invoke("compare", tmp_path / "bom.csv", "--kink", "0", "--json").stdout)
     assert out["frames"] == 9
-    monkeypatch.setattr(external, "CSV_MAX_BYTES", 1000)
+    monkeypatch.setattr(formats, "CSV_MAX_BYTES", 1000)
     r = invoke("compare", tmp_path / "bom.csv", "--kink", "0", ok=False)
     assert r.exit_code == 2
     one_line(r.stderr, "more than the 1000")

@@ -5,7 +5,8 @@
 * :mod:`.names` — the one table of names, meanings and units;
 * :mod:`.hdf5` — the writer core every file kind uses (:func:`~.hdf5.new_file`);
 * :mod:`.solve`, :mod:`.sweep`, :mod:`.simulate`, :mod:`.compare` — one module per kind
-  of file; :mod:`.external` reads other people's motions (HDF5, CSV, xarray);
+  of file; :mod:`.external` reads other people's motions (HDF5, CSV, xarray), told
+  apart by :mod:`.formats` (the one dispatcher every data reader goes through);
 * :mod:`.reader` — :func:`read` gives any of them back as :class:`Contents`.
 
 The layout is in docs/hdf5-format.md. The names below load on first use (PEP 562), so that

@@ -30,35 +30,40 @@ import numpy as np
 
 from ..compare import Motion
 from ..errors import DataError
+from ..tracked import Track
+from .formats import CSV_MAX_BYTES, Source, csv_text, open_source, open_xarray, sniff
 from .h5input import check_storage, open_hdf5
-from .inputs import check_compressed, check_input, is_csv_name, read_input
+from .inputs import check_input
+from .tracked import read_tracked
+
+__all__ = ["CSV_MAX_BYTES", "MAX_VALUES", "NAMES", "check_header", "csv_rows", "csv_text",
+           "dataset_values", "file_defaults", "open_xarray", "read_csv", "read_data",
+           "read_motion"]
 
 NAMES = ("t", "s", "x", "y")
 #: The most values one dataset may declare (t x s points; 80 MB of float64): compare
 #: holds several arrays of the data's size (the pseudosolution's, the deviations).
 MAX_VALUES = 10_000_000
-#: The largest CSV file read (about a million points of t,s,x,y,sigma).
-CSV_MAX_BYTES = 100 << 20
 
 
 def read_motion(path: str | os.PathLike[str], group: str | None = None) -> Motion:
-    """The motion held in ``path`` (module docstring). Raises FileNotFoundError or
-    DataError (one line, naming the file)."""
-    p = Path(path)
-    if not p.exists():
-        raise FileNotFoundError(f"{str(p)!r} does not exist")
-    check_input(p, directory_ok=True)
-    check_compressed(p)
-    if is_csv_name(p):
-        if group is not None:
-            raise DataError(f"{p}: --group applies to HDF5 and xarray files, not CSV")
-        return read_csv(p)
-    if not p.is_dir() and h5py.is_hdf5(p):
-        try:
-            return _read_hdf5(p, group)
-        except (OSError, RuntimeError) as e:  # h5py's errors for a damaged file
-            raise DataError(f"{p}: damaged HDF5 file ({str(e).splitlines()[0]})") from None
-    return _read_xarray(p, group)
+    """The motion held in ``path`` (module docstring), of the kind ``formats.sniff``
+    says. Raises FileNotFoundError or DataError (one line, naming the file)."""
+    return _motion(sniff(path, group), group)
+
+
+def read_data(path: str | os.PathLike[str], group: str | None = None) -> Motion | Track:
+    """``read_motion``, or a ``Track`` for a tracked CSV (t,x,y without s)."""
+    src = sniff(path, group, tracked=True)
+    return read_tracked(src.path) if src.kind == "tracked" else _motion(src, group)
+
+
+def _motion(src: Source, group: str | None) -> Motion:
+    if src.kind == "csv":
+        return read_csv(src.path)
+    if src.kind == "hdf5":
+        return _read_hdf5(src, group)
+    return _read_xarray(src.path, group)
 
 
 def _array(src: Any, name: str, where: str) -> np.ndarray:
@@ -107,8 +112,9 @@ def _is_simulate(f: h5py.File) -> bool:
         _text_attr(f.attrs, "kind") in ("simulate", "tow")
 
 
-def _read_hdf5(p: Path, group: str | None) -> Motion:
-    with open_hdf5(p) as f:
+def _read_hdf5(src: Source, group: str | None) -> Motion:
+    p = src.path
+    with open_source(src) as f:
         if group is None and _is_simulate(f):
             n, lk = f.get("nodes"), f.get("links")
             if not (isinstance(n, h5py.Group) and isinstance(lk, h5py.Group)):
@@ -126,20 +132,6 @@ def _read_hdf5(p: Path, group: str | None) -> Motion:
         return Motion(t, s, x, y, sigma=sigma, source=str(p))
 
 
-def open_xarray(p: Path, group: str | None) -> Any:
-    """The dataset xarray opens at ``p`` (and ``group``), or a DataError in one line."""
-    try:
-        import xarray as xr
-    except ModuleNotFoundError:
-        raise DataError(f"{p}: not HDF5 or CSV (install xarray to read other formats)") from None
-    try:
-        return xr.open_dataset(p, group=group)
-    except Exception as e:  # xarray raises many kinds for a file no engine opens
-        raise DataError(f"{p}: neither HDF5, CSV nor a dataset xarray can open "
-                        f"({type(e).__name__}: {str(e).splitlines()[0] if str(e) else ''})"
-                        ) from None
-
-
 def _read_xarray(p: Path, group: str | None) -> Motion:
     with open_xarray(p, group) as ds:
         where = f"{p}:{group}" if group else str(p)
@@ -155,18 +147,6 @@ def _check_declared(ds: Any, where: str) -> None:
         if k in ds and ds[k].size > MAX_VALUES:
             raise DataError(f"{where}: {k!r} declares {ds[k].size:.3g} values, more than "
                             f"the {MAX_VALUES:.3g} compare reads")
-
-
-def csv_text(p: Path, head: bool = False) -> str:
-    """The CSV file's text, read whole but bounded (CSV_MAX_BYTES; decompressed, and
-    bounded as it decompresses, for a .csv.gz, .csv.bz2 or .csv.xz: ``inputs.read_input``)
-    and decoded as UTF-8, a byte-order mark dropped; with ``head``, its first bytes only
-    (for the header; a character cut at the end is dropped)."""
-    data = read_input(p, CSV_MAX_BYTES, "CSV file", follow=True, head=head)
-    try:
-        return data.decode("utf-8-sig", errors="ignore" if head else "strict")
-    except UnicodeDecodeError:
-        raise DataError(f"{p}: not a text (UTF-8) CSV file") from None
 
 
 def csv_rows(p: Path) -> tuple[list[str], list[list[str]]]:
@@ -231,7 +211,7 @@ def file_defaults(path: str | os.PathLike[str]) -> dict[str, Any]:
     for ``compare`` to use unless told otherwise; {} for any other file."""
     p = Path(path)
     check_input(p, directory_ok=True)
-    if is_csv_name(p) or p.is_dir() or not h5py.is_hdf5(p):
+    if sniff(p).kind != "hdf5":
         return {}
     try:
         with open_hdf5(p) as f:

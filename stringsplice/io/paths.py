@@ -1,7 +1,7 @@
 """Reading a tow path (``t,x,y[,vx,vy,ax,ay]``) or a shape (``s,x,y[,vx,vy]``) from a file.
 
-The same three kinds of file ``compare`` reads (module ``external``), holding columns
-rather than a (t, s) grid:
+The same kinds of file ``compare`` reads (module ``external``), told apart by
+``formats.sniff``, holding columns rather than a (t, s) grid:
 
 * CSV (a name ending in .csv, or compressed: .csv.gz, .csv.bz2, .csv.xz): a header
   naming the columns (any order, more allowed), one row per sample.
@@ -12,7 +12,7 @@ Only the layout is checked here (the columns exist and are real numbers, 1-D); `
 and ``shapes.SampledShape`` check the values (too few, NaN, order, lengths). Before anything
 is read, as ``external`` reads a motion (module ``inputs``): the path must be a regular file
 (or a directory, for xarray's stores), not a FIFO or a device; a CSV may hold at most
-``external.CSV_MAX_BYTES``, a dataset declare at most ``external.MAX_VALUES`` values.
+``formats.CSV_MAX_BYTES``, a dataset declare at most ``external.MAX_VALUES`` values.
 """
 
 from __future__ import annotations
@@ -27,9 +27,8 @@ import numpy as np
 from ..errors import DataError
 from ..shapes import SampledShape
 from ..tow import MAX_SAMPLES, PathTow
-from .external import check_header, csv_rows, dataset_values, open_xarray
-from .h5input import open_hdf5
-from .inputs import check_compressed, check_input, is_csv_name
+from .external import check_header, csv_rows, dataset_values
+from .formats import open_source, open_xarray, sniff
 
 PATH_COLUMNS = (("t", "x", "y"), ("vx", "vy", "ax", "ay"))
 SHAPE_COLUMNS = (("s", "x", "y"), ("vx", "vy"))
@@ -41,36 +40,28 @@ def read_columns(path: str | os.PathLike[str], required: tuple[str, ...],
     """The named 1-D columns of ``path`` (module docstring): every one of ``required``,
     those of ``optional`` present; with ``max_rows``, a dataset declaring more values is
     refused unread. FileNotFoundError or DataError (one line)."""
-    p = Path(path)
-    if not p.exists():
-        raise FileNotFoundError(f"{str(p)!r} does not exist")
-    check_input(p, directory_ok=True)
-    check_compressed(p)
+    src = sniff(path, group, group_flag="a group")
+    p = src.path
     want = f"need {','.join(required)}" + (f" and optionally {','.join(optional)}"
                                            if optional else "")
     names = (*required, *optional)
-    if is_csv_name(p):
-        if group is not None:
-            raise DataError(f"{p}: a group applies to HDF5 and xarray files, not CSV")
-        src: dict[str, Any] = _csv(p, required, want)
-    elif not p.is_dir() and h5py.is_hdf5(p):
-        try:
-            with open_hdf5(p) as f:
-                if group is not None and not isinstance(f.get(group), h5py.Group):
-                    raise DataError(f"{p}: no group {group!r}")
-                g = f if group is None else f[group]
-                src = {k: _values(g[k], k, str(p), max_rows) for k in names if k in g}
-        except (OSError, RuntimeError) as e:
-            raise DataError(f"{p}: damaged HDF5 file ({str(e).splitlines()[0]})") from None
+    if src.kind == "csv":
+        data: dict[str, Any] = _csv(p, required, want)
+    elif src.kind == "hdf5":
+        with open_source(src) as f:
+            if group is not None and not isinstance(f.get(group), h5py.Group):
+                raise DataError(f"{p}: no group {group!r}")
+            g = f if group is None else f[group]
+            data = {k: _values(g[k], k, str(p), max_rows) for k in names if k in g}
     else:
-        src = _xarray(p, names, group, max_rows)
+        data = _xarray(p, names, group, max_rows)
     out: dict[str, np.ndarray] = {}
     for k in names:
-        if k not in src:
+        if k not in data:
             if k in required:
                 raise DataError(f"{p}: no column {k!r} ({want})")
             continue
-        v = np.asarray(src[k], dtype=np.float64)
+        v = np.asarray(data[k], dtype=np.float64)
         if v.ndim != 1:
             raise DataError(f"{p}: column {k!r} must be 1-D, not of shape {v.shape}")
         out[k] = v
