@@ -44,3 +44,20 @@ def test_mypy_checks_a_users_script(tmp_path: Path) -> None:
                         str(script)], cwd=tmp_path, capture_output=True, text=True,
                        timeout=300)
     assert r.returncode == 1 and "Incompatible types in assignment" in r.stdout, r.stdout
+
+
+def test_the_xarray_extra_is_what_the_docs_name() -> None:
+    """Issue 28: the docs open files with xarray, but `pip install .` brought neither xarray
+    nor h5netcdf and there was no user extra. Every doc that calls xarray.open_dataset
+    names the extra, and the extra holds both."""
+    import tomllib
+
+    root = Path(__file__).resolve().parents[1]
+    extras = tomllib.loads((root / "pyproject.toml").read_text())["project"][
+        "optional-dependencies"]
+    names = {r.split(">")[0].split("=")[0].strip() for r in extras["xarray"]}
+    assert names == {"xarray", "h5netcdf"}
+    for doc in [root / "README.md", *sorted((root / "docs").glob("*.md"))]:
+        text = doc.read_text()
+        if "xarray.open_dataset" in text or "xr.open_dataset" in text:
+            assert "stringsplice[xarray]" in text, doc.name
