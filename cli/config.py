@@ -65,6 +65,8 @@ def _toml_type_ok(param: click.Parameter, value: Any) -> bool:
     """Whether a TOML value has a Python type the option's type takes (a bool never
     counts as a number)."""
     t = param.type
+    if getattr(param, "multiple", False):  # compare's --fix: a list of strings
+        return isinstance(value, list) and all(isinstance(v, str) for v in value)
     if isinstance(value, bool):
         return isinstance(t, click.types.BoolParamType)
     if isinstance(t, Number):
@@ -84,6 +86,8 @@ def _toml_type_ok(param: click.Parameter, value: Any) -> bool:
 
 def _type_name(param: click.Parameter) -> str:
     t = param.type
+    if getattr(param, "multiple", False):
+        return "a list of strings (e.g. [\"rotation=0\", \"translation=0,0\"])"
     if isinstance(t, Number):
         return "a number (or a string such as \"4/9\" or \"pi/2 - 1\")"
     if isinstance(t, (click.IntRange, click.types.IntParamType)):

@@ -1,6 +1,6 @@
 """`compare --fit`, tracked data and the towed-end warning, measured (docs/compare.md).
 
-    python -m studies.fit        # about 15 s; prints the three tables docs/compare.md quotes
+    python -m studies.fit        # about 90 s; prints the three tables docs/compare.md quotes
 
 1. Hidden parameters: the pseudosolution on 31 frames x 51 points (21 where the noise is
    3e-3 L or more, or the polygon-length check refuses the frames), rotated, translated,

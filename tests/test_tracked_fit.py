@@ -211,3 +211,18 @@ def test_camera_coordinates_scale_and_flip(tmp_path: Path) -> None:
         for name in ("kink", "time_offset", "rotation"):
             assert got[name] == pytest.approx(plain[name], abs=1e-9), (scale, name)
         np.testing.assert_allclose(got["translation"], plain["translation"], atol=1e-9)
+
+
+def test_fixes_from_a_config_file(tmp_path: Path) -> None:
+    """--config: ``fix`` a list of NAME=VALUE strings, ``noise`` and ``scale`` as typed."""
+    path = write(tracked(*TRUTH, 0.0, (10, 10), np.random.default_rng(0), nt=3),
+                 tmp_path / "tr.csv")
+    (tmp_path / "c.toml").write_text('fix = ["rotation=0.7", "translation=0.3,-0.2"]\n'
+                                     'noise = 0.002\nscale = "1"\n')
+    got = strict_json(invoke("compare", path, "--fit", "--config", tmp_path / "c.toml",
+                             "--json").stdout)["fit"]
+    assert got["fixed"] == ["rotation", "translation_x", "translation_y"]
+    assert got["noise"] == 0.002 and got["rotation"] == 0.7
+    (tmp_path / "c.toml").write_text('fix = "rotation=0.7"\n')
+    r = invoke("compare", path, "--fit", "--config", tmp_path / "c.toml", ok=False)
+    assert r.exit_code == 2 and "must be a list of strings" in r.stderr, r.stderr
