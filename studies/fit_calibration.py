@@ -70,10 +70,11 @@ def sample(truth: list[float], sigma: float, counts: list[int], rng: np.random.G
     return kept.points(1.0)
 
 
-def pulls(known: bool) -> None:
-    """Table 1's row for tracked (known=False) or grid (known=True) data."""
+def calibrate(known: bool, seeds: int = SEEDS) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Part 1 for tracked (known=False) or grid (known=True) data: the pulls (seeds, 5),
+    the noise estimate over sigma and the scatter over the noise estimate (seeds,)."""
     z, ratio, est = [], [], []
-    for seed in range(SEEDS):
+    for seed in range(seeds):
         rng = np.random.default_rng(1000 + seed)
         truth, sigma, counts = draw(rng)
         fit = fit_points(sample(truth, sigma, counts, rng, known))
@@ -85,6 +86,12 @@ def pulls(known: bool) -> None:
         z.append(d / np.array(errs, dtype=np.float64))
         ratio.append(float(fit.scatter or np.nan) / float(fit.noise or np.nan))
         est.append(float(fit.noise or np.nan) / sigma)
+    return np.array(z), np.array(est), np.array(ratio)
+
+
+def pulls(known: bool) -> None:
+    """Table 1's row."""
+    z, est, ratio = calibrate(known)
     rms = np.sqrt(np.mean(np.square(z), axis=0))
     print(f"| {'grid, s known' if known else 'tracked, s unknown'} | "
           + " | ".join(f"{v:.2f}" for v in rms)

@@ -226,3 +226,22 @@ def test_fixes_from_a_config_file(tmp_path: Path) -> None:
     (tmp_path / "c.toml").write_text('fix = "rotation=0.7"\n')
     r = invoke("compare", path, "--fit", "--config", tmp_path / "c.toml", ok=False)
     assert r.exit_code == 2 and "must be a list of strings" in r.stderr, r.stderr
+
+
+@pytest.mark.slow  # 24 fits: about 20 s
+def test_the_calibrations_pulls_are_honest() -> None:
+    """studies.fit_calibration's table (docs/compare.md): over 24 seeds of tracked data
+    (noise 1e-3 to 5e-3 L, 20-60 random points a frame) the RMS of each parameter's pull.
+    The window is derived: for 24 standard normal pulls, P(RMS < 0.5) = P(chi2_24 < 6)
+    and P(RMS > 1.6) = P(chi2_24 > 61) are each below 1e-4 (measured 1.09-1.23). The
+    misfit verdict's input on true data stays below MISFIT_RATIO / 2 (measured 1.21)."""
+    import sys
+
+    sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+    from stringsplice.fit import MISFIT_RATIO
+    from studies.fit_calibration import calibrate
+
+    z, est, ratio = calibrate(known=False)
+    rms = np.sqrt(np.mean(np.square(z), axis=0))
+    assert np.all((rms > 0.5) & (rms < 1.6)), rms
+    assert np.max(ratio) < MISFIT_RATIO / 2, ratio
