@@ -219,8 +219,9 @@ def _read(a: CompareArgs, fitting: FitArgs) -> tuple[Any, Any]:
             click.echo(f"note: {dropped} of {dropped + len(track.frames())} frames dropped "
                        "(fewer than 2 points, or a polyline not L long to 25 %)", err=True)
         return None, track.points(float(a.length))
-    if k != 1.0 or sign != 1.0:
-        data = dataclasses.replace(data, x=k * data.x, y=sign * k * data.y)
+    if k != 1.0 or sign != 1.0:  # a grid's s is a length too
+        data = dataclasses.replace(data, x=k * data.x, y=sign * k * data.y, s=k * data.s,
+                                   s_sigma=None if data.s_sigma is None else k * data.s_sigma)
     return data, Points.from_motion(data)
 
 

@@ -117,8 +117,9 @@ def fit_options(f: F) -> F:
                      help="With --fit: the data's noise per coordinate (L), for the misfit "
                           "verdict (default: estimated from the data)."),
         click.option("--scale", callback=_scale, default=None, metavar="F|Npx",
-                     help="The data's x, y are not in the string's units: F of them per "
-                          "data unit (pixel), or Npx: the string is N data units long."),
+                     help="The data's lengths (x, y, a grid's s) are in other units "
+                          "(pixels): F is the string's unit per data unit (L per pixel), "
+                          "or Npx: the string is N data units long."),
         click.option("--flip-y", is_flag=True, default=False,
                      help="y points down (image coordinates): use -y."),
     ]

@@ -245,3 +245,19 @@ def test_the_calibrations_pulls_are_honest() -> None:
     rms = np.sqrt(np.mean(np.square(z), axis=0))
     assert np.all((rms > 0.5) & (rms < 1.6)), rms
     assert np.max(ratio) < MISFIT_RATIO / 2, ratio
+
+
+def test_a_grid_in_pixels_is_scaled_with_its_arc_lengths(tmp_path: Path) -> None:
+    """An HDF5 grid whose x, y and s are in pixels (y down): --scale 0.01 --flip-y gives
+    the comparison of the grid in L (to rounding)."""
+    import h5py
+
+    ps = ss.Pseudosolution.from_kink(0.3)
+    t, s = np.linspace(-0.6, 0.6, 5) * ps.half_window, np.linspace(0, 1, 21)
+    f = ps.fields(s, t, ("x", "y")).values
+    with h5py.File(tmp_path / "px.h5", "w") as h:
+        h["t"], h["s"], h["x"], h["y"] = t, 100 * s, 100 * f["x"], -100 * f["y"]
+    got = strict_json(invoke("compare", tmp_path / "px.h5", "--kink", "0.3", "--scale",
+                             "0.01", "--flip-y", "--json").stdout)
+    within(got["max_deviation"], 1e-12, why="the pseudosolution itself, scaled by 100 and "
+           "back: rounding")
