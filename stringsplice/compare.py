@@ -168,6 +168,8 @@ class Comparison:
     pseudo_sigma : the pseudosolution's stress at the data's sigma points, or None.
     tension_error : max_s |sigma - sigma_ps| / max_s sigma_ps at each frame, or None.
     length_error : (polygon length - arc span) / L at each frame (nt,).
+    towed_end : tracked data only (``tracked.compare_track``): each frame's last point (its
+        largest projected s), its distance from the curve there / L (nt,); else None.
     """
 
     __repr__ = summary_repr  # arrays summarised, as numpy prints them
@@ -187,6 +189,7 @@ class Comparison:
     pseudo_sigma: FloatArray | None
     tension_error: FloatArray | None
     length_error: FloatArray
+    towed_end: FloatArray | None = None
 
     @property
     def t(self) -> FloatArray:

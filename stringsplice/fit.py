@@ -645,6 +645,10 @@ def fit_motion(m: Motion, params: StringParams | None = None,
 
 def towed_end_distance(c: Comparison) -> FloatArray:
     """|X(s_last, t) - X_ps(s_last, t)| / L at each frame (nt,): at the towed end, whose
-    path the pseudosolution prescribes (a towed simulation follows it exactly)."""
+    path the pseudosolution prescribes (a towed simulation follows it exactly). Tracked
+    data (s unknown, the last point maybe short of s = L): the last point's distance from
+    the curve at its projected s (``Comparison.towed_end``)."""
+    if c.towed_end is not None:
+        return c.towed_end
     m = c.motion
     return np.hypot(m.x[:, -1] - c.pseudo_x[:, -1], m.y[:, -1] - c.pseudo_y[:, -1]) / c.length

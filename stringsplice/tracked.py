@@ -140,8 +140,8 @@ def compare_track(model: Pseudosolution, points: Points, source: str = "data"
                   ) -> Comparison:
     """Tracked points (in the model's frame and clock) against the model at their own
     points: each point's s its projection onto the curve at its time, its deviation its
-    distance from it there; per frame the largest, over L (``Comparison.deviation``). The
-    other measures are those of the points resampled at those s (``resample``), without
+    distance from it there; per frame the largest, over L (``Comparison.deviation``), and
+    that of its last point (the largest s: ``Comparison.towed_end``). The other measures are those of the points resampled at those s (``resample``), without
     the polygon's length check (noise lengthens it)."""
     L = model.params.length
     proj = project(model, points.t, points.x, points.y, points.s, L)
@@ -152,4 +152,6 @@ def compare_track(model: Pseudosolution, points: Points, source: str = "data"
     frame = np.searchsorted(m.t, points.t)
     deviation = np.zeros(m.t.size)
     np.maximum.at(deviation, frame, dist)
-    return dataclasses.replace(c, deviation=deviation)
+    last = np.lexsort((proj.s, frame))[np.r_[np.flatnonzero(np.diff(np.sort(frame))),
+                                             frame.size - 1]]  # each frame's largest s
+    return dataclasses.replace(c, deviation=deviation, towed_end=dist[last])

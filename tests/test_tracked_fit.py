@@ -102,8 +102,9 @@ def test_tracked_data_is_compared_at_its_own_points(tmp_path: Path) -> None:
     kink); each point's distance from the curve is of the order of the noise."""
     sigma = 1e-4
     track = tracked(0.3, 0.0, 0.0, (0.0, 0.0), sigma, (30, 50), np.random.default_rng(4))
-    got = strict_json(invoke("compare", write(track, tmp_path / "tr.csv"), "--kink", "0.3",
-                             "--json").stdout)
+    r = invoke("compare", write(track, tmp_path / "tr.csv"), "--kink", "0.3", "--json")
+    assert "warning" not in r.stderr, r.stderr  # the last points short of L: no towed-end
+    got = strict_json(r.stdout)
     # the largest normal distance of 379 points (measured 3.4e-4 L): P(|N| > 5 sigma) 379
     # times is 2e-4
     assert sigma < got["max_deviation"] < 5 * sigma, got["max_deviation"]
@@ -261,3 +262,20 @@ def test_a_grid_in_pixels_is_scaled_with_its_arc_lengths(tmp_path: Path) -> None
                              "0.01", "--flip-y", "--json").stdout)
     within(got["max_deviation"], 1e-12, why="the pseudosolution itself, scaled by 100 and "
            "back: rounding")
+
+
+def test_the_towed_end_warning_on_tracked_data_counts_the_distance_across() -> None:
+    """Tracked points need not reach s = L: the towed-end check takes each frame's last
+    point's distance from the curve at its projected s (main compared it with X_ps(L):
+    0.019 L for random points short of the end, a false warning). A camera rotated by
+    0.05 rad moves the far end across the curve by about 0.05 L x its distance from the
+    rotation's centre: caught (measured 0.051 L), the unrotated 9.6e-5 L (the noise)."""
+    from stringsplice.fit import TOWED_END_TOLERANCE, towed_end_distance
+
+    ps = ss.Pseudosolution.from_kink(0.3)
+    for theta, warns in ((0.0, False), (0.05, True)):
+        track = tracked(0.3, 0.0, theta, (0.0, 0.0), 1e-4, (30, 50),
+                        np.random.default_rng(4))
+        rms = float(np.sqrt(np.mean(towed_end_distance(compare_track(
+            ps, track.points(1.0))) ** 2)))
+        assert (rms > TOWED_END_TOLERANCE) is warns, (theta, rms)
