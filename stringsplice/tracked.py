@@ -141,8 +141,9 @@ def compare_track(model: Pseudosolution, points: Points, source: str = "data"
     """Tracked points (in the model's frame and clock) against the model at their own
     points: each point's s its projection onto the curve at its time, its deviation its
     distance from it there; per frame the largest, over L (``Comparison.deviation``), and
-    that of its last point (the largest s: ``Comparison.towed_end``). The other measures are those of the points resampled at those s (``resample``), without
-    the polygon's length check (noise lengthens it)."""
+    that of its last point (the largest s: ``Comparison.towed_end``). The other measures
+    are those of the points resampled at those s (``resample``), without the polygon's
+    length check (noise lengthens it)."""
     L = model.params.length
     proj = project(model, points.t, points.x, points.y, points.s, L)
     at = Points(points.t, proj.s, points.x, points.y, free_s=True)
