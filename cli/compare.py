@@ -208,7 +208,7 @@ def _read(a: CompareArgs, fitting: FitArgs) -> tuple[Any, Any]:
     --flip-y)."""
     from stringsplice.fit import Points
     from stringsplice.io.external import read_data
-    from stringsplice.tracked import Track, usable
+    from stringsplice.tracked import FRAME_LENGTH_BOUND, Track, usable
 
     k, sign = fitting.factor(float(a.length)), -1.0 if fitting.flip_y else 1.0
     data = read_data(a.data, a.group)  # formats.sniff says which kind
@@ -217,7 +217,8 @@ def _read(a: CompareArgs, fitting: FitArgs) -> tuple[Any, Any]:
                                 float(a.length))
         if dropped:
             click.echo(f"note: {dropped} of {dropped + len(track.frames())} frames dropped "
-                       "(fewer than 2 points, or a polyline not L long to 25 %)", err=True)
+                       "(fewer than 2 points, or a polyline not L long to "
+                       f"{FRAME_LENGTH_BOUND:.0%})", err=True)
         return None, track.points(float(a.length))
     if k != 1.0 or sign != 1.0:  # a grid's s is a length too
         data = dataclasses.replace(data, x=k * data.x, y=sign * k * data.y, s=k * data.s,
