@@ -227,12 +227,18 @@ def _read(a: CompareArgs, fitting: FitArgs) -> tuple[Any, Any]:
 
 
 def _fit(points: Any, a: CompareArgs, fitting: FitArgs) -> tuple[Any, Any]:
-    """--fit: the fit (--fix, --noise) and its pseudosolution."""
+    """--fit: the fit (--fix, --noise, --bootstrap) and its pseudosolution."""
     from stringsplice.fit import fit_points
     from stringsplice.pseudosolution import Pseudosolution
 
     params = a.string()
-    fit = fit_points(points, params, a.scene, fitting.fixed_values(), fitting.noise)
+    fixed = fitting.fixed_values()
+    fit = fit_points(points, params, a.scene, fixed, fitting.noise)
+    if fitting.bootstrap:
+        from stringsplice.fit import bootstrap
+
+        fit = dataclasses.replace(fit, bootstrap=bootstrap(points, fit, fitting.bootstrap,
+                                                           params, a.scene, fixed))
     return fit, Pseudosolution.from_kink(fit.kink, params, a.scene)
 
 
@@ -347,9 +353,11 @@ def _attrs(ours: ChainOutcome | None, values: dict[str, Any]) -> dict[str, Any]:
         attrs.update({**chain_settings(ours), **refined,
                       **{k: v for k, v in ours.measures.items() if k not in refined}})
     for k, v in values.get("fit", {}).items():  # fit_kink, fit_translation_x, ...
-        if k in ("undetermined", "fixed"):
+        if k in ("undetermined", "fixed", "bootstrap"):
             if k == "fixed" and v:
                 attrs["fit_fixed"] = ",".join(v)
+            if k == "bootstrap" and v:  # fit_bootstrap_n, fit_bootstrap_kink, ...
+                attrs.update({f"fit_bootstrap_{n}": w for n, w in v.items() if w is not None})
             continue
         pairs = zip(("_x", "_y"), v, strict=True) if isinstance(v, list) else [("", v)]
         attrs.update({f"fit_{k}{xy}": w for xy, w in pairs if w is not None})
@@ -446,6 +454,12 @@ def _fit_lines(fit: dict[str, Any] | None) -> list[str]:
             ("fit noise", "n/a" if fit["noise"] is None else format_value(fit["noise"]),
              "L, per coordinate, " + ("--noise" if fit["noise_given"] else
                                       "estimated from the data"))]
+    if fit["bootstrap"]:
+        b = fit["bootstrap"]
+        names = ("kink", "time_offset", "rotation", "translation_x", "translation_y")
+        rows.append(("fit bootstrap", ", ".join("n/a" if b[n] is None else f"{b[n]:.2g}"
+                                                for n in names),
+                     f"spread of {', '.join(names)} over {b['n']} refits"))
     w = [max(len(r[i]) for r in rows) for i in range(2)]
     return [f"{n:<{w[0]}}  {v:<{w[1]}}  {u}" for n, v, u in rows]
 

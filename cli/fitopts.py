@@ -1,6 +1,6 @@
 """compare's options for --fit and for data in a camera's units (docs/compare.md): --fit,
---fix NAME=VALUE (repeatable), --noise, --scale, --flip-y. The decorated command receives
-them as one keyword argument, ``fitting`` (a :class:`FitArgs`).
+--fix NAME=VALUE (repeatable), --noise, --bootstrap, --scale, --flip-y. The decorated
+command receives them as one keyword argument, ``fitting`` (a :class:`FitArgs`).
 
 Light: click and the standard library only (parsing never loads numpy)."""
 
@@ -21,7 +21,7 @@ F = TypeVar("F", bound=Callable[..., Any])
 
 #: What --fix may hold, and how many numbers each takes.
 FIXABLE = {"kink": 1, "time_offset": 1, "rotation": 1, "translation": 2}
-PARAMS = ("do_fit", "fix", "noise", "scale", "flip_y")
+PARAMS = ("do_fit", "fix", "noise", "bootstrap", "scale", "flip_y")
 
 
 @dataclass(frozen=True)
@@ -35,6 +35,7 @@ class FitArgs:
     per_unit: float | None = None
     units_long: float | None = None
     flip_y: bool = False
+    bootstrap: int | None = None
 
     def fixed_values(self) -> dict[str, object]:
         """The fixed parameters as ``stringsplice.fit.fit_points`` takes them."""
@@ -95,13 +96,14 @@ def fit_options(f: F) -> F:
     def wrapper(*args: Any, **kwargs: Any) -> Any:
         ctx = click.get_current_context()
         taken = {p: kwargs.pop(p) for p in PARAMS}
-        for name in ("fix", "noise"):
+        for name in ("fix", "noise", "bootstrap"):
             if given(ctx, name) and taken[name] and not taken["do_fit"]:
                 raise click.UsageError(f"{where(ctx, name)} applies to --fit only.")
         per_unit, units_long = taken["scale"] or (None, None)
         kwargs["fitting"] = FitArgs(bool(taken["do_fit"]), tuple(taken["fix"] or ()),
                                     None if taken["noise"] is None else float(taken["noise"]),
-                                    per_unit, units_long, bool(taken["flip_y"]))
+                                    per_unit, units_long, bool(taken["flip_y"]),
+                                    taken["bootstrap"])
         return f(*args, **kwargs)
 
     wrapper.fit_params = PARAMS  # type: ignore[attr-defined]
@@ -116,6 +118,10 @@ def fit_options(f: F) -> F:
         click.option("--noise", type=POSITIVE, default=None,
                      help="With --fit: the data's noise per coordinate (L), for the misfit "
                           "verdict (default: estimated from the data)."),
+        click.option("--bootstrap", type=click.IntRange(2, 1000), default=None, metavar="N",
+                     help="With --fit: refit N draws of the frames with replacement and "
+                          "report each parameter's spread (counts errors correlated within "
+                          "a frame; about 0.1-0.5 s a draw)."),
         click.option("--scale", callback=_scale, default=None, metavar="F|Npx",
                      help="The data's lengths (x, y, a grid's s) are in other units "
                           "(pixels): F is the string's unit per data unit (L per pixel), "

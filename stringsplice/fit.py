@@ -164,7 +164,8 @@ class Fit:
     squared residuals); ``scatter`` the residual per degree of freedom and coordinate (the
     square root of the reduced chi^2 of unit weights, in L; None without degrees of
     freedom), ``noise`` the noise per coordinate it is judged against (given, or estimated
-    from the data: ``noise_given``)."""
+    from the data: ``noise_given``); ``bootstrap`` the spread over refits of resampled
+    frames, if asked for (``bootstrap``)."""
 
     kink: float
     time_offset: float
@@ -182,6 +183,7 @@ class Fit:
     scatter: float | None = None
     noise: float | None = None
     noise_given: bool = False
+    bootstrap: Bootstrap | None = None
 
     @property
     def misfit(self) -> bool:
@@ -223,6 +225,7 @@ class Fit:
             "residual": self.residual, "undetermined": list(self.undetermined),
             "fixed": list(self.fixed), "scatter": self.scatter, "noise": self.noise,
             "noise_given": self.noise_given, "misfit": self.misfit,
+            "bootstrap": None if self.bootstrap is None else self.bootstrap.as_dict(),
         }
 
 
@@ -641,6 +644,52 @@ def fit_motion(m: Motion, params: StringParams | None = None,
                noise: float | None = None) -> Fit:
     """``fit_points`` on a motion's grid."""
     return fit_points(Points.from_motion(m), params, scene, fixed, noise)
+
+
+@dataclass(frozen=True)
+class Bootstrap:
+    """The spread (sample standard deviation) of each parameter (PARAMETERS' order; None
+    for a fixed one) over ``n`` refits of the data's frames drawn with replacement, of
+    ``tried`` draws (a draw whose frames no window holds is left out)."""
+
+    n: int
+    tried: int
+    spread: tuple[float | None, ...]
+
+    def as_dict(self) -> dict[str, object]:
+        return {"n": self.n, "tried": self.tried, **dict(zip(PARAMETERS, self.spread,
+                                                                strict=True))}
+
+
+def bootstrap(points: Points, fit: Fit, n: int, params: StringParams | None = None,
+              scene: str | tuple[float, float] = "sym",
+              fixed: Mapping[str, object] | None = None, seed: int = 0) -> Bootstrap:
+    """Resample the frames with replacement ``n`` times and refit each draw locally from
+    ``fit`` (``local_fit``): the parameters' spread, which counts errors correlated within
+    a frame (a real string's model error) that the stated uncertainties do not. Raises
+    DataError for fewer than 2 frames or fewer than 2 draws that fit."""
+    frames = list(np.split(np.argsort(points.t, kind="stable"), np.flatnonzero(
+        np.diff(np.sort(points.t))) + 1))
+    if len(frames) < 2:
+        raise DataError("the bootstrap resamples frames: it needs 2 frames or more")
+    rng = np.random.default_rng(seed)
+    start = (fit.kink, fit.time_offset, fit.rotation, *fit.translation)
+    got = []
+    for _ in range(n):
+        idx = np.concatenate([frames[i] for i in rng.integers(0, len(frames), len(frames))])
+        try:
+            f = local_fit(Points(points.t[idx], points.s[idx], points.x[idx], points.y[idx],
+                                 points.free_s), start, params, scene, fixed)
+        except DataError:
+            continue
+        turn = fit.rotation + float(np.angle(np.exp(1j * (f.rotation - fit.rotation))))
+        got.append([f.kink, f.time_offset, turn, *f.translation])
+    if len(got) < 2:
+        raise DataError(f"the bootstrap: {len(got)} of {n} draws could be fitted")
+    sd = np.std(np.array(got), axis=0, ddof=1)
+    names = set(fit.fixed)
+    return Bootstrap(len(got), n, tuple(None if name in names else float(v)
+                                        for name, v in zip(PARAMETERS, sd, strict=True)))
 
 
 def towed_end_distance(c: Comparison) -> FloatArray:

@@ -13,9 +13,9 @@ should? (docs/compare.md, "Calibration"; issue 28.)
 2. A chain's data (not a pseudosolution): `stringsplice simulate --kink 4/9 --n 200 --frames
    21 --t1 -0.05`, sampled at 20-60 random points a frame (linear between the chain's
    nodes), rotated by 0.7 rad, moved by (0.4, -0.3) L, re-clocked by +0.137 tau, with noise
-   2e-3 L, written as a tracked CSV, and `stringsplice compare FILE --fit --json` run with
-   and without --fix rotation=0.7 --fix translation=0.4,-0.3 --fix time_offset=0.137, as a
-   user would (subprocesses).
+   2e-3 L, written as a tracked CSV, and `stringsplice compare FILE --fit --json
+   --bootstrap 20` run with and without --fix rotation=0.7 --fix translation=0.4,-0.3
+   --fix time_offset=0.137, as a user would (subprocesses).
 
 Nothing is written outside a temporary directory; no test runs this.
 """
@@ -127,7 +127,8 @@ def chain(folder: Path) -> None:
     fixes = ["--fix", "rotation=0.7", "--fix", "translation=0.4,-0.3", "--fix",
              "time_offset=0.137"]
     for extra in ([], fixes):
-        r = subprocess.run(["stringsplice", "compare", str(path), "--fit", "--json", *extra],
+        r = subprocess.run(["stringsplice", "compare", str(path), "--fit", "--json",
+                            "--bootstrap", "20", *extra],
                            capture_output=True, text=True, check=True)
         fit = json.loads(r.stdout)["fit"]
 
@@ -135,9 +136,12 @@ def chain(folder: Path) -> None:
             e = fit[f"{name}_uncertainty"]
             return f"{fit[name]:.4f}" + ("" if e is None else f" ± {e:.2g}")
 
+        b = fit["bootstrap"]
+        spread = ", ".join("—" if b[n] is None else f"{b[n]:.2g}"
+                           for n in ("kink", "rotation", "time_offset"))
         print(f"| {'frame and clock fixed' if extra else 'all free'} | {pm('kink')} | "
               f"{pm('rotation')} | {pm('time_offset')} | {fit['scatter']:.2g} L | "
-              f"{fit['noise']:.2g} L | {'yes' if fit['misfit'] else 'no'} |")
+              f"{fit['noise']:.2g} L | {'yes' if fit['misfit'] else 'no'} | {spread} |")
         print(f"|   stderr: {r.stderr.strip()} |")
 
 

@@ -170,7 +170,7 @@ def test_bad_fixes_are_one_line(tmp_path: Path, args: tuple[str, ...], want: str
 def test_fix_and_noise_apply_to_fit_only(tmp_path: Path) -> None:
     path = write(tracked(*TRUTH, 0.0, (10, 10), np.random.default_rng(0), nt=3),
                  tmp_path / "tr.csv")
-    for args in (("--fix", "rotation=0"), ("--noise", "1e-3")):
+    for args in (("--fix", "rotation=0"), ("--noise", "1e-3"), ("--bootstrap", "3")):
         r = invoke("compare", path, "--kink", "0.3", *args, ok=False)
         assert r.exit_code == 2 and "applies to --fit only" in r.stderr, r.stderr
     with pytest.raises(ss.errors.ParameterError, match="cannot fix 'spin'"):
@@ -279,3 +279,47 @@ def test_the_towed_end_warning_on_tracked_data_counts_the_distance_across() -> N
         rms = float(np.sqrt(np.mean(towed_end_distance(compare_track(
             ps, track.points(1.0))) ** 2)))
         assert (rms > TOWED_END_TOLERANCE) is warns, (theta, rms)
+
+
+def test_the_bootstrap_over_frames(tmp_path: Path) -> None:
+    """--bootstrap N: N refits of the frames drawn with replacement, None for a fixed
+    parameter; the same seed, the same spreads; one frame cannot be resampled (the spreads'
+    size: the slow test below)."""
+    from stringsplice.fit import bootstrap
+
+    track = tracked(*TRUTH, 2e-3, (15, 20), np.random.default_rng(6), nt=4)
+    points = track.points(1.0)
+    fixed = {"rotation": TRUTH[2]}
+    fit = fit_points(points, fixed=fixed)
+    b = bootstrap(points, fit, 3, fixed=fixed)
+    assert b.n == b.tried == 3 and b.spread[2] is None
+    stated = [fit.kink_uncertainty, fit.time_offset_uncertainty, None,
+              *fit.translation_uncertainty]
+    assert all((v is None) == (e is None) for v, e in zip(b.spread, stated, strict=True))
+    assert bootstrap(points, fit, 3, fixed=fixed) == b
+    assert set(b.as_dict()) == {"n", "tried", "kink", "time_offset", "rotation",
+                                "translation_x", "translation_y"}
+    first = track.frames()[0]
+    with pytest.raises(ss.errors.DataError, match="2 frames or more"):
+        bootstrap(Track(track.t[first], track.x[first], track.y[first]).points(1.0), fit, 3)
+    got = strict_json(invoke("compare", write(track, tmp_path / "tr.csv"), "--fit",
+                             "--bootstrap", "2", "--json").stdout)["fit"]["bootstrap"]
+    assert got["n"] == 2
+
+
+@pytest.mark.slow  # 20 refits: about 2 s
+def test_the_bootstraps_spread_is_the_stated_uncertainty_on_a_pseudosolution() -> None:
+    """Where the stated uncertainties are honest (noise only, the calibration), 20 draws of
+    9 frames give each parameter's spread within a factor 20 of them (measured 0.98 to
+    1.91 times; a chain's data, with model error correlated within frames: 3 times,
+    docs/compare.md)."""
+    from stringsplice.fit import bootstrap
+
+    track = tracked(*TRUTH, 2e-3, (30, 40), np.random.default_rng(6))
+    points = track.points(1.0)
+    fit = fit_points(points)
+    b = bootstrap(points, fit, 20)
+    stated = [fit.kink_uncertainty, fit.time_offset_uncertainty, fit.rotation_uncertainty,
+              *fit.translation_uncertainty]
+    for v, e in zip(b.spread, stated, strict=True):
+        assert v is not None and e is not None and e / 20 < v < 20 * e, (v, e)
