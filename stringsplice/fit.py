@@ -28,6 +28,8 @@ scaling): they assume independent errors of one size; model error (a real string
 pseudosolution) is correlated, and makes them too small. The misfit verdict compares
 s = sqrt(s^2) (``Fit.scatter``) with the noise (given, or estimated from the data alone,
 ``projection.noise_estimate``): ``Fit.misfit`` when s > MISFIT_RATIO times the noise.
+``bootstrap`` refits frames drawn with replacement: the spread it gives counts errors
+correlated within a frame, which s^2 (J^T J)^-1 does not.
 
 Parameters the data cannot tell apart (a rank-deficient or near-singular J, e.g. one frame at
 t = 0, where the end piece has no length and the kink no effect; an uncertainty wider than

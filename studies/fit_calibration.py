@@ -1,7 +1,7 @@
 """Are `compare --fit`'s uncertainties honest, and does the misfit verdict fire where it
 should? (docs/compare.md, "Calibration"; issue 28.)
 
-    python -m studies.fit_calibration          # about 1-2 min here; prints the tables
+    python -m studies.fit_calibration          # about a minute here; prints the tables
 
 1. Pulls: the pseudosolution, hidden kink, clock and frame drawn at random (kink 0.1-0.8,
    offset +-0.2 tau, rotation +-pi, translation +-1 L), 9 frames over +-0.75 T, each frame
