@@ -13,6 +13,7 @@ from stringsplice.measure_table import TABLE as MEASURE_TABLE
 from .chainopts import ChainArgs, check_counts, check_scales
 from .config import config_opt, given, where
 from .errors import check_output, handle_errors
+from .fitopts import FitArgs, fit_options
 from .main import SHORT_HELP
 from .options import (
     chain_options,
@@ -75,11 +76,16 @@ class CompareArgs:
     mu: float
     mu_tilde: float
     length: float
-    do_fit: bool
+    fitting: FitArgs
     chain: bool
     as_json: bool
     output: str | None
     force: bool
+
+    @property
+    def do_fit(self) -> bool:
+        """--fit."""
+        return self.fitting.fit
 
     def string(self) -> Any:
         """The string's ``StringParams``."""
@@ -106,10 +112,7 @@ class ChainOutcome:
 @kink_opt
 @scene_opt
 @string_opts
-@click.option("--fit", "do_fit", is_flag=True, default=False,
-              help="Find the kink, a time offset (tau) and the data's rotation (rad, "
-                   "counter-clockwise) and translation (L) by least squares, each with its "
-                   "uncertainty, and compare at them (instead of --kink).")
+@fit_options
 @click.option("--chain", is_flag=True, default=False,
               help="Also run our chain on the data's frames (evenly spaced) and compare all "
                    "three motions.")
@@ -130,8 +133,9 @@ def compare(ctx: click.Context, a: CompareArgs, settings: ChainArgs) -> None:
     DATA is HDF5 with datasets t (nt), s (ns), x, y (nt, ns) and optionally sigma (nt, ns)
     at the root or in --group; a CSV with columns t,s,x,y[,sigma], one row per point; a
     tracked CSV t,x,y (no s: each frame's points in order from the free end, any number,
-    s their polyline's arc length scaled to L); or anything xarray opens with those names.
-    --fit finds the kink, the clock's offset and the camera's frame instead. A file
+    each point's s its projection onto the pseudosolution); or anything xarray opens with
+    those names. --fit finds the kink, the clock's offset and the camera's frame instead
+    (--fix holds what is known); --scale and --flip-y take image coordinates. A file
     written by `stringsplice simulate -o` is read as its chain, with its kink, scene and
     string as the defaults. Times are in tau (not t/T_half).
 
@@ -141,6 +145,7 @@ def compare(ctx: click.Context, a: CompareArgs, settings: ChainArgs) -> None:
       stringsplice compare theirs.h5 --group run3 --kink 0.3 --json
       stringsplice compare theirs.csv --kink 0 --chain --n 200 -o cmp.h5
       stringsplice compare tracked.csv --fit --json
+      stringsplice compare video.csv --fit --scale 480px --flip-y --fix rotation=0
       stringsplice plot cmp.h5 -o figures
     """
     from .simulate import one_blas_thread
@@ -166,19 +171,21 @@ def _compared(ctx: click.Context, a: CompareArgs, settings: ChainArgs,
               ) -> tuple[Comparison, ChainOutcome | None, Pseudosolution, Fit | None]:
     """The data read (and with --fit aligned, ``model`` then the fit's), compared with the
     pseudosolution, and with --chain our chain's run beside it (``options``)."""
-    from stringsplice.compare import compare_motion
-    from stringsplice.errors import DataError
+    from stringsplice.errors import DataError, ParameterError
 
     try:
         motion, points = _read(a)
         fit = None
         if model is None:
-            fit, model, motion = _fit(motion, points, a)
-        acc = _chain_levels(ctx, settings, int(motion.t.size)) if a.chain else None
-        result = compare_motion(model, motion)
-        ours = None if options is None else _chain(model, motion, settings, options, acc)
+            fit, model = _fit(points, a)
+        result = _comparison(model, motion, points, fit, a.data)
+        acc = _chain_levels(ctx, settings, int(result.t.size)) if a.chain else None
+        ours = (None if options is None
+                else _chain(model, result.motion, settings, options, acc))
     except DataError as e:
         raise click.BadParameter(str(e), param_hint="'DATA'") from None
+    except ParameterError as e:  # a --fix the library refuses
+        raise click.BadParameter(str(e), param_hint="'--fix'") from None
     return result, ours, model, fit
 
 
@@ -210,36 +217,58 @@ def _with_file_defaults(ctx: click.Context, a: CompareArgs) -> CompareArgs:
     return a
 
 
-def _read(a: CompareArgs) -> tuple[Motion, Points]:
-    """The motion on a (t, s) grid, and the data's own points: a tracked CSV (t,x,y)
-    resampled onto s over [0, L], its points with their (scaled) polyline arc lengths; any other
-    file's grid, its points the grid's."""
+def _read(a: CompareArgs) -> tuple[Motion | None, Points]:
+    """The motion on a (t, s) grid and its points; for a tracked CSV (t,x,y) no grid (None)
+    and its usable frames' points (their polyline arc lengths, scaled to L, as the guess),
+    with a note counting the frames dropped. Coordinates in the string's units (--scale,
+    --flip-y)."""
     from stringsplice.fit import Points
-    from stringsplice.io.tracked import is_tracked_csv, read_tracked
+    from stringsplice.io.external import read_data
+    from stringsplice.tracked import FRAME_LENGTH_BOUND, Track, usable
 
-    if is_tracked_csv(a.data):
-        from stringsplice.errors import DataError
-        from stringsplice.tracked import resample
+    k, sign = a.fitting.factor(float(a.length)), -1.0 if a.fitting.flip_y else 1.0
+    data = read_data(a.data, a.group)  # formats.sniff says which kind
+    if isinstance(data, Track):
+        track, dropped = usable(Track(data.t, k * data.x, sign * k * data.y, data.source),
+                                float(a.length))
+        if dropped:
+            click.echo(f"note: {dropped} of {dropped + len(track.frames())} frames dropped "
+                       "(fewer than 2 points, or a polyline not L long to "
+                       f"{FRAME_LENGTH_BOUND:.0%})", err=True)
+        return None, track.points(float(a.length))
+    if k != 1.0 or sign != 1.0:  # a grid's s is a length too
+        data = dataclasses.replace(data, x=k * data.x, y=sign * k * data.y, s=k * data.s,
+                                   s_sigma=None if data.s_sigma is None else k * data.s_sigma)
+    return data, Points.from_motion(data)
 
-        if a.group is not None:
-            raise DataError(f"{a.data}: --group applies to HDF5 and xarray files, not CSV")
-        track = read_tracked(a.data)
-        return resample(track, float(a.length)), track.points(float(a.length))
-    from stringsplice.io.external import read_motion
 
-    motion = read_motion(a.data, a.group)
-    return motion, Points.from_motion(motion)
-
-
-def _fit(motion: Motion, points: Points, a: CompareArgs
-         ) -> tuple[Fit, Pseudosolution, Motion]:
-    """--fit: the fit, its pseudosolution, and the data moved into its frame."""
+def _fit(points: Points, a: CompareArgs) -> tuple[Fit, Pseudosolution]:
+    """--fit: the fit (--fix, --noise, --bootstrap) and its pseudosolution."""
     from stringsplice.fit import fit_points
     from stringsplice.pseudosolution import Pseudosolution
 
     params = a.string()
-    fit = fit_points(points, params, a.scene)
-    return fit, Pseudosolution.from_kink(fit.kink, params, a.scene), fit.align(motion)
+    fixed = a.fitting.fixed_values()
+    fit = fit_points(points, params, a.scene, fixed, a.fitting.noise)
+    if a.fitting.bootstrap:
+        from stringsplice.fit import bootstrap
+
+        fit = dataclasses.replace(fit, bootstrap=bootstrap(points, fit, a.fitting.bootstrap,
+                                                           params, a.scene, fixed))
+    return fit, Pseudosolution.from_kink(fit.kink, params, a.scene)
+
+
+def _comparison(model: Pseudosolution, motion: Motion | None, points: Points,
+                fit: Fit | None, source: str) -> Comparison:
+    """The comparison at the data's points (moved into the fit's frame, with --fit): a grid
+    by ``compare_motion``, tracked points (no grid) by ``compare_track``."""
+    from stringsplice.compare import compare_motion
+    from stringsplice.tracked import compare_track
+
+    if motion is None:
+        return compare_track(model, points if fit is None else fit.align_points(points),
+                             source=source)
+    return compare_motion(model, motion if fit is None else fit.align(motion))
 
 
 def _model(ctx: click.Context, a: CompareArgs) -> Pseudosolution:
@@ -342,7 +371,11 @@ def _attrs(ours: ChainOutcome | None, values: dict[str, Any]) -> dict[str, Any]:
         attrs.update({**chain_settings(ours), **refined,
                       **{k: v for k, v in ours.measures.items() if k not in refined}})
     for k, v in values.get("fit", {}).items():  # fit_kink, fit_translation_x, ...
-        if k == "undetermined":
+        if k in ("undetermined", "fixed", "bootstrap"):
+            if k == "fixed" and v:
+                attrs["fit_fixed"] = ",".join(v)
+            if k == "bootstrap" and v:  # fit_bootstrap_n, fit_bootstrap_kink, ...
+                attrs.update({f"fit_bootstrap_{n}": w for n, w in v.items() if w is not None})
             continue
         pairs = zip(("_x", "_y"), v, strict=True) if isinstance(v, list) else [("", v)]
         attrs.update({f"fit_{k}{xy}": w for xy, w in pairs if w is not None})
@@ -372,9 +405,15 @@ def _warn_fit(result: Comparison, fit: Fit | None) -> None:
     warning when the towed end is far from the pseudosolution's (fit.TOWED_END_TOLERANCE)."""
     import numpy as np
 
-    from stringsplice.fit import TOWED_END_TOLERANCE, towed_end_distance
+    from stringsplice.fit import MISFIT_RATIO, TOWED_END_TOLERANCE, towed_end_distance
 
     if fit is not None:
+        if fit.misfit:
+            click.echo(f"warning: the data does not follow a pseudosolution: residual "
+                       f"{fit.scatter:.2g} L, noise {fit.noise:.2g} L ("
+                       f"{'--noise' if fit.noise_given else 'estimated from the data'}; "
+                       f"more than {MISFIT_RATIO:g} times): the uncertainties are too small; "
+                       "--fix what is known (rotation, translation, time_offset)", err=True)
         if fit.undetermined:
             click.echo(f"note: the data cannot determine {', '.join(fit.undetermined)} "
                        "(too few frames, or all at one instant): reported as null / n/a",
@@ -427,7 +466,18 @@ def _fit_lines(fit: dict[str, Any] | None) -> list[str]:
             ("fit rotation", pm(fit["rotation"], fit["rotation_uncertainty"]),
              "rad, counter-clockwise"),
             ("fit translation x", pm(bx, ex), "L"), ("fit translation y", pm(by, ey), "L"),
-            ("fit residual", format_value(fit["residual"]), "L, RMS of |X - X_fit|")]
+            ("fit residual", format_value(fit["residual"]), "L, RMS of |X - X_fit|"),
+            ("fit scatter", "n/a" if fit["scatter"] is None else format_value(fit["scatter"]),
+             "L, per coordinate and degree of freedom"),
+            ("fit noise", "n/a" if fit["noise"] is None else format_value(fit["noise"]),
+             "L, per coordinate, " + ("--noise" if fit["noise_given"] else
+                                      "estimated from the data"))]
+    if fit["bootstrap"]:
+        b = fit["bootstrap"]
+        names = ("kink", "time_offset", "rotation", "translation_x", "translation_y")
+        rows.append(("fit bootstrap", ", ".join("n/a" if b[n] is None else f"{b[n]:.2g}"
+                                                for n in names),
+                     f"spread of {', '.join(names)} over {b['n']} refits"))
     w = [max(len(r[i]) for r in rows) for i in range(2)]
     return [f"{n:<{w[0]}}  {v:<{w[1]}}  {u}" for n, v, u in rows]
 

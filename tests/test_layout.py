@@ -176,7 +176,9 @@ def test_commands_take_explicit_parameters() -> None:
         if own:
             into, cls = command.callback.collected_into  # type: ignore[attr-defined]
             assert hints[into] == cls and not own & set(sig.parameters), name
-        exposed = {p.name for p in command.params if p.expose_value} - chain - own
+        fitting = set(getattr(command.callback, "fit_params", ()))  # cli/fitopts.FitArgs
+        exposed = ({p.name for p in command.params if p.expose_value} - chain - own
+                   - fitting)
         assert exposed <= set(sig.parameters), (name, exposed - set(sig.parameters))
         if chain:
             assert hints["settings"] == ChainArgs.__name__, name  # postponed annotations
