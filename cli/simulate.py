@@ -56,7 +56,12 @@ SUMMARY_TIMES = ("t0", "t1", "free_end_acceleration_from", "min_tension_t",
 @click.option("--tow", type=NAME, default=None, metavar="PATH",
               help="What moves the towed end s = L: pseudosolution (the default with --kink) "
                    "or a path file, CSV t,x,y[,vx,vy,ax,ay] or those columns in HDF5/netCDF "
-                   "(docs/towing.md); --t0, --t1 default to its span without --kink.")
+                   "(docs/towing.md); --t0, --t1 default to its span without --kink; none: "
+                   "nothing holds it (a free chain, --t0 0 --t1 1 by default).")
+@click.option("--pull", type=NAME, default=None, metavar="PATH",
+              help="Instead of --tow: a force on the towed node, CSV t,fx,fy (or those "
+                   "columns in HDF5/netCDF), linear between samples; the node is free and "
+                   "moves with its own mass (docs/towing.md).")
 @click.option("--shape", type=NAME, default=None, metavar="SHAPE",
               help="The start, at rest unless the file gives vx,vy: a file s,x,y[,vx,vy] (s "
                    "from the free end), or straight:THETA, hanging, hanging:K:A "
@@ -72,8 +77,8 @@ SUMMARY_TIMES = ("t0", "t1", "free_end_acceleration_from", "min_tension_t",
 def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, mu: Numeral,
              mu_tilde: Numeral, length: Numeral, settings: ChainArgs, t0: Numeral | None,
              t1: Numeral | None, frames: int, times: tuple[float, ...] | None,
-             tow: str | None, shape: str | None, gravity: Numeral, as_json: bool,
-             output: str | None, force: bool) -> None:
+             tow: str | None, pull: str | None, shape: str | None, gravity: Numeral,
+             as_json: bool, output: str | None, force: bool) -> None:
     """Integrate the string itself, as a chain of --n rigid links, and compare its motion
     with the pseudosolution of KINK.
 
@@ -97,7 +102,8 @@ def simulate(ctx: click.Context, model: str, kink: Numeral | None, scene: str, m
       stringsplice simulate --tow wand.csv --shape hanging --gravity 1 -o wand.h5
     """
     one_blas_thread()
-    towing = tow not in (None, "pseudosolution") or shape is not None or gravity != 0
+    towing = (tow not in (None, "pseudosolution") or shape is not None or gravity != 0
+              or pull is not None)
     if kink is None and not towing:
         raise click.UsageError("Missing option '--kink' (or a 'kink' key in --config).")
     _refuse_combinations(ctx, model)

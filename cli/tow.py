@@ -21,6 +21,8 @@ from .output import BENT_COMPRESSION, command_line, dumps, energy_line, format_v
 #: --tow's default with --kink: the pseudosolution's own towed end.
 PSEUDO = "pseudosolution"
 SHAPE_HELP = "a file s,x,y[,vx,vy] or straight:THETA, hanging, hanging:K:A"
+#: --tow none: nothing holds the towed end (module stringsplice.loads).
+FREE = "none"
 
 
 def _bad(ctx: click.Context, name: str, e: Exception) -> click.BadParameter:
@@ -35,6 +37,10 @@ def _tow(ctx: click.Context, text: str, ps: Any) -> Any:
         from stringsplice.simulate import PseudosolutionTow
 
         return PseudosolutionTow(ps)
+    if text == FREE:
+        from stringsplice.loads import FreeEnd
+
+        return FreeEnd()
     from stringsplice.io.paths import read_tow
 
     try:
@@ -66,10 +72,53 @@ def _shape(ctx: click.Context, text: str | None, length: float) -> Any:
         raise _bad(ctx, "shape", e) from None
 
 
+def free_scene(ctx: click.Context) -> str | None:
+    """--tow none or --pull (a free towed end), checked, or None: refused with --kink (a
+    free end has no pseudosolution's towed end to follow) and --pull with a --tow path."""
+    p = ctx.params
+    if p["pull"] is None and p["tow"] != FREE:
+        return None
+    if p["pull"] is not None and p["tow"] is not None:
+        raise click.UsageError(f"{where(ctx, 'pull')} pulls the towed end instead of "
+                               f"{where(ctx, 'tow')}: give one of them")
+    if p["kink"] is not None:
+        raise click.UsageError(f"a free or pulled towed end ({where(ctx, 'tow')} none, "
+                               f"{where(ctx, 'pull')}) follows no pseudosolution: leave "
+                               "out --kink")
+    return FREE if p["pull"] is None else p["pull"]
+
+
+def _pull(ctx: click.Context, path: str) -> Any:
+    """The pulled end of a force file t,fx,fy (refused in one line)."""
+    from stringsplice.errors import DataError, ParameterError
+    from stringsplice.io.paths import read_columns
+    from stringsplice.loads import FreeEnd
+    from stringsplice.tow import MAX_SAMPLES
+
+    try:
+        c = read_columns(path, ("t", "fx", "fy"), (), max_rows=MAX_SAMPLES)
+        return FreeEnd(c["t"], c["fx"], c["fy"], source=f"pull {path}")
+    except (DataError, ParameterError, FileNotFoundError) as e:
+        raise _bad(ctx, "pull", e) from None
+
+
+def with_tip(shape: Any, tip_mass: float, mass: float) -> Any:
+    """A hanging mode is the chain's with its tip mass (``shapes.tip_mode``; ``mass``: mu
+    L); any other shape as it is."""
+    from dataclasses import replace
+
+    from stringsplice.shapes import HangingMode
+
+    if isinstance(shape, HangingMode) and tip_mass > 0:
+        return replace(shape, tip=tip_mass / mass)
+    return shape
+
+
 def _window(ctx: click.Context, text: str, p: dict[str, Any], validate: Callable[..., Any]
             ) -> tuple[Any, Any, tuple[float, float], Any]:
     """(pseudosolution or None, the tow, (t0, t1), recorded instants or None)."""
     from stringsplice.errors import DomainError
+    from stringsplice.loads import FreeEnd
     from stringsplice.tow import PathTow
 
     if p["kink"] is not None:
@@ -81,7 +130,7 @@ def _window(ctx: click.Context, text: str, p: dict[str, Any], validate: Callable
         if given(ctx, "times"):
             raise click.UsageError(f"{where(ctx, 'times')} are instants as t / T_half, which "
                                    "needs --kink; give --frames (with --t0, --t1) instead")
-        tow = _tow(ctx, text, None)
+        tow = _pull(ctx, text) if p["pull"] is not None else _tow(ctx, text, None)
         a, b = tow.window
         ps, at = None, None
         window = (a if p["t0"] is None else float(p["t0"]),
@@ -89,7 +138,7 @@ def _window(ctx: click.Context, text: str, p: dict[str, Any], validate: Callable
         if not (math.isfinite(window[0]) and math.isfinite(window[1])
                 and window[0] < window[1]):
             raise click.UsageError(f"need t0 < t1, got t0 = {window[0]!r}, t1 = {window[1]!r}")
-    if isinstance(tow, PathTow):
+    if isinstance(tow, (PathTow, FreeEnd)):
         try:
             tow.check_window(*window)
         except DomainError as e:
@@ -107,11 +156,11 @@ def run_towed(ctx: click.Context, opts: Any, levels: list[int], *,
     from stringsplice.shapes import is_builtin
 
     p = ctx.params
-    for name in ("tow", "shape"):  # a scene's config names its files relative to itself
-        if p[name] is not None and p[name] != PSEUDO and not (
+    for name in ("tow", "shape", "pull"):  # a scene's config names files relative to itself
+        if p[name] is not None and p[name] not in (PSEUDO, FREE) and not (
                 name == "shape" and is_builtin(p[name])):
             p[name] = config_relative(ctx, name, p[name])
-    text = p["tow"] or PSEUDO
+    text = free_scene(ctx) or p["tow"] or PSEUDO
     if p["kink"] is None and text == PSEUDO:
         raise click.UsageError("--tow pseudosolution needs --kink: give --kink, or a path "
                                "file to --tow")
@@ -123,7 +172,8 @@ def run_towed(ctx: click.Context, opts: Any, levels: list[int], *,
         raise click.BadParameter(f"{g!r} is not a finite number >= 0 (g pulls along -y)",
                                  param_hint=where(ctx, "gravity"))
     ps, tow, window, at = _window(ctx, text, p, validate)
-    shape = _shape(ctx, p["shape"], float(p["length"]))
+    shape = with_tip(_shape(ctx, p["shape"], float(p["length"])), opts.tip_mass,
+                     float(p["mu"]) * float(p["length"]))
     sims = [_run(ctx, opts, links, (tow, shape, ps), window, at, (numerics, progress))
             for links in reversed(levels)][::-1]  # the finest first: its work is checked
     if ps is not None:  # before any other level runs
@@ -145,9 +195,10 @@ def _run(ctx: click.Context, opts: Any, links: int, scene: tuple[Any, Any, Any],
     p = ctx.params
     tow, shape, ps = scene
     chain = Chain(links, float(p["mu"]), float(p["length"]), opts.end_mass, opts.grading,
-                  float(p["gravity"]), **opts.elastic())
+                  float(p["gravity"]), **opts.elastic(), **opts.loads())
     times = evenly_spaced(*window, opts.frames) if at is None else at
-    names = (p["tow"] or PSEUDO, p["shape"] or "the pseudosolution at t0")
+    tow_name = f"pull {p['pull']}" if p["pull"] is not None else (p["tow"] or PSEUDO)
+    names = (tow_name, p["shape"] or "the pseudosolution at t0")
     numerics, progress = hooks
     with progress(*window) as report, numerics():
         try:

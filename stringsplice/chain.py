@@ -96,6 +96,8 @@ StartModel = Literal["mass", "links"]
 STARTS = ("mass", "links")
 TowedEnd = Literal["hinge", "clamped"]
 TOWED_ENDS = ("hinge", "clamped")
+DragLaw = Literal["linear", "quadratic"]
+DRAG_LAWS = ("linear", "quadratic")
 
 #: DOP853's first step turns no link by more than this (rad): see integrators.DOP853.
 FIRST_TURN = 0.1
@@ -185,6 +187,35 @@ def check_towed_end(towed_end: object, clamp_angle: object) -> float | None:
     return a
 
 
+def check_loads(tip_mass: object, drag: tuple[object, object], law: object,
+                flow: object) -> tuple[float, float, float, tuple[float, float] | None]:
+    """A tip mass >= 0, drag coefficients >= 0, a law of DRAG_LAWS and a flow (None, two
+    finite numbers, or their text "VX,VY"), checked (module ``loads``), or ParameterError."""
+    values = []
+    for name, v in (("tip_mass", tip_mass), ("drag_normal", drag[0]),
+                    ("drag_tangent", drag[1])):
+        try:
+            x = float(v)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            x = math.nan
+        if isinstance(v, bool) or not (math.isfinite(x) and x >= 0.0):
+            raise ParameterError(f"{name} must be a finite number >= 0 (0: none), got "
+                                 f"{plain(v)}")
+        values.append(x)
+    if law not in DRAG_LAWS:
+        raise ParameterError(f"drag_law must be one of {DRAG_LAWS}, got {law!r}")
+    if flow is None:
+        return values[0], values[1], values[2], None
+    parts = flow.split(",") if isinstance(flow, str) else flow
+    try:
+        vx, vy = (float(x) for x in parts)  # type: ignore[attr-defined]
+    except (TypeError, ValueError):
+        raise ParameterError(f"flow must be two numbers VX,VY, got {plain(flow)}") from None
+    if not (math.isfinite(vx) and math.isfinite(vy)):
+        raise ParameterError(f"flow must be finite, got {plain(flow)}")
+    return values[0], values[1], values[2], (vx, vy)
+
+
 def graded_nodes(n: int, length: float, grading: float) -> FloatArray:
     """Node arc lengths s_j = L S(j/N), shape (N+1,), for a grading g = s_g/L in [0, 1].
 
@@ -272,6 +303,11 @@ class Chain:
     towed_end: TowedEnd = "hinge"
     clamp_angle: float | None = None
     stretch: float | None = None
+    tip_mass: float = 0.0
+    drag_normal: float = 0.0
+    drag_tangent: float = 0.0
+    drag_law: DragLaw = "linear"
+    flow: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)) or self.n < 2:
@@ -290,6 +326,11 @@ class Chain:
                            check_stiffness("stretch", self.stretch, none_ok=True))
         object.__setattr__(self, "clamp_angle",
                            check_towed_end(self.towed_end, self.clamp_angle))
+        loads = check_loads(self.tip_mass, (self.drag_normal, self.drag_tangent),
+                            self.drag_law, self.flow)
+        for name, value in zip(("tip_mass", "drag_normal", "drag_tangent", "flow"), loads,
+                               strict=True):
+            object.__setattr__(self, name, value)
         g = self.grading
         if g > 0 and self.n * 2 * g / (1 + g) < MIN_GRADED_LINKS:
             need = math.ceil(MIN_GRADED_LINKS * (1 + g) / (2 * g))
@@ -331,6 +372,8 @@ class Chain:
         m[1:-1] = 0.5 * self.mu * (hk[:-1] + hk[1:])
         f = 0.5 if self.end_mass == "half" else 1.0
         m[0], m[-1] = f * self.mu * hk[0], f * self.mu * hk[-1]
+        if self.tip_mass:  # a point mass at the free end (module ``loads``)
+            m[0] += self.tip_mass
         return m
 
     # --- kinematics -------------------------------------------------------------------
@@ -467,6 +510,11 @@ class Chain:
                           dtype=np.float64)
 
     # --- elasticity (module ``forces``: the energies and why) -----------------------
+
+    @property
+    def dragged(self) -> bool:
+        """True if the chain feels drag (a coefficient > 0; module ``loads``)."""
+        return self.drag_normal > 0.0 or self.drag_tangent > 0.0
 
     @property
     def elastic(self) -> bool:

@@ -24,6 +24,7 @@ from .settings import check_declared, declared, recorded, setting
 EndMass = Literal["half", "full"]
 StartModel = Literal["mass", "links"]
 TowedEnd = Literal["hinge", "clamped"]
+DragLaw = Literal["linear", "quadratic"]
 #: Links in the chain, for every command and the library alike.
 DEFAULT_N = 400
 DEFAULT_FRAMES = 101
@@ -101,12 +102,40 @@ class SimulateOptions:
              "become springs, integrated by velocity Verlet (rattle) at steps below "
              "h / sqrt(EA/mu).",
         meaning="axial stiffness EA (absent: inextensible)")
+    # the loads (issue 30; module ``loads``): none by default, and then recorded nowhere
+    tip_mass: float = setting(
+        0.0, low=0.0, owners=(CHAIN,), unit="M", metavar="M", group="loads",
+        why="0: none",
+        help="A point mass M >= 0 at the free end s = 0, in mu L (0: none).",
+        meaning="point mass at the free end (0: none)")
+    drag_normal: float = setting(
+        0.0, low=0.0, owners=(CHAIN,), unit="M L^-1 tau^-1 (linear), M L^-2 (quadratic)",
+        metavar="CN", group="loads", integrators=("rattle",), why="0: none",
+        help="Drag across the chain per unit length, -CN |w_n|^p w_n on the velocity "
+             "relative to --flow, p = 0 (linear) or 1 (quadratic) (0: none).",
+        meaning="normal drag coefficient CN (0: none)")
+    drag_tangent: float = setting(
+        0.0, low=0.0, owners=(CHAIN,), unit="M L^-1 tau^-1 (linear), M L^-2 (quadratic)",
+        metavar="CT", group="loads", integrators=("rattle",), why="0: none",
+        help="Drag along the chain per unit length, -CT |w_t|^p w_t (0: none).",
+        meaning="tangential drag coefficient CT (0: none)")
+    drag_law: DragLaw = setting(
+        "linear", kind="choice", choices=("linear", "quadratic"), unit="", owners=(CHAIN,),
+        group="loads",
+        help="With --drag-normal/--drag-tangent: linear (force ~ w) or quadratic "
+             "(force ~ |w| w).",
+        meaning="drag law: linear or quadratic in the relative velocity")
+    flow: str | None = setting(
+        None, kind="text", unit="L tau^-1", owners=(CHAIN,), metavar="VX,VY", group="loads",
+        help="A uniform flow the drag acts against, VX,VY (default: still air).",
+        meaning="uniform flow the drag is relative to (absent: none)")
 
     def __post_init__(self) -> None:
         check_declared(self)
         from .chain import Chain
 
-        chain = Chain(self.n, 1.0, 1.0, self.end_mass, self.grading, 0.0, **self.elastic())
+        chain = Chain(self.n, 1.0, 1.0, self.end_mass, self.grading, 0.0, **self.elastic(),
+                      **self.loads())
         object.__setattr__(self, "n", chain.n)
         object.__setattr__(self, "grading", chain.grading)
         for k in self.elastic():
@@ -117,6 +146,10 @@ class SimulateOptions:
     def elastic(self) -> dict[str, Any]:
         """The elastic rod's settings as ``Chain``'s keyword arguments."""
         return {s.name: getattr(self, s.name) for s in chain_settings() if s.group == "elastic"}
+
+    def loads(self) -> dict[str, Any]:
+        """The loads' settings (drag, a tip mass) as ``Chain``'s keyword arguments."""
+        return {s.name: getattr(self, s.name) for s in chain_settings() if s.group == "loads"}
 
     def chain_values(self) -> dict[str, Any]:
         """The declared chain settings by name (``chain_settings()``)."""
@@ -156,3 +189,13 @@ def elastic_recorded(obj: object) -> dict[str, Any]:
     """Only the elastic rod's settings of ``obj`` as recorded (``chain_recorded``)."""
     return {k: v for k, v in chain_recorded(obj).items()
             if k in {s.name for s in chain_settings() if s.group == "elastic"}}
+
+
+def loads_recorded(obj: object) -> dict[str, Any]:
+    """Only the loads' settings of ``obj`` as recorded (``chain_recorded``: none unless
+    one is given; a flow as its text "VX,VY")."""
+    out = {k: v for k, v in chain_recorded(obj).items()
+           if k in {s.name for s in chain_settings() if s.group == "loads"}}
+    if isinstance(out.get("flow"), tuple):
+        out["flow"] = ",".join(repr(float(x)) for x in out["flow"])
+    return out

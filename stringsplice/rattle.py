@@ -442,6 +442,9 @@ class ForcedStepper(Stepper):
         self.constrained = bool(model.constrained)
         self.im_tow = float(geo.inv_mass_tow)
         self.packed, self.bands = geo.packed, geo.bands
+        # a velocity-dependent model (drag) is evaluated at the predicted new velocities
+        self.predicted = (np.empty(geo.n + 1, np.complex128)
+                          if getattr(model, "predicts", False) else None)
 
     def forced(self, st: State, dt: float, t_new: float, tow_new: FloatArray,
                v_tow_old: complex, new: State, acc_old: ComplexArray,
@@ -449,19 +452,38 @@ class ForcedStepper(Stepper):
         """One step from st into new, the old accelerations given; the model evaluated at
         q^{n+1}. Returns (solves, the evaluation), solves -1 if the step failed."""
         (x, y), (vx, vy) = tow_new[0], tow_new[1]
+        z_tow = complex(x, y) if not self.im_tow else complex(st.z[-1])  # free: its scale
         solves = int(kernel.positions_forced(
-            st.z, st.v, st.lam, dt, complex(x, y), self.packed, self.work, self.chords, new.z,
+            st.z, st.v, st.lam, dt, z_tow, self.packed, self.work, self.chords, new.z,
             new.lam, MAX_NEWTON, self.length, self.bands, acc_old, self.im_tow,
             self.constrained))
         if solves < 0:
             return -1, Evaluation(math.inf)
-        ev = self.model.evaluate(t_new, tow_new, new.z, st.v, forces_new, acc_new)
+        ev = self.model.evaluate(t_new, tow_new, new.z, self._velocities(st, new, dt, tow_new),
+                                 forces_new, acc_new)
         if not kernel.velocities_summary(
                 st.z, new.z, dt, complex(vx, vy), v_tow_old, self.packed, self.work,
                 self.chords, new.v, new.lam, new.nu, self.bands, acc_new, self.im_tow,
                 self.constrained, self.out):
             return -1, ev
         return solves + 1, ev
+
+
+    def _velocities(self, st: State, new: State, dt: float, tow_new: FloatArray
+                    ) -> ComplexArray:
+        """The velocities the model is evaluated at: the step's start's, or for a model
+        that ``predicts`` (drag), the new ones to second order, v* = 2 (q^{n+1} - q^n)/dt
+        - v^n ((q^{n+1} - q^n)/dt is the half-step velocity), node N the tow's if it is
+        prescribed."""
+        if self.predicted is None:
+            return st.v
+        v = self.predicted
+        np.subtract(new.z, st.z, out=v)
+        v *= 2.0 / dt
+        v -= st.v
+        if not self.im_tow:
+            v[-1] = complex(float(tow_new[1, 0]), float(tow_new[1, 1]))
+        return v
 
 
 def even_time(t: float, dt: float, frame: float) -> float:

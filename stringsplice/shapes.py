@@ -150,6 +150,9 @@ class HangingMode:
 
     mode: int
     amplitude: float
+    #: a tip mass M as a fraction of the chain's mass mu L (``Chain.tip_mass``): the mode is
+    #: then the Bessel combination of ``tip_mode`` (0: J0 alone)
+    tip: float = 0.0
 
     def __post_init__(self) -> None:
         if isinstance(self.mode, bool) or not isinstance(self.mode, (int, np.integer)) or not (
@@ -171,14 +174,28 @@ class HangingMode:
         return float(jn_zeros(0, int(self.mode))[-1])
 
     def period(self, gravity: float, length: float) -> float:
-        """The small-amplitude period 4 pi / j_{0,k} sqrt(L / g)."""
+        """The small-amplitude period 4 pi / j_{0,k} sqrt(L / g) (with a tip mass, 2 pi / w,
+        w the ``tip_mode`` frequency)."""
+        if self.tip:
+            return 2 * math.pi / tip_mode(self.tip, self.mode)[0] * math.sqrt(length / gravity)
         return 4 * math.pi / self.root * math.sqrt(length / gravity)
 
-    def nodes(self, s: FloatArray, length: float, anchor: FloatArray) -> NodeState:
-        from scipy.special import j0
+    def lateral(self, s: FloatArray, length: float) -> FloatArray:
+        """The mode's lateral displacement at arc lengths s (from the free end): a L
+        J0(j_{0,k} sqrt(s/L)), or with a tip mass the ``tip_mode`` shape, a L at s = 0."""
+        from scipy.special import j0, y0
 
+        r = np.clip(np.asarray(s, dtype=np.float64) / length, 0, 1)
+        if not self.tip:
+            return np.asarray(self.amplitude * length * j0(self.root * np.sqrt(r)))
+        w, b = tip_mode(self.tip, self.mode)
+        u = 2 * w * np.sqrt(r + self.tip)
+        shape = j0(u) + b * y0(u)
+        return np.asarray(self.amplitude * length * shape / shape[0])
+
+    def nodes(self, s: FloatArray, length: float, anchor: FloatArray) -> NodeState:
         s = np.asarray(s, dtype=np.float64)
-        u = self.amplitude * length * j0(self.root * np.sqrt(np.clip(s / length, 0, 1)))
+        u = self.lateral(s, length)
         u = u - u[-1]  # J0(j) = 0 to rounding; the top stays at the tow
         du, h = np.diff(u), np.diff(s)
         if np.any(np.abs(du) >= h):
@@ -190,6 +207,37 @@ class HangingMode:
         y[:-1] = anchor[1] - np.cumsum(dy[::-1])[::-1]
         x = anchor[0] + u
         return x, y, np.zeros_like(x), np.zeros_like(x)
+
+
+def tip_determinant(w: float, tip: float) -> float:
+    """The hanging chain's eigen-equation with a tip mass M = tip mu L (L = g = 1):
+    mu y_tt = (T y_s)_s, T = g (mu s + M), has y = a J0(u) + b Y0(u), u = 2 w sqrt(sigma),
+    sigma = s/L + tip; the top is fixed, y(u1) = 0, and the mass's own equation
+    M y_tt = T y_s at s = 0 is y'(u0) = -u0 y(u0) / 2. Returns the determinant
+    (J1(u0) - u0 J0(u0)/2) Y0(u1) - (Y1(u0) - u0 Y0(u0)/2) J0(u1), u0 = 2 w sqrt(tip),
+    u1 = 2 w sqrt(1 + tip)."""
+    from scipy.special import j0, j1, y0, y1
+
+    u0, u1 = 2 * w * math.sqrt(tip), 2 * w * math.sqrt(1 + tip)
+    return float((j1(u0) - u0 * j0(u0) / 2) * y0(u1) - (y1(u0) - u0 * y0(u0) / 2) * j0(u1))
+
+
+def tip_mode(tip: float, mode: int) -> tuple[float, float]:
+    """(w, b): the k-th root w of ``tip_determinant`` (the angular frequency in
+    sqrt(g/L)) and the mode's Y0 weight b, y = J0(u) + b Y0(u) with y(u1) = 0."""
+    from scipy.optimize import brentq
+    from scipy.special import j0, y0
+
+    grid = np.linspace(1e-3, 4.0 * (mode + 1), 4000 * (mode + 1))
+    d = np.array([tip_determinant(float(w), tip) for w in grid])
+    roots = np.flatnonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0)
+    if roots.size < mode:
+        raise ParameterError(f"no hanging mode {mode} found with tip mass {tip!r} mu L")
+    i = int(roots[mode - 1])
+    w = float(brentq(tip_determinant, grid[i], grid[i + 1], args=(tip,), xtol=1e-15,
+                     rtol=4 * np.finfo(float).eps))
+    u1 = 2 * w * math.sqrt(1 + tip)
+    return w, float(-j0(u1) / y0(u1))
 
 
 def is_builtin(text: str) -> bool:

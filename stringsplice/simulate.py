@@ -54,6 +54,7 @@ from .options import (
     SimulateOptions,
     check_frames,
     elastic_recorded,
+    loads_recorded,
 )
 from .params import StringParams
 from .pseudosolution import Pseudosolution, Scene
@@ -350,7 +351,7 @@ def run_summary(sim: Simulation, model: Pseudosolution) -> dict[str, Any]:
         "scene": sim.scene.name, "mu": sim.params.mu, "mu_tilde": sim.params.mu_tilde,
         "length": sim.params.length, "frames": int(sim.t.size),
         "end_mass": r.chain.end_mass, "grading": r.chain.grading, "start": sim.start,
-        **elastic_recorded(r.chain),
+        **elastic_recorded(r.chain), **loads_recorded(r.chain),
     }
 
 
@@ -398,6 +399,7 @@ def simulate_model(
     towed_end: TowedEnd = "hinge",
     clamp_angle: float | None = None,
     stretch: float | None = None,
+    **loads: Any,
 ) -> Simulation:
     """Simulate an N-link chain towed by ``model``'s towed end from t0 to t1.
 
@@ -406,8 +408,9 @@ def simulate_model(
     [t0, t1]; then ``frames`` is ignored). ``integrator`` ``Rattle()`` (default) or
     ``DOP853(rtol, atol)`` (module ``integrators``; a name gives its defaults);
     ``grading`` in [0, 1] (``Chain``); ``start`` "mass" or "links" (``Chain.project``);
-    ``bending``, ``towed_end``, ``clamp_angle``, ``stretch``: the elastic rod (``Chain``).
-    ``SimulateOptions(...).kwargs()`` gives these, checked. Raises ParameterError or
+    ``bending``, ``towed_end``, ``clamp_angle``, ``stretch``: the elastic rod (``Chain``);
+    ``loads``: ``tip_mass``, ``drag_normal``, ``drag_tangent``, ``drag_law``, ``flow``
+    (``Chain``, module ``loads``). ``SimulateOptions(...).kwargs()`` gives these, checked. Raises ParameterError or
     DomainError before any work, and SimulationFailed if the integrator cannot go on.
     """
     if not isinstance(model, Pseudosolution):  # e.g. Appendix B's StraightSplice
@@ -418,7 +421,7 @@ def simulate_model(
             "window crosses)")
     p = model.params
     chain = Chain(n, p.mu, p.length, end_mass, grading, 0.0, bending, towed_end,
-                  clamp_angle, stretch)
+                  clamp_angle, stretch, **loads)
     d0, d1 = default_window(model)
     t0, t1 = check_window(model, d0 if t0 is None else t0, d1 if t1 is None else t1)
     check_frames(frames)

@@ -39,7 +39,8 @@ from numpy.typing import ArrayLike, NDArray
 from .chain import Chain, StartModel, TowMotion, tow_array
 from .errors import DataError, DomainError, ParameterError
 from .integrators import ChainRun, EnergyBalance, described, run_chain
-from .options import elastic_recorded
+from .loads import is_free
+from .options import elastic_recorded, loads_recorded
 from .params import real_array
 from .pseudosolution import Pseudosolution
 from .reprs import summary_repr
@@ -356,7 +357,7 @@ class Towed:
             "max_energy_jump_t0": b.jump_t0, "max_energy_jump_t1": b.jump_t1,
             "projection_energy": self.projection_energy, "mu": c.mu, "length": c.length,
             "frames": int(self.t.size), "end_mass": c.end_mass, "grading": c.grading,
-            "start": self.start, **elastic_recorded(c),
+            "start": self.start, **elastic_recorded(c), **loads_recorded(c),
         }
 
 
@@ -398,6 +399,8 @@ def simulate_towed(chain: Chain, tow: TowMotion, shape: Shape | None, t0: float,
         x, y, vx, vy = f0["x"], f0["y"], f0["vx"], f0["vy"]
     else:
         raise ParameterError("a run without a pseudosolution needs a shape to start from")
+    if is_free(tow):  # node N starts as the shape's s = L end (module loads)
+        tow = tow.started(x[-1], y[-1], vx[-1], vy[-1])  # type: ignore[attr-defined]
     if model is None:
         return towed_run(chain, tow, x, y, vx, vy, t0, t1, start=start, times=times,
                          names=names, progress=progress, **integration)

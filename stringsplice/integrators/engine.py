@@ -21,7 +21,9 @@ from numpy.typing import ArrayLike, NDArray
 
 from ..chain import FIRST_TURN, Chain, SimulationFailed, TowMotion, chain_rhs, tow_array
 from ..errors import DomainError, ParameterError, plain
-from ..forces import ElasticForces, stiffness_step
+from ..forces import stiffness_step
+from ..freechain import free_run, free_start
+from ..loads import check_free, is_free, scene_forces
 from ..model import evenly_spaced
 from ..rattle import Geometry, State, StepFailed, cfl_step, integrate
 from ..reprs import summary_repr
@@ -56,10 +58,13 @@ class RattleRun:
     def run(self: Any, chain: Chain, tow: TowMotion, theta0: FloatArray, omega0: FloatArray,
             t0: float, t1: float, frames: FloatArray, max_step: float,
             progress: Progress) -> tuple[FloatArray | NodeStates, RunStats]:
+        if is_free(tow):  # nothing prescribes node N (module freechain)
+            return free_chain_run(self, chain, tow, theta0, omega0, t0, frames, max_step,
+                                  progress)
         tw0 = tow_array(tow, t0)
         geo = Geometry(chain.links, chain._inv_mass, chain.mu, chain.gravity)
         state = _rattle_state(chain, theta0, omega0, tw0)
-        model = ElasticForces(chain) if chain.elastic else None
+        model = scene_forces(chain, tow)
         # bending's or stretch's own step limit (module forces) joins the work estimate
         stiff = stiffness_step(chain, self.courant) if model is not None else math.inf
         check_work(chain, tow, state, t0, frames, self, min(max_step, stiff))
@@ -99,6 +104,32 @@ class RattleRun:
         omega = (c * np.diff(res.vy, axis=-1) - s * np.diff(res.vx, axis=-1)) / chain.links
         states = np.concatenate([theta, omega, (res.work + own)[:, None]], axis=-1)
         return states, stats
+
+
+def free_chain_run(rattle: Any, chain: Chain, tow: Any, theta0: FloatArray,
+                   omega0: FloatArray, t0: float, frames: FloatArray, max_step: float,
+                   progress: Progress) -> tuple[NodeStates, RunStats]:
+    """``RattleRun.run`` for a free or pulled towed end (``loads.FreeEnd``, module
+    ``freechain``): node states, their tensions the free chain's."""
+    check_free(chain, rattle.name)
+    start = free_start(chain, tow, theta0, omega0, t0)
+    stiff = stiffness_step(chain, rattle.courant) if chain.elastic else math.inf
+    check_work(chain, tow, start[0], t0, frames, rattle, min(max_step, stiff))
+    try:
+        out = free_run(chain, tow, start, theta0, t0, frames,
+                       (rattle.courant, rattle.max_turn, max_step), progress)
+    except StepFailed as e:
+        raise SimulationFailed(f"RATTLE could not take a step: {e}; lower courant (now "
+                               f"{plain(rattle.courant)}) or max_turn (now "
+                               f"{plain(rattle.max_turn)})", math.nan) from None
+    if not (np.all(np.isfinite(out.x)) and np.all(np.isfinite(out.vx))):
+        raise SimulationFailed("the chain's state became non-finite", math.nan)
+    res = out.result
+    v, tm, i = res.min_tension
+    stats = RunStats((v, tm, float(chain.s_link[i])), res.tip_max, res.nsolves, res.nsteps,
+                     res.wall_time, res.cpu_time, res.tension_rounding)
+    tension = None if chain.stretch is not None else out.tension
+    return NodeStates(out.theta, out.x, out.y, out.vx, out.vy, out.work, tension), stats
 
 
 def tow_step(chain: Chain, tow: TowMotion, times: FloatArray, courant: float) -> float:
@@ -208,6 +239,8 @@ class NodeStates:
     vx: FloatArray
     vy: FloatArray
     work: FloatArray
+    #: the tensions at the frames when they are not EA's strain (a free rigid chain's)
+    tension: FloatArray | None = None
 
 
 class DOP853Run:
@@ -221,6 +254,9 @@ class DOP853Run:
         """The loop ``solve_ivp(method="DOP853", t_eval=...)`` runs, written out to report
         progress, count steps, track the least tension at every step and stop at the
         first non-finite state."""
+        if is_free(tow) or chain.dragged:
+            raise ParameterError("a free or pulled towed end, and drag, run under the "
+                                 "rattle integrator only")
         if chain.stretch is not None:
             raise ParameterError("an extensible chain (stretch) has no rigid links for "
                                  "dop853's link angles: use the rattle integrator (velocity "
@@ -550,6 +586,8 @@ def _frames(chain: Chain, tows: FloatArray, states: FloatArray | NodeStates
         r2 = d.real**2 + d.imag**2
         omega = (d.real * dv.imag - d.imag * dv.real) / r2
         tension = float(chain.stretch or 0.0) * (np.sqrt(r2) / chain.links - 1.0)
+        if states.tension is not None:
+            tension = states.tension
         return theta, omega, x, y, vx, vy, tension, states.work
     theta, omega, work = states[:, :n], states[:, n:2 * n], states[:, 2 * n]
     x, y = chain.positions(theta, tows[:, 0])

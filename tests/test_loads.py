@@ -1,0 +1,209 @@
+"""The loads of issue 30 (stringsplice.loads) against classical results: a free chain falling
+broadside through linear and quadratic drag, falling along itself through tangential drag,
+carried by a flow; a straight chain pulled along itself by a constant force; the hanging
+chain with a tip mass (the Bessel J0/Y0 eigen-equation, and its pendulum limit); the energy
+balance with drag; and the refusals."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+
+import h5py
+import mpmath as mp
+import numpy as np
+import pytest
+from bounds import between, close, within
+from cli_support import invoke
+
+from stringsplice.chain import Chain
+from stringsplice.errors import ParameterError
+from stringsplice.loads import FreeEnd
+from stringsplice.model import evenly_spaced
+from stringsplice.shapes import HangingMode, builtin_shape, tip_mode
+from stringsplice.tow import simulate_towed
+
+
+def _csv(path: Path, **cols: np.ndarray) -> Path:
+    np.savetxt(path, np.column_stack(list(cols.values())), delimiter=",",
+               header=",".join(cols), comments="")
+    return path
+
+
+def _free(chain: Chain, shape: str, t1: float, frames: int, tow: FreeEnd | None = None):
+    return simulate_towed(chain, tow or FreeEnd(), builtin_shape(shape), 0.0, t1,
+                          evenly_spaced(0.0, t1, frames)).run
+
+
+def test_a_chain_falling_broadside_through_linear_drag_from_the_command_line(
+        tmp_path: Path) -> None:
+    """The issue's command: every node's fall speed at t = 1 within 1e-3 of
+    (mu g / CN)(1 - e^(-CN t / mu)) = (1/2)(1 - e^-2) (measured 2.3e-5: the predicted
+    velocity's O(dt^2) at dt = 0.01, the frames' spacing)."""
+    out = tmp_path / "fall.h5"
+    res = invoke("simulate", "--tow", "none", "--shape", "straight:0", "--gravity", "1",
+                 "--drag-normal", "2", "--drag-law", "linear", "--json", "-o", out)
+    summary = json.loads(res.stdout)
+    assert summary["tow"] == "none" and summary["drag_normal"] == 2.0
+    assert summary["t1"] == 1.0 and summary["drag_law"] == "linear"
+    with h5py.File(out) as f:
+        assert f.attrs["drag_normal"] == 2.0
+        vy = f["nodes/vy"][-1]
+        t = f["nodes/t"][-1]
+    assert t == 1.0
+    close(-vy, 0.5 * (1 - math.exp(-2.0)), atol=1e-3, why="the issue's bound")
+
+
+def test_linear_drag_is_second_order_in_the_step() -> None:
+    """The drag is evaluated at the predicted new velocity (module loads), so halving the
+    step (the frames' spacing) quarters the error: observed orders 2.0."""
+    exact = 0.5 * (1 - math.exp(-2.0))
+    errors = []
+    for frames in (11, 21, 41):
+        run = _free(Chain(10, gravity=1.0, drag_normal=2.0), "straight:0", 1.0, frames)
+        errors.append(abs(-float(run.vy[-1, 0]) - exact))
+    for a, b in zip(errors, errors[1:], strict=False):
+        between(math.log2(a / b), 1.8, 2.2, why="second order (RATTLE's)")
+
+
+def test_quadratic_drag_reaches_the_terminal_speed() -> None:
+    """Quadratic normal drag CN = 4: v(t) = v_T tanh(g t / v_T), v_T = sqrt(mu g / CN) =
+    0.5, at t = 1 and t = 8 (terminal to e^-32) within 1e-4 (measured 2.4e-6, 8e-16)."""
+    run = _free(Chain(10, gravity=1.0, drag_normal=4.0, drag_law="quadratic"),
+                "straight:0", 8.0, 801)
+    vt = math.sqrt(1.0 / 4.0)
+    close(-run.vy[100], vt * math.tanh(1.0 / vt), atol=1e-4, why="tanh at t = 1")
+    close(-run.vy[-1], vt, atol=1e-4, why="the terminal speed")
+
+
+def test_tangential_drag_and_a_flow() -> None:
+    """A chain hanging free falls along itself through tangential drag CT = 1:
+    v = (mu g / CT)(1 - e^(-CT t/mu)); a chain at rest across a flow U = (0, 0.3) with
+    normal drag CN = 3 (no gravity) is carried up to U: v = U (1 - e^(-CN t/mu)); both
+    within 1e-4 at t = 1 (frames 0.01 apart; measured 6e-6)."""
+    run = _free(Chain(10, gravity=1.0, drag_tangent=1.0), "hanging", 1.0, 101)
+    close(-run.vy[-1], 1 - math.exp(-1.0), atol=1e-4, why="tangential drag")
+    close(run.vx[-1], 0.0, atol=1e-12, why="no sideways motion")
+    run = _free(Chain(10, drag_normal=3.0, flow="0,0.3"), "straight:0", 1.0, 101)
+    close(run.vy[-1], 0.3 * (1 - math.exp(-3.0)), atol=1e-4, why="carried by the flow")
+
+
+@pytest.mark.parametrize("tip", [0.0, 0.5])
+def test_a_straight_chain_pulled_along_itself(tip: float) -> None:
+    """A constant F = 1 along a straight chain (and its tip mass M) moves it as one body:
+    x_N(t) = F t^2 / (2 (mu L + M)), within 1e-6 at t = 1 (rigid translation: RATTLE is
+    exact, measured 4e-15); the tension falls from F (1 - m_N / (mu L + M)) at the pulled
+    node to the tip's m_0 a, and W = F x_N."""
+    t = np.linspace(0.0, 1.0, 5)
+    pull = FreeEnd(t, np.ones(5), np.zeros(5), source="pull")
+    run = _free(Chain(50, tip_mass=tip), "straight:0", 1.0, 11, pull)
+    a = 1.0 / (1.0 + tip)
+    close(run.x[-1, -1], a / 2, atol=1e-6, why="the issue's bound")
+    close(run.x[-1] - run.x[0], a / 2, atol=1e-6, why="every node moves with it")
+    m = Chain(50, tip_mass=tip).node_mass
+    close(run.tension[-1, [0, -1]], [m[0] * a, 1 - m[-1] * a], atol=1e-9,
+          why="the tensions of a rigid body pulled at one end")
+    close(run.work[-1], a / 2, atol=1e-9, why="F times the distance")
+
+
+def test_pulled_from_the_command_line(tmp_path: Path) -> None:
+    """``--pull`` with a constant F = 1 on straight:0 and --tip-mass 0.5: the towed node
+    at t = 1 within 1e-6 of F t^2 / (2 (mu L + M)) = 1/3."""
+    t = np.linspace(0.0, 1.0, 3)
+    pull = _csv(tmp_path / "pull.csv", t=t, fx=1 + 0 * t, fy=0 * t)
+    out = tmp_path / "pull.h5"
+    res = invoke("simulate", "--pull", pull, "--shape", "straight:0", "--tip-mass", "0.5",
+                 "--n", "40", "--frames", "11", "--json", "-o", out)
+    summary = json.loads(res.stdout)
+    assert summary["tow"] == f"pull {pull}" and summary["tip_mass"] == 0.5
+    with h5py.File(out) as f:
+        close(f["frames/x_tow"][-1], 1 / 3, atol=1e-6, why="the issue's bound")
+
+
+def _mp_tip_root(tip: float, guess: float) -> mp.mpf:
+    """The eigen-equation's root, written from the continuum alone (mpmath, 30 digits):
+    y = a J0(u) + b Y0(u), u = 2 w sqrt(s + tip), y = 0 at s = 1, M y_tt = g M y_s at s = 0."""
+    mp.mp.dps = 30
+    tip_ = mp.mpf(tip)
+
+    def det(w):
+        u0, u1 = 2 * w * mp.sqrt(tip_), 2 * w * mp.sqrt(1 + tip_)
+        row0 = (-mp.besselj(1, u0) + u0 / 2 * mp.besselj(0, u0),
+                -mp.bessely(1, u0) + u0 / 2 * mp.bessely(0, u0))
+        return row0[0] * mp.bessely(0, u1) - row0[1] * mp.besselj(0, u1)
+
+    return mp.findroot(det, guess)
+
+
+def test_the_tip_mass_modes_are_the_eigen_equation() -> None:
+    """``shapes.tip_mode`` against mpmath's root to 1e-12; M -> 0 is the J0 chain
+    (w -> j01 / 2) and M >> mu L the pendulum with the string's mass, w^2 = (g/L)(1 +
+    mu L / (6 M)) + O((mu L / M)^2): at M = 1000 mu L within 1e-6 (the next term's
+    size)."""
+    for tip in (0.1, 1.0, 10.0):
+        w, _ = tip_mode(tip, 1)
+        close(w, float(_mp_tip_root(tip, w)), rtol=1e-12, why="root finding")
+    close(tip_mode(1e-8, 1)[0], 2.404825557695773 / 2, rtol=1e-6, why="M -> 0: J0's root")
+    w, _ = tip_mode(1000.0, 1)
+    close(w * w, 1 + 1 / 6000, atol=1e-6, why="the pendulum, with the string's mass")
+    assert HangingMode(1, 0.01, 1.0).lateral(np.array([0.0, 1.0]), 1.0)[0] == \
+        pytest.approx(0.01)
+
+
+def test_the_hanging_chain_with_a_tip_mass_from_the_command_line(tmp_path: Path) -> None:
+    """The issue's command (a fixed top, --tip-mass 1, N = 200): the free end's first
+    period (twice the mean spacing of its zero crossings over two periods) within 1e-4
+    relative of the eigen-equation's 2 pi / w (mpmath; measured 7.5e-6)."""
+    t = np.arange(14.0)
+    top = _csv(tmp_path / "fixed.csv", t=t, x=0 * t, y=0 * t)
+    out = tmp_path / "tip.h5"
+    invoke("simulate", "--tow", top, "--shape", "hanging:1:0.01", "--gravity", "1",
+           "--tip-mass", "1", "--n", "200", "--frames", "601", "--t1", "12", "-o", out)
+    with h5py.File(out) as f:
+        x, tt = f["frames/x_free"][()], f["frames/t"][()]
+        assert f.attrs["tip_mass"] == 1.0
+    i = np.flatnonzero(np.sign(x[:-1]) * np.sign(x[1:]) < 0)
+    tc = tt[i] - x[i] * (tt[i + 1] - tt[i]) / (x[i + 1] - x[i])
+    assert tc.size >= 4
+    exact = 2 * math.pi / float(_mp_tip_root(1.0, 1.05))
+    close(2 * float(np.mean(np.diff(tc))), exact, rtol=1e-4, why="the issue's bound")
+
+
+def test_drag_enters_the_energy_balance() -> None:
+    """A hanging chain swinging under a fixed top through quadratic drag loses energy
+    (W < 0: the drag's work) and the balance KE + PE - W stays a check: its residual below
+    1e-3 of the energy exchanged (measured 2.0e-5)."""
+    chain = Chain(40, gravity=1.0, drag_normal=1.0, drag_tangent=0.2, drag_law="quadratic")
+    t = np.linspace(0.0, 3.0, 8)
+    from stringsplice.tow import PathTow
+
+    tow = PathTow(t, 0 * t, 0 * t)
+    run = simulate_towed(chain, tow, HangingMode(1, 0.2), 0.0, 3.0,
+                         evenly_spaced(0.0, 3.0, 61)).run
+    assert run.work[-1] < 0
+    within(run.relative_energy_residual, 1e-3, why="the balance with drag",
+           observed=2.0e-5)
+
+
+def test_refusals(tmp_path: Path) -> None:
+    """A free end under DOP853, beside --kink, or --pull beside --tow; a negative tip mass
+    and an unreadable flow: one line, exit 2."""
+    r = invoke("simulate", "--tow", "none", "--shape", "hanging", "--integrator", "dop853",
+               "--n", "10", ok=False)
+    assert r.exit_code != 0 and "rattle" in r.output
+    r = invoke("simulate", "--tow", "none", "--kink", "0", ok=False)
+    assert r.exit_code == 2 and "pseudosolution" in r.output
+    t = np.linspace(0.0, 1.0, 3)
+    pull = _csv(tmp_path / "pull.csv", t=t, fx=t, fy=t)
+    r = invoke("simulate", "--pull", pull, "--tow", pull, "--shape", "hanging", ok=False)
+    assert r.exit_code == 2 and "give one of them" in r.output
+    r = invoke("simulate", "--tow", "none", "--shape", "hanging", "--drag-normal", "1",
+               "--integrator", "dop853", ok=False)
+    assert r.exit_code == 2 and "rattle" in r.output
+    r = invoke("simulate", "--tow", "none", "--shape", "hanging", "--tip-mass", "-1", ok=False)
+    assert r.exit_code == 2
+    with pytest.raises(ParameterError, match="flow"):
+        Chain(10, flow="1")
+    with pytest.raises(ParameterError, match="tip_mass"):
+        Chain(10, tip_mass=math.nan)
