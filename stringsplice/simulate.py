@@ -410,8 +410,9 @@ def simulate_model(
     ``grading`` in [0, 1] (``Chain``); ``start`` "mass" or "links" (``Chain.project``);
     ``bending``, ``towed_end``, ``clamp_angle``, ``stretch``: the elastic rod (``Chain``);
     ``loads``: ``tip_mass``, ``drag_normal``, ``drag_tangent``, ``drag_law``, ``flow``
-    (``Chain``, module ``loads``). ``SimulateOptions(...).kwargs()`` gives these, checked. Raises ParameterError or
-    DomainError before any work, and SimulationFailed if the integrator cannot go on.
+    (``Chain``, module ``loads``). ``SimulateOptions(...).kwargs()`` gives these, checked.
+    Raises ParameterError or DomainError before any work, and SimulationFailed if the
+    integrator cannot go on.
     """
     if not isinstance(model, Pseudosolution):  # e.g. Appendix B's StraightSplice
         raise ParameterError(

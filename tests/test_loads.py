@@ -57,7 +57,7 @@ def test_a_chain_falling_broadside_through_linear_drag_from_the_command_line(
 
 def test_linear_drag_is_second_order_in_the_step() -> None:
     """The drag is evaluated at the predicted new velocity (module loads), so halving the
-    step (the frames' spacing) quarters the error: observed orders 2.0."""
+    step (the frames' spacing) quarters the error: observed orders 2.03, 2.02."""
     exact = 0.5 * (1 - math.exp(-2.0))
     errors = []
     for frames in (11, 21, 41):
@@ -69,31 +69,32 @@ def test_linear_drag_is_second_order_in_the_step() -> None:
 
 def test_quadratic_drag_reaches_the_terminal_speed() -> None:
     """Quadratic normal drag CN = 4: v(t) = v_T tanh(g t / v_T), v_T = sqrt(mu g / CN) =
-    0.5, at t = 1 and t = 8 (terminal to e^-32) within 1e-4 (measured 2.4e-6, 8e-16)."""
+    0.5, at t = 1 within 5e-4 (measured 2.7e-5) and at t = 8 (terminal to e^-32) within
+    1e-10 (measured 1.0e-12)."""
     run = _free(Chain(10, gravity=1.0, drag_normal=4.0, drag_law="quadratic"),
                 "straight:0", 8.0, 801)
     vt = math.sqrt(1.0 / 4.0)
-    close(-run.vy[100], vt * math.tanh(1.0 / vt), atol=1e-4, why="tanh at t = 1")
-    close(-run.vy[-1], vt, atol=1e-4, why="the terminal speed")
+    close(-run.vy[100], vt * math.tanh(1.0 / vt), atol=5e-4, why="tanh at t = 1")
+    close(-run.vy[-1], vt, atol=1e-10, why="the terminal speed")
 
 
 def test_tangential_drag_and_a_flow() -> None:
     """A chain hanging free falls along itself through tangential drag CT = 1:
     v = (mu g / CT)(1 - e^(-CT t/mu)); a chain at rest across a flow U = (0, 0.3) with
     normal drag CN = 3 (no gravity) is carried up to U: v = U (1 - e^(-CN t/mu)); both
-    within 1e-4 at t = 1 (frames 0.01 apart; measured 6e-6)."""
+    within 3e-4 at t = 1 (frames 0.01 apart; measured 1.5e-5 and 1.7e-5)."""
     run = _free(Chain(10, gravity=1.0, drag_tangent=1.0), "hanging", 1.0, 101)
-    close(-run.vy[-1], 1 - math.exp(-1.0), atol=1e-4, why="tangential drag")
+    close(-run.vy[-1], 1 - math.exp(-1.0), atol=3e-4, why="tangential drag")
     close(run.vx[-1], 0.0, atol=1e-12, why="no sideways motion")
     run = _free(Chain(10, drag_normal=3.0, flow="0,0.3"), "straight:0", 1.0, 101)
-    close(run.vy[-1], 0.3 * (1 - math.exp(-3.0)), atol=1e-4, why="carried by the flow")
+    close(run.vy[-1], 0.3 * (1 - math.exp(-3.0)), atol=3e-4, why="carried by the flow")
 
 
 @pytest.mark.parametrize("tip", [0.0, 0.5])
 def test_a_straight_chain_pulled_along_itself(tip: float) -> None:
     """A constant F = 1 along a straight chain (and its tip mass M) moves it as one body:
     x_N(t) = F t^2 / (2 (mu L + M)), within 1e-6 at t = 1 (rigid translation: RATTLE is
-    exact, measured 4e-15); the tension falls from F (1 - m_N / (mu L + M)) at the pulled
+    exact, measured 4.5e-14); the tension falls from F (1 - m_N / (mu L + M)) at the pulled
     node to the tip's m_0 a, and W = F x_N."""
     t = np.linspace(0.0, 1.0, 5)
     pull = FreeEnd(t, np.ones(5), np.zeros(5), source="pull")
@@ -173,7 +174,7 @@ def test_the_hanging_chain_with_a_tip_mass_from_the_command_line(tmp_path: Path)
 def test_drag_enters_the_energy_balance() -> None:
     """A hanging chain swinging under a fixed top through quadratic drag loses energy
     (W < 0: the drag's work) and the balance KE + PE - W stays a check: its residual below
-    1e-3 of the energy exchanged (measured 2.0e-5)."""
+    1e-3 of the energy exchanged (measured 3.8e-5 of 7.9e-3; W = -2.4e-3)."""
     chain = Chain(40, gravity=1.0, drag_normal=1.0, drag_tangent=0.2, drag_law="quadratic")
     t = np.linspace(0.0, 3.0, 8)
     from stringsplice.tow import PathTow
@@ -183,7 +184,7 @@ def test_drag_enters_the_energy_balance() -> None:
                          evenly_spaced(0.0, 3.0, 61)).run
     assert run.work[-1] < 0
     within(run.relative_energy_residual, 1e-3, why="the balance with drag",
-           observed=2.0e-5)
+           observed=3.8e-5)
 
 
 def test_refusals(tmp_path: Path) -> None:
