@@ -216,6 +216,28 @@ def check_loads(tip_mass: object, drag: tuple[object, object], law: object,
     return values[0], values[1], values[2], (vx, vy)
 
 
+def check_density(density: object) -> tuple[str, tuple[float, ...]] | None:
+    """A line density's form (module ``loads``): None (uniform), ``linear:M0:M1`` (mu(s) =
+    mu (M0 + (M1 - M0) s/L), M0, M1 >= 0, not both 0) or ``power:A`` (mu(s) = mu (s/L)^A,
+    0 <= A <= 10), s from the free end; as (kind, numbers), or ParameterError."""
+    if density is None:
+        return None
+    from .numerals import evaluate
+
+    parts = [p.strip() for p in str(density).split(":")]
+    try:
+        values = tuple(float(evaluate(p)) for p in parts[1:])
+    except ValueError:
+        values = ()
+    if parts[0] == "linear" and len(values) == 2 and all(
+            math.isfinite(v) and v >= 0 for v in values) and sum(values) > 0:
+        return "linear", values
+    if parts[0] == "power" and len(values) == 1 and 0.0 <= values[0] <= 10.0:
+        return "power", values
+    raise ParameterError(f"density must be linear:M0:M1 (M0, M1 >= 0, not both 0) or "
+                         f"power:A (0 <= A <= 10), got {plain(density)}")
+
+
 def graded_nodes(n: int, length: float, grading: float) -> FloatArray:
     """Node arc lengths s_j = L S(j/N), shape (N+1,), for a grading g = s_g/L in [0, 1].
 
@@ -308,6 +330,7 @@ class Chain:
     drag_tangent: float = 0.0
     drag_law: DragLaw = "linear"
     flow: tuple[float, float] | None = None
+    density: str | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)) or self.n < 2:
@@ -331,6 +354,7 @@ class Chain:
         for name, value in zip(("tip_mass", "drag_normal", "drag_tangent", "flow"), loads,
                                strict=True):
             object.__setattr__(self, name, value)
+        object.__setattr__(self, "_density", check_density(self.density))
         g = self.grading
         if g > 0 and self.n * 2 * g / (1 + g) < MIN_GRADED_LINKS:
             need = math.ceil(MIN_GRADED_LINKS * (1 + g) / (2 * g))
@@ -368,6 +392,8 @@ class Chain:
     def node_mass(self) -> FloatArray:
         """m_j, shape (N+1,), summing to mu L ("half") or mu (L + (h_0 + h_{N-1})/2)."""
         hk = self._hk  # type: ignore[attr-defined]
+        if self.density is not None:
+            return self._density_masses()
         m = np.empty(self.n + 1)
         m[1:-1] = 0.5 * self.mu * (hk[:-1] + hk[1:])
         f = 0.5 if self.end_mass == "half" else 1.0
@@ -375,6 +401,39 @@ class Chain:
         if self.tip_mass:  # a point mass at the free end (module ``loads``)
             m[0] += self.tip_mass
         return m
+
+    def line_density(self, s: ArrayLike) -> FloatArray:
+        """mu(s) at arc lengths s from the free end (``density``; mu without one)."""
+        r = np.asarray(s, dtype=np.float64) / self.length
+        form = self._density  # type: ignore[attr-defined]
+        if form is None:
+            return np.full(r.shape, self.mu)
+        kind, v = form
+        if kind == "linear":
+            return np.asarray(self.mu * (v[0] + (v[1] - v[0]) * r))
+        return np.asarray(self.mu * r ** v[0])
+
+    def _density_masses(self) -> FloatArray:
+        """m_j = the integral of mu(s) over node j's cell (midpoint to midpoint, the ends'
+        half cells), exactly; plus the tip mass at node 0."""
+        s = self._s  # type: ignore[attr-defined]
+        edges = np.concatenate([[0.0], 0.5 * (s[:-1] + s[1:]), [self.length]]) / self.length
+        kind, v = self._density  # type: ignore[attr-defined]
+        if kind == "linear":
+            cum = v[0] * edges + 0.5 * (v[1] - v[0]) * edges * edges
+        else:
+            cum = edges ** (v[0] + 1.0) / (v[0] + 1.0)
+        m = self.mu * self.length * np.diff(cum)
+        m[0] += self.tip_mass
+        return np.asarray(m, dtype=np.float64)
+
+    @property
+    def wave_weight(self) -> FloatArray | None:
+        """mu / mu(s_k) at the link midpoints, the wave speed's weight in RATTLE's step
+        (``Geometry``: sqrt(T_k / mu(s_k))); None for a uniform chain."""
+        if self.density is None:
+            return None
+        return np.asarray(self.mu / self.line_density(self.s_link), dtype=np.float64)
 
     # --- kinematics -------------------------------------------------------------------
 

@@ -54,7 +54,7 @@ def free_start(chain: Chain, tow: FreeEnd, theta0: FloatArray, omega0: FloatArra
     model = LoadForces(chain, tow)
     tension = free_tensions(chain, theta0, omega0, frame_forces(model, tow, t0, z, v))
     geo = Geometry(chain.links, 1.0 / chain.node_mass[:-1], chain.mu, chain.gravity,
-                   inv_mass_tow=model.im_tow)
+                   inv_mass_tow=model.im_tow, wave_weight=chain.wave_weight)
     return State(z, v, tension.copy(), tension.copy()), model, geo
 
 

@@ -129,6 +129,11 @@ class SimulateOptions:
         None, kind="text", unit="L tau^-1", owners=(CHAIN,), metavar="VX,VY", group="loads",
         help="A uniform flow the drag acts against, VX,VY (default: still air).",
         meaning="uniform flow the drag is relative to (absent: none)")
+    density: str | None = setting(
+        None, kind="text", unit="", owners=(CHAIN,), metavar="FORM", group="loads",
+        help="The line density along the string, s from the free end: linear:M0:M1 "
+             "(mu (M0 + (M1 - M0) s/L)) or power:A (mu (s/L)^A) (default: uniform mu).",
+        meaning="line density along the string (absent: uniform)")
 
     def __post_init__(self) -> None:
         check_declared(self)

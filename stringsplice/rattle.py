@@ -120,6 +120,9 @@ class Geometry:
     #: 1/m_N: 0 (default) for a towed node the tow prescribes; > 0 makes node N free, a
     #: pulled end or a free chain (the forced step only: ``integrate(..., forces=...)``)
     inv_mass_tow: float = 0.0
+    #: mu / mu_k per link for a chain of varying density (its waves cross link k in
+    #: h_k / sqrt(T_k / mu_k)); None: uniform
+    wave_weight: FloatArray | None = None
     packed: FloatArray = field(init=False, repr=False)
     #: the tridiagonal bands' mass factors (4, N), ``rattle_step.mass_factors``
     bands: FloatArray = field(init=False, repr=False)
@@ -138,6 +141,8 @@ class Geometry:
         g[kernel.TOL_H2] = CONSTRAINT_TOL * h2
         g[kernel.PROJ_DIAG] = im_pair * h2  # the velocity projection's diagonal
         g[kernel.INV_H2] = 1.0 / h2
+        if self.wave_weight is not None:
+            g[kernel.INV_H2] *= np.asarray(self.wave_weight, dtype=np.float64)
         # the turning limit counts a link shorter than a quarter of the mean as that long
         g[kernel.INV_TURN2] = 1.0 / (hmin * hmin)
         g.setflags(write=False)

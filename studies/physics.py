@@ -15,6 +15,10 @@
   eigen-equation's (Bessel J0, Y0 with the mass's boundary condition; ``shapes.tip_mode``),
   and M >> mu L against the pendulum with the string's mass, 2 pi (1 + mu L / (6 M))^(-1/2).
 * The energy balance with drag: a hanging chain swinging through quadratic drag.
+* The hanging chain of non-uniform density (``--density``): the discrete chain's own first
+  period against the continuum's (power:1, mu = mu s/L: 4 pi sqrt(2 L/g) / j_{1,1};
+  linear:1:3: the discrete periods' Richardson limit), and RATTLE started in the discrete
+  mode against its own period.
 """
 
 from __future__ import annotations
@@ -101,6 +105,58 @@ def tip_table() -> str:
     return "\n".join(rows)
 
 
+def discrete_mode(chain: Chain) -> tuple[float, np.ndarray]:
+    """The hanging chain's own first mode (top fixed, tensions g times the mass below each
+    link): (omega, the lateral displacements of nodes 0..N-1, largest 1)."""
+    from scipy.linalg import eigh_tridiagonal
+
+    h, m = chain.links, chain.node_mass
+    k = chain.gravity * np.cumsum(m)[:-1] / h
+    r = 1 / np.sqrt(m[:-1])
+    w2, v = eigh_tridiagonal((k + np.concatenate([[0.0], k[:-1]])) * r * r,
+                             -k[:-1] * r[:-1] * r[1:], select="i", select_range=(0, 0))
+    mode = v[:, 0] * r
+    return math.sqrt(w2[0]), mode / mode[np.argmax(np.abs(mode))]
+
+
+def rattle_period(chain: Chain, mode: np.ndarray, own: float) -> float:
+    """RATTLE's period of the chain started at rest in its discrete ``mode`` (a = 0.01),
+    from the modal coordinate's zero crossings over two periods."""
+    from stringsplice.shapes import sampled
+
+    u = np.concatenate([0.01 * mode, [0.0]])
+    du, h = np.diff(u), chain.links
+    y = np.concatenate([-np.cumsum(np.sqrt(h * h - du * du)[::-1])[::-1], [0.0]])
+    t = np.linspace(0.0, 2.2 * own + 1, 9)
+    r = _run(chain, PathTow(t, 0 * t, 0 * t), sampled(chain.s, u, y), 2.05 * own, 601)
+    return period((r.x[:, :-1] * chain.node_mass[:-1] * mode).sum(axis=1), r.t)
+
+
+def density_table() -> str:
+    """power:1 against its closed form 4 pi sqrt(2 L/g) / j_{1,1}; linear:1:3 against the
+    discrete periods' Richardson limit from N = 800 and 1600."""
+    from scipy.special import jn_zeros
+
+    exact = {"power:1": 4 * math.pi * math.sqrt(2.0) / float(jn_zeros(1, 1)[0])}
+    p800, p1600 = (2 * math.pi / discrete_mode(Chain(n, gravity=1.0, density="linear:1:3"))[0]
+                   for n in (800, 1600))
+    exact["linear:1:3"] = (4 * p1600 - p800) / 3
+    rows = ["| N | power:1: discrete - continuum | RATTLE - discrete | linear:1:3: discrete - "
+            "continuum | RATTLE - discrete |", "|---|---|---|---|---|",
+            f"| continuum period | {exact['power:1']:.7f} | | {exact['linear:1:3']:.7f} | |"]
+    for n in (50, 100, 200, 400):
+        cells = []
+        for d in ("power:1", "linear:1:3"):
+            chain = Chain(n, gravity=1.0, density=d)
+            w, mode = discrete_mode(chain)
+            own = 2 * math.pi / w
+            run = rattle_period(chain, mode, own) if n <= 200 else math.nan
+            cells += [f"{own / exact[d] - 1:+.2e}", f"{run / own - 1:+.1e}"
+                      if math.isfinite(run) else ""]
+        rows.append(f"| {n} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
 def energy_line() -> str:
     chain = Chain(200, gravity=1.0, drag_normal=1.0, drag_tangent=0.2, drag_law="quadratic")
     t = np.linspace(0.0, 6.0, 8)
@@ -120,6 +176,8 @@ def main() -> None:
     print(tip_table())
     print()
     print(energy_line())
+    print()
+    print(density_table())
 
 
 if __name__ == "__main__":

@@ -208,3 +208,81 @@ def test_refusals(tmp_path: Path) -> None:
         Chain(10, flow="1")
     with pytest.raises(ParameterError, match="tip_mass"):
         Chain(10, tip_mass=math.nan)
+
+
+def _discrete_mode(chain: Chain) -> tuple[float, np.ndarray]:
+    """The hanging chain's first mode, its own (linearized about hanging straight down, top
+    fixed): m_j u_j'' = T_j (u_{j+1} - u_j)/h_j - T_{j-1} (u_j - u_{j-1})/h_{j-1}, T_k = g
+    times the mass below link k; (omega, the mode at nodes 0..N-1, largest 1)."""
+    from scipy.linalg import eigh_tridiagonal
+
+    h, m = chain.links, chain.node_mass
+    k = chain.gravity * np.cumsum(m)[:-1] / h
+    r = 1 / np.sqrt(m[:-1])
+    w2, v = eigh_tridiagonal((k + np.concatenate([[0.0], k[:-1]])) * r * r,
+                             -k[:-1] * r[:-1] * r[1:], select="i", select_range=(0, 0))
+    mode = v[:, 0] * r
+    return math.sqrt(w2[0]), mode / mode[np.argmax(np.abs(mode))]
+
+
+def test_a_density_weights_the_masses() -> None:
+    """Node masses are mu(s)'s exact cell integrals: they sum to its integral (linear:1:3:
+    2 mu L; power:2: mu L / 3), and a uniform linear:1:1 is the default chain's to
+    rounding; a tip mass adds to node 0."""
+    close(Chain(40, density="linear:1:3").node_mass.sum(), 2.0, rtol=1e-14, why="rounding")
+    close(Chain(40, density="power:2").node_mass.sum(), 1 / 3, rtol=1e-14, why="rounding")
+    close(Chain(40, density="linear:1:1").node_mass, Chain(40).node_mass, rtol=1e-13,
+          why="rounding")
+    m = Chain(40, density="power:2", tip_mass=0.5).node_mass
+    close(m[0] - Chain(40, density="power:2").node_mass[0], 0.5, rtol=1e-14, why="rounding")
+    with pytest.raises(ParameterError, match="density"):
+        Chain(10, density="linear:0:0")
+    with pytest.raises(ParameterError, match="density"):
+        Chain(10, density="cubic:1")
+
+
+def test_the_non_uniform_hanging_chain_keeps_its_period() -> None:
+    """mu(s) = mu s/L (``power:1``): mu y_tt = (T y_s)_s, T = g mu s^2/(2L), has
+    y = s^(-1/2) J1(2 sqrt(lambda s)), lambda = 2 L omega^2 / g, so the first period is
+    4 pi sqrt(2 L / g) / j_{1,1} (mpmath's zero). The discrete chain's own period
+    converges to it at second order (observed 2.00), and RATTLE started at rest in the
+    discrete mode keeps that period, at N = 100, to 3e-5 (measured 8.4e-7; linear:1:3
+    2.3e-6)."""
+    exact = 4 * math.pi * math.sqrt(2.0) / float(mp.besseljzero(1, 1))
+    errs = [2 * math.pi / _discrete_mode(Chain(n, gravity=1.0, density="power:1"))[0]
+            - exact for n in (100, 200, 400)]
+    for a, b in zip(errs, errs[1:], strict=False):
+        between(math.log2(a / b), 1.95, 2.05, why="second order in 1/N")
+    for density in ("power:1", "linear:1:3"):
+        chain = Chain(100, gravity=1.0, density=density)
+        w, mode = _discrete_mode(chain)
+        u = np.concatenate([0.01 * mode, [0.0]])
+        du, h = np.diff(u), chain.links
+        y = np.concatenate([-np.cumsum(np.sqrt(h * h - du * du)[::-1])[::-1], [0.0]])
+        own = 2 * math.pi / w
+        t = np.linspace(0.0, 2.2 * own + 1, 9)
+        from stringsplice.shapes import sampled
+        from stringsplice.tow import PathTow
+
+        run = simulate_towed(chain, PathTow(t, 0 * t, 0 * t), sampled(chain.s, u, y), 0.0,
+                             2.05 * own, evenly_spaced(0.0, 2.05 * own, 601)).run
+        q = (run.x[:, :-1] * chain.node_mass[:-1] * mode).sum(axis=1)
+        i = np.flatnonzero(np.sign(q[:-1]) * np.sign(q[1:]) < 0)
+        tc = run.t[i] - q[i] * (run.t[i + 1] - run.t[i]) / (q[i + 1] - q[i])
+        close(2 * float(np.mean(np.diff(tc))), own, rtol=3e-5,
+              why="RATTLE keeps the discrete mode's period")
+
+
+def test_a_density_from_the_command_line(tmp_path: Path) -> None:
+    """``--density`` reaches the run and its file: a chain of mu(s) = mu (1 + 2 s/L)
+    hanging at rest holds its weight, T at the top = g 2 mu L (less the top node's own
+    weight), and the summary records the form."""
+    t = np.arange(8.0)
+    top = _csv(tmp_path / "fixed.csv", t=t, x=0 * t, y=0 * t)
+    res = invoke("simulate", "--tow", top, "--shape", "hanging", "--gravity", "1", "--t1", "1",
+                 "--density", "linear:1:3", "--n", "40", "--frames", "3", "--json",
+                 "-o", tmp_path / "d.h5")
+    assert json.loads(res.stdout)["density"] == "linear:1:3"
+    m = Chain(40, density="linear:1:3").node_mass
+    with h5py.File(tmp_path / "d.h5") as f:
+        close(f["links/tension"][-1, -1], 2.0 - m[-1], rtol=1e-9, why="rounding")

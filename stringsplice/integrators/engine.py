@@ -62,7 +62,8 @@ class RattleRun:
             return free_chain_run(self, chain, tow, theta0, omega0, t0, frames, max_step,
                                   progress)
         tw0 = tow_array(tow, t0)
-        geo = Geometry(chain.links, chain._inv_mass, chain.mu, chain.gravity)
+        geo = Geometry(chain.links, chain._inv_mass, chain.mu, chain.gravity,
+                       wave_weight=chain.wave_weight)
         state = _rattle_state(chain, theta0, omega0, tw0)
         model = scene_forces(chain, tow)
         # bending's or stretch's own step limit (module forces) joins the work estimate
@@ -155,7 +156,8 @@ def check_work(chain: Chain, tow: TowMotion, state: State, t0: float, frames: Fl
         return
     name = integrator.name
     courant = float(getattr(integrator, "courant", 1.0))
-    geo = Geometry(chain.links, chain._inv_mass, chain.mu, chain.gravity)
+    geo = Geometry(chain.links, chain._inv_mass, chain.mu, chain.gravity,
+                   wave_weight=chain.wave_weight)
     dt = cfl_step(geo, state, courant, float(getattr(integrator, "max_turn", 1.0)))
     sample = frames[np.unique(np.linspace(0, frames.size - 1, min(frames.size, 1001)
                                           ).astype(int))]
