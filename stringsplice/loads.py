@@ -255,5 +255,21 @@ def drag_power(chain: Chain, x: FloatArray, y: FloatArray, vx: FloatArray, vy: F
     return out
 
 
+def handle_series(chain: Chain, tension: FloatArray, theta: FloatArray, vx: FloatArray,
+                  vy: FloatArray, x: FloatArray, y: FloatArray) -> dict[str, FloatArray]:
+    """The towed end's force on the handle at each frame: the last link's pull,
+    F = -T_{N-1} e_{N-1} ((nt,) each of ``fx_handle``, ``fy_handle``), and its power into
+    the chain through the handle, ``handle_power`` = T_{N-1} e_{N-1} . v_N (the tow's power
+    less what moves and lifts node N's own mass); with drag, its power ``drag_power``
+    (``drag_power``, <= 0 in still air)."""
+    t_last, th = tension[:, -1], theta[:, -1]
+    c, s = np.cos(th), np.sin(th)
+    out = {"fx_handle": -t_last * c, "fy_handle": -t_last * s,
+           "handle_power": t_last * (c * vx[:, -1] + s * vy[:, -1])}
+    if chain.dragged:
+        out["drag_power"] = drag_power(chain, x, y, vx, vy)
+    return {k: np.asarray(v, dtype=np.float64) for k, v in out.items()}
+
+
 __all__ = ["FREE_WINDOW", "FreeEnd", "LoadForces", "check_free", "drag_forces", "drag_power",
-           "frame_forces", "free_tensions", "is_free", "scene_forces"]
+           "frame_forces", "free_tensions", "handle_series", "is_free", "scene_forces"]

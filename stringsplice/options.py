@@ -109,16 +109,18 @@ class SimulateOptions:
         help="A point mass M >= 0 at the free end s = 0, in mu L (0: none).",
         meaning="point mass at the free end (0: none)")
     drag_normal: float = setting(
-        0.0, low=0.0, owners=(CHAIN,), unit="M L^-1 tau^-1 (linear), M L^-2 (quadratic)",
+        0.0, low=0.0, owners=(CHAIN,), unit="M L^-1 tau^-1",
         metavar="CN", group="loads", integrators=("rattle",), why="0: none",
         help="Drag across the chain per unit length, -CN |w_n|^p w_n on the velocity "
              "relative to --flow, p = 0 (linear) or 1 (quadratic) (0: none).",
-        meaning="normal drag coefficient CN (0: none)")
+        meaning="normal drag coefficient CN (0: none; its unit is the linear law's, "
+                "M L^-2 for quadratic)")
     drag_tangent: float = setting(
-        0.0, low=0.0, owners=(CHAIN,), unit="M L^-1 tau^-1 (linear), M L^-2 (quadratic)",
+        0.0, low=0.0, owners=(CHAIN,), unit="M L^-1 tau^-1",
         metavar="CT", group="loads", integrators=("rattle",), why="0: none",
         help="Drag along the chain per unit length, -CT |w_t|^p w_t (0: none).",
-        meaning="tangential drag coefficient CT (0: none)")
+        meaning="tangential drag coefficient CT (0: none; its unit is the linear law's, "
+                "M L^-2 for quadratic)")
     drag_law: DragLaw = setting(
         "linear", kind="choice", choices=("linear", "quadratic"), unit="", owners=(CHAIN,),
         group="loads",

@@ -286,3 +286,54 @@ def test_a_density_from_the_command_line(tmp_path: Path) -> None:
     m = Chain(40, density="linear:1:3").node_mass
     with h5py.File(tmp_path / "d.h5") as f:
         close(f["links/tension"][-1, -1], 2.0 - m[-1], rtol=1e-9, why="rounding")
+
+
+def test_the_force_on_the_handle(tmp_path: Path) -> None:
+    """The towed end's force on the handle, -T e at s = L, and its power T e . v_N: a
+    chain hanging at rest pulls its fixed top down by its weight less the top node's
+    (to 1e-12: the frames' tension solve), with no power; swung sideways from rest,
+    x = 0.1 (1 - cos 2t), the handle's power integrated over the frames (trapezoid, 801
+    frames) plus the towed node's own kinetic energy is the tow's work W to 1e-4 of W
+    (the trapezoid's O(dt^2) and RATTLE's; measured 6.0e-6)."""
+    t = np.linspace(0.0, 2.0, 9)
+    chain = Chain(50, gravity=1.0)
+    from stringsplice.loads import handle_series
+    from stringsplice.tow import PathTow
+
+    run = simulate_towed(chain, PathTow(t, 0 * t, 0 * t), builtin_shape("hanging"), 0.0, 2.0,
+                         evenly_spaced(0.0, 2.0, 5)).run
+    h = handle_series(chain, run.tension, run.theta, run.vx, run.vy, run.x, run.y)
+    close(h["fy_handle"], -(1.0 - chain.node_mass[-1]), atol=1e-12, why="rounding")
+    close(h["fx_handle"], 0.0, atol=1e-12, why="rounding")
+    close(h["handle_power"], 0.0, atol=1e-12, why="rounding")
+    assert "drag_power" not in h
+    t = np.linspace(0.0, 2.0, 201)
+    tow = PathTow(t, 0.1 * (1 - np.cos(2 * t)), 0 * t, 0.2 * np.sin(2 * t), 0 * t)
+    run = simulate_towed(chain, tow, builtin_shape("hanging"), 0.0, 2.0,
+                         evenly_spaced(0.0, 2.0, 801)).run
+    h = handle_series(chain, run.tension, run.theta, run.vx, run.vy, run.x, run.y)
+    w = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(run.t) * (h["handle_power"][1:]
+                                                                  + h["handle_power"][:-1]))])
+    w += 0.5 * chain.node_mass[-1] * (run.vx[:, -1] ** 2 - run.vx[0, -1] ** 2)
+    close(w, run.work, atol=1e-4 * float(np.max(np.abs(run.work))), why="the trapezoid")
+
+
+@pytest.mark.slow  # draws the figures
+def test_the_handle_and_the_drag_in_files_and_figures(tmp_path: Path) -> None:
+    """A tow file with drag holds fx_handle, fy_handle, handle_power and drag_power (<= 0
+    in still air), reads back, and its figure draws panel (e) from them."""
+    from stringsplice.io import read
+    from stringsplice.plot.tow import towed_figure
+
+    t = np.arange(8.0)
+    top = _csv(tmp_path / "fixed.csv", t=t, x=0 * t, y=0 * t)
+    out = tmp_path / "drag.h5"
+    invoke("simulate", "--tow", top, "--shape", "hanging:1:0.2", "--gravity", "1",
+           "--drag-normal", "1", "--n", "30", "--t1", "2", "--frames", "21", "-o", out)
+    c = read(out)
+    fr = c.groups["frames"]
+    assert np.all(fr["drag_power"] <= 0) and fr["drag_power"].min() < 0
+    lines = {ln.get_gid(): ln for ax in towed_figure(c).axes for ln in ax.lines}
+    np.testing.assert_array_equal(lines["drag-power"].get_xydata()[:, 1], fr["drag_power"])
+    np.testing.assert_array_equal(lines["handle-power"].get_xydata()[:, 1],
+                                  fr["handle_power"])

@@ -119,6 +119,11 @@ SIM_INFO: dict[str, tuple[str, str]] = {
     "energy_residual": ("chain KE(t) - KE(t0) - work", "M L^2 tau^-2"),
     "kinetic_pseudo": ("pseudosolution kinetic energy", "M L^2 tau^-2"),
     "work_pseudo": ("work done by the pseudosolution's towed end since t0", "M L^2 tau^-2"),
+    "fx_handle": ("the chain's force on the handle X, -T e at s = L", "M L tau^-2"),
+    "fy_handle": ("the chain's force on the handle Y, -T e at s = L", "M L tau^-2"),
+    "handle_power": ("power into the chain through the handle, T e . v at s = L",
+                     "M L^2 tau^-3"),
+    "drag_power": ("the drag's power on the chain (with drag)", "M L^2 tau^-3"),
 }
 
 #: What ``stringsplice simulate`` prints, in order: meaning and units (the run's summary).

@@ -98,6 +98,8 @@ STRAIGHT_ROOT: dict[str, str] = {
 #: dataset (dimension scale) of that name in the group. Optional datasets end in "?", a
 #: scale that may be empty in "*" (compare's acceleration: no frame compared).
 _FIELDS = {f"{n}?": ("t", "s") for n in ("sigma", "kappa", "phi", "vx", "vy", "ax", "ay")}
+#: The towed end's force on the handle and the drag's power (issue 30), in files since then.
+_HANDLE = {f"{n}?": ("t",) for n in ("fx_handle", "fy_handle", "handle_power", "drag_power")}
 GROUPS: dict[str, dict[str, tuple[bool, dict[str, tuple[str, ...]]]]] = {
     "solve": {
         "snapshots": (False, {"t": ("t",), "s": ("s",), "s_m": ("t",), "x?": ("t", "s"),
@@ -114,7 +116,7 @@ GROUPS: dict[str, dict[str, tuple[bool, dict[str, tuple[str, ...]]]]] = {
             "x_free", "y_free", "x_free_pseudo", "y_free_pseudo", "free_end_acceleration_error",
             "s_m", "deviation", "free_end_distance", "kinetic", "work", "kinetic_pseudo",
             "work_pseudo", "ax_free", "ay_free", "ax_free_pseudo", "ay_free_pseudo",
-            "min_tension", "energy_residual")}}),
+            "min_tension", "energy_residual")}, **_HANDLE}),
     },
     "compare": {
         "nodes": (True, {"t": ("t",), "s": ("s",), **{n: ("t", "s") for n in (
@@ -136,7 +138,7 @@ GROUPS: dict[str, dict[str, tuple[bool, dict[str, tuple[str, ...]]]]] = {
                          "theta": ("t", "s")}),
         "frames": (True, {"t": ("t",), **{n: ("t",) for n in (
             "x_free", "y_free", "ax_free", "ay_free", "x_tow", "y_tow", "min_tension",
-            "kinetic", "potential", "work", "energy_residual")}}),
+            "kinetic", "potential", "work", "energy_residual")}, **_HANDLE}),
     },
 }
 #: At most this many values are read (2 GB of float64): a larger file is refused, not

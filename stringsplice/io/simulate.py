@@ -48,6 +48,7 @@ import numpy as np
 
 from ..errors import plain
 from ..integrators import Integrator, recorded
+from ..loads import handle_series
 from ..pseudosolution import Pseudosolution
 from ..simulate import Simulation, run_summary
 from .hdf5 import new_file, scale, set_attrs, variable
@@ -117,7 +118,8 @@ def simulation_groups(sim: Simulation) -> dict[str, Group]:
             "free_end_distance": sim.free_end_distance,
             "min_tension": np.min(r.tension, axis=1), "kinetic": r.kinetic,
             "work": r.work, "energy_residual": sim.energy_residual,
-            "kinetic_pseudo": sim.pseudo_kinetic, "work_pseudo": sim.pseudo_work}),
+            "kinetic_pseudo": sim.pseudo_kinetic, "work_pseudo": sim.pseudo_work,
+            **handle_series(r.chain, r.tension, r.theta, r.vx, r.vy, r.x, r.y)}),
     }
 
 

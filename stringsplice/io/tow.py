@@ -6,7 +6,9 @@
 * group ``nodes`` (dims t, s): the chain's ``x``, ``y``, ``vx``, ``vy``;
 * group ``links`` (dims t, s at the link midpoints): ``tension`` and ``theta``;
 * group ``frames`` (dim t): ``x_free``, ``y_free``, ``ax_free``, ``ay_free``, ``x_tow``,
-  ``y_tow``, ``min_tension``, ``kinetic``, ``potential``, ``work``, ``energy_residual``.
+  ``y_tow``, ``min_tension``, ``kinetic``, ``potential``, ``work``, ``energy_residual``,
+  the force on the handle ``fx_handle``, ``fy_handle``, ``handle_power`` and, with drag,
+  ``drag_power`` (``loads.handle_series``).
 
 ``compare FILE --kink K`` holds such a file against any kink (``io.external`` reads it as a
 simulate file's chain).
@@ -21,6 +23,7 @@ from typing import Any
 
 import numpy as np
 
+from ..loads import handle_series
 from ..tow import Towed
 from .hdf5 import new_file, scale, set_attrs, variable
 from .names import TOW_INFO
@@ -47,7 +50,8 @@ def write_towed(path: str | os.PathLike[str], towed: Towed, *,
     frames = (("x_free", r.x[:, 0]), ("y_free", r.y[:, 0]), ("ax_free", a[:, 0]),
               ("ay_free", a[:, 1]), ("x_tow", r.x[:, -1]), ("y_tow", r.y[:, -1]),
               ("min_tension", np.min(r.tension, axis=1)), ("kinetic", r.kinetic),
-              ("potential", pe), ("work", r.work), ("energy_residual", towed.energy_residual))
+              ("potential", pe), ("work", r.work), ("energy_residual", towed.energy_residual),
+              *handle_series(r.chain, r.tension, r.theta, r.vx, r.vy, r.x, r.y).items())
     with new_file(path, force, "tow", root) as out:
         f = out.file
         set_attrs(f, {"title": f"stringsplice chain towed along {towed.tow}, from "

@@ -113,9 +113,15 @@ def diagnostics_figure(c: Contents) -> Figure:
     T = _tau(c)
     t = fr["t"] / T  # the figure's time axis: t/T_half
     E = float(c.attrs["E"])
+    handle = "handle_power" in fr  # files since issue 30: the force on the handle
     with style():
-        fig = Figure(figsize=(9.0, 7.6), layout="constrained")
-        (ax, dx), (bx, cx) = fig.subplots(2, 2)
+        fig = Figure(figsize=(9.0, 10.2 if handle else 7.6), layout="constrained")
+        grid = fig.add_gridspec(3 if handle else 2, 2,
+                                height_ratios=[1, 1, 0.75] if handle else [1, 1])
+        ax, dx = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
+        bx, cx = fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[1, 1])
+        if handle:
+            handle_panel(fig.add_subplot(grid[2, :]), c, t, time_label())
         ax.plot(t, fr["deviation"], color="C0", gid="deviation",
                 label=r"$\max_s |X_\mathrm{chain} - X_\mathrm{pseudo}| / L$")
         ax.plot(t, fr["free_end_distance"] / float(c.attrs["length"]), color="C1",
@@ -155,6 +161,27 @@ def diagnostics_figure(c: Contents) -> Figure:
         cx.legend(loc="upper center", bbox_to_anchor=(0.5, -0.16), ncols=2, frameon=False)
         fig.suptitle(_title(c))
     return fig
+
+
+def handle_panel(ex: Axes, c: Contents, t: np.ndarray, xlabel: str) -> None:
+    """(e) the towed end's force on the handle, |F| = |T e| at s = L, and on a second axis
+    its power into the chain (and the drag's, when the run has drag)."""
+    fr = c.groups["frames"]
+    force = np.hypot(fr["fx_handle"], fr["fy_handle"])
+    ex.plot(t, force, color="C0", gid="handle-force", label="|force on the handle|")
+    ex.set_ylabel(label("F", units(c, "frames", "fx_handle"), "force"))
+    ex.set_xlabel(xlabel)
+    px = ex.twinx()
+    px.plot(t, fr["handle_power"], color="C1", lw=1.0, gid="handle-power",
+            label="power through the handle")
+    if "drag_power" in fr:
+        px.plot(t, fr["drag_power"], color="C2", lw=1.0, ls="--", gid="drag-power",
+                label="the drag's power")
+    px.set_ylabel(label("P", units(c, "frames", "handle_power"), "power"))
+    ex.set_title("(e) the towed end's force on the handle, and power", loc="left")
+    lines = ex.get_lines() + px.get_lines()
+    ex.legend(lines, [str(ln.get_label()) for ln in lines], loc="upper center",
+              bbox_to_anchor=(0.5, -0.22), ncols=3, frameon=False)
 
 
 def _energies(cx: Axes, c: Contents, t: np.ndarray) -> None:

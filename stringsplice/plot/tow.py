@@ -24,6 +24,7 @@ from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
 
 from ..io.reader import Contents
+from .simulate import handle_panel
 from .style import CMAP, aspect, hermite_path, label, padded, style, units, units_tex
 
 #: Snapshots in (d)'s rows, evenly spaced over the frames, and panels per row.
@@ -130,9 +131,11 @@ def towed_figure(c: Contents) -> Figure:
     rows = -(-FILM_FRAMES // FILM_COLUMNS)
     film = rows * (1.6 * aspect(xs, ys) + 0.45) + 0.3
     with style():
-        fig = Figure(figsize=(7.6, 4.3 + film), layout="constrained")
-        halves: Any = fig.subfigures(2, 1, height_ratios=[4.3, film])
-        top, bottom = halves
+        heights = [4.3, 2.4, film] if "handle_power" in c.groups["frames"] else [4.3, film]
+        fig = Figure(figsize=(7.6, sum(heights)), layout="constrained")
+        halves: Any = fig.subfigures(len(heights), 1, height_ratios=heights)
+        top, bottom = halves[0], halves[-1]
+        handle = halves[1] if len(heights) == 3 else None
         panels = top.subplot_mosaic([["a", "b"], ["a", "c"]], height_ratios=[1.7, 1.0])
         ax, bx, cx = panels["a"], panels["b"], panels["c"]
         cx.sharex(bx)
@@ -143,6 +146,8 @@ def towed_figure(c: Contents) -> Figure:
         top.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=mpl.colormaps[CMAP]), ax=ax,
                      label=time_text(c), shrink=0.8, pad=0.02)
         _energies(bx, cx, c)
+        if handle is not None:  # (e) the whole width, under (a)-(c)
+            handle_panel(handle.subplots(), c, c.groups["frames"]["t"], time_text(c))
         film_axes = list(bottom.subplots(rows, FILM_COLUMNS).ravel())
         _film(film_axes, c)
         for a_ in (ax, bx, cx, *film_axes):
