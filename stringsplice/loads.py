@@ -25,6 +25,11 @@ limit as omega2 = 4 r^2 (``rattle.forced_limit``: dt <= courant / r).
 weighted by the node masses (tensions, energies, the tow's work) counts it; it feels no
 drag of its own.
 
+**A line density** (``Chain(density="linear:M0:M1" | "power:A")``): node masses are the
+density's exact integrals over the nodes' cells, so every measure weighted by them counts
+it; RATTLE's wave limit is each link's own, h_k / sqrt(T_k / mu(s_k))
+(``Geometry.wave_weight``).
+
 **A free towed end**: ``FreeEnd`` (``--tow none``: nothing holds node N) and a pulled end
 (``FreeEnd(force=...)``, ``--pull``: a prescribed force F(t) on node N). Node N then has
 its own mass m_N (the lumped mu h_{N-1}/2) and moves as the others do (``Geometry``'s
@@ -39,6 +44,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from . import drag_step
 from . import rattle_step as kernel
 from .chain import Chain
 from .errors import DomainError, ParameterError, plain
@@ -126,28 +132,12 @@ def is_free(tow: object) -> bool:
 def drag_forces(chain: Chain, z: ComplexArray, v: ComplexArray, out: ComplexArray,
                 rate: FloatArray) -> float:
     """The drag forces on the nodes (module docstring) into ``out`` (N+1,), their rates'
-    numerators sum h_k c_k / 2 into ``rate`` (N+1,); returns their power sum_k f_k . v_k."""
-    d = np.diff(z)
-    e = d / np.abs(d)
-    vm = 0.5 * (v[:-1] + v[1:])
-    w = vm - (0j if chain.flow is None else complex(*chain.flow))
-    wt = w.real * e.real + w.imag * e.imag
-    wn = w - wt * e
-    cn = np.full(wt.shape, chain.drag_normal)
-    ct = np.full(wt.shape, chain.drag_tangent)
-    if chain.drag_law == "quadratic":
-        cn, ct = cn * np.abs(wn), ct * np.abs(wt)
-    f = -chain.links * (cn * wn + ct * wt * e)
-    half = 0.5 * f
-    out[:] = 0.0
-    out[:-1] += half
-    out[1:] += half
-    slope = 0.5 * chain.links * np.maximum(cn, ct) * (2.0 if chain.drag_law == "quadratic"
-                                                     else 1.0)
-    rate[:] = 0.0
-    rate[:-1] += slope
-    rate[1:] += slope
-    return float(np.sum(f.real * vm.real + f.imag * vm.imag))
+    numerators sum h_k c_k / 2 into ``rate`` (N+1,); returns their power sum_k f_k . v_k
+    (compiled: ``drag_step.drag``)."""
+    flow = 0j if chain.flow is None else complex(*chain.flow)
+    return float(drag_step.drag(z, v, chain._hk, float(chain.drag_normal),  # type: ignore[attr-defined]
+                                float(chain.drag_tangent), chain.drag_law == "quadratic",
+                                flow, out, rate))
 
 
 class LoadForces:

@@ -395,8 +395,10 @@ class ForceModel(Protocol):
     towed end's (3, 2) position, velocity and acceleration then), the forces F_j on all
     N+1 nodes into ``forces`` and the accelerations F_j / m_j + gravity into ``acc``
     (``rattle_step.accelerations``: node N's 0 while the tow prescribes it), and returns
-    an ``Evaluation``. ``v`` is the velocity at the step's start (a velocity-dependent
-    force is then explicit in the second kick)."""
+    an ``Evaluation``. ``v`` is the velocity at the step's start, or, for a model whose
+    class attribute ``predicts`` is True (drag, module ``loads``), the step's predicted
+    new velocity 2 (q^{n+1} - q^n)/dt - v^n (``ForcedStepper``), so that a
+    velocity-dependent force keeps the scheme second order."""
 
     constrained: bool
 

@@ -337,3 +337,40 @@ def test_the_handle_and_the_drag_in_files_and_figures(tmp_path: Path) -> None:
     np.testing.assert_array_equal(lines["drag-power"].get_xydata()[:, 1], fr["drag_power"])
     np.testing.assert_array_equal(lines["handle-power"].get_xydata()[:, 1],
                                   fr["handle_power"])
+
+
+def _drag_reference(chain: Chain, z: np.ndarray, v: np.ndarray) -> tuple[np.ndarray, float]:
+    """The drag of the module docstring in numpy, written out: per link, half to each node."""
+    d = np.diff(z)
+    e = d / np.abs(d)
+    vm = 0.5 * (v[:-1] + v[1:])
+    w = vm - (0j if chain.flow is None else complex(*chain.flow))
+    wt = w.real * e.real + w.imag * e.imag
+    wn = w - wt * e
+    p = chain.drag_law == "quadratic"
+    f = -chain.links * (chain.drag_normal * (np.abs(wn) if p else 1.0) * wn
+                        + chain.drag_tangent * (np.abs(wt) if p else 1.0) * wt * e)
+    out = np.zeros(z.size, np.complex128)
+    out[:-1] += f / 2
+    out[1:] += f / 2
+    return out, float(np.sum(f.real * vm.real + f.imag * vm.imag))
+
+
+@pytest.mark.parametrize("law", ["linear", "quadratic"])
+def test_the_compiled_drag_is_the_formula(law: str) -> None:
+    """``drag_step.drag`` against the numpy reference above on a random chain: forces and
+    power to 1e-14 (rounding of O(1) sums)."""
+    from stringsplice.loads import drag_forces
+
+    rng = np.random.default_rng(30)
+    chain = Chain(25, drag_normal=1.3, drag_tangent=0.4, drag_law=law, flow="0.2,-0.1")
+    theta = rng.uniform(-3, 3, 25)
+    z = np.concatenate([[0j], np.cumsum(chain.links * np.exp(1j * theta))])
+    v = rng.normal(size=26) + 1j * rng.normal(size=26)
+    out, rate = np.zeros(26, np.complex128), np.zeros(26)
+    power = drag_forces(chain, z, v, out, rate)
+    ref, ref_power = _drag_reference(chain, z, v)
+    close(out.real, ref.real, atol=1e-14, why="rounding")
+    close(out.imag, ref.imag, atol=1e-14, why="rounding")
+    close(power, ref_power, atol=1e-14, why="rounding")
+    assert np.all(rate > 0)

@@ -111,11 +111,26 @@ COMMANDS: list[tuple[str, list[str]]] = [
     ("refused-foreign", ["simulate", "--kink", "0", "--rtol", "1e-3"]),
     ("refused-sweep", ["sweep", "--simulate", "--num", "2", "--courant", "3"]),
     ("refused-compare", ["compare", "sim0.h5", "--integrator", "dop853"]),
+    # the loads (issue 30): drag, a free and a pulled end, a tip mass, a density
+    ("tow-free-drag", ["simulate", "--tow", "none", "--shape", "straight:0.2", "--gravity",
+                       "1", "--drag-normal", "2", "--drag-tangent", "0.5", "--drag-law",
+                       "quadratic", "--flow", "0.1,0", "--n", "20", "--frames", "11",
+                       "--json", "-o", "free.h5"]),
+    ("tow-pull-tip", ["simulate", "--pull", "pull.csv", "--shape", "hanging", "--gravity",
+                      "1", "--tip-mass", "0.5", "--n", "20", "--frames", "11", "--json"]),
+    ("tow-density", ["simulate", "--tow", "wand.csv", "--shape", "hanging", "--gravity", "1",
+                     "--density", "power:1", "--tip-mass", "0.1", "--n", "20", "--frames",
+                     "11", "--json", "-o", "dens.h5"]),
+    ("sim-drag", ["simulate", "--kink", "0", "--n", "20", "--frames", "11", "--drag-normal",
+                  "0.3", "--json"]),
+    ("refused-drag", ["simulate", "--kink", "0", "--drag-normal", "1", "--integrator",
+                      "dop853"]),
 ]
 
 
 def _scene_files(folder: Path) -> None:
-    """The tow path (a wand's tip moving up and sideways) and a shape (a straight line)."""
+    """The tow path (a wand's tip moving up and sideways), a shape (a straight line) and a
+    pull (a force t,fx,fy)."""
     rows = ["t,x,y"]
     for i in range(41):
         t = -0.5 + i / 40
@@ -127,6 +142,11 @@ def _scene_files(folder: Path) -> None:
         x0, y0 = 0.1 * math.sin(-1.0), 1.0 + 0.05 * 0.25  # the tow at t0 = -0.5
         rows.append(f"{s!r},{x0 - 0.2 * (1 - s)!r},{y0 - (1 - s) * 0.96**0.5!r}")
     (folder / "shape.csv").write_text("\n".join(rows) + "\n")
+    rows = ["t,fx,fy"]  # a force pulling the top node up and sideways (issue 30)
+    for i in range(11):
+        t = i / 10
+        rows.append(f"{t!r},{0.3 * math.sin(3 * t)!r},{1.2!r}")
+    (folder / "pull.csv").write_text("\n".join(rows) + "\n")
 
 
 def _tracked(folder: Path, tree: Path) -> None:
