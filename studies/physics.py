@@ -19,6 +19,8 @@
   period against the continuum's (power:1, mu = mu s/L: 4 pi sqrt(2 L/g) / j_{1,1};
   linear:1:3: the discrete periods' Richardson limit), and RATTLE started in the discrete
   mode against its own period.
+* The falling folded chain (one end held, the other released beside it): the free end's
+  fall against the energy-conserving theory (Calkin & March 1989) and free fall.
 """
 
 from __future__ import annotations
@@ -168,6 +170,54 @@ def energy_line() -> str:
             f"{r.relative_energy_residual:.1e} of the {r.energy_balance.exchanged:.3g} exchanged")
 
 
+def folded_shape(gap: float):  # type: ignore[no-untyped-def]
+    """A chain L = 1 folded in two: s from the free end, the free end at (gap, 0), straight
+    down to a semicircular fold of diameter ``gap``, straight up to the held end at the
+    origin (4001 samples, interpolated at the nodes)."""
+    from stringsplice.shapes import sampled
+
+    r = gap / 2
+    arm = (1.0 - math.pi * r) / 2
+    s = np.linspace(0.0, 1.0, 4001)
+    phi = np.clip((s - arm) / r, 0.0, math.pi)
+    x = np.where(s <= arm, gap, np.where(s >= arm + math.pi * r, 0.0, r + r * np.cos(phi)))
+    y = np.where(s <= arm, -s, np.where(s >= arm + math.pi * r,
+                                        -arm + (s - arm - math.pi * r), -arm - r * np.sin(phi)))
+    return sampled(s, x, y)
+
+
+def fold_theory(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The energy-conserving falling folded chain (Calkin & March 1989; g = L = mu = 1):
+    only the falling arm, of length (L - x)/2, moves, at the free end's speed v, and energy
+    gives v^2 = g x (2L - x)/(L - x), a = g (1 + x (2L - x) / (2 (L - x)^2)); (x, v) at t."""
+    from scipy.integrate import solve_ivp
+
+    sol = solve_ivp(lambda _, y: [y[1], 1 + y[0] * (2 - y[0]) / (2 * (1 - y[0]) ** 2)],
+                    (0.0, float(t[-1])), [0.0, 0.0], t_eval=t, rtol=1e-12, atol=1e-12)
+    return sol.y[0], sol.y[1]
+
+
+def fold_table() -> str:
+    """The folded chain (held end fixed at the origin, the other released at rest beside
+    it) against the theory, and free fall, at the instants the theory's free end has
+    fallen 0.25, 0.5, 0.75 and 0.9 L."""
+    rows = ["| N, fold diameter | x_theory | t | chain's free end fallen x | its speed (theory) "
+            "| free fall x |", "|---|---|---|---|---|---|"]
+    t1 = 1.18
+    times = evenly_spaced(0.0, t1, 1181)
+    xt, vt = fold_theory(times)
+    for n, gap in ((100, 0.02), (200, 0.02), (400, 0.01)):
+        top = np.linspace(0.0, 2.0, 9)
+        r = _run(Chain(n, gravity=1.0), PathTow(top, 0 * top, 0 * top), folded_shape(gap),
+                 t1, times.size)
+        for frac in (0.25, 0.5, 0.75, 0.9):
+            i = int(np.searchsorted(xt, frac))
+            rows.append(f"| {n}, {gap:g} | {xt[i]:.4f} | {times[i]:.3f} | "
+                        f"{float(-r.y[i, 0]):.4f} | {float(-r.vy[i, 0]):.3f} ({vt[i]:.3f}) | "
+                        f"{0.5 * times[i] ** 2:.4f} |")
+    return "\n".join(rows)
+
+
 def main() -> None:
     print(drag_table())
     print()
@@ -178,6 +228,8 @@ def main() -> None:
     print(energy_line())
     print()
     print(density_table())
+    print()
+    print(fold_table())
 
 
 if __name__ == "__main__":

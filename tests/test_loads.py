@@ -374,3 +374,36 @@ def test_the_compiled_drag_is_the_formula(law: str) -> None:
     close(out.imag, ref.imag, atol=1e-14, why="rounding")
     close(power, ref_power, atol=1e-14, why="rounding")
     assert np.all(rate > 0)
+
+
+def test_the_falling_folded_chain_follows_the_energy_conserving_theory() -> None:
+    """One end held at the origin, the other released at rest beside it (a fold of diameter
+    0.02 L, N = 200): the free end falls faster than g, as the energy-conserving theory
+    says (Calkin & March 1989: v^2 = g x (2L - x)/(L - x), integrated here with scipy at
+    rtol 1e-12). Where the theory has fallen 0.5 L and 0.75 L the chain is within 2e-2 L
+    of it (measured 7e-4, 1.9e-3; free fall is 0.05 and 0.13 L behind) and its speed
+    within 0.15 (measured 0.004, 0.013; free fall's speed is 0.22 and 0.71 less)."""
+    from scipy.integrate import solve_ivp
+
+    from stringsplice.shapes import sampled
+    from stringsplice.tow import PathTow
+
+    times = evenly_spaced(0.0, 1.12, 1121)
+    sol = solve_ivp(lambda _, y: [y[1], 1 + y[0] * (2 - y[0]) / (2 * (1 - y[0]) ** 2)],
+                    (0.0, 1.12), [0.0, 0.0], t_eval=times, rtol=1e-12, atol=1e-12)
+    xt, vt = sol.y
+    r = 0.01  # the fold's radius; s from the free end at (2r, 0), down, round, up to (0, 0)
+    arm = (1.0 - math.pi * r) / 2
+    s = np.linspace(0.0, 1.0, 4001)
+    phi = np.clip((s - arm) / r, 0.0, math.pi)
+    x = np.where(s <= arm, 2 * r, np.where(s >= arm + math.pi * r, 0.0, r + r * np.cos(phi)))
+    y = np.where(s <= arm, -s, np.where(s >= arm + math.pi * r,
+                                        -arm + (s - arm - math.pi * r), -arm - r * np.sin(phi)))
+    top = np.linspace(0.0, 2.0, 9)
+    run = simulate_towed(Chain(200, gravity=1.0), PathTow(top, 0 * top, 0 * top),
+                         sampled(s, x, y), 0.0, 1.12, times).run
+    for frac in (0.5, 0.75):
+        i = int(np.searchsorted(xt, frac))
+        close(-run.y[i, 0], xt[i], atol=2e-2, why="the energy-conserving fall")
+        close(-run.vy[i, 0], vt[i], atol=0.15, why="its speed")
+        assert -run.vy[i, 0] > math.sqrt(2 * xt[i]) + 0.15  # faster than free fall's
