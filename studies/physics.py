@@ -21,6 +21,8 @@
   mode against its own period.
 * The falling folded chain (one end held, the other released beside it): the free end's
   fall against the energy-conserving theory (Calkin & March 1989) and free fall.
+* A whip tapered toward its tip (``power:A``): the free end's greatest speed against the
+  taper, beside the uniform whip's, at three N (a flexible chain's crack is the grid's).
 """
 
 from __future__ import annotations
@@ -218,6 +220,28 @@ def fold_table() -> str:
     return "\n".join(rows)
 
 
+def whip_table() -> str:
+    """A whip tapered toward its tip, mu(s) = mu (s/L)^A (``power:A``), jerked by the
+    docs' whip tow (x = 0.3 (1 - cos 2.4t), y = 0.3 sin 2.4t with its velocities, from
+    straight:0, t in [0, 2]): the free end's greatest speed and when, at N = 100, 200,
+    400 (A = 1 at N = 400 takes 600 000 steps, left out)."""
+    t = np.linspace(0.0, 2.0, 401)
+    a, w = 0.3, 2.4
+    tow = PathTow(t, a * (1 - np.cos(w * t)), a * np.sin(w * t), a * w * np.sin(w * t),
+                  a * w * np.cos(w * t))
+    rows = ["| N | uniform: tip speed (t) | power:0.5 | power:1 |", "|---|---|---|---|"]
+    for n in (100, 200, 400):
+        cells = []
+        for d in (None, "power:0.5", "power:1"):
+            if n == 400 and d == "power:1":
+                cells.append("")
+                continue
+            r = _run(Chain(n, density=d), tow, builtin_shape("straight:0"), 2.0, 201)
+            cells.append(f"{r.tip_max_speed:.3g} ({r.tip_max_time:.3f})")
+        rows.append(f"| {n} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
 def main() -> None:
     print(drag_table())
     print()
@@ -230,6 +254,8 @@ def main() -> None:
     print(density_table())
     print()
     print(fold_table())
+    print()
+    print(whip_table())
 
 
 if __name__ == "__main__":
