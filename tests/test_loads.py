@@ -407,3 +407,19 @@ def test_the_falling_folded_chain_follows_the_energy_conserving_theory() -> None
         close(-run.y[i, 0], xt[i], atol=2e-2, why="the energy-conserving fall")
         close(-run.vy[i, 0], vt[i], atol=0.15, why="its speed")
         assert -run.vy[i, 0] > math.sqrt(2 * xt[i]) + 0.15  # faster than free fall's
+
+
+@pytest.mark.slow  # 3 s
+def test_a_tapered_whip_cracks_faster() -> None:
+    """The whip tow of docs/towing.md on power:0.5 and power:1 against the uniform chain,
+    N = 100: the free end's greatest speed grows with the taper (measured 7.3, 20.5, 81.8;
+    the grid's numbers: asked only to grow by more than half each time)."""
+    from stringsplice.tow import PathTow
+
+    t = np.linspace(0.0, 2.0, 401)
+    tow = PathTow(t, 0.3 * (1 - np.cos(2.4 * t)), 0.3 * np.sin(2.4 * t),
+                  0.72 * np.sin(2.4 * t), 0.72 * np.cos(2.4 * t))
+    speeds = [simulate_towed(Chain(100, density=d), tow, builtin_shape("straight:0"), 0.0,
+                             2.0, evenly_spaced(0.0, 2.0, 201)).run.tip_max_speed
+              for d in (None, "power:0.5", "power:1")]
+    assert speeds[1] > 1.5 * speeds[0] and speeds[2] > 1.5 * speeds[1]
