@@ -484,11 +484,13 @@ class Chain:
 
     def start(
         self, x: ArrayLike, y: ArrayLike, vx: ArrayLike, vy: ArrayLike,
-        start: StartModel = "mass", v_end: ArrayLike | None = None,
+        start: StartModel = "mass", v_end: ArrayLike | None = None, free: bool = False,
     ) -> ChainStart:
         """The chain's start (``ChainStart``) for node positions and velocities (N+1,) of
         a continuum motion, the towed end then moving at ``v_end`` (2,) (default: u_N, its
-        given velocity): a run towed from t0 passes the tow's velocity at t0 here.
+        given velocity): a run towed from t0 passes the tow's velocity at t0 here. ``free``
+        (a free or pulled towed end, module ``loads``): node N takes its share of the
+        impulse like the others ("mass" only), so the impulse conserves momentum.
 
         theta_k is the angle of the chord x_{k+1} - x_k (unwrapped along the chain).
         ``start="mass"`` (default) is the impulse of least kinetic energy (Kelvin's theorem
@@ -528,19 +530,24 @@ class Chain:
             omega = (-s * np.diff(ux) + c * np.diff(uy)) / hk
             vx_, vy_ = self.velocities(theta, omega, np.array([ux[-1], uy[-1]]))
         else:
-            vx_, vy_ = self._mass_projection(theta, c, s, ux, uy)
+            vx_, vy_ = self._mass_projection(theta, c, s, ux, uy, free)
             omega = (-s * np.diff(vx_) + c * np.diff(vy_)) / hk
         removed = 0.5 * float(np.sum(self.node_mass * ((ux - vx_) ** 2 + (uy - vy_) ** 2)))
-        rx, ry = self.velocities(theta, omega, np.array([ux[-1], uy[-1]]))
+        v_n = np.array([vx_[-1], vy_[-1]] if free else [ux[-1], uy[-1]])
+        rx, ry = self.velocities(theta, omega, v_n)
         return ChainStart(theta, omega, rx, ry, before, float(self.kinetic_energy(rx, ry)),
                           removed)
 
     def _mass_projection(self, theta: FloatArray, c: FloatArray, s: FloatArray,
-                         ux: FloatArray, uy: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """v = u + M^-1 G^T J with A J = e_k . (u_{k+1} - u_k) (``project``)."""
+                         ux: FloatArray, uy: FloatArray, free: bool = False
+                         ) -> tuple[FloatArray, FloatArray]:
+        """v = u + M^-1 G^T J with A J = e_k . (u_{k+1} - u_k) (``project``; ``free``: node
+        N's 1/m_N in A and its kick too)."""
         im = self._inv_mass
         diag = im.copy()
         diag[:-1] += im[1:]
+        im_tow = 1.0 / float(self.node_mass[-1]) if free else 0.0
+        diag[-1] += im_tow
         off = -np.cos(np.diff(theta)) * im[1:]
         stretch = c * np.diff(ux) + s * np.diff(uy)
         _, _, J, info = dptsv(diag, off, stretch)
@@ -552,6 +559,9 @@ class Chain:
         vy_[:-1] += fy * im
         vx_[1:-1] -= fx[:-1] * im[1:]
         vy_[1:-1] -= fy[:-1] * im[1:]
+        if free:
+            vx_[-1] -= fx[-1] * im_tow
+            vy_[-1] -= fy[-1] * im_tow
         return vx_, vy_
 
     def potential_energy(self, y: ArrayLike) -> FloatArray:

@@ -370,7 +370,9 @@ def towed_run(chain: Chain, tow: TowMotion, x: FloatArray, y: FloatArray, vx: Fl
     velocity at t0 (``Chain.start``: the impulse of least kinetic energy), and run it from
     t0 to t1 towed by ``tow``, recording ``times``. ``integration``: ``run_chain``'s
     integrator settings."""
-    st = chain.start(x, y, vx, vy, start, tow_array(tow, t0)[1])
+    st = chain.start(x, y, vx, vy, start, tow_array(tow, t0)[1], free=is_free(tow))
+    if is_free(tow):  # node N starts as the impulse left it
+        tow = tow.started(x[-1], y[-1], st.vx[-1], st.vy[-1])  # type: ignore[attr-defined]
     run = run_chain(chain, tow, st.theta, st.omega, t0, t1, t_eval=times, progress=progress,
                     **integration)  # type: ignore[arg-type]
     if not math.isfinite(float(run.kinetic[-1])):  # pragma: no cover - run_chain refuses

@@ -423,3 +423,25 @@ def test_a_tapered_whip_cracks_faster() -> None:
                              2.0, evenly_spaced(0.0, 2.0, 201)).run.tip_max_speed
               for d in (None, "power:0.5", "power:1")]
     assert speeds[1] > 1.5 * speeds[0] and speeds[2] > 1.5 * speeds[1]
+
+
+def test_a_thrown_free_chain_keeps_its_momentum() -> None:
+    """A free chain (tip mass 0.3) thrown with velocities that stretch its links
+    (vx = s, vy = sin 3s): the start's least-energy impulse, node N taking its share, is
+    internal, so it keeps the momentum sum m_j u_j (to 1e-13) and takes kinetic energy
+    (Carnot: projection_energy < 0); then, no force acting, RATTLE keeps the momentum (its
+    constraint impulses are equal and opposite) to 1e-13 (measured 4e-15)."""
+    from stringsplice.shapes import sampled
+
+    chain = Chain(20, tip_mass=0.3)
+    s = chain.s
+    m = chain.node_mass
+    vx, vy = s.copy(), np.sin(3 * s)
+    towed = simulate_towed(chain, FreeEnd(), sampled(s, s - 1, 0 * s, vx, vy), 0.0, 1.0,
+                           evenly_spaced(0.0, 1.0, 11))
+    run = towed.run
+    p0 = [float(np.sum(m * vx)), float(np.sum(m * vy))]
+    for i in (0, -1):
+        close([np.sum(m * run.vx[i]), np.sum(m * run.vy[i])], p0, atol=1e-13,
+              why="momentum: internal impulses")
+    assert towed.projection_energy < 0
