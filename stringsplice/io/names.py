@@ -256,7 +256,8 @@ TOW_INFO: dict[str, tuple[str, str]] = {
 
 #: What ``stringsplice simulate --tow PATH`` prints without a kink, in order.
 TOW_SUMMARY_INFO: dict[str, tuple[str, str]] = {
-    "tow": ("what moves the towed end s = L (a path file)", ""),
+    "tow": ("what moves the towed end s = L (a path file; none: free; pull PATH: a "
+            "force)", ""),
     "shape": ("the start (a shape file or a built-in shape)", ""),
     "gravity": ("g, pulling along -y", "L tau^-2"),
     **{k: SUMMARY_INFO[k] for k in ("n", "t0", "t1", "integrator", *_OWN, "nsteps",
