@@ -169,6 +169,12 @@ def handle_panel(ex: Axes, c: Contents, t: np.ndarray, xlabel: str) -> None:
     fr = c.groups["frames"]
     force = np.hypot(fr["fx_handle"], fr["fy_handle"])
     ex.plot(t, force, color="C0", gid="handle-force", label="|force on the handle|")
+    top = float(np.percentile(force, 99)) if force.size else 0.0
+    if top > 0 and float(np.max(force)) > 5 * top:  # a start's jerk would flatten the rest
+        i = int(np.argmax(force))
+        ex.set_ylim(0.0, 1.5 * top)
+        ex.text(0.01, 0.95, f"peak {force[i]:.3g} at t = {t[i]:.3g}, off the axis",
+                transform=ex.transAxes, va="top", fontsize="small", color="C0")
     ex.set_ylabel(label("F", units(c, "frames", "fx_handle"), "force"))
     ex.set_xlabel(xlabel)
     px = ex.twinx()
