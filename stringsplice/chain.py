@@ -204,6 +204,9 @@ def check_loads(tip_mass: object, drag: tuple[object, object], law: object,
         values.append(x)
     if law not in DRAG_LAWS:
         raise ParameterError(f"drag_law must be one of {DRAG_LAWS}, got {law!r}")
+    if (law != "linear" or flow is not None) and values[1] == values[2] == 0.0:
+        raise ParameterError("drag_law and flow act through the drag, which is 0: give "
+                             "drag_normal or drag_tangent too")
     if flow is None:
         return values[0], values[1], values[2], None
     parts = flow.split(",") if isinstance(flow, str) else flow
@@ -361,6 +364,9 @@ class Chain:
                                strict=True):
             object.__setattr__(self, name, value)
         object.__setattr__(self, "_density", check_density(self.density))
+        if self.density is not None and self.end_mass != "half":
+            raise ParameterError("end_mass='full' is a uniform chain's choice: with a density "
+                                 "the node masses are its integrals over the nodes' cells")
         g = self.grading
         if g > 0 and self.n * 2 * g / (1 + g) < MIN_GRADED_LINKS:
             need = math.ceil(MIN_GRADED_LINKS * (1 + g) / (2 * g))

@@ -205,7 +205,11 @@ def test_refusals(tmp_path: Path) -> None:
     r = invoke("simulate", "--tow", "none", "--shape", "hanging", "--tip-mass", "-1", ok=False)
     assert r.exit_code == 2
     with pytest.raises(ParameterError, match="flow"):
-        Chain(10, flow="1")
+        Chain(10, flow="1", drag_normal=1.0)
+    with pytest.raises(ParameterError, match="act through the drag"):  # would be ignored
+        Chain(10, drag_law="quadratic")
+    with pytest.raises(ParameterError, match="act through the drag"):
+        Chain(10, flow="1,0")
     with pytest.raises(ParameterError, match="tip_mass"):
         Chain(10, tip_mass=math.nan)
 
@@ -239,6 +243,8 @@ def test_a_density_weights_the_masses() -> None:
         Chain(10, density="linear:0:0")
     with pytest.raises(ParameterError, match="density"):
         Chain(10, density="cubic:1")
+    with pytest.raises(ParameterError, match="end_mass"):  # it would be ignored
+        Chain(10, density="power:1", end_mass="full")
 
 
 def test_the_non_uniform_hanging_chain_keeps_its_period() -> None:
