@@ -193,23 +193,41 @@ def scene_forces(chain: Chain, tow: object) -> ElasticForces | LoadForces | None
 
 
 def free_tensions(chain: Chain, theta: FloatArray, omega: FloatArray,
-                  forces: ComplexArray) -> FloatArray:
-    """Link tensions T (N,) of a chain whose node N is free, for a state and the node
-    forces F (N+1,) other than tension and gravity: ``Chain.tensions``'s system with node
-    N's 1/m_N on the last diagonal and e_k . (F_{k+1}/m_{k+1} - F_k/m_k) on the right."""
+                  forces: ComplexArray, a_tow: FloatArray | None = None) -> FloatArray:
+    """Link tensions T (N,) for a state and the node forces F (N+1,) other than tension
+    and gravity: ``Chain.tensions``'s system, e_k . (F_{k+1}/m_{k+1} - F_k/m_k) added on
+    the right. Node N free (``a_tow`` None): its 1/m_N on the last diagonal; prescribed,
+    moving with acceleration ``a_tow`` (2,): e_{N-1} . (a_N + (0, g)) on the last right
+    side instead, and its force (the tow's to hold) left out."""
     from scipy.linalg.lapack import dptsv
 
     im = 1.0 / chain.node_mass
     th = np.asarray(theta, dtype=np.float64)
     c, s = np.cos(th), np.sin(th)
+    f = forces * im
     diag = im[:-1] + im[1:]
+    if a_tow is not None:
+        f[-1], diag[-1] = 0.0, im[-2]
     off = -np.cos(np.diff(th)) * im[1:-1]
-    df = np.diff(forces * im)
+    df = np.diff(f)
     rhs = chain.links * omega * omega + c * df.real + s * df.imag
+    if a_tow is not None:
+        rhs[-1] += c[-1] * float(a_tow[0]) + s[-1] * (float(a_tow[1]) + chain.gravity)
     _, _, tension, info = dptsv(diag, off, rhs)
     if info != 0:  # pragma: no cover - positive definite for a finite state
         return np.full(chain.n, np.nan)
     return np.asarray(tension, dtype=np.float64)
+
+
+def towed_tensions(chain: Chain, tows: FloatArray, theta: FloatArray, omega: FloatArray,
+                   z: ComplexArray, v: ComplexArray) -> FloatArray:
+    """The frames' tensions (nt, N) of a chain with drag towed along a path (``tows``
+    (nt, 3, 2)): ``free_tensions`` with the loads' forces (drag, bending) at each frame,
+    as the step feels them (``Chain.tensions`` knows bending only)."""
+    model = LoadForces(chain, None)
+    return np.array([free_tensions(chain, theta[i], omega[i],
+                                   frame_forces(model, tows[i], 0.0, z[i], v[i]), tows[i, 2])
+                     for i in range(tows.shape[0])])
 
 
 def check_free(chain: Chain, integrator_name: str) -> None:
@@ -262,4 +280,5 @@ def handle_series(chain: Chain, tension: FloatArray, theta: FloatArray, vx: Floa
 
 
 __all__ = ["FREE_WINDOW", "FreeEnd", "LoadForces", "check_free", "drag_forces", "drag_power",
-           "frame_forces", "free_tensions", "handle_series", "is_free", "scene_forces"]
+           "frame_forces", "free_tensions", "handle_series", "is_free", "scene_forces",
+           "towed_tensions"]

@@ -451,3 +451,36 @@ def test_a_thrown_free_chain_keeps_its_momentum() -> None:
         close([np.sum(m * run.vx[i]), np.sum(m * run.vy[i])], p0, atol=1e-13,
               why="momentum: internal impulses")
     assert towed.projection_energy < 0
+
+
+def test_the_frames_tensions_count_the_drag() -> None:
+    """A hanging chain swung through quadratic drag (N = 30, fixed path, 2001 frames): at
+    mid-run the free node's acceleration from the frames' tension and its drag,
+    (T_0 e_0 + F_0) / m_0 + (0, -g), is its velocity's central difference over the frames
+    to 2e-3 (measured 1.1e-4; with the tensions of Chain.tensions, which leave the drag
+    out, 0.015); and the
+    frames' tension solve with no drag is ``Chain.tensions``'s to 1e-12."""
+    from stringsplice.loads import drag_forces, towed_tensions
+    from stringsplice.tow import PathTow
+
+    t = np.linspace(0.0, 2.0, 41)
+    tow = PathTow(t, 0.2 * np.sin(2 * t), 0 * t)
+    chain = Chain(30, gravity=1.0, drag_normal=2.0, drag_law="quadratic")
+    run = simulate_towed(chain, tow, HangingMode(1, 0.3), 0.0, 2.0,
+                         evenly_spaced(0.0, 2.0, 2001)).run
+    i, dt = 1000, float(run.t[1] - run.t[0])
+    fd = [(run.vx[i + 1, 0] - run.vx[i - 1, 0]) / (2 * dt),
+          (run.vy[i + 1, 0] - run.vy[i - 1, 0]) / (2 * dt)]
+    f, rate = np.zeros(31, np.complex128), np.zeros(31)
+    drag_forces(chain, run.x[i] + 1j * run.y[i], run.vx[i] + 1j * run.vy[i], f, rate)
+    th, m0 = run.theta[i, 0], chain.node_mass[0]
+    a0 = [(run.tension[i, 0] * math.cos(th) + f[0].real) / m0,
+          (run.tension[i, 0] * math.sin(th) + f[0].imag) / m0 - 1.0]
+    close(a0, fd, atol=2e-3, why="Newton's law at the free node")
+    plain = Chain(30, gravity=1.0)
+    tows = np.array([tow(float(s)) for s in run.t[:5]])
+    z, v = run.x[:5] + 1j * run.y[:5], run.vx[:5] + 1j * run.vy[:5]
+    tiny = Chain(30, gravity=1.0, drag_normal=1e-300)  # the drag path, no drag to speak of
+    want = np.array([plain.tensions(run.theta[k], run.omega[k], tows[k, 2]) for k in range(5)])
+    close(towed_tensions(tiny, tows, run.theta[:5], run.omega[:5], z, v), want, atol=1e-12,
+          why="rounding")

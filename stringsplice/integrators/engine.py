@@ -23,7 +23,7 @@ from ..chain import FIRST_TURN, Chain, SimulationFailed, TowMotion, chain_rhs, t
 from ..errors import DomainError, ParameterError, plain
 from ..forces import stiffness_step
 from ..freechain import free_run, free_start
-from ..loads import check_free, is_free, scene_forces
+from ..loads import check_free, is_free, scene_forces, towed_tensions
 from ..model import evenly_spaced
 from ..rattle import Geometry, State, StepFailed, cfl_step, integrate
 from ..reprs import summary_repr
@@ -594,7 +594,9 @@ def _frames(chain: Chain, tows: FloatArray, states: FloatArray | NodeStates
     theta, omega, work = states[:, :n], states[:, n:2 * n], states[:, 2 * n]
     x, y = chain.positions(theta, tows[:, 0])
     vx, vy = chain.velocities(theta, omega, tows[:, 1])
-    if chain.bending:
+    if chain.dragged:  # the drag's share of the tensions too (module loads)
+        tension = towed_tensions(chain, tows, theta, omega, x + 1j * y, vx + 1j * vy)
+    elif chain.bending:
         tension = np.array([chain.tensions(theta[i], omega[i], tows[i, 2], tows[i, 1])
                             for i in range(tows.shape[0])])
     else:
