@@ -67,7 +67,12 @@ SUMMARY_TIMES = ("t0", "t1", "free_end_acceleration_from", "min_tension_t",
 @click.option("--tow", type=NAME, default=None, metavar="PATH",
               help="What moves the towed end s = L: pseudosolution (the default with --kink) "
                    "or a path file, CSV t,x,y[,vx,vy,ax,ay] or those columns in HDF5/netCDF "
-                   "(docs/towing.md); --t0, --t1 default to its span without --kink.")
+                   "(docs/towing.md); --t0, --t1 default to its span without --kink; none: "
+                   "nothing holds it (a free chain, --t0 0 --t1 1 by default).")
+@click.option("--pull", type=NAME, default=None, metavar="PATH",
+              help="Instead of --tow: a force on the towed node, CSV t,fx,fy (or those "
+                   "columns in HDF5/netCDF), linear between samples; the node is free and "
+                   "moves with its own mass (docs/towing.md).")
 @click.option("--shape", type=NAME, default=None, metavar="SHAPE",
               help="The start, at rest unless the file gives vx,vy: a file s,x,y[,vx,vy] (s "
                    "from the free end), or straight:THETA, hanging, hanging:K:A "

@@ -17,7 +17,7 @@ class SimulateArgs:
     """What ``simulate`` was asked, besides the chain's settings (``ChainArgs``): the
     model that tows, the pseudosolution's kink and scene, the string (mu, mu_tilde,
     length), the window (t0, t1), the frames or --times (as t / T_half), the tow path,
-    the start's shape and gravity, and the outputs. Made by ``options.collected``."""
+    the pulled end's force file, the start's shape and gravity, and the outputs. Made by ``options.collected``."""
 
     model: str
     kink: Numeral | None
@@ -30,6 +30,7 @@ class SimulateArgs:
     frames: int
     times: tuple[float, ...] | None
     tow: str | None
+    pull: str | None
     shape: str | None
     gravity: Numeral
     as_json: bool
@@ -48,8 +49,9 @@ class SimulateArgs:
 
     @property
     def towing(self) -> bool:
-        """Any path, shape or gravity (cli/tow.py, docs/towing.md)."""
-        return self.path or self.shape is not None or self.gravity != 0
+        """Any path or pulled end, shape or gravity (cli/tow.py, docs/towing.md)."""
+        return (self.path or self.pull is not None or self.shape is not None
+                or self.gravity != 0)
 
 
 __all__ = ["PSEUDO", "SimulateArgs"]

@@ -23,6 +23,8 @@ from .output import BENT_COMPRESSION, command_line, dumps, energy_line, format_v
 from .simulate_args import PSEUDO, SimulateArgs
 
 SHAPE_HELP = "a file s,x,y[,vx,vy] or straight:THETA, hanging, hanging:K:A"
+#: --tow none: nothing holds the towed end (module stringsplice.loads).
+FREE = "none"
 
 
 def _bad(ctx: click.Context, name: str, e: Exception) -> click.BadParameter:
@@ -37,6 +39,10 @@ def _tow(ctx: click.Context, text: str, ps: Any) -> Any:
         from stringsplice.simulate import PseudosolutionTow
 
         return PseudosolutionTow(ps)
+    if text == FREE:
+        from stringsplice.loads import FreeEnd
+
+        return FreeEnd()
     from stringsplice.io.paths import read_tow
 
     try:
@@ -68,10 +74,52 @@ def _shape(ctx: click.Context, text: str | None, length: float) -> Any:
         raise _bad(ctx, "shape", e) from None
 
 
+def free_scene(ctx: click.Context, a: SimulateArgs) -> str | None:
+    """--tow none or --pull (a free towed end), checked, or None: refused with --kink (a
+    free end has no pseudosolution's towed end to follow) and --pull with a --tow path."""
+    if a.pull is None and a.tow != FREE:
+        return None
+    if a.pull is not None and a.tow is not None:
+        raise click.UsageError(f"{where(ctx, 'pull')} pulls the towed end instead of "
+                               f"{where(ctx, 'tow')}: give one of them")
+    if a.kink is not None:
+        raise click.UsageError(f"a free or pulled towed end ({where(ctx, 'tow')} none, "
+                               f"{where(ctx, 'pull')}) follows no pseudosolution: leave "
+                               "out --kink")
+    return FREE if a.pull is None else a.pull
+
+
+def _pull(ctx: click.Context, path: str) -> Any:
+    """The pulled end of a force file t,fx,fy (refused in one line)."""
+    from stringsplice.errors import DataError, ParameterError
+    from stringsplice.io.paths import read_columns
+    from stringsplice.loads import FreeEnd
+    from stringsplice.tow import MAX_SAMPLES
+
+    try:
+        c = read_columns(path, ("t", "fx", "fy"), (), max_rows=MAX_SAMPLES)
+        return FreeEnd(c["t"], c["fx"], c["fy"], source=f"pull {path}")
+    except (DataError, ParameterError, FileNotFoundError) as e:
+        raise _bad(ctx, "pull", e) from None
+
+
+def with_tip(shape: Any, tip_mass: float, mass: float) -> Any:
+    """A hanging mode is the chain's with its tip mass (``shapes.tip_mode``; ``mass``: mu
+    L); any other shape as it is."""
+    from dataclasses import replace
+
+    from stringsplice.shapes import HangingMode
+
+    if isinstance(shape, HangingMode) and tip_mass > 0:
+        return replace(shape, tip=tip_mass / mass)
+    return shape
+
+
 def _window(ctx: click.Context, text: str, a: SimulateArgs, validate: Callable[..., Any]
             ) -> tuple[Any, Any, tuple[float, float], Any]:
     """(pseudosolution or None, the tow, (t0, t1), recorded instants or None)."""
     from stringsplice.errors import DomainError
+    from stringsplice.loads import FreeEnd
     from stringsplice.tow import PathTow
 
     if a.kink is not None:
@@ -81,14 +129,14 @@ def _window(ctx: click.Context, text: str, a: SimulateArgs, validate: Callable[.
         if given(ctx, "times"):
             raise click.UsageError(f"{where(ctx, 'times')} are instants as t / T_half, which "
                                    "needs --kink; give --frames (with --t0, --t1) instead")
-        tow = _tow(ctx, text, None)
+        tow = _pull(ctx, text) if a.pull is not None else _tow(ctx, text, None)
         t0, t1 = tow.window
         ps, at = None, None
         window = (t0 if a.t0 is None else float(a.t0), t1 if a.t1 is None else float(a.t1))
         if not (math.isfinite(window[0]) and math.isfinite(window[1])
                 and window[0] < window[1]):
             raise click.UsageError(f"need t0 < t1, got t0 = {window[0]!r}, t1 = {window[1]!r}")
-    if isinstance(tow, PathTow):
+    if isinstance(tow, (PathTow, FreeEnd)):
         try:
             tow.check_window(*window)
         except DomainError as e:
@@ -98,15 +146,16 @@ def _window(ctx: click.Context, text: str, a: SimulateArgs, validate: Callable[.
 
 def _relative(ctx: click.Context, a: SimulateArgs) -> SimulateArgs:
     """``a`` with --tow's and --shape's files relative to a scene's config that names them
-    (``config.config_relative``); a new object, the parsed values left as they were."""
+    (``config.config_relative``), and --pull's; a new object, the parsed values left as they were."""
     from stringsplice.shapes import is_builtin
 
     def moved(name: str, text: str | None) -> str | None:
-        if text is None or text == PSEUDO or (name == "shape" and is_builtin(text)):
+        if text is None or text in (PSEUDO, FREE) or (name == "shape" and is_builtin(text)):
             return text
         return config_relative(ctx, name, text)
 
-    return dataclasses.replace(a, tow=moved("tow", a.tow), shape=moved("shape", a.shape))
+    return dataclasses.replace(a, tow=moved("tow", a.tow), shape=moved("shape", a.shape),
+                               pull=moved("pull", a.pull))
 
 
 def run_towed(ctx: click.Context, a: SimulateArgs, opts: SimulateOptions, levels: list[int],
@@ -117,7 +166,7 @@ def run_towed(ctx: click.Context, a: SimulateArgs, opts: SimulateOptions, levels
     pseudosolution and window), ``emit`` (its outputs), ``numerics`` (numerical warnings as
     one line) and ``progress``."""
     a = _relative(ctx, a)
-    text = a.tow or PSEUDO
+    text = free_scene(ctx, a) or a.tow or PSEUDO
     if a.kink is None and text == PSEUDO:
         raise click.UsageError("--tow pseudosolution needs --kink: give --kink, or a path "
                                "file to --tow")
@@ -129,7 +178,8 @@ def run_towed(ctx: click.Context, a: SimulateArgs, opts: SimulateOptions, levels
         raise click.BadParameter(f"{g!r} is not a finite number >= 0 (g pulls along -y)",
                                  param_hint=where(ctx, "gravity"))
     ps, tow, window, at = _window(ctx, text, a, validate)
-    shape = _shape(ctx, a.shape, float(a.length))
+    shape = with_tip(_shape(ctx, a.shape, float(a.length)), opts.tip_mass,
+                     float(a.mu) * float(a.length))
     sims = [_run(ctx, a, opts, links, (tow, shape, ps), window, at, (numerics, progress))
             for links in reversed(levels)][::-1]  # the finest first: its work is checked
     if ps is not None:  # before any other level runs
@@ -149,9 +199,10 @@ def _run(ctx: click.Context, a: SimulateArgs, opts: SimulateOptions, links: int,
 
     tow, shape, ps = scene
     chain = Chain(links, float(a.mu), float(a.length), opts.end_mass, opts.grading,
-                  float(a.gravity), **opts.elastic())
+                  float(a.gravity), **opts.elastic(), **opts.loads())
     times = evenly_spaced(*window, opts.frames) if at is None else at
-    names = (a.tow or PSEUDO, a.shape or "the pseudosolution at t0")
+    tow_name = f"pull {a.pull}" if a.pull is not None else (a.tow or PSEUDO)
+    names = (tow_name, a.shape or "the pseudosolution at t0")
     numerics, progress = hooks
     with progress(*window) as report, numerics():
         try:

@@ -96,6 +96,8 @@ StartModel = Literal["mass", "links"]
 STARTS = ("mass", "links")
 TowedEnd = Literal["hinge", "clamped"]
 TOWED_ENDS = ("hinge", "clamped")
+DragLaw = Literal["linear", "quadratic"]
+DRAG_LAWS = ("linear", "quadratic")
 
 #: DOP853's first step turns no link by more than this (rad): see integrators.DOP853.
 FIRST_TURN = 0.1
@@ -185,6 +187,60 @@ def check_towed_end(towed_end: object, clamp_angle: object) -> float | None:
     return a
 
 
+def check_loads(tip_mass: object, drag: tuple[object, object], law: object,
+                flow: object) -> tuple[float, float, float, tuple[float, float] | None]:
+    """A tip mass >= 0, drag coefficients >= 0, a law of DRAG_LAWS and a flow (None, two
+    finite numbers, or their text "VX,VY"), checked (module ``loads``), or ParameterError."""
+    values = []
+    for name, v in (("tip_mass", tip_mass), ("drag_normal", drag[0]),
+                    ("drag_tangent", drag[1])):
+        try:
+            x = float(v)  # type: ignore[arg-type]
+        except (TypeError, ValueError):
+            x = math.nan
+        if isinstance(v, bool) or not (math.isfinite(x) and x >= 0.0):
+            raise ParameterError(f"{name} must be a finite number >= 0 (0: none), got "
+                                 f"{plain(v)}")
+        values.append(x)
+    if law not in DRAG_LAWS:
+        raise ParameterError(f"drag_law must be one of {DRAG_LAWS}, got {law!r}")
+    if (law != "linear" or flow is not None) and values[1] == values[2] == 0.0:
+        raise ParameterError("drag_law and flow act through the drag, which is 0: give "
+                             "drag_normal or drag_tangent too")
+    if flow is None:
+        return values[0], values[1], values[2], None
+    parts = flow.split(",") if isinstance(flow, str) else flow
+    try:
+        vx, vy = (float(x) for x in parts)  # type: ignore[attr-defined]
+    except (TypeError, ValueError):
+        raise ParameterError(f"flow must be two numbers VX,VY, got {plain(flow)}") from None
+    if not (math.isfinite(vx) and math.isfinite(vy)):
+        raise ParameterError(f"flow must be finite, got {plain(flow)}")
+    return values[0], values[1], values[2], (vx, vy)
+
+
+def check_density(density: object) -> tuple[str, tuple[float, ...]] | None:
+    """A line density's form (module ``loads``): None (uniform), ``linear:M0:M1`` (mu(s) =
+    mu (M0 + (M1 - M0) s/L), M0, M1 >= 0, not both 0) or ``power:A`` (mu(s) = mu (s/L)^A,
+    0 <= A <= 10), s from the free end; as (kind, numbers), or ParameterError."""
+    if density is None:
+        return None
+    from .numerals import evaluate
+
+    parts = [p.strip() for p in str(density).split(":")]
+    try:
+        values = tuple(float(evaluate(p)) for p in parts[1:])
+    except ValueError:
+        values = ()
+    if parts[0] == "linear" and len(values) == 2 and all(
+            math.isfinite(v) and v >= 0 for v in values) and sum(values) > 0:
+        return "linear", values
+    if parts[0] == "power" and len(values) == 1 and 0.0 <= values[0] <= 10.0:
+        return "power", values
+    raise ParameterError(f"density must be linear:M0:M1 (M0, M1 >= 0, not both 0) or "
+                         f"power:A (0 <= A <= 10), got {plain(density)}")
+
+
 def graded_nodes(n: int, length: float, grading: float) -> FloatArray:
     """Node arc lengths s_j = L S(j/N), shape (N+1,), for a grading g = s_g/L in [0, 1].
 
@@ -260,6 +316,12 @@ class Chain:
     rod's stiffnesses (module ``forces``); ``towed_end`` "hinge" (default: moment-free) or
     "clamped" (the last link held by bending toward ``clamp_angle``, rad, or, if None,
     the direction of the tow's velocity).
+
+    The loads (module ``loads``): ``tip_mass`` M >= 0 (mu L) at the free end, added to
+    node 0's mass; ``drag_normal``, ``drag_tangent`` (>= 0), ``drag_law`` ("linear" or
+    "quadratic") and ``flow`` (VX, VY, or its text "VX,VY"): drag per unit length on the
+    velocity relative to the flow; ``density`` (``linear:M0:M1`` or ``power:A``, in units
+    of mu): the line density along s, node masses its exact cell integrals.
     """
 
     n: int
@@ -272,6 +334,12 @@ class Chain:
     towed_end: TowedEnd = "hinge"
     clamp_angle: float | None = None
     stretch: float | None = None
+    tip_mass: float = 0.0
+    drag_normal: float = 0.0
+    drag_tangent: float = 0.0
+    drag_law: DragLaw = "linear"
+    flow: tuple[float, float] | None = None
+    density: str | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.n, bool) or not isinstance(self.n, (int, np.integer)) or self.n < 2:
@@ -290,6 +358,15 @@ class Chain:
                            check_stiffness("stretch", self.stretch, none_ok=True))
         object.__setattr__(self, "clamp_angle",
                            check_towed_end(self.towed_end, self.clamp_angle))
+        loads = check_loads(self.tip_mass, (self.drag_normal, self.drag_tangent),
+                            self.drag_law, self.flow)
+        for name, value in zip(("tip_mass", "drag_normal", "drag_tangent", "flow"), loads,
+                               strict=True):
+            object.__setattr__(self, name, value)
+        object.__setattr__(self, "_density", check_density(self.density))
+        if self.density is not None and self.end_mass != "half":
+            raise ParameterError("end_mass='full' is a uniform chain's choice: with a density "
+                                 "the node masses are its integrals over the nodes' cells")
         g = self.grading
         if g > 0 and self.n * 2 * g / (1 + g) < MIN_GRADED_LINKS:
             need = math.ceil(MIN_GRADED_LINKS * (1 + g) / (2 * g))
@@ -327,11 +404,48 @@ class Chain:
     def node_mass(self) -> FloatArray:
         """m_j, shape (N+1,), summing to mu L ("half") or mu (L + (h_0 + h_{N-1})/2)."""
         hk = self._hk  # type: ignore[attr-defined]
+        if self.density is not None:
+            return self._density_masses()
         m = np.empty(self.n + 1)
         m[1:-1] = 0.5 * self.mu * (hk[:-1] + hk[1:])
         f = 0.5 if self.end_mass == "half" else 1.0
         m[0], m[-1] = f * self.mu * hk[0], f * self.mu * hk[-1]
+        if self.tip_mass:  # a point mass at the free end (module ``loads``)
+            m[0] += self.tip_mass
         return m
+
+    def line_density(self, s: ArrayLike) -> FloatArray:
+        """mu(s) at arc lengths s from the free end (``density``; mu without one)."""
+        r = np.asarray(s, dtype=np.float64) / self.length
+        form = self._density  # type: ignore[attr-defined]
+        if form is None:
+            return np.full(r.shape, self.mu)
+        kind, v = form
+        if kind == "linear":
+            return np.asarray(self.mu * (v[0] + (v[1] - v[0]) * r))
+        return np.asarray(self.mu * r ** v[0])
+
+    def _density_masses(self) -> FloatArray:
+        """m_j = the integral of mu(s) over node j's cell (midpoint to midpoint, the ends'
+        half cells), exactly; plus the tip mass at node 0."""
+        s = self._s  # type: ignore[attr-defined]
+        edges = np.concatenate([[0.0], 0.5 * (s[:-1] + s[1:]), [self.length]]) / self.length
+        kind, v = self._density  # type: ignore[attr-defined]
+        if kind == "linear":
+            cum = v[0] * edges + 0.5 * (v[1] - v[0]) * edges * edges
+        else:
+            cum = edges ** (v[0] + 1.0) / (v[0] + 1.0)
+        m = self.mu * self.length * np.diff(cum)
+        m[0] += self.tip_mass
+        return np.asarray(m, dtype=np.float64)
+
+    @property
+    def wave_weight(self) -> FloatArray | None:
+        """mu / mu(s_k) at the link midpoints, the wave speed's weight in RATTLE's step
+        (``Geometry``: sqrt(T_k / mu(s_k))); None for a uniform chain."""
+        if self.density is None:
+            return None
+        return np.asarray(self.mu / self.line_density(self.s_link), dtype=np.float64)
 
     # --- kinematics -------------------------------------------------------------------
 
@@ -376,11 +490,13 @@ class Chain:
 
     def start(
         self, x: ArrayLike, y: ArrayLike, vx: ArrayLike, vy: ArrayLike,
-        start: StartModel = "mass", v_end: ArrayLike | None = None,
+        start: StartModel = "mass", v_end: ArrayLike | None = None, free: bool = False,
     ) -> ChainStart:
         """The chain's start (``ChainStart``) for node positions and velocities (N+1,) of
         a continuum motion, the towed end then moving at ``v_end`` (2,) (default: u_N, its
-        given velocity): a run towed from t0 passes the tow's velocity at t0 here.
+        given velocity): a run towed from t0 passes the tow's velocity at t0 here. ``free``
+        (a free or pulled towed end, module ``loads``): node N takes its share of the
+        impulse like the others ("mass" only), so the impulse conserves momentum.
 
         theta_k is the angle of the chord x_{k+1} - x_k (unwrapped along the chain).
         ``start="mass"`` (default) is the impulse of least kinetic energy (Kelvin's theorem
@@ -420,19 +536,24 @@ class Chain:
             omega = (-s * np.diff(ux) + c * np.diff(uy)) / hk
             vx_, vy_ = self.velocities(theta, omega, np.array([ux[-1], uy[-1]]))
         else:
-            vx_, vy_ = self._mass_projection(theta, c, s, ux, uy)
+            vx_, vy_ = self._mass_projection(theta, c, s, ux, uy, free)
             omega = (-s * np.diff(vx_) + c * np.diff(vy_)) / hk
         removed = 0.5 * float(np.sum(self.node_mass * ((ux - vx_) ** 2 + (uy - vy_) ** 2)))
-        rx, ry = self.velocities(theta, omega, np.array([ux[-1], uy[-1]]))
+        v_n = np.array([vx_[-1], vy_[-1]] if free else [ux[-1], uy[-1]])
+        rx, ry = self.velocities(theta, omega, v_n)
         return ChainStart(theta, omega, rx, ry, before, float(self.kinetic_energy(rx, ry)),
                           removed)
 
     def _mass_projection(self, theta: FloatArray, c: FloatArray, s: FloatArray,
-                         ux: FloatArray, uy: FloatArray) -> tuple[FloatArray, FloatArray]:
-        """v = u + M^-1 G^T J with A J = e_k . (u_{k+1} - u_k) (``project``)."""
+                         ux: FloatArray, uy: FloatArray, free: bool = False
+                         ) -> tuple[FloatArray, FloatArray]:
+        """v = u + M^-1 G^T J with A J = e_k . (u_{k+1} - u_k) (``project``; ``free``: node
+        N's 1/m_N in A and its kick too)."""
         im = self._inv_mass
         diag = im.copy()
         diag[:-1] += im[1:]
+        im_tow = 1.0 / float(self.node_mass[-1]) if free else 0.0
+        diag[-1] += im_tow
         off = -np.cos(np.diff(theta)) * im[1:]
         stretch = c * np.diff(ux) + s * np.diff(uy)
         _, _, J, info = dptsv(diag, off, stretch)
@@ -444,6 +565,9 @@ class Chain:
         vy_[:-1] += fy * im
         vx_[1:-1] -= fx[:-1] * im[1:]
         vy_[1:-1] -= fy[:-1] * im[1:]
+        if free:
+            vx_[-1] -= fx[-1] * im_tow
+            vy_[-1] -= fy[-1] * im_tow
         return vx_, vy_
 
     def potential_energy(self, y: ArrayLike) -> FloatArray:
@@ -467,6 +591,11 @@ class Chain:
                           dtype=np.float64)
 
     # --- elasticity (module ``forces``: the energies and why) -----------------------
+
+    @property
+    def dragged(self) -> bool:
+        """True if the chain feels drag (a coefficient > 0; module ``loads``)."""
+        return self.drag_normal > 0.0 or self.drag_tangent > 0.0
 
     @property
     def elastic(self) -> bool:

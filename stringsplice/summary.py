@@ -8,7 +8,7 @@ from typing import Any
 import numpy as np
 
 from .integrators import described
-from .options import elastic_recorded
+from .options import elastic_recorded, loads_recorded
 from .pseudosolution import Pseudosolution
 from .simulation import Simulation
 
@@ -46,5 +46,5 @@ def run_summary(sim: Simulation, model: Pseudosolution) -> dict[str, Any]:
         "scene": sim.scene.name, "mu": sim.params.mu, "mu_tilde": sim.params.mu_tilde,
         "length": sim.params.length, "frames": int(sim.t.size),
         "end_mass": r.chain.end_mass, "grading": r.chain.grading, "start": sim.start,
-        **elastic_recorded(r.chain),
+        **elastic_recorded(r.chain), **loads_recorded(r.chain),
     }
