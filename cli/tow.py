@@ -146,7 +146,8 @@ def _window(ctx: click.Context, text: str, a: SimulateArgs, validate: Callable[.
 
 def _relative(ctx: click.Context, a: SimulateArgs) -> SimulateArgs:
     """``a`` with --tow's and --shape's files relative to a scene's config that names them
-    (``config.config_relative``), and --pull's; a new object, the parsed values left as they were."""
+    (``config.config_relative``), and --pull's; a new object, the parsed values left as
+    they were."""
     from stringsplice.shapes import is_builtin
 
     def moved(name: str, text: str | None) -> str | None:

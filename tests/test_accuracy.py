@@ -123,6 +123,7 @@ def test_accuracy_stops_at_the_budget_with_one_line(tmp_path: Path) -> None:
         assert f.attrs["accuracy_met"] == 0 and f.attrs["accuracy"] == 1e-9
 
 
+@pytest.mark.slow  # the default suite under a minute: one of its kind stays (docs/testing.md)
 def test_compare_chain_and_sweep_take_accuracy(tmp_path: Path) -> None:
     path = tmp_path / "s.h5"
     invoke("simulate", "--kink", "4/9", "--n", "24", "--frames", "21", "-o", str(path))

@@ -71,6 +71,7 @@ def test_the_cantilevers_first_frequency_within_half_a_percent_at_n_100() -> Non
     assert abs(period / exact - 1) < 5e-3
 
 
+@pytest.mark.slow  # the default suite under a minute: one of its kind stays (docs/testing.md)
 def test_the_cantilevers_second_frequency_within_half_a_percent_at_n_100() -> None:
     period, exact = cantilever_period(100, k=1)
     assert abs(period / exact - 1) < 5e-3  # measured 1.4e-3
@@ -328,6 +329,7 @@ def test_a_longitudinal_pulse_arrives_at_the_axial_wave_speed() -> None:
     assert np.max(tip) == pytest.approx(2 * v0, rel=0.1)
 
 
+@pytest.mark.slow  # the default suite under a minute: one of its kind stays (docs/testing.md)
 def test_the_bending_chain_agrees_with_dop853() -> None:
     # the angle coordinates' bending (tensions and alpha with the bending forces, the tow's
     # power through the moments) against RATTLE's node forces, on a whip towed round a
@@ -381,6 +383,7 @@ def test_no_bending_and_no_stretch_is_the_flexible_rigid_chain() -> None:
     assert np.array_equal(a.run.x, b.run.x) and a.run.nsteps == b.run.nsteps
 
 
+@pytest.mark.slow  # the default suite under a minute: one of its kind stays (docs/testing.md)
 def test_ei_to_zero_and_ea_to_infinity_recover_the_flexible_rigid_chain() -> None:
     # kink 0, N = 60 over the first tenth of the window, the rigid runs at courant 0.02
     # (so that RATTLE's own time error, 6e-5 at 0.5, is 1e-6): the distance to the flexible
@@ -417,6 +420,7 @@ def test_bad_elastic_settings_are_refused() -> None:
                   integrator=DOP853())
 
 
+@pytest.mark.slow  # the default suite under a minute: one of its kind stays (docs/testing.md)
 def test_a_clamp_that_follows_a_tow_through_a_stop() -> None:
     # the tow x = t^2 stops at t = 0 and turns back (as the pseudosolution's towed end
     # does in the sym scene): the clamp holds the path's tangent line (along a where

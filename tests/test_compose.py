@@ -55,6 +55,7 @@ def test_figure1_is_two_by_two_continuous_against_kinked(pair: list[Path]) -> No
     assert axes[0].get_xlim() == axes[1].get_xlim() == (0.0, 1.0)
 
 
+@pytest.mark.slow  # the default suite under a minute: one of its kind stays (docs/testing.md)
 def test_figure2_panels_share_one_scale(pair: list[Path]) -> None:
     files = [ssio.read(p) for p in pair]
     fig = ssplot.figure2(files)

@@ -161,6 +161,7 @@ def test_figure3_keeps_every_snapshot_and_both_legs_apart(files: dict[str, Path]
 # ---------------------------------------------------------------------- kinked snapshots
 
 
+@pytest.mark.slow  # the default suite under a minute: one of its kind stays (docs/testing.md)
 def test_kinked_snapshots_bar_under_both_pieces_apart_title_in_words(files: dict[str, Path]
                                                                      ) -> None:
     c = _read(files, "kink")
@@ -324,6 +325,7 @@ def test_gif_is_large_legible_and_fills_its_frame(files: dict[str, Path], tmp_pa
 # -------------------------------------------------------------------------------- sweep
 
 
+@pytest.mark.slow  # the default suite under a minute: one of its kind stays (docs/testing.md)
 def test_sweep_annotation_short_and_every_line_named(files: dict[str, Path]) -> None:
     import re
 

@@ -40,6 +40,7 @@ def serial() -> list[dict[str, Any]]:
     return rows("--workers", "1")
 
 
+@pytest.mark.slow  # the default suite under a minute: one of its kind stays (docs/testing.md)
 def test_one_and_two_workers_agree_bit_for_bit(serial: list[dict[str, Any]]) -> None:
     assert rows("--workers", "2") == serial
     # the sweep's grid: each kink the float64 nearest the exact decimal 0.4 k

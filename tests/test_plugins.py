@@ -65,6 +65,7 @@ def test_the_guides_example_runs_as_written(tmp_path: Path) -> None:
             in r.stderr)
 
 
+@pytest.mark.slow  # the default suite under a minute: one of its kind stays (docs/testing.md)
 def test_the_guides_integrator_solves_the_chain(tmp_path: Path, monkeypatch) -> None:
     """The example is an integrator, not a stub: RK4 at 2000 steps over the window agrees
     with DOP853 at 1e-10 (N = 12; measured 3.0e-10 L, bound 10x that), and halving the
@@ -148,6 +149,7 @@ def test_the_quick_look_for_entry_points_misses_none(tmp_path: Path) -> None:
             assert bool(eps) is want, path
 
 
+@pytest.mark.slow  # the default suite under a minute: one of its kind stays (docs/testing.md)
 def test_an_entry_point_registers_an_integrator(tmp_path: Path) -> None:
     """Group stringsplice.integrators: its class's setting is an option, runs (bit for bit
     rattle at that courant: it is rattle), and is recorded in the summary."""

@@ -281,6 +281,7 @@ def test_the_towed_end_warning_on_tracked_data_counts_the_distance_across() -> N
         assert (rms > TOWED_END_TOLERANCE) is warns, (theta, rms)
 
 
+@pytest.mark.slow  # the default suite under a minute: one of its kind stays (docs/testing.md)
 def test_the_bootstrap_over_frames(tmp_path: Path) -> None:
     """--bootstrap N: N refits of the frames drawn with replacement, None for a fixed
     parameter; the same seed, the same spreads; one frame cannot be resampled (the spreads'
