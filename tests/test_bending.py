@@ -441,3 +441,24 @@ def test_a_clamp_that_follows_a_tow_through_a_stop() -> None:
     assert np.max(np.hypot(a.x - b.x, a.y - b.y)) < 2e-4
     assert a.relative_energy_residual < 1e-3 and b.relative_energy_residual < 1e-6
     assert np.all(np.abs(np.diff(a.clamp_theta)) < 1.0)  # no jump of pi at the stop
+
+
+def test_the_diagnostics_draw_the_bending_moment_and_a_flexible_run_none() -> None:
+    """Issue 29: the rod's moment in the diagnostics figure, the file's own numbers at four
+    frames (a flexible chain's figure has no such panel)."""
+    from stringsplice.plot import figures
+
+    model = Pseudosolution.from_kink(0.0)
+    bent = simulate_model(model, n=20, frames=5, bending=1e-3)
+    fig = figures(bent, model)["diagnostics"]
+    lines = {ln.get_gid(): ln for ax in fig.axes for ln in ax.get_lines()
+             if str(ln.get_gid()).startswith("bending-moment-")}
+    assert sorted(lines) == [f"bending-moment-{i}" for i in (0, 1, 3, 4)]
+    for gid, ln in lines.items():  # plotted unchanged: the run's own moments
+        i = int(gid.rsplit("-", 1)[1])
+        assert np.array_equal(ln.get_ydata(), bent.run.bending_moment[i])
+        assert np.array_equal(ln.get_xdata(), bent.run.chain.s)
+    assert np.abs(bent.run.bending_moment[1:]).max() > 0  # a moment, not zeros drawn
+    flexible = figures(simulate_model(model, n=20, frames=5), model)["diagnostics"]
+    assert not [ln for ax in flexible.axes for ln in ax.get_lines()
+                if str(ln.get_gid()).startswith("bending-moment-")]

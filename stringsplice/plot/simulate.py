@@ -113,15 +113,8 @@ def diagnostics_figure(c: Contents) -> Figure:
     T = _tau(c)
     t = fr["t"] / T  # the figure's time axis: t/T_half
     E = float(c.attrs["E"])
-    handle = "handle_power" in fr  # files since issue 30: the force on the handle
     with style():
-        fig = Figure(figsize=(9.0, 10.2 if handle else 7.6), layout="constrained")
-        grid = fig.add_gridspec(3 if handle else 2, 2,
-                                height_ratios=[1, 1, 0.75] if handle else [1, 1])
-        ax, dx = fig.add_subplot(grid[0, 0]), fig.add_subplot(grid[0, 1])
-        bx, cx = fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[1, 1])
-        if handle:
-            handle_panel(fig.add_subplot(grid[2, :]), c, t, time_label())
+        fig, (ax, dx, bx, cx) = _diagnostics_grid(c, t)
         ax.plot(t, fr["deviation"], color="C0", gid="deviation",
                 label=r"$\max_s |X_\mathrm{chain} - X_\mathrm{pseudo}| / L$")
         ax.plot(t, fr["free_end_distance"] / float(c.attrs["length"]), color="C1",
@@ -208,6 +201,38 @@ def _energies(cx: Axes, c: Contents, t: np.ndarray) -> None:
             label="pseudosolution: tow work")
     cx.set_xlabel(time_label())
     cx.set_ylabel(f"energy [{units_tex(units(c, 'frames', 'kinetic'))}]")
+
+
+def _diagnostics_grid(c: Contents, t: np.ndarray) -> tuple[Figure, tuple[Axes, ...]]:
+    """The figure and its panels (a)-(d), with the rows a file's contents add below them,
+    drawn here: (e) the force on the handle (files since issue 30), and (f) the rod's
+    bending moment (a run with --bending, issue 29)."""
+    handle = "handle_power" in c.groups["frames"]
+    bent = "bending_moment" in c.groups["nodes"]
+    rows = [1.0, 1.0] + [0.75] * handle + [0.75] * bent
+    fig = Figure(figsize=(9.0, 7.6 + 2.6 * (len(rows) - 2)), layout="constrained")
+    grid = fig.add_gridspec(len(rows), 2, height_ratios=rows)
+    panels = tuple(fig.add_subplot(grid[i, j]) for i in (0, 1) for j in (0, 1))
+    if handle:
+        handle_panel(fig.add_subplot(grid[2, :]), c, t, time_label())
+    if bent:
+        moment_panel(fig.add_subplot(grid[-1, :]), c, t, "(f)" if handle else "(e)")
+    return fig, (panels[0], panels[1], panels[2], panels[3])
+
+
+def moment_panel(ex: Axes, c: Contents, t: np.ndarray, tag: str) -> None:
+    """The rod's bending moment EI sin(psi_j) / lbar_j along s at the frames of (c)'s
+    tensions, in their colours (zero at a hinge and at the free end)."""
+    nd = c.groups["nodes"]
+    for j, i in enumerate(np.unique(np.round(np.linspace(0, t.size - 1, 4)).astype(int))):
+        ex.plot(nd["s"], nd["bending_moment"][i], lw=1.0, color=f"C{j}",
+                gid=f"bending-moment-{i}", label=f"$t = {t[i]:.3g}\\,{HALF}$")
+    ex.axhline(0.0, color="0.6", lw=0.6)
+    ex.set_xlabel(label("s", units(c, "nodes", "s")))
+    ex.set_ylabel(label("M", units(c, "nodes", "bending_moment"), "bending moment"))
+    ex.set_title(f"{tag} the chain's bending moment (EI = {float(c.attrs['bending']):.3g})",
+                 loc="left")
+    ex.legend(loc="best", frameon=False, ncols=4)
 
 
 def _tensions(bx: Axes, c: Contents, t: np.ndarray) -> None:
