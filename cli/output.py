@@ -125,16 +125,20 @@ def columns(rows: Iterable[Iterable[str]], width: int) -> Iterator[str]:
 ENERGY_WARN = 1e-3
 
 
-def energy_line(balance: Any) -> str | None:
+def energy_line(balance: Any, dop853: bool = True) -> str | None:
     """The energy warning, or None: the balance off by more than ENERGY_WARN of the energy
     the run exchanged (``integrators.EnergyBalance``), or jumping by that much between two
-    frames (a crack, a compression, an integrator in trouble), naming when."""
+    frames (a crack, a compression, an integrator in trouble), naming when. Its advice
+    names --integrator dop853 only if DOP853 can run the scene (``dop853``; not with drag,
+    a stretch, a free or pulled end), else RATTLE's --courant."""
     rel, jump = balance.relative, balance.relative_jump
     if rel <= ENERGY_WARN and jump <= ENERGY_WARN:
         return None
+    advice = ("or --integrator dop853 and tighten --rtol and --atol" if dop853 else
+              "or lower --courant: this scene runs under rattle only")
     return (f"the chain's energy balance is off by {rel:.3g} of the energy it exchanged "
             f"({balance.scale:.3g}: the largest of |tow work|, |KE - KE(t0)|, |PE - PE(t0)|),"
             f" {jump:.3g} of it between the frames at t = {balance.jump_t0:.6g} and "
             f"{balance.jump_t1:.6g}: the integration is not accurate there (use more links, "
-            "or --integrator dop853 and tighten --rtol and --atol)")
+            f"{advice})")
 

@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import click
 
-from stringsplice.options import SimulateOptions
+from stringsplice.options import SimulateOptions, runs_under
 
 from .chainopts import ChainArgs, check_counts, check_scales
 from .config import config_opt, given, where
@@ -315,7 +315,7 @@ def warning_lines(sims: list[Simulation]) -> list[str]:
                      "approximation to compare the chain with")
     if any(s.compression for s in sims):
         lines.append(compression_line(sims))
-    line = energy_line(sim.energy_balance)
+    line = energy_line(sim.energy_balance, dop853=runs_under(sim.run.chain, "dop853"))
     if line:
         lines.append(line)
     return lines

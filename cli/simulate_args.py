@@ -17,7 +17,8 @@ class SimulateArgs:
     """What ``simulate`` was asked, besides the chain's settings (``ChainArgs``): the
     model that tows, the pseudosolution's kink and scene, the string (mu, mu_tilde,
     length), the window (t0, t1), the frames or --times (as t / T_half), the tow path,
-    the pulled end's force file, the start's shape and gravity, and the outputs. Made by ``options.collected``."""
+    the pulled end's force file, the start's shape and gravity, and the outputs. Made by
+    ``options.collected``."""
 
     model: str
     kink: Numeral | None

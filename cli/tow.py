@@ -146,7 +146,8 @@ def _window(ctx: click.Context, text: str, a: SimulateArgs, validate: Callable[.
 
 def _relative(ctx: click.Context, a: SimulateArgs) -> SimulateArgs:
     """``a`` with --tow's and --shape's files relative to a scene's config that names them
-    (``config.config_relative``), and --pull's; a new object, the parsed values left as they were."""
+    (``config.config_relative``), and --pull's; a new object, the parsed values left as
+    they were."""
     from stringsplice.shapes import is_builtin
 
     def moved(name: str, text: str | None) -> str | None:
@@ -186,7 +187,7 @@ def run_towed(ctx: click.Context, a: SimulateArgs, opts: SimulateOptions, levels
         scene = {"tow": text, "shape": a.shape or "the pseudosolution at t0", "gravity": g}
         emit(sims, ps, a.as_json, a.output, a.force, scene)
     else:
-        _emit(sims[-1], a.as_json, a.output, a.force)
+        _emit(sims[-1], a.as_json, a.output, a.force, free=free_scene(ctx, a) is not None)
 
 
 def _run(ctx: click.Context, a: SimulateArgs, opts: SimulateOptions, links: int,
@@ -215,9 +216,11 @@ def _run(ctx: click.Context, a: SimulateArgs, opts: SimulateOptions, links: int,
             raise _bad(ctx, "shape", e) from None
 
 
-def _emit(towed: Any, as_json: bool, output: str | None, force: bool) -> None:
-    """Write the tow file (with -o), print the summary (table or JSON), then warnings."""
+def _emit(towed: Any, as_json: bool, output: str | None, force: bool, *, free: bool) -> None:
+    """Write the tow file (with -o), print the summary (table or JSON), then warnings
+    (``free``: a free or pulled towed end, which DOP853 does not run)."""
     from stringsplice.io.names import TOW_SUMMARY_INFO
+    from stringsplice.options import runs_under
 
     values = towed.summary()
     if output is not None:
@@ -243,7 +246,8 @@ def _emit(towed: Any, as_json: bool, output: str | None, force: bool) -> None:
         click.echo(f"warning: compression (min tension {r.min_tension:.3g} at "
                    f"t = {r.min_tension_time:.4g}, s = {r.min_tension_s:.4g}): the string "
                    "model breaks down there", err=True)
-    line = energy_line(towed.energy_balance)
+    line = energy_line(towed.energy_balance,
+                       dop853=not free and runs_under(towed.run.chain, "dop853"))
     if line:
         click.echo(f"warning: {line}", err=True)
     if output is not None:

@@ -19,7 +19,11 @@ prediction v* = 2 (q^{n+1} - q^n)/dt - v^n (``predicts``: (q^{n+1} - q^n)/dt is 
 half-step velocity, so v* - v^{n+1} = O(dt^2)) and the scheme stays second order. Its
 explicit step: a node's drag rate r_j = (sum of its links' h_k/2 c_k) / m_j, c_k = C (linear)
 or 2 C |w| (quadratic: the derivative), must keep r dt below about 1; it joins the step
-limit as omega2 = 4 r^2 (``rattle.forced_limit``: dt <= courant / r).
+limit as omega2 = 4 r^2 (``rattle.forced_limit``: dt <= courant / r). Quadratic drag's rate
+is zero at rest, which that limit, taken at a step's start, cannot see: a step whose end
+(at the predicted velocities) has r dt > 2 courant is redone at half the step
+(``Evaluation.rate``, ``rattle.RATE_BOUND``: the step is Heun's method for the drag,
+stable for r dt <= 2).
 
 **A tip mass** (``Chain(tip_mass=M)``) adds M to the free node's mass m_0: every measure
 weighted by the node masses (tensions, energies, the tow's work) counts it; it feels no
@@ -176,12 +180,14 @@ class LoadForces:
             power += self.drag_power
             r = float(np.max(self.rate * self.im_all))
             omega2 += 4.0 * r * r
+        else:
+            r = 0.0
         if self.pull is not None:
             f = self.pull.force(t)
             forces[-1] += f
             power += f.real * v[-1].real + f.imag * v[-1].imag
         kernel.accelerations(forces, self.im, self.im_tow, float(self.chain.gravity), acc)
-        return ev._replace(omega2=omega2, power=power)
+        return ev._replace(omega2=omega2, power=power, rate=r)
 
 
 def scene_forces(chain: Chain, tow: object) -> ElasticForces | LoadForces | None:

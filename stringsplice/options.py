@@ -192,6 +192,15 @@ def chain_recorded(obj: object) -> dict[str, Any]:
     return recorded(decls, {s.name: getattr(obj, s.name) for s in decls})
 
 
+def runs_under(obj: object, integrator: str) -> bool:
+    """Whether ``integrator`` can run the chain settings of ``obj`` (a ``SimulateOptions``
+    or a ``chain.Chain``): each setting declared for some integrators only (drag, a
+    stretch: ``Setting.integrators``) at its default unless ``integrator`` is among them.
+    A free or pulled towed end is the tow's, not the chain's (``loads.check_free``)."""
+    return all(not s.integrators or integrator in s.integrators
+               or getattr(obj, s.name, s.default) == s.default for s in chain_settings())
+
+
 def elastic_recorded(obj: object) -> dict[str, Any]:
     """Only the elastic rod's settings of ``obj`` as recorded (``chain_recorded``)."""
     return {k: v for k, v in chain_recorded(obj).items()

@@ -418,6 +418,9 @@ class Evaluation(NamedTuple):
         counted in the tow's work W.
     t_min, t_argmin, t_max : an unconstrained chain's least tension, its link, and the
         largest |T| (ignored for a constrained one, whose tensions are the multipliers).
+    rate : the largest damping rate r (1/time) of a velocity-dependent force (drag) at the
+        evaluated state: ``_forced_loop`` redoes a step whose r at its end, times dt,
+        exceeds ``RATE_BOUND`` times courant (0: nothing to check).
     """
 
     omega2: float
@@ -425,6 +428,16 @@ class Evaluation(NamedTuple):
     t_min: float = math.inf
     t_argmin: int = 0
     t_max: float = 0.0
+    rate: float = 0.0
+
+
+#: A step is redone (halved) when its end's damping rate r times dt exceeds this times
+#: courant. The forced step with a force -r v evaluated at the predicted velocity is Heun's
+#: method for it, v^{n+1} = (1 - r dt + (r dt)^2 / 2) v^n, stable for r dt <= 2; the limit
+#: at a step's start (``forced_limit``: r dt <= courant) cannot see a rate that the step
+#: itself makes (quadratic drag, 2 C |w|, is zero at rest), so the step's end is checked
+#: too, with this factor of slack over the start's limit (within stability for courant <= 1).
+RATE_BOUND = 2.0
 
 
 def forced_limit(geo: Geometry, wave: float, rate2: float, omega2: float, courant: float,
@@ -573,13 +586,14 @@ def _forced_loop(stepper: ForcedStepper, tow: Callable[[float], FloatArray], st:
             tw_new = tow(t_new)
             solves, ev = stepper.forced(st, t_new - t, t_new, tw_new, v_old, new, buf[1],
                                         buf[2], buf[3])
-            if solves >= 0:
+            if solves >= 0 and ev.rate * (t_new - t) <= RATE_BOUND * courant:
                 break
-            nsolves += MAX_NEWTON
+            nsolves += MAX_NEWTON if solves < 0 else solves
             t_new = t + 0.5 * (t_new - t)
         else:
-            raise StepFailed(f"Newton on the link lengths did not converge at t = {plain(t)}, "
-                             f"even with the step halved {MAX_HALVINGS} times")
+            raise StepFailed(f"Newton on the link lengths did not converge, or the drag's rate "
+                             f"stayed above its bound, at t = {plain(t)}, even with the step "
+                             f"halved {MAX_HALVINGS} times")
         if not stepper.constrained:
             _unconstrained(out, ev, new)
         edge_new = _edge_power(buf[2], tw_new, ev)

@@ -78,6 +78,41 @@ def test_quadratic_drag_reaches_the_terminal_speed() -> None:
     close(-run.vy[-1], vt, atol=1e-10, why="the terminal speed")
 
 
+def test_quadratic_drag_from_rest_limits_the_first_step() -> None:
+    """Quadratic drag's rate 2 C |w| / mu is zero at rest, so the step limit at the start
+    saw none and the first step was the frames' whole spacing (CN = 1000, N = 10, 2
+    frames: v(1) = +499, not -0.0316). A step is now redone while its end's rate r times
+    dt exceeds 2 courant (``rattle.RATE_BOUND``: the step is Heun's method for the drag,
+    stable for r dt <= 2). Falling broadside the chain moves as one body, and its terminal
+    speed sqrt(mu g / CN) is the scheme's exact fixed point (zero acceleration there),
+    approached with relaxation rate 2 sqrt(CN g / mu) = 63 (e^-63 by t = 1), so v(1) is it
+    to rounding: within 1e-12 (measured 2e-16) at every node."""
+    run = _free(Chain(10, gravity=1.0, drag_normal=1000.0, drag_law="quadratic"),
+                "straight:0", 1.0, 2)
+    close(-run.vy[-1], math.sqrt(1e-3), atol=1e-12,
+          why="the terminal speed, the scheme's fixed point")
+    close(run.vx[-1], 0.0, atol=1e-12, why="no sideways motion")
+
+
+def test_the_energy_warning_advises_only_an_integrator_that_runs_the_scene() -> None:
+    """The energy warning names --integrator dop853 only where DOP853 runs the chain: not
+    with drag or a stretch (declared rattle-only), nor a free or pulled end."""
+    from types import SimpleNamespace
+
+    from stringsplice.cli.output import energy_line
+    from stringsplice.options import runs_under
+
+    bad = SimpleNamespace(relative=0.1, relative_jump=0.1, scale=1.0, jump_t0=0.0,
+                          jump_t1=1.0)
+    assert runs_under(Chain(10), "dop853") and runs_under(Chain(10, tip_mass=1.0), "dop853")
+    for chain in (Chain(10, drag_normal=1.0), Chain(10, drag_tangent=0.1),
+                  Chain(10, stretch=100.0)):
+        assert not runs_under(chain, "dop853") and runs_under(chain, "rattle")
+    assert "dop853" in str(energy_line(bad))
+    line = str(energy_line(bad, dop853=False))
+    assert "dop853" not in line and "--courant" in line
+
+
 def test_tangential_drag_and_a_flow() -> None:
     """A chain hanging free falls along itself through tangential drag CT = 1:
     v = (mu g / CT)(1 - e^(-CT t/mu)); a chain at rest across a flow U = (0, 0.3) with
