@@ -98,17 +98,21 @@ def test_a_large_E_is_flagged_on_stderr() -> None:
 def test_warning_lines() -> None:
     from types import SimpleNamespace
 
+    from stringsplice.chain import Chain
     from stringsplice.integrators import EnergyBalance
 
-    def sim(residual: float, jump: float) -> SimpleNamespace:
+    def sim(residual: float, jump: float, chain: Chain | None = None) -> SimpleNamespace:
         # an energy exchanged of 1, the balance's rounding 1e-15
         balance = EnergyBalance(residual, 1.0, 1e-15, jump, 0.25, 0.5)
-        return SimpleNamespace(E=0.17, compression=False, energy_balance=balance)
+        return SimpleNamespace(E=0.17, compression=False, energy_balance=balance,
+                               run=SimpleNamespace(chain=chain or Chain(4)))
 
     assert simulate_cli.warning_lines([sim(1e-9, 1e-9)]) == []
     (line,) = simulate_cli.warning_lines([sim(0.02, 0.015)])
     assert "energy balance is off by 0.02 of the energy it exchanged" in line
     assert "0.015 of it between the frames at t = 0.25 and 0.5" in line and "--rtol" in line
+    (line,) = simulate_cli.warning_lines([sim(0.02, 0.015, Chain(4, drag_normal=1.0))])
+    assert "dop853" not in line and "--courant" in line  # DOP853 refuses drag
     (line,) = simulate_cli.warning_lines([sim(9e-4, 9e-4 * 1.5)])  # a jump, and back
     assert "between the frames at t = 0.25 and 0.5" in line
     assert len(simulate_cli.warning_lines([sim(float("nan"), 0.0)])) == 1
