@@ -189,9 +189,9 @@ class HangingMode:
         if not self.tip:
             return np.asarray(self.amplitude * length * j0(self.root * np.sqrt(r)))
         w, b = tip_mode(self.tip, self.mode)
-        u = 2 * w * np.sqrt(r + self.tip)
-        shape = j0(u) + b * y0(u)
-        return np.asarray(self.amplitude * length * shape / shape[0])
+        u, u0 = 2 * w * np.sqrt(r + self.tip), 2 * w * math.sqrt(self.tip)
+        shape = (j0(u) + b * y0(u)) / (j0(u0) + b * y0(u0))
+        return np.asarray(self.amplitude * length * shape)
 
     def nodes(self, s: FloatArray, length: float, anchor: FloatArray) -> NodeState:
         s = np.asarray(s, dtype=np.float64)
@@ -224,12 +224,17 @@ def tip_determinant(w: float, tip: float) -> float:
 
 def tip_mode(tip: float, mode: int) -> tuple[float, float]:
     """(w, b): the k-th root w of ``tip_determinant`` (the angular frequency in
-    sqrt(g/L)) and the mode's Y0 weight b, y = J0(u) + b Y0(u) with y(u1) = 0."""
+    sqrt(g/L)) and the mode's Y0 weight b, y = J0(u) + b Y0(u) with y(u1) = 0. The roots
+    are bracketed on a grid up to (k + 1) pi sqrt(1 + tip): holding the mass still
+    (y(0) = 0) only raises the k-th eigenvalue (min-max), and so does the tension raised
+    everywhere to its largest, g (mu L + M), whose k-th fixed-fixed mode is
+    k pi sqrt(1 + tip)."""
     from scipy.optimize import brentq
-    from scipy.special import j0, y0
+    from scipy.special import j0, j1, y0, y1
 
-    grid = np.linspace(1e-3, 4.0 * (mode + 1), 4000 * (mode + 1))
-    d = np.array([tip_determinant(float(w), tip) for w in grid])
+    grid = np.linspace(1e-3, (mode + 1) * math.pi * math.sqrt(1 + tip), 4000 * (mode + 1))
+    u0, u1 = 2 * grid * math.sqrt(tip), 2 * grid * math.sqrt(1 + tip)
+    d = (j1(u0) - u0 * j0(u0) / 2) * y0(u1) - (y1(u0) - u0 * y0(u0) / 2) * j0(u1)
     roots = np.flatnonzero(np.sign(d[:-1]) * np.sign(d[1:]) < 0)
     if roots.size < mode:
         raise ParameterError(f"no hanging mode {mode} found with tip mass {tip!r} mu L")

@@ -172,19 +172,60 @@ def _mp_tip_root(tip: float, guess: float) -> mp.mpf:
     return mp.findroot(det, guess)
 
 
-def test_the_tip_mass_modes_are_the_eigen_equation() -> None:
-    """``shapes.tip_mode`` against mpmath's root to 1e-12; M -> 0 is the J0 chain
-    (w -> j01 / 2) and M >> mu L the pendulum with the string's mass, w^2 = (g/L)(1 +
-    mu L / (6 M)) + O((mu L / M)^2): at M = 1000 mu L within 1e-6 (the next term's
-    size)."""
-    for tip in (0.1, 1.0, 10.0):
-        w, _ = tip_mode(tip, 1)
-        close(w, float(_mp_tip_root(tip, w)), rtol=1e-12, why="root finding")
+@pytest.mark.parametrize("tip, mode", [(0.1, 1), (1.0, 1), (10.0, 1), (1.0, 3), (100.0, 2),
+                                       (100.0, 4)])
+def test_the_tip_mass_modes_are_the_eigen_equation(tip: float, mode: int) -> None:
+    """``shapes.tip_mode`` against mpmath's root to 1e-12, heavy tips' higher modes too
+    (M = 100 mu L, mode 2: w = 31.526, beyond the old grid's 4 (k + 1); below the bound
+    k pi sqrt(1 + tip) the grid now reaches past), and the mode's shape is the equation's:
+    y = 0 at the top (to rounding), the mass's own equation M y_tt = T y_s at s = 0 (T = g M
+    there: y_s = -w^2 y, with L = g = 1; to 1e-9 of the mode's largest slope, measured
+    7.7e-11 at most), and (sigma y_s)_s = -w^2 y, sigma = s + tip, inside by central
+    differences, h = 1e-4: to 1e-4 of the mode's amplitude (truncation h^2 k^4 / 12 < 1e-5,
+    k = w / sqrt(tip) its wavenumber, plus rounding ~ 4 eps (1 + tip) / h^2 < 5e-5;
+    measured 9e-6 at most)."""
+    from scipy.special import j0, j1, y0, y1
+
+    w, b = tip_mode(tip, mode)
+    close(w, float(_mp_tip_root(tip, w)), rtol=1e-12, why="root finding")
+    assert w < mode * math.pi * math.sqrt(1 + tip)  # the grid's bound
+    shape = HangingMode(mode, 0.01, tip)
+    scale = 0.01 * max(1.0, float(np.max(np.abs(j0(2 * w * np.sqrt(tip)) + b * y0(
+        2 * w * np.sqrt(tip))))))
+    close(shape.lateral(np.array([1.0]), 1.0), 0.0, atol=1e-12 * scale, why="rounding")
+    h = 1e-4
+    s = np.linspace(h, 1 - h, 101)
+
+    def y(x: np.ndarray) -> np.ndarray:
+        return shape.lateral(np.clip(x, 0.0, 1.0), 1.0)
+
+    ys = (y(s + h) - y(s - h)) / (2 * h)
+    lhs = ((s + h / 2 + tip) * (y(s + h) - y(s)) - (s - h / 2 + tip) * (y(s) - y(s - h))) / h**2
+    amp = float(np.max(np.abs(y(s))))
+    close(lhs / w**2, -y(s), atol=1e-4 * amp, why="the equation inside, O(h^2)")
+    u0 = 2 * w * math.sqrt(tip)  # y_s(0) in closed form: dy/du du/ds, du/ds = 2 w^2 / u
+    y_s0 = -(j1(u0) + b * y1(u0)) * 2 * w * w / u0 * 0.01 / (j0(u0) + b * y0(u0))
+    close(y_s0 + w * w * 0.01, 0.0, atol=1e-9 * float(np.max(np.abs(ys))),
+          why="the mass's equation at s = 0, to rounding of the mode's slope")
+    close((y(np.array([h])) - y(np.array([0.0])))[0] / h, y_s0,
+          atol=1e-3 * float(np.max(np.abs(ys))),
+          why="the shape's slope at the mass, O(h): measured 1.5e-7 of it at most")
+
+
+def test_the_tip_mass_limits() -> None:
+    """M -> 0 is the J0 chain (w -> j01 / 2); M >> mu L the pendulum with the string's
+    mass, w^2 = (g/L)(1 + eps/6 - 7 eps^2/90 + c3 eps^3 + ...), eps = mu L / M, c3 =
+    0.04418 (mpmath's roots at eps = 1e-4, 1e-5, 40 digits): at eps = 1e-2 and 1e-3 within
+    0.1 eps^3 (the next term's size, c3 < 0.1; measured 4.39e-8, 4.40e-11), and that
+    remainder third order in eps (ratio 1000 (1 + (c4/c3) (1e-2 - 1e-3)), c4/c3 ~ -0.7
+    from the same roots: 900 to 1100 asked; measured 996)."""
     close(tip_mode(1e-8, 1)[0], 2.404825557695773 / 2, rtol=1e-6, why="M -> 0: J0's root")
-    w, _ = tip_mode(1000.0, 1)
-    close(w * w, 1 + 1 / 6000, atol=1e-6, why="the pendulum, with the string's mass")
-    assert HangingMode(1, 0.01, 1.0).lateral(np.array([0.0, 1.0]), 1.0)[0] == \
-        pytest.approx(0.01)
+    rest = []
+    for eps in (1e-2, 1e-3):
+        w, _ = tip_mode(1 / eps, 1)
+        rest.append(w * w - (1 + eps / 6 - 7 * eps * eps / 90))
+        close(rest[-1], 0.0, atol=0.1 * eps**3, why="the pendulum's next term")
+    between(rest[0] / rest[1], 900.0, 1100.0, why="the remainder third order in eps")
 
 
 def test_the_hanging_chain_with_a_tip_mass_from_the_command_line(tmp_path: Path) -> None:
@@ -227,7 +268,7 @@ def test_refusals(tmp_path: Path) -> None:
     and an unreadable flow: one line, exit 2."""
     r = invoke("simulate", "--tow", "none", "--shape", "hanging", "--integrator", "dop853",
                "--n", "10", ok=False)
-    assert r.exit_code != 0 and "rattle" in r.output
+    assert r.exit_code == 2 and "rattle" in r.output
     r = invoke("simulate", "--tow", "none", "--kink", "0", ok=False)
     assert r.exit_code == 2 and "pseudosolution" in r.output
     t = np.linspace(0.0, 1.0, 3)
