@@ -241,8 +241,8 @@ def tip_mode(tip: float, mode: int) -> tuple[float, float]:
     i = int(roots[mode - 1])
     w = float(brentq(tip_determinant, grid[i], grid[i + 1], args=(tip,), xtol=1e-15,
                      rtol=4 * np.finfo(float).eps))
-    u1 = 2 * w * math.sqrt(1 + tip)
-    return w, float(-j0(u1) / y0(u1))
+    top = 2 * w * math.sqrt(1 + tip)
+    return w, float(-j0(top) / y0(top))
 
 
 def is_builtin(text: str) -> bool:
