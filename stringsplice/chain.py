@@ -317,11 +317,12 @@ class Chain:
     "clamped" (the last link held by bending toward ``clamp_angle``, rad, or, if None,
     the direction of the tow's velocity).
 
-    The loads (module ``loads``): ``tip_mass`` M >= 0 (mu L) at the free end, added to
-    node 0's mass; ``drag_normal``, ``drag_tangent`` (>= 0), ``drag_law`` ("linear" or
-    "quadratic") and ``flow`` (VX, VY, or its text "VX,VY"): drag per unit length on the
-    velocity relative to the flow; ``density`` (``linear:M0:M1`` or ``power:A``, in units
-    of mu): the line density along s, node masses its exact cell integrals.
+    The loads (module ``loads``): ``tip_mass`` M >= 0 (a mass: M = mu L is the chain's own)
+    at the free end, added to node 0's mass; ``drag_normal``, ``drag_tangent`` (>= 0),
+    ``drag_law`` ("linear" or "quadratic") and ``flow`` (VX, VY, or its text "VX,VY"): drag
+    per unit length on the velocity relative to the flow; ``density`` (``linear:M0:M1`` or
+    ``power:A``, in units of mu): the line density along s, node masses its exact cell
+    integrals.
     """
 
     n: int

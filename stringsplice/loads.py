@@ -16,7 +16,11 @@ it joins the tow's work W, so the energy balance KE + PE - W stays a check with 
 forces between its two stages at the new positions; a velocity-dependent force needs the
 new velocities too, which are not known yet, so it is evaluated at the second-order
 prediction v* = 2 (q^{n+1} - q^n)/dt - v^n (``predicts``: (q^{n+1} - q^n)/dt is RATTLE's
-half-step velocity, so v* - v^{n+1} = O(dt^2)) and the scheme stays second order. Its
+half-step velocity, so v* - v^{n+1} = O(dt^2)) and the scheme stays second order, but it is
+not symmetric: the predictor looks back to v^n only, so a step of -dt does not undo a step
+of dt (for a force -r v on a free node the two compose to v (1 + (r dt)^4 / 4), not v), and
+RATTLE's symplectic, time-reversible properties hold without drag only (drag dissipates:
+there is no reversible flow to follow). Its
 explicit step: a node's drag rate r_j = (sum of its links' h_k/2 c_k) / m_j, c_k = C (linear)
 or 2 C |w| (quadratic: the derivative), must keep r dt below about 1; it joins the step
 limit as omega2 = 4 r^2 (``rattle.forced_limit``: dt <= courant / r). Quadratic drag's rate
@@ -237,13 +241,20 @@ def towed_tensions(chain: Chain, tows: FloatArray, theta: FloatArray, omega: Flo
 
 
 def check_free(chain: Chain, integrator_name: str) -> None:
-    """A free or pulled end runs under RATTLE, hinged (nothing holds a clamp)."""
+    """A free or pulled end runs under RATTLE, hinged (nothing holds a clamp), with the
+    trapezoid's end masses: ``end_mass="full"`` would give the moving node N mu h_{N-1}, a
+    chain of mu (L + h) that falls and is pulled as no string of mass mu L does (the pull
+    F/(mu (L + h) + M)), so it is refused rather than run."""
     if integrator_name != "rattle":
         raise ParameterError("a free or pulled towed end (--tow none, --pull) runs under the "
                              "rattle integrator only")
     if chain.towed_end == "clamped":
         raise ParameterError("a free or pulled towed end has nothing to clamp it: use "
                              "towed_end='hinge'")
+    if chain.end_mass != "half":
+        raise ParameterError("a free or pulled towed end moves with its own mass: "
+                             "end_mass='full' would give it mu h, a chain of mu (L + h); "
+                             "use end_mass='half'")
 
 
 def frame_forces(model: LoadForces, tow: FreeEnd | ArrayLike, t: float, z: ComplexArray,

@@ -106,7 +106,8 @@ class SimulateOptions:
     tip_mass: float = setting(
         0.0, low=0.0, owners=(CHAIN,), unit="M", metavar="M", group="loads",
         why="0: none",
-        help="A point mass M >= 0 at the free end s = 0, in mu L (0: none).",
+        help="A point mass M >= 0 at the free end s = 0, in mass units (M = mu L is the "
+             "chain's own; 0: none).",
         meaning="point mass at the free end (0: none)")
     drag_normal: float = setting(
         0.0, low=0.0, owners=(CHAIN,), unit="M L^-1 tau^-1",

@@ -387,7 +387,8 @@ class ForceModel(Protocol):
         v^{n+1} = (q^{n+1} - q^n)/dt + dt/2 M^-1 (F(q^{n+1}) + G^T nu),
 
     is the standard symplectic, time-reversible constrained scheme for forces with a
-    potential (gravity is the constant one); F(q^{n+1}) of one step is F(q^n) of the next,
+    potential (gravity is the constant one; a velocity-dependent force, drag, breaks both:
+    module ``loads``); F(q^{n+1}) of one step is F(q^n) of the next,
     so each step evaluates the model once, between its two stages.
 
     ``constrained``: False for a chain without length constraints (stretch): the stages

@@ -264,8 +264,8 @@ def test_drag_enters_the_energy_balance() -> None:
 
 
 def test_refusals(tmp_path: Path) -> None:
-    """A free end under DOP853, beside --kink, or --pull beside --tow; a negative tip mass
-    and an unreadable flow: one line, exit 2."""
+    """A free end under DOP853, beside --kink, or --pull beside --tow; a negative tip mass,
+    --end-mass full with a free or pulled end, and an unreadable flow: one line, exit 2."""
     r = invoke("simulate", "--tow", "none", "--shape", "hanging", "--integrator", "dop853",
                "--n", "10", ok=False)
     assert r.exit_code == 2 and "rattle" in r.output
@@ -280,6 +280,11 @@ def test_refusals(tmp_path: Path) -> None:
     assert r.exit_code == 2 and "rattle" in r.output
     r = invoke("simulate", "--tow", "none", "--shape", "hanging", "--tip-mass", "-1", ok=False)
     assert r.exit_code == 2
+    for scene in (("--pull", pull), ("--tow", "none")):  # node N would weigh mu h
+        r = invoke("simulate", *scene, "--shape", "straight:0", "--end-mass", "full",
+                   "--n", "10", ok=False)
+        assert r.exit_code == 2 and "end_mass='full'" in r.output
+        assert "Traceback" not in r.output
     with pytest.raises(ParameterError, match="flow"):
         Chain(10, flow="1", drag_normal=1.0)
     with pytest.raises(ParameterError, match="act through the drag"):  # would be ignored

@@ -17,13 +17,15 @@ if TYPE_CHECKING:
 class Rattle:
     """RATTLE (module ``rattle``): steps of ``courant`` (0, 1] times the CFL limit
     h_k / sqrt(T_k / mu), no link turning by more than ``max_turn`` (0, 1] rad a step,
-    landing on the frames. Second order, symplectic, time-reversible, exact link lengths."""
+    landing on the frames. Second order, exact link lengths; symplectic and time-reversible
+    without drag (with it, second order but not symmetric: module ``loads``)."""
 
     name: ClassVar[str] = "rattle"
     #: The names table's word for it (the ``integrator`` row).
     brief: ClassVar[str] = "CFL steps"
     #: What --integrator's help says of it.
-    summary: ClassVar[str] = ("second order, time-reversible, steps set by the chain's "
+    summary: ClassVar[str] = ("second order, time-reversible without drag, steps set by the "
+                              "chain's "
                               "wave speed")
     #: A step's cost in RATTLE steps (``engine.check_work``).
     step_cost: ClassVar[float] = 1.0
