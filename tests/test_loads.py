@@ -263,6 +263,36 @@ def test_drag_enters_the_energy_balance() -> None:
            observed=3.8e-5)
 
 
+def _wobbling_tow(t: float) -> np.ndarray:
+    """A towed end that speeds up and slows down along its path (test_simulate's)."""
+    return np.array([[0.3 * math.sin(3 * t) + 0.2 * t * t, 0.1 * math.cos(2 * t)],
+                     [0.9 * math.cos(3 * t) + 0.4 * t, -0.2 * math.sin(2 * t)],
+                     [-2.7 * math.sin(3 * t) + 0.4, -0.4 * math.cos(2 * t)]])
+
+
+def test_a_moving_tow_through_quadratic_drag_keeps_a_second_order_balance() -> None:
+    """A hanging chain (N = 20) dragged about by a wobbling tow through quadratic drag
+    (CN = 1, CT = 0.3), the drag taking 0.85 of the 1.0 exchanged (its power's trapezoid
+    over the frames): the balance KE + PE - W, W the tow's and the drag's work, falls 4x
+    per halved step (max_step 0.004, 0.002, 0.001, each dividing the frames' 0.016
+    spacing: measured 1.29e-4, 3.18e-5, 7.92e-6, orders 2.02, 2.01; 1.8 to 2.2 asked;
+    with the drag at the step's start velocity instead of the predicted one, order 1.09)."""
+    from stringsplice.integrators import run_chain
+    from stringsplice.loads import drag_power
+
+    chain = Chain(20, gravity=1.0, drag_normal=1.0, drag_tangent=0.3, drag_law="quadratic")
+    theta0, res = np.full(20, -math.pi / 2), []
+    for max_step in (0.004, 0.002, 0.001):
+        run = run_chain(chain, _wobbling_tow, theta0, np.zeros(20), 0.0, 1.6,
+                        max_step=max_step)
+        res.append(run.relative_energy_residual)
+    lost = float(np.trapezoid(drag_power(chain, run.x, run.y, run.vx, run.vy), run.t))
+    assert lost < -0.5 * run.energy_balance.scale  # the drag is most of what is exchanged
+    for a, b in zip(res, res[1:], strict=False):
+        between(math.log2(a / b), 1.8, 2.2, why="second order with drag and a moving tow")
+    within(res[0], 1.3e-3, why="the balance at max_step 0.004", observed=1.29e-4)
+
+
 def test_refusals(tmp_path: Path) -> None:
     """A free end under DOP853, beside --kink, or --pull beside --tow; a negative tip mass,
     --end-mass full with a free or pulled end, and an unreadable flow: one line, exit 2."""
