@@ -22,7 +22,7 @@ from typing import Any, TypeVar
 
 import click
 
-from stringsplice.errors import ParameterError
+from stringsplice.errors import DataError, ParameterError
 from stringsplice.integrators import DEFAULT_INTEGRATOR, INTEGRATORS, integrator_settings
 from stringsplice.integrators.registry import default_of, owner_text
 from stringsplice.options import CHAIN, SimulateOptions, chain_settings
@@ -130,6 +130,30 @@ def refinement_options(when: str = "") -> list[Callable[[F], F]]:
     ]
 
 
+def density_form(ctx: click.Context, param: str, text: str | None) -> str | None:
+    """--density's value as ``Chain`` takes it: a form (``linear:``, ``power:``,
+    ``table:``) as given, anything else a file of columns s,mu (s/L from the free end,
+    mu(s)/mu; a config's relative to it) read into its ``table:`` form
+    (``chain.density_table``; at most ``MAX_DENSITY_SAMPLES`` rows)."""
+    if text is None or text.split(":", 1)[0].strip() in ("linear", "power", "table"):
+        return text
+    from stringsplice.chain import MAX_DENSITY_SAMPLES, check_density, density_table
+    from stringsplice.io.paths import read_columns
+
+    from .config import config_relative
+
+    text = config_relative(ctx, param, text)
+    c = read_columns(text, ("s", "mu"), (), max_rows=MAX_DENSITY_SAMPLES)
+    if c["s"].size != c["mu"].size:
+        raise DataError(f"{text}: columns s and mu must be as long as each other")
+    form = density_table(c["s"], c["mu"])
+    try:
+        check_density(form)
+    except ParameterError as e:
+        raise DataError(f"{text}: {e}") from None
+    return form
+
+
 @dataclass(frozen=True)
 class ChainArgs:
     """The chain's options as parsed: the links ``n``, the refinement (``refine``,
@@ -173,8 +197,11 @@ class ChainArgs:
 
     def _checked(self, ctx: click.Context, s: Setting) -> Any:
         try:
-            return s.check(self.values[s.name])
-        except ParameterError as e:
+            value = s.check(self.values[s.name])
+            if s.name != "density":
+                return value
+            return density_form(ctx, param_of(s, self.sweep), value)
+        except (ParameterError, DataError, FileNotFoundError) as e:
             raise click.BadParameter(str(e), param_hint=where(ctx, param_of(s, self.sweep))
                                      ) from None
 

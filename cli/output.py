@@ -99,11 +99,19 @@ def json_rows(rows: Iterable[Mapping[str, Any]]) -> str:
 
 
 def format_value(value: Any, digits: int | None = None) -> str:
-    """A value for a table: repr for floats, ``digits`` digits for mpmath numbers."""
+    """A value for a table: repr for floats, ``digits`` digits for mpmath numbers; a
+    density's long ``table:`` form (``--density PATH``) by its size (JSON and files keep
+    it whole)."""
     v = to_jsonable(value, digits)
     if v is None:
         return "inf" if value == math.inf else ("-inf" if value == -math.inf else "nan")
+    if isinstance(v, str) and v.startswith("table:") and len(v) > TABLE_SHOWN:
+        return f"table: {v.count(';') + 1} samples s,mu"
     return v if isinstance(v, str) else repr(v)
+
+
+#: A density's ``table:`` form longer than this shows in a table by its size.
+TABLE_SHOWN = 60
 
 
 def table(head: str, rows: Iterable[tuple[str, str, str, str]]) -> str:

@@ -219,14 +219,51 @@ def check_loads(tip_mass: object, drag: tuple[object, object], law: object,
     return values[0], values[1], values[2], (vx, vy)
 
 
+#: The most samples a ``table:`` density holds (``--density PATH``'s rows).
+MAX_DENSITY_SAMPLES = 1000
+
+
+def density_table(s: ArrayLike, mu: ArrayLike) -> str:
+    """The ``table:`` form of samples of mu(s)/mu at s/L (``check_density``), exact
+    (repr): what ``--density PATH`` runs and records."""
+    pairs = zip(np.asarray(s, dtype=np.float64).tolist(),
+                np.asarray(mu, dtype=np.float64).tolist(), strict=True)
+    return "table:" + ";".join(f"{a!r},{b!r}" for a, b in pairs)
+
+
+def _table(text: str) -> tuple[float, ...]:
+    """``table:``'s samples as (s_0, ..., s_K, mu_0, ..., mu_K), or ParameterError: at
+    least 2 and at most MAX_DENSITY_SAMPLES, finite, s increasing strictly from 0 to 1,
+    mu >= 0 and > 0 but at s = 0 (every link then has mass)."""
+    try:
+        rows = [tuple(float(x) for x in r.split(",")) for r in text.split(";")]
+        s, mu = (np.array(c, dtype=np.float64) for c in zip(*rows, strict=True))
+    except ValueError:
+        raise ParameterError("density table: need pairs s,mu separated by ';'") from None
+    if not 2 <= s.size <= MAX_DENSITY_SAMPLES:
+        raise ParameterError(f"density table: need 2 to {MAX_DENSITY_SAMPLES} samples, "
+                             f"got {s.size}")
+    if not (np.all(np.isfinite(s)) and np.all(np.isfinite(mu))):
+        raise ParameterError("density table: s and mu must be finite")
+    if s[0] != 0.0 or s[-1] != 1.0 or np.any(np.diff(s) <= 0):
+        raise ParameterError("density table: s (in units of L, from the free end) must "
+                             "increase strictly from 0 to 1")
+    if mu[0] < 0 or np.any(mu[1:] <= 0):
+        raise ParameterError("density table: mu (in units of mu) must be > 0 (>= 0 at s = 0)")
+    return (*s.tolist(), *mu.tolist())
+
+
 def check_density(density: object) -> tuple[str, tuple[float, ...]] | None:
     """A line density's form (module ``loads``): None (uniform), ``linear:M0:M1`` (mu(s) =
-    mu (M0 + (M1 - M0) s/L), M0, M1 >= 0, not both 0) or ``power:A`` (mu(s) = mu (s/L)^A,
-    0 <= A <= 10), s from the free end; as (kind, numbers), or ParameterError."""
+    mu (M0 + (M1 - M0) s/L), M0, M1 >= 0, not both 0), ``power:A`` (mu(s) = mu (s/L)^A,
+    0 <= A <= 10) or ``table:S,M;S,M;...`` (samples of mu(s)/mu at s/L, ``_table``;
+    linear between them), s from the free end; as (kind, numbers), or ParameterError."""
     if density is None:
         return None
     from .numerals import evaluate
 
+    if str(density).startswith("table:"):
+        return "table", _table(str(density)[6:])
     parts = [p.strip() for p in str(density).split(":")]
     try:
         values = tuple(float(evaluate(p)) for p in parts[1:])
@@ -237,8 +274,19 @@ def check_density(density: object) -> tuple[str, tuple[float, ...]] | None:
         return "linear", values
     if parts[0] == "power" and len(values) == 1 and 0.0 <= values[0] <= 10.0:
         return "power", values
-    raise ParameterError(f"density must be linear:M0:M1 (M0, M1 >= 0, not both 0) or "
-                         f"power:A (0 <= A <= 10), got {plain(density)}")
+    raise ParameterError(f"density must be linear:M0:M1 (M0, M1 >= 0, not both 0), "
+                         f"power:A (0 <= A <= 10) or a file of columns s,mu, got "
+                         f"{plain(density)}")
+
+
+def table_integral(s: FloatArray, mu: FloatArray, x: FloatArray) -> FloatArray:
+    """The integral from 0 to x of the samples' piecewise-linear interpolant (exactly: the
+    trapezoid over whole intervals, plus the part of x's own)."""
+    whole = np.concatenate([[0.0], np.cumsum(0.5 * np.diff(s) * (mu[:-1] + mu[1:]))])
+    i = np.clip(np.searchsorted(s, x, side="right") - 1, 0, s.size - 2)
+    d = x - s[i]
+    slope = (mu[i + 1] - mu[i]) / (s[i + 1] - s[i])
+    return np.asarray(whole[i] + mu[i] * d + 0.5 * slope * d * d, dtype=np.float64)
 
 
 def graded_nodes(n: int, length: float, grading: float) -> FloatArray:
@@ -424,6 +472,9 @@ class Chain:
         kind, v = form
         if kind == "linear":
             return np.asarray(self.mu * (v[0] + (v[1] - v[0]) * r))
+        if kind == "table":
+            k = len(v) // 2
+            return np.asarray(self.mu * np.interp(r, v[:k], v[k:]))
         return np.asarray(self.mu * r ** v[0])
 
     def _density_masses(self) -> FloatArray:
@@ -434,6 +485,8 @@ class Chain:
         kind, v = self._density  # type: ignore[attr-defined]
         if kind == "linear":
             cum = v[0] * edges + 0.5 * (v[1] - v[0]) * edges * edges
+        elif kind == "table":
+            cum = table_integral(np.array(v[:len(v) // 2]), np.array(v[len(v) // 2:]), edges)
         else:
             cum = edges ** (v[0] + 1.0) / (v[0] + 1.0)
         m = self.mu * self.length * np.diff(cum)

@@ -135,7 +135,8 @@ class SimulateOptions:
     density: str | None = setting(
         None, kind="text", unit="", owners=(CHAIN,), metavar="FORM", group="loads",
         help="The line density along the string, s from the free end: linear:M0:M1 "
-             "(mu (M0 + (M1 - M0) s/L)) or power:A (mu (s/L)^A) (default: uniform mu).",
+             "(mu (M0 + (M1 - M0) s/L)), power:A (mu (s/L)^A), or a file of columns s,mu "
+             "(s/L from 0 to 1, mu(s)/mu; linear between rows) (default: uniform mu).",
         meaning="line density along the string (absent: uniform)")
 
     def __post_init__(self) -> None:

@@ -405,6 +405,67 @@ def test_a_density_from_the_command_line(tmp_path: Path) -> None:
         close(f["links/tension"][-1, -1], 2.0 - m[-1], rtol=1e-9, why="rounding")
 
 
+def test_a_density_from_samples() -> None:
+    """``table:`` (``--density PATH``'s form): node masses the exact cell integrals of the
+    samples' piecewise-linear interpolant. Samples of linear:1:3 (at s = 0, 0.37, 1) are
+    the closed form to rounding (its interpolant is exact): masses to 1e-15, the discrete
+    first period to 1e-13; samples of power:2 every d = 0.02 are within the interpolant's
+    error, |mu_lin - mu| <= d^2 max|mu''| / 8 = d^2 / 4, over each cell (measured 0.74 of
+    it at most)."""
+    from stringsplice.chain import density_table, table_integral
+
+    s = np.array([0.0, 0.37, 1.0])
+    table = Chain(40, gravity=1.0, density=density_table(s, 1 + 2 * s))
+    form = Chain(40, gravity=1.0, density="linear:1:3")
+    close(table.node_mass, form.node_mass, atol=1e-15, why="rounding")
+    close(_discrete_mode(table)[0], _discrete_mode(form)[0], rtol=1e-13, why="rounding")
+    close(table.line_density(table.s_link), form.line_density(form.s_link), atol=1e-15,
+          why="rounding: the wave limit's density")
+    d = 0.02
+    s = np.linspace(0.0, 1.0, 51)
+    chain, exact = Chain(30, density=density_table(s, s * s)), Chain(30, density="power:2")
+    edges = np.concatenate([[0.0], 0.5 * (chain.s[:-1] + chain.s[1:]), [1.0]])
+    worst = np.abs(chain.node_mass - exact.node_mass) / (d * d / 4 * np.diff(edges))
+    assert np.max(worst) <= 1.0
+    close(table_integral(s, s * s, np.array([0.5, 1.0])), [1 / 24, 1 / 3], atol=d * d / 4,
+          why="the interpolant's integral")
+
+
+def test_a_density_file_from_the_command_line(tmp_path: Path) -> None:
+    """``--density PATH`` (CSV columns s,mu) runs as the ``table:`` of its rows: the
+    hanging chain of linear:1:3's samples holds the closed form's tension at the top (to
+    rounding), the JSON summary and the file record the table (the printed one its size);
+    a file that does not cover [0, L], a negative density, a missing column or too many
+    rows: one line, exit 2."""
+    from stringsplice.chain import MAX_DENSITY_SAMPLES
+
+    t = np.arange(8.0)
+    top = _csv(tmp_path / "fixed.csv", t=t, x=0 * t, y=0 * t)
+    s = np.array([0.0, 0.5, 1.0])
+    path = _csv(tmp_path / "mu.csv", s=s, mu=1 + 2 * s)
+    res = invoke("simulate", "--tow", top, "--shape", "hanging", "--gravity", "1", "--t1", "1",
+                 "--density", path, "--n", "40", "--frames", "3", "--json",
+                 "-o", tmp_path / "d.h5")
+    assert json.loads(res.stdout)["density"] == "table:0.0,1.0;0.5,2.0;1.0,3.0"
+    m = Chain(40, density="linear:1:3").node_mass
+    with h5py.File(tmp_path / "d.h5") as f:
+        close(f["links/tension"][-1, -1], 2.0 - m[-1], rtol=1e-12, why="rounding")
+        assert f.attrs["density"] == "table:0.0,1.0;0.5,2.0;1.0,3.0"
+    fine = np.linspace(0.0, 1.0, 100)  # the printed table shows a long table by its size
+    res = invoke("simulate", "--tow", top, "--shape", "hanging", "--t1", "0.1", "--n", "10",
+                 "--density", _csv(tmp_path / "fine.csv", s=fine, mu=1 + fine), "--frames", "2")
+    assert "table: 100 samples s,mu" in res.stdout and len(res.stdout) < 10_000
+    many = np.linspace(0.0, 1.0, MAX_DENSITY_SAMPLES + 1)
+    for name, cols, words in (("short", {"s": s * 0.9, "mu": s + 1}, "from 0 to 1"),
+                              ("neg", {"s": s, "mu": s - 0.5}, "must be > 0"),
+                              ("col", {"s": s, "m": s + 1}, "lacks mu"),
+                              ("many", {"s": many, "mu": many + 1}, "")):
+        r = invoke("simulate", "--tow", top, "--shape", "hanging", "--n", "10", "--density",
+                   _csv(tmp_path / f"{name}.csv", **cols), ok=False)
+        assert r.exit_code == 2 and words in r.output and "Traceback" not in r.output
+        assert len(r.output.strip().splitlines()) == 1
+
+
 def test_the_force_on_the_handle(tmp_path: Path) -> None:
     """The towed end's force on the handle, -T e at s = L, and its power T e . v_N: a
     chain hanging at rest pulls its fixed top down by its weight less the top node's
