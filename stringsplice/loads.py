@@ -25,7 +25,7 @@ explicit step: a node's drag rate r_j = (sum of its links' h_k/2 c_k) / m_j, c_k
 or 2 C |w| (quadratic: the derivative), must keep r dt below about 1; it joins the step
 limit as omega2 = 4 r^2 (``rattle.forced_limit``: dt <= courant / r). Quadratic drag's rate
 is zero at rest, which that limit, taken at a step's start, cannot see: a step whose end
-(at the predicted velocities) has r dt > 2 courant is redone at half the step
+(at the predicted velocities) has r dt > 2 courant is redone, shortened by the excess
 (``Evaluation.rate``, ``rattle.RATE_BOUND``: the step is Heun's method for the drag,
 stable for r dt <= 2).
 

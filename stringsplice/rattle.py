@@ -432,9 +432,11 @@ class Evaluation(NamedTuple):
     rate: float = 0.0
 
 
-#: A step is redone (halved) when its end's damping rate r times dt exceeds this times
-#: courant. The forced step with a force -r v evaluated at the predicted velocity is Heun's
-#: method for it, v^{n+1} = (1 - r dt + (r dt)^2 / 2) v^n, stable for r dt <= 2; the limit
+#: A step is redone when its end's damping rate r times dt exceeds this times courant,
+#: shortened by that excess (at least halved: one retry for a rate that grows with the
+#: step, as quadratic drag's from rest, 2 C g dt / mu). The forced step with a force -r v
+#: evaluated at the predicted velocity is Heun's method for it,
+#: v^{n+1} = (1 - r dt + (r dt)^2 / 2) v^n, stable for r dt <= 2; the limit
 #: at a step's start (``forced_limit``: r dt <= courant) cannot see a rate that the step
 #: itself makes (quadratic drag, 2 C |w|, is zero at rest), so the step's end is checked
 #: too, with this factor of slack over the start's limit (within stability for courant <= 1).
@@ -587,10 +589,11 @@ def _forced_loop(stepper: ForcedStepper, tow: Callable[[float], FloatArray], st:
             tw_new = tow(t_new)
             solves, ev = stepper.forced(st, t_new - t, t_new, tw_new, v_old, new, buf[1],
                                         buf[2], buf[3])
-            if solves >= 0 and ev.rate * (t_new - t) <= RATE_BOUND * courant:
+            over = ev.rate * (t_new - t) / (RATE_BOUND * courant)
+            if solves >= 0 and over <= 1.0:
                 break
             nsolves += MAX_NEWTON if solves < 0 else solves
-            t_new = t + 0.5 * (t_new - t)
+            t_new = t + (0.5 if solves < 0 else min(0.5, 1.0 / over)) * (t_new - t)
         else:
             raise StepFailed(f"Newton on the link lengths did not converge, or the drag's rate "
                              f"stayed above its bound, at t = {plain(t)}, even with the step "

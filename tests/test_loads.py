@@ -78,20 +78,24 @@ def test_quadratic_drag_reaches_the_terminal_speed() -> None:
     close(-run.vy[-1], vt, atol=1e-10, why="the terminal speed")
 
 
-def test_quadratic_drag_from_rest_limits_the_first_step() -> None:
+@pytest.mark.parametrize("cn", [1e3, 1e6])
+def test_quadratic_drag_from_rest_limits_the_first_step(cn: float) -> None:
     """Quadratic drag's rate 2 C |w| / mu is zero at rest, so the step limit at the start
     saw none and the first step was the frames' whole spacing (CN = 1000, N = 10, 2
-    frames: v(1) = +499, not -0.0316). A step is now redone while its end's rate r times
-    dt exceeds 2 courant (``rattle.RATE_BOUND``: the step is Heun's method for the drag,
-    stable for r dt <= 2). Falling broadside the chain moves as one body, and its terminal
+    frames: v(1) = +499, not -0.0316). A step is now redone, shortened by the excess,
+    while its end's rate r times dt exceeds 2 courant (``rattle.RATE_BOUND``: the step is
+    Heun's method for the drag, stable for r dt <= 2; CN = 1e6 needs a shortening of 2e-6,
+    past 8 halvings). Falling broadside the chain moves as one body, and its terminal
     speed sqrt(mu g / CN) is the scheme's exact fixed point (zero acceleration there),
-    approached with relaxation rate 2 sqrt(CN g / mu) = 63 (e^-63 by t = 1), so v(1) is it
-    to rounding: within 1e-12 (measured 2e-16) at every node."""
-    run = _free(Chain(10, gravity=1.0, drag_normal=1000.0, drag_law="quadratic"),
+    approached with relaxation rate 2 sqrt(CN g / mu) >= 63 (e^-63 by t = 1), so v(1) is
+    it to rounding: within 1e-12 (measured 1e-15, 9e-17) at every node; sideways, to
+    rounding of the drag forces' scale sqrt(CN) (1e-13 sqrt(CN); measured 5.4e-12 at
+    CN = 1e6)."""
+    run = _free(Chain(10, gravity=1.0, drag_normal=cn, drag_law="quadratic"),
                 "straight:0", 1.0, 2)
-    close(-run.vy[-1], math.sqrt(1e-3), atol=1e-12,
+    close(-run.vy[-1], math.sqrt(1 / cn), atol=1e-12,
           why="the terminal speed, the scheme's fixed point")
-    close(run.vx[-1], 0.0, atol=1e-12, why="no sideways motion")
+    close(run.vx[-1], 0.0, atol=1e-13 * math.sqrt(cn), why="no sideways motion")
 
 
 def test_the_energy_warning_advises_only_an_integrator_that_runs_the_scene() -> None:
