@@ -438,9 +438,9 @@ def test_a_density_from_samples() -> None:
 def test_a_density_file_from_the_command_line(tmp_path: Path) -> None:
     """``--density PATH`` (CSV columns s,mu) runs as the ``table:`` of its rows: the
     hanging chain of linear:1:3's samples holds the closed form's tension at the top (to
-    rounding), the JSON summary and the file record the table (the printed one its size);
-    a file that does not cover [0, L], a negative density, a missing column or too many
-    rows: one line, exit 2."""
+    rounding), the JSON summary and the file record the table (the printed one its size),
+    a config's file name is relative to the config; a file that does not cover [0, L], a
+    negative density, a missing column or too many rows: one line, exit 2."""
     from stringsplice.chain import MAX_DENSITY_SAMPLES
 
     t = np.arange(8.0)
@@ -455,6 +455,13 @@ def test_a_density_file_from_the_command_line(tmp_path: Path) -> None:
     with h5py.File(tmp_path / "d.h5") as f:
         close(f["links/tension"][-1, -1], 2.0 - m[-1], rtol=1e-12, why="rounding")
         assert f.attrs["density"] == "table:0.0,1.0;0.5,2.0;1.0,3.0"
+    sub = tmp_path / "scene"  # a config's file name is relative to the config
+    sub.mkdir()
+    _csv(sub / "mu.csv", s=s, mu=1 + 2 * s)
+    (sub / "scene.toml").write_text(f'tow = "{top}"\nshape = "hanging"\ndensity = "mu.csv"\n'
+                                    'n = 10\nframes = 2\nt1 = 0.1\n')
+    res = invoke("simulate", "--config", sub / "scene.toml", "--json")
+    assert json.loads(res.stdout)["density"] == "table:0.0,1.0;0.5,2.0;1.0,3.0"
     fine = np.linspace(0.0, 1.0, 100)  # the printed table shows a long table by its size
     res = invoke("simulate", "--tow", top, "--shape", "hanging", "--t1", "0.1", "--n", "10",
                  "--density", _csv(tmp_path / "fine.csv", s=fine, mu=1 + fine), "--frames", "2")
