@@ -106,7 +106,8 @@ class SimulateOptions:
     tip_mass: float = setting(
         0.0, low=0.0, owners=(CHAIN,), unit="M", metavar="M", group="loads",
         why="0: none",
-        help="A point mass M >= 0 at the free end s = 0, in mu L (0: none).",
+        help="A point mass M >= 0 at the free end s = 0, in mass units (M = mu L is the "
+             "chain's own; 0: none).",
         meaning="point mass at the free end (0: none)")
     drag_normal: float = setting(
         0.0, low=0.0, owners=(CHAIN,), unit="M L^-1 tau^-1",
@@ -134,7 +135,8 @@ class SimulateOptions:
     density: str | None = setting(
         None, kind="text", unit="", owners=(CHAIN,), metavar="FORM", group="loads",
         help="The line density along the string, s from the free end: linear:M0:M1 "
-             "(mu (M0 + (M1 - M0) s/L)) or power:A (mu (s/L)^A) (default: uniform mu).",
+             "(mu (M0 + (M1 - M0) s/L)), power:A (mu (s/L)^A), or a file of columns s,mu "
+             "(s/L from 0 to 1, mu(s)/mu; linear between rows) (default: uniform mu).",
         meaning="line density along the string (absent: uniform)")
 
     def __post_init__(self) -> None:
@@ -190,6 +192,15 @@ def chain_recorded(obj: object) -> dict[str, Any]:
     elastic rod's only where one is given)."""
     decls = [s for s in chain_settings() if hasattr(obj, s.name)]
     return recorded(decls, {s.name: getattr(obj, s.name) for s in decls})
+
+
+def runs_under(obj: object, integrator: str) -> bool:
+    """Whether ``integrator`` can run the chain settings of ``obj`` (a ``SimulateOptions``
+    or a ``chain.Chain``): each setting declared for some integrators only (drag, a
+    stretch: ``Setting.integrators``) at its default unless ``integrator`` is among them.
+    A free or pulled towed end is the tow's, not the chain's (``loads.check_free``)."""
+    return all(not s.integrators or integrator in s.integrators
+               or getattr(obj, s.name, s.default) == s.default for s in chain_settings())
 
 
 def elastic_recorded(obj: object) -> dict[str, Any]:

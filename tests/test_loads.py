@@ -78,6 +78,45 @@ def test_quadratic_drag_reaches_the_terminal_speed() -> None:
     close(-run.vy[-1], vt, atol=1e-10, why="the terminal speed")
 
 
+@pytest.mark.parametrize("cn", [1e3, 1e6])
+def test_quadratic_drag_from_rest_limits_the_first_step(cn: float) -> None:
+    """Quadratic drag's rate 2 C |w| / mu is zero at rest, so the step limit at the start
+    saw none and the first step was the frames' whole spacing (CN = 1000, N = 10, 2
+    frames: v(1) = +499, not -0.0316). A step is now redone, shortened by the excess,
+    while its end's rate r times dt exceeds 2 courant (``rattle.RATE_BOUND``: the step is
+    Heun's method for the drag, stable for r dt <= 2; CN = 1e6 needs a shortening of 2e-6,
+    past 8 halvings). Falling broadside the chain moves as one body, and its terminal
+    speed sqrt(mu g / CN) is the scheme's exact fixed point (zero acceleration there),
+    approached with relaxation rate 2 sqrt(CN g / mu) >= 63 (e^-63 by t = 1), so v(1) is
+    it to rounding: within 1e-12 (measured 1e-15, 9e-17) at every node; sideways, to
+    rounding of the drag forces' scale sqrt(CN) (1e-13 sqrt(CN); measured 5.4e-12 at
+    CN = 1e6)."""
+    run = _free(Chain(10, gravity=1.0, drag_normal=cn, drag_law="quadratic"),
+                "straight:0", 1.0, 2)
+    close(-run.vy[-1], math.sqrt(1 / cn), atol=1e-12,
+          why="the terminal speed, the scheme's fixed point")
+    close(run.vx[-1], 0.0, atol=1e-13 * math.sqrt(cn), why="no sideways motion")
+
+
+def test_the_energy_warning_advises_only_an_integrator_that_runs_the_scene() -> None:
+    """The energy warning names --integrator dop853 only where DOP853 runs the chain: not
+    with drag or a stretch (declared rattle-only), nor a free or pulled end."""
+    from types import SimpleNamespace
+
+    from stringsplice.cli.output import energy_line
+    from stringsplice.options import runs_under
+
+    bad = SimpleNamespace(relative=0.1, relative_jump=0.1, scale=1.0, jump_t0=0.0,
+                          jump_t1=1.0)
+    assert runs_under(Chain(10), "dop853") and runs_under(Chain(10, tip_mass=1.0), "dop853")
+    for chain in (Chain(10, drag_normal=1.0), Chain(10, drag_tangent=0.1),
+                  Chain(10, stretch=100.0)):
+        assert not runs_under(chain, "dop853") and runs_under(chain, "rattle")
+    assert "dop853" in str(energy_line(bad))
+    line = str(energy_line(bad, dop853=False))
+    assert "dop853" not in line and "--courant" in line
+
+
 def test_tangential_drag_and_a_flow() -> None:
     """A chain hanging free falls along itself through tangential drag CT = 1:
     v = (mu g / CT)(1 - e^(-CT t/mu)); a chain at rest across a flow U = (0, 0.3) with
@@ -137,19 +176,60 @@ def _mp_tip_root(tip: float, guess: float) -> mp.mpf:
     return mp.findroot(det, guess)
 
 
-def test_the_tip_mass_modes_are_the_eigen_equation() -> None:
-    """``shapes.tip_mode`` against mpmath's root to 1e-12; M -> 0 is the J0 chain
-    (w -> j01 / 2) and M >> mu L the pendulum with the string's mass, w^2 = (g/L)(1 +
-    mu L / (6 M)) + O((mu L / M)^2): at M = 1000 mu L within 1e-6 (the next term's
-    size)."""
-    for tip in (0.1, 1.0, 10.0):
-        w, _ = tip_mode(tip, 1)
-        close(w, float(_mp_tip_root(tip, w)), rtol=1e-12, why="root finding")
+@pytest.mark.parametrize("tip, mode", [(0.1, 1), (1.0, 1), (10.0, 1), (1.0, 3), (100.0, 2),
+                                       (100.0, 4)])
+def test_the_tip_mass_modes_are_the_eigen_equation(tip: float, mode: int) -> None:
+    """``shapes.tip_mode`` against mpmath's root to 1e-12, heavy tips' higher modes too
+    (M = 100 mu L, mode 2: w = 31.526, beyond the old grid's 4 (k + 1); below the bound
+    k pi sqrt(1 + tip) the grid now reaches past), and the mode's shape is the equation's:
+    y = 0 at the top (to rounding), the mass's own equation M y_tt = T y_s at s = 0 (T = g M
+    there: y_s = -w^2 y, with L = g = 1; to 1e-9 of the mode's largest slope, measured
+    7.7e-11 at most), and (sigma y_s)_s = -w^2 y, sigma = s + tip, inside by central
+    differences, h = 1e-4: to 1e-4 of the mode's amplitude (truncation h^2 k^4 / 12 < 1e-5,
+    k = w / sqrt(tip) its wavenumber, plus rounding ~ 4 eps (1 + tip) / h^2 < 5e-5;
+    measured 9e-6 at most)."""
+    from scipy.special import j0, j1, y0, y1
+
+    w, b = tip_mode(tip, mode)
+    close(w, float(_mp_tip_root(tip, w)), rtol=1e-12, why="root finding")
+    assert w < mode * math.pi * math.sqrt(1 + tip)  # the grid's bound
+    shape = HangingMode(mode, 0.01, tip)
+    scale = 0.01 * max(1.0, float(np.max(np.abs(j0(2 * w * np.sqrt(tip)) + b * y0(
+        2 * w * np.sqrt(tip))))))
+    close(shape.lateral(np.array([1.0]), 1.0), 0.0, atol=1e-12 * scale, why="rounding")
+    h = 1e-4
+    s = np.linspace(h, 1 - h, 101)
+
+    def y(x: np.ndarray) -> np.ndarray:
+        return shape.lateral(np.clip(x, 0.0, 1.0), 1.0)
+
+    ys = (y(s + h) - y(s - h)) / (2 * h)
+    lhs = ((s + h / 2 + tip) * (y(s + h) - y(s)) - (s - h / 2 + tip) * (y(s) - y(s - h))) / h**2
+    amp = float(np.max(np.abs(y(s))))
+    close(lhs / w**2, -y(s), atol=1e-4 * amp, why="the equation inside, O(h^2)")
+    u0 = 2 * w * math.sqrt(tip)  # y_s(0) in closed form: dy/du du/ds, du/ds = 2 w^2 / u
+    y_s0 = -(j1(u0) + b * y1(u0)) * 2 * w * w / u0 * 0.01 / (j0(u0) + b * y0(u0))
+    close(y_s0 + w * w * 0.01, 0.0, atol=1e-9 * float(np.max(np.abs(ys))),
+          why="the mass's equation at s = 0, to rounding of the mode's slope")
+    close((y(np.array([h])) - y(np.array([0.0])))[0] / h, y_s0,
+          atol=1e-3 * float(np.max(np.abs(ys))),
+          why="the shape's slope at the mass, O(h): measured 1.5e-7 of it at most")
+
+
+def test_the_tip_mass_limits() -> None:
+    """M -> 0 is the J0 chain (w -> j01 / 2); M >> mu L the pendulum with the string's
+    mass, w^2 = (g/L)(1 + eps/6 - 7 eps^2/90 + c3 eps^3 + ...), eps = mu L / M, c3 =
+    0.04418 (mpmath's roots at eps = 1e-4, 1e-5, 40 digits): at eps = 1e-2 and 1e-3 within
+    0.1 eps^3 (the next term's size, c3 < 0.1; measured 4.39e-8, 4.40e-11), and that
+    remainder third order in eps (ratio 1000 (1 + (c4/c3) (1e-2 - 1e-3)), c4/c3 ~ -0.7
+    from the same roots: 900 to 1100 asked; measured 996)."""
     close(tip_mode(1e-8, 1)[0], 2.404825557695773 / 2, rtol=1e-6, why="M -> 0: J0's root")
-    w, _ = tip_mode(1000.0, 1)
-    close(w * w, 1 + 1 / 6000, atol=1e-6, why="the pendulum, with the string's mass")
-    assert HangingMode(1, 0.01, 1.0).lateral(np.array([0.0, 1.0]), 1.0)[0] == \
-        pytest.approx(0.01)
+    rest = []
+    for eps in (1e-2, 1e-3):
+        w, _ = tip_mode(1 / eps, 1)
+        rest.append(w * w - (1 + eps / 6 - 7 * eps * eps / 90))
+        close(rest[-1], 0.0, atol=0.1 * eps**3, why="the pendulum's next term")
+    between(rest[0] / rest[1], 900.0, 1100.0, why="the remainder third order in eps")
 
 
 def test_the_hanging_chain_with_a_tip_mass_from_the_command_line(tmp_path: Path) -> None:
@@ -187,12 +267,42 @@ def test_drag_enters_the_energy_balance() -> None:
            observed=3.8e-5)
 
 
+def _wobbling_tow(t: float) -> np.ndarray:
+    """A towed end that speeds up and slows down along its path (test_simulate's)."""
+    return np.array([[0.3 * math.sin(3 * t) + 0.2 * t * t, 0.1 * math.cos(2 * t)],
+                     [0.9 * math.cos(3 * t) + 0.4 * t, -0.2 * math.sin(2 * t)],
+                     [-2.7 * math.sin(3 * t) + 0.4, -0.4 * math.cos(2 * t)]])
+
+
+def test_a_moving_tow_through_quadratic_drag_keeps_a_second_order_balance() -> None:
+    """A hanging chain (N = 20) dragged about by a wobbling tow through quadratic drag
+    (CN = 1, CT = 0.3), the drag taking 0.85 of the 1.0 exchanged (its power's trapezoid
+    over the frames): the balance KE + PE - W, W the tow's and the drag's work, falls 4x
+    per halved step (max_step 0.004, 0.002, 0.001, each dividing the frames' 0.016
+    spacing: measured 1.29e-4, 3.18e-5, 7.92e-6, orders 2.02, 2.01; 1.8 to 2.2 asked;
+    with the drag at the step's start velocity instead of the predicted one, order 1.09)."""
+    from stringsplice.integrators import run_chain
+    from stringsplice.loads import drag_power
+
+    chain = Chain(20, gravity=1.0, drag_normal=1.0, drag_tangent=0.3, drag_law="quadratic")
+    theta0, res = np.full(20, -math.pi / 2), []
+    for max_step in (0.004, 0.002, 0.001):
+        run = run_chain(chain, _wobbling_tow, theta0, np.zeros(20), 0.0, 1.6,
+                        max_step=max_step)
+        res.append(run.relative_energy_residual)
+    lost = float(np.trapezoid(drag_power(chain, run.x, run.y, run.vx, run.vy), run.t))
+    assert lost < -0.5 * run.energy_balance.scale  # the drag is most of what is exchanged
+    for a, b in zip(res, res[1:], strict=False):
+        between(math.log2(a / b), 1.8, 2.2, why="second order with drag and a moving tow")
+    within(res[0], 1.3e-3, why="the balance at max_step 0.004", observed=1.29e-4)
+
+
 def test_refusals(tmp_path: Path) -> None:
-    """A free end under DOP853, beside --kink, or --pull beside --tow; a negative tip mass
-    and an unreadable flow: one line, exit 2."""
+    """A free end under DOP853, beside --kink, or --pull beside --tow; a negative tip mass,
+    --end-mass full with a free or pulled end, and an unreadable flow: one line, exit 2."""
     r = invoke("simulate", "--tow", "none", "--shape", "hanging", "--integrator", "dop853",
                "--n", "10", ok=False)
-    assert r.exit_code != 0 and "rattle" in r.output
+    assert r.exit_code == 2 and "rattle" in r.output
     r = invoke("simulate", "--tow", "none", "--kink", "0", ok=False)
     assert r.exit_code == 2 and "pseudosolution" in r.output
     t = np.linspace(0.0, 1.0, 3)
@@ -204,6 +314,11 @@ def test_refusals(tmp_path: Path) -> None:
     assert r.exit_code == 2 and "rattle" in r.output
     r = invoke("simulate", "--tow", "none", "--shape", "hanging", "--tip-mass", "-1", ok=False)
     assert r.exit_code == 2
+    for scene in (("--pull", pull), ("--tow", "none")):  # node N would weigh mu h
+        r = invoke("simulate", *scene, "--shape", "straight:0", "--end-mass", "full",
+                   "--n", "10", ok=False)
+        assert r.exit_code == 2 and "end_mass='full'" in r.output
+        assert "Traceback" not in r.output
     with pytest.raises(ParameterError, match="flow"):
         Chain(10, flow="1", drag_normal=1.0)
     with pytest.raises(ParameterError, match="act through the drag"):  # would be ignored
@@ -292,6 +407,74 @@ def test_a_density_from_the_command_line(tmp_path: Path) -> None:
     m = Chain(40, density="linear:1:3").node_mass
     with h5py.File(tmp_path / "d.h5") as f:
         close(f["links/tension"][-1, -1], 2.0 - m[-1], rtol=1e-9, why="rounding")
+
+
+def test_a_density_from_samples() -> None:
+    """``table:`` (``--density PATH``'s form): node masses the exact cell integrals of the
+    samples' piecewise-linear interpolant. Samples of linear:1:3 (at s = 0, 0.37, 1) are
+    the closed form to rounding (its interpolant is exact): masses to 1e-15, the discrete
+    first period to 1e-13; samples of power:2 every d = 0.02 are within the interpolant's
+    error, |mu_lin - mu| <= d^2 max|mu''| / 8 = d^2 / 4, over each cell (measured 0.74 of
+    it at most)."""
+    from stringsplice.chain import density_table, table_integral
+
+    s = np.array([0.0, 0.37, 1.0])
+    table = Chain(40, gravity=1.0, density=density_table(s, 1 + 2 * s))
+    form = Chain(40, gravity=1.0, density="linear:1:3")
+    close(table.node_mass, form.node_mass, atol=1e-15, why="rounding")
+    close(_discrete_mode(table)[0], _discrete_mode(form)[0], rtol=1e-13, why="rounding")
+    close(table.line_density(table.s_link), form.line_density(form.s_link), atol=1e-15,
+          why="rounding: the wave limit's density")
+    d = 0.02
+    s = np.linspace(0.0, 1.0, 51)
+    chain, exact = Chain(30, density=density_table(s, s * s)), Chain(30, density="power:2")
+    edges = np.concatenate([[0.0], 0.5 * (chain.s[:-1] + chain.s[1:]), [1.0]])
+    worst = np.abs(chain.node_mass - exact.node_mass) / (d * d / 4 * np.diff(edges))
+    assert np.max(worst) <= 1.0
+    close(table_integral(s, s * s, np.array([0.5, 1.0])), [1 / 24, 1 / 3], atol=d * d / 4,
+          why="the interpolant's integral")
+
+
+def test_a_density_file_from_the_command_line(tmp_path: Path) -> None:
+    """``--density PATH`` (CSV columns s,mu) runs as the ``table:`` of its rows: the
+    hanging chain of linear:1:3's samples holds the closed form's tension at the top (to
+    rounding), the JSON summary and the file record the table (the printed one its size),
+    a config's file name is relative to the config; a file that does not cover [0, L], a
+    negative density, a missing column or too many rows: one line, exit 2."""
+    from stringsplice.chain import MAX_DENSITY_SAMPLES
+
+    t = np.arange(8.0)
+    top = _csv(tmp_path / "fixed.csv", t=t, x=0 * t, y=0 * t)
+    s = np.array([0.0, 0.5, 1.0])
+    path = _csv(tmp_path / "mu.csv", s=s, mu=1 + 2 * s)
+    res = invoke("simulate", "--tow", top, "--shape", "hanging", "--gravity", "1", "--t1", "1",
+                 "--density", path, "--n", "40", "--frames", "3", "--json",
+                 "-o", tmp_path / "d.h5")
+    assert json.loads(res.stdout)["density"] == "table:0.0,1.0;0.5,2.0;1.0,3.0"
+    m = Chain(40, density="linear:1:3").node_mass
+    with h5py.File(tmp_path / "d.h5") as f:
+        close(f["links/tension"][-1, -1], 2.0 - m[-1], rtol=1e-12, why="rounding")
+        assert f.attrs["density"] == "table:0.0,1.0;0.5,2.0;1.0,3.0"
+    sub = tmp_path / "scene"  # a config's file name is relative to the config
+    sub.mkdir()
+    _csv(sub / "mu.csv", s=s, mu=1 + 2 * s)
+    (sub / "scene.toml").write_text(f'tow = "{top}"\nshape = "hanging"\ndensity = "mu.csv"\n'
+                                    'n = 10\nframes = 2\nt1 = 0.1\n')
+    res = invoke("simulate", "--config", sub / "scene.toml", "--json")
+    assert json.loads(res.stdout)["density"] == "table:0.0,1.0;0.5,2.0;1.0,3.0"
+    fine = np.linspace(0.0, 1.0, 100)  # the printed table shows a long table by its size
+    res = invoke("simulate", "--tow", top, "--shape", "hanging", "--t1", "0.1", "--n", "10",
+                 "--density", _csv(tmp_path / "fine.csv", s=fine, mu=1 + fine), "--frames", "2")
+    assert "table: 100 samples s,mu" in res.stdout and len(res.stdout) < 10_000
+    many = np.linspace(0.0, 1.0, MAX_DENSITY_SAMPLES + 1)
+    for name, cols, words in (("short", {"s": s * 0.9, "mu": s + 1}, "from 0 to 1"),
+                              ("neg", {"s": s, "mu": s - 0.5}, "must be > 0"),
+                              ("col", {"s": s, "m": s + 1}, "lacks mu"),
+                              ("many", {"s": many, "mu": many + 1}, "")):
+        r = invoke("simulate", "--tow", top, "--shape", "hanging", "--n", "10", "--density",
+                   _csv(tmp_path / f"{name}.csv", **cols), ok=False)
+        assert r.exit_code == 2 and words in r.output and "Traceback" not in r.output
+        assert len(r.output.strip().splitlines()) == 1
 
 
 def test_the_force_on_the_handle(tmp_path: Path) -> None:
