@@ -235,3 +235,12 @@ if __name__ == "__main__":
     data = json.loads(Path(args.file).read_text())
     print(f"{len(data)} checks recorded; the {min(args.top, len(data))} tightest:\n")
     print(table(data, args.top))
+    # a measured bound keeps 10x over what this run measured, not only over the observation
+    # written beside it (a value that drifted up since is an observation to update)
+    thin = [r for r in data if r["kind"] == "measured" and r["value"] > 0
+            and r["bound"] < MEASURED_MARGIN * r["value"]]
+    print(f"\nmeasured bounds under {MEASURED_MARGIN:g}x this run's value: {len(thin)}")
+    for r in thin:
+        print(f"  {r['test']} ({r['where']}): {r['value']:.3g} of {r['bound']:.3g}, "
+              f"observed {r['observed']:.3g} written")
+    raise SystemExit(1 if thin else 0)

@@ -37,6 +37,7 @@ def old_or_whole(path: Path, num: int) -> None:
     assert c.kind == "sweep" and c.groups["sweep"]["E"].size == num
 
 
+@pytest.mark.slow  # the default suite under a minute (docs/testing.md)
 def test_random_time_interrupts(tmp_path: Path) -> None:
     rng = random.Random(1)
     for _ in range(2):  # 200 in the slow stage

@@ -18,6 +18,7 @@ from faults import race
 from stringsplice.io import atomic
 
 
+@pytest.mark.slow  # the default suite under a minute (docs/testing.md)
 def test_concurrent_writers_one_wins(tmp_path: Path) -> None:
     for trial in range(1):
         d = tmp_path / str(trial)

@@ -199,6 +199,7 @@ def test_no_figure_says_scene_sym_or_sets_words_in_italic(files: dict[str, Path]
 # ------------------------------------------------------------------ simulate and compare
 
 
+@pytest.mark.slow  # the default suite under a minute (docs/testing.md)
 def test_error_map_legend_off_the_map(files: dict[str, Path]) -> None:
     fig = laid_out(simulate_plot.error_map_figure(_read(files, "sim")))
     ax = fig.axes[0]

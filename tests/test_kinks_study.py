@@ -99,6 +99,7 @@ def test_the_rounding_check_is_the_largest_change_under_the_nudge(d: dict) -> No
             assert sens is not None and sens.tolist() == want
 
 
+@pytest.mark.slow  # the default suite under a minute (docs/testing.md)
 def test_the_figure_draws_both_start_models_finest_values(d: dict) -> None:
     fig = kinks.figure(d)
     lines: dict = {}

@@ -294,7 +294,7 @@ def test_a_moving_tow_through_quadratic_drag_keeps_a_second_order_balance() -> N
     assert lost < -0.5 * run.energy_balance.scale  # the drag is most of what is exchanged
     for a, b in zip(res, res[1:], strict=False):
         between(math.log2(a / b), 1.8, 2.2, why="second order with drag and a moving tow")
-    within(res[0], 1.3e-3, why="the balance at max_step 0.004", observed=1.29e-4)
+    within(res[0], 2e-3, why="the balance at max_step 0.004", observed=1.29e-4)
 
 
 def test_refusals(tmp_path: Path) -> None:

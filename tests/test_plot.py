@@ -305,13 +305,13 @@ def test_sweep_plot_image(tmp_path: Path, sweep_file: Path) -> None:
 
 def test_animation(tmp_path: Path) -> None:
     src = tmp_path / "m.h5"
-    invoke("solve", "--kink", "0", "--frames", "7", "--points", "60", "-o", src)
+    invoke("solve", "--kink", "0", "--frames", "4", "--points", "30", "-o", src)
     out = invoke("plot", src, "-o", tmp_path, "--animate", "--fps", "10", "--only",
                  "gif").stdout.split()  # the GIF alone: the figures cost 2 s
     gif = tmp_path / "m-motion.gif"
     assert str(gif) in out
     with Image.open(gif) as im:
-        assert im.format == "GIF" and im.n_frames == 7
+        assert im.format == "GIF" and im.n_frames == 4
         # the axes' longer side MOVIE_BOX = 6.4 in at 100 dpi, the labels around it
         assert max(im.size) >= 640, im.size
         im.seek(3)

@@ -197,7 +197,7 @@ def test_rattle_energy_balance_is_second_order_in_the_step() -> None:
         res.append(run.relative_energy_residual)
     orders = np.log2(np.array(res[:-1]) / res[1:])
     close(orders, 2.0, atol=0.25, why="second order")
-    within(res[0], 5e-3, observed=4.4e-4, why="RATTLE's balance at courant 0.2")
+    within(res[0], 6e-3, observed=5.2e-4, why="RATTLE's balance at courant 0.2")
 
 
 def wobbling_tow(t: float) -> np.ndarray:

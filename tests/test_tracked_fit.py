@@ -199,6 +199,7 @@ def test_the_misfit_warning_fires_on_model_error_not_on_noise(tmp_path: Path) ->
     assert given["noise"] == 0.5 and given["noise_given"] and not given["misfit"]
 
 
+@pytest.mark.slow  # the default suite under a minute (docs/testing.md)
 def test_camera_coordinates_scale_and_flip(tmp_path: Path) -> None:
     """Pixels with y down: --scale 0.002 --flip-y, or --scale 500px --flip-y (L = 1 is 500
     px), give the fit of the data in L (to rounding: 1e-9 of the unit's conversion)."""
