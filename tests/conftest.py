@@ -11,6 +11,13 @@ from typing import Any
 
 import pytest
 
+# The suite's own tree (the package, the tests) keeps its bytecode caches even where
+# PYTHONDONTWRITEBYTECODE is set (as on the project's CI machines): the suite starts about
+# 100 subprocesses of the executable, and each would compile the package's modules again,
+# 23 s of the default suite's 86 s in a fresh clone here (docs/testing.md, "How long").
+# Python only reads caches that match their sources; __pycache__ is ignored by git.
+sys.dont_write_bytecode = False
+
 
 def _plain_asserts_in(*packages: str) -> None:
     """Leave these installed packages' asserts as they are. pytest marks every module of a
